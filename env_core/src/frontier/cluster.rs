@@ -1,0 +1,204 @@
+//! Canonical frontier clusters: 8-connected components of frontier cells and their features.
+//!
+//! Order and features depend only on the set of frontier cells and the belief map, never on
+//! the order a detector produced the cells in: cells are sorted, clusters are numbered by their
+//! smallest cell index, and ties are broken by index.
+
+use crate::geometry::GridSpec;
+use crate::map::{BeliefMap, BlockCounts, CellState};
+
+use super::FrontierSet;
+
+/// One frontier: an 8-connected component of frontier cells.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrontierCluster {
+    /// Its cells, ascending by flat index.
+    pub cells: Vec<u32>,
+    /// Length in metres, estimated as cells × resolution.
+    pub length: f64,
+    /// Mean of the cell centres, metres.
+    pub centroid: [f64; 2],
+    /// Representative goal: the free cell next to the cluster nearest its centroid.
+    pub goal_cell: u32,
+    /// Centre of `goal_cell`, metres.
+    pub goal: [f64; 2],
+    /// Gain estimate A(f) in m²: unknown area within the gain radius of the goal.
+    pub gain: f64,
+}
+
+/// The clusters of the current frontier set, rebuilt each step.
+#[derive(Debug, Clone)]
+pub struct FrontierClusters {
+    clusters: Vec<FrontierCluster>,
+    /// Per-cell stamp of the rebuild that visited it (no per-step clearing of a map-sized array).
+    visited: Vec<u32>,
+    epoch: u32,
+    sorted: Vec<u32>,
+    queue: Vec<u32>,
+}
+
+impl FrontierClusters {
+    /// No clusters, over a grid of `cells` cells.
+    pub fn new(cells: usize) -> Self {
+        Self {
+            clusters: Vec::new(),
+            visited: vec![0; cells],
+            epoch: 0,
+            sorted: Vec::new(),
+            queue: Vec::new(),
+        }
+    }
+
+    /// The clusters, ordered by their smallest cell index.
+    pub fn as_slice(&self) -> &[FrontierCluster] {
+        &self.clusters
+    }
+
+    /// Forget everything (new episode).
+    pub fn clear(&mut self) {
+        self.clusters.clear();
+        self.visited.fill(0);
+        self.epoch = 0;
+    }
+
+    /// Rebuild from `set`. Cost: O(F log F) in the number F of frontier cells, plus the gain
+    /// estimate's bounded number of blocks per cluster; independent of the map size.
+    pub fn rebuild(
+        &mut self,
+        set: &FrontierSet,
+        map: &BeliefMap,
+        gain_blocks: &BlockCounts,
+        gain_radius: f64,
+        min_cells: usize,
+    ) {
+        let spec = *map.spec();
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.visited.fill(0);
+            self.epoch = 1;
+        }
+        let epoch = self.epoch;
+        self.clusters.clear();
+        self.sorted.clear();
+        self.sorted.extend_from_slice(set.cells());
+        self.sorted.sort_unstable();
+        for k in 0..self.sorted.len() {
+            let seed = self.sorted[k];
+            if self.visited[seed as usize] == epoch {
+                continue;
+            }
+            self.visited[seed as usize] = epoch;
+            self.queue.clear();
+            self.queue.push(seed);
+            let mut head = 0;
+            while head < self.queue.len() {
+                let c = self.queue[head] as usize;
+                head += 1;
+                let (ix, iy) = spec.cell(c);
+                for (nx, ny) in spec.neighbors8(ix, iy) {
+                    let n = spec.index(nx, ny);
+                    if set.contains(n) && self.visited[n] != epoch {
+                        self.visited[n] = epoch;
+                        #[allow(clippy::cast_possible_truncation)] // n < MAX_CELLS
+                        self.queue.push(n as u32);
+                    }
+                }
+            }
+            if self.queue.len() < min_cells {
+                continue;
+            }
+            let mut cells = self.queue.clone();
+            cells.sort_unstable();
+            self.clusters.push(describe(cells, map, &spec, gain_blocks, gain_radius));
+        }
+    }
+}
+
+fn describe(
+    cells: Vec<u32>,
+    map: &BeliefMap,
+    spec: &GridSpec,
+    gain_blocks: &BlockCounts,
+    gain_radius: f64,
+) -> FrontierCluster {
+    let mut sum = [0.0, 0.0];
+    for &c in &cells {
+        let (ix, iy) = spec.cell(c as usize);
+        let p = spec.cell_center(ix, iy);
+        sum[0] += p[0];
+        sum[1] += p[1];
+    }
+    #[allow(clippy::cast_precision_loss)]
+    let n = cells.len() as f64;
+    let centroid = [sum[0] / n, sum[1] / n];
+    // Nearest free neighbour of the cluster to its centroid; ties go to the smaller index.
+    let mut best: Option<(f64, usize)> = None;
+    for &c in &cells {
+        let (ix, iy) = spec.cell(c as usize);
+        for (nx, ny) in spec.neighbors8(ix, iy) {
+            if map.state_at(nx, ny) != CellState::Free {
+                continue;
+            }
+            let p = spec.cell_center(nx, ny);
+            let d = (p[0] - centroid[0]).powi(2) + (p[1] - centroid[1]).powi(2);
+            let i = spec.index(nx, ny);
+            if best.is_none_or(|(bd, bi)| d < bd || (d == bd && i < bi)) {
+                best = Some((d, i));
+            }
+        }
+    }
+    // Every frontier cell has a free neighbour by definition; fall back to the first cell.
+    let goal_index = best.map_or(cells[0] as usize, |(_, i)| i);
+    let (gx, gy) = spec.cell(goal_index);
+    let goal = spec.cell_center(gx, gy);
+    #[allow(clippy::cast_possible_truncation)] // index < MAX_CELLS
+    let goal_cell = goal_index as u32;
+    FrontierCluster {
+        length: n * spec.resolution(),
+        centroid,
+        goal_cell,
+        goal,
+        gain: unknown_area_within(gain_blocks, spec, goal, gain_radius),
+        cells,
+    }
+}
+
+/// Unknown area (m²) of the blocks whose centre lies within `radius` of `center`.
+///
+/// The estimator of A(f): it reads `(2r / block)²` block counts, however large the map is.
+pub fn unknown_area_within(
+    blocks: &BlockCounts,
+    spec: &GridSpec,
+    center: [f64; 2],
+    radius: f64,
+) -> f64 {
+    #[allow(clippy::cast_precision_loss)]
+    let side = blocks.block_cells() as f64 * spec.resolution();
+    let o = spec.origin();
+    let bx = (center[0] - o[0]) / side;
+    let by = (center[1] - o[1]) / side;
+    let rb = radius / side;
+    #[allow(clippy::cast_possible_truncation)] // bounded by the map size in blocks
+    let (x0, x1, y0, y1) = (
+        (bx - rb).floor() as i64,
+        (bx + rb).ceil() as i64,
+        (by - rb).floor() as i64,
+        (by + rb).ceil() as i64,
+    );
+    let mut unknown = 0u64;
+    for y in y0..=y1 {
+        for x in x0..=x1 {
+            #[allow(clippy::cast_precision_loss)]
+            let (cx, cy) = (x as f64 + 0.5 - bx, y as f64 + 0.5 - by);
+            if cx * cx + cy * cy > rb * rb {
+                continue;
+            }
+            if let Some(c) = blocks.get(x, y) {
+                unknown += u64::from(c[CellState::Unknown as usize]);
+            }
+        }
+    }
+    #[allow(clippy::cast_precision_loss)]
+    let area = unknown as f64 * spec.cell_area();
+    area
+}

@@ -1,0 +1,53 @@
+//! Frontier detection: one trait, interchangeable backends, canonical clusters for everyone.
+//!
+//! A *frontier cell* is an unknown cell with at least one free 8-neighbour (Keidar & Kaminka
+//! §3.1). Every backend maintains the same [`FrontierSet`]; [`FrontierClusters`] turns it into
+//! the 8-connected clusters observations and agents see, so what a policy observes does not
+//! depend on the backend that found the cells.
+
+mod cluster;
+mod naive;
+mod set;
+
+pub use cluster::{FrontierCluster, FrontierClusters};
+pub use naive::NaiveDetector;
+pub use set::FrontierSet;
+
+use crate::config::DetectorKind;
+use crate::map::{BeliefMap, CellState, ChangedCell};
+use crate::sensor::Scan;
+
+/// What a detector sees each step.
+#[derive(Debug, Clone, Copy)]
+pub struct DetectorInput<'a> {
+    /// The belief map after this step's scans.
+    pub map: &'a BeliefMap,
+    /// This step's scans, one per robot.
+    pub scans: &'a [Scan],
+    /// Cells this step's scans touched, with their log-odds before the step.
+    pub changed: &'a [ChangedCell],
+}
+
+/// A frontier detection algorithm run inside the step.
+pub trait FrontierDetector: Send + Sync + std::fmt::Debug {
+    /// Which backend this is.
+    fn kind(&self) -> DetectorKind;
+    /// Forget all state (new episode).
+    fn reset(&mut self);
+    /// Bring `frontier` up to date with `input.map`; `frontier` holds last step's result.
+    fn update(&mut self, input: &DetectorInput<'_>, frontier: &mut FrontierSet);
+}
+
+/// The backend for a configuration value.
+pub fn make_detector(kind: DetectorKind) -> Box<dyn FrontierDetector> {
+    match kind {
+        DetectorKind::Naive => Box::new(NaiveDetector),
+    }
+}
+
+/// The definition: `(ix, iy)` is unknown and has a free 8-neighbour.
+#[inline]
+pub fn is_frontier_cell(map: &BeliefMap, ix: usize, iy: usize) -> bool {
+    map.state_at(ix, iy) == CellState::Unknown
+        && map.spec().neighbors8(ix, iy).any(|(nx, ny)| map.is_free(nx, ny))
+}

@@ -1,0 +1,243 @@
+//! The belief grid and the bookkeeping every later stage reads: changed cells, entropy, counts.
+
+use crate::geometry::GridSpec;
+
+use super::blocks::BlockCounts;
+use super::model::{CellState, SensorModel, UNKNOWN};
+
+/// A cell whose log-odds changed this step, with its value before the step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ChangedCell {
+    /// Flat cell index.
+    pub index: u32,
+    /// Log-odds before this step's first update of the cell.
+    pub before: i16,
+}
+
+/// The occupancy belief of a team (or a robot): quantized log-odds per cell.
+///
+/// Each step opens with [`BeliefMap::begin_step`]. Within a step a cell is updated at most once
+/// by misses and at most once by a hit (a hit after a miss still applies, so a wall seen grazing
+/// by one beam and head-on by another ends up occupied); every first touch is recorded in
+/// [`BeliefMap::changed`]. Entropy, state counts and block counts follow every update, so no
+/// later stage has to look at a cell the step did not touch.
+#[derive(Debug, Clone)]
+pub struct BeliefMap {
+    spec: GridSpec,
+    model: SensorModel,
+    logodds: Vec<i16>,
+    /// `(epoch << 1) | hit` of the last update of each cell.
+    stamp: Vec<u32>,
+    epoch: u32,
+    changed: Vec<ChangedCell>,
+    entropy: u64,
+    state_counts: [u64; CellState::COUNT],
+    blocks: Vec<BlockCounts>,
+}
+
+impl BeliefMap {
+    /// An all-unknown map, keeping counts for each block size of `block_sizes` (in cells).
+    pub fn new(spec: GridSpec, model: SensorModel, block_sizes: &[usize]) -> Self {
+        let n = spec.len();
+        let blocks = block_sizes.iter().map(|&k| BlockCounts::new(&spec, k)).collect();
+        let mut map = Self {
+            spec,
+            model,
+            logodds: vec![UNKNOWN; n],
+            stamp: vec![0; n],
+            epoch: 1,
+            changed: Vec::new(),
+            entropy: 0,
+            state_counts: [0; CellState::COUNT],
+            blocks,
+        };
+        map.reset();
+        map
+    }
+
+    /// Forget everything: all cells unknown.
+    pub fn reset(&mut self) {
+        self.logodds.fill(UNKNOWN);
+        self.stamp.fill(0);
+        self.epoch = 1;
+        self.changed.clear();
+        let n = self.spec.len() as u64;
+        self.entropy = n * self.model.unknown_entropy();
+        self.state_counts = [n, 0, 0, 0];
+        for b in &mut self.blocks {
+            *b = BlockCounts::new(&self.spec, b.block_cells());
+        }
+    }
+
+    /// Start a new step: the changed-cell list empties.
+    pub fn begin_step(&mut self) {
+        self.changed.clear();
+        self.epoch += 1;
+        if self.epoch >= (1 << 31) {
+            // Stamps are 31-bit epochs; after 2³¹ steps start over (never in practice).
+            self.stamp.fill(0);
+            self.epoch = 1;
+        }
+    }
+
+    /// Apply one sensor reading to cell `index`: `occupied` for a beam end-point, else a miss.
+    #[inline]
+    pub fn observe(&mut self, index: usize, occupied: bool) {
+        let tag = self.stamp[index];
+        let before = self.logodds[index];
+        if tag >> 1 == self.epoch {
+            let hit_already = tag & 1 == 1;
+            if !occupied || hit_already {
+                return;
+            }
+        } else {
+            #[allow(clippy::cast_possible_truncation)] // index < MAX_CELLS = 2²⁶
+            self.changed.push(ChangedCell { index: index as u32, before });
+        }
+        self.stamp[index] = (self.epoch << 1) | u32::from(occupied);
+        let after = self.model.update(before, occupied);
+        if after == before {
+            return;
+        }
+        self.logodds[index] = after;
+        self.entropy = self.entropy - self.model.entropy(before) + self.model.entropy(after);
+        let (from, to) = (self.model.state(before), self.model.state(after));
+        if from != to {
+            self.state_counts[from as usize] -= 1;
+            self.state_counts[to as usize] += 1;
+            let (ix, iy) = self.spec.cell(index);
+            for b in &mut self.blocks {
+                b.transition(ix, iy, from, to);
+            }
+        }
+    }
+
+    /// Record a change of a cell's frontier membership in the block counts.
+    pub fn record_frontier(&mut self, index: usize, frontier: bool) {
+        let (ix, iy) = self.spec.cell(index);
+        for b in &mut self.blocks {
+            b.set_frontier(ix, iy, frontier);
+        }
+    }
+
+    /// Cells touched since the last [`BeliefMap::begin_step`], each once, in touch order.
+    pub fn changed(&self) -> &[ChangedCell] {
+        &self.changed
+    }
+
+    /// The grid.
+    pub fn spec(&self) -> &GridSpec {
+        &self.spec
+    }
+    /// The sensor model.
+    pub fn model(&self) -> &SensorModel {
+        &self.model
+    }
+    /// Log-odds of every cell, row-major, [`UNKNOWN`] for never-observed cells.
+    pub fn logodds(&self) -> &[i16] {
+        &self.logodds
+    }
+    /// State of cell `index`.
+    #[inline]
+    pub fn state(&self, index: usize) -> CellState {
+        self.model.state(self.logodds[index])
+    }
+    /// State of cell `(ix, iy)`.
+    #[inline]
+    pub fn state_at(&self, ix: usize, iy: usize) -> CellState {
+        self.state(self.spec.index(ix, iy))
+    }
+    /// Whether cell `(ix, iy)` is free.
+    #[inline]
+    pub fn is_free(&self, ix: usize, iy: usize) -> bool {
+        self.state_at(ix, iy) == CellState::Free
+    }
+
+    /// Total entropy in fixed point (2⁻³² bit), maintained incrementally.
+    pub fn entropy_fixed(&self) -> u64 {
+        self.entropy
+    }
+    /// Total entropy in bits.
+    pub fn entropy_bits(&self) -> f64 {
+        fixed_to_bits(self.entropy)
+    }
+    /// Entropy recomputed from every cell (O(map): for tests and checks, never in the step).
+    pub fn recompute_entropy_fixed(&self) -> u64 {
+        self.logodds.iter().map(|&l| self.model.entropy(l)).sum()
+    }
+    /// Number of cells in each state, `[unknown, free, occupied, uncertain]`.
+    pub fn state_counts(&self) -> [u64; CellState::COUNT] {
+        self.state_counts
+    }
+    /// Block counts of the `i`-th block size given at construction.
+    pub fn blocks(&self, i: usize) -> &BlockCounts {
+        &self.blocks[i]
+    }
+}
+
+/// Fixed-point entropy (2⁻³² bit) to bits.
+pub fn fixed_to_bits(fixed: u64) -> f64 {
+    #[allow(clippy::cast_precision_loss)] // a sum of ≤ 2²⁶ one-bit cells: exact to 2⁻²⁶ bit
+    let bits = fixed as f64 / super::model::ENTROPY_ONE_BIT as f64;
+    bits
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::MapConfig;
+    use proptest::prelude::*;
+
+    fn map() -> BeliefMap {
+        let spec = GridSpec::new(16, 12, 0.1, [0.0, 0.0]).unwrap();
+        BeliefMap::new(spec, SensorModel::new(&MapConfig::default()), &[4, 5])
+    }
+
+    #[test]
+    fn a_cell_is_recorded_once_per_step_and_hits_override_misses() {
+        let mut m = map();
+        m.begin_step();
+        m.observe(5, false);
+        m.observe(5, false);
+        m.observe(5, true);
+        m.observe(5, true);
+        assert_eq!(m.changed().len(), 1);
+        assert_eq!(m.changed()[0], ChangedCell { index: 5, before: UNKNOWN });
+        let expected = m.model().update(m.model().update(UNKNOWN, false), true);
+        assert_eq!(m.logodds()[5], expected, "one miss then one hit");
+        m.begin_step();
+        assert!(m.changed().is_empty());
+    }
+
+    proptest! {
+        #[test]
+        fn incremental_entropy_and_counts_match_recomputation(
+            steps in proptest::collection::vec(
+                proptest::collection::vec((0usize..192, any::<bool>()), 0..60), 1..12)
+        ) {
+            let mut m = map();
+            for step in steps {
+                m.begin_step();
+                for (i, hit) in step {
+                    m.observe(i, hit);
+                }
+                prop_assert_eq!(m.entropy_fixed(), m.recompute_entropy_fixed());
+                let mut counts = [0u64; 4];
+                for i in 0..m.spec().len() {
+                    counts[m.state(i) as usize] += 1;
+                }
+                prop_assert_eq!(m.state_counts(), counts);
+                for b in 0..2 {
+                    let blocks = m.blocks(b);
+                    let mut total = [0u64; 4];
+                    for c in blocks.as_slice() {
+                        for s in 0..4 {
+                            total[s] += u64::from(c[s]);
+                        }
+                    }
+                    prop_assert_eq!(total, counts);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,9 @@
+//! The belief map: quantized log-odds cells, the cells a step changed, entropy and block counts.
+
+mod belief;
+mod blocks;
+mod model;
+
+pub use belief::{fixed_to_bits, BeliefMap, ChangedCell};
+pub use blocks::BlockCounts;
+pub use model::{CellState, SensorModel, ENTROPY_ONE_BIT, LOGODDS_SCALE, UNKNOWN};

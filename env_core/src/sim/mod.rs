@@ -1,0 +1,12 @@
+//! The step: actions → physics → lidar and mapping → reward → frontiers → observation.
+
+mod action;
+mod observation;
+mod spawn;
+mod step;
+
+pub use action::{Action, DISCRETE_ACTIONS};
+pub use observation::{
+    Observation, ObservationShape, FRONTIER_FEATURES, MAP_CHANNELS, STATE_FEATURES,
+};
+pub use step::{Sim, StageTimes, StepInfo, StepResult, CROP_BLOCKS, GAIN_BLOCKS, GLOBAL_BLOCKS, PLAN_BLOCKS};

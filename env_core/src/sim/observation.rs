@@ -1,0 +1,194 @@
+//! Observations: ego-centric crop, whole-map view, frontier table and robot state.
+//!
+//! Both map views read per-block counts that the belief map keeps up to date, so building an
+//! observation costs `C·S²` block reads, whatever the map size.
+
+use crate::map::{BlockCounts, CellState};
+
+use super::step::{Sim, CROP_BLOCKS, GLOBAL_BLOCKS};
+
+/// Channels of the map views: `free, occupied, unknown, frontier, robots`.
+pub const MAP_CHANNELS: usize = 5;
+/// Columns of the frontier table.
+pub const FRONTIER_FEATURES: usize = 8;
+/// Entries of the robot state vector.
+pub const STATE_FEATURES: usize = 8;
+/// Frontier features are clipped to ± this.
+pub const FEATURE_LIMIT: f32 = 100.0;
+
+/// Array shapes of an observation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ObservationShape {
+    /// `(C, S, S)` of the crop.
+    pub map: [usize; 3],
+    /// `(C, G, G)` of the whole-map view.
+    pub global_map: [usize; 3],
+    /// `(K, F)` of the frontier table.
+    pub frontiers: [usize; 2],
+    /// `(8,)` of the state.
+    pub state: usize,
+}
+
+/// One robot's observation, as flat row-major buffers of [`ObservationShape`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Observation {
+    /// `(C, S, S)` uint8: axis 1 is y (south → north), axis 2 is x (west → east).
+    pub map: Vec<u8>,
+    /// `(C, G, G)` uint8, same orientation, the whole map from its origin.
+    pub global_map: Vec<u8>,
+    /// `(K, F)` float32, nearest cluster first; see [`Sim::observe`].
+    pub frontiers: Vec<f32>,
+    /// `(8,)` float32; see [`Sim::observe`].
+    pub state: Vec<f32>,
+}
+
+#[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+fn to_u8(v: f64) -> u8 {
+    v.round().clamp(0.0, 255.0) as u8
+}
+
+/// Fill `out[c·side² + row·side + col]` from blocks `(x0 + col, y0 + row)`.
+fn paint(blocks: &BlockCounts, x0: i64, y0: i64, side: usize, out: &mut [u8]) {
+    let plane = side * side;
+    let k = f64::from(u32::try_from(blocks.block_cells()).unwrap_or(u32::MAX));
+    for row in 0..side {
+        for col in 0..side {
+            let at = row * side + col;
+            #[allow(clippy::cast_possible_wrap)] // side ≤ 1024
+            let (bx, by) = (x0 + col as i64, y0 + row as i64);
+            let Some(c) = blocks.get(bx, by) else {
+                // Off the map reads as wall.
+                out[plane + at] = 255;
+                continue;
+            };
+            let n = f64::from(c[0] + c[1] + c[2] + c[3]);
+            // Areas as fractions of the block; thin structures (walls, frontiers) as the
+            // fraction of a line across the block, so a one-cell wall shows at full strength.
+            out[at] = to_u8(255.0 * f64::from(c[CellState::Free as usize]) / n);
+            out[plane + at] = to_u8(255.0 * f64::from(c[CellState::Occupied as usize]) / k);
+            out[2 * plane + at] = to_u8(255.0 * f64::from(c[CellState::Unknown as usize]) / n);
+            out[3 * plane + at] = to_u8(255.0 * f64::from(c[4]) / k);
+        }
+    }
+}
+
+impl Sim {
+    /// Shapes of the observation arrays.
+    pub fn observation_shape(&self) -> ObservationShape {
+        let o = &self.config.observation;
+        ObservationShape {
+            map: [MAP_CHANNELS, o.crop_size, o.crop_size],
+            global_map: [MAP_CHANNELS, o.global_size, o.global_size],
+            frontiers: [o.max_frontiers, FRONTIER_FEATURES],
+            state: STATE_FEATURES,
+        }
+    }
+
+    fn block_of(&self, blocks: &BlockCounts, p: [f64; 3]) -> (i64, i64) {
+        let spec = self.belief.spec();
+        #[allow(clippy::cast_possible_wrap)]
+        let k = blocks.block_cells() as i64;
+        let (ix, iy) = spec.world_to_cell_signed(p[0], p[1]);
+        (ix.div_euclid(k), iy.div_euclid(k))
+    }
+
+    /// The observation of robot `robot` (built from the belief map only, never ground truth).
+    ///
+    /// - `map`: the `S × S` blocks centred on the robot's block. Channels: free fraction,
+    ///   occupied (line strength), unknown fraction, frontier (line strength), robots (255 on
+    ///   each robot's block). Off the map reads as occupied.
+    /// - `global_map`: the whole map in `G × G` blocks, same channels.
+    /// - `frontiers`: one row per cluster, nearest goal first, up to K rows, zero-padded:
+    ///   `[valid, goal_dx, goal_dy, goal_distance, length, gain, centroid_dx, centroid_dy]`, with
+    ///   offsets in the robot's frame, lengths divided by the lidar range R and the gain divided
+    ///   by πR², clipped to ±100.
+    /// - `state`: `[cos θ, sin θ, v, ω, x, y, collided, t]`: the last command as fractions of
+    ///   the limits, the position scaled to [-1, 1] over the map, 1.0 if touching something,
+    ///   and the elapsed fraction of `episode.max_steps`.
+    pub fn observe(&self, robot: usize, out: &mut Observation) {
+        let shape = self.observation_shape();
+        let pose = self.poses[robot];
+        let o = &self.config.observation;
+
+        let crop = self.belief.blocks(CROP_BLOCKS);
+        out.map.clear();
+        out.map.resize(shape.map.iter().product(), 0);
+        let (cx, cy) = self.block_of(crop, pose);
+        #[allow(clippy::cast_possible_wrap)]
+        let half = (o.crop_size / 2) as i64;
+        paint(crop, cx - half, cy - half, o.crop_size, &mut out.map);
+
+        let global = self.belief.blocks(GLOBAL_BLOCKS);
+        out.global_map.clear();
+        out.global_map.resize(shape.global_map.iter().product(), 0);
+        paint(global, 0, 0, o.global_size, &mut out.global_map);
+
+        #[allow(clippy::cast_possible_wrap)]
+        let (s, g) = (o.crop_size as i64, o.global_size as i64);
+        for p in &self.poses {
+            let (bx, by) = self.block_of(crop, *p);
+            let (col, row) = (bx - (cx - half), by - (cy - half));
+            if (0..s).contains(&col) && (0..s).contains(&row) {
+                #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
+                let at = 4 * o.crop_size * o.crop_size + row as usize * o.crop_size + col as usize;
+                out.map[at] = 255;
+            }
+            let (bx, by) = self.block_of(global, *p);
+            if (0..g).contains(&bx) && (0..g).contains(&by) {
+                #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
+                let at =
+                    4 * o.global_size * o.global_size + by as usize * o.global_size + bx as usize;
+                out.global_map[at] = 255;
+            }
+        }
+
+        let range = self.config.lidar.max_range;
+        let (sin, cos) = pose[2].sin_cos();
+        let to_robot = |p: [f64; 2]| {
+            let (dx, dy) = (p[0] - pose[0], p[1] - pose[1]);
+            [(cos * dx + sin * dy) / range, (-sin * dx + cos * dy) / range]
+        };
+        let mut order: Vec<(f64, usize)> = self
+            .clusters
+            .as_slice()
+            .iter()
+            .enumerate()
+            .map(|(i, c)| ((c.goal[0] - pose[0]).hypot(c.goal[1] - pose[1]), i))
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        out.frontiers.clear();
+        out.frontiers.resize(shape.frontiers[0] * FRONTIER_FEATURES, 0.0);
+        let area = std::f64::consts::PI * range * range;
+        for (row, &(d, i)) in order.iter().take(o.max_frontiers).enumerate() {
+            let c = &self.clusters.as_slice()[i];
+            let g = to_robot(c.goal);
+            let m = to_robot(c.centroid);
+            let features =
+                [1.0, g[0], g[1], d / range, c.length / range, c.gain / area, m[0], m[1]];
+            for (k, v) in features.into_iter().enumerate() {
+                #[allow(clippy::cast_possible_truncation)]
+                let v = (v as f32).clamp(-FEATURE_LIMIT, FEATURE_LIMIT);
+                out.frontiers[row * FRONTIER_FEATURES + k] = v;
+            }
+        }
+
+        let spec = self.belief.spec();
+        let [w, h] = spec.extent();
+        let [ox, oy] = spec.origin();
+        let cmd = self.last_command[robot];
+        let t = f64::from(self.steps) / f64::from(self.config.episode.max_steps);
+        let state = [
+            cos,
+            sin,
+            cmd[0],
+            cmd[1],
+            ((pose[0] - ox) / w * 2.0 - 1.0).clamp(-1.0, 1.0),
+            ((pose[1] - oy) / h * 2.0 - 1.0).clamp(-1.0, 1.0),
+            f64::from(u8::from(self.collided[robot])),
+            t.min(1.0),
+        ];
+        out.state.clear();
+        #[allow(clippy::cast_possible_truncation)]
+        out.state.extend(state.iter().map(|&v| v as f32));
+    }
+}

@@ -1,0 +1,446 @@
+//! The simulator of one environment and its step, stage by stage.
+
+use std::time::Instant;
+
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+
+use crate::config::{Config, GeneratorKind};
+use crate::error::{CoreError, Result};
+use crate::frontier::{
+    make_detector, DetectorInput, FrontierClusters, FrontierDetector, FrontierSet,
+};
+use crate::map::{BeliefMap, SensorModel, UNKNOWN};
+use crate::physics::Physics;
+use crate::sensor::{Lidar, Scan};
+use crate::world::{self, GroundTruth};
+
+use super::action::Action;
+use super::spawn::spawn_poses;
+
+/// Index of the crop-sized block counts of [`Sim::belief`] (also the planning grid of `agents`).
+pub const CROP_BLOCKS: usize = 0;
+/// Index of the block counts behind the whole-map view.
+pub const GLOBAL_BLOCKS: usize = 1;
+/// Index of the block counts behind the gain estimate A(f).
+pub const GAIN_BLOCKS: usize = 2;
+/// Index of the block counts of the navigation planning grid (blocks of about half a robot
+/// radius, used by the `agents` crate).
+pub const PLAN_BLOCKS: usize = 3;
+
+/// Wall-clock time of each stage of the last step, in nanoseconds.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StageTimes {
+    /// Rapier step.
+    pub physics: u64,
+    /// Lidar traversal fused with the belief update.
+    pub lidar: u64,
+    /// Reward and episode bookkeeping over the changed cells.
+    pub reward: u64,
+    /// Frontier detector.
+    pub frontier: u64,
+    /// Frontier clustering and features.
+    pub clusters: u64,
+    /// The whole step.
+    pub total: u64,
+}
+
+/// Everything a step reports besides the observation.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StepInfo {
+    /// Known fraction of the explorable area (free space reachable from the spawn).
+    pub explored_fraction: f64,
+    /// Total map entropy in bits.
+    pub entropy_bits: f64,
+    /// Information gain of the step in m² (the reward before penalties).
+    pub information_gain: f64,
+    /// Robots in contact with a wall or a robot after this step.
+    pub collisions: u32,
+    /// Collisions summed over the episode.
+    pub total_collisions: u64,
+    /// Distance travelled per robot since reset, metres.
+    pub path_length: Vec<f64>,
+    /// Frontier cells.
+    pub frontier_cells: usize,
+    /// Frontier clusters (at least `frontier.min_cluster_cells` cells).
+    pub frontier_clusters: usize,
+    /// Cells the step's scans touched.
+    pub changed_cells: usize,
+    /// Steps since reset.
+    pub step: u32,
+    /// Stage timings of the step.
+    pub times: StageTimes,
+}
+
+/// What `step` returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepResult {
+    /// Reward of the step (shared by the team).
+    pub reward: f64,
+    /// The episode ended: no frontier left or the explored threshold reached.
+    pub terminated: bool,
+    /// The episode hit `episode.max_steps`.
+    pub truncated: bool,
+    /// Metrics of the step.
+    pub info: StepInfo,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    NeedsReset,
+    Running,
+    Done,
+}
+
+/// One environment: a world, its robots, their belief map and the frontier detector.
+#[derive(Debug)]
+pub struct Sim {
+    pub(crate) config: Config,
+    /// A map file is loaded once; generated worlds are made at each reset.
+    loaded: Option<GroundTruth>,
+    pub(crate) truth: GroundTruth,
+    explorable: Vec<bool>,
+    explorable_cells: u64,
+    explored_cells: u64,
+    physics: Physics,
+    lidar: Lidar,
+    pub(crate) belief: BeliefMap,
+    pub(crate) scans: Vec<Scan>,
+    detector: Box<dyn FrontierDetector>,
+    pub(crate) frontier: FrontierSet,
+    pub(crate) clusters: FrontierClusters,
+    rng: Pcg64,
+    phase: Phase,
+    pub(crate) steps: u32,
+    pub(crate) poses: Vec<[f64; 3]>,
+    pub(crate) last_command: Vec<[f64; 2]>,
+    pub(crate) collided: Vec<bool>,
+    path_length: Vec<f64>,
+    total_collisions: u64,
+    entropy_at_reset: u64,
+    info: StepInfo,
+}
+
+impl Sim {
+    /// A simulator for a validated configuration; call [`Sim::reset`] before stepping.
+    pub fn new(config: Config) -> Result<Self> {
+        config.validate()?;
+        let loaded = if config.world.generator == GeneratorKind::File {
+            let path = config.map_path().ok_or_else(|| {
+                CoreError::config("world.map_file", "must be set when generator = \"file\"")
+            })?;
+            Some(world::load_map_file(&path, config.world.resolution)?)
+        } else {
+            None
+        };
+        let truth = match &loaded {
+            Some(t) => t.clone(),
+            None => generate(&config, config.world.seed.unwrap_or(0))?,
+        };
+        let mut sim = Self {
+            explorable: Vec::new(),
+            explorable_cells: 0,
+            explored_cells: 0,
+            physics: Physics::new(&truth, config.episode.dt),
+            lidar: Lidar::new(&config.lidar),
+            belief: new_belief(&config, &truth),
+            scans: Vec::new(),
+            detector: make_detector(config.frontier.detector),
+            frontier: FrontierSet::new(truth.spec().len()),
+            clusters: FrontierClusters::new(truth.spec().len()),
+            rng: Pcg64::seed_from_u64(0),
+            phase: Phase::NeedsReset,
+            steps: 0,
+            poses: Vec::new(),
+            last_command: Vec::new(),
+            collided: Vec::new(),
+            path_length: Vec::new(),
+            total_collisions: 0,
+            entropy_at_reset: 0,
+            info: StepInfo::default(),
+            truth,
+            loaded,
+            config,
+        };
+        sim.phase = Phase::NeedsReset;
+        Ok(sim)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+    /// The ground truth of the current episode.
+    pub fn truth(&self) -> &GroundTruth {
+        &self.truth
+    }
+    /// The belief map.
+    pub fn belief(&self) -> &BeliefMap {
+        &self.belief
+    }
+    /// Frontier cells.
+    pub fn frontier(&self) -> &FrontierSet {
+        &self.frontier
+    }
+    /// Frontier clusters.
+    pub fn clusters(&self) -> &FrontierClusters {
+        &self.clusters
+    }
+    /// Last scan of each robot.
+    pub fn scans(&self) -> &[Scan] {
+        &self.scans
+    }
+    /// Robot poses `[x, y, theta]`.
+    pub fn poses(&self) -> &[[f64; 3]] {
+        &self.poses
+    }
+    /// Explorable mask of the current world (row-major).
+    pub fn explorable(&self) -> &[bool] {
+        &self.explorable
+    }
+    /// Info of the last reset or step.
+    pub fn info(&self) -> &StepInfo {
+        &self.info
+    }
+    /// Entropy (fixed point) right after the last reset.
+    pub fn entropy_at_reset_fixed(&self) -> u64 {
+        self.entropy_at_reset
+    }
+    /// Beam angles of the lidar relative to the heading.
+    pub fn lidar_offsets(&self) -> Vec<f64> {
+        self.lidar.offsets().to_vec()
+    }
+    /// Whether the episode has ended (a further step is an error).
+    pub fn is_done(&self) -> bool {
+        self.phase == Phase::Done
+    }
+
+    /// Start an episode: world (for generators), spawn, an initial scan, frontiers.
+    ///
+    /// Same seed, same episode: the world (unless `world.seed` fixes it), the spawn and the
+    /// sensor noise all come from streams seeded by `seed`.
+    pub fn reset(&mut self, seed: u64) -> Result<()> {
+        self.phase = Phase::NeedsReset;
+        if self.loaded.is_none() {
+            let world_seed = self.config.world.seed.unwrap_or(seed);
+            self.truth = generate(&self.config, world_seed)?;
+            if self.truth.spec() != *self.belief.spec() {
+                self.belief = new_belief(&self.config, &self.truth);
+                self.frontier = FrontierSet::new(self.truth.spec().len());
+                self.clusters = FrontierClusters::new(self.truth.spec().len());
+            }
+        } else if let Some(t) = &self.loaded {
+            self.truth.clone_from(t);
+        }
+        self.rng = Pcg64::seed_from_u64(seed);
+        let poses = spawn_poses(&self.truth, &self.config.robot, &mut self.rng)?;
+        self.physics = Physics::new(&self.truth, self.config.episode.dt);
+        for p in &poses {
+            self.physics.add_robot(*p, self.config.robot.radius);
+        }
+        let spec = self.truth.spec();
+        let seeds: Vec<(usize, usize)> =
+            poses.iter().filter_map(|p| spec.world_to_cell(p[0], p[1])).collect();
+        self.explorable = self.truth.reachable_from(&seeds);
+        self.explorable_cells = self.explorable.iter().filter(|&&e| e).count() as u64;
+        self.explored_cells = 0;
+        let n = poses.len();
+        self.poses = poses;
+        self.last_command = vec![[0.0; 2]; n];
+        self.collided = vec![false; n];
+        self.path_length = vec![0.0; n];
+        self.total_collisions = 0;
+        self.steps = 0;
+        self.belief.reset();
+        self.frontier.clear();
+        self.clusters.clear();
+        self.detector.reset();
+        self.scans = vec![Scan::default(); n];
+        let times = self.sense_and_detect();
+        self.entropy_at_reset = self.belief.entropy_fixed();
+        self.info = self.make_info(0.0, 0, times);
+        self.phase = Phase::Running;
+        Ok(())
+    }
+
+    /// Advance one control period with one action per robot.
+    pub fn step(&mut self, actions: &[Action]) -> Result<StepResult> {
+        match self.phase {
+            Phase::NeedsReset => {
+                return Err(CoreError::State("step() called before reset()".into()));
+            }
+            Phase::Done => {
+                return Err(CoreError::State(
+                    "step() called after the episode ended; call reset() first".into(),
+                ));
+            }
+            Phase::Running => {}
+        }
+        if actions.len() != self.poses.len() {
+            return Err(CoreError::Action(format!(
+                "expected one action per robot ({}), got {}",
+                self.poses.len(),
+                actions.len()
+            )));
+        }
+        let mode = self.config.action.mode;
+        let mut commands = Vec::with_capacity(actions.len());
+        for (i, a) in actions.iter().enumerate() {
+            let norm = a.normalized(mode)?;
+            self.last_command[i] = norm;
+            let (v, w) = a.command(mode, &self.config.robot)?;
+            commands.push((v, w));
+        }
+        let t0 = Instant::now();
+        self.physics.step(&commands);
+        let mut collisions = 0;
+        for i in 0..self.poses.len() {
+            let p = self.physics.pose(i);
+            self.path_length[i] += (p[0] - self.poses[i][0]).hypot(p[1] - self.poses[i][1]);
+            self.poses[i] = p;
+            self.collided[i] = self.physics.contacts(i) > 0;
+            collisions += u32::from(self.collided[i]);
+        }
+        self.total_collisions += u64::from(collisions);
+        let physics = elapsed(t0);
+        let before = self.belief.entropy_fixed();
+        let mut times = self.sense_and_detect();
+        times.physics = physics;
+        self.steps += 1;
+        // Entropy can rise in a step (a free cell hit turns uncertain): a signed difference.
+        let gain = entropy_difference_bits(before, self.belief.entropy_fixed()) * self.truth.spec().cell_area();
+        let r = &self.config.reward;
+        let reward = gain
+            - r.time_penalty
+            - r.collision_penalty * f64::from(u32::from(self.collided.iter().any(|&c| c)));
+        times.total = elapsed(t0);
+        self.info = self.make_info(gain, collisions, times);
+        let e = &self.config.episode;
+        let no_frontier = e.end_without_frontiers && self.clusters.as_slice().is_empty();
+        let terminated = no_frontier || self.info.explored_fraction >= e.explored_threshold;
+        let truncated = !terminated && self.steps >= e.max_steps;
+        if terminated || truncated {
+            self.phase = Phase::Done;
+        }
+        Ok(StepResult { reward, terminated, truncated, info: self.info.clone() })
+    }
+
+    /// Scan from every robot into the belief map, then bring frontiers and clusters up to date.
+    fn sense_and_detect(&mut self) -> StageTimes {
+        let t = Instant::now();
+        self.belief.begin_step();
+        let radius = self.config.robot.radius;
+        for i in 0..self.poses.len() {
+            let discs: Vec<([f64; 2], f64)> = self
+                .poses
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, p)| ([p[0], p[1]], radius))
+                .collect();
+            self.lidar.scan(
+                &self.truth,
+                &mut self.belief,
+                self.poses[i],
+                &discs,
+                &mut self.rng,
+                &mut self.scans[i],
+            );
+        }
+        let lidar = elapsed(t);
+        let t = Instant::now();
+        for c in self.belief.changed() {
+            if c.before == UNKNOWN && self.explorable[c.index as usize] {
+                self.explored_cells += 1;
+            }
+        }
+        let reward = elapsed(t);
+        let t = Instant::now();
+        self.frontier.begin_step();
+        let input =
+            DetectorInput { map: &self.belief, scans: &self.scans, changed: self.belief.changed() };
+        self.detector.update(&input, &mut self.frontier);
+        for k in 0..self.frontier.removed().len() {
+            let c = self.frontier.removed()[k] as usize;
+            self.belief.record_frontier(c, false);
+        }
+        for k in 0..self.frontier.added().len() {
+            let c = self.frontier.added()[k] as usize;
+            self.belief.record_frontier(c, true);
+        }
+        let frontier = elapsed(t);
+        let t = Instant::now();
+        self.clusters.rebuild(
+            &self.frontier,
+            &self.belief,
+            self.belief.blocks(GAIN_BLOCKS),
+            self.config.gain_radius(),
+            self.config.frontier.min_cluster_cells,
+        );
+        let clusters = elapsed(t);
+        StageTimes { physics: 0, lidar, reward, frontier, clusters, total: 0 }
+    }
+
+    fn make_info(&self, gain: f64, collisions: u32, times: StageTimes) -> StepInfo {
+        #[allow(clippy::cast_precision_loss)]
+        let explored_fraction = if self.explorable_cells == 0 {
+            1.0
+        } else {
+            self.explored_cells as f64 / self.explorable_cells as f64
+        };
+        StepInfo {
+            explored_fraction,
+            entropy_bits: self.belief.entropy_bits(),
+            information_gain: gain,
+            collisions,
+            total_collisions: self.total_collisions,
+            path_length: self.path_length.clone(),
+            frontier_cells: self.frontier.len(),
+            frontier_clusters: self.clusters.as_slice().len(),
+            changed_cells: self.belief.changed().len(),
+            step: self.steps,
+            times,
+        }
+    }
+}
+
+/// `before − after` of two fixed-point entropies, in bits (negative when entropy rose).
+pub fn entropy_difference_bits(before: u64, after: u64) -> f64 {
+    if before >= after {
+        crate::map::fixed_to_bits(before - after)
+    } else {
+        -crate::map::fixed_to_bits(after - before)
+    }
+}
+
+fn elapsed(t: Instant) -> u64 {
+    u64::try_from(t.elapsed().as_nanos()).unwrap_or(u64::MAX)
+}
+
+fn generate(config: &Config, seed: u64) -> Result<GroundTruth> {
+    let w = &config.world;
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // validated ranges
+    let (cw, ch) =
+        ((w.width / w.resolution).round() as usize, (w.height / w.resolution).round() as usize);
+    let spec = crate::GridSpec::new(cw, ch, w.resolution, [0.0, 0.0])?;
+    match w.generator {
+        GeneratorKind::Rooms => world::rooms(spec, &w.rooms, seed),
+        GeneratorKind::Cave => world::cave(spec, &w.cave, seed),
+        GeneratorKind::OpenField => world::open_field(spec, &w.open_field, seed),
+        GeneratorKind::File => {
+            Err(CoreError::config("world.generator", "file worlds are loaded, not generated"))
+        }
+    }
+}
+
+fn new_belief(config: &Config, truth: &GroundTruth) -> BeliefMap {
+    let spec = truth.spec();
+    let crop = config.crop_block_cells();
+    let global = spec.width().max(spec.height()).div_ceil(config.observation.global_size).max(1);
+    // Gain blocks: about 8 blocks across the gain radius bounds A(f) to ~200 block reads.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let gain = ((config.gain_radius() / 8.0 / spec.resolution()).round() as usize).max(1);
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let plan = ((config.robot.radius / 2.0 / spec.resolution()).floor() as usize).max(1);
+    BeliefMap::new(spec, SensorModel::new(&config.map), &[crop, global, gain, plan])
+}

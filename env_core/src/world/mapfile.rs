@@ -1,0 +1,933 @@
+//! Map files: ROS `map_server` YAML + image, or a bare PGM / PNG image; and export to both.
+//!
+//! Pixel rows run top to bottom in images; the grid's `iy` runs up, so row 0 of an image is the
+//! top row `iy = height − 1`. Every malformed input is a [`CoreError::MapFile`] saying what is
+//! wrong; sizes are checked before anything large is allocated.
+
+use std::collections::HashMap;
+use std::io::{Cursor, Read};
+use std::path::{Path, PathBuf};
+
+use super::GroundTruth;
+use crate::error::{CoreError, Result};
+use crate::geometry::{GridSpec, MAX_CELLS};
+
+/// Largest map file (YAML or image) accepted, in bytes: 64 MiB.
+pub const MAX_MAP_FILE_BYTES: u64 = 64 << 20;
+
+fn map_err(path: &Path, message: impl Into<String>) -> CoreError {
+    CoreError::MapFile { path: path.to_path_buf(), message: message.into() }
+}
+
+fn io_err(path: &Path, source: std::io::Error) -> CoreError {
+    if source.kind() == std::io::ErrorKind::NotFound {
+        CoreError::NotFound { what: format!("map file {}", path.display()) }
+    } else {
+        CoreError::Io { path: path.to_path_buf(), source }
+    }
+}
+
+/// Reads a whole file, refusing missing, non-regular, empty and oversized files.
+fn read_limited(path: &Path) -> Result<Vec<u8>> {
+    let meta = std::fs::metadata(path).map_err(|e| io_err(path, e))?;
+    if !meta.is_file() {
+        return Err(map_err(path, "not a regular file"));
+    }
+    if meta.len() > MAX_MAP_FILE_BYTES {
+        return Err(map_err(
+            path,
+            format!(
+                "file is {} bytes, over the limit of {MAX_MAP_FILE_BYTES} bytes (64 MiB)",
+                meta.len()
+            ),
+        ));
+    }
+    let file = std::fs::File::open(path).map_err(|e| io_err(path, e))?;
+    let mut bytes = Vec::new();
+    // `take` guards against a file that grows after the size check.
+    file.take(MAX_MAP_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| io_err(path, e))?;
+    if u64::try_from(bytes.len()).unwrap_or(u64::MAX) > MAX_MAP_FILE_BYTES {
+        return Err(map_err(path, "file grew past the limit of 64 MiB while being read"));
+    }
+    if bytes.is_empty() {
+        return Err(map_err(path, "file is empty"));
+    }
+    Ok(bytes)
+}
+
+/// Loads a map file as ground truth.
+///
+/// - `*.yaml` / `*.yml`: a ROS `map_server` map. Keys `image` (relative to the YAML's folder),
+///   `resolution`, `origin: [x, y, yaw]` (yaw must be 0), `negate` (0/1), `occupied_thresh`,
+///   `free_thresh` are required, `mode` (`trinary`, `scale`, `raw`) is optional, other keys are
+///   ignored. As in `map_server`, a pixel's value `v` (mean of R, G, B; alpha ignored; 16-bit
+///   samples scaled to 0–255) gives `p = (255 − v) / 255` (`v / 255` when negated; in `raw`
+///   mode `p = v / 100`, values above 100 unknown). `p < free_thresh` is free; everything else,
+///   occupied (`p > occupied_thresh`) and unknown alike, is a wall, since unknown space is not
+///   explorable. The grid gets the YAML's resolution and origin.
+/// - any other path: a bare PGM (P2 or P5, 8 or 16 bit) or PNG image, recognised by its
+///   content; pixels darker than 128 (of 255) are walls. The grid has `default_resolution`
+///   metres per pixel and its origin at (0, 0).
+///
+/// Missing files are [`CoreError::NotFound`]; malformed, empty, oversized (over
+/// [`MAX_MAP_FILE_BYTES`] or [`MAX_CELLS`] pixels) or all-wall maps are
+/// [`CoreError::MapFile`].
+pub fn load_map_file(path: &Path, default_resolution: f64) -> Result<GroundTruth> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    if matches!(ext.as_deref(), Some("yaml" | "yml")) {
+        return load_ros_map(path);
+    }
+    if !(default_resolution.is_finite() && default_resolution > 0.0) {
+        return Err(CoreError::config(
+            "world.resolution",
+            format!("must be a positive number of metres, got {default_resolution}"),
+        ));
+    }
+    let bytes = read_limited(path)?;
+    let (w, h, occupied) = decode_image(path, &bytes, &|v| v < 128.0)?;
+    finish(path, w, h, default_resolution, [0.0, 0.0], occupied)
+}
+
+fn finish(
+    path: &Path,
+    w: usize,
+    h: usize,
+    resolution: f64,
+    origin: [f64; 2],
+    occupied: Vec<bool>,
+) -> Result<GroundTruth> {
+    if occupied.iter().all(|&o| o) {
+        return Err(map_err(
+            path,
+            "no free cell: every pixel is a wall or unknown (check negate and the thresholds)",
+        ));
+    }
+    let spec = GridSpec::new(w, h, resolution, origin)?;
+    GroundTruth::new(spec, occupied)
+}
+
+// ---------------------------------------------------------------------------------------------
+// ROS YAML
+
+/// A value of the flat YAML subset: a scalar or a flow list of scalars.
+#[derive(Debug, Clone, PartialEq)]
+enum YamlValue {
+    Scalar(String),
+    List(Vec<String>),
+}
+
+/// Removes a trailing comment (`#` at the start or after whitespace, outside quotes).
+fn strip_comment(line: &str) -> &str {
+    let mut quote: Option<char> = None;
+    let mut prev_space = true;
+    for (i, c) in line.char_indices() {
+        match quote {
+            Some(q) if c == q => quote = None,
+            None if c == '\'' || c == '"' => quote = Some(c),
+            None if c == '#' && prev_space => return &line[..i],
+            Some(_) | None => {}
+        }
+        prev_space = c.is_whitespace();
+    }
+    line
+}
+
+/// A scalar, unquoted: `'…'` (with `''` for a quote) or `"…"` (with `\"` and `\\`).
+fn unquote(raw: &str) -> std::result::Result<String, String> {
+    let raw = raw.trim();
+    let mut chars = raw.chars();
+    match chars.next() {
+        Some(q @ ('\'' | '"')) => {
+            let mut out = String::new();
+            let mut it = raw[1..].chars().peekable();
+            while let Some(c) = it.next() {
+                if c == q {
+                    if q == '\'' && it.peek() == Some(&'\'') {
+                        it.next();
+                        out.push('\'');
+                        continue;
+                    }
+                    return if it.next().is_none() {
+                        Ok(out)
+                    } else {
+                        Err(format!("text after the closing quote in {raw}"))
+                    };
+                }
+                if q == '"' && c == '\\' {
+                    match it.next() {
+                        Some(e @ ('"' | '\\')) => out.push(e),
+                        _ => return Err(format!("unsupported escape in {raw}")),
+                    }
+                    continue;
+                }
+                out.push(c);
+            }
+            Err(format!("unterminated quote in {raw}"))
+        }
+        _ => Ok(raw.to_string()),
+    }
+}
+
+/// Parses the flat `key: value` YAML subset of ROS map files: one key per line, `#` comments,
+/// scalars (plain or quoted) and flow lists `[a, b]`; nesting is an error.
+fn parse_flat_yaml(text: &str) -> std::result::Result<HashMap<String, YamlValue>, String> {
+    let mut out = HashMap::new();
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    for (n, line) in text.lines().enumerate() {
+        let n = n + 1;
+        let line = strip_comment(line).trim_end();
+        if line.trim().is_empty() || (n == 1 && line == "---") {
+            continue;
+        }
+        if line.starts_with(char::is_whitespace) {
+            return Err(format!("line {n}: indented (nested) values are not supported"));
+        }
+        let Some((key, value)) = line.split_once(':') else {
+            return Err(format!("line {n}: expected `key: value`, got `{line}`"));
+        };
+        let key = key.trim();
+        if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            return Err(format!("line {n}: invalid key `{key}`"));
+        }
+        let value = value.trim();
+        if value.is_empty() {
+            return Err(format!(
+                "line {n}: key `{key}` has no value (nested maps are not supported)"
+            ));
+        }
+        let parsed = if let Some(inner) = value.strip_prefix('[') {
+            let Some(inner) = inner.strip_suffix(']') else {
+                return Err(format!("line {n}: flow list of `{key}` does not end with `]`"));
+            };
+            let items: Vec<String> = if inner.trim().is_empty() {
+                Vec::new()
+            } else {
+                inner
+                    .split(',')
+                    .map(|s| {
+                        let s = s.trim();
+                        if s.is_empty() {
+                            Err(format!("line {n}: empty item in the list of `{key}`"))
+                        } else {
+                            unquote(s).map_err(|e| format!("line {n}: {e}"))
+                        }
+                    })
+                    .collect::<std::result::Result<_, _>>()?
+            };
+            YamlValue::List(items)
+        } else if value.starts_with('{') {
+            return Err(format!("line {n}: flow maps are not supported (key `{key}`)"));
+        } else {
+            YamlValue::Scalar(unquote(value).map_err(|e| format!("line {n}: {e}"))?)
+        };
+        if out.insert(key.to_string(), parsed).is_some() {
+            return Err(format!("line {n}: duplicate key `{key}`"));
+        }
+    }
+    Ok(out)
+}
+
+/// How `map_server` turns a pixel into occupancy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    Trinary,
+    Scale,
+    Raw,
+}
+
+struct RosMap {
+    image: PathBuf,
+    resolution: f64,
+    origin: [f64; 2],
+    negate: bool,
+    free_thresh: f64,
+    mode: Mode,
+}
+
+fn parse_ros_yaml(path: &Path, text: &str) -> Result<RosMap> {
+    let err = |m: String| map_err(path, m);
+    let doc = parse_flat_yaml(text).map_err(err)?;
+    let scalar = |key: &str| -> Result<&str> {
+        match doc.get(key) {
+            None => Err(err(format!("missing required key `{key}`"))),
+            Some(YamlValue::Scalar(s)) => Ok(s),
+            Some(YamlValue::List(_)) => Err(err(format!("key `{key}` must be a single value"))),
+        }
+    };
+    let number = |key: &str, s: &str| -> Result<f64> {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| err(format!("key `{key}`: expected a number, got `{s}`")))
+    };
+    let image = scalar("image")?;
+    if image.is_empty() {
+        return Err(err("key `image` is empty".into()));
+    }
+    let resolution = number("resolution", scalar("resolution")?)?;
+    if resolution <= 0.0 {
+        return Err(err(format!(
+            "`resolution` must be positive metres per pixel, got {resolution}"
+        )));
+    }
+    let origin = match doc.get("origin") {
+        None => return Err(err("missing required key `origin`".into())),
+        Some(YamlValue::Scalar(s)) => {
+            return Err(err(format!("key `origin` must be a list [x, y, yaw], got `{s}`")))
+        }
+        Some(YamlValue::List(items)) => {
+            if !(2..=3).contains(&items.len()) {
+                return Err(err(format!(
+                    "key `origin` must be a list [x, y, yaw], got {} items",
+                    items.len()
+                )));
+            }
+            let v: Vec<f64> = items.iter().map(|s| number("origin", s)).collect::<Result<_>>()?;
+            if v.len() == 3 && v[2].abs() > 1e-12 {
+                return Err(err(format!(
+                    "origin yaw {} is not supported: rotated maps must have yaw 0",
+                    v[2]
+                )));
+            }
+            [v[0], v[1]]
+        }
+    };
+    let negate = match scalar("negate")?.to_ascii_lowercase().as_str() {
+        "0" | "false" => false,
+        "1" | "true" => true,
+        other => return Err(err(format!("key `negate` must be 0 or 1, got `{other}`"))),
+    };
+    let occupied_thresh = number("occupied_thresh", scalar("occupied_thresh")?)?;
+    let free_thresh = number("free_thresh", scalar("free_thresh")?)?;
+    if !(0.0..=1.0).contains(&free_thresh)
+        || !(0.0..=1.0).contains(&occupied_thresh)
+        || free_thresh > occupied_thresh
+    {
+        return Err(err(format!(
+            "thresholds must satisfy 0 ≤ free_thresh ≤ occupied_thresh ≤ 1, got free_thresh = \
+             {free_thresh}, occupied_thresh = {occupied_thresh}"
+        )));
+    }
+    let mode = match doc.get("mode") {
+        None => Mode::Trinary,
+        Some(YamlValue::Scalar(s)) => match s.as_str() {
+            "trinary" => Mode::Trinary,
+            "scale" => Mode::Scale,
+            "raw" => Mode::Raw,
+            other => {
+                return Err(err(format!("key `mode` must be trinary, scale or raw, got `{other}`")))
+            }
+        },
+        Some(YamlValue::List(_)) => return Err(err("key `mode` must be a single value".into())),
+    };
+    let image = Path::new(image);
+    let image = if image.is_absolute() {
+        image.to_path_buf()
+    } else {
+        path.parent().unwrap_or(Path::new("")).join(image)
+    };
+    Ok(RosMap { image, resolution, origin, negate, free_thresh, mode })
+}
+
+fn load_ros_map(path: &Path) -> Result<GroundTruth> {
+    let bytes = read_limited(path)?;
+    let text = std::str::from_utf8(&bytes).map_err(|_| map_err(path, "not UTF-8 text"))?;
+    let map = parse_ros_yaml(path, text)?;
+    let image = read_limited(&map.image)?;
+    let RosMap { negate, free_thresh, mode, .. } = map;
+    // Wall unless free: occupied and unknown (between the thresholds) are both walls, so
+    // `occupied_thresh` and `scale` mode change nothing for a boolean ground truth.
+    let classify = move |v: f64| {
+        let v = if negate { 255.0 - v } else { v };
+        let p = match mode {
+            Mode::Trinary | Mode::Scale => (255.0 - v) / 255.0,
+            Mode::Raw if v > 100.0 => return true,
+            Mode::Raw => v / 100.0,
+        };
+        p >= free_thresh
+    };
+    let (w, h, occupied) = decode_image(&map.image, &image, &classify)?;
+    finish(&map.image, w, h, map.resolution, map.origin, occupied)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Images
+
+const PNG_SIGNATURE: &[u8] = b"\x89PNG\r\n\x1a\n";
+
+/// Decodes a PGM or PNG into `(width, height, occupied)` in grid order (`iy` up);
+/// `is_wall` gets each pixel's grey value on a 0–255 scale.
+fn decode_image(
+    path: &Path,
+    bytes: &[u8],
+    is_wall: &dyn Fn(f64) -> bool,
+) -> Result<(usize, usize, Vec<bool>)> {
+    if bytes.starts_with(PNG_SIGNATURE) {
+        return decode_png(path, bytes, is_wall);
+    }
+    match bytes {
+        [b'P', b'2' | b'5', ..] => decode_pgm(path, bytes, is_wall),
+        [b'P', d @ b'1'..=b'7', ..] => Err(map_err(
+            path,
+            format!(
+                "unsupported Netpbm type P{}: only greyscale PGM (P2, P5) is supported",
+                char::from(*d)
+            ),
+        )),
+        _ => {
+            let head: Vec<String> = bytes.iter().take(4).map(|b| format!("{b:02x}")).collect();
+            Err(map_err(
+                path,
+                format!(
+                    "bad magic: not a PGM (P2/P5) or PNG image (starts with bytes {})",
+                    head.join(" ")
+                ),
+            ))
+        }
+    }
+}
+
+/// Checks image dimensions before anything is allocated.
+fn check_size(path: &Path, w: usize, h: usize) -> Result<usize> {
+    if w == 0 || h == 0 {
+        return Err(map_err(path, format!("zero-size image ({w}×{h} pixels)")));
+    }
+    match w.checked_mul(h) {
+        Some(n) if n <= MAX_CELLS => Ok(n),
+        _ => Err(map_err(
+            path,
+            format!("image of {w}×{h} pixels exceeds the limit of {MAX_CELLS} pixels"),
+        )),
+    }
+}
+
+/// A per-value lookup for 8-bit samples (and any `maxval`), so the classifier runs once per
+/// possible value, not once per pixel.
+fn lookup(maxval: u32, is_wall: &dyn Fn(f64) -> bool) -> Vec<bool> {
+    (0..=maxval).map(|v| is_wall(f64::from(v) * 255.0 / f64::from(maxval))).collect()
+}
+
+/// Reads header tokens of a PGM, skipping whitespace and `#` comments.
+struct PgmHeader<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> PgmHeader<'a> {
+    fn skip_space(&mut self) {
+        while let Some(&c) = self.bytes.get(self.pos) {
+            if c == b'#' {
+                while self.bytes.get(self.pos).is_some_and(|&c| c != b'\n' && c != b'\r') {
+                    self.pos += 1;
+                }
+            } else if c.is_ascii_whitespace() {
+                self.pos += 1;
+            } else {
+                break;
+            }
+        }
+    }
+
+    fn token(&mut self) -> Option<&'a [u8]> {
+        self.skip_space();
+        let start = self.pos;
+        while self.bytes.get(self.pos).is_some_and(|c| !c.is_ascii_whitespace() && *c != b'#') {
+            self.pos += 1;
+        }
+        (self.pos > start).then(|| &self.bytes[start..self.pos])
+    }
+}
+
+fn decode_pgm(
+    path: &Path,
+    bytes: &[u8],
+    is_wall: &dyn Fn(f64) -> bool,
+) -> Result<(usize, usize, Vec<bool>)> {
+    let ascii = bytes[1] == b'2';
+    let mut hdr = PgmHeader { bytes, pos: 2 };
+    if !hdr.bytes.get(2).is_some_and(|c| c.is_ascii_whitespace() || *c == b'#') {
+        return Err(map_err(path, "bad magic: expected whitespace after P2/P5"));
+    }
+    let mut field = |name: &str| -> Result<usize> {
+        let tok = hdr
+            .token()
+            .ok_or_else(|| map_err(path, format!("PGM header ends before the {name}")))?;
+        let text = String::from_utf8_lossy(tok);
+        text.parse::<usize>().map_err(|_| {
+            map_err(path, format!("PGM header: {name} `{text}` is not a valid number"))
+        })
+    };
+    let w = field("width")?;
+    let h = field("height")?;
+    let maxval = field("maxval")?;
+    let n = check_size(path, w, h)?;
+    let maxval = u16::try_from(maxval)
+        .ok()
+        .filter(|&m| m > 0)
+        .ok_or_else(|| map_err(path, format!("PGM maxval must be in 1..=65535, got {maxval}")))?;
+    let table = lookup(u32::from(maxval), is_wall);
+    let mut occupied = vec![true; n];
+    let mut put = |i: usize, v: u32| -> Result<()> {
+        let Some(&wall) = table.get(usize::try_from(v).unwrap_or(usize::MAX)) else {
+            return Err(map_err(path, format!("pixel value {v} exceeds maxval {maxval}")));
+        };
+        let (row, ix) = (i / w, i % w);
+        occupied[(h - 1 - row) * w + ix] = wall;
+        Ok(())
+    };
+    if ascii {
+        let mut count = 0;
+        while let Some(tok) = hdr.token() {
+            if count == n {
+                break;
+            }
+            let text = String::from_utf8_lossy(tok);
+            let v = text.parse::<u32>().map_err(|_| {
+                map_err(path, format!("non-numeric pixel value `{text}` (pixel {count})"))
+            })?;
+            put(count, v)?;
+            count += 1;
+        }
+        if count < n {
+            return Err(map_err(
+                path,
+                format!("truncated pixel data: expected {w}×{h} = {n} values, found {count}"),
+            ));
+        }
+    } else {
+        // Exactly one whitespace byte separates maxval from the raster.
+        let start = hdr.pos + 1;
+        let bpp = if maxval > 255 { 2 } else { 1 };
+        let need = n * bpp;
+        let data = bytes.get(start..).unwrap_or(&[]);
+        if data.len() < need {
+            return Err(map_err(
+                path,
+                format!(
+                    "truncated pixel data: expected {need} bytes for {w}×{h} pixels, found {}",
+                    data.len()
+                ),
+            ));
+        }
+        if bpp == 1 {
+            for (i, &v) in data[..need].iter().enumerate() {
+                put(i, u32::from(v))?;
+            }
+        } else {
+            for (i, v) in data[..need].chunks_exact(2).enumerate() {
+                put(i, u32::from(u16::from_be_bytes([v[0], v[1]])))?;
+            }
+        }
+    }
+    Ok((w, h, occupied))
+}
+
+fn decode_png(
+    path: &Path,
+    bytes: &[u8],
+    is_wall: &dyn Fn(f64) -> bool,
+) -> Result<(usize, usize, Vec<bool>)> {
+    let bad = |e: png::DecodingError| map_err(path, format!("invalid or truncated PNG: {e}"));
+    let mut decoder = png::Decoder::new(Cursor::new(bytes));
+    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+    let (w, h) = decoder.read_header_info().map_err(bad)?.size();
+    let w = usize::try_from(w).unwrap_or(usize::MAX);
+    let h = usize::try_from(h).unwrap_or(usize::MAX);
+    let n = check_size(path, w, h)?;
+    let mut reader = decoder.read_info().map_err(bad)?;
+    let (color, depth) = reader.output_color_type();
+    if depth != png::BitDepth::Eight {
+        return Err(map_err(path, format!("unsupported PNG bit depth {depth:?} after expansion")));
+    }
+    let channels = color.samples();
+    let table = lookup(255, is_wall);
+    let mut occupied = vec![true; n];
+    let mut put_row = |row: usize, data: &[u8]| -> Result<()> {
+        if data.len() < w * channels {
+            return Err(map_err(path, "truncated PNG row"));
+        }
+        let out = &mut occupied[(h - 1 - row) * w..(h - row) * w];
+        for (o, px) in out.iter_mut().zip(data.chunks_exact(channels)) {
+            // Grey (+ alpha) or the mean of R, G, B (+ alpha), like map_server.
+            let v = if channels >= 3 {
+                (u16::from(px[0]) + u16::from(px[1]) + u16::from(px[2])) / 3
+            } else {
+                u16::from(px[0])
+            };
+            *o = table[usize::from(v)];
+        }
+        Ok(())
+    };
+    if reader.info().interlaced {
+        let size = reader
+            .output_buffer_size()
+            .ok_or_else(|| map_err(path, "PNG output buffer does not fit in memory"))?;
+        let mut buf = vec![0; size];
+        let info = reader.next_frame(&mut buf).map_err(bad)?;
+        for row in 0..h {
+            put_row(row, &buf[row * info.line_size..(row + 1) * info.line_size])?;
+        }
+    } else {
+        for row in 0..h {
+            let data = reader
+                .next_row()
+                .map_err(bad)?
+                .ok_or_else(|| map_err(path, format!("truncated PNG: {row} of {h} rows")))?;
+            put_row(row, data.data())?;
+        }
+    }
+    Ok((w, h, occupied))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Export
+
+/// Grey value of free cells in exported images (as `map_saver` writes them).
+const FREE_GREY: u8 = 254;
+
+fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    std::fs::write(path, bytes).map_err(|source| CoreError::Io { path: path.to_path_buf(), source })
+}
+
+fn pgm_bytes(gt: &GroundTruth) -> Vec<u8> {
+    let spec = gt.spec();
+    let (w, h) = (spec.width(), spec.height());
+    let mut out = format!("P5\n# frontier-gym ground truth\n{w} {h}\n255\n").into_bytes();
+    out.reserve(w * h);
+    for row in 0..h {
+        let iy = h - 1 - row;
+        out.extend(
+            gt.occupied()[iy * w..(iy + 1) * w].iter().map(|&o| if o { 0 } else { FREE_GREY }),
+        );
+    }
+    out
+}
+
+/// Writes the ground truth as a binary 8-bit PGM, top row first: walls 0, free 254.
+pub fn save_pgm(gt: &GroundTruth, path: &Path) -> Result<()> {
+    write_file(path, &pgm_bytes(gt))
+}
+
+/// Writes a ROS `map_server` map: the YAML at `yaml_path` and the image next to it with the
+/// same name and extension `.pgm` (trinary, thresholds 0.65 / 0.196, resolution and origin
+/// from the grid). [`load_map_file`] on the YAML gives back the same ground truth.
+pub fn save_ros_map(gt: &GroundTruth, yaml_path: &Path) -> Result<()> {
+    let image = yaml_path.with_extension("pgm");
+    if image == yaml_path {
+        return Err(map_err(yaml_path, "the YAML path must not end in .pgm"));
+    }
+    let name = image
+        .file_name()
+        .and_then(|n| n.to_str())
+        .ok_or_else(|| map_err(yaml_path, "the file name is not valid UTF-8"))?;
+    let spec = gt.spec();
+    let [ox, oy] = spec.origin();
+    // `{}` prints the shortest decimal that parses back to the same f64.
+    let yaml = format!(
+        "# frontier-gym ground truth\nimage: '{}'\nresolution: {}\norigin: [{ox}, {oy}, 0.0]\n\
+         negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n",
+        name.replace('\'', "''"),
+        spec.resolution()
+    );
+    write_file(&image, &pgm_bytes(gt))?;
+    write_file(yaml_path, yaml.as_bytes())
+}
+
+#[cfg(test)]
+#[allow(clippy::float_cmp)] // resolutions and origins must round-trip exactly
+mod tests {
+    use super::*;
+
+    /// A fresh directory per test (tests run in parallel).
+    fn tmp(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("frontier_gym_world_{}_{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn message(e: &CoreError) -> &str {
+        match e {
+            CoreError::MapFile { message, .. } => message,
+            other => panic!("expected a MapFile error, got {other:?}"),
+        }
+    }
+
+    fn load_err(dir: &Path, name: &str, bytes: &[u8]) -> String {
+        let p = dir.join(name);
+        std::fs::write(&p, bytes).unwrap();
+        message(&load_map_file(&p, 0.1).unwrap_err()).to_string()
+    }
+
+    /// 4 × 3 with an L-shaped wall in the top-left and one wall cell at the bottom right.
+    fn asymmetric() -> GroundTruth {
+        let spec = GridSpec::new(4, 3, 0.05, [-1.5, 2.25]).unwrap();
+        let mut gt = GroundTruth::filled(spec, false);
+        gt.set_occupied(0, 2, true);
+        gt.set_occupied(1, 2, true);
+        gt.set_occupied(0, 1, true);
+        gt.set_occupied(3, 0, true);
+        gt
+    }
+
+    #[test]
+    fn ros_map_round_trips_with_the_y_flip() {
+        let dir = tmp("roundtrip");
+        let gt = asymmetric();
+        let yaml = dir.join("office.yaml");
+        save_ros_map(&gt, &yaml).unwrap();
+        let back = load_map_file(&yaml, 99.0).unwrap();
+        assert_eq!(back, gt);
+        assert!(back.is_occupied(0, 2) && back.is_occupied(0, 1) && back.is_occupied(3, 0));
+        assert!(!back.is_occupied(3, 2) && !back.is_occupied(0, 0));
+        // The image's first row is the top of the map.
+        let pgm = std::fs::read(dir.join("office.pgm")).unwrap();
+        let raster = &pgm[pgm.len() - 12..];
+        assert_eq!(raster, [0, 0, 254, 254, 0, 254, 254, 254, 254, 254, 254, 0]);
+        // The bare image loads at the caller's resolution with the origin at 0.
+        let bare = load_map_file(&dir.join("office.pgm"), 0.05).unwrap();
+        assert_eq!(bare.occupied(), gt.occupied());
+        assert_eq!(bare.spec().origin(), [0.0, 0.0]);
+        save_pgm(&gt, &dir.join("plain.pgm")).unwrap();
+        assert_eq!(std::fs::read(dir.join("plain.pgm")).unwrap(), pgm);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn generated_world_round_trips() {
+        let dir = tmp("generated");
+        let spec = GridSpec::new(120, 90, 0.1, [3.0, -4.5]).unwrap();
+        let gt = crate::world::rooms(spec, &crate::world::RoomsParams::default(), 4).unwrap();
+        save_ros_map(&gt, &dir.join("w.yml")).unwrap();
+        assert_eq!(load_map_file(&dir.join("w.yml"), 1.0).unwrap(), gt);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn pgm_ascii_binary_and_16_bit() {
+        let dir = tmp("pgm");
+        // Top row: wall, free, free; bottom row: free, free, wall (iy up).
+        let p2 = b"P2\n# a comment\n3 2 # trailing\n255\n0 255 200\n# mid\n130 255 127\n";
+        let p = dir.join("a.pgm");
+        std::fs::write(&p, p2).unwrap();
+        let gt = load_map_file(&p, 0.5).unwrap();
+        assert_eq!(gt.occupied(), [false, false, true, true, false, false]);
+        assert_eq!(gt.spec().resolution(), 0.5);
+        let mut p5 = b"P5 3 2\n#c\n255\n".to_vec();
+        p5.extend([0, 255, 200, 130, 255, 127]);
+        let p = dir.join("b.bin");
+        std::fs::write(&p, &p5).unwrap();
+        assert_eq!(load_map_file(&p, 0.5).unwrap().occupied(), gt.occupied());
+        let mut p16 = b"P5\n3 2\n65535\n".to_vec();
+        for v in [0u16, 65535, 50000, 33000, 65535, 32000] {
+            p16.extend(v.to_be_bytes());
+        }
+        let p = dir.join("c.pgm");
+        std::fs::write(&p, &p16).unwrap();
+        assert_eq!(load_map_file(&p, 0.5).unwrap().occupied(), gt.occupied());
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    fn png_bytes(
+        w: u32,
+        h: u32,
+        color: png::ColorType,
+        depth: png::BitDepth,
+        data: &[u8],
+    ) -> Vec<u8> {
+        png_bytes_with(w, h, color, depth, data, None)
+    }
+
+    fn png_bytes_with(
+        w: u32,
+        h: u32,
+        color: png::ColorType,
+        depth: png::BitDepth,
+        data: &[u8],
+        palette: Option<&[u8]>,
+    ) -> Vec<u8> {
+        let mut out = Vec::new();
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(color);
+        enc.set_depth(depth);
+        if let Some(p) = palette {
+            enc.set_palette(p.to_vec());
+        }
+        let mut wr = enc.write_header().unwrap();
+        wr.write_image_data(data).unwrap();
+        wr.finish().unwrap();
+        out
+    }
+
+    #[test]
+    fn png_colour_types_become_luminance() {
+        use png::{BitDepth, ColorType};
+        let dir = tmp("png");
+        // 2 × 1: left dark (wall), right light (free).
+        let expect = [true, false];
+        let cases: Vec<(&str, Vec<u8>)> = vec![
+            ("grey", png_bytes(2, 1, ColorType::Grayscale, BitDepth::Eight, &[10, 240])),
+            ("grey1", png_bytes(2, 1, ColorType::Grayscale, BitDepth::One, &[0b0100_0000])),
+            ("grey16", png_bytes(2, 1, ColorType::Grayscale, BitDepth::Sixteen, &[0, 0, 255, 255])),
+            (
+                "greya",
+                png_bytes(2, 1, ColorType::GrayscaleAlpha, BitDepth::Eight, &[10, 0, 240, 255]),
+            ),
+            ("rgb", png_bytes(2, 1, ColorType::Rgb, BitDepth::Eight, &[255, 0, 0, 200, 200, 100])),
+            (
+                "rgba",
+                png_bytes(
+                    2,
+                    1,
+                    ColorType::Rgba,
+                    BitDepth::Eight,
+                    &[0, 0, 0, 255, 255, 255, 255, 0],
+                ),
+            ),
+            (
+                "palette",
+                png_bytes_with(
+                    2,
+                    1,
+                    ColorType::Indexed,
+                    BitDepth::Eight,
+                    &[1, 0],
+                    Some(&[250, 250, 250, 5, 5, 5]),
+                ),
+            ),
+        ];
+        for (name, bytes) in cases {
+            let p = dir.join(format!("{name}.png"));
+            std::fs::write(&p, &bytes).unwrap();
+            let gt = load_map_file(&p, 0.1).unwrap();
+            assert_eq!(gt.occupied(), expect, "{name}");
+        }
+        // Rows flip: a 1 × 2 image with a dark top pixel has its wall at iy = 1.
+        let p = dir.join("tall.png");
+        std::fs::write(&p, png_bytes(1, 2, ColorType::Grayscale, BitDepth::Eight, &[0, 255]))
+            .unwrap();
+        assert_eq!(load_map_file(&p, 0.1).unwrap().occupied(), [false, true]);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn ros_yaml_semantics() {
+        let dir = tmp("yaml");
+        let mut p2 = b"P2 4 1 255\n0 100 220 255\n".to_vec();
+        std::fs::write(dir.join("m.pgm"), &p2).unwrap();
+        let write = |name: &str, text: &str| {
+            let p = dir.join(name);
+            std::fs::write(&p, text).unwrap();
+            p
+        };
+        let base = "image: m.pgm  # relative\nresolution: 0.25\norigin: [-2.0, 1.5, 0.0]\n\
+                    occupied_thresh: 0.65\nfree_thresh: 0.196\nextra_key: ignored\n";
+        let p = write("a.yaml", &format!("{base}negate: 0\n"));
+        let gt = load_map_file(&p, 1.0).unwrap();
+        // p = (255 - v) / 255: 1.0, 0.61, 0.14, 0.0 → wall, unknown (wall), free, free.
+        assert_eq!(gt.occupied(), [true, true, false, false]);
+        assert_eq!((gt.spec().resolution(), gt.spec().origin()), (0.25, [-2.0, 1.5]));
+        let p = write("b.yaml", &format!("{base}negate: 1\nmode: scale\n"));
+        assert_eq!(load_map_file(&p, 1.0).unwrap().occupied(), [false, true, true, true]);
+        p2 = b"P2 4 1 255\n0 10 50 255\n".to_vec();
+        std::fs::write(dir.join("r.pgm"), &p2).unwrap();
+        let p =
+            write("c.yaml", &format!("{}negate: 0\nmode: raw\n", base.replace("m.pgm", "'r.pgm'")));
+        // raw: p = v / 100 → 0, 0.1 free; 0.5 wall; 255 unknown (wall).
+        assert_eq!(load_map_file(&p, 1.0).unwrap().occupied(), [false, false, true, true]);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn yaml_errors_name_the_problem() {
+        let dir = tmp("yaml_err");
+        std::fs::write(dir.join("m.pgm"), b"P2 2 1 255\n0 255\n").unwrap();
+        let good = "image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n\
+                    occupied_thresh: 0.65\nfree_thresh: 0.196\n";
+        assert!(load_err_ok(&dir, "ok.yaml", good));
+        let cases = [
+            (good.replace("resolution: 0.05\n", ""), "missing required key `resolution`"),
+            (good.replace("negate: 0\n", ""), "missing required key `negate`"),
+            (good.replace("0.05", "fast"), "`resolution`: expected a number, got `fast`"),
+            (good.replace("0.05", "-1"), "must be positive"),
+            (good.replace("[0, 0, 0]", "[0, 0, 0.5]"), "yaw 0.5 is not supported"),
+            (good.replace("[0, 0, 0]", "[0, 0"), "does not end with `]`"),
+            (good.replace("[0, 0, 0]", "[0]"), "got 1 items"),
+            (good.replace("negate: 0", "negate: 2"), "`negate` must be 0 or 1"),
+            (good.replace("0.196", "0.9"), "free_thresh ≤ occupied_thresh"),
+            (format!("{good}mode: fancy\n"), "must be trinary, scale or raw"),
+            (format!("{good}  nested: 1\n"), "line 7: indented"),
+            (format!("{good}just text\n"), "line 7: expected `key: value`"),
+            (format!("{good}image: x.pgm\n"), "line 7: duplicate key `image`"),
+            (good.replace("m.pgm", "'m.pgm"), "unterminated quote"),
+        ];
+        for (i, (text, want)) in cases.iter().enumerate() {
+            let got = load_err(&dir, &format!("e{i}.yaml"), text.as_bytes());
+            assert!(got.contains(want), "case {i}: `{got}` lacks `{want}`");
+        }
+        let missing = good.replace("m.pgm", "nope.pgm");
+        let p = dir.join("missing.yaml");
+        std::fs::write(&p, missing).unwrap();
+        match load_map_file(&p, 1.0).unwrap_err() {
+            CoreError::NotFound { what } => assert!(what.contains("nope.pgm"), "{what}"),
+            other => panic!("{other:?}"),
+        }
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    fn load_err_ok(dir: &Path, name: &str, text: &str) -> bool {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        load_map_file(&p, 1.0).is_ok()
+    }
+
+    #[test]
+    fn malformed_images_are_clear_errors() {
+        let dir = tmp("bad");
+        let big = b"P5 10000 10000 255\n\0\0".to_vec();
+        let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+            ("empty.pgm", vec![], "file is empty"),
+            ("magic.pgm", b"GIF89a....".to_vec(), "bad magic"),
+            ("p6.pgm", b"P6 1 1 255\n\0\0\0".to_vec(), "unsupported Netpbm type P6"),
+            ("zero.pgm", b"P5 0 4 255\n".to_vec(), "zero-size image (0×4 pixels)"),
+            ("huge.pgm", big, "exceeds the limit"),
+            ("overflow.pgm", b"P5 99999999999999999999999 2 255\n".to_vec(), "width `9999"),
+            ("word.pgm", b"P2 3 x 255\n".to_vec(), "height `x` is not a valid number"),
+            ("short.pgm", b"P2 3 2\n".to_vec(), "ends before the maxval"),
+            ("maxval.pgm", b"P5 1 1 70000\n\0".to_vec(), "maxval must be in 1..=65535"),
+            ("trunc5.pgm", b"P5 3 2 255\n\0\0\0".to_vec(), "truncated pixel data: expected 6"),
+            ("trunc2.pgm", b"P2 3 2 255\n1 2 3 4".to_vec(), "found 4"),
+            ("nan.pgm", b"P2 2 1 255\n1 zz".to_vec(), "non-numeric pixel value `zz`"),
+            ("range.pgm", b"P2 2 1 100\n1 200".to_vec(), "pixel value 200 exceeds maxval 100"),
+            ("walls.pgm", b"P2 2 1 255\n0 0".to_vec(), "no free cell"),
+            ("bad.png", PNG_SIGNATURE.iter().copied().chain(*b"garbage").collect(), "PNG"),
+        ];
+        for (name, bytes, want) in cases {
+            let got = load_err(&dir, name, &bytes);
+            assert!(got.contains(want), "{name}: `{got}` lacks `{want}`");
+        }
+        // A PNG cut in the middle of its pixel data.
+        let noise: Vec<u8> =
+            (0..64 * 64 * 3u32).map(|i| u8::try_from(i * 7919 % 251).unwrap()).collect();
+        let full = png_bytes(64, 64, png::ColorType::Rgb, png::BitDepth::Eight, &noise);
+        let got = load_err(&dir, "cut.png", &full[..full.len() / 2]);
+        assert!(got.contains("PNG"), "{got}");
+        // Sparse 65 MiB file: rejected by size before reading.
+        let p = dir.join("large.pgm");
+        std::fs::File::create(&p).unwrap().set_len(MAX_MAP_FILE_BYTES + 1).unwrap();
+        let got = message(&load_map_file(&p, 0.1).unwrap_err()).to_string();
+        assert!(got.contains("over the limit"), "{got}");
+        // Missing file and bad default resolution.
+        match load_map_file(&dir.join("absent.png"), 0.1).unwrap_err() {
+            CoreError::NotFound { what } => assert!(what.contains("absent.png"), "{what}"),
+            other => panic!("{other:?}"),
+        }
+        let p = dir.join("ok.pgm");
+        std::fs::write(&p, b"P2 1 1 255 255").unwrap();
+        assert!(matches!(load_map_file(&p, 0.0), Err(CoreError::Config { .. })));
+        assert!(matches!(load_map_file(&dir, 0.1), Err(CoreError::MapFile { .. })), "a directory");
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}

@@ -1,0 +1,67 @@
+"""frontier-gym: fast exploration environments with probabilistic maps and real-time frontiers.
+
+The whole step (rapier2d robots, 2D lidar, log-odds mapping, frontier detection, information-gain
+reward) runs in Rust; this package exposes it as Gymnasium environments::
+
+    import frontier_gym
+    env = frontier_gym.make("office", lidar={"beams": 180})
+    obs, info = env.reset(seed=0)
+
+Registered ids (after ``import frontier_gym``): ``frontier_gym/Explore-v0`` (any scenario via
+``config=``) and one id per shipped scenario, e.g. ``frontier_gym/Office-v0``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium
+
+from frontier_gym import _core
+from frontier_gym._core import (
+    ActionError,
+    ConfigError,
+    MapFileError,
+    Simulator,
+    StateError,
+    builtin_scenarios,
+    scenario_text,
+    validate_config,
+)
+from frontier_gym.env import ExploreEnv
+
+__version__: str = _core.__version__
+
+__all__ = [
+    "ActionError",
+    "ConfigError",
+    "ExploreEnv",
+    "MapFileError",
+    "Simulator",
+    "StateError",
+    "builtin_scenarios",
+    "make",
+    "scenario_text",
+    "validate_config",
+]
+
+
+def make(config: str = "office", *, render_mode: str | None = None, **overrides: Any) -> ExploreEnv:
+    """An :class:`ExploreEnv` for a shipped scenario name or a path to a TOML file.
+
+    ``overrides`` are nested dicts named after the scenario's TOML tables, validated like the
+    file: ``make("office", lidar={"beams": 180}, episode={"max_steps": 500})``.
+    """
+    return ExploreEnv(config, render_mode=render_mode, **overrides)
+
+
+def _scenario_id(name: str) -> str:
+    return "frontier_gym/" + "".join(part.capitalize() for part in name.split("_")) + "-v0"
+
+
+SCENARIO_IDS: dict[str, str] = {name: _scenario_id(name) for name in builtin_scenarios()}
+"""Registered Gymnasium id of each shipped scenario."""
+
+gymnasium.register(id="frontier_gym/Explore-v0", entry_point="frontier_gym.env:ExploreEnv")
+for _name, _id in SCENARIO_IDS.items():
+    gymnasium.register(id=_id, entry_point="frontier_gym.env:ExploreEnv", kwargs={"config": _name})

@@ -1,0 +1,112 @@
+"""The ``frontier-gym`` command line: ``demo`` and ``bench``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    import frontier_gym
+    from frontier_gym._core import save_png
+    from frontier_gym.agents import NearestFrontier
+
+    overrides = {"episode": {"max_steps": args.steps}} if args.steps else {}
+    env = frontier_gym.make(args.scenario, render_mode="rgb_array", show_truth=args.show_truth, **overrides)
+    policy = NearestFrontier(env)
+    obs, info = env.reset(seed=args.seed)
+    h0 = info["entropy"]
+    total_reward = 0.0
+    steps = 0
+    detector_time = 0.0
+    start = time.perf_counter()
+    with tqdm(total=env.sim.max_steps, unit="step", desc=f"{env.sim.name} seed {args.seed}", disable=args.quiet) as bar:
+        terminated = truncated = False
+        while not (terminated or truncated):
+            obs, reward, terminated, truncated, info = env.step(policy.act(obs))
+            total_reward += reward
+            steps += 1
+            detector_time += info["timings"]["frontier"]
+            bar.update(1)
+            bar.set_postfix(explored=f"{info['explored_fraction']:.1%}", frontiers=info["frontier_clusters"])
+    wall = time.perf_counter() - start
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    save_png(out, env.render())
+    cell_area = env.sim.resolution**2
+    summary = {
+        "scenario": env.sim.name,
+        "seed": args.seed,
+        "steps": steps,
+        "end": "terminated" if terminated else "truncated",
+        "explored_fraction": round(info["explored_fraction"], 4),
+        "information_gain_m2": round(total_reward, 3),
+        "entropy_drop_m2": round((h0 - info["entropy"]) * cell_area, 3),
+        "path_length_m": round(info["path_length"], 2),
+        "collisions": info["total_collisions"],
+        "frontier_clusters_left": info["frontier_clusters"],
+        "detector": env.sim.detector,
+        "mean_detector_ms": round(1e3 * detector_time / max(steps, 1), 3),
+        "steps_per_second": round(steps / wall, 1),
+        "map_png": str(out),
+    }
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        width = max(len(k) for k in summary)
+        for k, v in summary.items():
+            print(f"{k:<{width}}  {v}")
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from frontier_gym.bench import run_step_benchmark
+
+    run_step_benchmark(
+        scenarios=args.scenario or ["office"],
+        steps=args.steps,
+        repeats=args.repeats,
+        json_path=args.json,
+    )
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``frontier-gym``."""
+    parser = argparse.ArgumentParser(prog="frontier-gym", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    demo = sub.add_parser("demo", help="run one episode with the nearest-frontier baseline and save the map")
+    demo.add_argument("--scenario", default="office", help="shipped scenario name or path to a TOML file (default: office)")
+    demo.add_argument("--seed", type=int, default=0)
+    demo.add_argument("--steps", type=int, default=0, help="step budget (default: the scenario's episode.max_steps)")
+    demo.add_argument("--out", default="frontier_gym_demo.png", help="PNG of the final map")
+    demo.add_argument("--show-truth", action="store_true", help="draw unseen walls too")
+    demo.add_argument("--json", action="store_true", help="print the summary as JSON")
+    demo.add_argument("--quiet", action="store_true", help="no progress bar")
+    demo.set_defaults(func=_demo)
+
+    bench = sub.add_parser("bench", help="measure env.step against the Rust step and the traversal floor")
+    bench.add_argument("--scenario", action="append", help="scenario(s) to measure (default: office)")
+    bench.add_argument("--steps", type=int, default=300, help="steps per measured episode")
+    bench.add_argument("--repeats", type=int, default=5, help="repetitions; medians are reported")
+    bench.add_argument("--json", default=None, help="also write the results to this JSON file")
+    bench.set_defaults(func=_bench)
+
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (ValueError, FileNotFoundError, RuntimeError) as e:
+        print(f"frontier-gym: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,203 @@
+"""The single-robot exploration environment."""
+
+from __future__ import annotations
+
+from typing import Any, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from frontier_gym._core import ActionError, ConfigError, Simulator
+
+ObsType = dict[str, np.ndarray]
+
+
+class ExploreEnv(gym.Env[ObsType, Any]):
+    """Explore an unknown 2D world with one lidar robot; reward is the information gained.
+
+    ## Description
+
+    A disc robot with differential drive and a 2D lidar explores a world it has never seen
+    (rooms and corridors, caves, an open field, or a map file). Every step the lidar's beams
+    update a log-odds occupancy map; frontiers (unknown cells next to known free space) are
+    detected in real time and grouped into clusters. Everything the agent sees comes from this
+    belief map, never from the ground truth.
+
+    ## Action Space
+
+    ``action.mode = "velocity"`` (default): ``Box(-1, 1, (2,), float32)``, the forward speed and
+    the turn rate as fractions of ``robot.max_linear_speed`` and ``robot.max_angular_speed``.
+    Values outside [-1, 1] are clipped; NaN or a wrong shape raises :class:`ActionError`.
+
+    ``action.mode = "discrete"``: ``Discrete(5)``: 0 forward, 1 forward-left, 2 forward-right,
+    3 turn left in place, 4 turn right in place.
+
+    ## Observation Space
+
+    A ``Dict``:
+
+    - ``map``: ``uint8 (5, S, S)``, an ego-centric crop of the belief map centred on the robot
+      (axis 1 south → north, axis 2 west → east), each pixel a block of
+      ``observation.crop_resolution`` metres. Channels: free fraction, occupied, unknown
+      fraction, frontier, robots. Off the map reads as occupied.
+    - ``global_map``: ``uint8 (5, G, G)``, the whole map downsampled, same channels.
+    - ``frontiers``: ``float32 (K, 8)``, one row per frontier cluster, nearest first:
+      ``valid, goal_dx, goal_dy, goal_distance, length, gain, centroid_dx, centroid_dy``
+      (robot frame, divided by the lidar range R; gain divided by πR²), zero rows after the last.
+    - ``state``: ``float32 (8,)``: ``cos θ, sin θ, v, ω, x, y, collided, elapsed``.
+
+    ## Rewards
+
+    The information gain of the step: the drop of the map's entropy, in m² of certainty (bits ×
+    cell area, so the scale does not depend on the resolution). Optional penalties, off by
+    default: ``reward.collision_penalty`` per step in contact, ``reward.time_penalty`` per step.
+    The rewards of an episode sum to the entropy removed since ``reset``.
+
+    ## Starting State
+
+    A pose drawn uniformly among free poses with ``robot.spawn_clearance`` (or the configured
+    pose); the first scan is taken at reset, so the first observation already shows a map.
+
+    ## Episode End
+
+    Terminated when no frontier cluster is left or the known fraction of the explorable area
+    (free space reachable from the spawn) reaches ``episode.explored_threshold``. Truncated after
+    ``episode.max_steps``. Stepping a finished episode raises :class:`StateError`.
+
+    ## Arguments
+
+    ``ExploreEnv(config="office", render_mode=None, show_truth=False, **overrides)``:
+    ``config`` is a shipped scenario (``frontier_gym.builtin_scenarios()``) or a path to a TOML
+    file; ``overrides`` are nested dicts named after its tables, e.g. ``lidar={"beams": 180}``.
+    ``render_mode="rgb_array"`` renders the belief map, frontiers, lidar and robot;
+    ``show_truth`` also draws the walls not seen yet.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        config: str = "office",
+        render_mode: str | None = None,
+        show_truth: bool = False,
+        **overrides: Any,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
+            )
+        self._args = (str(config), dict(overrides))
+        self._sim = Simulator(str(config), overrides or None)
+        if self._sim.num_robots != 1:
+            raise ConfigError(
+                f"invalid config field `robot.count`: ExploreEnv drives one robot, got "
+                f"{self._sim.num_robots}; use frontier_gym.parallel_env for several"
+            )
+        self.render_mode = render_mode
+        self.show_truth = bool(show_truth)
+        shape = self._sim.observation_shape()
+        k = shape["frontiers"][0]
+        self.observation_space = spaces.Dict(
+            {
+                "map": spaces.Box(0, 255, shape["map"], np.uint8),
+                "global_map": spaces.Box(0, 255, shape["global_map"], np.uint8),
+                "frontiers": spaces.Box(-100.0, 100.0, (k, shape["frontiers"][1]), np.float32),
+                "state": spaces.Box(-1.0, 1.0, shape["state"], np.float32),
+            }
+        )
+        self._discrete = self._sim.action_mode == "discrete"
+        if self._discrete:
+            self.action_space = spaces.Discrete(len(self._sim.discrete_actions))
+        else:
+            self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+
+    # -- Gymnasium API ---------------------------------------------------------------------
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[ObsType, dict[str, Any]]:
+        super().reset(seed=seed)
+        if seed is not None:
+            if not 0 <= int(seed) < 2**64:
+                raise ValueError(f"seed must be in [0, 2**64), got {seed}")
+            episode_seed = int(seed)
+        else:
+            episode_seed = int(self.np_random.integers(0, 2**63))
+        self._sim.reset(episode_seed)
+        return self._sim.observe(0), self._sim.info()
+
+    def step(self, action: Any) -> tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]:
+        if self._discrete:
+            reward, terminated, truncated, info = self._sim.step_discrete(self._discrete_action(action))
+        else:
+            reward, terminated, truncated, info = self._sim.step_velocity(self._velocity_action(action))
+        return self._sim.observe(0), float(reward), terminated, truncated, info
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode == "rgb_array":
+            return self._sim.render(show_truth=self.show_truth)
+        return None
+
+    def _velocity_action(self, action: Any) -> np.ndarray:
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError) as e:
+            raise ActionError(f"velocity action must be two numbers in [-1, 1], got {action!r}") from e
+        if a.shape != (2,):
+            raise ActionError(f"velocity action must have shape (2,), got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ActionError(f"velocity action must be finite, got {a.tolist()}")
+        return a.reshape(1, 2)
+
+    def _discrete_action(self, action: Any) -> np.ndarray:
+        a = np.asarray(action)
+        if a.shape != () or not (np.issubdtype(a.dtype, np.integer) or a.dtype == np.bool_):
+            raise ActionError(
+                f"discrete action must be an integer in [0, {self.action_space.n}), got {action!r}"
+            )
+        return a.astype(np.int64).reshape(1)
+
+    # -- read access -----------------------------------------------------------------------
+
+    @property
+    def sim(self) -> Simulator:
+        """The Rust simulator (read access to maps, frontiers, poses, scans)."""
+        return self._sim
+
+    def belief_logodds(self) -> np.ndarray:
+        """int16 ``(H, W)`` log-odds in 1/128 nat, -32768 = unknown; axis 0 is y (south → north)."""
+        return self._sim.belief_logodds()
+
+    def belief_probability(self) -> np.ndarray:
+        """float32 ``(H, W)`` occupancy probability, 0.5 for unknown cells."""
+        return self._sim.belief_probability()
+
+    def cell_states(self) -> np.ndarray:
+        """uint8 ``(H, W)``: 0 unknown, 1 free, 2 occupied, 3 uncertain."""
+        return self._sim.cell_states()
+
+    def ground_truth(self) -> np.ndarray:
+        """bool ``(H, W)`` true occupancy of the current world."""
+        return self._sim.ground_truth()
+
+    def frontier_cells(self) -> np.ndarray:
+        """int64 ``(n, 2)`` frontier cells ``[ix, iy]``."""
+        return self._sim.frontier_cells()
+
+    def frontier_clusters(self) -> list[dict[str, Any]]:
+        """Frontier clusters with ``cells``, ``length``, ``centroid``, ``goal``, ``gain``."""
+        return self._sim.frontier_clusters()
+
+    def robot_pose(self) -> np.ndarray:
+        """float64 ``(3,)``: x, y (m), theta (rad)."""
+        return self._sim.poses()[0]
+
+    # -- pickling: rebuilt from its arguments (a fresh environment, reset it) ---------------
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"args": self._args, "render_mode": self.render_mode, "show_truth": self.show_truth}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        config, overrides = state["args"]
+        self.__init__(config, render_mode=state["render_mode"], show_truth=state["show_truth"], **overrides)

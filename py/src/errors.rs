@@ -1,0 +1,66 @@
+//! One mapping from core errors to Python exceptions, each kind its own class.
+
+use env_core::CoreError;
+use pyo3::create_exception;
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::PyErr;
+
+create_exception!(
+    _core,
+    ConfigError,
+    PyValueError,
+    "A scenario value is unknown, missing or out of range; the message names the field."
+);
+create_exception!(_core, MapFileError, PyValueError, "A map file is malformed, empty or too large.");
+create_exception!(
+    _core,
+    ActionError,
+    PyValueError,
+    "An action has the wrong shape, a non-finite value or an out-of-range index."
+);
+create_exception!(
+    _core,
+    StateError,
+    PyRuntimeError,
+    "The call is not allowed now, e.g. step() before reset() or after the episode ended."
+);
+
+/// Core errors as Python exceptions (orphan rule: a wrapper, converted with `?`).
+pub struct Error(pub CoreError);
+
+impl From<CoreError> for Error {
+    fn from(e: CoreError) -> Self {
+        Self(e)
+    }
+}
+
+impl From<Error> for PyErr {
+    fn from(Error(e): Error) -> Self {
+        let msg = e.to_string();
+        match e {
+            CoreError::Config { .. } | CoreError::ConfigSyntax { .. } => ConfigError::new_err(msg),
+            CoreError::MapFile { .. } => MapFileError::new_err(msg),
+            CoreError::Action(_) => ActionError::new_err(msg),
+            CoreError::State(_) => StateError::new_err(msg),
+            CoreError::NotFound { .. } => PyFileNotFoundError::new_err(msg),
+            CoreError::Io { .. } => PyOSError::new_err(msg),
+        }
+    }
+}
+
+/// Run `f`, turning a Rust panic into a `RuntimeError` instead of aborting or poisoning Python.
+pub fn guard<T>(f: impl FnOnce() -> Result<T, CoreError>) -> Result<T, PyErr> {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
+        Ok(r) => r.map_err(|e| Error(e).into()),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_owned())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".to_owned());
+            Err(PyRuntimeError::new_err(format!(
+                "internal error in the simulator: {what}; the environment must be reset"
+            )))
+        }
+    }
+}

@@ -1,0 +1,435 @@
+//! Python bindings of frontier-gym: the compiled module `frontier_gym._core`.
+//!
+//! Thin on purpose: every class holds its Rust value in an `inner` field and only converts and
+//! validates; the simulation lives in `env_core`, the policies in `agents`.
+
+mod convert;
+mod errors;
+
+use env_core::render::{Image, RenderOptions};
+use env_core::sim::{Action, Observation, StepInfo};
+use env_core::{Config, Sim};
+use numpy::ndarray::Array;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray3, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use errors::{guard, ActionError, ConfigError, Error, MapFileError, StateError};
+
+fn load_config(config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Config> {
+    let table = overrides.map(|d| convert::dict_to_table(d, "")).transpose()?;
+    Ok(Config::load(config, table).map_err(Error)?)
+}
+
+fn grid<'py, T: numpy::Element>(py: Python<'py>, h: usize, w: usize, v: Vec<T>) -> Bound<'py, PyArray2<T>> {
+    // The vector is built with exactly h·w elements by every caller.
+    Array::from_shape_vec((h, w), v).map_or_else(|_| PyArray2::zeros(py, [h, w], false), |a| a.into_pyarray(py))
+}
+
+/// One environment's simulator: world, robots, belief map, frontiers.
+///
+/// Arrays of cells have shape `(height, width)`: axis 0 is `iy` (south → north), axis 1 is
+/// `ix` (west → east); images from `render` are flipped so that north is up.
+#[pyclass(module = "frontier_gym._core", name = "Simulator")]
+pub struct PySim {
+    inner: Sim,
+    obs: Observation,
+}
+
+#[pymethods]
+impl PySim {
+    /// `config`: a shipped scenario name or a path to a TOML file; `overrides`: nested dicts
+    /// named after the TOML tables.
+    #[new]
+    #[pyo3(signature = (config = "office", overrides = None))]
+    fn new(py: Python<'_>, config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let config = load_config(config, overrides)?;
+        let inner = py.detach(|| guard(|| Sim::new(config)))?;
+        Ok(Self { inner, obs: Observation::default() })
+    }
+
+    /// Start an episode from `seed`.
+    fn reset(&mut self, py: Python<'_>, seed: u64) -> PyResult<()> {
+        let inner = &mut self.inner;
+        py.detach(|| guard(|| inner.reset(seed)))
+    }
+
+    /// Step with velocity actions, shape `(robots, 2)` float64 in [-1, 1].
+    /// Returns `(reward, terminated, truncated, info)`.
+    fn step_velocity<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: numpy::PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
+        let shape = actions.shape();
+        if shape[1] != 2 {
+            return Err(ActionError::new_err(format!(
+                "velocity actions must have shape (robots, 2), got {shape:?}"
+            )));
+        }
+        let a = actions.as_array();
+        let acts: Vec<Action> = a.rows().into_iter().map(|r| Action::Velocity([r[0], r[1]])).collect();
+        self.step(py, &acts)
+    }
+
+    /// Step with discrete actions, shape `(robots,)` int64.
+    fn step_discrete<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: numpy::PyReadonlyArray1<'py, i64>,
+    ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
+        let acts: Vec<Action> = actions.as_array().iter().map(|&i| Action::Discrete(i)).collect();
+        self.step(py, &acts)
+    }
+
+    /// Observation of `robot`: dict of fresh arrays `map`, `global_map`, `frontiers`, `state`.
+    #[pyo3(signature = (robot = 0))]
+    fn observe<'py>(&mut self, py: Python<'py>, robot: usize) -> PyResult<Bound<'py, PyDict>> {
+        self.check_robot(robot)?;
+        self.inner.observe(robot, &mut self.obs);
+        let s = self.inner.observation_shape();
+        let d = PyDict::new(py);
+        let map = Array::from_shape_vec(s.map, std::mem::take(&mut self.obs.map)).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let global = Array::from_shape_vec(s.global_map, std::mem::take(&mut self.obs.global_map))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let frontiers = Array::from_shape_vec(s.frontiers, std::mem::take(&mut self.obs.frontiers))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        d.set_item("map", map.into_pyarray(py))?;
+        d.set_item("global_map", global.into_pyarray(py))?;
+        d.set_item("frontiers", frontiers.into_pyarray(py))?;
+        d.set_item("state", std::mem::take(&mut self.obs.state).into_pyarray(py))?;
+        Ok(d)
+    }
+
+    /// Shapes of the observation arrays, as a dict of tuples.
+    fn observation_shape<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.inner.observation_shape();
+        let d = PyDict::new(py);
+        d.set_item("map", (s.map[0], s.map[1], s.map[2]))?;
+        d.set_item("global_map", (s.global_map[0], s.global_map[1], s.global_map[2]))?;
+        d.set_item("frontiers", (s.frontiers[0], s.frontiers[1]))?;
+        d.set_item("state", (s.state,))?;
+        Ok(d)
+    }
+
+    /// Info of the last reset or step (same keys as `step` returns).
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        info_dict(py, self.inner.info())
+    }
+
+    /// Log-odds per cell, int16 `(height, width)`, in units of 1/128 nat; -32768 = unknown.
+    fn belief_logodds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i16>> {
+        let s = self.inner.belief().spec();
+        grid(py, s.height(), s.width(), self.inner.belief().logodds().to_vec())
+    }
+
+    /// Occupancy probability per cell, float32 `(height, width)`; 0.5 for unknown cells.
+    fn belief_probability<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
+        let s = self.inner.belief().spec();
+        #[allow(clippy::cast_possible_truncation)]
+        let v = self.inner.belief().logodds().iter().map(|&l| env_core::map::SensorModel::probability(l) as f32).collect();
+        grid(py, s.height(), s.width(), v)
+    }
+
+    /// Cell states, uint8 `(height, width)`: 0 unknown, 1 free, 2 occupied, 3 uncertain.
+    fn cell_states<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<u8>> {
+        let b = self.inner.belief();
+        let s = b.spec();
+        grid(py, s.height(), s.width(), (0..s.len()).map(|i| b.state(i) as u8).collect())
+    }
+
+    /// Ground-truth occupancy, bool `(height, width)`.
+    fn ground_truth<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
+        let t = self.inner.truth();
+        let s = t.spec();
+        grid(py, s.height(), s.width(), t.occupied().to_vec())
+    }
+
+    /// Explorable cells (free space reachable from the spawn), bool `(height, width)`.
+    fn explorable<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
+        let s = self.inner.truth().spec();
+        grid(py, s.height(), s.width(), self.inner.explorable().to_vec())
+    }
+
+    /// Frontier cells as int64 `(n, 2)` rows `[ix, iy]`, ascending by flat index.
+    fn frontier_cells<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+        let spec = self.inner.belief().spec();
+        let cells = self.inner.frontier().sorted();
+        let n = cells.len();
+        grid(py, n, 2, cells_xy(spec, &cells))
+    }
+
+    /// Frontier clusters, ordered by smallest cell index: list of dicts with `cells` (n, 2),
+    /// `length` (m), `centroid`, `goal` (x, y in m), `goal_cell` (ix, iy) and `gain` (m²).
+    fn frontier_clusters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let spec = self.inner.belief().spec();
+        let list = PyList::empty(py);
+        for c in self.inner.clusters().as_slice() {
+            let d = PyDict::new(py);
+            d.set_item("cells", grid(py, c.cells.len(), 2, cells_xy(spec, &c.cells)))?;
+            d.set_item("length", c.length)?;
+            d.set_item("centroid", (c.centroid[0], c.centroid[1]))?;
+            d.set_item("goal", (c.goal[0], c.goal[1]))?;
+            d.set_item("goal_cell", spec.cell(c.goal_cell as usize))?;
+            d.set_item("gain", c.gain)?;
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
+    /// Robot poses, float64 `(robots, 3)`: x, y in metres, theta in radians.
+    fn poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let p = self.inner.poses();
+        grid(py, p.len(), 3, p.iter().flatten().copied().collect())
+    }
+
+    /// Last scan of `robot`: `(ranges float32, angles float64 relative to the heading,
+    /// returned bool)`.
+    #[pyo3(signature = (robot = 0))]
+    #[allow(clippy::type_complexity)]
+    fn scan<'py>(
+        &self,
+        py: Python<'py>,
+        robot: usize,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>)> {
+        self.check_robot(robot)?;
+        let s = &self.inner.scans()[robot];
+        Ok((
+            s.ranges.clone().into_pyarray(py),
+            self.inner.lidar_offsets().into_pyarray(py),
+            s.returned.clone().into_pyarray(py),
+        ))
+    }
+
+    /// RGB image uint8 `(h, w, 3)`, north up.
+    #[pyo3(signature = (show_truth = false, show_scan = true, max_side = 800))]
+    fn render<'py>(&self, py: Python<'py>, show_truth: bool, show_scan: bool, max_side: usize) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        if max_side < 16 {
+            return Err(PyValueError::new_err(format!("max_side must be at least 16 pixels, got {max_side}")));
+        }
+        let img = self.inner.render(RenderOptions { show_truth, show_scan, max_side });
+        Array::from_shape_vec((img.height, img.width, 3), img.rgb)
+            .map(|a| a.into_pyarray(py))
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// Total entropy recomputed from every cell, in bits (O(map); for checks).
+    fn recompute_entropy(&self) -> f64 {
+        env_core::map::fixed_to_bits(self.inner.belief().recompute_entropy_fixed())
+    }
+
+    /// Entropy right after the last reset, in bits.
+    fn entropy_at_reset(&self) -> f64 {
+        env_core::map::fixed_to_bits(self.inner.entropy_at_reset_fixed())
+    }
+
+    /// Frontier cells by the definition, scanning the whole map: `(n, 2)` like
+    /// `frontier_cells` (O(map); the oracle for tests).
+    fn reference_frontier_cells<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
+        let b = self.inner.belief();
+        let spec = b.spec();
+        #[allow(clippy::cast_possible_truncation)]
+        let cells: Vec<u32> = (0..spec.len())
+            .filter(|&i| {
+                let (x, y) = spec.cell(i);
+                env_core::frontier::is_frontier_cell(b, x, y)
+            })
+            .map(|i| i as u32)
+            .collect();
+        grid(py, cells.len(), 2, cells_xy(spec, &cells))
+    }
+
+    /// The effective configuration as TOML text.
+    #[getter]
+    fn config_toml(&self) -> String {
+        self.inner.config().to_toml_string()
+    }
+    /// Scenario name.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.config().name.clone()
+    }
+    /// `"velocity"` or `"discrete"`.
+    #[getter]
+    fn action_mode(&self) -> &'static str {
+        match self.inner.config().action.mode {
+            env_core::config::ActionMode::Velocity => "velocity",
+            env_core::config::ActionMode::Discrete => "discrete",
+        }
+    }
+    /// Names of the discrete actions, in index order.
+    #[getter]
+    fn discrete_actions(&self) -> Vec<&'static str> {
+        env_core::sim::DISCRETE_ACTIONS.iter().map(|(n, _)| *n).collect()
+    }
+    /// Number of robots.
+    #[getter]
+    fn num_robots(&self) -> usize {
+        self.inner.config().robot.count
+    }
+    /// `(height, width)` of the grid in cells.
+    #[getter]
+    fn shape(&self) -> (usize, usize) {
+        let s = self.inner.belief().spec();
+        (s.height(), s.width())
+    }
+    /// Cell side in metres.
+    #[getter]
+    fn resolution(&self) -> f64 {
+        self.inner.belief().spec().resolution()
+    }
+    /// World position `(x, y)` of the lower-left corner of cell (0, 0).
+    #[getter]
+    fn origin(&self) -> (f64, f64) {
+        let o = self.inner.belief().spec().origin();
+        (o[0], o[1])
+    }
+    /// `episode.max_steps`.
+    #[getter]
+    fn max_steps(&self) -> u32 {
+        self.inner.config().episode.max_steps
+    }
+    /// Frontier detector backend name.
+    #[getter]
+    fn detector(&self) -> String {
+        format!("{:?}", self.inner.config().frontier.detector).to_lowercase()
+    }
+    /// Whether the episode has ended.
+    #[getter]
+    fn done(&self) -> bool {
+        self.inner.is_done()
+    }
+}
+
+impl PySim {
+    fn check_robot(&self, robot: usize) -> PyResult<()> {
+        let n = self.inner.config().robot.count;
+        if robot < n {
+            Ok(())
+        } else {
+            Err(PyValueError::new_err(format!("robot index {robot} out of range; this environment has {n} robot(s)")))
+        }
+    }
+
+    fn step<'py>(&mut self, py: Python<'py>, actions: &[Action]) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
+        let inner = &mut self.inner;
+        let r = py.detach(|| guard(|| inner.step(actions)))?;
+        Ok((r.reward, r.terminated, r.truncated, info_dict(py, &r.info)?))
+    }
+}
+
+fn cells_xy(spec: &env_core::GridSpec, cells: &[u32]) -> Vec<i64> {
+    cells
+        .iter()
+        .flat_map(|&c| {
+            let (x, y) = spec.cell(c as usize);
+            [i64::try_from(x).unwrap_or(-1), i64::try_from(y).unwrap_or(-1)]
+        })
+        .collect()
+}
+
+#[allow(clippy::cast_precision_loss)]
+fn info_dict<'py>(py: Python<'py>, i: &StepInfo) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("explored_fraction", i.explored_fraction)?;
+    d.set_item("entropy", i.entropy_bits)?;
+    d.set_item("information_gain", i.information_gain)?;
+    d.set_item("collisions", i.collisions)?;
+    d.set_item("total_collisions", i.total_collisions)?;
+    d.set_item("path_length", i.path_length.iter().sum::<f64>())?;
+    d.set_item("frontier_cells", i.frontier_cells)?;
+    d.set_item("frontier_clusters", i.frontier_clusters)?;
+    d.set_item("changed_cells", i.changed_cells)?;
+    d.set_item("step", i.step)?;
+    let t = PyDict::new(py);
+    let s = |ns: u64| ns as f64 * 1e-9;
+    t.set_item("physics", s(i.times.physics))?;
+    t.set_item("lidar", s(i.times.lidar))?;
+    t.set_item("reward", s(i.times.reward))?;
+    t.set_item("frontier", s(i.times.frontier))?;
+    t.set_item("clusters", s(i.times.clusters))?;
+    t.set_item("total", s(i.times.total))?;
+    d.set_item("timings", t)?;
+    Ok(d)
+}
+
+/// The nearest-frontier baseline (Yamauchi): shortest planned path to the nearest frontier,
+/// re-planned every step.
+#[pyclass(module = "frontier_gym._core", name = "NearestFrontierPolicy")]
+pub struct PyNearestFrontier {
+    inner: agents::NearestFrontier,
+}
+
+#[pymethods]
+impl PyNearestFrontier {
+    #[new]
+    fn new() -> Self {
+        Self { inner: agents::NearestFrontier::new() }
+    }
+
+    /// The action for `robot` in `sim`'s action mode: float64 `(2,)` for velocity, an int for
+    /// discrete.
+    #[pyo3(signature = (sim, robot = 0))]
+    fn act<'py>(&mut self, py: Python<'py>, sim: &PySim, robot: usize) -> PyResult<Bound<'py, PyAny>> {
+        sim.check_robot(robot)?;
+        match self.inner.act(&sim.inner, robot) {
+            Action::Velocity(v) => Ok(v.to_vec().into_pyarray(py).into_any()),
+            Action::Discrete(i) => Ok(i.into_pyobject(py)?.into_any()),
+        }
+    }
+
+    /// The path of the last decision, float64 `(n, 2)` block centres in metres.
+    fn last_path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let p = &self.inner.last_path;
+        grid(py, p.len(), 2, p.iter().flatten().copied().collect())
+    }
+}
+
+/// Names of the shipped scenarios, the default first.
+#[pyfunction]
+fn builtin_scenarios() -> Vec<&'static str> {
+    Config::builtin_names().collect()
+}
+
+/// The TOML text of a shipped scenario.
+#[pyfunction]
+fn scenario_text(name: &str) -> PyResult<&'static str> {
+    Ok(Config::builtin_text(name).map_err(Error)?)
+}
+
+/// Validate a scenario (name or path) with overrides; returns the effective TOML text.
+#[pyfunction]
+#[pyo3(signature = (config = "office", overrides = None))]
+fn validate_config(config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<String> {
+    Ok(load_config(config, overrides)?.to_toml_string())
+}
+
+/// Write an RGB uint8 `(h, w, 3)` array as PNG.
+#[pyfunction]
+fn save_png(py: Python<'_>, path: std::path::PathBuf, image: PyReadonlyArray3<'_, u8>) -> PyResult<()> {
+    let shape = image.shape().to_vec();
+    if shape[2] != 3 || shape[0] == 0 || shape[1] == 0 {
+        return Err(PyValueError::new_err(format!("image must have shape (h, w, 3) with h, w > 0, got {shape:?}")));
+    }
+    let rgb: Vec<u8> = image.as_array().iter().copied().collect();
+    let img = Image { width: shape[1], height: shape[0], rgb };
+    py.detach(|| guard(|| img.write_png(&path)))
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySim>()?;
+    m.add_class::<PyNearestFrontier>()?;
+    m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_text, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_config, m)?)?;
+    m.add_function(wrap_pyfunction!(save_png, m)?)?;
+    let py = m.py();
+    m.add("ConfigError", py.get_type::<ConfigError>())?;
+    m.add("MapFileError", py.get_type::<MapFileError>())?;
+    m.add("ActionError", py.get_type::<ActionError>())?;
+    m.add("StateError", py.get_type::<StateError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
