@@ -6,56 +6,78 @@ use std::collections::BinaryHeap;
 use env_core::map::{BlockCounts, CellState};
 use env_core::GridSpec;
 
-/// Traversability of the belief map's blocks, inflated by the robot radius.
+/// Costs of driving through the belief map's blocks.
 ///
-/// A block is traversable when it holds at least one free cell, no occupied or uncertain cell,
-/// and no block within the robot radius (rounded up to whole blocks) holds an occupied cell.
-/// Unknown cells inside an otherwise free block are allowed: the planner is optimistic there,
-/// as frontier goals sit right next to unknown space.
+/// A block is *passable* when it holds at least one free cell and no occupied or uncertain cell.
+/// Passable blocks closer to a wall than the robot radius cost [`HARD_PENALTY`] extra, those
+/// closer than radius + margin [`SOFT_PENALTY`]: paths keep their distance where they can, and a
+/// robot that ended up near a wall can still plan its way out. Unknown cells inside an
+/// otherwise free block are allowed: frontier goals sit right next to unknown space.
 #[derive(Debug, Clone)]
 pub struct PlanningGrid {
     bx: usize,
     by: usize,
     side: f64,
     origin: [f64; 2],
-    traversable: Vec<bool>,
+    /// Extra cost per block entered, or `None` if impassable.
+    penalty: Vec<Option<u32>>,
+}
+
+/// Extra cost of a block within the robot radius of a wall (a straight step costs 10).
+pub const HARD_PENALTY: u32 = 200;
+/// Extra cost of a block within radius + margin of a wall.
+pub const SOFT_PENALTY: u32 = 20;
+
+/// Dilate `mask` by `r` blocks (square), with two separable passes; off the grid is set.
+fn dilate(mask: &[bool], bx: usize, by: usize, r: usize) -> Vec<bool> {
+    let mut rows = vec![false; bx * by];
+    for y in 0..by {
+        for x in 0..bx {
+            let (lo, hi) = (x.saturating_sub(r), x + r);
+            rows[y * bx + x] = x < r || hi >= bx || (lo..=hi).any(|k| mask[y * bx + k]);
+        }
+    }
+    let mut out = vec![false; bx * by];
+    for y in 0..by {
+        for x in 0..bx {
+            let (lo, hi) = (y.saturating_sub(r), y + r);
+            out[y * bx + x] = y < r || hi >= by || (lo..=hi).any(|k| rows[k * bx + x]);
+        }
+    }
+    out
 }
 
 impl PlanningGrid {
-    /// Build from `blocks` (counts over `spec`) for a robot of `radius` metres.
-    ///
-    /// O(blocks × inflation): the wall mask is dilated by the robot radius (rounded up to whole
-    /// blocks) with two separable passes.
-    pub fn new(blocks: &BlockCounts, spec: &GridSpec, radius: f64) -> Self {
+    /// Build from `blocks` (counts over `spec`) for a robot of `radius` metres keeping `margin`
+    /// metres more where it can. O(blocks × inflation).
+    pub fn new(blocks: &BlockCounts, spec: &GridSpec, radius: f64, margin: f64) -> Self {
         let (bx, by) = (blocks.blocks_x(), blocks.blocks_y());
         #[allow(clippy::cast_precision_loss)]
         let side = blocks.block_cells() as f64 * spec.resolution();
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let inflate = ((radius / side).ceil() as usize).max(1);
+        let blocks_for = |d: f64| ((d / side).ceil() as usize).max(1);
         let counts = blocks.as_slice();
-        let blocked: Vec<bool> = counts.iter().map(|c| c[CellState::Occupied as usize] > 0).collect();
-        // Dilate along x, then along y; off the grid counts as wall.
-        let mut rows = vec![false; bx * by];
-        for y in 0..by {
-            for x in 0..bx {
-                let lo = x.saturating_sub(inflate);
-                let hi = x + inflate;
-                rows[y * bx + x] = x < inflate || hi >= bx || (lo..=hi).any(|k| blocked[y * bx + k]);
-            }
-        }
-        let mut traversable = vec![false; bx * by];
-        for y in 0..by {
-            for x in 0..bx {
-                let lo = y.saturating_sub(inflate);
-                let hi = y + inflate;
-                let near_wall = y < inflate || hi >= by || (lo..=hi).any(|k| rows[k * bx + x]);
-                let c = &counts[y * bx + x];
-                traversable[y * bx + x] = !near_wall
-                    && c[CellState::Free as usize] > 0
+        let wall: Vec<bool> = counts.iter().map(|c| c[CellState::Occupied as usize] > 0).collect();
+        let hard = dilate(&wall, bx, by, blocks_for(radius));
+        let soft = dilate(&wall, bx, by, blocks_for(radius + margin));
+        let penalty = (0..bx * by)
+            .map(|i| {
+                let c = &counts[i];
+                let passable = c[CellState::Free as usize] > 0
+                    && c[CellState::Occupied as usize] == 0
                     && c[CellState::Uncertain as usize] == 0;
-            }
-        }
-        Self { bx, by, side, origin: spec.origin(), traversable }
+                passable.then(|| {
+                    if hard[i] {
+                        HARD_PENALTY
+                    } else if soft[i] {
+                        SOFT_PENALTY
+                    } else {
+                        0
+                    }
+                })
+            })
+            .collect();
+        Self { bx, by, side, origin: spec.origin(), penalty }
     }
 
     /// Block containing a world point (`None` off the grid).
@@ -71,16 +93,22 @@ impl PlanningGrid {
     /// Centre of a block in metres.
     pub fn center(&self, b: (usize, usize)) -> [f64; 2] {
         #[allow(clippy::cast_precision_loss)]
-        [self.origin[0] + (b.0 as f64 + 0.5) * self.side, self.origin[1] + (b.1 as f64 + 0.5) * self.side]
+        [
+            self.origin[0] + (b.0 as f64 + 0.5) * self.side,
+            self.origin[1] + (b.1 as f64 + 0.5) * self.side,
+        ]
     }
 
-    /// Whether a block can be driven through.
+    /// Whether a block can be driven through without coming closer to a wall than the
+    /// robot radius.
     pub fn is_traversable(&self, b: (usize, usize)) -> bool {
-        b.0 < self.bx && b.1 < self.by && self.traversable[b.1 * self.bx + b.0]
+        b.0 < self.bx
+            && b.1 < self.by
+            && self.penalty[b.1 * self.bx + b.0].is_some_and(|p| p < HARD_PENALTY)
     }
 
-    /// Shortest 8-connected path (block centres, start first) from `start` to the nearest block
-    /// with `is_goal`, through traversable blocks; the start block itself is always allowed.
+    /// Cheapest 8-connected path (block centres, start first) from `start` to the nearest block
+    /// with `is_goal`, through passable blocks; the start block itself is always allowed.
     /// Ties between equally near goals go to the one settled first (deterministic).
     pub fn shortest_path_to(
         &self,
@@ -106,22 +134,24 @@ impl PlanningGrid {
             }
             let (ux, uy) = (u % self.bx, u / self.bx);
             for (dx, dy) in env_core::geometry::NEIGHBORS8 {
-                let (Some(vx), Some(vy)) = (ux.checked_add_signed(dx), uy.checked_add_signed(dy)) else {
+                let (Some(vx), Some(vy)) = (ux.checked_add_signed(dx), uy.checked_add_signed(dy))
+                else {
                     continue;
                 };
-                if vx >= self.bx || vy >= self.by || !self.traversable[vy * self.bx + vx] {
+                if vx >= self.bx || vy >= self.by {
                     continue;
                 }
-                // No corner cutting between two blocked blocks.
+                let Some(extra) = self.penalty[vy * self.bx + vx] else { continue };
+                // No corner cutting between two impassable blocks.
                 if dx != 0 && dy != 0 {
-                    let a = self.traversable[uy * self.bx + vx];
-                    let b = self.traversable[vy * self.bx + ux];
+                    let a = self.penalty[uy * self.bx + vx].is_some();
+                    let b = self.penalty[vy * self.bx + ux].is_some();
                     if !(a || b) {
                         continue;
                     }
                 }
                 let v = vy * self.bx + vx;
-                let nd = d + if dx != 0 && dy != 0 { 14 } else { 10 };
+                let nd = d + extra + if dx != 0 && dy != 0 { 14 } else { 10 };
                 if nd < dist[v] {
                     dist[v] = nd;
                     #[allow(clippy::cast_possible_truncation)] // blocks < MAX_CELLS
@@ -165,7 +195,11 @@ pub fn steer(pose: [f64; 3], target: [f64; 2]) -> [f64; 2] {
 pub fn wrap_angle(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
     let r = a.rem_euclid(t);
-    if r > std::f64::consts::PI { r - t } else { r }
+    if r > std::f64::consts::PI {
+        r - t
+    } else {
+        r
+    }
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! Baseline policies.
 
-use std::collections::HashSet;
+use std::collections::HashMap;
 
 use env_core::config::ActionMode;
 use env_core::sim::{Action, PLAN_BLOCKS};
@@ -17,12 +17,16 @@ use crate::navigation::{steer, PlanningGrid};
 pub struct NearestFrontier {
     /// Path of the last decision (block centres), for display.
     pub last_path: Vec<[f64; 2]>,
-    /// Goal blocks reached, as flat planning-grid indices.
-    reached: HashSet<usize>,
+    /// Goals reached while their frontier stayed: skipped for the rest of the episode.
+    reached: Vec<[f64; 2]>,
 }
 
 /// How far ahead on the path the follower steers, metres.
-const LOOKAHEAD: f64 = 0.6;
+const LOOKAHEAD: f64 = 0.35;
+/// Goals this close to a reached goal are skipped, metres.
+const REACHED_RADIUS: f64 = 0.5;
+/// Clearance kept from walls beyond the robot radius, metres.
+const MARGIN: f64 = 0.1;
 
 impl NearestFrontier {
     /// A new policy.
@@ -49,26 +53,33 @@ impl NearestFrontier {
         let pose = sim.poses()[robot];
         let spec = *sim.belief().spec();
         let radius = sim.config().robot.radius;
-        let grid = PlanningGrid::new(sim.belief().blocks(PLAN_BLOCKS), &spec, radius);
+        let grid = PlanningGrid::new(sim.belief().blocks(PLAN_BLOCKS), &spec, radius, MARGIN);
         let (bx, by) = grid.dims();
         // Goals hug walls that inflation blocks: accept traversable blocks within a robot
         // radius of the goal cell.
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let reach = (radius / grid.side()).ceil() as usize + 1;
-        let mut goals = HashSet::new();
+        let reach = ((radius + MARGIN) / grid.side()).ceil() as usize + 1;
+        // Goal block → goal it serves (the first cluster in canonical order wins a block).
+        let mut goals: HashMap<usize, [f64; 2]> = HashMap::new();
         for c in sim.clusters().as_slice() {
+            let skipped = self
+                .reached
+                .iter()
+                .any(|r| (r[0] - c.goal[0]).hypot(r[1] - c.goal[1]) < REACHED_RADIUS);
             let Some((gx, gy)) = grid.block_of(c.goal) else { continue };
+            if skipped {
+                continue;
+            }
             for y in gy.saturating_sub(reach)..=(gy + reach).min(by - 1) {
                 for x in gx.saturating_sub(reach)..=(gx + reach).min(bx - 1) {
-                    let b = y * bx + x;
-                    if grid.is_traversable((x, y)) && !self.reached.contains(&b) {
-                        goals.insert(b);
+                    if grid.is_traversable((x, y)) {
+                        goals.entry(y * bx + x).or_insert(c.goal);
                     }
                 }
             }
         }
         let start = grid.block_of([pose[0], pose[1]]);
-        let path = start.and_then(|s| grid.shortest_path_to(s, |b| goals.contains(&b)));
+        let path = start.and_then(|s| grid.shortest_path_to(s, |b| goals.contains_key(&b)));
         match (path, start) {
             (Some(path), Some(_)) if path.len() > 1 => {
                 let target = path
@@ -80,8 +91,10 @@ impl NearestFrontier {
                 steer(pose, target)
             }
             (Some(path), Some(s)) => {
-                // Standing on a goal block whose frontier is still there: do not come back.
-                self.reached.insert(s.1 * bx + s.0);
+                // Standing at a goal whose frontier is still there: do not come back.
+                if let Some(g) = goals.get(&(s.1 * bx + s.0)) {
+                    self.reached.push(*g);
+                }
                 self.last_path = path;
                 [0.0, 1.0]
             }

@@ -1,1 +1,97 @@
-fn main() {}
+//! The step against its floor: the bare beam traversal, on the S case and a 4× larger map.
+//!
+//! - `step/S`: the full `Sim::step` on `office` (20 × 20 m at 0.05 m = 160 k cells, 1 robot,
+//!   360 beams, 8 m), a fixed driving pattern, resets excluded from the timing.
+//! - `floor/S`: the same poses, only the traversal of every beam over the ground truth up to
+//!   the first wall (beams × cells per beam, each touched once): what no lidar can undercut.
+//! - `step/4x`: `office` at 40 × 40 m (640 k cells), same sensor: a stage that grows with the
+//!   map shows here.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use env_core::sensor::traverse;
+use env_core::sim::Action;
+use env_core::{Config, Sim};
+
+fn config(size: f64, detector: Option<&str>) -> Config {
+    let mut extra =
+        format!("[world]\nwidth = {size}\nheight = {size}\n[episode]\nmax_steps = 100000\n");
+    if let Some(d) = detector {
+        extra.push_str(&format!("[frontier]\ndetector = \"{d}\"\n"));
+    }
+    Config::builtin("office", Some(extra.parse().unwrap())).unwrap()
+}
+
+fn action(t: u32) -> Action {
+    let t = f64::from(t);
+    Action::Velocity([0.9, (t * 0.07).sin()])
+}
+
+/// Time `iters` steps, resetting (untimed) whenever an episode ends or every 400 steps.
+fn time_steps(sim: &mut Sim, iters: u64, t: &mut u32) -> Duration {
+    let mut total = Duration::ZERO;
+    for _ in 0..iters {
+        if sim.is_done() || *t % 400 == 0 {
+            sim.reset(u64::from(*t)).unwrap();
+        }
+        let start = Instant::now();
+        black_box(sim.step(&[action(*t)]).unwrap());
+        total += start.elapsed();
+        *t += 1;
+    }
+    total
+}
+
+fn bench_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("step");
+    group.sample_size(30).measurement_time(Duration::from_secs(6));
+    for (label, size) in [("S", 20.0), ("4x", 40.0)] {
+        let mut sim = Sim::new(config(size, None)).unwrap();
+        let mut t = 0;
+        group.bench_function(label, |b| b.iter_custom(|iters| time_steps(&mut sim, iters, &mut t)));
+    }
+    group.finish();
+}
+
+fn bench_floor(c: &mut Criterion) {
+    // Record the poses of a driven episode, then time only the traversals from them.
+    let mut sim = Sim::new(config(20.0, None)).unwrap();
+    sim.reset(0).unwrap();
+    let mut poses = Vec::new();
+    for t in 0..400 {
+        if sim.is_done() {
+            break;
+        }
+        sim.step(&[action(t)]).unwrap();
+        poses.push(sim.poses()[0]);
+    }
+    let truth = sim.truth().clone();
+    let spec = truth.spec();
+    let occupied = truth.occupied();
+    let offsets = sim.lidar_offsets();
+    let range = sim.config().lidar.max_range;
+    let mut group = c.benchmark_group("floor");
+    group.sample_size(30).measurement_time(Duration::from_secs(6));
+    let mut k = 0usize;
+    group.bench_function("S", |b| {
+        b.iter(|| {
+            let p = poses[k % poses.len()];
+            k += 1;
+            let mut touched = 0usize;
+            for &o in &offsets {
+                let a = p[2] + o;
+                traverse(&spec, [p[0], p[1]], [a.cos(), a.sin()], range, |i, _| {
+                    touched += 1;
+                    !occupied[i]
+                });
+            }
+            black_box(touched)
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_step, bench_floor);
+criterion_main!(benches);

@@ -213,6 +213,8 @@ impl Default for MapConfig {
 pub enum DetectorKind {
     /// Scan every cell with the definition (Keidar & Kaminka's baseline; the test oracle).
     Naive,
+    /// Re-test the definition around the cells whose state changed: exact, O(changed).
+    Local,
 }
 
 /// `[frontier]`
@@ -229,7 +231,7 @@ pub struct FrontierConfig {
 
 impl Default for FrontierConfig {
     fn default() -> Self {
-        Self { detector: DetectorKind::Naive, min_cluster_cells: 1, gain_radius: 0.0 }
+        Self { detector: DetectorKind::Local, min_cluster_cells: 5, gain_radius: 0.0 }
     }
 }
 

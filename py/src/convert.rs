@@ -9,7 +9,10 @@ pub fn dict_to_table(d: &Bound<'_, PyDict>, path: &str) -> PyResult<toml::Table>
     let mut t = toml::Table::new();
     for (k, v) in d.iter() {
         let key: String = k.extract().map_err(|_| {
-            PyTypeError::new_err(format!("override keys must be strings, got {} in {path}", k.repr().map_or_else(|_| "?".into(), |r| r.to_string())))
+            PyTypeError::new_err(format!(
+                "override keys must be strings, got {} in {path}",
+                k.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+            ))
         })?;
         let field = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
         t.insert(key, to_value(&v, &field)?);

@@ -11,7 +11,12 @@ create_exception!(
     PyValueError,
     "A scenario value is unknown, missing or out of range; the message names the field."
 );
-create_exception!(_core, MapFileError, PyValueError, "A map file is malformed, empty or too large.");
+create_exception!(
+    _core,
+    MapFileError,
+    PyValueError,
+    "A map file is malformed, empty or too large."
+);
 create_exception!(
     _core,
     ActionError,

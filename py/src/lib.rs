@@ -22,9 +22,15 @@ fn load_config(config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<
     Ok(Config::load(config, table).map_err(Error)?)
 }
 
-fn grid<'py, T: numpy::Element>(py: Python<'py>, h: usize, w: usize, v: Vec<T>) -> Bound<'py, PyArray2<T>> {
+fn grid<'py, T: numpy::Element>(
+    py: Python<'py>,
+    h: usize,
+    w: usize,
+    v: Vec<T>,
+) -> Bound<'py, PyArray2<T>> {
     // The vector is built with exactly h·w elements by every caller.
-    Array::from_shape_vec((h, w), v).map_or_else(|_| PyArray2::zeros(py, [h, w], false), |a| a.into_pyarray(py))
+    Array::from_shape_vec((h, w), v)
+        .map_or_else(|_| PyArray2::zeros(py, [h, w], false), |a| a.into_pyarray(py))
 }
 
 /// One environment's simulator: world, robots, belief map, frontiers.
@@ -69,7 +75,8 @@ impl PySim {
             )));
         }
         let a = actions.as_array();
-        let acts: Vec<Action> = a.rows().into_iter().map(|r| Action::Velocity([r[0], r[1]])).collect();
+        let acts: Vec<Action> =
+            a.rows().into_iter().map(|r| Action::Velocity([r[0], r[1]])).collect();
         self.step(py, &acts)
     }
 
@@ -90,7 +97,8 @@ impl PySim {
         self.inner.observe(robot, &mut self.obs);
         let s = self.inner.observation_shape();
         let d = PyDict::new(py);
-        let map = Array::from_shape_vec(s.map, std::mem::take(&mut self.obs.map)).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let map = Array::from_shape_vec(s.map, std::mem::take(&mut self.obs.map))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let global = Array::from_shape_vec(s.global_map, std::mem::take(&mut self.obs.global_map))
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let frontiers = Array::from_shape_vec(s.frontiers, std::mem::take(&mut self.obs.frontiers))
@@ -128,7 +136,13 @@ impl PySim {
     fn belief_probability<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
         let s = self.inner.belief().spec();
         #[allow(clippy::cast_possible_truncation)]
-        let v = self.inner.belief().logodds().iter().map(|&l| env_core::map::SensorModel::probability(l) as f32).collect();
+        let v = self
+            .inner
+            .belief()
+            .logodds()
+            .iter()
+            .map(|&l| env_core::map::SensorModel::probability(l) as f32)
+            .collect();
         grid(py, s.height(), s.width(), v)
     }
 
@@ -192,7 +206,8 @@ impl PySim {
         &self,
         py: Python<'py>,
         robot: usize,
-    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>)> {
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>)>
+    {
         self.check_robot(robot)?;
         let s = &self.inner.scans()[robot];
         Ok((
@@ -204,9 +219,17 @@ impl PySim {
 
     /// RGB image uint8 `(h, w, 3)`, north up.
     #[pyo3(signature = (show_truth = false, show_scan = true, max_side = 800))]
-    fn render<'py>(&self, py: Python<'py>, show_truth: bool, show_scan: bool, max_side: usize) -> PyResult<Bound<'py, PyArray3<u8>>> {
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        show_truth: bool,
+        show_scan: bool,
+        max_side: usize,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
         if max_side < 16 {
-            return Err(PyValueError::new_err(format!("max_side must be at least 16 pixels, got {max_side}")));
+            return Err(PyValueError::new_err(format!(
+                "max_side must be at least 16 pixels, got {max_side}"
+            )));
         }
         let img = self.inner.render(RenderOptions { show_truth, show_scan, max_side });
         Array::from_shape_vec((img.height, img.width, 3), img.rgb)
@@ -308,11 +331,17 @@ impl PySim {
         if robot < n {
             Ok(())
         } else {
-            Err(PyValueError::new_err(format!("robot index {robot} out of range; this environment has {n} robot(s)")))
+            Err(PyValueError::new_err(format!(
+                "robot index {robot} out of range; this environment has {n} robot(s)"
+            )))
         }
     }
 
-    fn step<'py>(&mut self, py: Python<'py>, actions: &[Action]) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &[Action],
+    ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
         let inner = &mut self.inner;
         let r = py.detach(|| guard(|| inner.step(actions)))?;
         Ok((r.reward, r.terminated, r.truncated, info_dict(py, &r.info)?))
@@ -371,7 +400,12 @@ impl PyNearestFrontier {
     /// The action for `robot` in `sim`'s action mode: float64 `(2,)` for velocity, an int for
     /// discrete.
     #[pyo3(signature = (sim, robot = 0))]
-    fn act<'py>(&mut self, py: Python<'py>, sim: &PySim, robot: usize) -> PyResult<Bound<'py, PyAny>> {
+    fn act<'py>(
+        &mut self,
+        py: Python<'py>,
+        sim: &PySim,
+        robot: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
         sim.check_robot(robot)?;
         match self.inner.act(&sim.inner, robot) {
             Action::Velocity(v) => Ok(v.to_vec().into_pyarray(py).into_any()),
@@ -407,10 +441,16 @@ fn validate_config(config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyRes
 
 /// Write an RGB uint8 `(h, w, 3)` array as PNG.
 #[pyfunction]
-fn save_png(py: Python<'_>, path: std::path::PathBuf, image: PyReadonlyArray3<'_, u8>) -> PyResult<()> {
+fn save_png(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    image: PyReadonlyArray3<'_, u8>,
+) -> PyResult<()> {
     let shape = image.shape().to_vec();
     if shape[2] != 3 || shape[0] == 0 || shape[1] == 0 {
-        return Err(PyValueError::new_err(format!("image must have shape (h, w, 3) with h, w > 0, got {shape:?}")));
+        return Err(PyValueError::new_err(format!(
+            "image must have shape (h, w, 3) with h, w > 0, got {shape:?}"
+        )));
     }
     let rgb: Vec<u8> = image.as_array().iter().copied().collect();
     let img = Image { width: shape[1], height: shape[0], rgb };

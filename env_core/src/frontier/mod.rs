@@ -6,10 +6,12 @@
 //! depend on the backend that found the cells.
 
 mod cluster;
+mod local;
 mod naive;
 mod set;
 
 pub use cluster::{FrontierCluster, FrontierClusters};
+pub use local::LocalDetector;
 pub use naive::NaiveDetector;
 pub use set::FrontierSet;
 
@@ -42,6 +44,7 @@ pub trait FrontierDetector: Send + Sync + std::fmt::Debug {
 pub fn make_detector(kind: DetectorKind) -> Box<dyn FrontierDetector> {
     match kind {
         DetectorKind::Naive => Box::new(NaiveDetector),
+        DetectorKind::Local => Box::new(LocalDetector),
     }
 }
 

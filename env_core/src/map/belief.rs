@@ -5,6 +5,11 @@ use crate::geometry::GridSpec;
 use super::blocks::BlockCounts;
 use super::model::{CellState, SensorModel, UNKNOWN};
 
+/// Stamp bit: a hit was applied to the cell this step.
+const HIT: u32 = 1;
+/// Stamp bit: the cell is in this step's changed list.
+const RECORDED: u32 = 2;
+
 /// A cell whose log-odds changed this step, with its value before the step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ChangedCell {
@@ -18,15 +23,15 @@ pub struct ChangedCell {
 ///
 /// Each step opens with [`BeliefMap::begin_step`]. Within a step a cell is updated at most once
 /// by misses and at most once by a hit (a hit after a miss still applies, so a wall seen grazing
-/// by one beam and head-on by another ends up occupied); every first touch is recorded in
-/// [`BeliefMap::changed`]. Entropy, state counts and block counts follow every update, so no
+/// by one beam and head-on by another ends up occupied); every cell whose value changed is
+/// recorded once in [`BeliefMap::changed`]. Entropy, state counts and block counts follow every update, so no
 /// later stage has to look at a cell the step did not touch.
 #[derive(Debug, Clone)]
 pub struct BeliefMap {
     spec: GridSpec,
     model: SensorModel,
     logodds: Vec<i16>,
-    /// `(epoch << 1) | hit` of the last update of each cell.
+    /// `(epoch << 2) | HIT | RECORDED` of the last update of each cell.
     stamp: Vec<u32>,
     epoch: u32,
     changed: Vec<ChangedCell>,
@@ -73,8 +78,8 @@ impl BeliefMap {
     pub fn begin_step(&mut self) {
         self.changed.clear();
         self.epoch += 1;
-        if self.epoch >= (1 << 31) {
-            // Stamps are 31-bit epochs; after 2³¹ steps start over (never in practice).
+        if self.epoch >= (1 << 30) {
+            // Stamps hold 30-bit epochs; after 2³⁰ steps start over (never in practice).
             self.stamp.fill(0);
             self.epoch = 1;
         }
@@ -84,21 +89,29 @@ impl BeliefMap {
     #[inline]
     pub fn observe(&mut self, index: usize, occupied: bool) {
         let tag = self.stamp[index];
-        let before = self.logodds[index];
-        if tag >> 1 == self.epoch {
-            let hit_already = tag & 1 == 1;
-            if !occupied || hit_already {
-                return;
-            }
-        } else {
-            #[allow(clippy::cast_possible_truncation)] // index < MAX_CELLS = 2²⁶
-            self.changed.push(ChangedCell { index: index as u32, before });
-        }
-        self.stamp[index] = (self.epoch << 1) | u32::from(occupied);
-        let after = self.model.update(before, occupied);
-        if after == before {
+        let fresh = tag >> 2 != self.epoch;
+        if !fresh && (!occupied || tag & HIT != 0) {
             return;
         }
+        let before = self.logodds[index];
+        let after = self.model.update(before, occupied);
+        let mut new_tag = (self.epoch << 2) | if occupied { HIT } else { 0 };
+        if after != before {
+            if fresh || tag & RECORDED == 0 {
+                // The first change of the step: `before` is the value the step started with.
+                #[allow(clippy::cast_possible_truncation)] // index < MAX_CELLS = 2²⁶
+                self.changed.push(ChangedCell { index: index as u32, before });
+            }
+            new_tag |= RECORDED;
+            self.apply(index, before, after);
+        } else if !fresh {
+            new_tag |= tag & RECORDED;
+        }
+        self.stamp[index] = new_tag;
+    }
+
+    #[inline]
+    fn apply(&mut self, index: usize, before: i16, after: i16) {
         self.logodds[index] = after;
         self.entropy = self.entropy - self.model.entropy(before) + self.model.entropy(after);
         let (from, to) = (self.model.state(before), self.model.state(after));
@@ -120,7 +133,9 @@ impl BeliefMap {
         }
     }
 
-    /// Cells touched since the last [`BeliefMap::begin_step`], each once, in touch order.
+    /// Cells whose log-odds this step changed, each once, in order of their first change, with
+    /// their value before the step. Cells a beam crossed without changing them (free cells
+    /// already at the clamp, say) are not listed: nothing downstream needs them.
     pub fn changed(&self) -> &[ChangedCell] {
         &self.changed
     }
@@ -182,6 +197,15 @@ pub fn fixed_to_bits(fixed: u64) -> f64 {
     bits
 }
 
+/// `before − after` of two fixed-point entropies, in bits (negative when entropy rose).
+pub fn entropy_difference_bits(before: u64, after: u64) -> f64 {
+    if before >= after {
+        fixed_to_bits(before - after)
+    } else {
+        -fixed_to_bits(after - before)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -207,6 +231,19 @@ mod tests {
         assert_eq!(m.logodds()[5], expected, "one miss then one hit");
         m.begin_step();
         assert!(m.changed().is_empty());
+        // Clamped free cells do not change, so they are not listed.
+        let mut l = UNKNOWN;
+        for _ in 0..100 {
+            m.begin_step();
+            m.observe(7, false);
+            l = m.model().update(l, false);
+        }
+        assert_eq!(m.logodds()[7], l);
+        m.begin_step();
+        m.observe(7, false);
+        assert!(m.changed().is_empty(), "a clamped cell is unchanged by another miss");
+        m.observe(7, true);
+        assert_eq!(m.changed(), &[ChangedCell { index: 7, before: l }], "a hit after a no-op miss");
     }
 
     proptest! {

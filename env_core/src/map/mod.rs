@@ -4,6 +4,6 @@ mod belief;
 mod blocks;
 mod model;
 
-pub use belief::{fixed_to_bits, BeliefMap, ChangedCell};
+pub use belief::{entropy_difference_bits, fixed_to_bits, BeliefMap, ChangedCell};
 pub use blocks::BlockCounts;
 pub use model::{CellState, SensorModel, ENTROPY_ONE_BIT, LOGODDS_SCALE, UNKNOWN};

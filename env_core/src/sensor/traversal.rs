@@ -114,11 +114,11 @@ mod tests {
     #[test]
     fn axis_aligned_rays_visit_a_straight_row() {
         let g = spec();
-        let v = cells([0.05, 0.05], 0.0, 0.95);
+        let v = cells([0.05, 0.05], 0.0, 0.9);
         let (x0, y0) = g.world_to_cell(0.05, 0.05).unwrap();
         let expected: Vec<usize> = (0..10).map(|k| g.index(x0 + k, y0)).collect();
         assert_eq!(v.iter().map(|c| c.0).collect::<Vec<_>>(), expected);
-        let v = cells([0.05, 0.05], -std::f64::consts::FRAC_PI_2, 0.95);
+        let v = cells([0.05, 0.05], -std::f64::consts::FRAC_PI_2, 0.9);
         let expected: Vec<usize> = (0..10).map(|k| g.index(x0, y0 - k)).collect();
         assert_eq!(v.iter().map(|c| c.0).collect::<Vec<_>>(), expected);
     }

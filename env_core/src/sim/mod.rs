@@ -9,4 +9,6 @@ pub use action::{Action, DISCRETE_ACTIONS};
 pub use observation::{
     Observation, ObservationShape, FRONTIER_FEATURES, MAP_CHANNELS, STATE_FEATURES,
 };
-pub use step::{Sim, StageTimes, StepInfo, StepResult, CROP_BLOCKS, GAIN_BLOCKS, GLOBAL_BLOCKS, PLAN_BLOCKS};
+pub use step::{
+    Sim, StageTimes, StepInfo, StepResult, CROP_BLOCKS, GAIN_BLOCKS, GLOBAL_BLOCKS, PLAN_BLOCKS,
+};

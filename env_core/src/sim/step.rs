@@ -308,7 +308,8 @@ impl Sim {
         times.physics = physics;
         self.steps += 1;
         // Entropy can rise in a step (a free cell hit turns uncertain): a signed difference.
-        let gain = entropy_difference_bits(before, self.belief.entropy_fixed()) * self.truth.spec().cell_area();
+        let gain = crate::map::entropy_difference_bits(before, self.belief.entropy_fixed())
+            * self.truth.spec().cell_area();
         let r = &self.config.reward;
         let reward = gain
             - r.time_penalty
@@ -401,15 +402,6 @@ impl Sim {
             step: self.steps,
             times,
         }
-    }
-}
-
-/// `before − after` of two fixed-point entropies, in bits (negative when entropy rose).
-pub fn entropy_difference_bits(before: u64, after: u64) -> f64 {
-    if before >= after {
-        crate::map::fixed_to_bits(before - after)
-    } else {
-        -crate::map::fixed_to_bits(after - before)
     }
 }
 

@@ -1,0 +1,264 @@
+"""Type stubs of ``frontier_gym._core``, the compiled Rust extension (pyo3 bindings in py/src/lib.rs).
+
+Grid arrays have shape ``(height, width)``: axis 0 is ``iy`` (south → north), axis 1 is ``ix``
+(west → east). Images from :meth:`Simulator.render` are flipped so that north is up.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Final, TypedDict, final
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: Final[str]
+"""Version of the compiled crate (``CARGO_PKG_VERSION``)."""
+
+__all__: list[str]
+
+# ---------------------------------------------------------------------------------------------
+# Exceptions
+
+class ConfigError(ValueError):
+    """A scenario value is unknown, missing or out of range; the message names the field."""
+
+class MapFileError(ValueError):
+    """A map file is malformed, empty or too large."""
+
+class ActionError(ValueError):
+    """An action has the wrong shape, a non-finite value or an out-of-range index."""
+
+class StateError(RuntimeError):
+    """The call is not allowed now, e.g. ``step()`` before ``reset()`` or after the episode ended."""
+
+# ---------------------------------------------------------------------------------------------
+# Dicts returned by the simulator
+
+class _Timings(TypedDict):
+    """Wall-clock seconds of each stage of the last step (not deterministic)."""
+
+    physics: float
+    lidar: float
+    reward: float
+    frontier: float
+    clusters: float
+    total: float
+
+class _StepInfo(TypedDict):
+    """Metrics of the last reset or step."""
+
+    explored_fraction: float
+    """Known fraction of the explorable area (free space reachable from the spawn), in [0, 1]."""
+    entropy: float
+    """Total map entropy in bits."""
+    information_gain: float
+    """Entropy removed by the step in m² (the reward before penalties); 0 after reset."""
+    collisions: int
+    """Robots in contact with a wall or another robot after this step."""
+    total_collisions: int
+    """Collisions summed over the episode."""
+    path_length: float
+    """Distance travelled since reset, metres, summed over robots."""
+    frontier_cells: int
+    frontier_clusters: int
+    """Clusters with at least ``frontier.min_cluster_cells`` cells."""
+    changed_cells: int
+    """Cells the step's scans touched."""
+    step: int
+    """Steps since reset."""
+    timings: _Timings
+
+class _Observation(TypedDict):
+    """Fresh arrays of one robot's observation (shapes: :meth:`Simulator.observation_shape`)."""
+
+    map: npt.NDArray[np.uint8]
+    """``(C, S, S)`` ego-centric crop of the belief map."""
+    global_map: npt.NDArray[np.uint8]
+    """``(C, G, G)`` the whole belief map downsampled."""
+    frontiers: npt.NDArray[np.float32]
+    """``(K, F)`` features of the K nearest frontier clusters, zero rows after the last."""
+    state: npt.NDArray[np.float32]
+    """``(D,)`` robot state."""
+
+class _ObservationShape(TypedDict):
+    map: tuple[int, int, int]
+    global_map: tuple[int, int, int]
+    frontiers: tuple[int, int]
+    state: tuple[int]
+
+class _FrontierCluster(TypedDict):
+    """One 8-connected component of frontier cells."""
+
+    cells: npt.NDArray[np.int64]
+    """``(n, 2)`` rows ``[ix, iy]``."""
+    length: float
+    """Metres."""
+    centroid: tuple[float, float]
+    """``(x, y)`` in metres."""
+    goal: tuple[float, float]
+    """``(x, y)`` in metres of the representative goal cell's centre."""
+    goal_cell: tuple[int, int]
+    """``(ix, iy)`` of the free cell next to the cluster nearest its centroid."""
+    gain: float
+    """Information-gain estimate A(f) in m²."""
+
+# ---------------------------------------------------------------------------------------------
+# Classes
+
+@final
+class Simulator:
+    """One environment's simulator: world, robots, belief map, frontiers.
+
+    Arrays of cells have shape ``(height, width)``: axis 0 is ``iy`` (south → north), axis 1 is
+    ``ix`` (west → east); images from ``render`` are flipped so that north is up.
+    """
+
+    def __init__(self, config: str = "office", overrides: dict[str, Any] | None = None) -> None:
+        """``config``: a shipped scenario name or a path to a TOML file; ``overrides``: nested
+        dicts named after the TOML tables.
+
+        Raises :class:`ConfigError` (invalid value, unknown key, wrong type),
+        ``FileNotFoundError`` (unknown scenario, missing scenario or map file),
+        :class:`MapFileError` (malformed map file), ``TypeError`` (an override value of an
+        unsupported Python type).
+        """
+
+    def reset(self, seed: int) -> None:
+        """Start an episode from ``seed`` (an unsigned 64-bit integer): world (unless
+        ``world.seed`` fixes it), spawn and sensor noise all derive from it."""
+
+    def step_velocity(
+        self, actions: npt.NDArray[np.float64]
+    ) -> tuple[float, bool, bool, _StepInfo]:
+        """Step with velocity actions, shape ``(robots, 2)`` float64 in [-1, 1] (clipped).
+
+        Returns ``(reward, terminated, truncated, info)``. Raises :class:`ActionError` for a
+        wrong shape, a non-finite value or the wrong action mode, :class:`StateError` before
+        ``reset`` or after the episode ended, ``TypeError`` for another dtype or ndim.
+        """
+
+    def step_discrete(
+        self, actions: npt.NDArray[np.int64]
+    ) -> tuple[float, bool, bool, _StepInfo]:
+        """Step with discrete actions, shape ``(robots,)`` int64, each an index into
+        :attr:`discrete_actions`. Returns ``(reward, terminated, truncated, info)``."""
+
+    def observe(self, robot: int = 0) -> _Observation:
+        """Observation of ``robot``: dict of fresh arrays ``map``, ``global_map``,
+        ``frontiers``, ``state``. ``ValueError`` for a robot index out of range."""
+
+    def observation_shape(self) -> _ObservationShape:
+        """Shapes of the observation arrays, as a dict of tuples."""
+
+    def info(self) -> _StepInfo:
+        """Info of the last reset or step (same keys as ``step`` returns)."""
+
+    def belief_logodds(self) -> npt.NDArray[np.int16]:
+        """Log-odds per cell, int16 ``(height, width)``, in units of 1/128 nat; -32768 = unknown."""
+
+    def belief_probability(self) -> npt.NDArray[np.float32]:
+        """Occupancy probability per cell, float32 ``(height, width)``; 0.5 for unknown cells."""
+
+    def cell_states(self) -> npt.NDArray[np.uint8]:
+        """Cell states, uint8 ``(height, width)``: 0 unknown, 1 free, 2 occupied, 3 uncertain."""
+
+    def ground_truth(self) -> npt.NDArray[np.bool_]:
+        """Ground-truth occupancy, bool ``(height, width)``, ``True`` = wall."""
+
+    def explorable(self) -> npt.NDArray[np.bool_]:
+        """Explorable cells (free space reachable from the spawn), bool ``(height, width)``."""
+
+    def frontier_cells(self) -> npt.NDArray[np.int64]:
+        """Frontier cells as int64 ``(n, 2)`` rows ``[ix, iy]``, ascending by flat index."""
+
+    def frontier_clusters(self) -> list[_FrontierCluster]:
+        """Frontier clusters, ordered by smallest cell index."""
+
+    def poses(self) -> npt.NDArray[np.float64]:
+        """Robot poses, float64 ``(robots, 3)``: x, y in metres, theta in radians."""
+
+    def scan(
+        self, robot: int = 0
+    ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
+        """Last scan of ``robot``: ``(ranges float32 (beams,), angles float64 (beams,) relative
+        to the heading, returned bool (beams,))``; ranges are ``max_range`` for beams with no
+        return."""
+
+    def render(
+        self, show_truth: bool = False, show_scan: bool = True, max_side: int = 800
+    ) -> npt.NDArray[np.uint8]:
+        """RGB image uint8 ``(h, w, 3)``, north up; ``ValueError`` if ``max_side < 16``."""
+
+    def recompute_entropy(self) -> float:
+        """Total entropy recomputed from every cell, in bits (O(map); for checks)."""
+
+    def entropy_at_reset(self) -> float:
+        """Entropy right after the last reset, in bits."""
+
+    def reference_frontier_cells(self) -> npt.NDArray[np.int64]:
+        """Frontier cells by the definition, scanning the whole map: ``(n, 2)`` like
+        :meth:`frontier_cells` (O(map); the oracle for tests)."""
+
+    @property
+    def config_toml(self) -> str:
+        """The effective configuration as TOML text."""
+    @property
+    def name(self) -> str:
+        """Scenario name."""
+    @property
+    def action_mode(self) -> str:
+        """``"velocity"`` or ``"discrete"``."""
+    @property
+    def discrete_actions(self) -> list[str]:
+        """Names of the discrete actions, in index order."""
+    @property
+    def num_robots(self) -> int:
+        """Number of robots."""
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(height, width)`` of the grid in cells."""
+    @property
+    def resolution(self) -> float:
+        """Cell side in metres."""
+    @property
+    def origin(self) -> tuple[float, float]:
+        """World position ``(x, y)`` of the lower-left corner of cell (0, 0)."""
+    @property
+    def max_steps(self) -> int:
+        """``episode.max_steps``."""
+    @property
+    def detector(self) -> str:
+        """Frontier detector backend name."""
+    @property
+    def done(self) -> bool:
+        """Whether the episode has ended."""
+
+@final
+class NearestFrontierPolicy:
+    """The nearest-frontier baseline (Yamauchi): shortest planned path to the nearest frontier,
+    re-planned every step."""
+
+    def __init__(self) -> None: ...
+    def act(self, sim: Simulator, robot: int = 0) -> npt.NDArray[np.float64] | int:
+        """The action for ``robot`` in ``sim``'s action mode: float64 ``(2,)`` for velocity, an
+        int for discrete."""
+
+    def last_path(self) -> npt.NDArray[np.float64]:
+        """The path of the last decision, float64 ``(n, 2)`` block centres in metres."""
+
+# ---------------------------------------------------------------------------------------------
+# Functions
+
+def builtin_scenarios() -> list[str]:
+    """Names of the shipped scenarios, the default first."""
+
+def scenario_text(name: str) -> str:
+    """The TOML text of a shipped scenario; ``FileNotFoundError`` for an unknown name."""
+
+def validate_config(config: str = "office", overrides: dict[str, Any] | None = None) -> str:
+    """Validate a scenario (name or path) with overrides; returns the effective TOML text."""
+
+def save_png(path: str | os.PathLike[str], image: npt.NDArray[np.uint8]) -> None:
+    """Write an RGB uint8 ``(h, w, 3)`` array as PNG; ``ValueError`` for another shape,
+    ``OSError`` when the file cannot be written."""

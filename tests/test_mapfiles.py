@@ -1,0 +1,220 @@
+"""Worlds from map files (ROS YAML + PGM, bare PGM, PNG) and clear errors for bad files."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import frontier_gym
+from frontier_gym import MapFileError
+from frontier_gym._core import save_png
+
+from conftest import effective_config, write_pgm, write_ros_yaml, write_scenario
+
+
+def _office_like_image() -> np.ndarray:
+    """120 × 80 px (6 × 4 m at 0.05 m): border walls, a wall hanging from the north edge and a
+    block in the south-west, so that a y flip would be visible."""
+    img = np.full((80, 120), 254, np.uint8)
+    img[:4] = 0
+    img[-4:] = 0
+    img[:, :4] = 0
+    img[:, -4:] = 0
+    img[4:30, 60:62] = 0  # from the top (north) edge
+    img[66:72, 10:20] = 0  # near the bottom (south), west
+    return img
+
+
+def test_ros_yaml_pgm_ground_truth_matches_the_image(tmp_path: Path) -> None:
+    img = _office_like_image()
+    write_pgm(tmp_path / "office.pgm", img)
+    write_ros_yaml(tmp_path / "office.yaml", "office.pgm", resolution=0.05, origin=(-1.0, 2.0, 0.0))
+    toml = write_scenario(tmp_path / "office.toml", "office.yaml", resolution=0.05)
+    env = frontier_gym.make(str(toml))
+    env.reset(seed=0)
+    truth = env.ground_truth()
+    assert truth.dtype == np.bool_ and truth.shape == img.shape
+    # image row 0 is the north edge; ground_truth()[0] is the south row
+    np.testing.assert_array_equal(truth, (img < 128)[::-1])
+    assert truth[-10, 60] and not truth[10, 60]  # the hanging wall is in the north rows
+    assert truth[10, 15] and not truth[-10, 15]  # the block is in the south rows
+    assert env.sim.resolution == pytest.approx(0.05)
+    assert env.sim.origin == pytest.approx((-1.0, 2.0))
+    assert env.sim.shape == (80, 120)
+    assert env.sim.name == "office"  # the file stem
+    # the robot spawned in the map's free space, inside the walls
+    x, y, _ = env.robot_pose()
+    assert -1.0 + 0.2 < x < -1.0 + 5.8 and 2.0 + 0.2 < y < 2.0 + 3.8
+    # the same world at every reset
+    env.reset(seed=1)
+    np.testing.assert_array_equal(env.ground_truth(), truth)
+    env.step(env.action_space.sample())
+
+
+def test_bare_pgm_uses_world_resolution(tmp_path: Path) -> None:
+    img = _office_like_image()
+    write_pgm(tmp_path / "m.pgm", img)
+    toml = write_scenario(tmp_path / "m.toml", "m.pgm", resolution=0.1, extra="[observation]\ncrop_resolution = 0.2\n")
+    env = frontier_gym.make(str(toml))
+    env.reset(seed=0)
+    np.testing.assert_array_equal(env.ground_truth(), (img < 128)[::-1])
+    assert env.sim.resolution == pytest.approx(0.1)
+    assert env.sim.origin == (0.0, 0.0)
+
+
+def test_png_map_dark_pixels_are_walls(tmp_path: Path) -> None:
+    rgb = np.full((80, 120, 3), 255, np.uint8)
+    rgb[:4] = 0
+    rgb[-4:] = 0
+    rgb[:, :4] = 0
+    rgb[:, -4:] = 0
+    rgb[4:30, 20:22] = (10, 20, 30)  # dark colour: wall
+    rgb[40:50, 80:90] = (200, 180, 160)  # light colour: free
+    rgb[60:70, 30:40] = (255, 0, 0)  # mean 85 < 128: wall
+    save_png(tmp_path / "m.png", rgb)
+    assert (tmp_path / "m.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    toml = write_scenario(tmp_path / "m.toml", "m.png", resolution=0.05)
+    env = frontier_gym.make(str(toml))
+    env.reset(seed=0)
+    expected = (rgb.astype(np.uint16).sum(axis=2) // 3 < 128)[::-1]
+    np.testing.assert_array_equal(env.ground_truth(), expected)
+
+
+def test_map_path_is_relative_to_the_scenario_file(tmp_path: Path, monkeypatch) -> None:
+    sub = tmp_path / "maps"
+    sub.mkdir()
+    write_pgm(sub / "m.pgm", _office_like_image())
+    write_ros_yaml(sub / "m.yaml", "m.pgm")
+    toml = write_scenario(sub / "s.toml", "m.yaml")
+    monkeypatch.chdir(tmp_path)  # not the scenario's folder
+    env = frontier_gym.make("maps/s.toml")
+    env.reset(seed=0)
+    assert env.ground_truth().shape == (80, 120)
+    assert toml.exists()
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="BUG: a ROS YAML whose resolution (0.1) differs from world.resolution (0.05) silently "
+    "replaces the grid resolution while the effective config still says 0.05, and the crop block "
+    "size is computed from 0.05 (crop_resolution 0.25 = 5 cells = 0.5 m at 0.1)",
+)
+def test_yaml_resolution_disagreeing_with_world_resolution(tmp_path: Path) -> None:
+    write_pgm(tmp_path / "m.pgm", _office_like_image())
+    write_ros_yaml(tmp_path / "m.yaml", "m.pgm", resolution=0.1)
+    toml = write_scenario(tmp_path / "m.toml", "m.yaml", resolution=0.05)
+    try:
+        env = frontier_gym.make(str(toml))
+    except (frontier_gym.ConfigError, MapFileError) as e:  # rejecting it is fine
+        assert "resolution" in str(e)
+        return
+    assert effective_config(env)["world"]["resolution"] == pytest.approx(env.sim.resolution)
+
+
+# --- malformed files -----------------------------------------------------------------------
+
+
+def _load(tmp_path: Path, name: str, content: bytes | None):
+    if content is not None:
+        (tmp_path / name).write_bytes(content)
+    toml = write_scenario(tmp_path / "bad.toml", name)
+    return frontier_gym.make(str(toml))
+
+
+@pytest.mark.parametrize(
+    ("name", "content", "words"),
+    [
+        ("empty.pgm", b"", "empty"),
+        ("trunc.pgm", b"P5\n10 10\n255\n" + b"\xff" * 50, "truncated"),
+        ("magic.pgm", b"XX\n10 10\n255\n" + b"\xff" * 100, "magic"),
+        ("p6.pgm", b"P6\n10 10\n255\n" + b"\xff" * 300, "P6"),
+        ("header.pgm", b"P5\n", "header"),
+        ("zero.pgm", b"P5\n0 10\n255\n", "zero"),
+        ("maxval.pgm", b"P5\n2 2\n0\n" + b"\x00" * 4, "maxval"),
+        ("allwall.pgm", b"P5\n10 10\n255\n" + b"\x00" * 100, "no free"),
+        ("ascii_trunc.pgm", b"P2\n3 3\n255\n255 255 255\n", "truncated"),
+        ("empty.yaml", b"", "empty"),
+    ],
+)
+def test_malformed_map_files(tmp_path: Path, name: str, content: bytes, words: str) -> None:
+    with pytest.raises(MapFileError, match=words) as e:
+        _load(tmp_path, name, content)
+    assert isinstance(e.value, ValueError)
+    assert name in str(e.value)  # the message names the file
+
+
+def test_truncated_png(tmp_path: Path) -> None:
+    save_png(tmp_path / "full.png", np.full((40, 40, 3), 255, np.uint8))
+    data = (tmp_path / "full.png").read_bytes()
+    with pytest.raises(MapFileError, match="PNG"):
+        _load(tmp_path, "cut.png", data[: len(data) // 2])
+
+
+def test_all_wall_png(tmp_path: Path) -> None:
+    save_png(tmp_path / "black.png", np.zeros((20, 20, 3), np.uint8))
+    with pytest.raises(MapFileError, match="no free"):
+        _load(tmp_path, "black.png", None)
+
+
+@pytest.mark.parametrize(
+    ("yaml", "words"),
+    [
+        ("image: m.pgm\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n", "resolution"),
+        ("resolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n", "image"),
+        ("image: m.pgm\nresolution: fine\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n", "resolution"),
+        ("image: m.pgm\nresolution: -0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n", "resolution"),
+        ("image: m.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.5]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n", "yaw"),
+        ("image: m.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.1\nfree_thresh: 0.5\n", "thresh"),
+        ("image: m.pgm\nresolution: 0.05\norigin:\n  x: 0\n", "origin"),
+    ],
+)
+def test_bad_ros_yaml(tmp_path: Path, yaml: str, words: str) -> None:
+    write_pgm(tmp_path / "m.pgm", _office_like_image())
+    with pytest.raises(MapFileError, match=words):
+        _load(tmp_path, "m.yaml", yaml.encode())
+
+
+def test_huge_declared_size_fails_fast_without_allocating(tmp_path: Path) -> None:
+    resource = pytest.importorskip("resource")
+    (tmp_path / "huge.pgm").write_bytes(b"P5\n100000 100000\n255\n" + b"\xff" * 100)
+    rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    t0 = time.perf_counter()
+    with pytest.raises(MapFileError, match="100000") as e:
+        _load(tmp_path, "huge.pgm", None)
+    elapsed = time.perf_counter() - t0
+    rss_after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    assert "limit" in str(e.value)
+    assert elapsed < 0.5
+    assert rss_after - rss_before < 100_000  # KiB; 10^10 cells would be 10 GB
+    # also a PNG header claiming a huge size (IHDR 60000 × 60000, no data)
+    import struct
+    import zlib
+
+    ihdr = struct.pack(">IIBBBBB", 60000, 60000, 8, 0, 0, 0, 0)
+    chunk = b"IHDR" + ihdr
+    png = b"\x89PNG\r\n\x1a\n" + struct.pack(">I", len(ihdr)) + chunk + struct.pack(">I", zlib.crc32(chunk))
+    t0 = time.perf_counter()
+    with pytest.raises(MapFileError, match="limit"):
+        _load(tmp_path, "huge.png", png)
+    assert time.perf_counter() - t0 < 0.5
+
+
+def test_missing_map_file(tmp_path: Path) -> None:
+    with pytest.raises(FileNotFoundError, match="missing.pgm"):
+        _load(tmp_path, "missing.pgm", None)
+
+
+def test_yaml_pointing_at_a_missing_image(tmp_path: Path) -> None:
+    write_ros_yaml(tmp_path / "m.yaml", "nothere.pgm")
+    with pytest.raises(FileNotFoundError, match="nothere.pgm"):
+        _load(tmp_path, "m.yaml", None)
+
+
+def test_map_file_required_for_file_generator(tmp_path: Path) -> None:
+    toml = tmp_path / "s.toml"
+    toml.write_text('[world]\ngenerator = "file"\n')
+    with pytest.raises(frontier_gym.ConfigError, match=r"world\.map_file"):
+        frontier_gym.make(str(toml))
