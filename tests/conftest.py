@@ -109,3 +109,20 @@ def square_room(side_px: int = 120, wall_px: int = 4) -> np.ndarray:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(12345)
+
+
+def available_detectors() -> list[str]:
+    """Frontier detector backends the compiled module accepts, read from the error message for
+    an unknown one (``expected `naive` or `local``` / ``expected one of `a`, `b`, `c```)."""
+    import re
+
+    try:
+        frontier_gym.validate_config("office", {"frontier": {"detector": "no-such-detector"}})
+    except frontier_gym.ConfigError as e:
+        names = re.findall(r"`([a-z_]+)`", str(e).split("expected", 1)[-1])
+        assert names, str(e)
+        return names
+    raise AssertionError("an unknown detector name was accepted")
+
+
+DETECTORS: list[str] = available_detectors()

@@ -131,3 +131,79 @@ def test_fixed_world_seed_fixes_the_ground_truth() -> None:
     other.reset(seed=1)
     assert not np.array_equal(other.ground_truth(), truth_1)
 
+
+
+_DIGEST_SCRIPT = r"""
+import hashlib, sys
+import numpy as np
+import frontier_gym
+env = frontier_gym.make("cave", world={"width": 10.0, "height": 10.0}, lidar={"noise_std": 0.05})
+env.action_space.seed(21)
+obs, info = env.reset(seed=21)
+h = hashlib.sha256()
+for t in range(120):
+    for k in sorted(obs):
+        h.update(obs[k].tobytes())
+    obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    h.update(np.float64(reward).tobytes() + bytes([terminated, truncated]))
+    if terminated or truncated:
+        obs, info = env.reset(seed=t)
+h.update(env.sim.belief_logodds().tobytes())
+print(h.hexdigest())
+"""
+
+
+def test_bit_identical_across_processes() -> None:
+    """Two fresh interpreters (different hash seeds) produce the same episode, byte for byte."""
+    import os
+    import subprocess
+    import sys
+
+    digests = set()
+    for hash_seed in ("1", "2"):
+        r = subprocess.run(
+            [sys.executable, "-c", _DIGEST_SCRIPT],
+            capture_output=True, text=True, timeout=120,
+            env={**os.environ, "PYTHONHASHSEED": hash_seed},
+        )
+        assert r.returncode == 0, r.stderr
+        digests.add(r.stdout.strip())
+    assert len(digests) == 1
+    local: dict[str, object] = {}
+    import contextlib
+    import io
+
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(_DIGEST_SCRIPT, "<digest>", "exec"), local)
+    assert out.getvalue().strip() in digests
+
+
+def _rss_bytes() -> int:
+    import os
+
+    with open(f"/proc/{os.getpid()}/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+def test_long_runs_hold_memory_flat() -> None:
+    import os
+
+    if not os.path.exists("/proc/self/statm"):
+        pytest.skip("needs /proc")
+    env = small_env("office", lidar={"beams": 90}, episode={"max_steps": 400})
+    env.action_space.seed(0)
+    env.reset(seed=0)
+
+    def run(steps: int) -> None:
+        for t in range(steps):
+            obs, _, terminated, truncated, info = env.step(env.action_space.sample())
+            env.frontier_clusters()
+            if terminated or truncated:
+                env.reset(seed=t)
+
+    run(500)  # warm-up: buffers reach their working size
+    before = _rss_bytes()
+    run(3000)
+    grown = _rss_bytes() - before
+    assert grown < 20 * 2**20, f"RSS grew by {grown / 2**20:.1f} MiB over 3000 steps"

@@ -309,3 +309,55 @@ def test_save_png_write_error_message(tmp_path) -> None:
     with pytest.raises(OSError) as e:
         _core.save_png(tmp_path / "no_dir" / "x.png", np.zeros((4, 4, 3), np.uint8))
     assert "read" not in str(e.value)
+
+
+_PANIC_BEFORE_RESET = (
+    "BUG: before the first reset the simulator has no robots, and {what} indexes robot 0 "
+    "unchecked: a Rust panic surfaces as pyo3_runtime.PanicException (a BaseException, not an "
+    "Exception) with a backtrace on stderr, instead of StateError (DESIGN §9)"
+)
+
+
+@pytest.mark.xfail(strict=True, reason=_PANIC_BEFORE_RESET.format(what="Simulator.observe()"))
+def test_observe_before_reset_is_a_state_error() -> None:
+    sim = _core.Simulator("office")
+    with pytest.raises(StateError):
+        sim.observe(0)
+
+
+@pytest.mark.xfail(strict=True, reason=_PANIC_BEFORE_RESET.format(what="Simulator.scan()"))
+def test_scan_before_reset_is_a_state_error() -> None:
+    sim = _core.Simulator("office")
+    with pytest.raises(StateError):
+        sim.scan(0)
+
+
+@pytest.mark.xfail(strict=True, reason=_PANIC_BEFORE_RESET.format(what="NearestFrontierPolicy.act()"))
+def test_policy_act_before_reset_is_a_state_error() -> None:
+    sim = _core.Simulator("office")
+    with pytest.raises(StateError):
+        _core.NearestFrontierPolicy().act(sim)
+
+
+def test_read_access_before_reset_does_not_fail() -> None:
+    sim = _core.Simulator("office")
+    assert not sim.done
+    assert sim.poses().shape == (0, 3)
+    assert sim.frontier_cells().shape == (0, 2)
+    assert (sim.belief_logodds() == -32768).all()
+    assert sim.render().dtype == np.uint8
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="BUG: the cave generator's size check accepts 3×3 features, but with smoothing ≥ 1 "
+    "the 4-5 rule turns every interior feature next to the rock border to rock, and the error "
+    "then says `world.cave.fill`: '... with fill = 0.01; lower it' (lowering fill cannot help; "
+    "the culprit is world.cave.feature_size / smoothing)",
+)
+def test_cave_too_coarse_error_names_the_right_field() -> None:
+    try:
+        env = frontier_gym.make("cave", world={"width": 9.0, "height": 9.0, "cave": {"fill": 0.01, "feature_size": 3.0}})
+        env.reset(seed=0)
+    except ConfigError as e:
+        assert "feature_size" in str(e) or "smoothing" in str(e), str(e)

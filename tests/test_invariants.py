@@ -9,7 +9,7 @@ import pytest
 
 import frontier_gym
 
-from conftest import SCENARIOS, effective_config, rows_as_set, small_env
+from conftest import DETECTORS, SCENARIOS, effective_config, rows_as_set, small_env
 
 STEPS = 300
 
@@ -44,6 +44,76 @@ def _check_step_invariants(env, state: dict) -> None:
     state["path"] = info["path_length"]
     state["collisions"] += info["collisions"]
     assert info["total_collisions"] == state["collisions"]
+
+
+def _run_invariant_episodes(env, steps: int, seed: int = 0) -> int:
+    """Random actions for `steps` steps with every invariant checked after each; returns the
+    number of rewarded steps."""
+    env.action_space.seed(seed)
+    obs, info = env.reset(seed=seed)
+    state = {"info": info, "reward_sum": 0.0, "explored": 0.0, "path": 0.0, "collisions": 0}
+    _check_step_invariants(env, state)
+    rewarded = 0
+    for _ in range(steps):
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        state["info"] = info
+        state["reward_sum"] += reward
+        rewarded += reward != 0.0
+        _check_step_invariants(env, state)
+        if terminated or truncated:
+            seed += 1
+            obs, info = env.reset(seed=seed)
+            state = {"info": info, "reward_sum": 0.0, "explored": 0.0, "path": 0.0, "collisions": 0}
+            _check_step_invariants(env, state)
+    return rewarded
+
+
+@pytest.mark.parametrize("detector", DETECTORS)
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_every_detector_matches_the_definition_full_size(name: str, detector: str) -> None:
+    """Each backend's frontier set equals the brute-force definition after every step, on the
+    full-size shipped worlds."""
+    env = frontier_gym.make(name, frontier={"detector": detector})
+    assert env.sim.detector == detector
+    assert _run_invariant_episodes(env, 150, seed=7) > 10
+
+
+@pytest.mark.parametrize("detector", DETECTORS)
+def test_detector_invariants_with_flickering_cells(detector: str) -> None:
+    """A weak sensor model and heavy noise make cells flip between free, uncertain and occupied
+    (frontiers appear and vanish everywhere along the scan)."""
+    env = small_env(
+        "office",
+        frontier={"detector": detector, "min_cluster_cells": 1},
+        lidar={"noise_std": 0.3, "beams": 240},
+        # one miss leaves a cell uncertain, two make it free: states change over many steps
+        map={"p_hit": 0.53, "p_miss": 0.47, "p_min": 0.2, "p_max": 0.8,
+             "free_threshold": 0.47, "occupied_threshold": 0.53},
+    )
+    _run_invariant_episodes(env, 200, seed=3)
+    states = env.cell_states()
+    assert (states == 3).any(), "the stress setting should produce uncertain cells"
+
+
+def test_detectors_give_identical_episodes() -> None:
+    """Observations must be bit-identical whichever detector produced the cells."""
+    runs = []
+    for detector in DETECTORS:
+        env = small_env("cave", frontier={"detector": detector})
+        env.action_space.seed(9)
+        obs, _ = env.reset(seed=9)
+        frames = [obs]
+        for _ in range(80):
+            obs, reward, terminated, truncated, _ = env.step(env.action_space.sample())
+            frames.append({**obs, "reward": np.array(reward)})
+            if terminated or truncated:
+                break
+        runs.append(frames)
+    for other in runs[1:]:
+        assert len(other) == len(runs[0])
+        for a, b in zip(runs[0], other):
+            for k in a:
+                np.testing.assert_array_equal(a[k], b[k], err_msg=k)
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
@@ -189,3 +259,81 @@ def test_time_penalty_alone() -> None:
     env.reset(seed=2)
     _, reward, *_, info = env.step(np.zeros(2))
     assert reward == pytest.approx(info["information_gain"] - 1.0, abs=1e-12)
+
+
+# --- episode end ---------------------------------------------------------------------------
+
+
+def test_terminates_when_no_frontier_is_left(tmp_path) -> None:
+    from conftest import square_room, write_pgm, write_ros_yaml, write_scenario
+
+    write_pgm(tmp_path / "room.pgm", square_room(80, 4))
+    write_ros_yaml(tmp_path / "room.yaml", "room.pgm")
+    toml = write_scenario(tmp_path / "room.toml", "room.yaml")
+    env = frontier_gym.make(
+        str(toml),
+        robot={"spawn": [[2.0, 2.0, 0.0]]},
+        lidar={"noise_std": 0.0, "beams": 720, "max_range": 10.0},
+        episode={"explored_threshold": 1.0},
+    )
+    _, info = env.reset(seed=0)
+    assert info["frontier_clusters"] == 0  # the whole closed room is seen from its centre
+    assert info["explored_fraction"] > 0.99
+    _, _, terminated, truncated, info = env.step(np.zeros(2))
+    assert terminated and not truncated
+    with pytest.raises(frontier_gym.StateError):
+        env.step(np.zeros(2))
+
+
+def test_terminates_at_the_explored_threshold() -> None:
+    env = small_env("office", episode={"explored_threshold": 0.01})
+    _, info = env.reset(seed=0)
+    assert info["explored_fraction"] > 0.01
+    _, _, terminated, truncated, _ = env.step(np.zeros(2))
+    assert terminated and not truncated
+
+
+def test_truncates_at_max_steps_and_sets_done() -> None:
+    env = small_env("office", episode={"max_steps": 7, "explored_threshold": 1.0})
+    env.reset(seed=0)
+    for t in range(1, 8):
+        _, _, terminated, truncated, info = env.step(np.zeros(2))
+        assert info["step"] == t
+        assert truncated == (t == 7) and not terminated
+        assert env.sim.done == (t == 7)
+
+
+# --- several robots (Simulator level) ------------------------------------------------------
+
+
+def test_several_robots_keep_apart_and_invariants_hold() -> None:
+    from frontier_gym import Simulator
+
+    n = 3
+    sim = Simulator("office", {"robot": {"count": n}, "world": {"width": 8.0, "height": 8.0}, "lidar": {"beams": 120}})
+    sim.reset(0)
+    assert sim.num_robots == n and sim.poses().shape == (n, 3)
+    radius = effective_config(sim)["robot"]["radius"]
+    rng = np.random.default_rng(0)
+    closest = math.inf
+    for t in range(600):
+        if t % 15 == 0:
+            actions = np.column_stack([rng.uniform(0.3, 1.0, n), rng.uniform(-1.0, 1.0, n)])
+        _, terminated, truncated, info = sim.step_velocity(actions)
+        p = sim.poses()
+        for i in range(n):
+            for j in range(i + 1, n):
+                closest = min(closest, math.hypot(p[i, 0] - p[j, 0], p[i, 1] - p[j, 1]))
+        assert sim.recompute_entropy() == pytest.approx(info["entropy"], rel=1e-12)
+        assert rows_as_set(sim.frontier_cells()) == rows_as_set(sim.reference_frontier_cells())
+        assert info["collisions"] <= n
+        if terminated or truncated:
+            sim.reset(t + 1)
+    assert closest >= 2 * radius - 0.02, closest
+    for i in range(n):
+        obs = sim.observe(i)
+        assert obs["map"][4].max() == 255
+        ranges, _, _ = sim.scan(i)
+        assert len(ranges) == 120
+    with pytest.raises(frontier_gym.ActionError):
+        sim.step_velocity(np.zeros((1, 2)))

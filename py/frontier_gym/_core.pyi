@@ -15,7 +15,19 @@ import numpy.typing as npt
 __version__: Final[str]
 """Version of the compiled crate (``CARGO_PKG_VERSION``)."""
 
-__all__: list[str]
+__all__ = [
+    "Simulator",
+    "NearestFrontierPolicy",
+    "builtin_scenarios",
+    "scenario_text",
+    "validate_config",
+    "save_png",
+    "ConfigError",
+    "MapFileError",
+    "ActionError",
+    "StateError",
+    "__version__",
+]
 
 # ---------------------------------------------------------------------------------------------
 # Exceptions
@@ -114,7 +126,7 @@ class Simulator:
     ``ix`` (west → east); images from ``render`` are flipped so that north is up.
     """
 
-    def __init__(self, config: str = "office", overrides: dict[str, Any] | None = None) -> None:
+    def __new__(cls, config: str = "office", overrides: dict[str, Any] | None = None) -> Simulator:
         """``config``: a shipped scenario name or a path to a TOML file; ``overrides``: nested
         dicts named after the TOML tables.
 
@@ -239,7 +251,7 @@ class NearestFrontierPolicy:
     """The nearest-frontier baseline (Yamauchi): shortest planned path to the nearest frontier,
     re-planned every step."""
 
-    def __init__(self) -> None: ...
+    def __new__(cls) -> NearestFrontierPolicy: ...
     def act(self, sim: Simulator, robot: int = 0) -> npt.NDArray[np.float64] | int:
         """The action for ``robot`` in ``sim``'s action mode: float64 ``(2,)`` for velocity, an
         int for discrete."""

@@ -38,6 +38,8 @@ pub struct BeliefMap {
     entropy: u64,
     state_counts: [u64; CellState::COUNT],
     blocks: Vec<BlockCounts>,
+    /// Lower clamp of the log-odds (cached from the model for the fast path).
+    l_min: i16,
 }
 
 impl BeliefMap {
@@ -45,6 +47,7 @@ impl BeliefMap {
     pub fn new(spec: GridSpec, model: SensorModel, block_sizes: &[usize]) -> Self {
         let n = spec.len();
         let blocks = block_sizes.iter().map(|&k| BlockCounts::new(&spec, k)).collect();
+        let model_l_min = model.bounds().0;
         let mut map = Self {
             spec,
             model,
@@ -55,6 +58,7 @@ impl BeliefMap {
             entropy: 0,
             state_counts: [0; CellState::COUNT],
             blocks,
+            l_min: model_l_min,
         };
         map.reset();
         map
@@ -88,6 +92,11 @@ impl BeliefMap {
     /// Apply one sensor reading to cell `index`: `occupied` for a beam end-point, else a miss.
     #[inline]
     pub fn observe(&mut self, index: usize, occupied: bool) {
+        // Fast path, the common case once an area is mapped: a miss on a cell already at the
+        // lower clamp changes nothing, whatever else the step did to it.
+        if !occupied && self.logodds[index] == self.l_min {
+            return;
+        }
         let tag = self.stamp[index];
         let fresh = tag >> 2 != self.epoch;
         if !fresh && (!occupied || tag & HIT != 0) {
@@ -184,6 +193,12 @@ impl BeliefMap {
     pub fn state_counts(&self) -> [u64; CellState::COUNT] {
         self.state_counts
     }
+    /// Hand over the blocks of grid `i` that changed since the last call (see
+    /// [`BlockCounts::take_dirty`]).
+    pub fn take_dirty_blocks(&mut self, i: usize, into: &mut Vec<u32>) {
+        self.blocks[i].take_dirty(into);
+    }
+
     /// Block counts of the `i`-th block size given at construction.
     pub fn blocks(&self, i: usize) -> &BlockCounts {
         &self.blocks[i]

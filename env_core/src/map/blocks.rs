@@ -16,6 +16,10 @@ pub struct BlockCounts {
     blocks_y: usize,
     /// `[unknown, free, occupied, uncertain, frontier]` per block, row-major.
     counts: Vec<[u32; 5]>,
+    /// Whether each block changed since the last [`BlockCounts::take_dirty`].
+    dirty_flag: Vec<bool>,
+    /// The blocks that changed, in order of first change.
+    dirty: Vec<u32>,
 }
 
 /// Index of the frontier count in a block's count array.
@@ -37,7 +41,30 @@ impl BlockCounts {
                     u32::try_from(w * h).unwrap_or(u32::MAX);
             }
         }
-        Self { k, blocks_x, blocks_y, counts }
+        let n = blocks_x * blocks_y;
+        // Every block starts dirty: whoever caches an image of the counts paints it all once.
+        #[allow(clippy::cast_possible_truncation)] // blocks ≤ MAX_CELLS = 2²⁶
+        let dirty = (0..n as u32).collect();
+        Self { k, blocks_x, blocks_y, counts, dirty_flag: vec![true; n], dirty }
+    }
+
+    #[inline]
+    fn touch(&mut self, b: usize) {
+        if !self.dirty_flag[b] {
+            self.dirty_flag[b] = true;
+            #[allow(clippy::cast_possible_truncation)]
+            self.dirty.push(b as u32);
+        }
+    }
+
+    /// The blocks whose counts changed since the last call (all blocks after construction);
+    /// the list is handed over and emptied.
+    pub fn take_dirty(&mut self, into: &mut Vec<u32>) {
+        into.clear();
+        std::mem::swap(into, &mut self.dirty);
+        for &b in into.iter() {
+            self.dirty_flag[b as usize] = false;
+        }
     }
 
     /// Side of a block in cells.
@@ -57,21 +84,25 @@ impl BlockCounts {
     #[inline]
     pub fn transition(&mut self, ix: usize, iy: usize, from: CellState, to: CellState) {
         if from != to {
-            let b = &mut self.counts[(iy / self.k) * self.blocks_x + ix / self.k];
+            let i = (iy / self.k) * self.blocks_x + ix / self.k;
+            let b = &mut self.counts[i];
             b[from as usize] -= 1;
             b[to as usize] += 1;
+            self.touch(i);
         }
     }
 
     /// Record that cell `(ix, iy)` became (or stopped being) a frontier cell.
     #[inline]
     pub fn set_frontier(&mut self, ix: usize, iy: usize, frontier: bool) {
-        let b = &mut self.counts[(iy / self.k) * self.blocks_x + ix / self.k];
+        let i = (iy / self.k) * self.blocks_x + ix / self.k;
+        let b = &mut self.counts[i];
         if frontier {
             b[FRONTIER_SLOT] += 1;
         } else {
             b[FRONTIER_SLOT] -= 1;
         }
+        self.touch(i);
     }
 
     /// Counts of block `(bx, by)`, or `None` off the grid.

@@ -15,8 +15,12 @@ pub struct Lidar {
     noise_std: f64,
     /// Beam angles relative to the heading, counter-clockwise from the right edge of the view.
     offsets: Vec<f64>,
+    /// `(cos, sin)` of each offset: beams are rotated by the heading, not re-evaluated.
+    directions: Vec<[f64; 2]>,
     /// Cells of the current beam with their entry distance (reused buffer).
     ray: Vec<(u32, f64)>,
+    /// The second normal deviate of the last Box–Muller draw.
+    spare_normal: Option<f64>,
 }
 
 /// One scan: the pose it was taken from and one range per beam.
@@ -37,7 +41,7 @@ impl Lidar {
         let full = (c.fov_deg - 360.0).abs() < 1e-9;
         #[allow(clippy::cast_precision_loss)] // beams ≤ 8192
         let n = c.beams as f64;
-        let offsets = (0..c.beams)
+        let offsets: Vec<f64> = (0..c.beams)
             .map(|i| {
                 #[allow(clippy::cast_precision_loss)]
                 let i = i as f64;
@@ -50,7 +54,15 @@ impl Lidar {
                 }
             })
             .collect();
-        Self { max_range: c.max_range, noise_std: c.noise_std, offsets, ray: Vec::new() }
+        let directions = offsets.iter().map(|o: &f64| [o.cos(), o.sin()]).collect();
+        Self {
+            max_range: c.max_range,
+            noise_std: c.noise_std,
+            offsets,
+            directions,
+            ray: Vec::new(),
+            spare_normal: None,
+        }
     }
 
     /// Number of beams.
@@ -89,43 +101,50 @@ impl Lidar {
         let spec = truth.spec();
         let occupied = truth.occupied();
         let origin = [pose[0], pose[1]];
-        for &offset in &self.offsets {
-            let angle = pose[2] + offset;
-            let dir = [angle.cos(), angle.sin()];
+        let (sin, cos) = pose[2].sin_cos();
+        // A scan starts a fresh pair of normal deviates: scans replay alike whatever came before.
+        self.spare_normal = None;
+        for b in 0..self.directions.len() {
+            let [c, s] = self.directions[b];
+            let dir = [cos * c - sin * s, sin * c + cos * s];
             let t_robot = discs
                 .iter()
                 .filter_map(|&(c, r)| ray_disc(origin, dir, c, r))
                 .fold(f64::INFINITY, f64::min);
             let length = self.max_range.min(t_robot);
+            // The deviate is drawn before the walk, so cells surely before the measured
+            // end-point are marked free as the walk passes them (one pass, no long buffer):
+            // the true range is at least the entry distance of the current cell.
+            let noise = if self.noise_std > 0.0 { self.noise_std * self.standard_normal(rng) } else { 0.0 };
             self.ray.clear();
             let ray = &mut self.ray;
+            let mut head = 0;
             let end = traverse(&spec, origin, dir, length, |i, t| {
                 #[allow(clippy::cast_possible_truncation)] // index < MAX_CELLS = 2²⁶
                 ray.push((i as u32, t));
+                // Pending cells whose exit (the next cell's entry) is surely before the end-point.
+                while head + 1 < ray.len() && ray[head + 1].1 <= t + noise {
+                    belief.observe(ray[head].0 as usize, false);
+                    head += 1;
+                }
                 !occupied[i]
             });
-            // (true range, the wall cell hit if any, whether the beam returned)
-            let (range, wall_hit) = match end {
+            // (true range, whether it ends on a wall cell, whether the beam returned)
+            let (range, wall_cell) = match end {
                 TraversalEnd::Stopped(t) => (t, true),
-                TraversalEnd::OffMap(t) => (t.min(length), t <= length),
-                TraversalEnd::Length => (length, t_robot <= self.max_range),
+                TraversalEnd::OffMap(t) => (t.min(length), false),
+                TraversalEnd::Length => (length, false),
             };
-            let returned = wall_hit || range < self.max_range;
-            let measured = if returned && self.noise_std > 0.0 {
-                (range + self.noise_std * standard_normal(rng)).clamp(0.0, self.max_range)
-            } else {
-                range
-            };
-            let wall_cell = matches!(end, TraversalEnd::Stopped(_));
+            let returned = wall_cell || range < self.max_range;
+            let measured = if returned { (range + noise).clamp(0.0, self.max_range) } else { range };
             let cells = self.ray.len();
-            for k in 0..cells {
+            for k in head..cells {
                 let (index, _) = self.ray[k];
                 let exit = self.ray.get(k + 1).map_or(f64::INFINITY, |c| c.1);
-                let is_last = k + 1 == cells;
                 if !returned {
                     // No return: everything crossed within range is open space.
                     belief.observe(index as usize, false);
-                } else if exit <= measured && !is_last {
+                } else if exit <= measured && k + 1 < cells {
                     belief.observe(index as usize, false);
                 } else {
                     // The measured end-point lies in this cell.
@@ -142,9 +161,18 @@ impl Lidar {
     }
 }
 
-/// One standard normal draw (Box–Muller), from a seeded stream: reproducible everywhere.
-fn standard_normal(rng: &mut impl rand::Rng) -> f64 {
-    let u1: f64 = rng.random::<f64>().max(f64::MIN_POSITIVE);
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+impl Lidar {
+    /// One standard normal deviate (Box–Muller, both deviates of a pair used) from a seeded
+    /// stream: reproducible everywhere.
+    fn standard_normal(&mut self, rng: &mut impl rand::Rng) -> f64 {
+        if let Some(z) = self.spare_normal.take() {
+            return z;
+        }
+        let u1: f64 = rng.random::<f64>().max(f64::MIN_POSITIVE);
+        let u2: f64 = rng.random::<f64>();
+        let r = (-2.0 * u1.ln()).sqrt();
+        let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
+        self.spare_normal = Some(r * s);
+        r * c
+    }
 }

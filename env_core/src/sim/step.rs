@@ -119,6 +119,9 @@ pub struct Sim {
     total_collisions: u64,
     entropy_at_reset: u64,
     info: StepInfo,
+    /// The whole-map view without robots, repainted where blocks changed.
+    pub(crate) global_image: Vec<u8>,
+    dirty_blocks: Vec<u32>,
 }
 
 impl Sim {
@@ -158,6 +161,8 @@ impl Sim {
             total_collisions: 0,
             entropy_at_reset: 0,
             info: StepInfo::default(),
+            global_image: Vec::new(),
+            dirty_blocks: Vec::new(),
             truth,
             loaded,
             config,
@@ -252,6 +257,12 @@ impl Sim {
         self.total_collisions = 0;
         self.steps = 0;
         self.belief.reset();
+        // Off-map pixels of the whole-map view read as wall; on-map ones are repainted from
+        // the (all dirty) block counts by the first scan.
+        let g = self.config.observation.global_size;
+        self.global_image.clear();
+        self.global_image.resize(super::observation::MAP_CHANNELS * g * g, 0);
+        self.global_image[g * g..2 * g * g].fill(255);
         self.frontier.clear();
         self.clusters.clear();
         self.detector.reset();
@@ -379,6 +390,9 @@ impl Sim {
             self.config.frontier.min_cluster_cells,
         );
         let clusters = elapsed(t);
+        let g = self.config.observation.global_size;
+        self.belief.take_dirty_blocks(GLOBAL_BLOCKS, &mut self.dirty_blocks);
+        super::observation::repaint(self.belief.blocks(GLOBAL_BLOCKS), &self.dirty_blocks, g, &mut self.global_image);
         StageTimes { physics: 0, lidar, reward, frontier, clusters, total: 0 }
     }
 

@@ -1,0 +1,238 @@
+"""Observation contents rebuilt independently with numpy from the read-access arrays.
+
+The simulator keeps per-block counts incrementally (from the changed cells); these tests
+recompute every map view from scratch and compare, after every step of random episodes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import frontier_gym
+
+from conftest import SCENARIOS, effective_config, small_env
+
+
+def _block_counts(states: np.ndarray, frontier: np.ndarray, k: int) -> np.ndarray:
+    """(nby, nbx, 5) counts [unknown, free, occupied, uncertain, frontier] of k × k blocks;
+    edge blocks count only their cells on the map."""
+    h, w = states.shape
+    nby, nbx = -(-h // k), -(-w // k)
+    padded = np.full((nby * k, nbx * k), 255, np.uint8)
+    padded[:h, :w] = states
+    fpad = np.zeros((nby * k, nbx * k), bool)
+    fpad[:h, :w] = frontier
+    out = np.zeros((nby, nbx, 5), np.int64)
+    for s in range(4):
+        out[..., s] = (padded == s).reshape(nby, k, nbx, k).sum(axis=(1, 3))
+    out[..., 4] = fpad.reshape(nby, k, nbx, k).sum(axis=(1, 3))
+    return out
+
+
+def _paint(counts: np.ndarray, x0: int, y0: int, side: int, k: int) -> np.ndarray:
+    """The (5, side, side) view of blocks (x0 + col, y0 + row) like the documented channels."""
+    nby, nbx, _ = counts.shape
+    out = np.zeros((5, side, side), np.float64)
+    rows = np.arange(side)[:, None] + y0
+    cols = np.arange(side)[None, :] + x0
+    on = (rows >= 0) & (rows < nby) & (cols >= 0) & (cols < nbx)
+    c = np.zeros((side, side, 5), np.float64)
+    c[on] = counts[np.broadcast_to(rows, (side, side))[on], np.broadcast_to(cols, (side, side))[on]]
+    total = c[..., :4].sum(axis=-1)
+    area = np.divide(255.0, total, out=np.zeros_like(total), where=total > 0)
+    line = 255.0 / k
+    out[0] = c[..., 1] * area
+    out[1] = np.where(on, np.minimum(c[..., 2] * line, 255.0), 255.0)
+    out[2] = c[..., 0] * area
+    out[3] = np.minimum(c[..., 4] * line, 255.0)
+    return np.floor(out + 0.5)
+
+
+def _frontier_mask(env) -> np.ndarray:
+    mask = np.zeros(env.sim.shape, bool)
+    cells = env.sim.frontier_cells()
+    mask[cells[:, 1], cells[:, 0]] = True
+    return mask
+
+
+def _expected_views(env):
+    sim = env.sim
+    cfg = effective_config(env)
+    obs_cfg = cfg["observation"]
+    res = sim.resolution
+    h, w = sim.shape
+    states = sim.cell_states()
+    frontier = _frontier_mask(env)
+    x, y, _ = sim.poses()[0]
+    ox, oy = sim.origin
+    ix, iy = math.floor((x - ox) / res), math.floor((y - oy) / res)
+
+    k_crop = round(obs_cfg["crop_resolution"] / res)
+    s = obs_cfg["crop_size"]
+    counts = _block_counts(states, frontier, k_crop)
+    cx, cy = ix // k_crop, iy // k_crop
+    crop = _paint(counts, cx - s // 2, cy - s // 2, s, k_crop)
+    crop[4, s // 2, s // 2] = 255
+
+    g = obs_cfg["global_size"]
+    k_global = max(1, -(-max(w, h) // g))
+    gcounts = _block_counts(states, frontier, k_global)
+    glob = _paint(gcounts, 0, 0, g, k_global)
+    glob[4, iy // k_global, ix // k_global] = 255
+    return crop, glob
+
+
+def _assert_views(env, obs) -> None:
+    crop, glob = _expected_views(env)
+    for key, want in (("map", crop), ("global_map", glob)):
+        got = obs[key].astype(np.int64)
+        diff = np.abs(got - want)
+        assert diff.max() <= 1, (
+            f"{key}: channel/row/col {np.unravel_index(diff.argmax(), diff.shape)} is "
+            f"{got.flat[diff.argmax()]}, expected {want.flat[diff.argmax()]}"
+        )
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_map_views_match_the_belief_map(name: str) -> None:
+    env = small_env(name)
+    env.action_space.seed(2)
+    obs, _ = env.reset(seed=2)
+    _assert_views(env, obs)
+    for _ in range(60):
+        obs, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        _assert_views(env, obs)
+        if terminated or truncated:
+            obs, _ = env.reset()
+            _assert_views(env, obs)
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_map_views_full_size(name: str) -> None:
+    env = frontier_gym.make(name)
+    env.action_space.seed(5)
+    obs, _ = env.reset(seed=5)
+    for _ in range(20):
+        obs, *_ = env.step(env.action_space.sample())
+    _assert_views(env, obs)
+
+
+def test_crop_covers_the_sensor_range() -> None:
+    for name in SCENARIOS:
+        cfg = effective_config(frontier_gym.make(name))
+        half_width = cfg["observation"]["crop_size"] * cfg["observation"]["crop_resolution"] / 2
+        assert half_width >= cfg["lidar"]["max_range"], name
+
+
+def _expected_frontier_table(env) -> np.ndarray:
+    sim = env.sim
+    cfg = effective_config(env)
+    r = cfg["lidar"]["max_range"]
+    k = cfg["observation"]["max_frontiers"]
+    x, y, theta = sim.poses()[0]
+    c, s = math.cos(theta), math.sin(theta)
+
+    def to_robot(p):
+        dx, dy = p[0] - x, p[1] - y
+        return (c * dx + s * dy) / r, (-s * dx + c * dy) / r
+
+    clusters = sim.frontier_clusters()
+    order = sorted(range(len(clusters)), key=lambda i: (math.hypot(clusters[i]["goal"][0] - x, clusters[i]["goal"][1] - y), i))
+    table = np.zeros((k, 8), np.float64)
+    for row, i in enumerate(order[:k]):
+        cl = clusters[i]
+        g = to_robot(cl["goal"])
+        m = to_robot(cl["centroid"])
+        d = math.hypot(cl["goal"][0] - x, cl["goal"][1] - y)
+        table[row] = [1.0, g[0], g[1], d / r, cl["length"] / r, cl["gain"] / (math.pi * r * r), m[0], m[1]]
+    return np.clip(table, -100, 100)
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_frontier_table(name: str) -> None:
+    env = small_env(name, observation={"max_frontiers": 4})
+    env.action_space.seed(1)
+    obs, _ = env.reset(seed=1)
+    saw_full = False
+    for _ in range(40):
+        table = obs["frontiers"]
+        assert table.shape == (4, 8) and table.dtype == np.float32
+        np.testing.assert_allclose(table, _expected_frontier_table(env), atol=1e-5)
+        valid = table[:, 0]
+        n = int(valid.sum())
+        assert n == min(4, len(env.frontier_clusters()))
+        assert np.all(valid[:n] == 1) and np.all(table[n:] == 0)
+        assert np.all(np.diff(table[:n, 3]) >= 0), "nearest first"
+        saw_full |= n == 4
+        obs, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        if terminated or truncated:
+            break
+
+
+@pytest.mark.parametrize("mode", ["velocity", "discrete"])
+def test_state_vector(mode: str) -> None:
+    env = small_env("office", mode, episode={"max_steps": 500})
+    env.action_space.seed(0)
+    obs, _ = env.reset(seed=0)
+    sim = env.sim
+    h, w = sim.shape
+    extent = (w * sim.resolution, h * sim.resolution)
+    discrete = [(1.0, 0.0), (0.5, 1.0), (0.5, -1.0), (0.0, 1.0), (0.0, -1.0)]
+    assert obs["state"][2:4].tolist() == [0.0, 0.0]  # no command yet
+    for t in range(1, 40):
+        action = env.action_space.sample()
+        if mode == "velocity":
+            action = action * 1.5  # some values out of range: clipped to [-1, 1]
+        obs, _, terminated, truncated, info = env.step(action)
+        st = obs["state"]
+        assert st.shape == (8,) and st.dtype == np.float32
+        x, y, theta = sim.poses()[0]
+        cmd = np.clip(action, -1, 1) if mode == "velocity" else discrete[int(action)]
+        np.testing.assert_allclose(st[:4], [math.cos(theta), math.sin(theta), *cmd], atol=1e-6)
+        np.testing.assert_allclose(st[4:6], [x / extent[0] * 2 - 1, y / extent[1] * 2 - 1], atol=1e-6)
+        assert st[6] == float(info["collisions"] > 0)
+        assert st[7] == pytest.approx(t / 500)
+        assert not (terminated or truncated)
+
+
+def test_discrete_primitives_move_as_named() -> None:
+    names = frontier_gym.make("office", action={"mode": "discrete"}).sim.discrete_actions
+    assert names == ["forward", "forward_left", "forward_right", "turn_left", "turn_right"]
+    results = {}
+    for i, name in enumerate(names):
+        env = frontier_gym.make("office", action={"mode": "discrete"}, lidar={"beams": 30})
+        env.reset(seed=4)
+        x0, y0, t0 = env.robot_pose()
+        env.step(i)
+        x1, y1, t1 = env.robot_pose()
+        dtheta = (t1 - t0 + math.pi) % (2 * math.pi) - math.pi
+        forward = (x1 - x0) * math.cos(t0) + (y1 - y0) * math.sin(t0)
+        results[name] = (forward, dtheta)
+    assert results["forward"][0] > 0.01 and abs(results["forward"][1]) < 1e-3
+    assert results["forward_left"][0] > 0.005 and results["forward_left"][1] > 0.05
+    assert results["forward_right"][0] > 0.005 and results["forward_right"][1] < -0.05
+    assert abs(results["turn_left"][0]) < 1e-3 and results["turn_left"][1] > 0.05
+    assert abs(results["turn_right"][0]) < 1e-3 and results["turn_right"][1] < -0.05
+
+
+def test_velocity_command_scale() -> None:
+    """Full forward speed in free space moves max_linear_speed · dt per step."""
+    env = frontier_gym.make("open_field", world={"open_field": {"obstacles": 0}}, lidar={"beams": 30})
+    env.reset(seed=0)
+    cfg = effective_config(env)
+    v, dt = cfg["robot"]["max_linear_speed"], cfg["episode"]["dt"]
+    x0, y0, t0 = env.robot_pose()
+    for _ in range(5):
+        _, _, _, _, info = env.step(np.array([1.0, 0.0]))
+    x1, y1, t1 = env.robot_pose()
+    assert info["collisions"] == 0
+    assert math.hypot(x1 - x0, y1 - y0) == pytest.approx(5 * v * dt, rel=0.05)
+    assert info["path_length"] == pytest.approx(5 * v * dt, rel=0.05)
+    assert abs(t1 - t0) < 1e-3
+    w = cfg["robot"]["max_angular_speed"]
+    env.step(np.array([0.0, 1.0]))
+    t2 = env.robot_pose()[2]
+    assert ((t2 - t1 + math.pi) % (2 * math.pi) - math.pi) == pytest.approx(w * dt, rel=0.05)
