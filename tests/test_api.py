@@ -239,3 +239,15 @@ def test_builtin_scenario_texts_load() -> None:
         text = frontier_gym.scenario_text(name)
         assert "[world]" in text
         assert frontier_gym.make(name).sim.name == name
+
+
+@pytest.mark.parametrize("mode", ACTION_MODES)
+def test_sb3_multi_input_policy_trains(mode: str) -> None:
+    """DESIGN §7: the observation Dict is accepted by SB3's MultiInputPolicy."""
+    ppo = pytest.importorskip("stable_baselines3").PPO
+    env = small_env("office", mode, lidar={"beams": 60})
+    model = ppo("MultiInputPolicy", env, n_steps=32, batch_size=16, n_epochs=1, seed=0, device="cpu")
+    model.learn(total_timesteps=64)
+    obs, _ = env.reset(seed=0)
+    action, _ = model.predict(obs, deterministic=True)
+    assert env.action_space.contains(action if mode == "velocity" else int(action))

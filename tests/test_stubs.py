@@ -136,3 +136,20 @@ def test_numpy_return_dtypes_are_declared() -> None:
         annotation = ast.unparse(members[name].returns)
         assert annotation == f"npt.NDArray[np.{dtype}]", (name, annotation)
         assert getattr(sim, name)().dtype == getattr(__import__("numpy"), dtype), name
+
+
+@pytest.mark.slow
+def test_mypy_stubtest_if_available(tmp_path: Path) -> None:
+    """mypy's stubtest compares the stub against the runtime module (skipped without mypy;
+    ~25 s, most of it type-checking numpy's stubs)."""
+    import os
+    import subprocess
+    import sys
+
+    pytest.importorskip("mypy.stubtest")
+    r = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "frontier_gym._core"],
+        capture_output=True, text=True, timeout=300, cwd=tmp_path,
+        env={**os.environ, "MYPY_CACHE_DIR": str(tmp_path / "mypy_cache")},
+    )
+    assert r.returncode == 0, r.stdout + r.stderr

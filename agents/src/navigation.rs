@@ -87,7 +87,7 @@ impl PlanningGrid {
         #[allow(clippy::cast_precision_loss)]
         let inside = fx >= 0.0 && fy >= 0.0 && fx < self.bx as f64 && fy < self.by as f64;
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        inside.then(|| (fx as usize, fy as usize))
+        inside.then_some((fx as usize, fy as usize))
     }
 
     /// Centre of a block in metres.

@@ -6,6 +6,7 @@
 //!   the first wall (beams × cells per beam, each touched once): what no lidar can undercut.
 //! - `step/4x`: `office` at 40 × 40 m (640 k cells), same sensor: a stage that grows with the
 //!   map shows here.
+//! - `step/S-naive`: the S case with the naive (whole-map) frontier detector.
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -16,11 +17,11 @@ use env_core::sim::Action;
 use env_core::{Config, Sim};
 
 fn config(size: f64, detector: Option<&str>) -> Config {
-    let mut extra =
-        format!("[world]\nwidth = {size}\nheight = {size}\n[episode]\nmax_steps = 100000\n");
-    if let Some(d) = detector {
-        extra.push_str(&format!("[frontier]\ndetector = \"{d}\"\n"));
-    }
+    let detector =
+        detector.map(|d| format!("[frontier]\ndetector = \"{d}\"\n")).unwrap_or_default();
+    let extra = format!(
+        "[world]\nwidth = {size}\nheight = {size}\n[episode]\nmax_steps = 100000\n{detector}"
+    );
     Config::builtin("office", Some(extra.parse().unwrap())).unwrap()
 }
 
@@ -47,8 +48,10 @@ fn time_steps(sim: &mut Sim, iters: u64, t: &mut u32) -> Duration {
 fn bench_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("step");
     group.sample_size(30).measurement_time(Duration::from_secs(6));
-    for (label, size) in [("S", 20.0), ("4x", 40.0)] {
-        let mut sim = Sim::new(config(size, None)).unwrap();
+    for (label, size, detector) in
+        [("S", 20.0, None), ("4x", 40.0, None), ("S-naive", 20.0, Some("naive"))]
+    {
+        let mut sim = Sim::new(config(size, detector)).unwrap();
         let mut t = 0;
         group.bench_function(label, |b| b.iter_custom(|iters| time_steps(&mut sim, iters, &mut t)));
     }

@@ -58,7 +58,7 @@ pub enum GeneratorKind {
     Cave,
     /// An open field with box and disc obstacles.
     OpenField,
-    /// A map file (ROS map_server YAML + PGM/PNG, or a plain PGM/PNG).
+    /// A map file (ROS `map_server` YAML + PGM/PNG, or a plain PGM/PNG).
     File,
 }
 
@@ -353,7 +353,7 @@ impl Config {
     pub fn builtin(name: &str, overrides: Option<toml::Table>) -> Result<Self> {
         let mut c = Self::from_toml_str(Self::builtin_text(name)?, name, overrides)?;
         if c.name.is_empty() {
-            c.name = name.to_owned();
+            name.clone_into(&mut c.name);
         }
         Ok(c)
     }
@@ -376,9 +376,10 @@ impl Config {
 
     /// A name of a shipped scenario, or a path to a `.toml` file.
     pub fn load(name_or_path: &str, overrides: Option<toml::Table>) -> Result<Self> {
-        let looks_like_path = name_or_path.ends_with(".toml")
-            || name_or_path.contains('/')
-            || name_or_path.contains('\\');
+        let looks_like_path =
+            Path::new(name_or_path).extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"))
+                || name_or_path.contains('/')
+                || name_or_path.contains('\\');
         if looks_like_path {
             Self::from_file(Path::new(name_or_path), overrides)
         } else {
@@ -605,7 +606,12 @@ mod tests {
     fn overrides_merge_into_nested_tables() {
         let c = Config::builtin("office", Some(table("[lidar]\nbeams = 180"))).unwrap();
         assert_eq!(c.lidar.beams, 180);
-        assert_eq!(c.lidar.max_range, Config::builtin("office", None).unwrap().lidar.max_range);
+        let base = Config::builtin("office", None).unwrap();
+        assert_eq!(
+            c.lidar.max_range.to_bits(),
+            base.lidar.max_range.to_bits(),
+            "untouched keys stay"
+        );
     }
 
     #[test]

@@ -196,15 +196,12 @@ mod tests {
         #[test]
         fn world_to_cell_contains_the_point(x in -2.0f64..2.0, y in 1.0f64..4.0) {
             let g = spec();
-            match g.world_to_cell(x, y) {
-                Some((ix, iy)) => {
-                    let [cx, cy] = g.cell_center(ix, iy);
-                    prop_assert!((x - cx).abs() <= 0.025 + 1e-9 && (y - cy).abs() <= 0.025 + 1e-9);
-                }
-                None => {
-                    let [w, h] = g.extent();
-                    prop_assert!(x < -1.0 || y < 2.0 || x >= -1.0 + w - 1e-12 || y >= 2.0 + h - 1e-12);
-                }
+            if let Some((ix, iy)) = g.world_to_cell(x, y) {
+                let [cx, cy] = g.cell_center(ix, iy);
+                prop_assert!((x - cx).abs() <= 0.025 + 1e-9 && (y - cy).abs() <= 0.025 + 1e-9);
+            } else {
+                let [w, h] = g.extent();
+                prop_assert!(x < -1.0 || y < 2.0 || x >= -1.0 + w - 1e-12 || y >= 2.0 + h - 1e-12);
             }
         }
     }

@@ -43,8 +43,7 @@ fn f(v: f64) -> f32 {
 impl Physics {
     /// Walls of `truth` as merged rectangles, a frame around the map, and control period `dt`.
     pub fn new(truth: &GroundTruth, dt: f64) -> Self {
-        let mut params = IntegrationParameters::default();
-        params.dt = f(dt);
+        let params = IntegrationParameters { dt: f(dt), ..IntegrationParameters::default() };
         let bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
         let spec = truth.spec();

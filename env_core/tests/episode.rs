@@ -19,7 +19,7 @@ fn action(t: u32) -> Action {
 }
 
 fn strip_times(mut r: StepResult) -> StepResult {
-    r.info.times = Default::default();
+    r.info.times = env_core::sim::StageTimes::default();
     r
 }
 
@@ -225,5 +225,5 @@ fn the_first_observation_already_shows_the_initial_scan() {
     let centre = (shape.map[1] / 2) * shape.map[2] + shape.map[2] / 2;
     assert_eq!(obs.map[4 * plane + centre], 255, "robot channel marks the crop centre");
     assert!(obs.map[..plane].iter().any(|&v| v > 200), "free space around the robot");
-    assert_eq!(obs.frontiers[0], 1.0, "nearest frontier row is valid");
+    assert!((obs.frontiers[0] - 1.0).abs() < f32::EPSILON, "nearest frontier row is valid");
 }

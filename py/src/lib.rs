@@ -2,6 +2,8 @@
 //!
 //! Thin on purpose: every class holds its Rust value in an `inner` field and only converts and
 //! validates; the simulation lives in `env_core`, the policies in `agents`.
+// pyo3 hands extracted arguments (arrays, paths) over by value.
+#![allow(clippy::needless_pass_by_value)]
 
 mod convert;
 mod errors;
@@ -22,12 +24,12 @@ fn load_config(config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<
     Ok(Config::load(config, table).map_err(Error)?)
 }
 
-fn grid<'py, T: numpy::Element>(
-    py: Python<'py>,
+fn grid<T: numpy::Element>(
+    py: Python<'_>,
     h: usize,
     w: usize,
     v: Vec<T>,
-) -> Bound<'py, PyArray2<T>> {
+) -> Bound<'_, PyArray2<T>> {
     // The vector is built with exactly h·w elements by every caller.
     Array::from_shape_vec((h, w), v)
         .map_or_else(|_| PyArray2::zeros(py, [h, w], false), |a| a.into_pyarray(py))
@@ -283,6 +285,7 @@ impl PySim {
     }
     /// Names of the discrete actions, in index order.
     #[getter]
+    #[allow(clippy::unused_self)] // a property of the environment, like the others
     fn discrete_actions(&self) -> Vec<&'static str> {
         env_core::sim::DISCRETE_ACTIONS.iter().map(|(n, _)| *n).collect()
     }

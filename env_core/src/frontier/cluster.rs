@@ -142,7 +142,8 @@ fn describe(
             let p = spec.cell_center(nx, ny);
             let d = (p[0] - centroid[0]).powi(2) + (p[1] - centroid[1]).powi(2);
             let i = spec.index(nx, ny);
-            if best.is_none_or(|(bd, bi)| d < bd || (d == bd && i < bi)) {
+            // Exact ties (symmetric neighbours) go to the smaller index.
+            if best.is_none_or(|(bd, bi)| d.total_cmp(&bd).then(i.cmp(&bi)).is_lt()) {
                 best = Some((d, i));
             }
         }

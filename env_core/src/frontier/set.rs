@@ -119,13 +119,13 @@ mod tests {
 
     proptest! {
         #[test]
-        fn behaves_like_a_btreeset(ops in proptest::collection::vec((0usize..64, any::<bool>()), 0..300)) {
+        fn behaves_like_a_btreeset(ops in proptest::collection::vec((0u32..64, any::<bool>()), 0..300)) {
             let mut s = FrontierSet::new(64);
             let mut reference = std::collections::BTreeSet::new();
             for (i, add) in ops {
-                s.set(i, add);
-                if add { reference.insert(i as u32); } else { reference.remove(&(i as u32)); }
-                prop_assert_eq!(s.contains(i), add);
+                s.set(i as usize, add);
+                if add { reference.insert(i); } else { reference.remove(&i); }
+                prop_assert_eq!(s.contains(i as usize), add);
             }
             prop_assert_eq!(s.sorted(), reference.into_iter().collect::<Vec<_>>());
         }

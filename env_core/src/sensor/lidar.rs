@@ -115,7 +115,8 @@ impl Lidar {
             // The deviate is drawn before the walk, so cells surely before the measured
             // end-point are marked free as the walk passes them (one pass, no long buffer):
             // the true range is at least the entry distance of the current cell.
-            let noise = if self.noise_std > 0.0 { self.noise_std * self.standard_normal(rng) } else { 0.0 };
+            let noise =
+                if self.noise_std > 0.0 { self.noise_std * self.standard_normal(rng) } else { 0.0 };
             self.ray.clear();
             let ray = &mut self.ray;
             let mut head = 0;
@@ -136,7 +137,8 @@ impl Lidar {
                 TraversalEnd::Length => (length, false),
             };
             let returned = wall_cell || range < self.max_range;
-            let measured = if returned { (range + noise).clamp(0.0, self.max_range) } else { range };
+            let measured =
+                if returned { (range + noise).clamp(0.0, self.max_range) } else { range };
             let cells = self.ray.len();
             for k in head..cells {
                 let (index, _) = self.ray[k];

@@ -87,7 +87,11 @@ fn paint(blocks: &BlockCounts, x0: i64, y0: i64, side: usize, out: &mut [u8]) {
             let at = row * side + col;
             match on_map_row {
                 Some(y) if (lo..hi).contains(&col) => {
-                    #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
+                    #[allow(
+                        clippy::cast_sign_loss,
+                        clippy::cast_possible_truncation,
+                        clippy::cast_possible_wrap
+                    )]
                     let x = (x0 + col as i64) as usize;
                     paint_pixel(&counts[y * bx + x], line, plane, at, out);
                 }

@@ -392,7 +392,12 @@ impl Sim {
         let clusters = elapsed(t);
         let g = self.config.observation.global_size;
         self.belief.take_dirty_blocks(GLOBAL_BLOCKS, &mut self.dirty_blocks);
-        super::observation::repaint(self.belief.blocks(GLOBAL_BLOCKS), &self.dirty_blocks, g, &mut self.global_image);
+        super::observation::repaint(
+            self.belief.blocks(GLOBAL_BLOCKS),
+            &self.dirty_blocks,
+            g,
+            &mut self.global_image,
+        );
         StageTimes { physics: 0, lidar, reward, frontier, clusters, total: 0 }
     }
 
