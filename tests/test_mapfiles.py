@@ -202,9 +202,16 @@ def test_huge_declared_size_fails_fast_without_allocating(tmp_path: Path) -> Non
     assert time.perf_counter() - t0 < 0.5
 
 
-def test_missing_map_file(tmp_path: Path) -> None:
-    with pytest.raises(FileNotFoundError, match="missing.pgm"):
-        _load(tmp_path, "missing.pgm", None)
+@pytest.mark.parametrize("name", ["missing.pgm", "missing.png", "missing.yaml"])
+def test_missing_map_file(tmp_path: Path, name: str) -> None:
+    with pytest.raises(FileNotFoundError, match=name):
+        _load(tmp_path, name, None)
+
+
+def test_directory_as_map_file(tmp_path: Path) -> None:
+    (tmp_path / "dir.pgm").mkdir()
+    with pytest.raises(MapFileError, match="regular file"):
+        _load(tmp_path, "dir.pgm", None)
 
 
 def test_yaml_pointing_at_a_missing_image(tmp_path: Path) -> None:
@@ -218,3 +225,46 @@ def test_map_file_required_for_file_generator(tmp_path: Path) -> None:
     toml.write_text('[world]\ngenerator = "file"\n')
     with pytest.raises(frontier_gym.ConfigError, match=r"world\.map_file"):
         frontier_gym.make(str(toml))
+
+
+# --- property: any small image round-trips ------------------------------------------------
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+from hypothesis.extra import numpy as hnp  # noqa: E402
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    img=hnp.arrays(np.uint8, hnp.array_shapes(min_dims=2, max_dims=2, min_side=1, max_side=40)),
+    fmt=st.sampled_from(["p5", "p2", "png", "yaml"]),
+)
+def test_any_image_loads_as_its_thresholded_flip(img: np.ndarray, fmt: str) -> None:
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        h, w = img.shape
+        if fmt == "p5":
+            name = write_pgm(d / "m.pgm", img).name
+        elif fmt == "p2":
+            body = "\n".join(" ".join(str(v) for v in row) for row in img)
+            (d / "m.pgm").write_text(f"P2\n# comment\n{w} {h}\n255\n{body}\n")
+            name = "m.pgm"
+        elif fmt == "png":
+            save_png(d / "m.png", np.repeat(img[:, :, None], 3, axis=2))
+            name = "m.png"
+        else:
+            write_pgm(d / "m.pgm", img)
+            write_ros_yaml(d / "m.yaml", "m.pgm")
+            name = "m.yaml"
+        # bare images: darker than 128 is a wall; ROS trinary: p = (255 - v) / 255 >= free_thresh
+        wall = (img < 128) if fmt != "yaml" else ((255.0 - img) / 255.0 >= 0.196)
+        toml = write_scenario(d / "s.toml", name, extra="[robot]\nradius = 0.05\nspawn_clearance = 0.0\n")
+        if wall.all():
+            with pytest.raises(MapFileError, match="no free"):
+                frontier_gym.Simulator(str(toml))
+            return
+        sim = frontier_gym.Simulator(str(toml))
+        assert sim.shape == (h, w)
+        np.testing.assert_array_equal(sim.ground_truth(), wall[::-1])
