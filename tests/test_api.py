@@ -25,20 +25,6 @@ ALL_IDS = [*frontier_gym.SCENARIO_IDS.values(), "frontier_gym/Explore-v0"]
 SB3_ALLOWED = ("Your observation frontiers has an unconventional shape",)
 
 
-class _NoTimingsEnv(ExploreEnv):
-    """ExploreEnv without the wall-clock `timings` in info, so step determinism can be checked."""
-
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):  # type: ignore[override]
-        obs, info = super().reset(seed=seed, options=options)
-        info.pop("timings")
-        return obs, info
-
-    def step(self, action: Any):  # type: ignore[override]
-        obs, reward, terminated, truncated, info = super().step(action)
-        info.pop("timings")
-        return obs, reward, terminated, truncated, info
-
-
 def _spec_for(name: str, mode: str) -> gymnasium.envs.registration.EnvSpec:
     spec = gymnasium.spec(frontier_gym.SCENARIO_IDS[name])
     return dataclasses.replace(spec, kwargs={**spec.kwargs, **mode_overrides(mode)})
@@ -46,10 +32,10 @@ def _spec_for(name: str, mode: str) -> gymnasium.envs.registration.EnvSpec:
 
 @pytest.mark.parametrize("mode", ACTION_MODES)
 @pytest.mark.parametrize("name", SCENARIOS)
-def test_gymnasium_check_env_without_timings(name: str, mode: str) -> None:
+def test_gymnasium_check_env(name: str, mode: str) -> None:
     """Everything gymnasium's checker tests, with a spec (so render modes are checked too), and
-    no warning at all. Only the non-deterministic `timings` are removed from info."""
-    env = _NoTimingsEnv(name, **mode_overrides(mode))
+    no warning at all."""
+    env = ExploreEnv(name, **mode_overrides(mode))
     env.spec = _spec_for(name, mode)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -57,15 +43,30 @@ def test_gymnasium_check_env_without_timings(name: str, mode: str) -> None:
     assert [str(w.message) for w in caught] == []
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG: info['timings'] holds wall-clock seconds, so gymnasium's check_env "
-    "(check_step_determinism: 'Deterministic step info are not equivalent') fails on env.unwrapped",
-)
-@pytest.mark.parametrize("name", SCENARIOS[:1])
-def test_gymnasium_check_env_unwrapped(name: str) -> None:
-    env = gymnasium.make(frontier_gym.SCENARIO_IDS[name]).unwrapped
+@pytest.mark.parametrize("mode", ACTION_MODES)
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_gymnasium_check_env_unwrapped(name: str, mode: str) -> None:
+    env = gymnasium.make(frontier_gym.SCENARIO_IDS[name], **mode_overrides(mode)).unwrapped
     gym_check_env(env)
+
+
+def test_info_timings_are_opt_in() -> None:
+    """Wall-clock stage times only when asked for: the rest of info replays bit for bit."""
+    env = frontier_gym.make("office")
+    _, info = env.reset(seed=0)
+    assert "timings" not in info
+    _, _, _, _, info = env.step(env.action_space.sample())
+    assert "timings" not in info
+    env = frontier_gym.make("office", info_timings=True)
+    _, info = env.reset(seed=0)
+    assert set(info["timings"]) == {"physics", "lidar", "reward", "frontier", "clusters", "total"}
+    _, _, _, _, info = env.step(np.zeros(2, dtype=np.float32))
+    t = info["timings"]
+    assert t["total"] > 0.0
+    parts = t["physics"] + t["lidar"] + t["reward"] + t["frontier"] + t["clusters"]
+    assert parts <= t["total"] * 1.0001, f"stages {parts} exceed the step {t['total']}"
+    clone = pickle.loads(pickle.dumps(env))
+    assert clone.info_timings
 
 
 @pytest.mark.parametrize("mode", ACTION_MODES)

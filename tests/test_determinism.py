@@ -15,8 +15,8 @@ STEPS = 200
 
 
 def _strip(info: dict[str, Any]) -> dict[str, Any]:
-    assert "timings" in info
-    return {k: v for k, v in info.items() if k != "timings"}
+    assert "timings" not in info, "wall-clock timings are opt-in (info_timings=True)"
+    return info
 
 
 def _rollout(env: Any, seed: int, steps: int = STEPS) -> list[tuple[Any, ...]]:

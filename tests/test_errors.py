@@ -27,12 +27,6 @@ def test_exception_hierarchy() -> None:
     assert frontier_gym.ConfigError is _core.ConfigError
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG: the exceptions are created with module `_core` (create_exception!(_core, ...) in "
-    "py/src/errors.rs) instead of `frontier_gym._core`, so they cannot be pickled (e.g. sent back "
-    "from a gymnasium AsyncVectorEnv worker)",
-)
 @pytest.mark.parametrize("exc", [ConfigError, MapFileError, ActionError, StateError])
 def test_exceptions_pickle(exc: type[Exception]) -> None:
     assert exc.__module__ == "frontier_gym._core"
@@ -80,12 +74,6 @@ def test_wrong_type_override_is_a_config_error() -> None:
         frontier_gym.make("office", lidar=3)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG: type errors from deserialisation do not name the field: "
-    "make('office', lidar={'beams': 'many'}) says 'cannot parse config office: invalid type: "
-    "string \"many\", expected usize' without `lidar.beams` (DESIGN §9: invalid configs name the field)",
-)
 @pytest.mark.parametrize("value", ["many", 1.5, -1])
 def test_wrong_type_override_names_the_field(value) -> None:
     with pytest.raises(ConfigError, match=r"beams"):
@@ -300,39 +288,24 @@ def test_save_png_rejects_bad_shapes(tmp_path) -> None:
         _core.save_png(tmp_path / "no_dir" / "x.png", np.zeros((4, 4, 3), np.uint8))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG: a failed PNG write reports 'cannot read <path>' (CoreError::Io's message is "
-    "always 'cannot read', env_core/src/error.rs), which misleads about what failed",
-)
 def test_save_png_write_error_message(tmp_path) -> None:
     with pytest.raises(OSError) as e:
         _core.save_png(tmp_path / "no_dir" / "x.png", np.zeros((4, 4, 3), np.uint8))
     assert "read" not in str(e.value)
 
 
-_PANIC_BEFORE_RESET = (
-    "BUG: before the first reset the simulator has no robots, and {what} indexes robot 0 "
-    "unchecked: a Rust panic surfaces as pyo3_runtime.PanicException (a BaseException, not an "
-    "Exception) with a backtrace on stderr, instead of StateError (DESIGN §9)"
-)
-
-
-@pytest.mark.xfail(strict=True, reason=_PANIC_BEFORE_RESET.format(what="Simulator.observe()"))
 def test_observe_before_reset_is_a_state_error() -> None:
     sim = _core.Simulator("office")
     with pytest.raises(StateError):
         sim.observe(0)
 
 
-@pytest.mark.xfail(strict=True, reason=_PANIC_BEFORE_RESET.format(what="Simulator.scan()"))
 def test_scan_before_reset_is_a_state_error() -> None:
     sim = _core.Simulator("office")
     with pytest.raises(StateError):
         sim.scan(0)
 
 
-@pytest.mark.xfail(strict=True, reason=_PANIC_BEFORE_RESET.format(what="NearestFrontierPolicy.act()"))
 def test_policy_act_before_reset_is_a_state_error() -> None:
     sim = _core.Simulator("office")
     with pytest.raises(StateError):
@@ -348,13 +321,6 @@ def test_read_access_before_reset_does_not_fail() -> None:
     assert sim.render().dtype == np.uint8
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG: the cave generator's size check accepts 3×3 features, but with smoothing ≥ 1 "
-    "the 4-5 rule turns every interior feature next to the rock border to rock, and the error "
-    "then says `world.cave.fill`: '... with fill = 0.01; lower it' (lowering fill cannot help; "
-    "the culprit is world.cave.feature_size / smoothing)",
-)
 def test_cave_too_coarse_error_names_the_right_field() -> None:
     try:
         env = frontier_gym.make("cave", world={"width": 9.0, "height": 9.0, "cave": {"fill": 0.01, "feature_size": 3.0}})

@@ -96,12 +96,6 @@ def test_map_path_is_relative_to_the_scenario_file(tmp_path: Path, monkeypatch) 
     assert toml.exists()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="BUG: a ROS YAML whose resolution (0.1) differs from world.resolution (0.05) silently "
-    "replaces the grid resolution while the effective config still says 0.05, and the crop block "
-    "size is computed from 0.05 (crop_resolution 0.25 = 5 cells = 0.5 m at 0.1)",
-)
 def test_yaml_resolution_disagreeing_with_world_resolution(tmp_path: Path) -> None:
     write_pgm(tmp_path / "m.pgm", _office_like_image())
     write_ros_yaml(tmp_path / "m.yaml", "m.pgm", resolution=0.1)

@@ -400,9 +400,17 @@ impl Config {
 
     /// Deserialize and validate a TOML table.
     pub fn from_table(table: toml::Table, origin: &str) -> Result<Self> {
-        let config: Self = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| {
-            CoreError::ConfigSyntax { origin: origin.to_owned(), message: e.message().to_owned() }
-        })?;
+        // The path of a failing field (`lidar.beams`) comes with the error, for wrong types too.
+        let config: Self =
+            serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+                let field = e.path().to_string();
+                let message = e.into_inner().message().to_owned();
+                if field.is_empty() || field == "." {
+                    CoreError::ConfigSyntax { origin: origin.to_owned(), message }
+                } else {
+                    CoreError::Config { field, message }
+                }
+            })?;
         config.validate()?;
         Ok(config)
     }
@@ -600,6 +608,16 @@ mod tests {
         let err = Config::builtin("office", Some(table("[observation]\ncrop_resolution = 0.07")))
             .unwrap_err();
         assert!(err.to_string().contains("whole multiple"), "{err}");
+    }
+
+    #[test]
+    fn wrong_types_name_the_field() {
+        let err = Config::builtin("office", Some(table("[lidar]\nbeams = \"many\""))).unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.contains("`lidar.beams`") && msg.contains("invalid type"), "{msg}");
+        let err =
+            Config::builtin("office", Some(table("[world.rooms]\ndoor_width = true"))).unwrap_err();
+        assert!(err.to_string().contains("`world.rooms.door_width`"), "{err}");
     }
 
     #[test]

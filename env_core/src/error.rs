@@ -41,8 +41,8 @@ pub enum CoreError {
     /// The call is not allowed in the simulator's current state (e.g. `step` before `reset`).
     #[error("{0}")]
     State(String),
-    /// An operating-system error while reading a file.
-    #[error("cannot read {path}: {source}")]
+    /// An operating-system error while reading or writing a file.
+    #[error("I/O error on {path}: {source}")]
     Io {
         /// The file.
         path: PathBuf,

@@ -135,7 +135,7 @@ fn every_detector_gives_the_same_observations() {
         let mut all = vec![];
         for t in 0..150 {
             let r = strip_times(sim.step(&[action(t)]).unwrap());
-            sim.observe(0, &mut obs);
+            sim.observe(0, &mut obs).unwrap();
             all.push((r, obs.clone()));
             if sim.is_done() {
                 break;
@@ -218,7 +218,7 @@ fn the_first_observation_already_shows_the_initial_scan() {
     assert!(sim.belief().state_counts()[CellState::Free as usize] > 100);
     assert!(sim.info().frontier_cells > 0);
     let mut obs = env_core::sim::Observation::default();
-    sim.observe(0, &mut obs);
+    sim.observe(0, &mut obs).unwrap();
     let shape = sim.observation_shape();
     assert_eq!(obs.map.len(), shape.map.iter().product::<usize>());
     let plane = shape.map[1] * shape.map[2];

@@ -46,13 +46,22 @@ __all__ = [
 ]
 
 
-def make(config: str = "office", *, render_mode: str | None = None, **overrides: Any) -> ExploreEnv:
+def make(
+    config: str = "office",
+    *,
+    render_mode: str | None = None,
+    show_truth: bool = False,
+    info_timings: bool = False,
+    **overrides: Any,
+) -> ExploreEnv:
     """An :class:`ExploreEnv` for a shipped scenario name or a path to a TOML file.
 
     ``overrides`` are nested dicts named after the scenario's TOML tables, validated like the
     file: ``make("office", lidar={"beams": 180}, episode={"max_steps": 500})``.
     """
-    return ExploreEnv(config, render_mode=render_mode, **overrides)
+    return ExploreEnv(
+        config, render_mode=render_mode, show_truth=show_truth, info_timings=info_timings, **overrides
+    )
 
 
 def _scenario_id(name: str) -> str:

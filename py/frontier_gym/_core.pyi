@@ -76,10 +76,9 @@ class _StepInfo(TypedDict):
     frontier_clusters: int
     """Clusters with at least ``frontier.min_cluster_cells`` cells."""
     changed_cells: int
-    """Cells the step's scans touched."""
+    """Cells whose log-odds the step changed."""
     step: int
     """Steps since reset."""
-    timings: _Timings
 
 class _Observation(TypedDict):
     """Fresh arrays of one robot's observation (shapes: :meth:`Simulator.observation_shape`)."""
@@ -158,13 +157,18 @@ class Simulator:
 
     def observe(self, robot: int = 0) -> _Observation:
         """Observation of ``robot``: dict of fresh arrays ``map``, ``global_map``,
-        ``frontiers``, ``state``. ``ValueError`` for a robot index out of range."""
+        ``frontiers``, ``state``. ``StateError`` before the first reset, ``ActionError`` for a
+        robot index out of range."""
 
     def observation_shape(self) -> _ObservationShape:
         """Shapes of the observation arrays, as a dict of tuples."""
 
     def info(self) -> _StepInfo:
         """Info of the last reset or step (same keys as ``step`` returns)."""
+
+    def timings(self) -> _Timings:
+        """Wall-clock seconds of each stage of the last step (kept out of ``info``, which
+        replays bit for bit)."""
 
     def belief_logodds(self) -> npt.NDArray[np.int16]:
         """Log-odds per cell, int16 ``(height, width)``, in units of 1/128 nat; -32768 = unknown."""

@@ -25,7 +25,7 @@ def measure(config: str, steps: int, seed: int = 0, **overrides: Any) -> dict[st
     """One run of ``steps`` steps (resetting when an episode ends); times in seconds."""
     import frontier_gym
 
-    env = frontier_gym.make(config, **overrides)
+    env = frontier_gym.make(config, info_timings=True, **overrides)
     env.reset(seed=seed)
     stage_samples: dict[str, list[float]] = {s: [] for s in STAGES}
     python_samples: list[float] = []

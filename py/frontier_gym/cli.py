@@ -19,7 +19,9 @@ def _demo(args: argparse.Namespace) -> int:
     from frontier_gym.agents import NearestFrontier
 
     overrides = {"episode": {"max_steps": args.steps}} if args.steps else {}
-    env = frontier_gym.make(args.scenario, render_mode="rgb_array", show_truth=args.show_truth, **overrides)
+    env = frontier_gym.make(
+        args.scenario, render_mode="rgb_array", show_truth=args.show_truth, info_timings=True, **overrides
+    )
     policy = NearestFrontier(env)
     obs, info = env.reset(seed=args.seed)
     h0 = info["entropy"]

@@ -71,7 +71,16 @@ class ExploreEnv(gym.Env[ObsType, Any]):
     ``config`` is a shipped scenario (``frontier_gym.builtin_scenarios()``) or a path to a TOML
     file; ``overrides`` are nested dicts named after its tables, e.g. ``lidar={"beams": 180}``.
     ``render_mode="rgb_array"`` renders the belief map, frontiers, lidar and robot;
-    ``show_truth`` also draws the walls not seen yet.
+    ``show_truth`` also draws the walls not seen yet. ``info_timings=True`` adds
+    ``info["timings"]``, the wall-clock seconds of each stage of the step (physics, lidar,
+    reward, frontier, clusters, total); it is off by default because wall-clock times differ
+    between identical runs, and the rest of ``info`` replays bit for bit.
+
+    ## Info
+
+    ``explored_fraction``, ``entropy`` (bits), ``information_gain`` (m²), ``collisions`` (robots
+    touching something after the step), ``total_collisions``, ``path_length`` (m),
+    ``frontier_cells``, ``frontier_clusters``, ``changed_cells``, ``step``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -81,6 +90,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         config: str = "office",
         render_mode: str | None = None,
         show_truth: bool = False,
+        info_timings: bool = False,
         **overrides: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -96,6 +106,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
             )
         self.render_mode = render_mode
         self.show_truth = bool(show_truth)
+        self.info_timings = bool(info_timings)
         shape = self._sim.observation_shape()
         k = shape["frontiers"][0]
         self.observation_space = spaces.Dict(
@@ -125,14 +136,22 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         else:
             episode_seed = int(self.np_random.integers(0, 2**63))
         self._sim.reset(episode_seed)
-        return self._sim.observe(0), self._sim.info()
+        return self._sim.observe(0), self._info()
 
     def step(self, action: Any) -> tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]:
         if self._discrete:
             reward, terminated, truncated, info = self._sim.step_discrete(self._discrete_action(action))
         else:
             reward, terminated, truncated, info = self._sim.step_velocity(self._velocity_action(action))
+        if self.info_timings:
+            info["timings"] = self._sim.timings()
         return self._sim.observe(0), float(reward), terminated, truncated, info
+
+    def _info(self) -> dict[str, Any]:
+        info = self._sim.info()
+        if self.info_timings:
+            info["timings"] = self._sim.timings()
+        return info
 
     def render(self) -> np.ndarray | None:
         if self.render_mode == "rgb_array":
@@ -196,8 +215,19 @@ class ExploreEnv(gym.Env[ObsType, Any]):
     # -- pickling: rebuilt from its arguments (a fresh environment, reset it) ---------------
 
     def __getstate__(self) -> dict[str, Any]:
-        return {"args": self._args, "render_mode": self.render_mode, "show_truth": self.show_truth}
+        return {
+            "args": self._args,
+            "render_mode": self.render_mode,
+            "show_truth": self.show_truth,
+            "info_timings": self.info_timings,
+        }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         config, overrides = state["args"]
-        self.__init__(config, render_mode=state["render_mode"], show_truth=state["show_truth"], **overrides)
+        self.__init__(
+            config,
+            render_mode=state["render_mode"],
+            show_truth=state["show_truth"],
+            info_timings=state.get("info_timings", False),
+            **overrides,
+        )

@@ -6,25 +6,25 @@ use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueEr
 use pyo3::PyErr;
 
 create_exception!(
-    _core,
+    frontier_gym._core,
     ConfigError,
     PyValueError,
     "A scenario value is unknown, missing or out of range; the message names the field."
 );
 create_exception!(
-    _core,
+    frontier_gym._core,
     MapFileError,
     PyValueError,
     "A map file is malformed, empty or too large."
 );
 create_exception!(
-    _core,
+    frontier_gym._core,
     ActionError,
     PyValueError,
     "An action has the wrong shape, a non-finite value or an out-of-range index."
 );
 create_exception!(
-    _core,
+    frontier_gym._core,
     StateError,
     PyRuntimeError,
     "The call is not allowed now, e.g. step() before reset() or after the episode ended."

@@ -95,8 +95,7 @@ impl PySim {
     /// Observation of `robot`: dict of fresh arrays `map`, `global_map`, `frontiers`, `state`.
     #[pyo3(signature = (robot = 0))]
     fn observe<'py>(&mut self, py: Python<'py>, robot: usize) -> PyResult<Bound<'py, PyDict>> {
-        self.check_robot(robot)?;
-        self.inner.observe(robot, &mut self.obs);
+        self.inner.observe(robot, &mut self.obs).map_err(Error)?;
         let s = self.inner.observation_shape();
         let d = PyDict::new(py);
         let map = Array::from_shape_vec(s.map, std::mem::take(&mut self.obs.map))
@@ -126,6 +125,22 @@ impl PySim {
     /// Info of the last reset or step (same keys as `step` returns).
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         info_dict(py, self.inner.info())
+    }
+
+    /// Wall-clock seconds of each stage of the last step: `physics`, `lidar`, `reward`,
+    /// `frontier`, `clusters`, `total` (kept out of `info`, which replays bit for bit).
+    fn timings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let t = &self.inner.info().times;
+        let d = PyDict::new(py);
+        #[allow(clippy::cast_precision_loss)]
+        let s = |ns: u64| ns as f64 * 1e-9;
+        d.set_item("physics", s(t.physics))?;
+        d.set_item("lidar", s(t.lidar))?;
+        d.set_item("reward", s(t.reward))?;
+        d.set_item("frontier", s(t.frontier))?;
+        d.set_item("clusters", s(t.clusters))?;
+        d.set_item("total", s(t.total))?;
+        Ok(d)
     }
 
     /// Log-odds per cell, int16 `(height, width)`, in units of 1/128 nat; -32768 = unknown.
@@ -330,14 +345,7 @@ impl PySim {
 
 impl PySim {
     fn check_robot(&self, robot: usize) -> PyResult<()> {
-        let n = self.inner.config().robot.count;
-        if robot < n {
-            Ok(())
-        } else {
-            Err(PyValueError::new_err(format!(
-                "robot index {robot} out of range; this environment has {n} robot(s)"
-            )))
-        }
+        Ok(self.inner.check_robot(robot).map_err(Error)?)
     }
 
     fn step<'py>(
@@ -374,15 +382,6 @@ fn info_dict<'py>(py: Python<'py>, i: &StepInfo) -> PyResult<Bound<'py, PyDict>>
     d.set_item("frontier_clusters", i.frontier_clusters)?;
     d.set_item("changed_cells", i.changed_cells)?;
     d.set_item("step", i.step)?;
-    let t = PyDict::new(py);
-    let s = |ns: u64| ns as f64 * 1e-9;
-    t.set_item("physics", s(i.times.physics))?;
-    t.set_item("lidar", s(i.times.lidar))?;
-    t.set_item("reward", s(i.times.reward))?;
-    t.set_item("frontier", s(i.times.frontier))?;
-    t.set_item("clusters", s(i.times.clusters))?;
-    t.set_item("total", s(i.times.total))?;
-    d.set_item("timings", t)?;
     Ok(d)
 }
 

@@ -3,6 +3,7 @@
 //! Both map views read per-block counts that the belief map keeps up to date, so building an
 //! observation costs `C·S²` block reads, whatever the map size.
 
+use crate::error::Result;
 use crate::map::BlockCounts;
 
 use super::step::{Sim, CROP_BLOCKS, GLOBAL_BLOCKS};
@@ -152,7 +153,8 @@ impl Sim {
     /// - `state`: `[cos θ, sin θ, v, ω, x, y, collided, t]`: the last command as fractions of
     ///   the limits, the position scaled to [-1, 1] over the map, 1.0 if touching something,
     ///   and the elapsed fraction of `episode.max_steps`.
-    pub fn observe(&self, robot: usize, out: &mut Observation) {
+    pub fn observe(&self, robot: usize, out: &mut Observation) -> Result<()> {
+        self.check_robot(robot)?;
         let shape = self.observation_shape();
         let pose = self.poses[robot];
         let o = &self.config.observation;
@@ -236,5 +238,6 @@ impl Sim {
         out.state.clear();
         #[allow(clippy::cast_possible_truncation)]
         out.state.extend(state.iter().map(|&v| v as f32));
+        Ok(())
     }
 }

@@ -64,7 +64,7 @@ pub struct StepInfo {
     pub frontier_cells: usize,
     /// Frontier clusters (at least `frontier.min_cluster_cells` cells).
     pub frontier_clusters: usize,
-    /// Cells the step's scans touched.
+    /// Cells whose log-odds the step changed.
     pub changed_cells: usize,
     /// Steps since reset.
     pub step: u32,
@@ -132,7 +132,7 @@ impl Sim {
             let path = config.map_path().ok_or_else(|| {
                 CoreError::config("world.map_file", "must be set when generator = \"file\"")
             })?;
-            Some(world::load_map_file(&path, config.world.resolution)?)
+            Some(fit_resolution(world::load_map_file(&path, config.world.resolution)?, &config)?)
         } else {
             None
         };
@@ -215,6 +215,21 @@ impl Sim {
     pub fn lidar_offsets(&self) -> Vec<f64> {
         self.lidar.offsets().to_vec()
     }
+    /// An error unless an episode has been started and `robot` is one of its robots: what
+    /// reads the episode's state (observations, scans, policies) checks this first.
+    pub fn check_robot(&self, robot: usize) -> Result<()> {
+        if self.phase == Phase::NeedsReset {
+            return Err(CoreError::State("no episode yet: call reset() first".into()));
+        }
+        let n = self.poses.len();
+        if robot >= n {
+            return Err(CoreError::Action(format!(
+                "robot index {robot} out of range; this environment has {n} robot(s)"
+            )));
+        }
+        Ok(())
+    }
+
     /// Whether the episode has ended (a further step is an error).
     pub fn is_done(&self) -> bool {
         self.phase == Phase::Done
@@ -442,6 +457,29 @@ fn generate(config: &Config, seed: u64) -> Result<GroundTruth> {
             Err(CoreError::config("world.generator", "file worlds are loaded, not generated"))
         }
     }
+}
+
+/// A map file at `world.resolution`: used as is, or upsampled when its cells are a whole
+/// multiple of it; anything else is an error naming both resolutions.
+fn fit_resolution(truth: GroundTruth, config: &Config) -> Result<GroundTruth> {
+    let want = config.world.resolution;
+    let have = truth.spec().resolution();
+    let ratio = have / want;
+    if (ratio - 1.0).abs() < 1e-9 {
+        return Ok(truth);
+    }
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let k = ratio.round() as usize;
+    if k >= 2 && (ratio - ratio.round()).abs() < 1e-6 {
+        return truth.upsample(k);
+    }
+    Err(CoreError::config(
+        "world.resolution",
+        format!(
+            "{want} m does not fit the map file's {have} m cells: use {have} or {have}/k for a \
+             whole number k (the file is upsampled by k)"
+        ),
+    ))
 }
 
 fn new_belief(config: &Config, truth: &GroundTruth) -> BeliefMap {

@@ -392,7 +392,11 @@ pub fn cave(spec: GridSpec, params: &CaveParams, seed: u64) -> Result<GroundTrut
         Some((size, gt)) if size > 0 => Ok(gt),
         _ => Err(CoreError::config(
             "world.cave.fill",
-            format!("no free space was generated with fill = {}; lower it", params.fill),
+            format!(
+                "no free space was generated with fill = {} and feature_size = {} m; lower \
+                 the fill, or the feature size if the map is only a few features wide",
+                params.fill, params.feature_size
+            ),
         )),
     }
 }
