@@ -90,13 +90,19 @@ impl BeliefMap {
     }
 
     /// Apply one sensor reading to cell `index`: `occupied` for a beam end-point, else a miss.
-    #[inline]
+    #[inline(always)]
     pub fn observe(&mut self, index: usize, occupied: bool) {
-        // Fast path, the common case once an area is mapped: a miss on a cell already at the
-        // lower clamp changes nothing, whatever else the step did to it.
+        // Fast path, inlined into the lidar's walk: a miss on a cell already at the lower
+        // clamp changes nothing, whatever else the step did to it (the common case once an
+        // area is mapped).
         if !occupied && self.logodds[index] == self.l_min {
             return;
         }
+        self.observe_update(index, occupied);
+    }
+
+    #[inline(never)]
+    fn observe_update(&mut self, index: usize, occupied: bool) {
         let tag = self.stamp[index];
         let fresh = tag >> 2 != self.epoch;
         if !fresh && (!occupied || tag & HIT != 0) {

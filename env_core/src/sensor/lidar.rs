@@ -1,4 +1,4 @@
-//! Beams, noise and the fused sense-and-map pass.
+//! Beams, noise, and each beam's walk over the ground truth replayed into the belief map.
 
 use rand::RngExt;
 
@@ -18,7 +18,7 @@ pub struct Lidar {
     /// `(cos, sin)` of each offset: beams are rotated by the heading, not re-evaluated.
     directions: Vec<[f64; 2]>,
     /// Cells of the current beam with their entry distance (reused buffer).
-    ray: Vec<(u32, f64)>,
+    ray: Vec<(u32, f32)>,
     /// The second normal deviate of the last Box–Muller draw.
     spare_normal: Option<f64>,
 }
@@ -78,7 +78,7 @@ impl Lidar {
         &self.offsets
     }
 
-    /// Take a scan from `pose` and fold it into `belief` in the same pass.
+    /// Take a scan from `pose` and fold it into `belief`.
     ///
     /// Each beam walks the ground truth once (exact grid traversal) and stops at the first
     /// occupied cell; other robots (`discs`: centre and radius) are exact ray/disc tests that cut
@@ -112,22 +112,12 @@ impl Lidar {
                 .filter_map(|&(c, r)| ray_disc(origin, dir, c, r))
                 .fold(f64::INFINITY, f64::min);
             let length = self.max_range.min(t_robot);
-            // The deviate is drawn before the walk, so cells surely before the measured
-            // end-point are marked free as the walk passes them (one pass, no long buffer):
-            // the true range is at least the entry distance of the current cell.
-            let noise =
-                if self.noise_std > 0.0 { self.noise_std * self.standard_normal(rng) } else { 0.0 };
+            // Walk 1: the ground truth alone (the floor), recording cells and entry distances.
             self.ray.clear();
             let ray = &mut self.ray;
-            let mut head = 0;
             let end = traverse(&spec, origin, dir, length, |i, t| {
-                #[allow(clippy::cast_possible_truncation)] // index < MAX_CELLS = 2²⁶
-                ray.push((i as u32, t));
-                // Pending cells whose exit (the next cell's entry) is surely before the end-point.
-                while head + 1 < ray.len() && ray[head + 1].1 <= t + noise {
-                    belief.observe(ray[head].0 as usize, false);
-                    head += 1;
-                }
+                #[allow(clippy::cast_possible_truncation)] // index < 2²⁶; metres fit f32
+                ray.push((i as u32, t as f32));
                 !occupied[i]
             });
             // (true range, whether it ends on a wall cell, whether the beam returned)
@@ -137,24 +127,27 @@ impl Lidar {
                 TraversalEnd::Length => (length, false),
             };
             let returned = wall_cell || range < self.max_range;
-            let measured =
-                if returned { (range + noise).clamp(0.0, self.max_range) } else { range };
+            let measured = if returned && self.noise_std > 0.0 {
+                (range + self.noise_std * self.standard_normal(rng)).clamp(0.0, self.max_range)
+            } else {
+                range
+            };
+            // Walk 2: the belief. Cells that end before the measured end-point are misses (the
+            // entry distances increase: a binary search finds the cut); the cell holding the
+            // end-point is a hit when the beam ended on a wall. No return: all cells are misses.
             let cells = self.ray.len();
-            for k in head..cells {
-                let (index, _) = self.ray[k];
-                let exit = self.ray.get(k + 1).map_or(f64::INFINITY, |c| c.1);
-                if !returned {
-                    // No return: everything crossed within range is open space.
-                    belief.observe(index as usize, false);
-                } else if exit <= measured && k + 1 < cells {
-                    belief.observe(index as usize, false);
-                } else {
-                    // The measured end-point lies in this cell.
-                    if wall_cell {
-                        belief.observe(index as usize, true);
-                    }
-                    break;
-                }
+            let misses = if returned {
+                #[allow(clippy::cast_possible_truncation)]
+                let m = measured as f32;
+                self.ray.get(1..).map_or(0, |rest| rest.partition_point(|c| c.1 <= m))
+            } else {
+                cells
+            };
+            for &(index, _) in &self.ray[..misses] {
+                belief.observe(index as usize, false);
+            }
+            if returned && wall_cell && misses < cells {
+                belief.observe(self.ray[misses].0 as usize, true);
             }
             #[allow(clippy::cast_possible_truncation)] // metres, f32 is plenty
             out.ranges.push(measured as f32);
