@@ -52,3 +52,52 @@ def test_no_command_is_a_usage_error() -> None:
     r = _run()
     assert r.returncode == 2
     assert "usage" in r.stderr.lower()
+
+
+def test_bench_detectors_agree_and_write_json(tmp_path: Path) -> None:
+    out = tmp_path / "det.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "frontier_gym.cli", "bench", "detectors", "--size", "200", "--steps", "20", "--json", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    rows = json.loads(out.read_text())
+    import frontier_gym
+
+    assert {r["detector"] for r in rows} == set(frontier_gym.frontier_detectors())
+    assert len({r["steps"] for r in rows}) == 1, "every backend replays the same trajectory"
+    for r in rows:
+        assert r["cells"] == 200 * 200 and 1 <= r["steps"] <= 20
+        assert r["median_ms"] >= 0 and r["map_events"] >= 1
+    naive = next(r for r in rows if r["detector"] == "naive")
+    assert naive["speedup_vs_naive"] == 1.0
+    assert "all backends agree" in proc.stdout
+
+
+def test_bench_step_prints_the_stage_table(tmp_path: Path) -> None:
+    out = tmp_path / "step.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "frontier_gym.cli", "bench", "--steps", "20", "--repeats", "1", "--json", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    rows = json.loads(out.read_text())
+    assert [r["case"] for r in rows] == ["office", "office 4x"]
+    assert rows[1]["cells"] == 4 * rows[0]["cells"]
+    for r in rows:
+        assert 0 < r["rust_total"] <= r["python_step"]
+
+
+def test_bench_detectors_rejects_unknown_backend() -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "frontier_gym.cli", "bench", "detectors", "--detector", "magic", "--size", "64", "--steps", "2"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2
+    assert "magic" in proc.stderr and "naive" in proc.stderr

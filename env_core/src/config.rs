@@ -217,6 +217,19 @@ pub enum DetectorKind {
     Local,
 }
 
+impl DetectorKind {
+    /// Every backend, in the order benchmarks and tables list them.
+    pub const ALL: &'static [DetectorKind] = &[DetectorKind::Naive, DetectorKind::Local];
+
+    /// The configuration value (`frontier.detector = "…"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            DetectorKind::Naive => "naive",
+            DetectorKind::Local => "local",
+        }
+    }
+}
+
 /// `[frontier]`
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
@@ -637,6 +650,18 @@ mod tests {
         let err = Config::load("ofice", None).unwrap_err();
         assert!(matches!(err, CoreError::NotFound { .. }));
         assert!(err.to_string().contains("office"), "{err}");
+    }
+
+    #[test]
+    fn detector_names_are_their_config_values() {
+        for &d in DetectorKind::ALL {
+            let c = Config::builtin(
+                "office",
+                Some(table(&format!("[frontier]\ndetector = \"{}\"", d.name()))),
+            )
+            .unwrap();
+            assert_eq!(c.frontier.detector, d);
+        }
     }
 
     #[test]

@@ -25,6 +25,7 @@ from frontier_gym._core import (
     Simulator,
     StateError,
     builtin_scenarios,
+    frontier_detectors,
     scenario_text,
     validate_config,
 )
@@ -40,6 +41,7 @@ __all__ = [
     "Simulator",
     "StateError",
     "builtin_scenarios",
+    "frontier_detectors",
     "make",
     "scenario_text",
     "validate_config",

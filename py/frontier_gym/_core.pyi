@@ -20,6 +20,7 @@ __all__ = [
     "NearestFrontierPolicy",
     "builtin_scenarios",
     "scenario_text",
+    "frontier_detectors",
     "validate_config",
     "save_png",
     "ConfigError",
@@ -268,6 +269,9 @@ class NearestFrontierPolicy:
 
 def builtin_scenarios() -> list[str]:
     """Names of the shipped scenarios, the default first."""
+
+def frontier_detectors() -> list[str]:
+    """Names of the frontier detector backends (values of ``frontier.detector``)."""
 
 def scenario_text(name: str) -> str:
     """The TOML text of a shipped scenario; ``FileNotFoundError`` for an unknown name."""

@@ -69,11 +69,23 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
+    if args.what == "detectors":
+        from frontier_gym.bench_detectors import DEFAULT_SIZES, run_detector_benchmark
+
+        run_detector_benchmark(
+            sizes=tuple(args.size or DEFAULT_SIZES),
+            steps=args.steps or 150,
+            detectors=args.detector,
+            large=args.large,
+            json_path=args.json,
+            plot_path=args.plot,
+        )
+        return 0
     from frontier_gym.bench import run_step_benchmark
 
     run_step_benchmark(
         scenarios=args.scenario or ["office"],
-        steps=args.steps,
+        steps=args.steps or 300,
         repeats=args.repeats,
         json_path=args.json,
     )
@@ -95,10 +107,17 @@ def main(argv: list[str] | None = None) -> int:
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(func=_demo)
 
-    bench = sub.add_parser("bench", help="measure env.step against the Rust step and the traversal floor")
-    bench.add_argument("--scenario", action="append", help="scenario(s) to measure (default: office)")
-    bench.add_argument("--steps", type=int, default=300, help="steps per measured episode")
-    bench.add_argument("--repeats", type=int, default=5, help="repetitions; medians are reported")
+    bench = sub.add_parser(
+        "bench", help="`step`: env.step against the Rust step and its stages; `detectors`: every frontier detector"
+    )
+    bench.add_argument("what", nargs="?", choices=["step", "detectors"], default="step")
+    bench.add_argument("--scenario", action="append", help="step: scenario(s) to measure (default: office)")
+    bench.add_argument("--steps", type=int, default=0, help="steps per run (default: step 300, detectors 150)")
+    bench.add_argument("--repeats", type=int, default=5, help="step: repetitions; medians are reported")
+    bench.add_argument("--size", type=int, action="append", help="detectors: map side in cells (repeatable; default 256..4096)")
+    bench.add_argument("--detector", action="append", help="detectors: backend(s) to run (default: all)")
+    bench.add_argument("--large", action="store_true", help="detectors: add the L case, 4000² cells (200 × 200 m)")
+    bench.add_argument("--plot", default=None, help="detectors: write a log-log PNG of time vs map size (needs matplotlib)")
     bench.add_argument("--json", default=None, help="also write the results to this JSON file")
     bench.set_defaults(func=_bench)
 

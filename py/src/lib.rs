@@ -331,10 +331,10 @@ impl PySim {
     fn max_steps(&self) -> u32 {
         self.inner.config().episode.max_steps
     }
-    /// Frontier detector backend name.
+    /// Frontier detector backend name (`frontier.detector`).
     #[getter]
-    fn detector(&self) -> String {
-        format!("{:?}", self.inner.config().frontier.detector).to_lowercase()
+    fn detector(&self) -> &'static str {
+        self.inner.config().frontier.detector.name()
     }
     /// Whether the episode has ended.
     #[getter]
@@ -428,6 +428,12 @@ fn builtin_scenarios() -> Vec<&'static str> {
     Config::builtin_names().collect()
 }
 
+/// Names of the frontier detector backends (values of `frontier.detector`).
+#[pyfunction]
+fn frontier_detectors() -> Vec<&'static str> {
+    env_core::config::DetectorKind::ALL.iter().map(|d| d.name()).collect()
+}
+
 /// The TOML text of a shipped scenario.
 #[pyfunction]
 fn scenario_text(name: &str) -> PyResult<&'static str> {
@@ -465,6 +471,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyNearestFrontier>()?;
     m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_text, m)?)?;
+    m.add_function(wrap_pyfunction!(frontier_detectors, m)?)?;
     m.add_function(wrap_pyfunction!(validate_config, m)?)?;
     m.add_function(wrap_pyfunction!(save_png, m)?)?;
     let py = m.py();
