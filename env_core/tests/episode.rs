@@ -2,9 +2,9 @@
 //! every step, the frontier set equals the definition, episodes replay bit for bit, and robots
 //! stay out of walls.
 
-use env_core::frontier::is_frontier_cell;
+use env_core::frontier::{is_frontier_cell, FrontierClusters};
 use env_core::map::CellState;
-use env_core::sim::{Action, StepResult};
+use env_core::sim::{Action, StepResult, GAIN_BLOCKS};
 use env_core::{Config, Sim};
 
 fn small(name: &str, extra: &str) -> Config {
@@ -60,6 +60,17 @@ fn bookkeeping_matches_recomputation_after_every_step() {
                 }
             }
             assert_eq!(sim.frontier().sorted(), reference, "{name}: frontier set at step {t}");
+
+            // The incrementally maintained clusters equal a rebuild from scratch.
+            let mut fresh = FrontierClusters::new(spec.len());
+            fresh.rebuild(
+                sim.frontier(),
+                b,
+                b.blocks(GAIN_BLOCKS),
+                sim.config().gain_radius(),
+                sim.config().frontier.min_cluster_cells,
+            );
+            assert_eq!(sim.clusters().as_slice(), fresh.as_slice(), "{name}: clusters at step {t}");
 
             // Block counts of every size add up to the state counts, block by block.
             let mut counts = [0u64; 4];

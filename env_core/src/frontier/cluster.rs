@@ -5,7 +5,7 @@
 //! smallest cell index, and ties are broken by index.
 
 use crate::geometry::GridSpec;
-use crate::map::{BeliefMap, BlockCounts, CellState};
+use crate::map::{BeliefMap, BlockCounts, CellState, ChangedCell};
 
 use super::FrontierSet;
 
@@ -26,26 +26,40 @@ pub struct FrontierCluster {
     pub gain: f64,
 }
 
-/// The clusters of the current frontier set, rebuilt each step.
+/// The clusters of the current frontier set, maintained incrementally.
+///
+/// Each step only the clusters the step touched are rebuilt: those holding a removed cell,
+/// next to an added cell, or next to a cell whose state changed (their goal may move). Their
+/// cells and the added cells seed a BFS over the frontier set, which re-forms the components
+/// (splits and merges included). Every cluster's gain is refreshed (a bounded number of block
+/// reads each), and the list is kept ordered by smallest cell, so the result equals a rebuild
+/// from scratch ([`FrontierClusters::rebuild`]), which tests check.
 #[derive(Debug, Clone)]
 pub struct FrontierClusters {
     clusters: Vec<FrontierCluster>,
-    /// Per-cell stamp of the rebuild that visited it (no per-step clearing of a map-sized array).
+    /// Per cell: the smallest cell of its listed cluster, or `NONE`.
+    label: Vec<u32>,
+    /// Per-cell stamp of the pass that visited it (no per-step clearing of a map-sized array).
     visited: Vec<u32>,
     epoch: u32,
-    sorted: Vec<u32>,
+    seeds: Vec<u32>,
     queue: Vec<u32>,
+    dirty: Vec<u32>,
 }
+
+const NONE: u32 = u32::MAX;
 
 impl FrontierClusters {
     /// No clusters, over a grid of `cells` cells.
     pub fn new(cells: usize) -> Self {
         Self {
             clusters: Vec::new(),
+            label: vec![NONE; cells],
             visited: vec![0; cells],
             epoch: 0,
-            sorted: Vec::new(),
+            seeds: Vec::new(),
             queue: Vec::new(),
+            dirty: Vec::new(),
         }
     }
 
@@ -56,13 +70,141 @@ impl FrontierClusters {
 
     /// Forget everything (new episode).
     pub fn clear(&mut self) {
+        for c in &self.clusters {
+            for &cell in &c.cells {
+                self.label[cell as usize] = NONE;
+            }
+        }
         self.clusters.clear();
         self.visited.fill(0);
         self.epoch = 0;
     }
 
-    /// Rebuild from `set`. Cost: O(F log F) in the number F of frontier cells, plus the gain
-    /// estimate's bounded number of blocks per cluster; independent of the map size.
+    fn next_epoch(&mut self) -> u32 {
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.visited.fill(0);
+            self.epoch = 1;
+        }
+        self.epoch
+    }
+
+    /// Bring the clusters up to date with this step's changes: `set` with its added and
+    /// removed cells, and the `changed` cells of the belief map. Cost: O(cells of the touched
+    /// clusters · log) plus the bounded gain refresh per cluster; never O(map).
+    pub fn update(
+        &mut self,
+        set: &FrontierSet,
+        map: &BeliefMap,
+        changed: &[ChangedCell],
+        gain_blocks: &BlockCounts,
+        gain_radius: f64,
+        min_cells: usize,
+    ) {
+        let spec = *map.spec();
+        let model = map.model();
+        self.dirty.clear();
+        self.seeds.clear();
+        for &r in set.removed() {
+            if self.label[r as usize] != NONE {
+                self.dirty.push(self.label[r as usize]);
+            }
+        }
+        let near = |cell: usize, dirty: &mut Vec<u32>| {
+            let (ix, iy) = spec.cell(cell);
+            for (nx, ny) in spec.neighbors8(ix, iy).chain(std::iter::once((ix, iy))) {
+                let l = self.label[spec.index(nx, ny)];
+                if l != NONE {
+                    dirty.push(l);
+                }
+            }
+        };
+        for &a in set.added() {
+            near(a as usize, &mut self.dirty);
+            self.seeds.push(a);
+        }
+        for c in changed {
+            if model.state(c.before) != map.state(c.index as usize) {
+                near(c.index as usize, &mut self.dirty);
+            }
+        }
+        self.dirty.sort_unstable();
+        self.dirty.dedup();
+        // Take the touched clusters out; their remaining cells seed the re-forming BFS.
+        let dirty = std::mem::take(&mut self.dirty);
+        let mut kept = Vec::with_capacity(self.clusters.len());
+        for c in self.clusters.drain(..) {
+            if dirty.binary_search(&c.cells[0]).is_ok() {
+                for &cell in &c.cells {
+                    self.label[cell as usize] = NONE;
+                    if set.contains(cell as usize) {
+                        self.seeds.push(cell);
+                    }
+                }
+            } else {
+                kept.push(c);
+            }
+        }
+        self.dirty = dirty;
+        self.clusters = kept;
+        let epoch = self.next_epoch();
+        let mut seeds = std::mem::take(&mut self.seeds);
+        seeds.sort_unstable();
+        for &seed in &seeds {
+            if !set.contains(seed as usize) || self.visited[seed as usize] == epoch {
+                continue;
+            }
+            if let Some(cells) = self.component(set, &spec, seed, epoch, min_cells) {
+                for &cell in &cells {
+                    self.label[cell as usize] = cells[0];
+                }
+                self.clusters.push(describe(cells, map, &spec, gain_blocks, gain_radius));
+            }
+        }
+        self.seeds = seeds;
+        for c in &mut self.clusters {
+            c.gain = unknown_area_within(gain_blocks, &spec, c.goal, gain_radius);
+        }
+        self.clusters.sort_unstable_by_key(|c| c.cells[0]);
+    }
+
+    /// The 8-connected component of frontier cells containing `seed`, sorted, if it has at
+    /// least `min_cells` cells; marks its cells visited in `epoch`.
+    fn component(
+        &mut self,
+        set: &FrontierSet,
+        spec: &GridSpec,
+        seed: u32,
+        epoch: u32,
+        min_cells: usize,
+    ) -> Option<Vec<u32>> {
+        self.visited[seed as usize] = epoch;
+        self.queue.clear();
+        self.queue.push(seed);
+        let mut head = 0;
+        while head < self.queue.len() {
+            let c = self.queue[head] as usize;
+            head += 1;
+            let (ix, iy) = spec.cell(c);
+            for (nx, ny) in spec.neighbors8(ix, iy) {
+                let n = spec.index(nx, ny);
+                if set.contains(n) && self.visited[n] != epoch {
+                    self.visited[n] = epoch;
+                    #[allow(clippy::cast_possible_truncation)] // n < MAX_CELLS
+                    self.queue.push(n as u32);
+                }
+            }
+        }
+        if self.queue.len() < min_cells {
+            return None;
+        }
+        let mut cells = self.queue.clone();
+        cells.sort_unstable();
+        Some(cells)
+    }
+
+    /// Rebuild everything from `set` (O(F log F) in the frontier cells F): the reference the
+    /// incremental [`FrontierClusters::update`] is tested against.
     pub fn rebuild(
         &mut self,
         set: &FrontierSet,
@@ -72,44 +214,24 @@ impl FrontierClusters {
         min_cells: usize,
     ) {
         let spec = *map.spec();
-        self.epoch = self.epoch.wrapping_add(1);
-        if self.epoch == 0 {
-            self.visited.fill(0);
-            self.epoch = 1;
+        for c in std::mem::take(&mut self.clusters) {
+            for &cell in &c.cells {
+                self.label[cell as usize] = NONE;
+            }
         }
-        let epoch = self.epoch;
-        self.clusters.clear();
-        self.sorted.clear();
-        self.sorted.extend_from_slice(set.cells());
-        self.sorted.sort_unstable();
-        for k in 0..self.sorted.len() {
-            let seed = self.sorted[k];
+        let epoch = self.next_epoch();
+        let mut sorted = set.cells().to_vec();
+        sorted.sort_unstable();
+        for seed in sorted {
             if self.visited[seed as usize] == epoch {
                 continue;
             }
-            self.visited[seed as usize] = epoch;
-            self.queue.clear();
-            self.queue.push(seed);
-            let mut head = 0;
-            while head < self.queue.len() {
-                let c = self.queue[head] as usize;
-                head += 1;
-                let (ix, iy) = spec.cell(c);
-                for (nx, ny) in spec.neighbors8(ix, iy) {
-                    let n = spec.index(nx, ny);
-                    if set.contains(n) && self.visited[n] != epoch {
-                        self.visited[n] = epoch;
-                        #[allow(clippy::cast_possible_truncation)] // n < MAX_CELLS
-                        self.queue.push(n as u32);
-                    }
+            if let Some(cells) = self.component(set, &spec, seed, epoch, min_cells) {
+                for &cell in &cells {
+                    self.label[cell as usize] = cells[0];
                 }
+                self.clusters.push(describe(cells, map, &spec, gain_blocks, gain_radius));
             }
-            if self.queue.len() < min_cells {
-                continue;
-            }
-            let mut cells = self.queue.clone();
-            cells.sort_unstable();
-            self.clusters.push(describe(cells, map, &spec, gain_blocks, gain_radius));
         }
     }
 }

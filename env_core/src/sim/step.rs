@@ -397,9 +397,10 @@ impl Sim {
         }
         let frontier = elapsed(t);
         let t = Instant::now();
-        self.clusters.rebuild(
+        self.clusters.update(
             &self.frontier,
             &self.belief,
+            self.belief.changed(),
             self.belief.blocks(GAIN_BLOCKS),
             self.config.gain_radius(),
             self.config.frontier.min_cluster_cells,
