@@ -12,10 +12,12 @@
 //! 6. [`frontier`]: frontier detectors behind one trait, and canonical frontier clusters.
 //! 7. [`sim`]: the step itself, reward, episode end and observations.
 //! 8. [`render`]: RGB images of the belief map.
+//! 9. [`batch`]: many simulators stepped in parallel into preallocated buffers (vector envs).
 //!
 //! Geometry conventions live in [`geometry`]; every fallible call returns [`CoreError`].
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod config;
 pub mod error;
 pub mod frontier;

@@ -73,6 +73,9 @@ def _scenario_id(name: str) -> str:
 SCENARIO_IDS: dict[str, str] = {name: _scenario_id(name) for name in builtin_scenarios()}
 """Registered Gymnasium id of each shipped scenario."""
 
-gymnasium.register(id="frontier_gym/Explore-v0", entry_point="frontier_gym.env:ExploreEnv")
+_VECTOR = "frontier_gym.vector:ExploreVectorEnv"
+gymnasium.register(id="frontier_gym/Explore-v0", entry_point="frontier_gym.env:ExploreEnv", vector_entry_point=_VECTOR)
 for _name, _id in SCENARIO_IDS.items():
-    gymnasium.register(id=_id, entry_point="frontier_gym.env:ExploreEnv", kwargs={"config": _name})
+    gymnasium.register(
+        id=_id, entry_point="frontier_gym.env:ExploreEnv", vector_entry_point=_VECTOR, kwargs={"config": _name}
+    )

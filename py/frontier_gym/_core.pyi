@@ -18,6 +18,7 @@ __version__: Final[str]
 __all__ = [
     "Simulator",
     "NearestFrontierPolicy",
+    "VectorSimulator",
     "builtin_scenarios",
     "scenario_text",
     "frontier_detectors",
@@ -263,6 +264,53 @@ class NearestFrontierPolicy:
 
     def last_path(self) -> npt.NDArray[np.float64]:
         """The path of the last decision, float64 ``(n, 2)`` block centres in metres."""
+
+class _VectorBuffers(TypedDict):
+    """The batch's output arrays (the same objects every call)."""
+
+    map: npt.NDArray[np.uint8]
+    global_map: npt.NDArray[np.uint8]
+    frontiers: npt.NDArray[np.float32]
+    state: npt.NDArray[np.float32]
+    reward: npt.NDArray[np.float64]
+    terminated: npt.NDArray[np.bool_]
+    truncated: npt.NDArray[np.bool_]
+    info: npt.NDArray[np.float64]
+
+@final
+class VectorSimulator:
+    """Many single-robot worlds stepped in parallel in Rust, with the GIL released, into numpy
+    buffers allocated once (``buffers()`` returns the same arrays every call)."""
+
+    def __new__(
+        cls,
+        config: str = "office",
+        num_envs: int = 1,
+        threads: int = 0,
+        overrides: dict[str, Any] | None = None,
+    ) -> VectorSimulator: ...
+    def buffers(self) -> _VectorBuffers:
+        """The output arrays, overwritten by every call."""
+
+    @staticmethod
+    def info_fields() -> list[str]:
+        """Names of the columns of the ``info`` buffer."""
+
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def threads(self) -> int: ...
+    @property
+    def action_mode(self) -> str: ...
+    def step_velocity(self, actions: npt.NDArray[np.float64], commands: npt.NDArray[np.int64]) -> None:
+        """Velocity actions ``(n, 2)``; ``commands`` ``(n,)``: -1 steps, -2 skips, a seed ≥ 0
+        resets instead."""
+
+    def step_discrete(self, actions: npt.NDArray[np.int64], commands: npt.NDArray[np.int64]) -> None:
+        """Like ``step_velocity`` with discrete actions ``(n,)``."""
+
+    def render(self, i: int, show_truth: bool = False) -> npt.NDArray[np.uint8]:
+        """RGB image uint8 ``(h, w, 3)`` of world ``i``, north up."""
 
 # ---------------------------------------------------------------------------------------------
 # Functions

@@ -13,6 +13,25 @@ from frontier_gym._core import ActionError, ConfigError, Simulator
 ObsType = dict[str, np.ndarray]
 
 
+def observation_space_for(shape: dict[str, tuple[int, ...]]) -> spaces.Dict:
+    """The ``Dict`` observation space of one robot, from ``Simulator.observation_shape()``."""
+    return spaces.Dict(
+        {
+            "map": spaces.Box(0, 255, shape["map"], np.uint8),
+            "global_map": spaces.Box(0, 255, shape["global_map"], np.uint8),
+            "frontiers": spaces.Box(-100.0, 100.0, shape["frontiers"], np.float32),
+            "state": spaces.Box(-1.0, 1.0, shape["state"], np.float32),
+        }
+    )
+
+
+def action_space_for(mode: str, discrete_actions: int) -> spaces.Space:
+    """``Box(-1, 1, (2,))`` for ``velocity``, ``Discrete(n)`` for ``discrete``."""
+    if mode == "discrete":
+        return spaces.Discrete(discrete_actions)
+    return spaces.Box(-1.0, 1.0, (2,), np.float32)
+
+
 class ExploreEnv(gym.Env[ObsType, Any]):
     """Explore an unknown 2D world with one lidar robot; reward is the information gained.
 
@@ -107,21 +126,9 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         self.render_mode = render_mode
         self.show_truth = bool(show_truth)
         self.info_timings = bool(info_timings)
-        shape = self._sim.observation_shape()
-        k = shape["frontiers"][0]
-        self.observation_space = spaces.Dict(
-            {
-                "map": spaces.Box(0, 255, shape["map"], np.uint8),
-                "global_map": spaces.Box(0, 255, shape["global_map"], np.uint8),
-                "frontiers": spaces.Box(-100.0, 100.0, (k, shape["frontiers"][1]), np.float32),
-                "state": spaces.Box(-1.0, 1.0, shape["state"], np.float32),
-            }
-        )
+        self.observation_space = observation_space_for(self._sim.observation_shape())
         self._discrete = self._sim.action_mode == "discrete"
-        if self._discrete:
-            self.action_space = spaces.Discrete(len(self._sim.discrete_actions))
-        else:
-            self.action_space = spaces.Box(-1.0, 1.0, (2,), np.float32)
+        self.action_space = action_space_for(self._sim.action_mode, len(self._sim.discrete_actions))
 
     # -- Gymnasium API ---------------------------------------------------------------------
 

@@ -8,11 +8,15 @@
 mod convert;
 mod errors;
 
+use env_core::batch::{BatchBuffers, Command, SimBatch, INFO_FIELDS};
 use env_core::render::{Image, RenderOptions};
 use env_core::sim::{Action, Observation, StepInfo};
 use env_core::{Config, Sim};
 use numpy::ndarray::Array;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray3, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray3,
+    PyUntypedArrayMethods,
+};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -422,6 +426,210 @@ impl PyNearestFrontier {
     }
 }
 
+/// Many single-robot worlds stepped in parallel in Rust, with the GIL released, into numpy
+/// buffers allocated once (`buffers()` returns the same arrays every call).
+#[pyclass(module = "frontier_gym._core", name = "VectorSimulator")]
+pub struct PyVecSim {
+    inner: SimBatch,
+    map: Py<PyArray4<u8>>,
+    global_map: Py<PyArray4<u8>>,
+    frontiers: Py<PyArray3<f32>>,
+    state: Py<PyArray2<f32>>,
+    reward: Py<PyArray1<f64>>,
+    terminated: Py<PyArray1<bool>>,
+    truncated: Py<PyArray1<bool>>,
+    info: Py<PyArray2<f64>>,
+}
+
+/// Command codes of `VectorSimulator.step_*`: a seed ≥ 0 resets, these two step or skip.
+const STEP: i64 = -1;
+const SKIP: i64 = -2;
+
+#[pymethods]
+impl PyVecSim {
+    /// `num_envs` worlds of one scenario (name or path, with overrides), stepped on `threads`
+    /// threads (0: one per core).
+    #[new]
+    #[pyo3(signature = (config = "office", num_envs = 1, threads = 0, overrides = None))]
+    fn new(
+        py: Python<'_>,
+        config: &str,
+        num_envs: usize,
+        threads: usize,
+        overrides: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let config = load_config(config, overrides)?;
+        let inner = py.detach(|| guard(|| SimBatch::new(&config, num_envs, threads)))?;
+        let s = inner.shape();
+        let n = num_envs;
+        Ok(Self {
+            map: PyArray4::zeros(py, [n, s.map[0], s.map[1], s.map[2]], false).unbind(),
+            global_map: PyArray4::zeros(
+                py,
+                [n, s.global_map[0], s.global_map[1], s.global_map[2]],
+                false,
+            )
+            .unbind(),
+            frontiers: PyArray3::zeros(py, [n, s.frontiers[0], s.frontiers[1]], false).unbind(),
+            state: PyArray2::zeros(py, [n, s.state], false).unbind(),
+            reward: PyArray1::zeros(py, [n], false).unbind(),
+            terminated: PyArray1::from_vec(py, vec![false; n]).unbind(),
+            truncated: PyArray1::from_vec(py, vec![false; n]).unbind(),
+            info: PyArray2::zeros(py, [n, INFO_FIELDS.len()], false).unbind(),
+            inner,
+        })
+    }
+
+    /// The output arrays: `map`, `global_map`, `frontiers`, `state`, `reward`, `terminated`,
+    /// `truncated`, `info` (rows of `info_fields`). Overwritten by every call.
+    fn buffers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("map", self.map.bind(py))?;
+        d.set_item("global_map", self.global_map.bind(py))?;
+        d.set_item("frontiers", self.frontiers.bind(py))?;
+        d.set_item("state", self.state.bind(py))?;
+        d.set_item("reward", self.reward.bind(py))?;
+        d.set_item("terminated", self.terminated.bind(py))?;
+        d.set_item("truncated", self.truncated.bind(py))?;
+        d.set_item("info", self.info.bind(py))?;
+        Ok(d)
+    }
+
+    /// Names of the columns of the `info` buffer.
+    #[staticmethod]
+    fn info_fields() -> Vec<&'static str> {
+        INFO_FIELDS.to_vec()
+    }
+
+    /// Number of worlds.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.inner.len()
+    }
+    /// Threads the worlds are stepped on.
+    #[getter]
+    fn threads(&self) -> usize {
+        self.inner.threads()
+    }
+    /// `"velocity"` or `"discrete"`.
+    #[getter]
+    fn action_mode(&self) -> &'static str {
+        match self.inner.sims()[0].config().action.mode {
+            env_core::config::ActionMode::Velocity => "velocity",
+            env_core::config::ActionMode::Discrete => "discrete",
+        }
+    }
+
+    /// One call for all worlds with velocity actions `(n, 2)` float64; `commands` int64 `(n,)`:
+    /// -1 steps, -2 leaves the world alone, a seed ≥ 0 resets it instead (the action is
+    /// ignored).
+    fn step_velocity(
+        &mut self,
+        py: Python<'_>,
+        actions: numpy::PyReadonlyArray2<'_, f64>,
+        commands: numpy::PyReadonlyArray1<'_, i64>,
+    ) -> PyResult<()> {
+        let shape = actions.shape();
+        if shape != [self.inner.len(), 2] {
+            return Err(ActionError::new_err(format!(
+                "velocity actions must have shape ({}, 2), got {shape:?}",
+                self.inner.len()
+            )));
+        }
+        let a = actions.as_array();
+        let acts: Vec<Action> =
+            a.rows().into_iter().map(|r| Action::Velocity([r[0], r[1]])).collect();
+        self.run(py, &acts, &commands)
+    }
+
+    /// Like `step_velocity` with discrete actions `(n,)` int64.
+    fn step_discrete(
+        &mut self,
+        py: Python<'_>,
+        actions: numpy::PyReadonlyArray1<'_, i64>,
+        commands: numpy::PyReadonlyArray1<'_, i64>,
+    ) -> PyResult<()> {
+        if actions.len() != self.inner.len() {
+            return Err(ActionError::new_err(format!(
+                "discrete actions must have shape ({},), got {:?}",
+                self.inner.len(),
+                actions.shape()
+            )));
+        }
+        let acts: Vec<Action> = actions.as_array().iter().map(|&i| Action::Discrete(i)).collect();
+        self.run(py, &acts, &commands)
+    }
+
+    /// RGB image uint8 `(h, w, 3)` of world `i`, north up.
+    #[pyo3(signature = (i, show_truth = false))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        i: usize,
+        show_truth: bool,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let sim = self
+            .inner
+            .sims()
+            .get(i)
+            .ok_or_else(|| PyValueError::new_err(format!("world index {i} out of range")))?;
+        let img = sim.render(RenderOptions { show_truth, ..RenderOptions::default() });
+        Array::from_shape_vec((img.height, img.width, 3), img.rgb)
+            .map(|a| a.into_pyarray(py))
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+}
+
+impl PyVecSim {
+    fn run(
+        &mut self,
+        py: Python<'_>,
+        acts: &[Action],
+        commands: &numpy::PyReadonlyArray1<'_, i64>,
+    ) -> PyResult<()> {
+        let n = self.inner.len();
+        if commands.len() != n {
+            return Err(PyValueError::new_err(format!(
+                "commands must have shape ({n},), got {:?}",
+                commands.shape()
+            )));
+        }
+        let mut cmds = Vec::with_capacity(n);
+        for (&c, &a) in commands.as_array().iter().zip(acts) {
+            cmds.push(match c {
+                STEP => Command::Step(a),
+                SKIP => Command::Skip,
+                seed if seed >= 0 => Command::Reset(seed.unsigned_abs()),
+                other => {
+                    return Err(PyValueError::new_err(format!(
+                        "command {other} is not -1 (step), -2 (skip) or a seed ≥ 0"
+                    )))
+                }
+            });
+        }
+        let mut map = self.map.bind(py).readwrite();
+        let mut global = self.global_map.bind(py).readwrite();
+        let mut frontiers = self.frontiers.bind(py).readwrite();
+        let mut state = self.state.bind(py).readwrite();
+        let mut reward = self.reward.bind(py).readwrite();
+        let mut terminated = self.terminated.bind(py).readwrite();
+        let mut truncated = self.truncated.bind(py).readwrite();
+        let mut info = self.info.bind(py).readwrite();
+        let mut out = BatchBuffers {
+            map: map.as_slice_mut()?,
+            global_map: global.as_slice_mut()?,
+            frontiers: frontiers.as_slice_mut()?,
+            state: state.as_slice_mut()?,
+            reward: reward.as_slice_mut()?,
+            terminated: terminated.as_slice_mut()?,
+            truncated: truncated.as_slice_mut()?,
+            info: info.as_slice_mut()?,
+        };
+        let inner = &mut self.inner;
+        py.detach(|| guard(|| inner.step(&cmds, &mut out)))
+    }
+}
+
 /// Names of the shipped scenarios, the default first.
 #[pyfunction]
 fn builtin_scenarios() -> Vec<&'static str> {
@@ -469,6 +677,7 @@ fn save_png(
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySim>()?;
     m.add_class::<PyNearestFrontier>()?;
+    m.add_class::<PyVecSim>()?;
     m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_text, m)?)?;
     m.add_function(wrap_pyfunction!(frontier_detectors, m)?)?;
