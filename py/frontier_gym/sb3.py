@@ -1,0 +1,110 @@
+"""A stable-baselines3 ``VecEnv`` over the native Rust batch (no Python loop over steps)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
+
+from frontier_gym.vector import ExploreVectorEnv
+
+__all__ = ["ExploreVecEnv"]
+
+
+class ExploreVecEnv(VecEnv):
+    """stable-baselines3's ``VecEnv`` contract on :class:`ExploreVectorEnv`.
+
+    Worlds reset in the step that ends them; the last observation is in
+    ``infos[i]["terminal_observation"]`` and ``infos[i]["TimeLimit.truncated"]`` tells a
+    truncation from a termination, as SB3's own ``DummyVecEnv`` reports. ``seed(s)`` seeds the
+    next ``reset()`` (world ``i`` gets ``s + i``). Each world's ``info`` carries the metrics of
+    :class:`ExploreEnv` (``explored_fraction``, ``entropy``, …).
+
+    ``ExploreVecEnv(num_envs, config="office", threads=0, **overrides)``.
+    """
+
+    def __init__(self, num_envs: int = 1, config: str = "office", threads: int = 0, **overrides: Any) -> None:
+        self._venv = ExploreVectorEnv(
+            num_envs, config, threads=threads, autoreset_mode=AutoresetMode.SAME_STEP, copy=True, **overrides
+        )
+        self._attrs: list[dict[str, Any]] = [{"render_mode": None} for _ in range(num_envs)]
+        super().__init__(num_envs, self._venv.single_observation_space, self._venv.single_action_space)
+        self._actions: np.ndarray | None = None
+
+    # -- VecEnv API ------------------------------------------------------------------------
+
+    def reset(self) -> dict[str, np.ndarray]:
+        seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
+        obs, info = self._venv.reset(seed=seeds)
+        self.reset_infos = self._split(info, np.zeros(self.num_envs, dtype=bool), np.zeros(self.num_envs, dtype=bool))
+        self._reset_seeds()
+        self._reset_options()
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions)
+
+    def step_wait(self) -> VecEnvStepReturn:
+        if self._actions is None:
+            raise RuntimeError("step_wait() without step_async()")
+        actions = self._actions
+        if isinstance(self.action_space, gym.spaces.Discrete):
+            actions = actions.reshape(self.num_envs)
+        obs, reward, terminated, truncated, info = self._venv.step(actions)
+        self._actions = None
+        dones = terminated | truncated
+        infos = self._split(info, terminated, truncated)
+        if dones.any():
+            final = info["final_obs"]
+            for i in np.flatnonzero(dones):
+                infos[i]["terminal_observation"] = {k: v[i] for k, v in final.items()}
+                infos[i].update({k: _scalar(v[i]) for k, v in info["final_info"].items() if not k.startswith("_")})
+        return obs, reward.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        self._venv.close()
+
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        return super().seed(seed)
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        out = []
+        for i in self._get_indices(indices):
+            if attr_name not in self._attrs[i]:
+                raise AttributeError(
+                    f"ExploreVecEnv worlds live in Rust; known attributes: {sorted(self._attrs[i])}"
+                )
+            out.append(self._attrs[i][attr_name])
+        return out
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        for i in self._get_indices(indices):
+            self._attrs[i][attr_name] = value
+
+    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any) -> list[Any]:
+        if method_name == "render":
+            return [self._venv._batch.render(i) for i in self._get_indices(indices)]
+        raise AttributeError(f"ExploreVecEnv supports env_method('render') only, got {method_name!r}")
+
+    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        return [self._venv._batch.render(i) for i in range(self.num_envs)]
+
+    # -- helpers ---------------------------------------------------------------------------
+
+    def _split(self, info: dict[str, Any], terminated: np.ndarray, truncated: np.ndarray) -> list[dict[str, Any]]:
+        keys = [k for k in info if not k.startswith("_") and k not in ("final_obs", "final_info")]
+        columns = [(k, info[k].tolist()) for k in keys]
+        late = (truncated & ~terminated).tolist()
+        return [{"TimeLimit.truncated": late[i], **{k: c[i] for k, c in columns}} for i in range(self.num_envs)]
+
+
+def _scalar(v: Any) -> Any:
+    return v.item() if isinstance(v, np.generic) else v
+
