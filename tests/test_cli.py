@@ -101,3 +101,19 @@ def test_bench_detectors_rejects_unknown_backend() -> None:
     )
     assert proc.returncode == 2
     assert "magic" in proc.stderr and "naive" in proc.stderr
+
+
+def test_bench_vector_measures_every_vectorization(tmp_path: Path) -> None:
+    out = tmp_path / "vec.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "frontier_gym.cli", "bench", "vector", "--worlds", "2", "--steps", "3", "--repeats", "1", "--json", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    (row,) = json.loads(out.read_text())
+    assert row["worlds"] == 2
+    for key in ("native_1t", "native_2t", "dummy", "subproc"):
+        assert row[key] > 0, key
+    assert row["threads_2_vs_1"] == row["native_2t"] / row["native_1t"]

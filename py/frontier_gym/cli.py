@@ -69,6 +69,17 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
+    if args.what == "vector":
+        from frontier_gym.bench_vector import DEFAULT_WORLDS, run_vector_benchmark
+
+        run_vector_benchmark(
+            worlds=tuple(args.worlds or DEFAULT_WORLDS),
+            config=(args.scenario or ["office"])[0],
+            calls=args.steps or 50,
+            repeats=args.repeats,
+            json_path=args.json,
+        )
+        return 0
     if args.what == "detectors":
         from frontier_gym.bench_detectors import DEFAULT_SIZES, run_detector_benchmark
 
@@ -108,9 +119,10 @@ def main(argv: list[str] | None = None) -> int:
     demo.set_defaults(func=_demo)
 
     bench = sub.add_parser(
-        "bench", help="`step`: env.step against the Rust step and its stages; `detectors`: every frontier detector"
+        "bench", help="`step`: env.step vs the Rust step and its stages; `detectors`: every frontier detector; "
+        "`vector`: the native vector env vs SB3's DummyVecEnv/SubprocVecEnv"
     )
-    bench.add_argument("what", nargs="?", choices=["step", "detectors"], default="step")
+    bench.add_argument("what", nargs="?", choices=["step", "detectors", "vector"], default="step")
     bench.add_argument("--scenario", action="append", help="step: scenario(s) to measure (default: office)")
     bench.add_argument("--steps", type=int, default=0, help="steps per run (default: step 300, detectors 150)")
     bench.add_argument("--repeats", type=int, default=5, help="step: repetitions; medians are reported")
@@ -118,6 +130,7 @@ def main(argv: list[str] | None = None) -> int:
     bench.add_argument("--detector", action="append", help="detectors: backend(s) to run (default: all)")
     bench.add_argument("--large", action="store_true", help="detectors: add the L case, 4000² cells (200 × 200 m)")
     bench.add_argument("--plot", default=None, help="detectors: write a log-log PNG of time vs map size (needs matplotlib)")
+    bench.add_argument("--worlds", type=int, action="append", help="vector: numbers of worlds (repeatable; default 1..64)")
     bench.add_argument("--json", default=None, help="also write the results to this JSON file")
     bench.set_defaults(func=_bench)
 

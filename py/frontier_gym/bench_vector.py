@@ -1,0 +1,82 @@
+"""Vector benchmark: the native batch against stable-baselines3's DummyVecEnv and SubprocVecEnv.
+
+Run as ``frontier-gym bench vector``. For each number of worlds it measures environment steps
+per second (worlds × calls per second, median over repeats, random actions, resets included) of
+:class:`ExploreVectorEnv` on 1 and 2 threads, and of SB3's ``DummyVecEnv`` and
+``SubprocVecEnv`` over the single :class:`ExploreEnv`, all in the same run.
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import time
+from typing import Any, Callable
+
+import numpy as np
+
+DEFAULT_WORLDS = (1, 2, 4, 8, 16, 32, 64)
+
+
+def _rate(step: Callable[[np.ndarray], Any], n: int, calls: int, repeats: int, seed: int = 0) -> float:
+    rng = np.random.default_rng(seed)
+    samples = []
+    for _ in range(repeats):
+        actions = rng.uniform(-1, 1, size=(calls, n, 2)).astype(np.float32)
+        start = time.perf_counter()
+        for a in actions:
+            step(a)
+        samples.append(n * calls / (time.perf_counter() - start))
+    return statistics.median(samples)
+
+
+def run_vector_benchmark(
+    worlds: tuple[int, ...] = DEFAULT_WORLDS,
+    config: str = "office",
+    calls: int = 50,
+    repeats: int = 3,
+    subproc_max: int = 16,
+    json_path: str | None = None,
+) -> list[dict[str, Any]]:
+    """Steps per second of each vectorization per number of worlds; prints one table."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from frontier_gym.env import ExploreEnv
+    from frontier_gym.vector import ExploreVectorEnv
+
+    rows = []
+    for n in worlds:
+        row: dict[str, Any] = {"worlds": n, "config": config}
+        for threads in (1, 2):
+            venv = ExploreVectorEnv(n, config, threads=threads)
+            venv.reset(seed=0)
+            row[f"native_{threads}t"] = _rate(lambda a, v=venv: v.step(a), n, calls, repeats)
+        dummy = DummyVecEnv([lambda: ExploreEnv(config) for _ in range(n)])
+        dummy.seed(0)
+        dummy.reset()
+        row["dummy"] = _rate(lambda a: dummy.step(a), n, calls, repeats)
+        dummy.close()
+        if n <= subproc_max:
+            sub = SubprocVecEnv([lambda: ExploreEnv(config) for _ in range(n)])
+            sub.seed(0)
+            sub.reset()
+            row["subproc"] = _rate(lambda a: sub.step(a), n, calls, repeats)
+            sub.close()
+        else:
+            row["subproc"] = None
+        row["native_vs_subproc"] = row["native_2t"] / row["subproc"] if row["subproc"] else None
+        row["threads_2_vs_1"] = row["native_2t"] / row["native_1t"]
+        rows.append(row)
+    print(f"environment steps per second ({config}; median of {repeats} × {calls} calls, random actions)")
+    print(f"{'worlds':>7}{'native 1t':>11}{'native 2t':>11}{'Dummy':>9}{'Subproc':>9}{'2t/1t':>7}{'2t/Subproc':>11}")
+    for r in rows:
+        sub = f"{r['subproc']:.0f}" if r["subproc"] else "-"
+        ratio = f"{r['native_vs_subproc']:.2f}" if r["native_vs_subproc"] else "-"
+        print(
+            f"{r['worlds']:>7}{r['native_1t']:>11.0f}{r['native_2t']:>11.0f}{r['dummy']:>9.0f}{sub:>9}"
+            f"{r['threads_2_vs_1']:>7.2f}{ratio:>11}"
+        )
+    if json_path:
+        with open(json_path, "w") as f:
+            json.dump(rows, f, indent=2)
+    return rows
