@@ -103,6 +103,31 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _train(args: argparse.Namespace) -> int:
+    from frontier_gym.train import evaluate, train
+
+    path = train(
+        scenario=args.scenario,
+        timesteps=args.timesteps,
+        envs=args.envs,
+        threads=args.threads,
+        out=args.out,
+        seed=args.seed,
+        progress=not args.quiet,
+    )
+    seeds = list(range(1000, 1000 + args.eval_seeds))
+    trained = evaluate(str(path), args.scenario, seeds, args.eval_steps)
+    random = evaluate(None, args.scenario, seeds, args.eval_steps)
+    summary = {
+        "model": str(path),
+        "eval_seeds": seeds,
+        "trained_explored": float(np.mean([r["explored_fraction"] for r in trained])),
+        "random_explored": float(np.mean([r["explored_fraction"] for r in random])),
+    }
+    print(json.dumps(summary, indent=2))
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``frontier-gym``."""
     parser = argparse.ArgumentParser(prog="frontier-gym", description=__doc__)
@@ -133,6 +158,18 @@ def main(argv: list[str] | None = None) -> int:
     bench.add_argument("--worlds", type=int, action="append", help="vector: numbers of worlds (repeatable; default 1..64)")
     bench.add_argument("--json", default=None, help="also write the results to this JSON file")
     bench.set_defaults(func=_bench)
+
+    tr = sub.add_parser("train", help="train PPO on the native vector env, then compare it with random actions")
+    tr.add_argument("--scenario", default="office")
+    tr.add_argument("--timesteps", type=int, default=50_000)
+    tr.add_argument("--envs", type=int, default=4)
+    tr.add_argument("--threads", type=int, default=0, help="0: one per core")
+    tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--out", default="runs/ppo", help="folder for model.zip, checkpoints, logs, curve")
+    tr.add_argument("--eval-seeds", type=int, default=5)
+    tr.add_argument("--eval-steps", type=int, default=300)
+    tr.add_argument("--quiet", action="store_true")
+    tr.set_defaults(func=_train)
 
     args = parser.parse_args(argv)
     try:
