@@ -24,8 +24,12 @@ use crate::sensor::Scan;
 pub struct DetectorInput<'a> {
     /// The belief map after this step's scans.
     pub map: &'a BeliefMap,
-    /// This step's scans, one per robot.
+    /// This step's scans, one per robot (pose, one range per beam, whether it returned).
     pub scans: &'a [Scan],
+    /// Beam angles relative to the heading, one per entry of `Scan::ranges`.
+    pub beam_offsets: &'a [f64],
+    /// The lidar's maximum range in metres (beams that did not return report it).
+    pub max_range: f64,
     /// Cells this step's scans touched, with their log-odds before the step.
     pub changed: &'a [ChangedCell],
 }

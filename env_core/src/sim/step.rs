@@ -384,8 +384,13 @@ impl Sim {
         let reward = elapsed(t);
         let t = Instant::now();
         self.frontier.begin_step();
-        let input =
-            DetectorInput { map: &self.belief, scans: &self.scans, changed: self.belief.changed() };
+        let input = DetectorInput {
+            map: &self.belief,
+            scans: &self.scans,
+            beam_offsets: self.lidar.offsets(),
+            max_range: self.lidar.max_range(),
+            changed: self.belief.changed(),
+        };
         self.detector.update(&input, &mut self.frontier);
         for k in 0..self.frontier.removed().len() {
             let c = self.frontier.removed()[k] as usize;
