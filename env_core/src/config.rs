@@ -215,6 +215,10 @@ pub enum DetectorKind {
     Naive,
     /// Re-test the definition around the cells whose state changed: exact, O(changed).
     Local,
+    /// Wavefront Frontier Detector (Keidar & Kaminka §3.3): BFS over known free space. Exact.
+    Wfd,
+    /// Incremental WFD (Keidar & Kaminka §6.2) with Algorithm 4.5 maintenance. Exact.
+    WfdInc,
 }
 
 /// `[frontier]`

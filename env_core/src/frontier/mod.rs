@@ -9,11 +9,15 @@ mod cluster;
 mod local;
 mod naive;
 mod set;
+mod wfd;
+mod wfd_inc;
 
 pub use cluster::{FrontierCluster, FrontierClusters};
 pub use local::LocalDetector;
 pub use naive::NaiveDetector;
 pub use set::FrontierSet;
+pub use wfd::WfdDetector;
+pub use wfd_inc::WfdIncDetector;
 
 use crate::config::DetectorKind;
 use crate::map::{BeliefMap, CellState, ChangedCell};
@@ -49,6 +53,8 @@ pub fn make_detector(kind: DetectorKind) -> Box<dyn FrontierDetector> {
     match kind {
         DetectorKind::Naive => Box::new(NaiveDetector),
         DetectorKind::Local => Box::new(LocalDetector),
+        DetectorKind::Wfd => Box::new(WfdDetector::new()),
+        DetectorKind::WfdInc => Box::new(WfdIncDetector::new()),
     }
 }
 
