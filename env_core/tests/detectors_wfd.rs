@@ -1,0 +1,232 @@
+//! WFD and WFD-INC against the definition after every step, over random sensor settings; the
+//! published (paper) variants measured alongside; per-step detector timings (printed only).
+//!
+//! `cargo test --release -p env_core --test detectors_wfd -- --nocapture` prints the figures.
+
+use std::fmt::Write as _;
+
+use env_core::frontier::{
+    is_frontier_cell, DetectorInput, FrontierDetector, FrontierSet, WfdDetector, WfdIncDetector,
+};
+use env_core::sim::Action;
+use env_core::{Config, Sim};
+use proptest::prelude::*;
+
+const SCENARIOS: [&str; 3] = ["office", "cave", "open_field"];
+
+/// Sensor and world settings of one case.
+#[derive(Debug, Clone)]
+struct Case {
+    scenario: usize,
+    robots: usize,
+    beams: usize,
+    fov_deg: f64,
+    range: f64,
+    resolution: f64,
+    noise: f64,
+    seed: u64,
+}
+
+fn config(c: &Case, detector: &str) -> Config {
+    let mut text = String::new();
+    writeln!(text, "[world]\nwidth = 8.0\nheight = 8.0\nresolution = {}", c.resolution).unwrap();
+    writeln!(text, "[robot]\ncount = {}\nspawn_clearance = 0.05", c.robots).unwrap();
+    writeln!(
+        text,
+        "[lidar]\nbeams = {}\nfov_deg = {}\nmax_range = {}\nnoise_std = {}",
+        c.beams, c.fov_deg, c.range, c.noise
+    )
+    .unwrap();
+    writeln!(text, "[observation]\ncrop_resolution = 0.2").unwrap();
+    writeln!(text, "[frontier]\ndetector = \"{detector}\"").unwrap();
+    writeln!(text, "[episode]\nend_without_frontiers = false\nexplored_threshold = 1.0").unwrap();
+    Config::builtin(SCENARIOS[c.scenario], Some(text.parse().unwrap())).unwrap()
+}
+
+/// A fixed, seeded action stream (xorshift): drive, turn, reverse now and then.
+struct Actions(u64);
+impl Actions {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        f64::from(u32::try_from(self.0 >> 40).unwrap()) / f64::from(1u32 << 24) * 2.0 - 1.0
+    }
+    fn step(&mut self, robots: usize) -> Vec<Action> {
+        (0..robots).map(|_| Action::Velocity([self.next().max(-0.5), self.next()])).collect()
+    }
+}
+
+fn naive(sim: &Sim) -> Vec<u32> {
+    let b = sim.belief();
+    let spec = *b.spec();
+    let mut out = Vec::new();
+    for iy in 0..spec.height() {
+        for ix in 0..spec.width() {
+            if is_frontier_cell(b, ix, iy) {
+                out.push(u32::try_from(spec.index(ix, iy)).unwrap());
+            }
+        }
+    }
+    out
+}
+
+/// Cells in one sorted list and not the other: (missing from `got`, extra in `got`).
+fn diff(got: &[u32], want: &[u32]) -> (usize, usize) {
+    let missing = want.iter().filter(|c| got.binary_search(c).is_err()).count();
+    let extra = got.iter().filter(|c| want.binary_search(c).is_err()).count();
+    (missing, extra)
+}
+
+/// A detector driven by hand on the simulator's state, with its own frontier set.
+struct Shadow {
+    det: Box<dyn FrontierDetector>,
+    set: FrontierSet,
+}
+
+impl Shadow {
+    fn new(det: Box<dyn FrontierDetector>, sim: &Sim) -> Self {
+        Self { det, set: FrontierSet::new(sim.belief().spec().len()) }
+    }
+    fn update(&mut self, sim: &Sim) {
+        let offsets = sim.lidar_offsets();
+        let input = DetectorInput {
+            map: sim.belief(),
+            scans: sim.scans(),
+            beam_offsets: &offsets,
+            max_range: sim.config().lidar.max_range,
+            changed: sim.belief().changed(),
+        };
+        self.set.begin_step();
+        self.det.update(&input, &mut self.set);
+    }
+}
+
+/// Runs a case with `detector` in the step, asserting it equals the definition after reset and
+/// every step; returns per-step (missing, extra) of the paper WFD and paper WFD-INC shadows.
+fn run_case(c: &Case, detector: &str, steps: u32) -> Vec<[(usize, usize); 2]> {
+    let mut sim = Sim::new(config(c, detector)).unwrap();
+    // A world with no room for the robots is the generator's problem: take the next seed.
+    let seed = (c.seed..c.seed + 20).find(|&s| sim.reset(s).is_ok()).expect("no spawnable seed");
+    let c = &Case { seed, ..c.clone() };
+    let mut paper_wfd = Shadow::new(Box::new(WfdDetector::paper()), &sim);
+    let mut paper_inc = Shadow::new(Box::new(WfdIncDetector::paper()), &sim);
+    let mut actions = Actions(c.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+    let mut out = Vec::new();
+    for t in 0..=steps {
+        if t > 0 {
+            let r = sim.step(&actions.step(c.robots)).unwrap();
+            if r.terminated || r.truncated {
+                break;
+            }
+        }
+        let want = naive(&sim);
+        assert_eq!(sim.frontier().sorted(), want, "{detector} {c:?}: frontier set at step {t}");
+        paper_wfd.update(&sim);
+        paper_inc.update(&sim);
+        out.push([diff(&paper_wfd.set.sorted(), &want), diff(&paper_inc.set.sorted(), &want)]);
+    }
+    out
+}
+
+fn case() -> impl Strategy<Value = Case> {
+    (
+        0usize..3,
+        1usize..=2,
+        8usize..=360,
+        90.0f64..=360.0,
+        2.0f64..=8.0,
+        prop::bool::ANY,
+        prop::bool::ANY,
+        any::<u64>(),
+    )
+        .prop_map(|(scenario, robots, beams, fov, range, fine, noisy, seed)| Case {
+            scenario,
+            robots,
+            beams,
+            fov_deg: fov.round(),
+            range: (range * 10.0).round() / 10.0,
+            resolution: if fine { 0.05 } else { 0.1 },
+            noise: if noisy { 0.02 } else { 0.0 },
+            seed,
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+    #[test]
+    fn wfd_and_wfd_inc_equal_the_definition_after_every_step(c in case()) {
+        run_case(&c, "wfd", 60);
+        run_case(&c, "wfd_inc", 60);
+    }
+}
+
+/// How far the published algorithms are from the definition on fixed cases (printed; the
+/// regimes themselves are pinned by the unit tests in `frontier::wfd` and `frontier::wfd_inc`).
+#[test]
+fn paper_variants_measured_against_the_definition() {
+    let mut report = String::new();
+    for scenario in 0..3 {
+        for (fov_deg, beams, noise) in [(360.0, 360, 0.0), (360.0, 60, 0.02), (90.0, 90, 0.02)] {
+            let c = Case {
+                scenario,
+                robots: 1,
+                beams,
+                fov_deg,
+                range: 6.0,
+                resolution: 0.05,
+                noise,
+                seed: 5,
+            };
+            let d = run_case(&c, "wfd", 150);
+            let bad = |k: usize| d.iter().filter(|s| s[k] != (0, 0)).count();
+            let worst = |k: usize| d.iter().map(|s| s[k].0 + s[k].1).max().unwrap_or(0);
+            writeln!(
+                report,
+                "{:10} fov {fov_deg:3} beams {beams:3} noise {noise:4}: steps {:3} | paper WFD \
+                 differs on {:3} (worst {:4} cells) | paper WFD-INC differs on {:3} (worst {:4})",
+                SCENARIOS[scenario],
+                d.len(),
+                bad(0),
+                worst(0),
+                bad(1),
+                worst(1)
+            )
+            .unwrap();
+        }
+    }
+    println!("{report}");
+}
+
+/// Median detector time per step in the office scenario (printed, not asserted).
+#[test]
+fn detector_timings() {
+    let mut report = String::new();
+    for detector in ["naive", "local", "wfd", "wfd_inc"] {
+        let text = format!("[frontier]\ndetector = \"{detector}\"\n[episode]\nmax_steps = 200\n");
+        let mut sim = Sim::new(Config::builtin("office", Some(text.parse().unwrap())).unwrap())
+            .unwrap();
+        sim.reset(1).unwrap();
+        let mut actions = Actions(0x2545_f491_4f6c_dd1d);
+        let mut times = Vec::new();
+        for _ in 0..200 {
+            let r = sim.step(&actions.step(1)).unwrap();
+            times.push(r.info.times.frontier);
+            if r.terminated || r.truncated {
+                break;
+            }
+        }
+        times.sort_unstable();
+        let cells = sim.belief().spec().len();
+        writeln!(
+            report,
+            "office {cells} cells, {} steps, detector {detector:8}: median {:8} ns, p90 {:8} ns",
+            times.len(),
+            times[times.len() / 2],
+            times[times.len() * 9 / 10]
+        )
+        .unwrap();
+    }
+    println!("{report}");
+}
