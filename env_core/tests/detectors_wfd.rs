@@ -167,7 +167,7 @@ proptest! {
 #[test]
 fn paper_variants_measured_against_the_definition() {
     let mut report = String::new();
-    for scenario in 0..3 {
+    for (scenario, name) in SCENARIOS.iter().enumerate() {
         for (fov_deg, beams, noise) in [(360.0, 360, 0.0), (360.0, 60, 0.02), (90.0, 90, 0.02)] {
             let c = Case {
                 scenario,
@@ -186,7 +186,7 @@ fn paper_variants_measured_against_the_definition() {
                 report,
                 "{:10} fov {fov_deg:3} beams {beams:3} noise {noise:4}: steps {:3} | paper WFD \
                  differs on {:3} (worst {:4} cells) | paper WFD-INC differs on {:3} (worst {:4})",
-                SCENARIOS[scenario],
+                name,
                 d.len(),
                 bad(0),
                 worst(0),
@@ -205,8 +205,8 @@ fn detector_timings() {
     let mut report = String::new();
     for detector in ["naive", "local", "wfd", "wfd_inc"] {
         let text = format!("[frontier]\ndetector = \"{detector}\"\n[episode]\nmax_steps = 200\n");
-        let mut sim = Sim::new(Config::builtin("office", Some(text.parse().unwrap())).unwrap())
-            .unwrap();
+        let mut sim =
+            Sim::new(Config::builtin("office", Some(text.parse().unwrap())).unwrap()).unwrap();
         sim.reset(1).unwrap();
         let mut actions = Actions(0x2545_f491_4f6c_dd1d);
         let mut times = Vec::new();

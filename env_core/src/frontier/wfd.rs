@@ -366,15 +366,15 @@ pub(super) mod tests {
             .collect()
     }
 
-    pub fn run(det: &mut dyn FrontierDetector, map: &BeliefMap, scans: &[Scan], set: &mut FrontierSet) {
+    pub fn run(
+        det: &mut dyn FrontierDetector,
+        map: &BeliefMap,
+        scans: &[Scan],
+        set: &mut FrontierSet,
+    ) {
         set.begin_step();
-        let input = DetectorInput {
-            map,
-            scans,
-            beam_offsets: &[],
-            max_range: 1.0,
-            changed: map.changed(),
-        };
+        let input =
+            DetectorInput { map, scans, beam_offsets: &[], max_range: 1.0, changed: map.changed() };
         det.update(&input, set);
     }
 
@@ -382,11 +382,7 @@ pub(super) mod tests {
     fn finds_a_frontier_at_the_end_of_a_long_corridor() {
         // The search must expand each popped cell: a search that kept expanding the seed would
         // stop one cell from the robot.
-        let m = map_from(&[
-            "##########",
-            "........?#",
-            "##########",
-        ]);
+        let m = map_from(&["##########", "........?#", "##########"]);
         let mut set = FrontierSet::new(m.spec().len());
         run(&mut WfdDetector::paper(), &m, &[scan_at(&m, 0, 1)], &mut set);
         assert_eq!(set.sorted(), naive(&m));
@@ -397,11 +393,7 @@ pub(super) mod tests {
     fn neighbours_do_not_wrap_across_rows() {
         // (width-1, 1) is unknown; (0, 2), the next flat index, is free. Flat-index neighbours
         // would call (width-1, 1) a frontier cell.
-        let m = map_from(&[
-            "..???",
-            "..???",
-            "#####",
-        ]);
+        let m = map_from(&["..???", "..???", "#####"]);
         let mut set = FrontierSet::new(m.spec().len());
         run(&mut WfdDetector::new(), &m, &[scan_at(&m, 0, 2)], &mut set);
         assert_eq!(set.sorted(), naive(&m));
@@ -410,11 +402,7 @@ pub(super) mod tests {
 
     #[test]
     fn starts_from_a_robot_cell_that_is_not_free() {
-        let m = map_from(&[
-            "?????",
-            "?.~.?",
-            "?????",
-        ]);
+        let m = map_from(&["?????", "?.~.?", "?????"]);
         let mut set = FrontierSet::new(m.spec().len());
         run(&mut WfdDetector::paper(), &m, &[scan_at(&m, 2, 1)], &mut set);
         assert_eq!(set.sorted(), naive(&m));
@@ -424,12 +412,7 @@ pub(super) mod tests {
     fn paper_wfd_misses_frontiers_of_free_pockets() {
         // The right room is free space the robot (left) is not connected to through free
         // cells: the published search never reaches it, the definition counts its frontier.
-        let m = map_from(&[
-            "#######",
-            "#..#..?",
-            "#..#..?",
-            "#######",
-        ]);
+        let m = map_from(&["#######", "#..#..?", "#..#..?", "#######"]);
         let mut paper = FrontierSet::new(m.spec().len());
         run(&mut WfdDetector::paper(), &m, &[scan_at(&m, 1, 1)], &mut paper);
         assert!(paper.is_empty());
@@ -449,11 +432,7 @@ pub(super) mod tests {
     fn a_pocket_split_off_by_a_cell_turning_uncertain_is_kept() {
         // Step 1: one free region. Step 2: the middle cell of the passage is hit (now uncertain,
         // and the only change); the right part is a pocket nothing else seeds.
-        let m = map_from(&[
-            "#########",
-            "#.......?",
-            "#########",
-        ]);
+        let m = map_from(&["#########", "#.......?", "#########"]);
         let mut set = FrontierSet::new(m.spec().len());
         let mut det = WfdDetector::new();
         run(&mut det, &m, &[scan_at(&m, 1, 1)], &mut set);
@@ -474,11 +453,7 @@ pub(super) mod tests {
     fn a_region_the_robot_left_is_kept() {
         // The robot jumps to a disconnected region: its old region has no changed cell, but
         // last step's start still reaches it.
-        let m = map_from(&[
-            "?????????",
-            "?...?...?",
-            "?????????",
-        ]);
+        let m = map_from(&["?????????", "?...?...?", "?????????"]);
         let mut set = FrontierSet::new(m.spec().len());
         let mut det = WfdDetector::new();
         run(&mut det, &m, &[scan_at(&m, 2, 1)], &mut set);

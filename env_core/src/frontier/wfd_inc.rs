@@ -186,13 +186,7 @@ mod tests {
 
     #[test]
     fn first_step_equals_the_definition() {
-        let m = map_from(&[
-            "????????",
-            "?......?",
-            "?..##..?",
-            "?......?",
-            "????????",
-        ]);
+        let m = map_from(&["????????", "?......?", "?..##..?", "?......?", "????????"]);
         let mut set = FrontierSet::new(m.spec().len());
         run(&mut WfdIncDetector::new(), &m, &[scan_at(&m, 1, 1)], &mut set);
         assert_eq!(set.sorted(), naive(&m));
@@ -202,12 +196,7 @@ mod tests {
     fn robot_cell_outside_the_changed_box_is_in_the_area() {
         // Step 2 changes only cells ahead of the robot (a 90° view): the robot's cell is still
         // a seed of the area.
-        let m = map_from(&[
-            "??????????",
-            "?...??????",
-            "?...??????",
-            "??????????",
-        ]);
+        let m = map_from(&["??????????", "?...??????", "?...??????", "??????????"]);
         let mut set = FrontierSet::new(m.spec().len());
         let mut det = WfdIncDetector::new();
         let robot = [scan_at(&m, 1, 1)];

@@ -90,6 +90,8 @@ impl BeliefMap {
     }
 
     /// Apply one sensor reading to cell `index`: `occupied` for a beam end-point, else a miss.
+    // Hot path: meant to be inlined into the lidar's per-cell walk (see the comment below).
+    #[allow(clippy::inline_always)]
     #[inline(always)]
     pub fn observe(&mut self, index: usize, occupied: bool) {
         // Fast path, inlined into the lidar's walk: a miss on a cell already at the lower
