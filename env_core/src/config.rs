@@ -215,17 +215,24 @@ pub enum DetectorKind {
     Naive,
     /// Re-test the definition around the cells whose state changed: exact, O(changed).
     Local,
+    /// Wavefront Frontier Detector (Keidar & Kaminka §3.3): BFS over known free space. Exact.
+    Wfd,
+    /// Incremental WFD (Keidar & Kaminka §6.2) with Algorithm 4.5 maintenance. Exact.
+    WfdInc,
 }
 
 impl DetectorKind {
     /// Every backend, in the order benchmarks and tables list them.
-    pub const ALL: &'static [DetectorKind] = &[DetectorKind::Naive, DetectorKind::Local];
+    pub const ALL: &'static [DetectorKind] =
+        &[DetectorKind::Naive, DetectorKind::Wfd, DetectorKind::WfdInc, DetectorKind::Local];
 
     /// The configuration value (`frontier.detector = "…"`).
     pub fn name(self) -> &'static str {
         match self {
             DetectorKind::Naive => "naive",
             DetectorKind::Local => "local",
+            DetectorKind::Wfd => "wfd",
+            DetectorKind::WfdInc => "wfd_inc",
         }
     }
 }

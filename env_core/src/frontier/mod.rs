@@ -9,11 +9,15 @@ mod cluster;
 mod local;
 mod naive;
 mod set;
+mod wfd;
+mod wfd_inc;
 
 pub use cluster::{FrontierCluster, FrontierClusters};
 pub use local::LocalDetector;
 pub use naive::NaiveDetector;
 pub use set::FrontierSet;
+pub use wfd::WfdDetector;
+pub use wfd_inc::WfdIncDetector;
 
 use crate::config::DetectorKind;
 use crate::map::{BeliefMap, CellState, ChangedCell};
@@ -24,8 +28,12 @@ use crate::sensor::Scan;
 pub struct DetectorInput<'a> {
     /// The belief map after this step's scans.
     pub map: &'a BeliefMap,
-    /// This step's scans, one per robot.
+    /// This step's scans, one per robot (pose, one range per beam, whether it returned).
     pub scans: &'a [Scan],
+    /// Beam angles relative to the heading, one per entry of `Scan::ranges`.
+    pub beam_offsets: &'a [f64],
+    /// The lidar's maximum range in metres (beams that did not return report it).
+    pub max_range: f64,
     /// Cells this step's scans touched, with their log-odds before the step.
     pub changed: &'a [ChangedCell],
 }
@@ -45,6 +53,8 @@ pub fn make_detector(kind: DetectorKind) -> Box<dyn FrontierDetector> {
     match kind {
         DetectorKind::Naive => Box::new(NaiveDetector),
         DetectorKind::Local => Box::new(LocalDetector),
+        DetectorKind::Wfd => Box::new(WfdDetector::new()),
+        DetectorKind::WfdInc => Box::new(WfdIncDetector::new()),
     }
 }
 
