@@ -125,8 +125,10 @@ def evaluate(model_path: str | None, scenario: str, seeds: list[int], steps: int
 
         model = PPO.load(model_path, device="cpu")
     results = []
+    overrides = dict(overrides)
+    episode = {**overrides.pop("episode", {}), "max_steps": steps}
     for seed in seeds:
-        env = frontier_gym.make(scenario, episode={"max_steps": steps}, **overrides)
+        env = frontier_gym.make(scenario, episode=episode, **overrides)
         obs, _ = env.reset(seed=seed)
         rng = np.random.default_rng(seed)
         total, done = 0.0, False
