@@ -215,6 +215,11 @@ pub enum DetectorKind {
     Naive,
     /// Re-test the definition around the cells whose state changed: exact, O(changed).
     Local,
+    /// Fast Frontier Detector (Alg. 4.1–4.5) with the changed-cell active area: exact.
+    Ffd,
+    /// Fast Frontier Detector to the letter of the paper (bounding-box active area): not exact
+    /// in this simulator (see `frontier::FfdDetector`).
+    FfdPaper,
 }
 
 /// `[frontier]`

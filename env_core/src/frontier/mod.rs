@@ -6,11 +6,13 @@
 //! depend on the backend that found the cells.
 
 mod cluster;
+mod ffd;
 mod local;
 mod naive;
 mod set;
 
 pub use cluster::{FrontierCluster, FrontierClusters};
+pub use ffd::{bresenham, polar_cmp, FfdDetector, FfdMode, FfdStats};
 pub use local::LocalDetector;
 pub use naive::NaiveDetector;
 pub use set::FrontierSet;
@@ -49,6 +51,8 @@ pub fn make_detector(kind: DetectorKind) -> Box<dyn FrontierDetector> {
     match kind {
         DetectorKind::Naive => Box::new(NaiveDetector),
         DetectorKind::Local => Box::new(LocalDetector),
+        DetectorKind::Ffd => Box::new(FfdDetector::new(FfdMode::Exact)),
+        DetectorKind::FfdPaper => Box::new(FfdDetector::new(FfdMode::Paper)),
     }
 }
 
