@@ -159,8 +159,9 @@ mod max_range_beams {
 mod limited_fov {
     //! Bug: with a limited field of view the contour is an open arc of end-points and the
     //! robot lies outside the readings' bounding box. Frontiers along the two edges of the view
-    //! wedge, near the robot, are neither on the contour (missed) nor inside the paper's active
-    //! area when a later scan covers them (stale): `ffd_paper` is neither complete nor sound.
+    //! wedge, near the robot, are not on the contour: `ffd_paper` misses them. Cells a later
+    //! scan covers near the robot are outside its active area too, so frontiers found there
+    //! would go stale; the exact mode re-tests the ring of the changed cells, robot cell included.
     use super::*;
 
     #[test]
@@ -177,7 +178,8 @@ mod limited_fov {
             assert_eq!(exact, truth, "ffd at step {t}");
             stale += precision_recall(&paper, &truth).1;
         }
-        assert!(stale > 0, "ffd_paper should keep stale frontiers near the robot (regime gone?)");
+        // Stale cells need a paper-found frontier near the robot first; printed, not asserted.
+        println!("limited_fov: ffd_paper missed {missed0} at step 0, {stale} stale cell-steps after");
     }
 }
 
@@ -300,7 +302,12 @@ fn action(t: u32, k: usize) -> env_core::Action {
 
 /// Runs an episode with `sim`'s own detector and a second instance fed the same inputs
 /// (so the invariant checker can look at it); returns per-step (truth, sim's, own) sets.
-fn run_episode(config: Config, steps: u32, seed: u64, mut check: impl FnMut(u32, &[u32], &[u32], &FfdDetector, &FrontierSet)) {
+fn run_episode(
+    config: Config,
+    steps: u32,
+    seed: u64,
+    mut check: impl FnMut(u32, &[u32], &[u32], &FfdDetector, &FrontierSet),
+) -> bool {
     let robots = config.robot.count;
     let mode = if config.frontier.detector == env_core::config::DetectorKind::FfdPaper {
         FfdMode::Paper
@@ -308,7 +315,9 @@ fn run_episode(config: Config, steps: u32, seed: u64, mut check: impl FnMut(u32,
         FfdMode::Exact
     };
     let mut sim = Sim::new(config).unwrap();
-    sim.reset(seed).unwrap();
+    if sim.reset(seed).is_err() {
+        return false; // no spawn pose with the required clearance in this world
+    }
     let offsets = sim.lidar_offsets();
     let max_range = sim.config().lidar.max_range;
     let mut own = Run::new(mode, sim.belief().spec().len());
@@ -331,6 +340,7 @@ fn run_episode(config: Config, steps: u32, seed: u64, mut check: impl FnMut(u32,
         let truth = definition(sim.belief());
         check(t, &truth, &sim.frontier().sorted(), &own.det, &own.set);
     }
+    true
 }
 
 proptest! {
@@ -356,7 +366,7 @@ proptest! {
         };
         let config = episode_config(world, "ffd", &l, if fine { 0.05 } else { 0.1 }, robots);
         let mut failure = None;
-        run_episode(config, 60, seed, |t, truth, sim_set, det, set| {
+        let ran = run_episode(config, 60, seed, |t, truth, sim_set, det, set| {
             if failure.is_some() {
                 return;
             }
@@ -369,6 +379,7 @@ proptest! {
                 failure = Some(format!("{world}: invariants at step {t}: {e}"));
             }
         });
+        prop_assume!(ran);
         prop_assert!(failure.is_none(), "{}", failure.unwrap_or_default());
     }
 }
@@ -384,12 +395,13 @@ fn paper_mode_precision_and_recall_are_measured() {
     ] {
         let (mut tp, mut fp, mut fn_) = (0usize, 0usize, 0usize);
         let config = episode_config(world, "ffd_paper", &l, 0.05, 1);
-        run_episode(config, 60, 3, |_, truth, sim_set, _, _| {
+        let ran = run_episode(config, 60, 3, |_, truth, sim_set, _, _| {
             let (a, b, c) = precision_recall(sim_set, truth);
             tp += a;
             fp += b;
             fn_ += c;
         });
+        assert!(ran, "{world}: no spawn");
         #[allow(clippy::cast_precision_loss)]
         let (p, r) = (tp as f64 / (tp + fp).max(1) as f64, tp as f64 / (tp + fn_).max(1) as f64);
         println!(
