@@ -13,6 +13,7 @@ use env_core::world::GroundTruth;
 use env_core::{Config, GridSpec, Sim};
 use proptest::prelude::*;
 use rand::SeedableRng;
+use std::time::Duration;
 
 /// The reference: every cell tested against the definition.
 fn definition(map: &BeliefMap) -> Vec<u32> {
@@ -94,7 +95,14 @@ impl Rig {
                 .filter(|&(j, _)| j != i)
                 .map(|(_, p)| ([p[0], p[1]], 0.2))
                 .collect();
-            self.lidar.scan(&self.truth, &mut self.belief, pose, &discs, &mut self.rng, &mut scans[i]);
+            self.lidar.scan(
+                &self.truth,
+                &mut self.belief,
+                pose,
+                &discs,
+                &mut self.rng,
+                &mut scans[i],
+            );
         }
         let input = DetectorInput {
             map: &self.belief,
@@ -113,7 +121,7 @@ fn lidar(beams: usize, fov_deg: f64, max_range: f64) -> LidarConfig {
     LidarConfig { beams, fov_deg, max_range, noise_std: 0.0 }
 }
 
-/// Regime 1.
+// Regime 1.
 mod interior_gaps {
     //! Bug: sparse beams at long range leave unknown cells *between* free beam cells, inside
     //! the contour. They are frontier cells by the definition; the paper's contour (chords
@@ -135,7 +143,7 @@ mod interior_gaps {
     }
 }
 
-/// Regime 2.
+// Regime 2.
 mod max_range_beams {
     //! Bug: a beam with no return ends on a *free* cell at max range; the frontier is the
     //! unknown ring just beyond the end-points, but the chords between consecutive end-points
@@ -155,7 +163,7 @@ mod max_range_beams {
     }
 }
 
-/// Regime 3.
+// Regime 3.
 mod limited_fov {
     //! Bug: with a limited field of view the contour is an open arc of end-points and the
     //! robot lies outside the readings' bounding box. Frontiers along the two edges of the view
@@ -179,11 +187,13 @@ mod limited_fov {
             stale += precision_recall(&paper, &truth).1;
         }
         // Stale cells need a paper-found frontier near the robot first; printed, not asserted.
-        println!("limited_fov: ffd_paper missed {missed0} at step 0, {stale} stale cell-steps after");
+        println!(
+            "limited_fov: ffd_paper missed {missed0} at step 0, {stale} stale cell-steps after"
+        );
     }
 }
 
-/// Regime 4.
+// Regime 4.
 mod cell_turns_non_free {
     //! Bug: a frontier cell stops being one when its only free neighbour turns occupied or
     //! uncertain (in the simulator: a noisy short return puts a hit on a free cell). That cell
@@ -255,7 +265,7 @@ mod cell_turns_non_free {
     }
 }
 
-/// Regime 5 (checked, exact in both the paper's and our maintenance: pinned for the fix's sake).
+// Regime 5: several robots (no failure beyond regimes 1-4 found; pinned for the fix).
 mod several_robots {
     //! Several robots in one step: each scan has its own contour and the map holds all scans;
     //! a robot's beams can end on another robot (a return that marks no hit, leaving the
@@ -277,7 +287,13 @@ mod several_robots {
     }
 }
 
-fn episode_config(world: &str, detector: &str, lidar: &LidarConfig, res: f64, robots: usize) -> Config {
+fn episode_config(
+    world: &str,
+    detector: &str,
+    lidar: &LidarConfig,
+    res: f64,
+    robots: usize,
+) -> Config {
     let text = format!(
         "[world]\nwidth = 8.0\nheight = 8.0\nresolution = {res}\n\
          [robot]\ncount = {robots}\nspawn = [{spawn}]\nspawn_clearance = 0.3\n\
@@ -438,7 +454,7 @@ fn step_times_are_printed() {
         println!(
             "{detector}: {:.1} µs/step total, frontier stage {:.1} µs/step (office 20 m, 0.05 m, 360 beams, 8 m)",
             start.elapsed().as_secs_f64() * 1e6 / f64::from(steps),
-            frontier_ns as f64 / 1e3 / f64::from(steps)
+            Duration::from_nanos(frontier_ns).as_secs_f64() * 1e6 / f64::from(steps)
         );
     }
 }

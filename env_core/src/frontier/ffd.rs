@@ -272,7 +272,10 @@ impl FfdDetector {
             for (j, &c) in f.cells.iter().enumerate() {
                 let c = c as usize;
                 if self.index.get(c).copied() != u32::try_from(g).ok() {
-                    return Err(format!("cell {c} of frontier {g} has index {:?}", self.index.get(c)));
+                    return Err(format!(
+                        "cell {c} of frontier {g} has index {:?}",
+                        self.index.get(c)
+                    ));
                 }
                 if self.pos[c].wrapping_sub(f.base) as usize != j {
                     return Err(format!("cell {c} of frontier {g} at {j} has a wrong position"));
@@ -512,7 +515,8 @@ impl FfdDetector {
                 .iter()
                 .copied()
                 .max_by(|&x, &y| {
-                    let (lx, ly) = (self.db[x as usize].cells.len(), self.db[y as usize].cells.len());
+                    let (lx, ly) =
+                        (self.db[x as usize].cells.len(), self.db[y as usize].cells.len());
                     lx.cmp(&ly).then(y.cmp(&x))
                 })
                 .unwrap_or(NONE);
@@ -569,7 +573,8 @@ impl FfdDetector {
             }
             let (ix, iy) = spec.cell(i);
             for c in std::iter::once((ix, iy)).chain(spec.neighbors8(ix, iy)) {
-                let c = flat(&spec, (c.0 as i64, c.1 as i64));
+                #[allow(clippy::cast_possible_truncation)] // cells < MAX_CELLS = 2²⁶
+                let c = spec.index(c.0, c.1) as u32;
                 if self.has(c, TESTED) {
                     continue;
                 }
@@ -711,11 +716,11 @@ mod tests {
             bresenham((x0, y0), (x1, y1), |x, y| pts.push((x, y)));
             let (dx, dy) = (x1 - x0, y1 - y0);
             let n = dx.abs().max(dy.abs());
-            prop_assert_eq!(pts.len() as i64, n + 1);
+            prop_assert_eq!(i64::try_from(pts.len()).unwrap(), n + 1);
             prop_assert_eq!(pts[0], (x0, y0));
             prop_assert_eq!(*pts.last().unwrap(), (x1, y1));
             for (k, &(x, y)) in pts.iter().enumerate() {
-                let k = k as i64;
+                let k = i64::try_from(k).unwrap();
                 // Reference: the major coordinate advances by one per cell; the minor one is
                 // the true line's value there, to within half a cell.
                 #[allow(clippy::cast_precision_loss)]
@@ -774,8 +779,7 @@ mod tests {
         assert_eq!(d.frontier_count(), 3);
         let mut all: Vec<u32> = set.sorted();
         all.sort_unstable();
-        let mut expected: Vec<u32> =
-            [2, 3, 5, 6, 8, 9].iter().map(|&k| cells[k]).collect();
+        let mut expected: Vec<u32> = [2, 3, 5, 6, 8, 9].iter().map(|&k| cells[k]).collect();
         expected.sort_unstable();
         assert_eq!(all, expected);
     }

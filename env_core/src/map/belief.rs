@@ -90,6 +90,7 @@ impl BeliefMap {
     }
 
     /// Apply one sensor reading to cell `index`: `occupied` for a beam end-point, else a miss.
+    #[allow(clippy::inline_always)] // the lidar's inner loop: measured, not a guess
     #[inline(always)]
     pub fn observe(&mut self, index: usize, occupied: bool) {
         // Fast path, inlined into the lidar's walk: a miss on a cell already at the lower
