@@ -125,4 +125,6 @@ def available_detectors() -> list[str]:
     raise AssertionError("an unknown detector name was accepted")
 
 
-DETECTORS: list[str] = available_detectors()
+# `*_paper` modes follow a paper to the letter and are documented as inexact (their precision
+# and recall are measured in env_core/tests/detectors_ffd.rs): not held to the exactness contract.
+DETECTORS: list[str] = [d for d in available_detectors() if not d.endswith("_paper")]

@@ -400,6 +400,25 @@ proptest! {
     }
 }
 
+/// A weak sensor model and heavy noise: cells flip between free, uncertain and occupied.
+#[test]
+fn ffd_is_exact_with_flickering_cells() {
+    let l = LidarConfig { beams: 240, fov_deg: 360.0, max_range: 6.0, noise_std: 0.3 };
+    let mut config = episode_config("office", "ffd", &l, 0.05, 2);
+    config.map.p_hit = 0.53;
+    config.map.p_miss = 0.47;
+    config.map.p_min = 0.2;
+    config.map.p_max = 0.8;
+    config.map.free_threshold = 0.47;
+    config.map.occupied_threshold = 0.53;
+    let ran = run_episode(config, 120, 3, |t, truth, sim_set, det, set| {
+        assert_eq!(sim_set, truth, "sim's ffd at step {t}");
+        assert_eq!(set.sorted(), truth, "own ffd at step {t}");
+        det.check_invariants(set).unwrap_or_else(|e| panic!("invariants at step {t}: {e}"));
+    });
+    assert!(ran);
+}
+
 /// The paper mode's precision and recall over a few episodes, printed (run with
 /// `--nocapture`); only sanity is asserted.
 #[test]
