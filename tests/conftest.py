@@ -111,18 +111,8 @@ def rng() -> np.random.Generator:
     return np.random.default_rng(12345)
 
 
-def available_detectors() -> list[str]:
-    """Frontier detector backends the compiled module accepts, read from the error message for
-    an unknown one (``expected `naive` or `local``` / ``expected one of `a`, `b`, `c```)."""
-    import re
-
-    try:
-        frontier_gym.validate_config("office", {"frontier": {"detector": "no-such-detector"}})
-    except frontier_gym.ConfigError as e:
-        names = re.findall(r"`([a-z_]+)`", str(e).split("expected", 1)[-1])
-        assert names, str(e)
-        return names
-    raise AssertionError("an unknown detector name was accepted")
+# Backends held to the exactness contract (after every step, the definition's cell set); the
+# `*_paper` modes follow a paper to the letter and report precision and recall instead.
+DETECTORS: list[str] = frontier_gym.frontier_detectors(exact_only=True)
 
 
-DETECTORS: list[str] = available_detectors()

@@ -252,3 +252,17 @@ def test_sb3_multi_input_policy_trains(mode: str) -> None:
     obs, _ = env.reset(seed=0)
     action, _ = model.predict(obs, deterministic=True)
     assert env.action_space.contains(action if mode == "velocity" else int(action))
+
+
+def test_the_detector_list_matches_what_configs_accept() -> None:
+    import re
+
+    try:
+        frontier_gym.validate_config("office", {"frontier": {"detector": "no-such-detector"}})
+    except frontier_gym.ConfigError as e:
+        names = re.findall(r"`([a-z_]+)`", str(e).split("expected", 1)[-1])
+        assert sorted(names) == sorted(frontier_gym.frontier_detectors())
+    else:
+        raise AssertionError("an unknown detector name was accepted")
+    exact = frontier_gym.frontier_detectors(exact_only=True)
+    assert "naive" in exact and set(exact) < set(frontier_gym.frontier_detectors())

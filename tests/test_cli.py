@@ -73,7 +73,10 @@ def test_bench_detectors_agree_and_write_json(tmp_path: Path) -> None:
         assert r["median_ms"] >= 0 and r["map_events"] >= 1
     naive = next(r for r in rows if r["detector"] == "naive")
     assert naive["speedup_vs_naive"] == 1.0
-    assert "all backends agree" in proc.stdout
+    assert "exact backends agree" in proc.stdout
+    paper = [r for r in rows if not r["exact"]]
+    assert all(0.0 <= r["recall"] <= 1.0 and 0.0 <= r["precision"] <= 1.0 for r in paper)
+    assert all(r["precision"] == 1.0 and r["recall"] == 1.0 for r in rows if r["exact"])
 
 
 def test_bench_step_prints_the_stage_table(tmp_path: Path) -> None:

@@ -219,12 +219,23 @@ pub enum DetectorKind {
     Wfd,
     /// Incremental WFD (Keidar & Kaminka §6.2) with Algorithm 4.5 maintenance. Exact.
     WfdInc,
+    /// Fast Frontier Detector (Alg. 4.1–4.5) with the changed-cell active area: exact.
+    Ffd,
+    /// Fast Frontier Detector to the letter of the paper (bounding-box active area): not exact
+    /// in this simulator (see `frontier::FfdDetector`).
+    FfdPaper,
 }
 
 impl DetectorKind {
     /// Every backend, in the order benchmarks and tables list them.
-    pub const ALL: &'static [DetectorKind] =
-        &[DetectorKind::Naive, DetectorKind::Wfd, DetectorKind::WfdInc, DetectorKind::Local];
+    pub const ALL: &'static [DetectorKind] = &[
+        DetectorKind::Naive,
+        DetectorKind::Wfd,
+        DetectorKind::WfdInc,
+        DetectorKind::Ffd,
+        DetectorKind::FfdPaper,
+        DetectorKind::Local,
+    ];
 
     /// The configuration value (`frontier.detector = "…"`).
     pub fn name(self) -> &'static str {
@@ -233,7 +244,15 @@ impl DetectorKind {
             DetectorKind::Local => "local",
             DetectorKind::Wfd => "wfd",
             DetectorKind::WfdInc => "wfd_inc",
+            DetectorKind::Ffd => "ffd",
+            DetectorKind::FfdPaper => "ffd_paper",
         }
+    }
+
+    /// Whether the backend's frontier cells always equal the definition (tests check it after
+    /// every step); an inexact one reports precision and recall in the detector benchmark.
+    pub fn is_exact(self) -> bool {
+        self != DetectorKind::FfdPaper
     }
 }
 

@@ -318,8 +318,9 @@ class VectorSimulator:
 def builtin_scenarios() -> list[str]:
     """Names of the shipped scenarios, the default first."""
 
-def frontier_detectors() -> list[str]:
-    """Names of the frontier detector backends (values of ``frontier.detector``)."""
+def frontier_detectors(exact_only: bool = False) -> list[str]:
+    """Names of the frontier detector backends (values of ``frontier.detector``); with
+    ``exact_only``, only those whose cells always equal the definition."""
 
 def scenario_text(name: str) -> str:
     """The TOML text of a shipped scenario; ``FileNotFoundError`` for an unknown name."""

@@ -94,10 +94,16 @@ def run_detector_benchmark(
     for cells in sizes:
         actions = record_trajectory(cells, steps)
         runs = {d: replay(cells, actions, d, check_every) for d in names}
-        reference = runs[names[0]]
+        exact = set(frontier_gym.frontier_detectors(exact_only=True))
+        ref_name = next((d for d in names if d in exact), None)
+        reference = runs[ref_name] if ref_name else None
         for d, r in runs.items():
-            if r["checks"] != reference["checks"] or r["rewards"] != reference["rewards"]:
-                raise RuntimeError(f"detector {d!r} disagrees with {names[0]!r} on the {cells}² map")
+            if reference is None:
+                r["precision"] = r["recall"] = None
+                continue
+            if d in exact and (r["checks"] != reference["checks"] or r["rewards"] != reference["rewards"]):
+                raise RuntimeError(f"detector {d!r} disagrees with {ref_name!r} on the {cells}² map")
+            r["precision"], r["recall"] = _precision_recall(r["checks"], reference["checks"])
         naive_median = statistics.median(runs["naive"]["times"]) if "naive" in runs else None
         for d, r in runs.items():
             n_events = max(1, sum(r["events"]))
@@ -114,6 +120,9 @@ def run_detector_benchmark(
                     "median_ms": 1e3 * median,
                     "per_event_ms": 1e3 * sum(t for t, e in zip(r["times"], r["events"]) if e) / n_events,
                     "speedup_vs_naive": (naive_median / median) if naive_median and median > 0 else None,
+                    "exact": d in exact,
+                    "precision": r["precision"],
+                    "recall": r["recall"],
                 }
             )
     _print_table(rows)
@@ -125,14 +134,28 @@ def run_detector_benchmark(
     return rows
 
 
+def _precision_recall(checks: list[bytes], reference: list[bytes]) -> tuple[float, float]:
+    """Cell-set precision and recall over all check points, against the exact reference."""
+    found = truth = hits = 0
+    for got, want in zip(checks, reference):
+        g = {tuple(c) for c in np.frombuffer(got, dtype=np.int64).reshape(-1, 2)}
+        w = {tuple(c) for c in np.frombuffer(want, dtype=np.int64).reshape(-1, 2)}
+        found, truth, hits = found + len(g), truth + len(w), hits + len(g & w)
+    return (hits / found if found else 1.0), (hits / truth if truth else 1.0)
+
+
 def _print_table(rows: list[dict[str, Any]]) -> None:
-    print("detector time per step (ms); identical trajectories per size; all backends agree")
-    print(f"{'map':>11}{'detector':>10}{'steps':>7}{'explored':>10}{'mean':>10}{'median':>10}{'/event':>10}{'× naive':>9}")
+    print("detector time per step (ms); identical trajectories per size; exact backends agree")
+    print(
+        f"{'map':>11}{'detector':>11}{'steps':>7}{'explored':>10}{'mean':>10}{'median':>10}{'/event':>10}"
+        f"{'× naive':>9}{'precision':>11}{'recall':>8}"
+    )
     for r in rows:
         speed = f"{r['speedup_vs_naive']:.1f}" if r["speedup_vs_naive"] else "-"
+        pr = (f"{r['precision']:.3f}", f"{r['recall']:.3f}") if r["precision"] is not None else ("-", "-")
         print(
-            f"{r['side']:>6}²{'':4}{r['detector']:>10}{r['steps']:>7}{r['explored_fraction']:>10.1%}"
-            f"{r['mean_ms']:>10.3f}{r['median_ms']:>10.3f}{r['per_event_ms']:>10.3f}{speed:>9}"
+            f"{r['side']:>6}²{'':4}{r['detector']:>11}{r['steps']:>7}{r['explored_fraction']:>10.1%}"
+            f"{r['mean_ms']:>10.3f}{r['median_ms']:>10.3f}{r['per_event_ms']:>10.3f}{speed:>9}{pr[0]:>11}{pr[1]:>8}"
         )
 
 

@@ -636,10 +636,16 @@ fn builtin_scenarios() -> Vec<&'static str> {
     Config::builtin_names().collect()
 }
 
-/// Names of the frontier detector backends (values of `frontier.detector`).
+/// Names of the frontier detector backends (values of `frontier.detector`); with
+/// `exact_only`, only those whose cells always equal the definition.
 #[pyfunction]
-fn frontier_detectors() -> Vec<&'static str> {
-    env_core::config::DetectorKind::ALL.iter().map(|d| d.name()).collect()
+#[pyo3(signature = (exact_only = false))]
+fn frontier_detectors(exact_only: bool) -> Vec<&'static str> {
+    env_core::config::DetectorKind::ALL
+        .iter()
+        .filter(|d| !exact_only || d.is_exact())
+        .map(|d| d.name())
+        .collect()
 }
 
 /// The TOML text of a shipped scenario.

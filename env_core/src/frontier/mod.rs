@@ -6,6 +6,7 @@
 //! depend on the backend that found the cells.
 
 mod cluster;
+mod ffd;
 mod local;
 mod naive;
 mod set;
@@ -13,6 +14,7 @@ mod wfd;
 mod wfd_inc;
 
 pub use cluster::{FrontierCluster, FrontierClusters};
+pub use ffd::{bresenham, polar_cmp, FfdDetector, FfdMode, FfdStats};
 pub use local::LocalDetector;
 pub use naive::NaiveDetector;
 pub use set::FrontierSet;
@@ -55,6 +57,8 @@ pub fn make_detector(kind: DetectorKind) -> Box<dyn FrontierDetector> {
         DetectorKind::Local => Box::new(LocalDetector),
         DetectorKind::Wfd => Box::new(WfdDetector::new()),
         DetectorKind::WfdInc => Box::new(WfdIncDetector::new()),
+        DetectorKind::Ffd => Box::new(FfdDetector::new(FfdMode::Exact)),
+        DetectorKind::FfdPaper => Box::new(FfdDetector::new(FfdMode::Paper)),
     }
 }
 
