@@ -6,7 +6,8 @@
 //!   the first wall (beams × cells per beam, each touched once): what no lidar can undercut.
 //! - `step/4x`: `office` at 40 × 40 m (640 k cells), same sensor: a stage that grows with the
 //!   map shows here.
-//! - `step/S-naive`: the S case with the naive (whole-map) frontier detector.
+//! - `step/S-naive`, `step/S-wfd`, `step/S-wfd_inc`, `step/S-ffd`: the S case with each other
+//!   frontier detector (the default is `local`).
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -48,9 +49,14 @@ fn time_steps(sim: &mut Sim, iters: u64, t: &mut u32) -> Duration {
 fn bench_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("step");
     group.sample_size(30).measurement_time(Duration::from_secs(6));
-    for (label, size, detector) in
-        [("S", 20.0, None), ("4x", 40.0, None), ("S-naive", 20.0, Some("naive"))]
-    {
+    for (label, size, detector) in [
+        ("S", 20.0, None),
+        ("4x", 40.0, None),
+        ("S-naive", 20.0, Some("naive")),
+        ("S-wfd", 20.0, Some("wfd")),
+        ("S-wfd_inc", 20.0, Some("wfd_inc")),
+        ("S-ffd", 20.0, Some("ffd")),
+    ] {
         let mut sim = Sim::new(config(size, detector)).unwrap();
         let mut t = 0;
         group.bench_function(label, |b| b.iter_custom(|iters| time_steps(&mut sim, iters, &mut t)));

@@ -13,7 +13,6 @@ use env_core::world::GroundTruth;
 use env_core::{Config, GridSpec, Sim};
 use proptest::prelude::*;
 use rand::SeedableRng;
-use std::time::Duration;
 
 /// The reference: every cell tested against the definition.
 fn definition(map: &BeliefMap) -> Vec<u32> {
@@ -444,36 +443,5 @@ fn paper_mode_precision_and_recall_are_measured() {
             l.beams, l.fov_deg, l.max_range
         );
         assert!((0.0..=1.0).contains(&p) && (0.0..=1.0).contains(&r));
-    }
-}
-
-/// Step-loop times of `ffd`, `ffd_paper`, `local` and `naive` on the office (print only).
-#[test]
-fn step_times_are_printed() {
-    for detector in ["ffd", "ffd_paper", "local", "naive"] {
-        let mut sim = Sim::new(
-            Config::builtin(
-                "office",
-                Some(format!("[frontier]\ndetector = \"{detector}\"\n").parse().unwrap()),
-            )
-            .unwrap(),
-        )
-        .unwrap();
-        sim.reset(5).unwrap();
-        let mut frontier_ns = 0u64;
-        let start = std::time::Instant::now();
-        let steps = 100;
-        for t in 0..steps {
-            let r = sim.step(&[action(t, 0)]).unwrap();
-            frontier_ns += r.info.times.frontier;
-            if r.terminated || r.truncated {
-                break;
-            }
-        }
-        println!(
-            "{detector}: {:.1} µs/step total, frontier stage {:.1} µs/step (office 20 m, 0.05 m, 360 beams, 8 m)",
-            start.elapsed().as_secs_f64() * 1e6 / f64::from(steps),
-            Duration::from_nanos(frontier_ns).as_secs_f64() * 1e6 / f64::from(steps)
-        );
     }
 }

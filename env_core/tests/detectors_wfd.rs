@@ -198,35 +198,3 @@ fn paper_variants_measured_against_the_definition() {
     }
     println!("{report}");
 }
-
-/// Median detector time per step in the office scenario (printed, not asserted).
-#[test]
-fn detector_timings() {
-    let mut report = String::new();
-    for detector in ["naive", "local", "wfd", "wfd_inc"] {
-        let text = format!("[frontier]\ndetector = \"{detector}\"\n[episode]\nmax_steps = 200\n");
-        let mut sim =
-            Sim::new(Config::builtin("office", Some(text.parse().unwrap())).unwrap()).unwrap();
-        sim.reset(1).unwrap();
-        let mut actions = Actions(0x2545_f491_4f6c_dd1d);
-        let mut times = Vec::new();
-        for _ in 0..200 {
-            let r = sim.step(&actions.step(1)).unwrap();
-            times.push(r.info.times.frontier);
-            if r.terminated || r.truncated {
-                break;
-            }
-        }
-        times.sort_unstable();
-        let cells = sim.belief().spec().len();
-        writeln!(
-            report,
-            "office {cells} cells, {} steps, detector {detector:8}: median {:8} ns, p90 {:8} ns",
-            times.len(),
-            times[times.len() / 2],
-            times[times.len() * 9 / 10]
-        )
-        .unwrap();
-    }
-    println!("{report}");
-}
