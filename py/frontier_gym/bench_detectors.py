@@ -27,7 +27,9 @@ def _overrides(cells: int, steps: int, detector: str) -> dict[str, Any]:
     side = cells * RESOLUTION
     return {
         "world": {"width": side, "height": side, "resolution": RESOLUTION, "seed": 1},
-        "episode": {"max_steps": steps + 1, "explored_threshold": 1.0},
+        # Every backend runs the whole trajectory: no ending on "no frontier left", which an
+        # inexact backend could reach earlier than the others.
+        "episode": {"max_steps": steps + 1, "explored_threshold": 1.0, "end_without_frontiers": False},
         "frontier": {"detector": detector},
     }
 
@@ -58,12 +60,14 @@ def replay(cells: int, actions: list[np.ndarray], detector: str, check_every: in
     env.reset(seed=seed)
     times, events, rewards, checks = [], [], [], []
     for t, a in enumerate(actions):
-        _, reward, _, _, info = env.step(a)
+        _, reward, terminated, truncated, info = env.step(a)
         times.append(info["timings"]["frontier"])
         events.append(info["changed_cells"] > 0)
         rewards.append(reward)
-        if (t + 1) % check_every == 0 or t + 1 == len(actions):
+        if (t + 1) % check_every == 0 or t + 1 == len(actions) or terminated or truncated:
             checks.append(env.frontier_cells().tobytes())
+        if terminated or truncated:
+            break
     return {
         "times": times,
         "events": events,
