@@ -55,6 +55,48 @@ pub enum Command {
     Skip,
 }
 
+/// One environment's share of a batch call.
+struct Row<'a> {
+    sim: &'a mut Sim,
+    obs: &'a mut Observation,
+    command: Command,
+    map: &'a mut [u8],
+    global_map: &'a mut [u8],
+    frontiers: &'a mut [f32],
+    state: &'a mut [f32],
+    info: &'a mut [f64],
+    reward: &'a mut f64,
+    terminated: &'a mut bool,
+    truncated: &'a mut bool,
+}
+
+impl Row<'_> {
+    fn run(self) -> Result<()> {
+        match self.command {
+            Command::Skip => return Ok(()),
+            Command::Reset(seed) => {
+                self.sim.reset(seed)?;
+                *self.reward = 0.0;
+                *self.terminated = false;
+                *self.truncated = false;
+            }
+            Command::Step(a) => {
+                let r = self.sim.step(&[a])?;
+                *self.reward = r.reward;
+                *self.terminated = r.terminated;
+                *self.truncated = r.truncated;
+            }
+        }
+        self.sim.observe(0, self.obs)?;
+        self.map.copy_from_slice(&self.obs.map);
+        self.global_map.copy_from_slice(&self.obs.global_map);
+        self.frontiers.copy_from_slice(&self.obs.frontiers);
+        self.state.copy_from_slice(&self.obs.state);
+        info_row(self.sim.info(), self.info);
+        Ok(())
+    }
+}
+
 /// A batch of single-robot simulators sharing one shape.
 #[derive(Debug)]
 pub struct SimBatch {
@@ -177,7 +219,7 @@ impl SimBatch {
         expect("terminated", out.terminated.len(), 1)?;
         expect("truncated", out.truncated.len(), 1)?;
 
-        let rows = self
+        let rows: Vec<Row<'_>> = self
             .sims
             .iter_mut()
             .zip(self.scratch.iter_mut())
@@ -190,46 +232,43 @@ impl SimBatch {
             .zip(out.reward.iter_mut())
             .zip(out.terminated.iter_mut())
             .zip(out.truncated.iter_mut())
-            .collect::<Vec<_>>();
-        let results: Vec<Result<()>> = self.pool.install(|| {
-            rows.into_par_iter()
-                .map(
-                    |(
+            .map(
+                |(
+                    (
                         (
                             (
-                                (((((((sim, obs), cmd), map), global), frontiers), state), info),
-                                reward,
+                                ((((((sim, obs), &command), map), global_map), frontiers), state),
+                                info,
                             ),
-                            term,
+                            reward,
                         ),
-                        trunc,
-                    )| {
-                        match *cmd {
-                            Command::Skip => return Ok(()),
-                            Command::Reset(seed) => {
-                                sim.reset(seed)?;
-                                *reward = 0.0;
-                                *term = false;
-                                *trunc = false;
-                            }
-                            Command::Step(a) => {
-                                let r = sim.step(&[a])?;
-                                *reward = r.reward;
-                                *term = r.terminated;
-                                *trunc = r.truncated;
-                            }
-                        }
-                        sim.observe(0, obs)?;
-                        map.copy_from_slice(&obs.map);
-                        global.copy_from_slice(&obs.global_map);
-                        frontiers.copy_from_slice(&obs.frontiers);
-                        state.copy_from_slice(&obs.state);
-                        info_row(sim.info(), info);
-                        Ok(())
-                    },
-                )
-                .collect()
-        });
+                        terminated,
+                    ),
+                    truncated,
+                )| Row {
+                    sim,
+                    obs,
+                    command,
+                    map,
+                    global_map,
+                    frontiers,
+                    state,
+                    info,
+                    reward,
+                    terminated,
+                    truncated,
+                },
+            )
+            .collect();
+        let threads = self.pool.current_num_threads();
+        let results: Vec<Result<()>> = if threads == 1 || n == 1 {
+            // On the calling thread: no hand-over, and the worlds stay in this core's caches.
+            rows.into_iter().map(Row::run).collect()
+        } else {
+            // One contiguous chunk of worlds per thread: few, large tasks, little stealing.
+            let chunk = n.div_ceil(threads);
+            self.pool.install(|| rows.into_par_iter().with_min_len(chunk).map(Row::run).collect())
+        };
         results.into_iter().collect()
     }
 }
