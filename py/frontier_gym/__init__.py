@@ -43,6 +43,7 @@ __all__ = [
     "builtin_scenarios",
     "frontier_detectors",
     "make",
+    "parallel_env",
     "scenario_text",
     "validate_config",
 ]
@@ -64,6 +65,14 @@ def make(
     return ExploreEnv(
         config, render_mode=render_mode, show_truth=show_truth, info_timings=info_timings, **overrides
     )
+
+
+def parallel_env(config: str = "office", **kwargs: Any):
+    """A PettingZoo ``ParallelEnv`` of several robots in one world (needs ``pettingzoo``):
+    see :class:`frontier_gym.multi.ExploreParallelEnv`."""
+    from frontier_gym.multi import parallel_env as _parallel_env
+
+    return _parallel_env(config=config, **kwargs)
 
 
 def _scenario_id(name: str) -> str:

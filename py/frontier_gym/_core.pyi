@@ -7,7 +7,7 @@ Grid arrays have shape ``(height, width)``: axis 0 is ``iy`` (south → north), 
 from __future__ import annotations
 
 import os
-from typing import Any, Final, TypedDict, final
+from typing import Any, Final, NotRequired, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
@@ -68,6 +68,11 @@ class _StepInfo(TypedDict):
     """Total map entropy in bits."""
     information_gain: float
     """Entropy removed by the step in m² (the reward before penalties); 0 after reset."""
+    robot_gains: list[float]
+    """Gain of each robot's own scan in m² (scans applied in robot order); sums to
+    ``information_gain``."""
+    robot_rewards: NotRequired[list[float]]
+    """After a step: each robot's own gain minus its penalties."""
     collisions: int
     """Robots in contact with a wall or another robot after this step."""
     total_collisions: int

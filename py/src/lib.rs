@@ -359,7 +359,9 @@ impl PySim {
     ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
         let inner = &mut self.inner;
         let r = py.detach(|| guard(|| inner.step(actions)))?;
-        Ok((r.reward, r.terminated, r.truncated, info_dict(py, &r.info)?))
+        let info = info_dict(py, &r.info)?;
+        info.set_item("robot_rewards", &r.robot_rewards)?;
+        Ok((r.reward, r.terminated, r.truncated, info))
     }
 }
 
@@ -379,6 +381,7 @@ fn info_dict<'py>(py: Python<'py>, i: &StepInfo) -> PyResult<Bound<'py, PyDict>>
     d.set_item("explored_fraction", i.explored_fraction)?;
     d.set_item("entropy", i.entropy_bits)?;
     d.set_item("information_gain", i.information_gain)?;
+    d.set_item("robot_gains", &i.robot_gains)?;
     d.set_item("collisions", i.collisions)?;
     d.set_item("total_collisions", i.total_collisions)?;
     d.set_item("path_length", i.path_length.iter().sum::<f64>())?;

@@ -54,6 +54,9 @@ pub struct StepInfo {
     pub entropy_bits: f64,
     /// Information gain of the step in m² (the reward before penalties).
     pub information_gain: f64,
+    /// The gain each robot's own scan made, m²: scans are applied in robot order, each
+    /// credited with the entropy it removed (they sum to `information_gain`).
+    pub robot_gains: Vec<f64>,
     /// Robots in contact with a wall or a robot after this step.
     pub collisions: u32,
     /// Collisions summed over the episode.
@@ -75,8 +78,10 @@ pub struct StepInfo {
 /// What `step` returns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepResult {
-    /// Reward of the step (shared by the team).
+    /// Reward of the step (shared by the team): the team's gain minus penalties.
     pub reward: f64,
+    /// Reward of each robot: its own gain minus its penalties (time, its own collision).
+    pub robot_rewards: Vec<f64>,
     /// The episode ended: no frontier left or the explored threshold reached.
     pub terminated: bool,
     /// The episode hit `episode.max_steps`.
@@ -116,6 +121,7 @@ pub struct Sim {
     pub(crate) last_command: Vec<[f64; 2]>,
     pub(crate) collided: Vec<bool>,
     path_length: Vec<f64>,
+    robot_gains: Vec<f64>,
     total_collisions: u64,
     entropy_at_reset: u64,
     info: StepInfo,
@@ -158,6 +164,7 @@ impl Sim {
             last_command: Vec::new(),
             collided: Vec::new(),
             path_length: Vec::new(),
+            robot_gains: Vec::new(),
             total_collisions: 0,
             entropy_at_reset: 0,
             info: StepInfo::default(),
@@ -340,6 +347,12 @@ impl Sim {
         let reward = gain
             - r.time_penalty
             - r.collision_penalty * f64::from(u32::from(self.collided.iter().any(|&c| c)));
+        let robot_rewards = self
+            .robot_gains
+            .iter()
+            .zip(&self.collided)
+            .map(|(g, &c)| g - r.time_penalty - r.collision_penalty * f64::from(u8::from(c)))
+            .collect();
         times.total = elapsed(t0);
         self.info = self.make_info(gain, collisions, times);
         let e = &self.config.episode;
@@ -349,7 +362,7 @@ impl Sim {
         if terminated || truncated {
             self.phase = Phase::Done;
         }
-        Ok(StepResult { reward, terminated, truncated, info: self.info.clone() })
+        Ok(StepResult { reward, robot_rewards, terminated, truncated, info: self.info.clone() })
     }
 
     /// Scan from every robot into the belief map, then bring frontiers and clusters up to date.
@@ -357,7 +370,10 @@ impl Sim {
         let t = Instant::now();
         self.belief.begin_step();
         let radius = self.config.robot.radius;
+        self.robot_gains.clear();
+        let area = self.truth.spec().cell_area();
         for i in 0..self.poses.len() {
+            let before = self.belief.entropy_fixed();
             let discs: Vec<([f64; 2], f64)> = self
                 .poses
                 .iter()
@@ -372,6 +388,9 @@ impl Sim {
                 &discs,
                 &mut self.rng,
                 &mut self.scans[i],
+            );
+            self.robot_gains.push(
+                crate::map::entropy_difference_bits(before, self.belief.entropy_fixed()) * area,
             );
         }
         let lidar = elapsed(t);
@@ -433,6 +452,11 @@ impl Sim {
             explored_fraction,
             entropy_bits: self.belief.entropy_bits(),
             information_gain: gain,
+            robot_gains: if self.steps == 0 {
+                vec![0.0; self.poses.len()]
+            } else {
+                self.robot_gains.clone()
+            },
             collisions,
             total_collisions: self.total_collisions,
             path_length: self.path_length.clone(),

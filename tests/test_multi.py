@@ -1,0 +1,86 @@
+"""Several robots: PettingZoo's API, seed, max-cycles and render tests, and the reward split."""
+
+from __future__ import annotations
+
+import sys
+import types
+
+import numpy as np
+import pytest
+from pettingzoo.test import max_cycles_test, parallel_api_test, parallel_seed_test, render_test
+
+import frontier_gym
+from frontier_gym import ActionError, ConfigError
+from frontier_gym.multi import ExploreParallelEnv
+
+SMALL = {"world": {"width": 10.0, "height": 10.0}, "episode": {"max_steps": 60}}
+
+
+def _make(**kw):
+    return ExploreParallelEnv("office", robots=2, **{**SMALL, **kw})
+
+
+def test_parallel_api() -> None:
+    parallel_api_test(_make(), num_cycles=60)
+
+
+def test_parallel_seed() -> None:
+    parallel_seed_test(lambda: _make(), num_cycles=40)
+
+
+def test_max_cycles() -> None:
+    mod = types.ModuleType("frontier_gym_multi_for_test")
+    mod.parallel_env = lambda max_cycles: ExploreParallelEnv("office", robots=2, max_cycles=max_cycles, world=SMALL["world"])
+    mod.env = lambda max_cycles: frontier_gym.multi.env(config="office", robots=2, max_cycles=max_cycles, world=SMALL["world"])
+    sys.modules[mod.__name__] = mod
+    max_cycles_test(mod)
+
+
+def test_render() -> None:
+    # render_test builds a "human" env first only to read the metadata; ours renders rgb_array.
+    render_test(
+        lambda render_mode=None: frontier_gym.multi.env(
+            config="office", robots=2, render_mode=None if render_mode == "human" else render_mode, **SMALL
+        )
+    )
+
+
+def test_agents_and_cached_spaces() -> None:
+    env = frontier_gym.parallel_env("office", robots=3, **SMALL)
+    assert env.possible_agents == ["robot_0", "robot_1", "robot_2"]
+    assert env.observation_space("robot_1") is env.observation_space("robot_1")
+    obs, infos = env.reset(seed=2)
+    poses = env.sim.poses()
+    assert len({tuple(np.round(p[:2], 3)) for p in poses}) == 3, "robots spawn apart"
+    # Each observation is ego-centric: the crop's robots channel is set at its own centre.
+    s = obs["robot_0"]["map"].shape[1]
+    for a in env.agents:
+        assert obs[a]["map"][4, s // 2, s // 2] == 255
+
+
+def test_team_and_individual_rewards() -> None:
+    team = _make(reward="team")
+    ind = _make(reward="individual")
+    team.reset(seed=5)
+    ind.reset(seed=5)
+    rng = np.random.default_rng(0)
+    for t in range(20):
+        actions = {a: rng.uniform(-1, 1, 2).astype(np.float32) for a in team.agents}
+        _, r_team, _, _, infos = team.step(actions)
+        _, r_ind, _, _, _ = ind.step(actions)
+        info = infos["robot_0"]
+        gains = info["robot_gains"]
+        assert sum(gains) == pytest.approx(info["information_gain"], rel=1e-9, abs=1e-9), f"step {t}"
+        assert len(set(r_team.values())) == 1 and r_team["robot_0"] == pytest.approx(info["information_gain"])
+        assert [r_ind[a] for a in ind.agents] == pytest.approx(gains), f"individual rewards at step {t}"
+
+
+def test_bad_actions_and_reward_mode() -> None:
+    env = _make()
+    env.reset(seed=0)
+    with pytest.raises(ActionError, match="robot_1"):
+        env.step({"robot_0": np.zeros(2)})
+    with pytest.raises(ActionError, match="shape"):
+        env.step({"robot_0": np.zeros(3), "robot_1": np.zeros(2)})
+    with pytest.raises(ConfigError, match="team"):
+        ExploreParallelEnv("office", reward="selfish")
