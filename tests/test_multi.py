@@ -84,3 +84,34 @@ def test_bad_actions_and_reward_mode() -> None:
         env.step({"robot_0": np.zeros(3), "robot_1": np.zeros(2)})
     with pytest.raises(ConfigError, match="team"):
         ExploreParallelEnv("office", reward="selfish")
+
+
+@pytest.mark.parametrize("choice", ["utility", "exponential", "nearest", "random"])
+def test_team_baselines_explore(choice: str) -> None:
+    from frontier_gym.agents import FrontierTeam
+
+    env = _make(episode={"max_steps": 150})
+    policy = FrontierTeam(env, choice=choice, n=2.0)
+    env.reset(seed=3)
+    start = env.sim.info()["explored_fraction"]
+    done = False
+    while not done:
+        _, _, terms, truncs, infos = env.step(policy.act())
+        done = any(terms.values()) or any(truncs.values())
+    explored = infos["robot_0"]["explored_fraction"]
+    assert explored > start + 0.1, f"{choice}: explored {start:.2f} → {explored:.2f}"
+    assignment = policy.last_assignment()
+    assert len(assignment) == 2
+
+
+def test_utility_assigns_different_frontiers() -> None:
+    from frontier_gym.agents import FrontierTeam
+
+    env = _make()
+    policy = FrontierTeam(env, choice="utility", n=1.0)
+    env.reset(seed=1)
+    env.step(policy.act())
+    a = [x for x in policy.last_assignment() if x is not None]
+    assert len(a) == len(set(a)), "Algorithm 1 prunes the column of an assigned frontier"
+    with pytest.raises(ValueError, match="choice"):
+        FrontierTeam(env, choice="greedy")

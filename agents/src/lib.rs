@@ -13,4 +13,4 @@ pub mod navigation;
 pub mod policy;
 
 pub use assignment::{assign, Target, Utility};
-pub use policy::NearestFrontier;
+pub use policy::{Choice, FrontierTeam, NearestFrontier};

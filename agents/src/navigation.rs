@@ -115,6 +115,21 @@ impl PlanningGrid {
         start: (usize, usize),
         is_goal: impl Fn(usize) -> bool,
     ) -> Option<Vec<[f64; 2]>> {
+        let costs = self.search(start, Some(&is_goal));
+        costs.path_to(costs.goal?)
+    }
+
+    /// Costs from `start` to every block (one full Dijkstra): what a planner that compares
+    /// many goals for one robot needs (the assignment of `crate::assignment`).
+    pub fn costs_from(&self, start: (usize, usize)) -> CostMap<'_> {
+        self.search(start, None)
+    }
+
+    fn search(
+        &self,
+        start: (usize, usize),
+        is_goal: Option<&dyn Fn(usize) -> bool>,
+    ) -> CostMap<'_> {
         let n = self.bx * self.by;
         let s = start.1 * self.bx + start.0;
         // Costs in integer units (straight 10, diagonal 14) keep the order exact.
@@ -128,7 +143,7 @@ impl PlanningGrid {
             if d > dist[u] {
                 continue;
             }
-            if is_goal(u) {
+            if is_goal.is_some_and(|g| g(u)) {
                 goal = Some(u);
                 break;
             }
@@ -162,14 +177,7 @@ impl PlanningGrid {
                 }
             }
         }
-        let mut at = goal?;
-        let mut path = vec![self.center((at % self.bx, at / self.bx))];
-        while at != s {
-            at = prev[at] as usize;
-            path.push(self.center((at % self.bx, at / self.bx)));
-        }
-        path.reverse();
-        Some(path)
+        CostMap { grid: self, start: s, dist, prev, goal }
     }
 
     /// Block side in metres.
@@ -180,6 +188,40 @@ impl PlanningGrid {
     /// Blocks along x and y.
     pub fn dims(&self) -> (usize, usize) {
         (self.bx, self.by)
+    }
+}
+
+/// The result of a Dijkstra search from one block.
+#[derive(Debug, Clone)]
+pub struct CostMap<'a> {
+    grid: &'a PlanningGrid,
+    start: usize,
+    dist: Vec<u32>,
+    prev: Vec<u32>,
+    /// The goal block the search stopped at, if it had a goal.
+    pub goal: Option<usize>,
+}
+
+impl CostMap<'_> {
+    /// Planned cost to block `b` (flat index) in metres, penalties included; `None` if
+    /// unreachable (or not settled by a search that stopped at a goal).
+    pub fn cost_to(&self, b: usize) -> Option<f64> {
+        let d = *self.dist.get(b)?;
+        (d != u32::MAX).then(|| f64::from(d) / 10.0 * self.grid.side)
+    }
+
+    /// Block centres from the start to `b`, start first.
+    pub fn path_to(&self, b: usize) -> Option<Vec<[f64; 2]>> {
+        self.cost_to(b)?;
+        let bx = self.grid.bx;
+        let mut at = b;
+        let mut path = vec![self.grid.center((at % bx, at / bx))];
+        while at != self.start {
+            at = self.prev[at] as usize;
+            path.push(self.grid.center((at % bx, at / bx)));
+        }
+        path.reverse();
+        Some(path)
     }
 }
 

@@ -6,6 +6,7 @@ use env_core::config::ActionMode;
 use env_core::sim::{Action, PLAN_BLOCKS};
 use env_core::Sim;
 
+use crate::assignment::{assign, nearest, random_choice, Target, Utility};
 use crate::navigation::{steer, PlanningGrid};
 
 /// Yamauchi's nearest frontier: drive along the shortest planned path to the nearest
@@ -120,5 +121,122 @@ pub fn to_discrete(v: f64, w: f64) -> i64 {
         2
     } else {
         0
+    }
+}
+
+/// How [`FrontierTeam`] picks each robot's frontier.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Choice {
+    /// Visser & Slamet's Algorithm 1 with this utility (`A/dⁿ` or `A·e^(−λd)`).
+    Utility(Utility),
+    /// Each robot its nearest frontier by planned path (Yamauchi); frontiers may be shared.
+    Nearest,
+    /// A uniformly drawn reachable frontier per robot, from a seeded stream.
+    Random(u64),
+}
+
+/// A team policy: every step, assign frontier clusters to robots (re-assignment on every step)
+/// and drive each robot along its planned path to its cluster's goal.
+#[derive(Debug, Clone)]
+pub struct FrontierTeam {
+    choice: Choice,
+    rng: u64,
+    /// The cluster (index into `Sim::clusters`) each robot was assigned at the last decision.
+    pub last_assignment: Vec<Option<usize>>,
+    /// Each robot's planned path at the last decision (block centres), for display.
+    pub last_paths: Vec<Vec<[f64; 2]>>,
+}
+
+impl FrontierTeam {
+    /// A team policy with this way of choosing.
+    pub fn new(choice: Choice) -> Self {
+        let rng = match choice {
+            Choice::Random(seed) => seed | 1,
+            _ => 1,
+        };
+        Self { choice, rng, last_assignment: Vec::new(), last_paths: Vec::new() }
+    }
+
+    /// One action per robot, in the simulator's action mode.
+    pub fn act(&mut self, sim: &Sim) -> Vec<Action> {
+        let mode = sim.config().action.mode;
+        self.velocities(sim)
+            .into_iter()
+            .map(|[v, w]| match mode {
+                ActionMode::Velocity => Action::Velocity([v, w]),
+                ActionMode::Discrete => Action::Discrete(to_discrete(v, w)),
+            })
+            .collect()
+    }
+
+    /// Normalized `(v, ω)` per robot.
+    pub fn velocities(&mut self, sim: &Sim) -> Vec<[f64; 2]> {
+        let spec = *sim.belief().spec();
+        let radius = sim.config().robot.radius;
+        let grid = PlanningGrid::new(sim.belief().blocks(PLAN_BLOCKS), &spec, radius, MARGIN);
+        let (bx, by) = grid.dims();
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let reach = ((radius + MARGIN) / grid.side()).ceil() as usize + 1;
+        let clusters = sim.clusters().as_slice();
+        // The block each cluster's goal is reached at: the traversable block nearest the goal
+        // within a robot radius of it (goals hug walls that inflation blocks).
+        let goal_blocks: Vec<Option<usize>> = clusters
+            .iter()
+            .map(|c| {
+                let (gx, gy) = grid.block_of(c.goal)?;
+                let mut best: Option<(f64, usize)> = None;
+                for y in gy.saturating_sub(reach)..=(gy + reach).min(by - 1) {
+                    for x in gx.saturating_sub(reach)..=(gx + reach).min(bx - 1) {
+                        if grid.is_traversable((x, y)) {
+                            let p = grid.center((x, y));
+                            let d = (p[0] - c.goal[0]).hypot(p[1] - c.goal[1]);
+                            if best.is_none_or(|(bd, _)| d < bd) {
+                                best = Some((d, y * bx + x));
+                            }
+                        }
+                    }
+                }
+                best.map(|(_, b)| b)
+            })
+            .collect();
+        let poses = sim.poses();
+        let costs: Vec<Option<crate::navigation::CostMap<'_>>> =
+            poses.iter().map(|p| grid.block_of([p[0], p[1]]).map(|s| grid.costs_from(s))).collect();
+        let robots: Vec<[f64; 2]> = poses.iter().map(|p| [p[0], p[1]]).collect();
+        let targets: Vec<Target> = clusters.iter().map(Target::from_cluster).collect();
+        let mut path_cost = |i: usize, j: usize| -> Option<f64> {
+            let b = goal_blocks[j]?;
+            costs[i].as_ref()?.cost_to(b)
+        };
+        let assignment = match self.choice {
+            Choice::Utility(u) => assign(&robots, &targets, u, &mut path_cost),
+            Choice::Nearest => nearest(&robots, &targets, &mut path_cost),
+            Choice::Random(_) => random_choice(&mut self.rng, &robots, &targets, &mut path_cost),
+        };
+        self.last_paths.clear();
+        let mut out = Vec::with_capacity(poses.len());
+        for (i, pose) in poses.iter().enumerate() {
+            let path = assignment[i]
+                .and_then(|j| goal_blocks[j])
+                .and_then(|b| costs[i].as_ref()?.path_to(b))
+                .unwrap_or_default();
+            let command = if path.len() > 1 {
+                let target = path
+                    .iter()
+                    .find(|p| (p[0] - pose[0]).hypot(p[1] - pose[1]) >= LOOKAHEAD)
+                    .copied()
+                    .unwrap_or(path[path.len() - 1]);
+                steer(*pose, target)
+            } else if let Some(j) = assignment[i] {
+                // At the goal block: face the frontier to look at it.
+                steer(*pose, clusters[j].centroid)
+            } else {
+                [0.0, 1.0]
+            };
+            self.last_paths.push(path);
+            out.push(command);
+        }
+        self.last_assignment = assignment;
+        out
     }
 }

@@ -19,6 +19,7 @@ __all__ = [
     "Simulator",
     "NearestFrontierPolicy",
     "VectorSimulator",
+    "TeamPolicy",
     "builtin_scenarios",
     "scenario_text",
     "frontier_detectors",
@@ -269,6 +270,20 @@ class NearestFrontierPolicy:
 
     def last_path(self) -> npt.NDArray[np.float64]:
         """The path of the last decision, float64 ``(n, 2)`` block centres in metres."""
+
+@final
+class TeamPolicy:
+    """Team baselines: every step, frontier clusters assigned to robots and followed along
+    planned paths. ``choice``: ``"utility"`` (Visser & Slamet's Algorithm 1 with ``A/d^n``),
+    ``"exponential"`` (``A·e^(−λd)``), ``"nearest"`` (Yamauchi) or ``"random"`` (seeded)."""
+
+    def __new__(cls, choice: str = "utility", n: float = 1.0, lam: float = 0.5, seed: int = 0) -> TeamPolicy: ...
+    def act(self, sim: Simulator) -> npt.NDArray[np.float64] | npt.NDArray[np.int64]:
+        """One action per robot: float64 ``(robots, 2)`` for velocity, int64 ``(robots,)`` for
+        discrete."""
+
+    def last_assignment(self) -> list[int | None]:
+        """The cluster index of each robot at the last decision, or None."""
 
 class _VectorBuffers(TypedDict):
     """The batch's output arrays (the same objects every call)."""

@@ -6,10 +6,10 @@ from typing import Any
 
 import gymnasium as gym
 
-from frontier_gym._core import NearestFrontierPolicy
+from frontier_gym._core import NearestFrontierPolicy, TeamPolicy
 from frontier_gym.env import ExploreEnv
 
-__all__ = ["NearestFrontier"]
+__all__ = ["FrontierTeam", "NearestFrontier"]
 
 
 class NearestFrontier:
@@ -34,3 +34,31 @@ class NearestFrontier:
     def last_path(self) -> Any:
         """float64 ``(n, 2)`` waypoints of the last decision, metres."""
         return self._policy.last_path()
+
+
+class FrontierTeam:
+    """Frontier assignment for one robot or a team, re-assigned on every step.
+
+    ``choice="utility"`` is Visser & Slamet's Algorithm 1: the utility matrix
+    ``U = A(f) / d(r, f)ⁿ`` with Euclidean distances, its maximum re-checked with the planned
+    path distance, assign and prune, repeat. ``"exponential"`` uses ``A·e^(−λd)``
+    (González-Baños & Latombe), ``"nearest"`` each robot's nearest frontier, ``"random"`` a
+    seeded random reachable one. Each robot then follows its planned path for one step.
+    Works with :class:`ExploreEnv` (returns one action) and with the PettingZoo
+    :class:`~frontier_gym.multi.ExploreParallelEnv` (returns a dict of actions).
+    """
+
+    def __init__(self, env: Any, choice: str = "utility", n: float = 1.0, lam: float = 0.5, seed: int = 0) -> None:
+        self._env = env.unwrapped if isinstance(env, gym.Env) else env
+        self._policy = TeamPolicy(choice, n, lam, seed)
+
+    def act(self, observation: Any = None) -> Any:
+        actions = self._policy.act(self._env.sim)
+        agents = getattr(self._env, "agents", None)
+        if agents is None:
+            return actions[0]
+        return {a: actions[i] for i, a in enumerate(self._env.possible_agents) if a in agents}
+
+    def last_assignment(self) -> list[int | None]:
+        """Cluster index per robot at the last decision."""
+        return self._policy.last_assignment()

@@ -633,6 +633,64 @@ impl PyVecSim {
     }
 }
 
+/// Team baselines: every step, frontier clusters assigned to robots and followed along planned
+/// paths. `choice`: `"utility"` (Visser & Slamet's Algorithm 1 with `A/d^n`), `"exponential"`
+/// (`A·e^(−λd)`), `"nearest"` (Yamauchi) or `"random"` (seeded).
+#[pyclass(module = "frontier_gym._core", name = "TeamPolicy")]
+pub struct PyTeamPolicy {
+    inner: agents::FrontierTeam,
+}
+
+#[pymethods]
+impl PyTeamPolicy {
+    #[new]
+    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = 0))]
+    fn new(choice: &str, n: f64, lam: f64, seed: u64) -> PyResult<Self> {
+        let finite = |name: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(v)
+            } else {
+                Err(PyValueError::new_err(format!("{name} must be a finite number ≥ 0, got {v}")))
+            }
+        };
+        let choice = match choice {
+            "utility" => agents::Choice::Utility(agents::Utility::Power { n: finite("n", n)? }),
+            "exponential" => agents::Choice::Utility(agents::Utility::Exponential { lambda: finite("lam", lam)? }),
+            "nearest" => agents::Choice::Nearest,
+            "random" => agents::Choice::Random(seed),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "choice must be one of 'utility', 'exponential', 'nearest', 'random', got {other:?}"
+                )))
+            }
+        };
+        Ok(Self { inner: agents::FrontierTeam::new(choice) })
+    }
+
+    /// One action per robot in `sim`'s action mode: float64 `(robots, 2)` for velocity, int64
+    /// `(robots,)` for discrete.
+    fn act<'py>(&mut self, py: Python<'py>, sim: &PySim) -> PyResult<Bound<'py, PyAny>> {
+        sim.check_robot(0)?;
+        let actions = self.inner.act(&sim.inner);
+        if let Some(Action::Discrete(_)) = actions.first() {
+            let v: Vec<i64> =
+                actions.iter().map(|a| if let Action::Discrete(i) = a { *i } else { 0 }).collect();
+            return Ok(v.into_pyarray(py).into_any());
+        }
+        let v: Vec<f64> = actions
+            .iter()
+            .flat_map(|a| if let Action::Velocity(v) = a { *v } else { [0.0; 2] })
+            .collect();
+        Ok(grid(py, actions.len(), 2, v).into_any())
+    }
+
+    /// The cluster index (into `Simulator.frontier_clusters()`) of each robot at the last
+    /// decision, or None.
+    fn last_assignment(&self) -> Vec<Option<usize>> {
+        self.inner.last_assignment.clone()
+    }
+}
+
 /// Names of the shipped scenarios, the default first.
 #[pyfunction]
 fn builtin_scenarios() -> Vec<&'static str> {
@@ -687,6 +745,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySim>()?;
     m.add_class::<PyNearestFrontier>()?;
     m.add_class::<PyVecSim>()?;
+    m.add_class::<PyTeamPolicy>()?;
     m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_text, m)?)?;
     m.add_function(wrap_pyfunction!(frontier_detectors, m)?)?;
