@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 
 def _run(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
@@ -120,3 +122,33 @@ def test_bench_vector_measures_every_vectorization(tmp_path: Path) -> None:
     for key in ("native_1t", "native_2t", "dummy", "subproc"):
         assert row[key] > 0, key
     assert row["threads_2_vs_1"] == row["native_2t"] / row["native_1t"]
+
+
+def test_eval_writes_runs_and_ranks_utility_above_random(tmp_path: Path) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-m", "frontier_gym.cli", "eval", "--agent", "utility:n=1", "--agent", "random",
+         "--seeds", "0", "1", "--steps", "120", "--out", str(tmp_path), "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr
+    runs = json.loads((tmp_path / "runs.json").read_text())
+    assert {r["agent"] for r in runs} == {"utility:n=1", "random"} and len(runs) == 4
+    for r in runs:
+        assert len(r["coverage"]) == r["steps"] + 1
+        assert all(b >= a for a, b in zip(r["coverage"], r["coverage"][1:])), "coverage never decreases"
+    mean = lambda agent: sum(r["explored_fraction"] for r in runs if r["agent"] == agent) / 2  # noqa: E731
+    assert mean("utility:n=1") > mean("random")
+    assert (tmp_path / "runs.csv").read_text().startswith("agent,seed,steps")
+    assert "utility:n=1" in proc.stdout
+
+
+def test_eval_rejects_unknown_agents() -> None:
+    from frontier_gym.evaluate import parse_agent
+
+    assert parse_agent("utility:n=2") == ("utility", {"n": 2.0})
+    with pytest.raises(ValueError, match="allowed"):
+        parse_agent("greedy")
+    with pytest.raises(ValueError, match="parameter"):
+        parse_agent("utility:k=3")

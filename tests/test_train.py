@@ -35,3 +35,9 @@ def test_ppo_explores_more_than_random(tmp_path: Path) -> None:
     trained = [r["explored_fraction"] for r in evaluate(str(path), "office", seeds, 150, **SMALL)]
     random = [r["explored_fraction"] for r in evaluate(None, "office", seeds, 150, **SMALL)]
     assert np.mean(trained) > np.mean(random) + 0.05, f"trained {trained} vs random {random}"
+
+    # The evaluation command takes the model file like any baseline, on the same seeds.
+    from frontier_gym.evaluate import run_episode
+
+    run = run_episode("office", 1, f"model:{path}", 900, 150, **SMALL)
+    assert run["explored_fraction"] == pytest.approx(trained[0]), "eval replays the model deterministically"

@@ -128,6 +128,23 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _eval(args: argparse.Namespace) -> int:
+    from frontier_gym.evaluate import evaluate
+
+    agents = list(args.agent or ["utility:n=1", "utility:n=2", "nearest", "random"])
+    agents += [f"model:{m}" for m in args.model or []]
+    evaluate(
+        scenario=args.scenario,
+        agents=agents,
+        seeds=args.seeds,
+        steps=args.steps,
+        robots=args.robots,
+        out=args.out,
+        progress=not args.quiet,
+    )
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``frontier-gym``."""
     parser = argparse.ArgumentParser(prog="frontier-gym", description=__doc__)
@@ -158,6 +175,17 @@ def main(argv: list[str] | None = None) -> int:
     bench.add_argument("--worlds", type=int, action="append", help="vector: numbers of worlds (repeatable; default 1..64)")
     bench.add_argument("--json", default=None, help="also write the results to this JSON file")
     bench.set_defaults(func=_bench)
+
+    ev = sub.add_parser("eval", help="baselines (and SB3 models) on the same scenario and seeds: table, CSV/JSON, PNG")
+    ev.add_argument("--scenario", default="office")
+    ev.add_argument("--robots", type=int, default=2)
+    ev.add_argument("--agent", action="append", help="utility[:n=N] | exponential[:lam=L] | nearest | random (repeatable)")
+    ev.add_argument("--model", action="append", help="an SB3 PPO model file (single robot) to evaluate too")
+    ev.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ev.add_argument("--steps", type=int, default=1000)
+    ev.add_argument("--out", default="eval", help="folder for runs.csv, runs.json, coverage.png")
+    ev.add_argument("--quiet", action="store_true")
+    ev.set_defaults(func=_eval)
 
     tr = sub.add_parser("train", help="train PPO on the native vector env, then compare it with random actions")
     tr.add_argument("--scenario", default="office")
