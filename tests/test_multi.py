@@ -115,3 +115,21 @@ def test_utility_assigns_different_frontiers() -> None:
     assert len(a) == len(set(a)), "Algorithm 1 prunes the column of an assigned frontier"
     with pytest.raises(ValueError, match="choice"):
         FrontierTeam(env, choice="greedy")
+
+
+def test_hotel_starts_in_the_lobby_and_labels_regions() -> None:
+    env = frontier_gym.parallel_env("hotel")
+    env.reset(seed=0)
+    assert env.possible_agents == ["robot_0", "robot_1"]
+    np.testing.assert_allclose(env.sim.poses()[:, :2], [[1.5, 2.0], [2.5, 2.0]], atol=1e-3)
+    labels = env.sim.region_labels()
+    truth = env.sim.ground_truth()
+    assert labels.shape == truth.shape
+    assert set(np.unique(labels[~truth])) == {1, 2, 3}, "free cells are lobby, corridor or room"
+    assert (labels[truth] == 0).all()
+    row, col = env.sim.poses()[0, 1] / env.sim.resolution, env.sim.poses()[0, 0] / env.sim.resolution
+    assert labels[int(row), int(col)] == 1, "the robots start in the lobby"
+    assert frontier_gym.Simulator("office").region_labels() is None
+    three = frontier_gym.parallel_env("hotel", robots=3)
+    three.reset(seed=0)
+    assert len(three.agents) == 3

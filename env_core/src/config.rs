@@ -10,13 +10,14 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CoreError, Result};
-use crate::world::{CaveParams, OpenFieldParams, RoomsParams};
+use crate::world::{CaveParams, HotelParams, OpenFieldParams, RoomsParams};
 
 /// The shipped scenarios: `(name, TOML text)`. The first is the default.
 pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[
     ("office", include_str!("../../configs/office.toml")),
     ("cave", include_str!("../../configs/cave.toml")),
     ("open_field", include_str!("../../configs/open_field.toml")),
+    ("hotel", include_str!("../../configs/hotel.toml")),
 ];
 
 /// A whole scenario.
@@ -58,6 +59,8 @@ pub enum GeneratorKind {
     Cave,
     /// An open field with box and disc obstacles.
     OpenField,
+    /// A hotel floor: lobby, central corridor, east/west corridors, rooms (region labels).
+    Hotel,
     /// A map file (ROS `map_server` YAML + PGM/PNG, or a plain PGM/PNG).
     File,
 }
@@ -84,6 +87,8 @@ pub struct WorldConfig {
     pub cave: CaveParams,
     /// `[world.open_field]`
     pub open_field: OpenFieldParams,
+    /// `[world.hotel]`
+    pub hotel: HotelParams,
 }
 
 impl Default for WorldConfig {
@@ -98,6 +103,7 @@ impl Default for WorldConfig {
             rooms: RoomsParams::default(),
             cave: CaveParams::default(),
             open_field: OpenFieldParams::default(),
+            hotel: HotelParams::default(),
         }
     }
 }
@@ -476,6 +482,7 @@ impl Config {
         w.rooms.validate("world.rooms")?;
         w.cave.validate("world.cave")?;
         w.open_field.validate("world.open_field")?;
+        w.hotel.validate("world.hotel")?;
 
         let r = &self.robot;
         check("robot.count", (1..=64).contains(&r.count), "in [1, 64]", r.count)?;

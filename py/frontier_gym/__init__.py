@@ -79,8 +79,11 @@ def _scenario_id(name: str) -> str:
     return "frontier_gym/" + "".join(part.capitalize() for part in name.split("_")) + "-v0"
 
 
-SCENARIO_IDS: dict[str, str] = {name: _scenario_id(name) for name in builtin_scenarios()}
-"""Registered Gymnasium id of each shipped scenario."""
+SCENARIO_IDS: dict[str, str] = {
+    name: _scenario_id(name) for name in builtin_scenarios() if _core.scenario_robots(name) == 1
+}
+"""Registered Gymnasium id of each shipped single-robot scenario (the multi-robot ones, such as
+``hotel``, are PettingZoo environments: ``frontier_gym.parallel_env("hotel")``)."""
 
 _VECTOR = "frontier_gym.vector:ExploreVectorEnv"
 gymnasium.register(id="frontier_gym/Explore-v0", entry_point="frontier_gym.env:ExploreEnv", vector_entry_point=_VECTOR)

@@ -23,6 +23,7 @@ __all__ = [
     "builtin_scenarios",
     "scenario_text",
     "frontier_detectors",
+    "scenario_robots",
     "validate_config",
     "save_png",
     "ConfigError",
@@ -190,6 +191,10 @@ class Simulator:
     def ground_truth(self) -> npt.NDArray[np.bool_]:
         """Ground-truth occupancy, bool ``(height, width)``, ``True`` = wall."""
 
+    def region_labels(self) -> npt.NDArray[np.uint8] | None:
+        """Region label per cell, uint8 ``(height, width)``: 0 wall, 1 lobby, 2 corridor, 3 room;
+        None for worlds without labels (only the hotel generator makes them)."""
+
     def explorable(self) -> npt.NDArray[np.bool_]:
         """Explorable cells (free space reachable from the spawn), bool ``(height, width)``."""
 
@@ -341,6 +346,9 @@ def builtin_scenarios() -> list[str]:
 def frontier_detectors(exact_only: bool = False) -> list[str]:
     """Names of the frontier detector backends (values of ``frontier.detector``); with
     ``exact_only``, only those whose cells always equal the definition."""
+
+def scenario_robots(config: str) -> int:
+    """Number of robots of a scenario (name or path), without building its world."""
 
 def scenario_text(name: str) -> str:
     """The TOML text of a shipped scenario; ``FileNotFoundError`` for an unknown name."""

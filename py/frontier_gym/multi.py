@@ -9,14 +9,18 @@ from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
-from frontier_gym._core import ActionError, ConfigError, Simulator
+from frontier_gym._core import ActionError, ConfigError, Simulator, scenario_robots
 from frontier_gym.env import action_space_for, observation_space_for
 
 __all__ = ["ExploreParallelEnv", "env", "parallel_env"]
 
 
 class ExploreParallelEnv(ParallelEnv):
-    """``robots`` robots exploring one world with one shared (team) belief map.
+    """Several robots exploring one world with one shared (team) belief map.
+
+    ``robots`` (default: the scenario's ``robot.count``) sets the team size; a size other than
+    the scenario's spawns the robots at random free poses unless ``robot={"spawn": ...}`` says
+    otherwise.
 
     Agents are ``robot_0`` … ``robot_{n-1}``; each observes the same ``Dict`` as
     :class:`ExploreEnv`, ego-centric to itself (the robots channel shows the others). Actions are
@@ -32,7 +36,7 @@ class ExploreParallelEnv(ParallelEnv):
     def __init__(
         self,
         config: str = "office",
-        robots: int = 2,
+        robots: int | None = None,
         reward: str = "team",
         render_mode: str | None = None,
         max_cycles: int | None = None,
@@ -42,7 +46,11 @@ class ExploreParallelEnv(ParallelEnv):
             raise ConfigError(f"reward must be 'team' or 'individual', got {reward!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        robot = {"count": int(robots), "spawn": ["random"], **overrides.pop("robot", {})}
+        robot = dict(overrides.pop("robot", {}))
+        if robots is not None:
+            # A robot count other than the scenario's: random spawns unless given.
+            if int(robots) != scenario_robots(str(config)):
+                robot = {"count": int(robots), "spawn": ["random"], **robot}
         episode = dict(overrides.pop("episode", {}))
         if max_cycles is not None:
             episode["max_steps"] = int(max_cycles)

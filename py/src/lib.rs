@@ -181,6 +181,13 @@ impl PySim {
         grid(py, s.height(), s.width(), t.occupied().to_vec())
     }
 
+    /// Region label per cell, uint8 `(height, width)`: 0 wall, 1 lobby, 2 corridor, 3 room; None
+    /// for worlds without labels (only the hotel generator makes them).
+    fn region_labels<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<u8>>> {
+        let s = self.inner.truth().spec();
+        self.inner.regions().map(|r| grid(py, s.height(), s.width(), r.to_vec()))
+    }
+
     /// Explorable cells (free space reachable from the spawn), bool `(height, width)`.
     fn explorable<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
         let s = self.inner.truth().spec();
@@ -709,6 +716,12 @@ fn frontier_detectors(exact_only: bool) -> Vec<&'static str> {
         .collect()
 }
 
+/// Number of robots of a scenario (name or path), without building its world.
+#[pyfunction]
+fn scenario_robots(config: &str) -> PyResult<usize> {
+    Ok(load_config(config, None)?.robot.count)
+}
+
 /// The TOML text of a shipped scenario.
 #[pyfunction]
 fn scenario_text(name: &str) -> PyResult<&'static str> {
@@ -749,6 +762,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(builtin_scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_text, m)?)?;
     m.add_function(wrap_pyfunction!(frontier_detectors, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_robots, m)?)?;
     m.add_function(wrap_pyfunction!(validate_config, m)?)?;
     m.add_function(wrap_pyfunction!(save_png, m)?)?;
     let py = m.py();

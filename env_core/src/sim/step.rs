@@ -125,6 +125,8 @@ pub struct Sim {
     total_collisions: u64,
     entropy_at_reset: u64,
     info: StepInfo,
+    /// Region label per cell (`world::Region`), for generators that make them.
+    regions: Option<Vec<u8>>,
     /// The whole-map view without robots, repainted where blocks changed.
     pub(crate) global_image: Vec<u8>,
     dirty_blocks: Vec<u32>,
@@ -142,8 +144,8 @@ impl Sim {
         } else {
             None
         };
-        let truth = match &loaded {
-            Some(t) => t.clone(),
+        let (truth, regions) = match &loaded {
+            Some(t) => (t.clone(), None),
             None => generate(&config, config.world.seed.unwrap_or(0))?,
         };
         let mut sim = Self {
@@ -170,6 +172,7 @@ impl Sim {
             info: StepInfo::default(),
             global_image: Vec::new(),
             dirty_blocks: Vec::new(),
+            regions,
             truth,
             loaded,
             config,
@@ -205,6 +208,10 @@ impl Sim {
     /// Robot poses `[x, y, theta]`.
     pub fn poses(&self) -> &[[f64; 3]] {
         &self.poses
+    }
+    /// Region label per cell (`world::Region` as u8, row-major), when the world has them.
+    pub fn regions(&self) -> Option<&[u8]> {
+        self.regions.as_deref()
     }
     /// Explorable mask of the current world (row-major).
     pub fn explorable(&self) -> &[bool] {
@@ -250,7 +257,7 @@ impl Sim {
         self.phase = Phase::NeedsReset;
         if self.loaded.is_none() {
             let world_seed = self.config.world.seed.unwrap_or(seed);
-            self.truth = generate(&self.config, world_seed)?;
+            (self.truth, self.regions) = generate(&self.config, world_seed)?;
             if self.truth.spec() != *self.belief.spec() {
                 self.belief = new_belief(&self.config, &self.truth);
                 self.frontier = FrontierSet::new(self.truth.spec().len());
@@ -473,16 +480,18 @@ fn elapsed(t: Instant) -> u64 {
     u64::try_from(t.elapsed().as_nanos()).unwrap_or(u64::MAX)
 }
 
-fn generate(config: &Config, seed: u64) -> Result<GroundTruth> {
+/// The world of `seed`, and its region labels when the generator makes them (hotel).
+fn generate(config: &Config, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
     let w = &config.world;
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // validated ranges
     let (cw, ch) =
         ((w.width / w.resolution).round() as usize, (w.height / w.resolution).round() as usize);
     let spec = crate::GridSpec::new(cw, ch, w.resolution, [0.0, 0.0])?;
     match w.generator {
-        GeneratorKind::Rooms => world::rooms(spec, &w.rooms, seed),
-        GeneratorKind::Cave => world::cave(spec, &w.cave, seed),
-        GeneratorKind::OpenField => world::open_field(spec, &w.open_field, seed),
+        GeneratorKind::Rooms => world::rooms(spec, &w.rooms, seed).map(|t| (t, None)),
+        GeneratorKind::Cave => world::cave(spec, &w.cave, seed).map(|t| (t, None)),
+        GeneratorKind::OpenField => world::open_field(spec, &w.open_field, seed).map(|t| (t, None)),
+        GeneratorKind::Hotel => world::hotel(spec, &w.hotel, seed).map(|(t, r)| (t, Some(r))),
         GeneratorKind::File => {
             Err(CoreError::config("world.generator", "file worlds are loaded, not generated"))
         }

@@ -1,9 +1,11 @@
 //! Ground truth: the boolean occupancy grid of a world, from generators or map files.
 
 mod generate;
+mod hotel;
 mod mapfile;
 
 pub use generate::{cave, open_field, rooms, CaveParams, OpenFieldParams, RoomsParams};
+pub use hotel::{hotel, HotelParams, Region};
 pub use mapfile::{load_map_file, save_pgm, save_ros_map, MAX_MAP_FILE_BYTES};
 
 use crate::error::{CoreError, Result};

@@ -1,0 +1,243 @@
+//! A hotel floor after Visser & Slamet's arena: a lobby in the south, a wide central corridor
+//! running north from it, corridors east and west, and rooms along them, each with one door.
+
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{CoreError, Result};
+use crate::geometry::GridSpec;
+
+use super::GroundTruth;
+
+/// What a cell of a hotel is, for metrics that split exploration by region.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Region {
+    /// Wall (or anything occupied).
+    Wall = 0,
+    /// The lobby in the south.
+    Lobby = 1,
+    /// Corridors (the central one and the east/west ones), doorways included.
+    Corridor = 2,
+    /// Rooms.
+    Room = 3,
+}
+
+/// `[world.hotel]`: dimensions in metres.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HotelParams {
+    /// Depth of the lobby along the south wall.
+    pub lobby_depth: f64,
+    /// Width of the central corridor.
+    pub central_width: f64,
+    /// Width of the east and west corridors.
+    pub corridor_width: f64,
+    /// Depth of the rooms on each side of an east/west corridor.
+    pub room_depth: f64,
+    /// Narrowest room along its corridor.
+    pub room_width_min: f64,
+    /// Widest room along its corridor.
+    pub room_width_max: f64,
+    /// Width of each door.
+    pub door_width: f64,
+    /// Thickness of every wall.
+    pub wall_thickness: f64,
+}
+
+impl Default for HotelParams {
+    fn default() -> Self {
+        Self {
+            lobby_depth: 4.0,
+            central_width: 3.0,
+            corridor_width: 2.0,
+            room_depth: 3.6,
+            room_width_min: 3.0,
+            room_width_max: 4.5,
+            door_width: 1.0,
+            wall_thickness: 0.15,
+        }
+    }
+}
+
+impl HotelParams {
+    /// Checks every field; errors name `{prefix}.field` and the allowed range.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        let check = |name: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(CoreError::config(
+                    format!("{prefix}.{name}"),
+                    format!("must be in [{lo}, {hi}] metres, got {v}"),
+                ))
+            }
+        };
+        check("lobby_depth", self.lobby_depth, 1.0, 50.0)?;
+        check("central_width", self.central_width, 0.5, 20.0)?;
+        check("corridor_width", self.corridor_width, 0.5, 20.0)?;
+        check("room_depth", self.room_depth, 1.0, 50.0)?;
+        check("room_width_min", self.room_width_min, 1.0, 50.0)?;
+        check("room_width_max", self.room_width_max, self.room_width_min, 50.0)?;
+        check(
+            "door_width",
+            self.door_width,
+            0.3,
+            self.room_width_min.min(self.corridor_width * 4.0),
+        )?;
+        check("wall_thickness", self.wall_thickness, 0.01, 2.0)?;
+        Ok(())
+    }
+}
+
+struct Carver {
+    truth: GroundTruth,
+    regions: Vec<u8>,
+    res: f64,
+}
+
+impl Carver {
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // metres ≥ 0 on the map
+    fn cell(&self, m: f64) -> usize {
+        (m / self.res).round().max(0.0) as usize
+    }
+
+    /// Make `[x0, x1) × [y0, y1)` (metres) free space of `region`.
+    fn carve(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, region: Region) {
+        let spec = self.truth.spec();
+        let (cx0, cx1) = (self.cell(x0), self.cell(x1).min(spec.width()));
+        let (cy0, cy1) = (self.cell(y0), self.cell(y1).min(spec.height()));
+        for iy in cy0..cy1 {
+            for ix in cx0..cx1 {
+                self.truth.set_occupied(ix, iy, false);
+                self.regions[spec.index(ix, iy)] = region as u8;
+            }
+        }
+    }
+}
+
+/// A seeded hotel floor filling `spec`, and the region of every cell.
+///
+/// From the south: the lobby, then as many wings as fit, each an east/west corridor with a row
+/// of rooms on both sides; the central corridor runs from the lobby to the north wall through
+/// every wing. Room widths and door positions come from `seed`; every room has a door to its
+/// corridor, so all free space is connected.
+pub fn hotel(spec: GridSpec, params: &HotelParams, seed: u64) -> Result<(GroundTruth, Vec<u8>)> {
+    params.validate("world.hotel")?;
+    let [w, h] = spec.extent();
+    let p = params;
+    let t = p.wall_thickness.max(spec.resolution());
+    let band = p.room_depth + t + p.corridor_width + t + p.room_depth + t;
+    let side = (w - p.central_width) / 2.0 - 2.0 * t;
+    if h < t + p.lobby_depth + t + band + t || side < p.room_width_min {
+        return Err(CoreError::config(
+            "world",
+            format!(
+                "a hotel needs at least {:.1} × {:.1} m for one wing with these parameters, got {w} × {h} m",
+                2.0 * (p.room_width_min + 2.0 * t) + p.central_width,
+                2.0 * t + p.lobby_depth + band + t
+            ),
+        ));
+    }
+    let mut rng = Pcg64Mcg::seed_from_u64(seed);
+    let mut c = Carver {
+        truth: GroundTruth::filled(spec, true),
+        regions: vec![Region::Wall as u8; spec.len()],
+        res: spec.resolution(),
+    };
+    // Lobby and central corridor.
+    c.carve(t, t, w - t, t + p.lobby_depth, Region::Lobby);
+    let (cx0, cx1) = (w / 2.0 - p.central_width / 2.0, w / 2.0 + p.central_width / 2.0);
+    c.carve(cx0, t + p.lobby_depth, cx1, h - t, Region::Corridor);
+    // Wings.
+    let mut y = t + p.lobby_depth + t;
+    while y + band + t <= h + 1e-9 {
+        let below = (y, y + p.room_depth);
+        let corridor = (below.1 + t, below.1 + t + p.corridor_width);
+        let above = (corridor.1 + t, corridor.1 + t + p.room_depth);
+        c.carve(t, corridor.0, w - t, corridor.1, Region::Corridor);
+        for (x_lo, x_hi) in [(t, cx0 - t), (cx1 + t, w - t)] {
+            for (r0, r1, door_y0, door_y1) in [
+                (below.0, below.1, below.1 - 1e-9, corridor.0),
+                (above.0, above.1, corridor.1, above.0),
+            ] {
+                let mut x = x_lo;
+                while x_hi - x >= p.room_width_min - 1e-9 {
+                    let left = x_hi - x;
+                    let mut width = rng.random_range(p.room_width_min..=p.room_width_max).min(left);
+                    // Do not leave a sliver narrower than a room at the end of the row.
+                    if left - width - t < p.room_width_min {
+                        width = left;
+                    }
+                    c.carve(x, r0, x + width, r1, Region::Room);
+                    let slack = (width - p.door_width).max(0.0);
+                    let d0 = x + rng.random::<f64>() * slack;
+                    let (dy0, dy1) =
+                        if door_y0 < door_y1 { (door_y0, door_y1) } else { (door_y1, door_y0) };
+                    c.carve(
+                        d0,
+                        dy0.min(r1),
+                        d0 + p.door_width.min(width),
+                        dy1.max(r0),
+                        Region::Corridor,
+                    );
+                    x += width + t;
+                }
+            }
+        }
+        y = above.1 + t;
+    }
+    let Carver { mut truth, mut regions, .. } = c;
+    truth.keep_largest_free_region();
+    for (r, &occ) in regions.iter_mut().zip(truth.occupied()) {
+        if occ {
+            *r = Region::Wall as u8;
+        }
+    }
+    Ok((truth, regions))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> GridSpec {
+        GridSpec::new(600, 480, 0.05, [0.0, 0.0]).unwrap()
+    }
+
+    #[test]
+    fn every_free_cell_is_reachable_and_labelled() {
+        for seed in 0..8 {
+            let (truth, regions) = hotel(spec(), &HotelParams::default(), seed).unwrap();
+            let free: Vec<usize> =
+                (0..truth.spec().len()).filter(|&i| !truth.occupied()[i]).collect();
+            let start = truth.spec().cell(free[0]);
+            let reach = truth.reachable_from(&[start]);
+            assert!(free.iter().all(|&i| reach[i]), "seed {seed}: a free cell is cut off");
+            assert!(
+                free.iter().all(|&i| regions[i] != Region::Wall as u8),
+                "seed {seed}: unlabelled free cell"
+            );
+            let rooms = free.iter().filter(|&&i| regions[i] == Region::Room as u8).count();
+            let corridors = free.iter().filter(|&&i| regions[i] == Region::Corridor as u8).count();
+            assert!(rooms > corridors, "seed {seed}: rooms {rooms} vs corridors {corridors}");
+        }
+    }
+
+    #[test]
+    fn seeds_change_rooms_not_the_frame() {
+        let (a, _) = hotel(spec(), &HotelParams::default(), 1).unwrap();
+        let (b, _) = hotel(spec(), &HotelParams::default(), 1).unwrap();
+        let (c, _) = hotel(spec(), &HotelParams::default(), 2).unwrap();
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+    }
+
+    #[test]
+    fn too_small_a_floor_is_an_error() {
+        let small = GridSpec::new(100, 100, 0.05, [0.0, 0.0]).unwrap();
+        let err = hotel(small, &HotelParams::default(), 0).unwrap_err();
+        assert!(err.to_string().contains("hotel needs"), "{err}");
+    }
+}
