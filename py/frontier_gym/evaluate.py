@@ -18,6 +18,22 @@ from typing import Any
 import numpy as np
 
 
+ROOM_SHARE_STEP = 300
+"""The step at which the room share of the explored area is also recorded (the balance of gain
+against distance shows early, before everything is explored)."""
+
+
+def _room_share(env: Any) -> float | None:
+    """Share of the known free area lying in rooms (worlds with region labels, e.g. the hotel);
+    the rest is corridors and lobby."""
+    labels = env.sim.region_labels()
+    if labels is None:
+        return None
+    known_free = env.sim.cell_states() == 1
+    free_area = np.count_nonzero(known_free & (labels > 0))
+    return float(np.count_nonzero(known_free & (labels == 3)) / free_area) if free_area else 0.0
+
+
 def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
     """``"utility:n=2"`` → ``("utility", {"n": 2.0})``; ``"model:path.zip"`` → a model file."""
     name, _, rest = spec.partition(":")
@@ -78,6 +94,12 @@ def run_episode(scenario: str, robots: int, agent: str, seed: int, steps: int, *
             detector.append(env.sim.timings()["frontier"])
         coverage.append(info["explored_fraction"])
         done = terminated or truncated
+        if len(coverage) - 1 == ROOM_SHARE_STEP:
+            early_share = _room_share(env)
+    if len(coverage) - 1 < ROOM_SHARE_STEP:
+        early_share = _room_share(env)
+
+    room_share = _room_share(env)
 
     def first(threshold: float) -> int | None:
         return next((t for t, c in enumerate(coverage) if c >= threshold), None)
@@ -91,6 +113,8 @@ def run_episode(scenario: str, robots: int, agent: str, seed: int, steps: int, *
         "steps_to_95": first(0.95),
         "path_length_m": info["path_length"],
         "collisions": info["total_collisions"],
+        "room_share": room_share,
+        f"room_share_at_{ROOM_SHARE_STEP}": early_share,
         "decision_ms": 1e3 * statistics.median(decision) if decision else 0.0,
         "detector_ms": 1e3 * statistics.median(detector) if detector else 0.0,
         "coverage": coverage,
@@ -143,7 +167,7 @@ def _mean_std(values: list[float]) -> str:
 
 def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: int) -> None:
     print(f"{scenario}, {robots} robot(s), {steps}-step budget; mean ± std over seeds")
-    cols = ["explored", "to 90 %", "to 95 %", "path m", "collisions", "decide ms", "detect ms"]
+    cols = ["explored", "to 90 %", "to 95 %", "path m", "collisions", f"rooms@{ROOM_SHARE_STEP}", "decide ms", "detect ms"]
     print(f"{'agent':<22}" + "".join(f"{c:>16}" for c in cols))
     for agent in dict.fromkeys(r["agent"] for r in runs):
         rs = [r for r in runs if r["agent"] == agent]
@@ -154,6 +178,7 @@ def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: 
             _mean_std(reached("steps_to_95")) + f" ({len(reached('steps_to_95'))}/{len(rs)})",
             _mean_std([r["path_length_m"] for r in rs]),
             _mean_std([float(r["collisions"]) for r in rs]),
+            _mean_std([r[f"room_share_at_{ROOM_SHARE_STEP}"] for r in rs if r["room_share"] is not None]),
             _mean_std([r["decision_ms"] for r in rs]),
             _mean_std([r["detector_ms"] for r in rs]),
         ]
