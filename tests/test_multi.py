@@ -133,3 +133,33 @@ def test_hotel_starts_in_the_lobby_and_labels_regions() -> None:
     three = frontier_gym.parallel_env("hotel", robots=3)
     three.reset(seed=0)
     assert len(three.agents) == 3
+
+
+def test_on_arrival_keeps_targets_between_steps() -> None:
+    from frontier_gym.agents import FrontierTeam
+
+    def stability(reassign: str) -> float:
+        env = _make()
+        policy = FrontierTeam(env, choice="utility", n=1.0, reassign=reassign)
+        env.reset(seed=4)
+        goals = []
+        for _ in range(30):
+            actions = policy.act()  # decided on the clusters of this moment
+            clusters = env.sim.frontier_clusters()
+            goals.append([None if j is None else clusters[j]["goal"] for j in policy.last_assignment()])
+            env.step(actions)
+        # Steps at which a robot heads for (within a metre) the goal it headed for the step before.
+        kept = [
+            np.hypot(a[0] - b[0], a[1] - b[1]) < 1.0
+            for prev, cur in zip(goals, goals[1:])
+            for a, b in zip(prev, cur)
+            if a is not None and b is not None
+        ]
+        assert kept, reassign
+        return sum(kept) / len(kept)
+
+    on_arrival, every_step = stability("on_arrival"), stability("every_step")
+    assert on_arrival >= every_step, f"on_arrival {on_arrival:.2f} vs every_step {every_step:.2f}"
+    assert on_arrival > 0.6
+    with pytest.raises(ValueError, match="reassign"):
+        FrontierTeam(_make(), reassign="sometimes")

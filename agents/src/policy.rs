@@ -141,6 +141,11 @@ pub enum Choice {
 pub struct FrontierTeam {
     choice: Choice,
     rng: u64,
+    /// Re-assign only robots that reached their goal or lost their frontier (the classic
+    /// comparison); the default re-assigns every robot on every step.
+    pub on_arrival: bool,
+    /// Goal each robot is heading for (kept between steps with `on_arrival`).
+    goals: Vec<Option<[f64; 2]>>,
     /// The cluster (index into `Sim::clusters`) each robot was assigned at the last decision.
     pub last_assignment: Vec<Option<usize>>,
     /// Each robot's planned path at the last decision (block centres), for display.
@@ -154,7 +159,14 @@ impl FrontierTeam {
             Choice::Random(seed) => seed | 1,
             _ => 1,
         };
-        Self { choice, rng, last_assignment: Vec::new(), last_paths: Vec::new() }
+        Self {
+            choice,
+            rng,
+            on_arrival: false,
+            goals: Vec::new(),
+            last_assignment: Vec::new(),
+            last_paths: Vec::new(),
+        }
     }
 
     /// One action per robot, in the simulator's action mode.
@@ -204,15 +216,54 @@ impl FrontierTeam {
             poses.iter().map(|p| grid.block_of([p[0], p[1]]).map(|s| grid.costs_from(s))).collect();
         let robots: Vec<[f64; 2]> = poses.iter().map(|p| [p[0], p[1]]).collect();
         let targets: Vec<Target> = clusters.iter().map(Target::from_cluster).collect();
-        let mut path_cost = |i: usize, j: usize| -> Option<f64> {
+        let path_cost = |i: usize, j: usize| -> Option<f64> {
             let b = goal_blocks[j]?;
             costs[i].as_ref()?.cost_to(b)
         };
-        let assignment = match self.choice {
-            Choice::Utility(u) => assign(&robots, &targets, u, &mut path_cost),
-            Choice::Nearest => nearest(&robots, &targets, &mut path_cost),
-            Choice::Random(_) => random_choice(&mut self.rng, &robots, &targets, &mut path_cost),
+        // With `on_arrival`, a robot keeps the cluster whose goal is (within a metre) the one it
+        // was heading for, until it stands at it; only the others are assigned, among the
+        // clusters nobody keeps.
+        if sim.info().step == 0 || self.goals.len() != robots.len() {
+            self.goals = vec![None; robots.len()];
+        }
+        let kept: Vec<Option<usize>> = (0..robots.len())
+            .map(|i| {
+                if !self.on_arrival {
+                    return None;
+                }
+                let g = self.goals[i]?;
+                let j = clusters
+                    .iter()
+                    .enumerate()
+                    .map(|(j, c)| (j, (c.goal[0] - g[0]).hypot(c.goal[1] - g[1])))
+                    .filter(|&(_, d)| d < 1.0)
+                    .min_by(|a, b| a.1.total_cmp(&b.1))?
+                    .0;
+                let b = goal_blocks[j]?;
+                let arrived = grid.block_of(robots[i]).is_some_and(|s| s.1 * bx + s.0 == b);
+                (!arrived && path_cost(i, j).is_some()).then_some(j)
+            })
+            .collect();
+        let free_robots: Vec<usize> = (0..robots.len()).filter(|&i| kept[i].is_none()).collect();
+        let free_targets: Vec<usize> =
+            (0..targets.len()).filter(|j| !kept.contains(&Some(*j))).collect();
+        let sub_robots: Vec<[f64; 2]> = free_robots.iter().map(|&i| robots[i]).collect();
+        let sub_targets: Vec<Target> = free_targets.iter().map(|&j| targets[j]).collect();
+        let mut sub_cost = |i: usize, j: usize| path_cost(free_robots[i], free_targets[j]);
+        let sub = match self.choice {
+            Choice::Utility(u) => assign(&sub_robots, &sub_targets, u, &mut sub_cost),
+            Choice::Nearest => nearest(&sub_robots, &sub_targets, &mut sub_cost),
+            Choice::Random(_) => {
+                random_choice(&mut self.rng, &sub_robots, &sub_targets, &mut sub_cost)
+            }
         };
+        let mut assignment = kept;
+        for (k, &i) in free_robots.iter().enumerate() {
+            assignment[i] = sub[k].map(|j| free_targets[j]);
+        }
+        for (i, a) in assignment.iter().enumerate() {
+            self.goals[i] = a.map(|j| clusters[j].goal);
+        }
         self.last_paths.clear();
         let mut out = Vec::with_capacity(poses.len());
         for (i, pose) in poses.iter().enumerate() {

@@ -282,7 +282,9 @@ class TeamPolicy:
     planned paths. ``choice``: ``"utility"`` (Visser & Slamet's Algorithm 1 with ``A/d^n``),
     ``"exponential"`` (``A·e^(−λd)``), ``"nearest"`` (Yamauchi) or ``"random"`` (seeded)."""
 
-    def __new__(cls, choice: str = "utility", n: float = 1.0, lam: float = 0.5, seed: int = 0) -> TeamPolicy: ...
+    def __new__(
+        cls, choice: str = "utility", n: float = 1.0, lam: float = 0.5, seed: int = 0, reassign: str = "every_step"
+    ) -> TeamPolicy: ...
     def act(self, sim: Simulator) -> npt.NDArray[np.float64] | npt.NDArray[np.int64]:
         """One action per robot: float64 ``(robots, 2)`` for velocity, int64 ``(robots,)`` for
         discrete."""

@@ -44,13 +44,23 @@ class FrontierTeam:
     path distance, assign and prune, repeat. ``"exponential"`` uses ``A·e^(−λd)``
     (González-Baños & Latombe), ``"nearest"`` each robot's nearest frontier, ``"random"`` a
     seeded random reachable one. Each robot then follows its planned path for one step.
+    ``reassign="on_arrival"`` is the classic comparison: a robot keeps its frontier until it
+    reaches it or the frontier disappears.
     Works with :class:`ExploreEnv` (returns one action) and with the PettingZoo
     :class:`~frontier_gym.multi.ExploreParallelEnv` (returns a dict of actions).
     """
 
-    def __init__(self, env: Any, choice: str = "utility", n: float = 1.0, lam: float = 0.5, seed: int = 0) -> None:
+    def __init__(
+        self,
+        env: Any,
+        choice: str = "utility",
+        n: float = 1.0,
+        lam: float = 0.5,
+        seed: int = 0,
+        reassign: str = "every_step",
+    ) -> None:
         self._env = env.unwrapped if isinstance(env, gym.Env) else env
-        self._policy = TeamPolicy(choice, n, lam, seed)
+        self._policy = TeamPolicy(choice, n, lam, seed, reassign)
 
     def act(self, observation: Any = None) -> Any:
         actions = self._policy.act(self._env.sim)

@@ -46,8 +46,8 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
     params: dict[str, float] = {}
     for part in filter(None, rest.split(",")):
         key, _, value = part.partition("=")
-        if key not in ("n", "lam", "seed"):
-            raise ValueError(f"unknown parameter {key!r} of agent {name!r}; allowed: n, lam, seed")
+        if key not in ("n", "lam", "seed", "on_arrival"):
+            raise ValueError(f"unknown parameter {key!r} of agent {name!r}; allowed: n, lam, seed, on_arrival")
         params[key] = float(value)
     return name, params
 
@@ -70,7 +70,14 @@ def run_episode(scenario: str, robots: int, agent: str, seed: int, steps: int, *
             return model.predict(o, deterministic=True)[0]
     else:
         env = frontier_gym.parallel_env(scenario, robots=robots, episode=episode, **overrides)
-        policy = FrontierTeam(env, choice=name, n=params.get("n", 1.0), lam=params.get("lam", 0.5), seed=int(params.get("seed", seed)))
+        policy = FrontierTeam(
+            env,
+            choice=name,
+            n=params.get("n", 1.0),
+            lam=params.get("lam", 0.5),
+            seed=int(params.get("seed", seed)),
+            reassign="on_arrival" if params.get("on_arrival", 0.0) else "every_step",
+        )
         obs, infos = env.reset(seed=seed)
         info = infos["robot_0"]
 

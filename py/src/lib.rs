@@ -642,7 +642,8 @@ impl PyVecSim {
 
 /// Team baselines: every step, frontier clusters assigned to robots and followed along planned
 /// paths. `choice`: `"utility"` (Visser & Slamet's Algorithm 1 with `A/d^n`), `"exponential"`
-/// (`A·e^(−λd)`), `"nearest"` (Yamauchi) or `"random"` (seeded).
+/// (`A·e^(−λd)`), `"nearest"` (Yamauchi) or `"random"` (seeded); `reassign`: `"every_step"`
+/// (default) or `"on_arrival"` (a robot keeps its frontier until it reaches it or it vanishes).
 #[pyclass(module = "frontier_gym._core", name = "TeamPolicy")]
 pub struct PyTeamPolicy {
     inner: agents::FrontierTeam,
@@ -651,8 +652,8 @@ pub struct PyTeamPolicy {
 #[pymethods]
 impl PyTeamPolicy {
     #[new]
-    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = 0))]
-    fn new(choice: &str, n: f64, lam: f64, seed: u64) -> PyResult<Self> {
+    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = 0, reassign = "every_step"))]
+    fn new(choice: &str, n: f64, lam: f64, seed: u64, reassign: &str) -> PyResult<Self> {
         let finite = |name: &str, v: f64| {
             if v.is_finite() && v >= 0.0 {
                 Ok(v)
@@ -671,7 +672,17 @@ impl PyTeamPolicy {
                 )))
             }
         };
-        Ok(Self { inner: agents::FrontierTeam::new(choice) })
+        let mut inner = agents::FrontierTeam::new(choice);
+        inner.on_arrival = match reassign {
+            "every_step" => false,
+            "on_arrival" => true,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "reassign must be 'every_step' or 'on_arrival', got {other:?}"
+                )))
+            }
+        };
+        Ok(Self { inner })
     }
 
     /// One action per robot in `sim`'s action mode: float64 `(robots, 2)` for velocity, int64
