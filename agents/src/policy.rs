@@ -38,11 +38,7 @@ impl NearestFrontier {
     /// The action for `robot`, in the simulator's action mode. With no reachable frontier the
     /// robot turns in place, which scans around it and often reveals one.
     pub fn act(&mut self, sim: &Sim, robot: usize) -> Action {
-        let [v, w] = self.velocity(sim, robot);
-        match sim.config().action.mode {
-            ActionMode::Velocity => Action::Velocity([v, w]),
-            ActionMode::Discrete => Action::Discrete(to_discrete(v, w)),
-        }
+        to_action(sim.config().action.mode, self.velocity(sim, robot))
     }
 
     /// Normalized `(v, ω)` for `robot`.
@@ -52,14 +48,8 @@ impl NearestFrontier {
             self.reached.clear();
         }
         let pose = sim.poses()[robot];
-        let spec = *sim.belief().spec();
-        let radius = sim.config().robot.radius;
-        let grid = PlanningGrid::new(sim.belief().blocks(PLAN_BLOCKS), &spec, radius, MARGIN);
+        let (grid, reach) = planning(sim);
         let (bx, by) = grid.dims();
-        // Goals hug walls that inflation blocks: accept traversable blocks within a robot
-        // radius of the goal cell.
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let reach = ((radius + MARGIN) / grid.side()).ceil() as usize + 1;
         // Goal block → goal it serves (the first cluster in canonical order wins a block).
         let mut goals: HashMap<usize, [f64; 2]> = HashMap::new();
         for c in sim.clusters().as_slice() {
@@ -83,13 +73,9 @@ impl NearestFrontier {
         let path = start.and_then(|s| grid.shortest_path_to(s, |b| goals.contains_key(&b)));
         match (path, start) {
             (Some(path), Some(_)) if path.len() > 1 => {
-                let target = path
-                    .iter()
-                    .find(|p| (p[0] - pose[0]).hypot(p[1] - pose[1]) >= LOOKAHEAD)
-                    .copied()
-                    .unwrap_or(path[path.len() - 1]);
+                let command = follow(pose, &path);
                 self.last_path = path;
-                steer(pose, target)
+                command
             }
             (Some(path), Some(s)) => {
                 // Standing at a goal whose frontier is still there: do not come back.
@@ -104,6 +90,35 @@ impl NearestFrontier {
                 [0.0, 1.0]
             }
         }
+    }
+}
+
+/// The planning grid of `sim`'s belief for its robots, and how many blocks around a goal still
+/// count as reaching it (goals hug walls that inflation blocks).
+fn planning(sim: &Sim) -> (PlanningGrid, usize) {
+    let spec = *sim.belief().spec();
+    let radius = sim.config().robot.radius;
+    let grid = PlanningGrid::new(sim.belief().blocks(PLAN_BLOCKS), &spec, radius, MARGIN);
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let reach = ((radius + MARGIN) / grid.side()).ceil() as usize + 1;
+    (grid, reach)
+}
+
+/// Pure pursuit along `path` (start first): steer at the first point `LOOKAHEAD` away.
+fn follow(pose: [f64; 3], path: &[[f64; 2]]) -> [f64; 2] {
+    let target = path
+        .iter()
+        .find(|p| (p[0] - pose[0]).hypot(p[1] - pose[1]) >= LOOKAHEAD)
+        .copied()
+        .unwrap_or(path[path.len() - 1]);
+    steer(pose, target)
+}
+
+/// A normalized `(v, ω)` as an action of `mode`.
+fn to_action(mode: ActionMode, [v, w]: [f64; 2]) -> Action {
+    match mode {
+        ActionMode::Velocity => Action::Velocity([v, w]),
+        ActionMode::Discrete => Action::Discrete(to_discrete(v, w)),
     }
 }
 
@@ -172,23 +187,13 @@ impl FrontierTeam {
     /// One action per robot, in the simulator's action mode.
     pub fn act(&mut self, sim: &Sim) -> Vec<Action> {
         let mode = sim.config().action.mode;
-        self.velocities(sim)
-            .into_iter()
-            .map(|[v, w]| match mode {
-                ActionMode::Velocity => Action::Velocity([v, w]),
-                ActionMode::Discrete => Action::Discrete(to_discrete(v, w)),
-            })
-            .collect()
+        self.velocities(sim).into_iter().map(|vw| to_action(mode, vw)).collect()
     }
 
     /// Normalized `(v, ω)` per robot.
     pub fn velocities(&mut self, sim: &Sim) -> Vec<[f64; 2]> {
-        let spec = *sim.belief().spec();
-        let radius = sim.config().robot.radius;
-        let grid = PlanningGrid::new(sim.belief().blocks(PLAN_BLOCKS), &spec, radius, MARGIN);
+        let (grid, reach) = planning(sim);
         let (bx, by) = grid.dims();
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let reach = ((radius + MARGIN) / grid.side()).ceil() as usize + 1;
         let clusters = sim.clusters().as_slice();
         // The block each cluster's goal is reached at: the traversable block nearest the goal
         // within a robot radius of it (goals hug walls that inflation blocks).
@@ -272,12 +277,7 @@ impl FrontierTeam {
                 .and_then(|b| costs[i].as_ref()?.path_to(b))
                 .unwrap_or_default();
             let command = if path.len() > 1 {
-                let target = path
-                    .iter()
-                    .find(|p| (p[0] - pose[0]).hypot(p[1] - pose[1]) >= LOOKAHEAD)
-                    .copied()
-                    .unwrap_or(path[path.len() - 1]);
-                steer(*pose, target)
+                follow(*pose, &path)
             } else if let Some(j) = assignment[i] {
                 // At the goal block: face the frontier to look at it.
                 steer(*pose, clusters[j].centroid)

@@ -4,9 +4,7 @@
 //! paper mode's precision and recall.
 
 use env_core::config::{LidarConfig, MapConfig};
-use env_core::frontier::{
-    is_frontier_cell, DetectorInput, FfdDetector, FfdMode, FrontierDetector, FrontierSet,
-};
+use env_core::frontier::{DetectorInput, FfdDetector, FfdMode, FrontierDetector, FrontierSet};
 use env_core::map::{BeliefMap, SensorModel};
 use env_core::sensor::{Lidar, Scan};
 use env_core::world::GroundTruth;
@@ -16,16 +14,7 @@ use rand::SeedableRng;
 
 /// The reference: every cell tested against the definition.
 fn definition(map: &BeliefMap) -> Vec<u32> {
-    let spec = map.spec();
-    let mut v = Vec::new();
-    for iy in 0..spec.height() {
-        for ix in 0..spec.width() {
-            if is_frontier_cell(map, ix, iy) {
-                v.push(u32::try_from(spec.index(ix, iy)).unwrap());
-            }
-        }
-    }
-    v
+    env_core::frontier::reference_cells(map)
 }
 
 /// Precision and recall of `got` against `truth` (both sorted).

@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 
 use env_core::frontier::{
-    is_frontier_cell, DetectorInput, FrontierDetector, FrontierSet, WfdDetector, WfdIncDetector,
+    DetectorInput, FrontierDetector, FrontierSet, WfdDetector, WfdIncDetector,
 };
 use env_core::sim::Action;
 use env_core::{Config, Sim};
@@ -58,17 +58,7 @@ impl Actions {
 }
 
 fn naive(sim: &Sim) -> Vec<u32> {
-    let b = sim.belief();
-    let spec = *b.spec();
-    let mut out = Vec::new();
-    for iy in 0..spec.height() {
-        for ix in 0..spec.width() {
-            if is_frontier_cell(b, ix, iy) {
-                out.push(u32::try_from(spec.index(ix, iy)).unwrap());
-            }
-        }
-    }
-    out
+    env_core::frontier::reference_cells(sim.belief())
 }
 
 /// Cells in one sorted list and not the other: (missing from `got`, extra in `got`).

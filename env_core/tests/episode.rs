@@ -2,7 +2,7 @@
 //! every step, the frontier set equals the definition, episodes replay bit for bit, and robots
 //! stay out of walls.
 
-use env_core::frontier::{is_frontier_cell, FrontierClusters};
+use env_core::frontier::{reference_cells, FrontierClusters};
 use env_core::map::CellState;
 use env_core::sim::{Action, StepResult, GAIN_BLOCKS};
 use env_core::{Config, Sim};
@@ -51,14 +51,7 @@ fn bookkeeping_matches_recomputation_after_every_step() {
             explored = r.info.explored_fraction;
 
             let spec = *b.spec();
-            let mut reference = Vec::new();
-            for iy in 0..spec.height() {
-                for ix in 0..spec.width() {
-                    if is_frontier_cell(b, ix, iy) {
-                        reference.push(u32::try_from(spec.index(ix, iy)).unwrap());
-                    }
-                }
-            }
+            let reference = reference_cells(b);
             assert_eq!(sim.frontier().sorted(), reference, "{name}: frontier set at step {t}");
 
             // The incrementally maintained clusters equal a rebuild from scratch.

@@ -279,16 +279,8 @@ impl PySim {
     /// `frontier_cells` (O(map); the oracle for tests).
     fn reference_frontier_cells<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
         let b = self.inner.belief();
-        let spec = b.spec();
-        #[allow(clippy::cast_possible_truncation)]
-        let cells: Vec<u32> = (0..spec.len())
-            .filter(|&i| {
-                let (x, y) = spec.cell(i);
-                env_core::frontier::is_frontier_cell(b, x, y)
-            })
-            .map(|i| i as u32)
-            .collect();
-        grid(py, cells.len(), 2, cells_xy(spec, &cells))
+        let cells = env_core::frontier::reference_cells(b);
+        grid(py, cells.len(), 2, cells_xy(b.spec(), &cells))
     }
 
     /// The effective configuration as TOML text.

@@ -62,6 +62,20 @@ pub fn make_detector(kind: DetectorKind) -> Box<dyn FrontierDetector> {
     }
 }
 
+/// Every frontier cell of `map` by the definition, ascending by flat index: the whole-map scan
+/// (O(map)) that tests, the bindings' oracle and the benchmarks compare the backends with.
+pub fn reference_cells(map: &BeliefMap) -> Vec<u32> {
+    let spec = map.spec();
+    (0..spec.len())
+        .filter(|&i| {
+            let (ix, iy) = spec.cell(i);
+            is_frontier_cell(map, ix, iy)
+        })
+        // Grids hold at most MAX_CELLS = 2²⁶ cells.
+        .map(|i| u32::try_from(i).unwrap_or(u32::MAX))
+        .collect()
+}
+
 /// The definition: `(ix, iy)` is unknown and has a free 8-neighbour.
 #[inline]
 pub fn is_frontier_cell(map: &BeliefMap, ix: usize, iy: usize) -> bool {
