@@ -16,7 +16,7 @@ import frontier_gym
 
 # Single-robot scenarios (the Gymnasium Env's); multi-robot ones are tested in test_multi.py.
 SCENARIOS: list[str] = [s for s in frontier_gym.builtin_scenarios() if frontier_gym._core.scenario_robots(s) == 1]
-ACTION_MODES: list[str] = ["velocity", "discrete"]
+ACTION_MODES: list[str] = ["velocity", "discrete", "frontier", "waypoint"]
 
 # Small worlds of each shipped scenario for tests that need many steps (all valid overrides:
 # world.width/height in [2, 2000] m; fewer obstacles so a random spawn still has clearance).

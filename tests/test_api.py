@@ -59,7 +59,7 @@ def test_info_timings_are_opt_in() -> None:
     assert "timings" not in info
     env = frontier_gym.make("office", info_timings=True)
     _, info = env.reset(seed=0)
-    assert set(info["timings"]) == {"physics", "lidar", "reward", "frontier", "clusters", "total"}
+    assert set(info["timings"]) == {"navigation", "physics", "lidar", "reward", "frontier", "clusters", "total"}
     _, _, _, _, info = env.step(np.zeros(2, dtype=np.float32))
     t = info["timings"]
     assert t["total"] > 0.0
@@ -251,7 +251,7 @@ def test_sb3_multi_input_policy_trains(mode: str) -> None:
     model.learn(total_timesteps=64)
     obs, _ = env.reset(seed=0)
     action, _ = model.predict(obs, deterministic=True)
-    assert env.action_space.contains(action if mode == "velocity" else int(action))
+    assert env.action_space.contains(int(action) if mode in ("discrete", "frontier") else action)
 
 
 def test_the_detector_list_matches_what_configs_accept() -> None:

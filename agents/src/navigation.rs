@@ -1,83 +1,159 @@
-//! Planning on a coarse grid of blocks and following the path.
+//! Planning on a coarse grid of blocks kept in step with the belief map, and following the path.
+//!
+//! - [`PlanningGrid`]: per block of the belief's planning block counts, whether a robot may
+//!   drive through and at what extra cost (near walls). Built once per episode, then updated
+//!   from each step's changed cells: O(changed cells), plus the inflation window of a block
+//!   whose wall status flipped.
+//! - [`SyncedGrid`]: a planning grid that follows one simulator's episode, rebuilding only on
+//!   a new episode or a skipped step.
+//! - [`Search`]: reusable scratch for A* (one goal, octile heuristic) and Dijkstra (all
+//!   blocks, or the nearest of many goals); reuse means no per-search work over the whole grid.
+//! - [`GridNavigator`]: the navigator of the `frontier` and `waypoint` action modes (an
+//!   [`env_core::sim::Navigator`]): plan, then pure pursuit along the path for one step.
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use env_core::map::{BlockCounts, CellState};
-use env_core::GridSpec;
+use env_core::map::{BlockCounts, CellState, ChangedCell};
+use env_core::sim::{Goal, PLAN_BLOCKS};
+use env_core::{GridSpec, Sim};
+
+/// Extra cost of a block within the robot radius of a wall (a straight step costs 10).
+pub const HARD_PENALTY: u32 = 200;
+/// Extra cost of a block within radius + margin of a wall.
+pub const SOFT_PENALTY: u32 = 20;
+/// Clearance kept from walls beyond the robot radius where possible, metres.
+pub const MARGIN: f64 = 0.1;
+/// How far ahead on the path the follower steers, metres.
+pub const LOOKAHEAD: f64 = 0.35;
 
 /// Costs of driving through the belief map's blocks.
 ///
 /// A block is *passable* when it holds at least one free cell and no occupied or uncertain cell.
 /// Passable blocks closer to a wall than the robot radius cost [`HARD_PENALTY`] extra, those
-/// closer than radius + margin [`SOFT_PENALTY`]: paths keep their distance where they can, and a
-/// robot that ended up near a wall can still plan its way out. Unknown cells inside an
-/// otherwise free block are allowed: frontier goals sit right next to unknown space.
+/// closer than radius + margin [`SOFT_PENALTY`] (off the grid counts as wall): paths keep
+/// their distance where they can, and a robot that ended up near a wall can still plan its way
+/// out. Unknown cells inside an otherwise free block are allowed: frontier goals sit right next
+/// to unknown space.
 #[derive(Debug, Clone)]
 pub struct PlanningGrid {
     bx: usize,
     by: usize,
     side: f64,
     origin: [f64; 2],
+    /// Cells per block side and cells per map row: a changed cell's block.
+    block_cells: usize,
+    map_width: usize,
+    /// Inflation radii in blocks: robot radius, and radius + margin.
+    hard_r: usize,
+    soft_r: usize,
+    /// Whether a block holds an occupied cell.
+    wall: Vec<bool>,
+    /// Wall blocks within `hard_r` / `soft_r` (Chebyshev) of each block.
+    near_hard: Vec<u32>,
+    near_soft: Vec<u32>,
     /// Extra cost per block entered, or `None` if impassable.
     penalty: Vec<Option<u32>>,
 }
 
-/// Extra cost of a block within the robot radius of a wall (a straight step costs 10).
-pub const HARD_PENALTY: u32 = 200;
-/// Extra cost of a block within radius + margin of a wall.
-pub const SOFT_PENALTY: u32 = 20;
-
-/// Dilate `mask` by `r` blocks (square), with two separable passes; off the grid is set.
-fn dilate(mask: &[bool], bx: usize, by: usize, r: usize) -> Vec<bool> {
-    let mut rows = vec![false; bx * by];
-    for y in 0..by {
-        for x in 0..bx {
-            let (lo, hi) = (x.saturating_sub(r), x + r);
-            rows[y * bx + x] = x < r || hi >= bx || (lo..=hi).any(|k| mask[y * bx + k]);
-        }
-    }
-    let mut out = vec![false; bx * by];
-    for y in 0..by {
-        for x in 0..bx {
-            let (lo, hi) = (y.saturating_sub(r), y + r);
-            out[y * bx + x] = y < r || hi >= by || (lo..=hi).any(|k| rows[k * bx + x]);
-        }
-    }
-    out
-}
-
 impl PlanningGrid {
     /// Build from `blocks` (counts over `spec`) for a robot of `radius` metres keeping `margin`
-    /// metres more where it can. O(blocks × inflation).
+    /// metres more where it can. O(blocks + wall blocks × inflation window).
     pub fn new(blocks: &BlockCounts, spec: &GridSpec, radius: f64, margin: f64) -> Self {
         let (bx, by) = (blocks.blocks_x(), blocks.blocks_y());
         #[allow(clippy::cast_precision_loss)]
         let side = blocks.block_cells() as f64 * spec.resolution();
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
         let blocks_for = |d: f64| ((d / side).ceil() as usize).max(1);
+        let n = bx * by;
+        let mut grid = Self {
+            bx,
+            by,
+            side,
+            origin: spec.origin(),
+            block_cells: blocks.block_cells(),
+            map_width: spec.width(),
+            hard_r: blocks_for(radius),
+            soft_r: blocks_for(radius + margin),
+            wall: vec![false; n],
+            near_hard: vec![0; n],
+            near_soft: vec![0; n],
+            penalty: vec![None; n],
+        };
         let counts = blocks.as_slice();
-        let wall: Vec<bool> = counts.iter().map(|c| c[CellState::Occupied as usize] > 0).collect();
-        let hard = dilate(&wall, bx, by, blocks_for(radius));
-        let soft = dilate(&wall, bx, by, blocks_for(radius + margin));
-        let penalty = (0..bx * by)
-            .map(|i| {
-                let c = &counts[i];
-                let passable = c[CellState::Free as usize] > 0
-                    && c[CellState::Occupied as usize] == 0
-                    && c[CellState::Uncertain as usize] == 0;
-                passable.then(|| {
-                    if hard[i] {
-                        HARD_PENALTY
-                    } else if soft[i] {
-                        SOFT_PENALTY
-                    } else {
-                        0
+        for (b, c) in counts.iter().enumerate() {
+            if c[CellState::Occupied as usize] > 0 {
+                grid.wall[b] = true;
+                grid.spread(b, true);
+            }
+        }
+        for (b, c) in counts.iter().enumerate() {
+            grid.penalty[b] = grid.penalty_of(c, b);
+        }
+        grid
+    }
+
+    /// Bring the grid up to date after the cells in `changed` changed (the belief's
+    /// changed-cell list of one step), reading the new counts from `blocks`.
+    pub fn update(&mut self, blocks: &BlockCounts, changed: &[ChangedCell]) {
+        let counts = blocks.as_slice();
+        for c in changed {
+            let i = c.index as usize;
+            let (ix, iy) = (i % self.map_width, i / self.map_width);
+            let b = (iy / self.block_cells) * self.bx + ix / self.block_cells;
+            let wall = counts[b][CellState::Occupied as usize] > 0;
+            if wall == self.wall[b] {
+                self.penalty[b] = self.penalty_of(&counts[b], b);
+            } else {
+                // The wall's inflation window changes: re-derive every penalty in it.
+                self.wall[b] = wall;
+                self.spread(b, wall);
+                let (x, y) = (b % self.bx, b / self.bx);
+                let r = self.soft_r;
+                for wy in y.saturating_sub(r)..=(y + r).min(self.by - 1) {
+                    for wx in x.saturating_sub(r)..=(x + r).min(self.bx - 1) {
+                        let w = wy * self.bx + wx;
+                        self.penalty[w] = self.penalty_of(&counts[w], w);
                     }
-                })
-            })
-            .collect();
-        Self { bx, by, side, origin: spec.origin(), penalty }
+                }
+            }
+        }
+    }
+
+    /// Add (or remove) wall block `b` to the neighbourhood counts around it.
+    fn spread(&mut self, b: usize, add: bool) {
+        let (x, y) = (b % self.bx, b / self.bx);
+        let r = self.soft_r;
+        for wy in y.saturating_sub(r)..=(y + r).min(self.by - 1) {
+            for wx in x.saturating_sub(r)..=(x + r).min(self.bx - 1) {
+                let w = wy * self.bx + wx;
+                let hard = wx.abs_diff(x) <= self.hard_r && wy.abs_diff(y) <= self.hard_r;
+                if add {
+                    self.near_soft[w] += 1;
+                    self.near_hard[w] += u32::from(hard);
+                } else {
+                    self.near_soft[w] -= 1;
+                    self.near_hard[w] -= u32::from(hard);
+                }
+            }
+        }
+    }
+
+    fn penalty_of(&self, c: &[u32; 5], b: usize) -> Option<u32> {
+        let passable = c[CellState::Free as usize] > 0
+            && c[CellState::Occupied as usize] == 0
+            && c[CellState::Uncertain as usize] == 0;
+        let (x, y) = (b % self.bx, b / self.bx);
+        let border = |r: usize| x < r || x + r >= self.bx || y < r || y + r >= self.by;
+        passable.then(|| {
+            if self.near_hard[b] > 0 || border(self.hard_r) {
+                HARD_PENALTY
+            } else if self.near_soft[b] > 0 || border(self.soft_r) {
+                SOFT_PENALTY
+            } else {
+                0
+            }
+        })
     }
 
     /// Block containing a world point (`None` off the grid).
@@ -90,6 +166,18 @@ impl PlanningGrid {
         inside.then_some((fx as usize, fy as usize))
     }
 
+    /// The block nearest a world point, clamped onto the grid.
+    pub fn clamped_block_of(&self, p: [f64; 2]) -> (usize, usize) {
+        #[allow(clippy::cast_precision_loss)]
+        let clamp =
+            |v: f64, o: f64, n: usize| ((v - o) / self.side).floor().clamp(0.0, n as f64 - 1.0);
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // clamped ≥ 0
+        (
+            clamp(p[0], self.origin[0], self.bx) as usize,
+            clamp(p[1], self.origin[1], self.by) as usize,
+        )
+    }
+
     /// Centre of a block in metres.
     pub fn center(&self, b: (usize, usize)) -> [f64; 2] {
         #[allow(clippy::cast_precision_loss)]
@@ -97,6 +185,11 @@ impl PlanningGrid {
             self.origin[0] + (b.0 as f64 + 0.5) * self.side,
             self.origin[1] + (b.1 as f64 + 0.5) * self.side,
         ]
+    }
+
+    /// Centre of the block with flat index `b`.
+    pub fn center_of(&self, b: usize) -> [f64; 2] {
+        self.center((b % self.bx, b / self.bx))
     }
 
     /// Whether a block can be driven through without coming closer to a wall than the
@@ -107,6 +200,61 @@ impl PlanningGrid {
             && self.penalty[b.1 * self.bx + b.0].is_some_and(|p| p < HARD_PENALTY)
     }
 
+    /// The traversable block nearest to `p` within `reach` blocks of `p`'s block (flat index),
+    /// ties to the first in row order: where a goal that hugs a wall is reached.
+    pub fn reachable_block_near(&self, p: [f64; 2], reach: usize) -> Option<usize> {
+        let (gx, gy) = self.block_of(p)?;
+        let mut best: Option<(f64, usize)> = None;
+        for y in gy.saturating_sub(reach)..=(gy + reach).min(self.by - 1) {
+            for x in gx.saturating_sub(reach)..=(gx + reach).min(self.bx - 1) {
+                if self.is_traversable((x, y)) {
+                    let c = self.center((x, y));
+                    let d = (c[0] - p[0]).hypot(c[1] - p[1]);
+                    if best.is_none_or(|(bd, _)| d < bd) {
+                        best = Some((d, y * self.bx + x));
+                    }
+                }
+            }
+        }
+        best.map(|(_, b)| b)
+    }
+
+    /// Blocks around a goal that still count as reaching it, for a robot of `radius` metres.
+    pub fn reach_for(&self, radius: f64) -> usize {
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let r = ((radius + MARGIN) / self.side).ceil() as usize + 1;
+        r
+    }
+
+    /// Neighbours of block `u` reachable in one move and the move's cost (straight 10,
+    /// diagonal 14, plus the entered block's penalty); no corner cutting between two
+    /// impassable blocks.
+    fn moves(&self, u: usize) -> impl Iterator<Item = (usize, u32)> + '_ {
+        let (ux, uy) = (u % self.bx, u / self.bx);
+        env_core::geometry::NEIGHBORS8.into_iter().filter_map(move |(dx, dy)| {
+            let vx = ux.checked_add_signed(dx).filter(|&v| v < self.bx)?;
+            let vy = uy.checked_add_signed(dy).filter(|&v| v < self.by)?;
+            let extra = self.penalty[vy * self.bx + vx]?;
+            let diagonal = dx != 0 && dy != 0;
+            if diagonal
+                && self.penalty[uy * self.bx + vx].is_none()
+                && self.penalty[vy * self.bx + ux].is_none()
+            {
+                return None;
+            }
+            Some((vy * self.bx + vx, extra + if diagonal { 14 } else { 10 }))
+        })
+    }
+
+    /// Octile distance between two blocks in cost units (admissible: every move costs at least
+    /// its length).
+    fn octile(&self, a: usize, b: usize) -> u32 {
+        let dx = (a % self.bx).abs_diff(b % self.bx);
+        let dy = (a / self.bx).abs_diff(b / self.bx);
+        let (lo, hi) = (dx.min(dy), dx.max(dy));
+        u32::try_from(10 * hi + 4 * lo).unwrap_or(u32::MAX)
+    }
+
     /// Cheapest 8-connected path (block centres, start first) from `start` to the nearest block
     /// with `is_goal`, through passable blocks; the start block itself is always allowed.
     /// Ties between equally near goals go to the one settled first (deterministic).
@@ -115,17 +263,27 @@ impl PlanningGrid {
         start: (usize, usize),
         is_goal: impl Fn(usize) -> bool,
     ) -> Option<Vec<[f64; 2]>> {
-        let costs = self.search(start, Some(&is_goal));
+        let costs = self.dijkstra(start, Some(&is_goal));
         costs.path_to(costs.goal?)
     }
 
     /// Costs from `start` to every block (one full Dijkstra): what a planner that compares
-    /// many goals for one robot needs (the assignment of `crate::assignment`).
+    /// many goals for one robot needs.
     pub fn costs_from(&self, start: (usize, usize)) -> CostMap<'_> {
-        self.search(start, None)
+        self.dijkstra(start, None)
     }
 
-    fn search(
+    /// Dijkstra from `start` until the first block with `is_goal` is settled (its
+    /// [`CostMap::goal`]); ties between equally near goals go to the one settled first.
+    pub fn costs_until(
+        &self,
+        start: (usize, usize),
+        is_goal: impl Fn(usize) -> bool,
+    ) -> CostMap<'_> {
+        self.dijkstra(start, Some(&is_goal))
+    }
+
+    fn dijkstra(
         &self,
         start: (usize, usize),
         is_goal: Option<&dyn Fn(usize) -> bool>,
@@ -147,26 +305,8 @@ impl PlanningGrid {
                 goal = Some(u);
                 break;
             }
-            let (ux, uy) = (u % self.bx, u / self.bx);
-            for (dx, dy) in env_core::geometry::NEIGHBORS8 {
-                let (Some(vx), Some(vy)) = (ux.checked_add_signed(dx), uy.checked_add_signed(dy))
-                else {
-                    continue;
-                };
-                if vx >= self.bx || vy >= self.by {
-                    continue;
-                }
-                let Some(extra) = self.penalty[vy * self.bx + vx] else { continue };
-                // No corner cutting between two impassable blocks.
-                if dx != 0 && dy != 0 {
-                    let a = self.penalty[uy * self.bx + vx].is_some();
-                    let b = self.penalty[vy * self.bx + ux].is_some();
-                    if !(a || b) {
-                        continue;
-                    }
-                }
-                let v = vy * self.bx + vx;
-                let nd = d + extra + if dx != 0 && dy != 0 { 14 } else { 10 };
+            for (v, step) in self.moves(u) {
+                let nd = d + step;
                 if nd < dist[v] {
                     dist[v] = nd;
                     #[allow(clippy::cast_possible_truncation)] // blocks < MAX_CELLS
@@ -180,6 +320,72 @@ impl PlanningGrid {
         CostMap { grid: self, start: s, dist, prev, goal }
     }
 
+    /// A* from `start` to `goal` (flat indices) with the octile heuristic.
+    ///
+    /// Returns the route to `goal` if it is reachable. Otherwise, with `best_effort`, the route
+    /// to the settled block nearest to `goal` by the heuristic (ties to the cheaper one);
+    /// without it, `None`. `window` (inclusive block bounds `[x0, y0, x1, y1]`) limits the
+    /// search, so an unreachable goal costs at most the window.
+    pub fn astar(
+        &self,
+        search: &mut Search,
+        start: usize,
+        goal: usize,
+        window: Option<[usize; 4]>,
+        best_effort: bool,
+    ) -> Option<Route> {
+        search.begin(self.bx * self.by);
+        let inside = |b: usize| {
+            window.is_none_or(|[x0, y0, x1, y1]| {
+                let (x, y) = (b % self.bx, b / self.bx);
+                (x0..=x1).contains(&x) && (y0..=y1).contains(&y)
+            })
+        };
+        search.set(start, 0, u32::MAX);
+        search.heap.push(Reverse((self.octile(start, goal), start)));
+        let mut best = (self.octile(start, goal), 0, start);
+        let mut found = false;
+        while let Some(Reverse((f, u))) = search.heap.pop() {
+            let g = search.dist(u);
+            if f > g.saturating_add(self.octile(u, goal)) {
+                continue; // a stale entry
+            }
+            if u == goal {
+                found = true;
+                best = (0, g, u);
+                break;
+            }
+            let h = self.octile(u, goal);
+            if (h, g) < (best.0, best.1) {
+                best = (h, g, u);
+            }
+            for (v, step) in self.moves(u) {
+                let nd = g + step;
+                if nd < search.dist(v) && inside(v) {
+                    #[allow(clippy::cast_possible_truncation)] // blocks < MAX_CELLS
+                    search.set(v, nd, u as u32);
+                    search.heap.push(Reverse((nd.saturating_add(self.octile(v, goal)), v)));
+                }
+            }
+        }
+        if !found && !best_effort {
+            return None;
+        }
+        let end = best.2;
+        let mut blocks = vec![end];
+        let mut at = end;
+        while at != start {
+            at = search.prev(at) as usize;
+            blocks.push(at);
+        }
+        blocks.reverse();
+        Some(Route {
+            points: blocks.iter().map(|&b| self.center_of(b)).collect(),
+            cost: f64::from(search.dist(end)) / 10.0 * self.side,
+            reached: found,
+        })
+    }
+
     /// Block side in metres.
     pub fn side(&self) -> f64 {
         self.side
@@ -188,6 +394,61 @@ impl PlanningGrid {
     /// Blocks along x and y.
     pub fn dims(&self) -> (usize, usize) {
         (self.bx, self.by)
+    }
+
+    /// The penalty of every block (`None`: impassable), row-major: for tests and display.
+    pub fn penalties(&self) -> &[Option<u32>] {
+        &self.penalty
+    }
+}
+
+/// A planned route.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Route {
+    /// Block centres from the start block to the end block, metres.
+    pub points: Vec<[f64; 2]>,
+    /// Planned cost in metres, penalties included.
+    pub cost: f64,
+    /// Whether the route ends at the goal (rather than as near to it as the search got).
+    pub reached: bool,
+}
+
+/// Reusable scratch of [`PlanningGrid::astar`]: distances are valid only where stamped with
+/// the current search, so starting a search costs nothing per block.
+#[derive(Debug, Clone, Default)]
+pub struct Search {
+    stamp: Vec<u32>,
+    current: u32,
+    dist: Vec<u32>,
+    prev: Vec<u32>,
+    heap: BinaryHeap<Reverse<(u32, usize)>>,
+}
+
+impl Search {
+    fn begin(&mut self, n: usize) {
+        if self.stamp.len() != n || self.current == u32::MAX {
+            self.stamp = vec![0; n];
+            self.dist = vec![u32::MAX; n];
+            self.prev = vec![u32::MAX; n];
+            self.current = 0;
+        }
+        self.current += 1;
+        self.heap.clear();
+    }
+    fn dist(&self, b: usize) -> u32 {
+        if self.stamp[b] == self.current {
+            self.dist[b]
+        } else {
+            u32::MAX
+        }
+    }
+    fn prev(&self, b: usize) -> u32 {
+        self.prev[b]
+    }
+    fn set(&mut self, b: usize, d: u32, p: u32) {
+        self.stamp[b] = self.current;
+        self.dist[b] = d;
+        self.prev[b] = p;
     }
 }
 
@@ -213,15 +474,48 @@ impl CostMap<'_> {
     /// Block centres from the start to `b`, start first.
     pub fn path_to(&self, b: usize) -> Option<Vec<[f64; 2]>> {
         self.cost_to(b)?;
-        let bx = self.grid.bx;
         let mut at = b;
-        let mut path = vec![self.grid.center((at % bx, at / bx))];
+        let mut path = vec![self.grid.center_of(at)];
         while at != self.start {
             at = self.prev[at] as usize;
-            path.push(self.grid.center((at % bx, at / bx)));
+            path.push(self.grid.center_of(at));
         }
         path.reverse();
         Some(path)
+    }
+}
+
+/// A planning grid that follows a simulator's episodes: rebuilt at the first call of an
+/// episode (or after a step it did not see), otherwise updated from the step's changed cells.
+#[derive(Debug, Clone, Default)]
+pub struct SyncedGrid {
+    grid: Option<PlanningGrid>,
+    /// `(episode serial, step)` the grid reflects.
+    at: (u64, u32),
+    /// Full rebuilds so far (the rest were incremental updates).
+    pub rebuilds: u64,
+}
+
+impl SyncedGrid {
+    /// The planning grid of `sim`'s current belief, for robots of `sim`'s radius.
+    pub fn get(&mut self, sim: &Sim) -> &PlanningGrid {
+        let now = (sim.episode_serial(), sim.info().step);
+        let blocks = sim.belief().blocks(PLAN_BLOCKS);
+        let same_episode = self.at.0 == now.0;
+        let grid = match self.grid.take() {
+            Some(g) if same_episode && self.at.1 == now.1 => g,
+            Some(mut g) if same_episode && self.at.1 + 1 == now.1 => {
+                g.update(blocks, sim.belief().changed());
+                g
+            }
+            _ => {
+                self.rebuilds += 1;
+                let spec = *sim.belief().spec();
+                PlanningGrid::new(blocks, &spec, sim.config().robot.radius, MARGIN)
+            }
+        };
+        self.at = now;
+        self.grid.insert(grid)
     }
 }
 
@@ -233,6 +527,17 @@ pub fn steer(pose: [f64; 3], target: [f64; 2]) -> [f64; 2] {
     [v, w]
 }
 
+/// Pure pursuit along `path` (start first): steer at the first point [`LOOKAHEAD`] away.
+pub fn follow(pose: [f64; 3], path: &[[f64; 2]]) -> [f64; 2] {
+    let Some(&last) = path.last() else { return [0.0, 0.0] };
+    let target = path
+        .iter()
+        .find(|p| (p[0] - pose[0]).hypot(p[1] - pose[1]) >= LOOKAHEAD)
+        .copied()
+        .unwrap_or(last);
+    steer(pose, target)
+}
+
 /// An angle wrapped to (-π, π].
 pub fn wrap_angle(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
@@ -242,6 +547,87 @@ pub fn wrap_angle(a: f64) -> f64 {
     } else {
         r
     }
+}
+
+/// The navigator of the goal-directed action modes: A* on the [`SyncedGrid`] to the goal,
+/// then one step of pure pursuit along the path.
+///
+/// - Frontier goal: to the traversable block nearest the cluster's goal (goals hug walls that
+///   inflation blocks); if it cannot be reached, as near as the search gets. At the goal it
+///   turns to face the cluster's centroid.
+/// - Point goal: to the point's block, or the reachable block nearest to it within a window
+///   of the lidar range around the robot and the point; at it, the robot stops.
+/// - No goal: turn in place.
+#[derive(Debug, Clone, Default)]
+pub struct GridNavigator {
+    grid: SyncedGrid,
+    search: Search,
+    /// Each robot's path at its last call (block centres), for display.
+    pub last_paths: Vec<Vec<[f64; 2]>>,
+}
+
+impl GridNavigator {
+    /// A navigator with no state yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Full planning-grid rebuilds so far (one per episode when called every step).
+    pub fn rebuilds(&self) -> u64 {
+        self.grid.rebuilds
+    }
+}
+
+impl env_core::sim::Navigator for GridNavigator {
+    fn drive(&mut self, sim: &Sim, robot: usize, goal: Goal) -> [f64; 2] {
+        let pose = sim.poses()[robot];
+        let range = sim.config().lidar.max_range;
+        let radius = sim.config().robot.radius;
+        if self.last_paths.len() != sim.poses().len() {
+            self.last_paths = vec![Vec::new(); sim.poses().len()];
+        }
+        let grid = self.grid.get(sim);
+        let Some(start) = grid.block_of([pose[0], pose[1]]) else {
+            self.last_paths[robot].clear();
+            return [0.0, 1.0];
+        };
+        let (bx, _) = grid.dims();
+        let s = start.1 * bx + start.0;
+        let (target, window, arrive) = match goal {
+            Goal::None => {
+                self.last_paths[robot].clear();
+                return [0.0, 1.0];
+            }
+            Goal::Frontier { goal, centroid, .. } => {
+                let b = grid
+                    .reachable_block_near(goal, grid.reach_for(radius))
+                    .unwrap_or_else(|| flat(grid, grid.clamped_block_of(goal)));
+                (b, None, steer(pose, centroid))
+            }
+            Goal::Point(p) => {
+                let g = grid.clamped_block_of(p);
+                #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+                let pad = (range / grid.side()).ceil() as usize;
+                let (w, h) = grid.dims();
+                let window = [
+                    start.0.min(g.0).saturating_sub(pad),
+                    start.1.min(g.1).saturating_sub(pad),
+                    (start.0.max(g.0) + pad).min(w - 1),
+                    (start.1.max(g.1) + pad).min(h - 1),
+                ];
+                (flat(grid, g), Some(window), [0.0, 0.0])
+            }
+        };
+        let route = grid.astar(&mut self.search, s, target, window, true);
+        let path = route.map(|r| r.points).unwrap_or_default();
+        let command = if path.len() > 1 { follow(pose, &path) } else { arrive };
+        self.last_paths[robot] = path;
+        command
+    }
+}
+
+fn flat(grid: &PlanningGrid, b: (usize, usize)) -> usize {
+    b.1 * grid.dims().0 + b.0
 }
 
 #[cfg(test)]

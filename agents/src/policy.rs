@@ -3,11 +3,11 @@
 use std::collections::HashMap;
 
 use env_core::config::ActionMode;
-use env_core::sim::{Action, PLAN_BLOCKS};
+use env_core::sim::Action;
 use env_core::Sim;
 
 use crate::assignment::{assign, nearest, random_choice, Target, Utility};
-use crate::navigation::{steer, PlanningGrid};
+use crate::navigation::{follow, steer, CostMap, PlanningGrid, Route, Search, SyncedGrid};
 
 /// Yamauchi's nearest frontier: drive along the shortest planned path to the nearest
 /// frontier cluster goal, re-planned every step from the current belief map.
@@ -20,14 +20,11 @@ pub struct NearestFrontier {
     pub last_path: Vec<[f64; 2]>,
     /// Goals reached while their frontier stayed: skipped for the rest of the episode.
     reached: Vec<[f64; 2]>,
+    grid: SyncedGrid,
 }
 
-/// How far ahead on the path the follower steers, metres.
-const LOOKAHEAD: f64 = 0.35;
 /// Goals this close to a reached goal are skipped, metres.
 const REACHED_RADIUS: f64 = 0.5;
-/// Clearance kept from walls beyond the robot radius, metres.
-const MARGIN: f64 = 0.1;
 
 impl NearestFrontier {
     /// A new policy.
@@ -38,21 +35,28 @@ impl NearestFrontier {
     /// The action for `robot`, in the simulator's action mode. With no reachable frontier the
     /// robot turns in place, which scans around it and often reveals one.
     pub fn act(&mut self, sim: &Sim, robot: usize) -> Action {
-        to_action(sim.config().action.mode, self.velocity(sim, robot))
+        let (command, cluster) = self.decide(sim, robot);
+        to_action(sim, robot, command, cluster, &self.last_path)
     }
 
     /// Normalized `(v, ω)` for `robot`.
     pub fn velocity(&mut self, sim: &Sim, robot: usize) -> [f64; 2] {
+        self.decide(sim, robot).0
+    }
+
+    /// The command and the cluster it heads for.
+    fn decide(&mut self, sim: &Sim, robot: usize) -> ([f64; 2], Option<usize>) {
         if sim.info().step == 0 {
             // The first decision of an episode.
             self.reached.clear();
         }
         let pose = sim.poses()[robot];
-        let (grid, reach) = planning(sim);
+        let grid = self.grid.get(sim);
+        let reach = grid.reach_for(sim.config().robot.radius);
         let (bx, by) = grid.dims();
-        // Goal block → goal it serves (the first cluster in canonical order wins a block).
-        let mut goals: HashMap<usize, [f64; 2]> = HashMap::new();
-        for c in sim.clusters().as_slice() {
+        // Goal block → cluster it serves (the first cluster in canonical order wins a block).
+        let mut goals: HashMap<usize, usize> = HashMap::new();
+        for (j, c) in sim.clusters().as_slice().iter().enumerate() {
             let skipped = self
                 .reached
                 .iter()
@@ -64,61 +68,151 @@ impl NearestFrontier {
             for y in gy.saturating_sub(reach)..=(gy + reach).min(by - 1) {
                 for x in gx.saturating_sub(reach)..=(gx + reach).min(bx - 1) {
                     if grid.is_traversable((x, y)) {
-                        goals.entry(y * bx + x).or_insert(c.goal);
+                        goals.entry(y * bx + x).or_insert(j);
                     }
                 }
             }
         }
         let start = grid.block_of([pose[0], pose[1]]);
-        let path = start.and_then(|s| grid.shortest_path_to(s, |b| goals.contains_key(&b)));
-        match (path, start) {
-            (Some(path), Some(_)) if path.len() > 1 => {
-                let command = follow(pose, &path);
-                self.last_path = path;
-                command
+        let costs = start.map(|s| grid.costs_until(s, |b| goals.contains_key(&b)));
+        let reached = costs.as_ref().and_then(|c| Some((c.goal?, c.path_to(c.goal?)?)));
+        let Some((goal_block, path)) = reached else {
+            self.last_path.clear();
+            return ([0.0, 1.0], None);
+        };
+        let cluster = goals.get(&goal_block).copied();
+        self.last_path = path;
+        if self.last_path.len() > 1 {
+            (follow(pose, &self.last_path), cluster)
+        } else {
+            // Standing at a goal whose frontier is still there: do not come back.
+            if let Some(j) = cluster {
+                self.reached.push(sim.clusters().as_slice()[j].goal);
             }
-            (Some(path), Some(s)) => {
-                // Standing at a goal whose frontier is still there: do not come back.
-                if let Some(g) = goals.get(&(s.1 * bx + s.0)) {
-                    self.reached.push(*g);
+            ([0.0, 1.0], None)
+        }
+    }
+}
+
+/// The action that carries out a decision in `sim`'s action mode: the velocity command
+/// itself, its nearest discrete primitive, the row of `robot`'s frontier table showing the
+/// chosen cluster (or the row whose goal is nearest to it when it is not among the K shown),
+/// or a waypoint on the planned path.
+fn to_action(
+    sim: &Sim,
+    robot: usize,
+    [v, w]: [f64; 2],
+    cluster: Option<usize>,
+    path: &[[f64; 2]],
+) -> Action {
+    match sim.config().action.mode {
+        ActionMode::Velocity => Action::Velocity([v, w]),
+        ActionMode::Discrete => Action::Discrete(to_discrete(v, w)),
+        ActionMode::Frontier => {
+            let rows = sim.frontier_rows(robot);
+            let clusters = sim.clusters().as_slice();
+            let row = cluster.and_then(|j| {
+                rows.iter().position(|&r| r == j).or_else(|| {
+                    let g = clusters[j].goal;
+                    let d = |r: &usize| {
+                        let h = clusters[*r].goal;
+                        (h[0] - g[0]).hypot(h[1] - g[1])
+                    };
+                    (0..rows.len()).min_by(|&a, &b| d(&rows[a]).total_cmp(&d(&rows[b])))
+                })
+            });
+            // No cluster: row 0 (an empty row turns in place when there is none).
+            Action::Frontier(i64::try_from(row.unwrap_or(0)).unwrap_or(0))
+        }
+        ActionMode::Waypoint => {
+            let pose = sim.poses()[robot];
+            let range = sim.config().lidar.max_range;
+            // A point a little ahead on the path, within the waypoint box (± the range).
+            let target = path
+                .iter()
+                .find(|p| (p[0] - pose[0]).hypot(p[1] - pose[1]) >= WAYPOINT_AHEAD)
+                .or(path.last())
+                .copied();
+            match target {
+                Some(p) => {
+                    let (sin, cos) = pose[2].sin_cos();
+                    let (dx, dy) = (p[0] - pose[0], p[1] - pose[1]);
+                    Action::Waypoint([
+                        ((cos * dx + sin * dy) / range).clamp(-1.0, 1.0),
+                        ((-sin * dx + cos * dy) / range).clamp(-1.0, 1.0),
+                    ])
                 }
-                self.last_path = path;
-                [0.0, 1.0]
-            }
-            _ => {
-                self.last_path.clear();
-                [0.0, 1.0]
+                // Nothing planned: a point just to the left makes the navigator turn.
+                None => Action::Waypoint([0.0, 0.0]),
             }
         }
     }
 }
 
-/// The planning grid of `sim`'s belief for its robots, and how many blocks around a goal still
-/// count as reaching it (goals hug walls that inflation blocks).
-fn planning(sim: &Sim) -> (PlanningGrid, usize) {
-    let spec = *sim.belief().spec();
-    let radius = sim.config().robot.radius;
-    let grid = PlanningGrid::new(sim.belief().blocks(PLAN_BLOCKS), &spec, radius, MARGIN);
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let reach = ((radius + MARGIN) / grid.side()).ceil() as usize + 1;
-    (grid, reach)
+/// How far along the path the waypoint of the `waypoint` mode is placed, metres.
+const WAYPOINT_AHEAD: f64 = 1.0;
+
+/// Path costs between robots and goal blocks for one decision, planned on demand: A* for the
+/// few pairs an assignment asks about, one full Dijkstra for a robot once it asks about
+/// more than [`ASTAR_QUERIES`] goals (nearest and random choice ask about all of them).
+struct PathOracle<'g> {
+    grid: &'g PlanningGrid,
+    search: &'g mut Search,
+    starts: Vec<Option<usize>>,
+    queries: Vec<usize>,
+    routes: HashMap<(usize, usize), Option<Route>>,
+    full: Vec<Option<CostMap<'g>>>,
 }
 
-/// Pure pursuit along `path` (start first): steer at the first point `LOOKAHEAD` away.
-fn follow(pose: [f64; 3], path: &[[f64; 2]]) -> [f64; 2] {
-    let target = path
-        .iter()
-        .find(|p| (p[0] - pose[0]).hypot(p[1] - pose[1]) >= LOOKAHEAD)
-        .copied()
-        .unwrap_or(path[path.len() - 1]);
-    steer(pose, target)
-}
+/// A* queries per robot before the oracle switches to one Dijkstra for that robot.
+const ASTAR_QUERIES: usize = 4;
 
-/// A normalized `(v, ω)` as an action of `mode`.
-fn to_action(mode: ActionMode, [v, w]: [f64; 2]) -> Action {
-    match mode {
-        ActionMode::Velocity => Action::Velocity([v, w]),
-        ActionMode::Discrete => Action::Discrete(to_discrete(v, w)),
+impl<'g> PathOracle<'g> {
+    fn new(grid: &'g PlanningGrid, search: &'g mut Search, sim: &Sim) -> Self {
+        let (bx, _) = grid.dims();
+        let starts: Vec<Option<usize>> = sim
+            .poses()
+            .iter()
+            .map(|p| grid.block_of([p[0], p[1]]).map(|(x, y)| y * bx + x))
+            .collect();
+        let n = starts.len();
+        Self {
+            grid,
+            search,
+            starts,
+            queries: vec![0; n],
+            routes: HashMap::new(),
+            full: (0..n).map(|_| None).collect(),
+        }
+    }
+
+    fn cost(&mut self, robot: usize, goal: usize) -> Option<f64> {
+        let start = self.starts[robot]?;
+        if let Some(r) = self.routes.get(&(robot, goal)) {
+            return r.as_ref().map(|r| r.cost);
+        }
+        if self.full[robot].is_none() && self.queries[robot] >= ASTAR_QUERIES {
+            let (bx, _) = self.grid.dims();
+            self.full[robot] = Some(self.grid.costs_from((start % bx, start / bx)));
+        }
+        if let Some(costs) = &self.full[robot] {
+            return costs.cost_to(goal);
+        }
+        self.queries[robot] += 1;
+        let route = self.grid.astar(self.search, start, goal, None, false);
+        let cost = route.as_ref().map(|r| r.cost);
+        self.routes.insert((robot, goal), route);
+        cost
+    }
+
+    fn path(&mut self, robot: usize, goal: usize) -> Vec<[f64; 2]> {
+        if self.cost(robot, goal).is_none() {
+            return Vec::new();
+        }
+        if let Some(Some(r)) = self.routes.get(&(robot, goal)) {
+            return r.points.clone();
+        }
+        self.full[robot].as_ref().and_then(|c| c.path_to(goal)).unwrap_or_default()
     }
 }
 
@@ -165,6 +259,8 @@ pub struct FrontierTeam {
     pub last_assignment: Vec<Option<usize>>,
     /// Each robot's planned path at the last decision (block centres), for display.
     pub last_paths: Vec<Vec<[f64; 2]>>,
+    grid: SyncedGrid,
+    search: Search,
 }
 
 impl FrontierTeam {
@@ -181,50 +277,36 @@ impl FrontierTeam {
             goals: Vec::new(),
             last_assignment: Vec::new(),
             last_paths: Vec::new(),
+            grid: SyncedGrid::default(),
+            search: Search::default(),
         }
     }
 
     /// One action per robot, in the simulator's action mode.
     pub fn act(&mut self, sim: &Sim) -> Vec<Action> {
-        let mode = sim.config().action.mode;
-        self.velocities(sim).into_iter().map(|vw| to_action(mode, vw)).collect()
+        let commands = self.velocities(sim);
+        commands
+            .into_iter()
+            .enumerate()
+            .map(|(i, vw)| to_action(sim, i, vw, self.last_assignment[i], &self.last_paths[i]))
+            .collect()
     }
 
     /// Normalized `(v, ω)` per robot.
     pub fn velocities(&mut self, sim: &Sim) -> Vec<[f64; 2]> {
-        let (grid, reach) = planning(sim);
-        let (bx, by) = grid.dims();
+        let grid = self.grid.get(sim);
+        let reach = grid.reach_for(sim.config().robot.radius);
+        let (bx, _) = grid.dims();
         let clusters = sim.clusters().as_slice();
         // The block each cluster's goal is reached at: the traversable block nearest the goal
         // within a robot radius of it (goals hug walls that inflation blocks).
-        let goal_blocks: Vec<Option<usize>> = clusters
-            .iter()
-            .map(|c| {
-                let (gx, gy) = grid.block_of(c.goal)?;
-                let mut best: Option<(f64, usize)> = None;
-                for y in gy.saturating_sub(reach)..=(gy + reach).min(by - 1) {
-                    for x in gx.saturating_sub(reach)..=(gx + reach).min(bx - 1) {
-                        if grid.is_traversable((x, y)) {
-                            let p = grid.center((x, y));
-                            let d = (p[0] - c.goal[0]).hypot(p[1] - c.goal[1]);
-                            if best.is_none_or(|(bd, _)| d < bd) {
-                                best = Some((d, y * bx + x));
-                            }
-                        }
-                    }
-                }
-                best.map(|(_, b)| b)
-            })
-            .collect();
+        let goal_blocks: Vec<Option<usize>> =
+            clusters.iter().map(|c| grid.reachable_block_near(c.goal, reach)).collect();
         let poses = sim.poses();
-        let costs: Vec<Option<crate::navigation::CostMap<'_>>> =
-            poses.iter().map(|p| grid.block_of([p[0], p[1]]).map(|s| grid.costs_from(s))).collect();
+        let mut oracle = PathOracle::new(grid, &mut self.search, sim);
         let robots: Vec<[f64; 2]> = poses.iter().map(|p| [p[0], p[1]]).collect();
         let targets: Vec<Target> = clusters.iter().map(Target::from_cluster).collect();
-        let path_cost = |i: usize, j: usize| -> Option<f64> {
-            let b = goal_blocks[j]?;
-            costs[i].as_ref()?.cost_to(b)
-        };
+        let mut path_cost = |i: usize, j: usize| -> Option<f64> { oracle.cost(i, goal_blocks[j]?) };
         // With `on_arrival`, a robot keeps the cluster whose goal is (within a metre) the one it
         // was heading for, until it stands at it; only the others are assigned, among the
         // clusters nobody keeps.
@@ -274,7 +356,7 @@ impl FrontierTeam {
         for (i, pose) in poses.iter().enumerate() {
             let path = assignment[i]
                 .and_then(|j| goal_blocks[j])
-                .and_then(|b| costs[i].as_ref()?.path_to(b))
+                .map(|b| oracle.path(i, b))
                 .unwrap_or_default();
             let command = if path.len() > 1 {
                 follow(*pose, &path)

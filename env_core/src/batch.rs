@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use crate::config::Config;
 use crate::error::{CoreError, Result};
-use crate::sim::{Action, Observation, ObservationShape, Sim, StepInfo};
+use crate::sim::{Action, Navigator, Observation, ObservationShape, Sim, StepInfo};
 
 /// Per-environment metrics written by [`SimBatch::step`], one row of [`INFO_FIELDS`] each.
 pub const INFO_FIELDS: [&str; 10] = [
@@ -163,6 +163,12 @@ impl SimBatch {
     pub fn sims(&self) -> &[Sim] {
         &self.sims
     }
+    /// Give every simulator a navigator for the goal-directed action modes.
+    pub fn set_navigators(&mut self, mut make: impl FnMut() -> Box<dyn Navigator>) {
+        for sim in &mut self.sims {
+            sim.set_navigator(make());
+        }
+    }
     /// Observation shapes (the same for every environment).
     pub fn shape(&self) -> ObservationShape {
         self.shape
@@ -182,8 +188,10 @@ impl SimBatch {
         }
         for (i, (c, sim)) in commands.iter().zip(&self.sims).enumerate() {
             if let Command::Step(a) = c {
-                a.normalized(sim.config().action.mode)
-                    .map_err(|e| CoreError::Action(format!("environment {i}: {e}")))?;
+                sim.check_action(*a).map_err(|e| match e {
+                    CoreError::Action(m) => CoreError::Action(format!("environment {i}: {m}")),
+                    other => other,
+                })?;
                 sim.check_robot(0)?;
                 if sim.is_done() {
                     return Err(CoreError::State(format!(

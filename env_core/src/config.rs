@@ -342,8 +342,39 @@ impl Default for ObservationConfig {
 pub enum ActionMode {
     /// `Box(2)` in [-1, 1]: forward speed and turn rate as fractions of their limits.
     Velocity,
-    /// `Discrete(5)`: stop, forward, forward-left, forward-right, turn in place… (see `sim`).
+    /// `Discrete(5)`: forward, forward-left, forward-right, turn left, turn right (see
+    /// `sim::DISCRETE_ACTIONS`).
     Discrete,
+    /// `Discrete(K)`: a row of the observation's frontier table (K = `observation.max_frontiers`);
+    /// a navigator plans the way to that cluster's goal and drives the robot along it for one
+    /// step. Empty rows (see the table's `valid` column, or `action_masks`) turn the robot in
+    /// place.
+    Frontier,
+    /// `Box(2)` in [-1, 1]: a point in the robot's frame, as fractions of the lidar range
+    /// (x ahead, y to the left); a navigator drives the robot towards the nearest reachable
+    /// place for one step.
+    Waypoint,
+}
+
+impl ActionMode {
+    /// Every mode, in documentation order.
+    pub const ALL: [ActionMode; 4] =
+        [ActionMode::Velocity, ActionMode::Discrete, ActionMode::Frontier, ActionMode::Waypoint];
+
+    /// The mode's name in configuration files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ActionMode::Velocity => "velocity",
+            ActionMode::Discrete => "discrete",
+            ActionMode::Frontier => "frontier",
+            ActionMode::Waypoint => "waypoint",
+        }
+    }
+
+    /// Whether a navigator turns the actions into motion (`frontier`, `waypoint`).
+    pub fn is_goal_directed(self) -> bool {
+        matches!(self, ActionMode::Frontier | ActionMode::Waypoint)
+    }
 }
 
 /// `[action]`

@@ -54,6 +54,7 @@ class StateError(RuntimeError):
 class _Timings(TypedDict):
     """Wall-clock seconds of each stage of the last step (not deterministic)."""
 
+    navigation: float
     physics: float
     lidar: float
     reward: float
@@ -164,6 +165,23 @@ class Simulator:
         """Step with discrete actions, shape ``(robots,)`` int64, each an index into
         :attr:`discrete_actions`. Returns ``(reward, terminated, truncated, info)``."""
 
+    def step_frontier(
+        self, actions: npt.NDArray[np.int64]
+    ) -> tuple[float, bool, bool, _StepInfo]:
+        """Step with frontier actions, shape ``(robots,)`` int64, each a row of that robot's
+        frontier table in [0, :attr:`max_frontiers`); the navigator drives towards the row's
+        cluster for one step, an empty row turns in place."""
+
+    def step_waypoint(
+        self, actions: npt.NDArray[np.float64]
+    ) -> tuple[float, bool, bool, _StepInfo]:
+        """Step with waypoint actions, shape ``(robots, 2)`` float64 in [-1, 1] (clipped):
+        points in each robot's frame as fractions of the lidar range."""
+
+    def action_mask(self, robot: int = 0) -> npt.NDArray[np.bool_]:
+        """bool ``(K,)``: which frontier actions of ``robot`` select a cluster (false for the
+        empty rows of its frontier table)."""
+
     def observe(self, robot: int = 0) -> _Observation:
         """Observation of ``robot``: dict of fresh arrays ``map``, ``global_map``,
         ``frontiers``, ``state``. ``StateError`` before the first reset, ``ActionError`` for a
@@ -237,7 +255,10 @@ class Simulator:
         """Scenario name."""
     @property
     def action_mode(self) -> str:
-        """``"velocity"`` or ``"discrete"``."""
+        """``"velocity"``, ``"discrete"``, ``"frontier"`` or ``"waypoint"``."""
+    @property
+    def max_frontiers(self) -> int:
+        """Rows K of the frontier table: the size of the ``frontier`` action space."""
     @property
     def discrete_actions(self) -> list[str]:
         """Names of the discrete actions, in index order."""
@@ -335,6 +356,16 @@ class VectorSimulator:
 
     def step_discrete(self, actions: npt.NDArray[np.int64], commands: npt.NDArray[np.int64]) -> None:
         """Like ``step_velocity`` with discrete actions ``(n,)``."""
+
+    def step_frontier(self, actions: npt.NDArray[np.int64], commands: npt.NDArray[np.int64]) -> None:
+        """Like ``step_velocity`` with frontier actions ``(n,)``."""
+
+    def step_waypoint(self, actions: npt.NDArray[np.float64], commands: npt.NDArray[np.int64]) -> None:
+        """Like ``step_velocity`` with waypoint actions ``(n, 2)``."""
+
+    def action_masks(self) -> npt.NDArray[np.bool_]:
+        """bool ``(n, K)``: each world's frontier action mask (all false for a world that
+        needs a reset)."""
 
     def render(self, i: int, show_truth: bool = False) -> npt.NDArray[np.uint8]:
         """RGB image uint8 ``(h, w, 3)`` of world ``i``, north up."""

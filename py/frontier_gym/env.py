@@ -8,7 +8,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from frontier_gym._core import ActionError, ConfigError, Simulator
+from frontier_gym._core import ConfigError, Simulator
+from frontier_gym.actions import INDEX_MODES, action_space_for, robot_action, step_method
 
 ObsType = dict[str, np.ndarray]
 
@@ -23,13 +24,6 @@ def observation_space_for(shape: dict[str, tuple[int, ...]]) -> spaces.Dict:
             "state": spaces.Box(-1.0, 1.0, shape["state"], np.float32),
         }
     )
-
-
-def action_space_for(mode: str, discrete_actions: int) -> spaces.Space:
-    """``Box(-1, 1, (2,))`` for ``velocity``, ``Discrete(n)`` for ``discrete``."""
-    if mode == "discrete":
-        return spaces.Discrete(discrete_actions)
-    return spaces.Box(-1.0, 1.0, (2,), np.float32)
 
 
 class ExploreEnv(gym.Env[ObsType, Any]):
@@ -51,6 +45,16 @@ class ExploreEnv(gym.Env[ObsType, Any]):
 
     ``action.mode = "discrete"``: ``Discrete(5)``: 0 forward, 1 forward-left, 2 forward-right,
     3 turn left in place, 4 turn right in place.
+
+    ``action.mode = "frontier"``: ``Discrete(K)`` (``K = observation.max_frontiers``), a row of
+    the observation's frontier table: the built-in navigator plans a path on the belief map to
+    that cluster's goal and follows it for this step (choose again next step: re-assignment on
+    every step). Rows past the last cluster turn the robot in place; :meth:`action_masks`
+    tells which rows hold a cluster (what ``sb3_contrib.MaskablePPO`` reads).
+
+    ``action.mode = "waypoint"``: ``Box(-1, 1, (2,), float32)``, a point in the robot's frame
+    (x ahead, y to the left) as fractions of the lidar range; the navigator drives towards the
+    reachable place nearest to it for this step.
 
     ## Observation Space
 
@@ -127,8 +131,11 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         self.show_truth = bool(show_truth)
         self.info_timings = bool(info_timings)
         self.observation_space = observation_space_for(self._sim.observation_shape())
-        self._discrete = self._sim.action_mode == "discrete"
-        self.action_space = action_space_for(self._sim.action_mode, len(self._sim.discrete_actions))
+        self.action_mode = self._sim.action_mode
+        self.action_space = action_space_for(
+            self.action_mode, len(self._sim.discrete_actions), self._sim.max_frontiers
+        )
+        self._step = step_method(self._sim, self.action_mode)
 
     # -- Gymnasium API ---------------------------------------------------------------------
 
@@ -146,10 +153,9 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         return self._sim.observe(0), self._info()
 
     def step(self, action: Any) -> tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]:
-        if self._discrete:
-            reward, terminated, truncated, info = self._sim.step_discrete(self._discrete_action(action))
-        else:
-            reward, terminated, truncated, info = self._sim.step_velocity(self._velocity_action(action))
+        n = int(self.action_space.n) if self.action_mode in INDEX_MODES else 0
+        a = robot_action(self.action_mode, action, n)
+        reward, terminated, truncated, info = self._step(a.reshape(1) if a.ndim == 0 else a.reshape(1, 2))
         if self.info_timings:
             info["timings"] = self._sim.timings()
         return self._sim.observe(0), float(reward), terminated, truncated, info
@@ -165,24 +171,10 @@ class ExploreEnv(gym.Env[ObsType, Any]):
             return self._sim.render(show_truth=self.show_truth)
         return None
 
-    def _velocity_action(self, action: Any) -> np.ndarray:
-        try:
-            a = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError) as e:
-            raise ActionError(f"velocity action must be two numbers in [-1, 1], got {action!r}") from e
-        if a.shape != (2,):
-            raise ActionError(f"velocity action must have shape (2,), got shape {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ActionError(f"velocity action must be finite, got {a.tolist()}")
-        return a.reshape(1, 2)
-
-    def _discrete_action(self, action: Any) -> np.ndarray:
-        a = np.asarray(action)
-        if a.shape != () or not (np.issubdtype(a.dtype, np.integer) or a.dtype == np.bool_):
-            raise ActionError(
-                f"discrete action must be an integer in [0, {self.action_space.n}), got {action!r}"
-            )
-        return a.astype(np.int64).reshape(1)
+    def action_masks(self) -> np.ndarray:
+        """bool ``(K,)``: which ``frontier`` actions select a frontier cluster (the rows of the
+        frontier table that hold one). Meaningful in every mode; MaskablePPO calls it."""
+        return self._sim.action_mask(0)
 
     # -- read access -----------------------------------------------------------------------
 

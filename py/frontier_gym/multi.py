@@ -10,7 +10,8 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
 from frontier_gym._core import ActionError, ConfigError, Simulator, scenario_robots
-from frontier_gym.env import action_space_for, observation_space_for
+from frontier_gym.actions import INDEX_MODES, action_space_for, robot_action, step_method
+from frontier_gym.env import observation_space_for
 
 __all__ = ["ExploreParallelEnv", "env", "parallel_env"]
 
@@ -60,11 +61,12 @@ class ExploreParallelEnv(ParallelEnv):
         self.possible_agents = [f"robot_{i}" for i in range(self._sim.num_robots)]
         self.agents: list[str] = []
         obs_space = observation_space_for(self._sim.observation_shape())
-        act_space = action_space_for(self._sim.action_mode, len(self._sim.discrete_actions))
+        self.action_mode = self._sim.action_mode
+        act_space = action_space_for(self.action_mode, len(self._sim.discrete_actions), self._sim.max_frontiers)
         # One object per agent, returned every call (PettingZoo's API test checks identity).
         self._observation_spaces = {a: obs_space for a in self.possible_agents}
         self._action_spaces = {a: act_space for a in self.possible_agents}
-        self._discrete = self._sim.action_mode == "discrete"
+        self._step = step_method(self._sim, self.action_mode)
         self._np_random, _ = seeding.np_random(None)
 
     def observation_space(self, agent: str):
@@ -94,17 +96,10 @@ class ExploreParallelEnv(ParallelEnv):
         missing = [a for a in self.agents if a not in actions]
         if missing:
             raise ActionError(f"every live agent must act; missing actions for {missing}")
-        if self._discrete:
-            arr = np.array([int(np.asarray(actions[a])) for a in self.agents], dtype=np.int64)
-            reward, terminated, truncated, info = self._sim.step_discrete(arr)
-        else:
-            rows = []
-            for a in self.agents:
-                v = np.asarray(actions[a], dtype=np.float64)
-                if v.shape != (2,):
-                    raise ActionError(f"action of {a} must have shape (2,), got {v.shape}")
-                rows.append(v)
-            reward, terminated, truncated, info = self._sim.step_velocity(np.stack(rows))
+        space = self._action_spaces[self.agents[0]]
+        n = int(space.n) if self.action_mode in INDEX_MODES else 0
+        rows = [robot_action(self.action_mode, actions[a], n, f"action of {a}") for a in self.agents]
+        reward, terminated, truncated, info = self._step(np.stack(rows))
         agents = self.agents
         if self.reward_mode == "team":
             rewards = {a: float(reward) for a in agents}
@@ -117,6 +112,10 @@ class ExploreParallelEnv(ParallelEnv):
         if terminated or truncated:
             self.agents = []
         return observations, rewards, terminations, truncations, infos
+
+    def action_mask(self, agent: str) -> np.ndarray:
+        """bool ``(K,)``: which ``frontier`` actions of ``agent`` select a frontier cluster."""
+        return self._sim.action_mask(self.possible_agents.index(agent))
 
     def render(self) -> np.ndarray | None:
         if self.render_mode == "rgb_array":

@@ -22,7 +22,9 @@ class ExploreVecEnv(VecEnv):
     ``infos[i]["terminal_observation"]`` and ``infos[i]["TimeLimit.truncated"]`` tells a
     truncation from a termination, as SB3's own ``DummyVecEnv`` reports. ``seed(s)`` seeds the
     next ``reset()`` (world ``i`` gets ``s + i``). Each world's ``info`` carries the metrics of
-    :class:`ExploreEnv` (``explored_fraction``, ``entropy``, …).
+    :class:`ExploreEnv` (``explored_fraction``, ``entropy``, …). In the ``frontier`` action
+    mode, ``env_method("action_masks")`` gives each world's mask, which is how
+    ``sb3_contrib.MaskablePPO`` finds the frontier rows that hold a cluster.
 
     ``ExploreVecEnv(num_envs, config="office", threads=0, **overrides)``.
     """
@@ -85,10 +87,16 @@ class ExploreVecEnv(VecEnv):
         for i in self._get_indices(indices):
             self._attrs[i][attr_name] = value
 
+    def has_attr(self, attr_name: str) -> bool:
+        return attr_name in _METHODS or all(attr_name in a for a in self._attrs)
+
     def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any) -> list[Any]:
         if method_name == "render":
             return [self._venv._batch.render(i) for i in self._get_indices(indices)]
-        raise AttributeError(f"ExploreVecEnv supports env_method('render') only, got {method_name!r}")
+        if method_name == "action_masks":
+            masks = self._venv.action_masks()
+            return [masks[i] for i in self._get_indices(indices)]
+        raise AttributeError(f"ExploreVecEnv supports env_method of {sorted(_METHODS)} only, got {method_name!r}")
 
     def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
         return [False for _ in self._get_indices(indices)]
@@ -103,6 +111,10 @@ class ExploreVecEnv(VecEnv):
         columns = [(k, info[k].tolist()) for k in keys]
         late = (truncated & ~terminated).tolist()
         return [{"TimeLimit.truncated": late[i], **{k: c[i] for k, c in columns}} for i in range(self.num_envs)]
+
+
+#: What ``env_method`` can call on the Rust worlds.
+_METHODS = ("action_masks", "render")
 
 
 def _scalar(v: Any) -> Any:

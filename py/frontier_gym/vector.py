@@ -10,8 +10,9 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from frontier_gym._core import ActionError, Simulator, VectorSimulator
-from frontier_gym.env import action_space_for, observation_space_for
+from frontier_gym._core import Simulator, VectorSimulator
+from frontier_gym.actions import INDEX_MODES, action_space_for, batch_actions, dummy_actions, step_method
+from frontier_gym.env import observation_space_for
 
 __all__ = ["ExploreVectorEnv"]
 
@@ -68,10 +69,13 @@ class ExploreVectorEnv(VectorEnv):
         self.render_mode = render_mode
         self.copy = bool(copy)
         self.single_observation_space = observation_space_for(probe.observation_shape())
-        self.single_action_space = action_space_for(probe.action_mode, len(probe.discrete_actions))
+        self.action_mode = probe.action_mode
+        self.single_action_space = action_space_for(
+            self.action_mode, len(probe.discrete_actions), probe.max_frontiers
+        )
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._discrete = probe.action_mode == "discrete"
+        self._step = step_method(self._batch, self.action_mode)
         self._buffers = self._batch.buffers()
         self._fields = VectorSimulator.info_fields()
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
@@ -104,15 +108,15 @@ class ExploreVectorEnv(VectorEnv):
         return out
 
     def _run(self, actions: np.ndarray, commands: np.ndarray) -> None:
-        if self._discrete:
-            self._batch.step_discrete(actions, commands)
-        else:
-            self._batch.step_velocity(actions, commands)
+        self._step(actions, commands)
 
     def _dummy_actions(self) -> np.ndarray:
-        if self._discrete:
-            return np.zeros(self.num_envs, dtype=np.int64)
-        return np.zeros((self.num_envs, 2), dtype=np.float64)
+        return dummy_actions(self.action_mode, self.num_envs)
+
+    def action_masks(self) -> np.ndarray:
+        """bool ``(num_envs, K)``: which ``frontier`` actions of each world select a frontier
+        cluster (all false for a world waiting for its next-step reset)."""
+        return self._batch.action_masks()
 
     # -- Gymnasium API ---------------------------------------------------------------------
 
@@ -153,15 +157,8 @@ class ExploreVectorEnv(VectorEnv):
             from frontier_gym._core import StateError
 
             raise StateError("step() called before reset()")
-        if self._discrete:
-            a = np.asarray(actions)
-            if a.shape != (self.num_envs,) or not np.issubdtype(a.dtype, np.integer):
-                raise ActionError(f"discrete actions must be integers of shape ({self.num_envs},), got {a.dtype} {a.shape}")
-            a = a.astype(np.int64)
-        else:
-            a = np.asarray(actions, dtype=np.float64)
-            if a.shape != (self.num_envs, 2):
-                raise ActionError(f"velocity actions must have shape ({self.num_envs}, 2), got {a.shape}")
+        n = int(self.single_action_space.n) if self.action_mode in INDEX_MODES else 0
+        a = batch_actions(self.action_mode, actions, self.num_envs, n)
         commands = np.full(self.num_envs, _STEP, dtype=np.int64)
         for i in np.flatnonzero(self._needs_reset):  # NEXT_STEP: the worlds that ended last step
             commands[i] = self._draw_seed(i)

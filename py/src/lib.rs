@@ -21,6 +21,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use agents::navigation::GridNavigator;
 use errors::{guard, ActionError, ConfigError, Error, MapFileError, StateError};
 
 fn load_config(config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Config> {
@@ -57,7 +58,8 @@ impl PySim {
     #[pyo3(signature = (config = "office", overrides = None))]
     fn new(py: Python<'_>, config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let config = load_config(config, overrides)?;
-        let inner = py.detach(|| guard(|| Sim::new(config)))?;
+        let mut inner = py.detach(|| guard(|| Sim::new(config)))?;
+        inner.set_navigator(Box::new(GridNavigator::new()));
         Ok(Self { inner, obs: Observation::default() })
     }
 
@@ -94,6 +96,47 @@ impl PySim {
     ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
         let acts: Vec<Action> = actions.as_array().iter().map(|&i| Action::Discrete(i)).collect();
         self.step(py, &acts)
+    }
+
+    /// Step with frontier actions, shape `(robots,)` int64: a row of each robot's frontier
+    /// table.
+    fn step_frontier<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: numpy::PyReadonlyArray1<'py, i64>,
+    ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
+        let acts: Vec<Action> = actions.as_array().iter().map(|&i| Action::Frontier(i)).collect();
+        self.step(py, &acts)
+    }
+
+    /// Step with waypoint actions, shape `(robots, 2)` float64 in [-1, 1]: points in each
+    /// robot's frame as fractions of the lidar range.
+    fn step_waypoint<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: numpy::PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
+        let shape = actions.shape();
+        if shape[1] != 2 {
+            return Err(ActionError::new_err(format!(
+                "waypoint actions must have shape (robots, 2), got {shape:?}"
+            )));
+        }
+        let a = actions.as_array();
+        let acts: Vec<Action> =
+            a.rows().into_iter().map(|r| Action::Waypoint([r[0], r[1]])).collect();
+        self.step(py, &acts)
+    }
+
+    /// Which `frontier` actions of `robot` select a cluster: bool `(K,)`, false for the empty
+    /// rows of its frontier table (what `MaskablePPO`'s `action_masks` wants).
+    #[pyo3(signature = (robot = 0))]
+    fn action_mask<'py>(
+        &self,
+        py: Python<'py>,
+        robot: usize,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        Ok(self.inner.action_mask(robot).map_err(Error)?.into_pyarray(py))
     }
 
     /// Observation of `robot`: dict of fresh arrays `map`, `global_map`, `frontiers`, `state`.
@@ -138,6 +181,7 @@ impl PySim {
         let d = PyDict::new(py);
         #[allow(clippy::cast_precision_loss)]
         let s = |ns: u64| ns as f64 * 1e-9;
+        d.set_item("navigation", s(t.navigation))?;
         d.set_item("physics", s(t.physics))?;
         d.set_item("lidar", s(t.lidar))?;
         d.set_item("reward", s(t.reward))?;
@@ -293,13 +337,15 @@ impl PySim {
     fn name(&self) -> String {
         self.inner.config().name.clone()
     }
-    /// `"velocity"` or `"discrete"`.
+    /// `"velocity"`, `"discrete"`, `"frontier"` or `"waypoint"`.
     #[getter]
     fn action_mode(&self) -> &'static str {
-        match self.inner.config().action.mode {
-            env_core::config::ActionMode::Velocity => "velocity",
-            env_core::config::ActionMode::Discrete => "discrete",
-        }
+        self.inner.config().action.mode.name()
+    }
+    /// Rows K of the frontier table: the size of the `frontier` action space.
+    #[getter]
+    fn max_frontiers(&self) -> usize {
+        self.inner.config().observation.max_frontiers
     }
     /// Names of the discrete actions, in index order.
     #[getter]
@@ -405,8 +451,8 @@ impl PyNearestFrontier {
         Self { inner: agents::NearestFrontier::new() }
     }
 
-    /// The action for `robot` in `sim`'s action mode: float64 `(2,)` for velocity, an int for
-    /// discrete.
+    /// The action for `robot` in `sim`'s action mode: float64 `(2,)` for velocity and
+    /// waypoint, an int for discrete and frontier.
     #[pyo3(signature = (sim, robot = 0))]
     fn act<'py>(
         &mut self,
@@ -416,8 +462,8 @@ impl PyNearestFrontier {
     ) -> PyResult<Bound<'py, PyAny>> {
         sim.check_robot(robot)?;
         match self.inner.act(&sim.inner, robot) {
-            Action::Velocity(v) => Ok(v.to_vec().into_pyarray(py).into_any()),
-            Action::Discrete(i) => Ok(i.into_pyobject(py)?.into_any()),
+            Action::Velocity(v) | Action::Waypoint(v) => Ok(v.to_vec().into_pyarray(py).into_any()),
+            Action::Discrete(i) | Action::Frontier(i) => Ok(i.into_pyobject(py)?.into_any()),
         }
     }
 
@@ -461,7 +507,8 @@ impl PyVecSim {
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let config = load_config(config, overrides)?;
-        let inner = py.detach(|| guard(|| SimBatch::new(&config, num_envs, threads)))?;
+        let mut inner = py.detach(|| guard(|| SimBatch::new(&config, num_envs, threads)))?;
+        inner.set_navigators(|| Box::new(GridNavigator::new()));
         let s = inner.shape();
         let n = num_envs;
         Ok(Self {
@@ -513,13 +560,61 @@ impl PyVecSim {
     fn threads(&self) -> usize {
         self.inner.threads()
     }
-    /// `"velocity"` or `"discrete"`.
+    /// `"velocity"`, `"discrete"`, `"frontier"` or `"waypoint"`.
     #[getter]
     fn action_mode(&self) -> &'static str {
-        match self.inner.sims()[0].config().action.mode {
-            env_core::config::ActionMode::Velocity => "velocity",
-            env_core::config::ActionMode::Discrete => "discrete",
+        self.inner.sims()[0].config().action.mode.name()
+    }
+
+    /// The `frontier` action masks of every world: bool `(n, K)` (see
+    /// `Simulator.action_mask`); all false for a world that needs a reset.
+    fn action_masks<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
+        let k = self.inner.sims()[0].config().observation.max_frontiers;
+        let v: Vec<bool> = self
+            .inner
+            .sims()
+            .iter()
+            .flat_map(|s| s.action_mask(0).unwrap_or_else(|_| vec![false; k]))
+            .collect();
+        grid(py, self.inner.len(), k, v)
+    }
+
+    /// Like `step_velocity` with waypoint actions `(n, 2)` float64.
+    fn step_waypoint(
+        &mut self,
+        py: Python<'_>,
+        actions: numpy::PyReadonlyArray2<'_, f64>,
+        commands: numpy::PyReadonlyArray1<'_, i64>,
+    ) -> PyResult<()> {
+        let shape = actions.shape();
+        if shape != [self.inner.len(), 2] {
+            return Err(ActionError::new_err(format!(
+                "waypoint actions must have shape ({}, 2), got {shape:?}",
+                self.inner.len()
+            )));
         }
+        let a = actions.as_array();
+        let acts: Vec<Action> =
+            a.rows().into_iter().map(|r| Action::Waypoint([r[0], r[1]])).collect();
+        self.run(py, &acts, &commands)
+    }
+
+    /// Like `step_velocity` with frontier actions `(n,)` int64.
+    fn step_frontier(
+        &mut self,
+        py: Python<'_>,
+        actions: numpy::PyReadonlyArray1<'_, i64>,
+        commands: numpy::PyReadonlyArray1<'_, i64>,
+    ) -> PyResult<()> {
+        if actions.len() != self.inner.len() {
+            return Err(ActionError::new_err(format!(
+                "frontier actions must have shape ({},), got {:?}",
+                self.inner.len(),
+                actions.shape()
+            )));
+        }
+        let acts: Vec<Action> = actions.as_array().iter().map(|&i| Action::Frontier(i)).collect();
+        self.run(py, &acts, &commands)
     }
 
     /// One call for all worlds with velocity actions `(n, 2)` float64; `commands` int64 `(n,)`:
@@ -677,19 +772,27 @@ impl PyTeamPolicy {
         Ok(Self { inner })
     }
 
-    /// One action per robot in `sim`'s action mode: float64 `(robots, 2)` for velocity, int64
-    /// `(robots,)` for discrete.
+    /// One action per robot in `sim`'s action mode: float64 `(robots, 2)` for velocity and
+    /// waypoint, int64 `(robots,)` for discrete and frontier.
     fn act<'py>(&mut self, py: Python<'py>, sim: &PySim) -> PyResult<Bound<'py, PyAny>> {
         sim.check_robot(0)?;
         let actions = self.inner.act(&sim.inner);
-        if let Some(Action::Discrete(_)) = actions.first() {
-            let v: Vec<i64> =
-                actions.iter().map(|a| if let Action::Discrete(i) = a { *i } else { 0 }).collect();
+        if matches!(actions.first(), Some(Action::Discrete(_) | Action::Frontier(_))) {
+            let v: Vec<i64> = actions
+                .iter()
+                .map(|a| match a {
+                    Action::Discrete(i) | Action::Frontier(i) => *i,
+                    Action::Velocity(_) | Action::Waypoint(_) => 0,
+                })
+                .collect();
             return Ok(v.into_pyarray(py).into_any());
         }
         let v: Vec<f64> = actions
             .iter()
-            .flat_map(|a| if let Action::Velocity(v) = a { *v } else { [0.0; 2] })
+            .flat_map(|a| match a {
+                Action::Velocity(v) | Action::Waypoint(v) => *v,
+                Action::Discrete(_) | Action::Frontier(_) => [0.0; 2],
+            })
             .collect();
         Ok(grid(py, actions.len(), 2, v).into_any())
     }

@@ -1,11 +1,13 @@
 //! The step: actions → physics → lidar and mapping → reward → frontiers → observation.
 
 mod action;
+mod navigate;
 mod observation;
 mod spawn;
 mod step;
 
 pub use action::{Action, DISCRETE_ACTIONS};
+pub use navigate::{Goal, Navigator};
 pub use observation::{
     Observation, ObservationShape, FRONTIER_FEATURES, MAP_CHANNELS, STATE_FEATURES,
 };

@@ -196,19 +196,12 @@ impl Sim {
             let (dx, dy) = (p[0] - pose[0], p[1] - pose[1]);
             [(cos * dx + sin * dy) / range, (-sin * dx + cos * dy) / range]
         };
-        let mut order: Vec<(f64, usize)> = self
-            .clusters
-            .as_slice()
-            .iter()
-            .enumerate()
-            .map(|(i, c)| ((c.goal[0] - pose[0]).hypot(c.goal[1] - pose[1]), i))
-            .collect();
-        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         out.frontiers.clear();
         out.frontiers.resize(shape.frontiers[0] * FRONTIER_FEATURES, 0.0);
         let area = std::f64::consts::PI * range * range;
-        for (row, &(d, i)) in order.iter().take(o.max_frontiers).enumerate() {
+        for (row, i) in self.frontier_rows(robot).into_iter().enumerate() {
             let c = &self.clusters.as_slice()[i];
+            let d = (c.goal[0] - pose[0]).hypot(c.goal[1] - pose[1]);
             let g = to_robot(c.goal);
             let m = to_robot(c.centroid);
             let features =

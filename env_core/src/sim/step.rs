@@ -15,7 +15,8 @@ use crate::physics::Physics;
 use crate::sensor::{Lidar, Scan};
 use crate::world::{self, GroundTruth};
 
-use super::action::Action;
+use super::action::{to_command, Action};
+use super::navigate::{Goal, Navigator};
 use super::spawn::spawn_poses;
 
 /// Index of the crop-sized block counts of [`Sim::belief`] (also the planning grid of `agents`).
@@ -31,6 +32,8 @@ pub const PLAN_BLOCKS: usize = 3;
 /// Wall-clock time of each stage of the last step, in nanoseconds.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct StageTimes {
+    /// Turning goal-directed actions into motion (the navigator; 0 in the motion modes).
+    pub navigation: u64,
     /// Rapier step.
     pub physics: u64,
     /// Lidar traversal fused with the belief update.
@@ -130,7 +133,14 @@ pub struct Sim {
     /// The whole-map view without robots, repainted where blocks changed.
     pub(crate) global_image: Vec<u8>,
     dirty_blocks: Vec<u32>,
+    /// Turns `frontier` and `waypoint` actions into motion.
+    navigator: Option<Box<dyn Navigator>>,
+    /// Process-wide number of the current episode (see [`Sim::episode_serial`]).
+    episode_serial: u64,
 }
+
+/// Source of [`Sim::episode_serial`]: one number per reset in this process.
+static EPISODES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl Sim {
     /// A simulator for a validated configuration; call [`Sim::reset`] before stepping.
@@ -172,6 +182,8 @@ impl Sim {
             info: StepInfo::default(),
             global_image: Vec::new(),
             dirty_blocks: Vec::new(),
+            navigator: None,
+            episode_serial: 0,
             regions,
             truth,
             loaded,
@@ -244,6 +256,86 @@ impl Sim {
         Ok(())
     }
 
+    /// A number that identifies the current episode of this simulator within the process
+    /// (every reset of every simulator takes a new one; 0 before the first reset). For caches
+    /// kept outside the simulator, such as a navigator's planning grid: never part of an
+    /// episode's results, which depend on seeds and actions only.
+    pub fn episode_serial(&self) -> u64 {
+        self.episode_serial
+    }
+
+    /// Set the navigator that turns `frontier` and `waypoint` actions into motion.
+    pub fn set_navigator(&mut self, navigator: Box<dyn Navigator>) {
+        self.navigator = Some(navigator);
+    }
+
+    /// Whether a navigator is set.
+    pub fn has_navigator(&self) -> bool {
+        self.navigator.is_some()
+    }
+
+    /// The clusters behind the rows of `robot`'s frontier table (indices into
+    /// [`Sim::clusters`]): nearest goal first (Euclidean), ties to the lower index, at most
+    /// `observation.max_frontiers`.
+    pub fn frontier_rows(&self, robot: usize) -> Vec<usize> {
+        let Some(pose) = self.poses.get(robot) else { return Vec::new() };
+        let mut order: Vec<(f64, usize)> = self
+            .clusters
+            .as_slice()
+            .iter()
+            .enumerate()
+            .map(|(i, c)| ((c.goal[0] - pose[0]).hypot(c.goal[1] - pose[1]), i))
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        order.truncate(self.config.observation.max_frontiers);
+        order.into_iter().map(|(_, i)| i).collect()
+    }
+
+    /// Which actions of the `frontier` mode select a cluster for `robot` (`true`) rather than
+    /// an empty row of its table: `observation.max_frontiers` entries, what `MaskablePPO`'s
+    /// `action_masks` wants.
+    pub fn action_mask(&self, robot: usize) -> Result<Vec<bool>> {
+        self.check_robot(robot)?;
+        let mut mask = vec![false; self.config.observation.max_frontiers];
+        mask[..self.frontier_rows(robot).len()].fill(true);
+        Ok(mask)
+    }
+
+    /// `action` after checking it against the action mode (see [`Action::checked`]); in a
+    /// goal-directed mode also that a navigator is set.
+    pub fn check_action(&self, action: Action) -> Result<Action> {
+        let mode = self.config.action.mode;
+        let a = action.checked(mode, self.config.observation.max_frontiers)?;
+        if mode.is_goal_directed() && self.navigator.is_none() {
+            return Err(CoreError::State(format!(
+                "the `{}` action mode needs a navigator to turn goals into motion: set one with \
+                 Sim::set_navigator (the agents crate provides one; the Python package sets it)",
+                mode.name()
+            )));
+        }
+        Ok(a)
+    }
+
+    /// Where a checked goal-directed action sends `robot`.
+    fn goal_of(&self, robot: usize, action: Action) -> Goal {
+        match action {
+            Action::Frontier(k) => usize::try_from(k)
+                .ok()
+                .and_then(|k| self.frontier_rows(robot).get(k).copied())
+                .map_or(Goal::None, |j| {
+                    let c = &self.clusters.as_slice()[j];
+                    Goal::Frontier { cluster: j, goal: c.goal, centroid: c.centroid }
+                }),
+            Action::Waypoint([x, y]) => {
+                let p = self.poses[robot];
+                let r = self.config.lidar.max_range;
+                let (sin, cos) = p[2].sin_cos();
+                Goal::Point([p[0] + r * (cos * x - sin * y), p[1] + r * (sin * x + cos * y)])
+            }
+            Action::Velocity(_) | Action::Discrete(_) => Goal::None,
+        }
+    }
+
     /// Whether the episode has ended (a further step is an error).
     pub fn is_done(&self) -> bool {
         self.phase == Phase::Done
@@ -286,6 +378,7 @@ impl Sim {
         self.total_collisions = 0;
         self.steps = 0;
         self.belief.reset();
+        self.episode_serial = EPISODES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         // Off-map pixels of the whole-map view read as wall; on-map ones are repainted from
         // the (all dirty) block counts by the first scan.
         let g = self.config.observation.global_size;
@@ -323,15 +416,29 @@ impl Sim {
                 actions.len()
             )));
         }
-        let mode = self.config.action.mode;
-        let mut commands = Vec::with_capacity(actions.len());
-        for (i, a) in actions.iter().enumerate() {
-            let norm = a.normalized(mode)?;
-            self.last_command[i] = norm;
-            let (v, w) = a.command(mode, &self.config.robot)?;
-            commands.push((v, w));
-        }
+        let checked = actions.iter().map(|&a| self.check_action(a)).collect::<Result<Vec<_>>>()?;
         let t0 = Instant::now();
+        let mut normalized: Vec<[f64; 2]> = checked.iter().filter_map(|a| a.motion()).collect();
+        if normalized.len() != checked.len() {
+            // Goal-directed: the navigator (checked to be set) plans from the current belief.
+            normalized.clear();
+            let mut navigator = self.navigator.take();
+            if let Some(nav) = navigator.as_mut() {
+                for (i, &a) in checked.iter().enumerate() {
+                    let goal = self.goal_of(i, a);
+                    let [v, w] = nav.drive(self, i, goal);
+                    // A navigator's output is clipped like a velocity action; NaN stops.
+                    let clip = |x: f64| if x.is_finite() { x.clamp(-1.0, 1.0) } else { 0.0 };
+                    normalized.push([clip(v), clip(w)]);
+                }
+            }
+            self.navigator = navigator;
+        }
+        let navigation = elapsed(t0);
+        let commands: Vec<(f64, f64)> =
+            normalized.iter().map(|&n| to_command(n, &self.config.robot)).collect();
+        self.last_command.copy_from_slice(&normalized);
+        let t_physics = Instant::now();
         self.physics.step(&commands);
         let mut collisions = 0;
         for i in 0..self.poses.len() {
@@ -342,10 +449,11 @@ impl Sim {
             collisions += u32::from(self.collided[i]);
         }
         self.total_collisions += u64::from(collisions);
-        let physics = elapsed(t0);
+        let physics = elapsed(t_physics);
         let before = self.belief.entropy_fixed();
         let mut times = self.sense_and_detect();
         times.physics = physics;
+        times.navigation = navigation;
         self.steps += 1;
         // Entropy can rise in a step (a free cell hit turns uncertain): a signed difference.
         let gain = crate::map::entropy_difference_bits(before, self.belief.entropy_fixed())
@@ -445,7 +553,7 @@ impl Sim {
             g,
             &mut self.global_image,
         );
-        StageTimes { physics: 0, lidar, reward, frontier, clusters, total: 0 }
+        StageTimes { navigation: 0, physics: 0, lidar, reward, frontier, clusters, total: 0 }
     }
 
     fn make_info(&self, gain: f64, collisions: u32, times: StageTimes) -> StepInfo {
