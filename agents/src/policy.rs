@@ -154,21 +154,29 @@ const WAYPOINT_AHEAD: f64 = 1.0;
 
 /// Path costs between robots and goal blocks for one decision, planned on demand: A* for the
 /// few pairs an assignment asks about, one full Dijkstra for a robot once it asks about
-/// more than [`ASTAR_QUERIES`] goals (nearest and random choice ask about all of them).
+/// more than `astar_queries` goals (nearest and random choice ask about all of them, so
+/// they start with Dijkstra).
 struct PathOracle<'g> {
     grid: &'g PlanningGrid,
     search: &'g mut Search,
+    astar_queries: usize,
     starts: Vec<Option<usize>>,
     queries: Vec<usize>,
     routes: HashMap<(usize, usize), Option<Route>>,
     full: Vec<Option<CostMap<'g>>>,
 }
 
-/// A* queries per robot before the oracle switches to one Dijkstra for that robot.
+/// A* queries per robot before the oracle switches to one Dijkstra for that robot, for
+/// Algorithm 1 (which asks about one pair per robot, typically).
 const ASTAR_QUERIES: usize = 4;
 
 impl<'g> PathOracle<'g> {
-    fn new(grid: &'g PlanningGrid, search: &'g mut Search, sim: &Sim) -> Self {
+    fn new(
+        grid: &'g PlanningGrid,
+        search: &'g mut Search,
+        sim: &Sim,
+        astar_queries: usize,
+    ) -> Self {
         let (bx, _) = grid.dims();
         let starts: Vec<Option<usize>> = sim
             .poses()
@@ -179,6 +187,7 @@ impl<'g> PathOracle<'g> {
         Self {
             grid,
             search,
+            astar_queries,
             starts,
             queries: vec![0; n],
             routes: HashMap::new(),
@@ -191,7 +200,7 @@ impl<'g> PathOracle<'g> {
         if let Some(r) = self.routes.get(&(robot, goal)) {
             return r.as_ref().map(|r| r.cost);
         }
-        if self.full[robot].is_none() && self.queries[robot] >= ASTAR_QUERIES {
+        if self.full[robot].is_none() && self.queries[robot] >= self.astar_queries {
             let (bx, _) = self.grid.dims();
             self.full[robot] = Some(self.grid.costs_from((start % bx, start / bx)));
         }
@@ -303,7 +312,11 @@ impl FrontierTeam {
         let goal_blocks: Vec<Option<usize>> =
             clusters.iter().map(|c| grid.reachable_block_near(c.goal, reach)).collect();
         let poses = sim.poses();
-        let mut oracle = PathOracle::new(grid, &mut self.search, sim);
+        let astar_queries = match self.choice {
+            Choice::Utility(_) => ASTAR_QUERIES,
+            Choice::Nearest | Choice::Random(_) => 0,
+        };
+        let mut oracle = PathOracle::new(grid, &mut self.search, sim, astar_queries);
         let robots: Vec<[f64; 2]> = poses.iter().map(|p| [p[0], p[1]]).collect();
         let targets: Vec<Target> = clusters.iter().map(Target::from_cluster).collect();
         let mut path_cost = |i: usize, j: usize| -> Option<f64> { oracle.cost(i, goal_blocks[j]?) };

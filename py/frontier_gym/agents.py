@@ -17,7 +17,9 @@ class NearestFrontier:
 
     Plans an 8-connected shortest path over a coarse grid of traversable blocks of the belief map
     (free, no occupied cell within the robot radius) to the nearest frontier cluster goal and
-    follows it (pure pursuit). Works in the ``velocity`` and the ``discrete`` action mode.
+    follows it (pure pursuit). Works in every action mode: the decision becomes a velocity
+    command, its nearest motion primitive, the frontier table row of the chosen cluster, or a
+    waypoint on the path.
     """
 
     def __init__(self, env: gym.Env) -> None:
