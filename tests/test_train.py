@@ -1,4 +1,5 @@
-"""Learning: a short PPO run explores measurably more than random actions (slow)."""
+"""Training: a short PPO run explores measurably more than random actions (slow); the frontier
+action mode trains MaskablePPO and replays with masks."""
 
 from __future__ import annotations
 
@@ -41,3 +42,32 @@ def test_ppo_explores_more_than_random(tmp_path: Path) -> None:
 
     run = run_episode("office", 1, f"model:{path}", 900, 150, **SMALL)
     assert run["explored_fraction"] == pytest.approx(trained[0]), "eval replays the model deterministically"
+
+
+def test_frontier_mode_trains_maskable_ppo_and_replays_with_masks(tmp_path: Path) -> None:
+    """The train command's frontier path, briefly: MaskablePPO, train.json, masked replay."""
+    pytest.importorskip("sb3_contrib")
+    small = {**SMALL, "action": {"mode": "frontier"}, "observation": {**SMALL["observation"], "max_frontiers": 8}}
+    path = train(scenario="office", timesteps=256, envs=2, out=str(tmp_path / "run"), seed=0, progress=False, **small)
+    import json
+
+    meta = json.loads((tmp_path / "run" / "train.json").read_text())
+    assert meta["algo"] == "maskable_ppo" and meta["overrides"]["action"] == {"mode": "frontier"}
+    from frontier_gym.evaluate import run_episode
+    from frontier_gym.train import load_model
+
+    model, trained_with = load_model(path)
+    assert type(model).__name__ == "MaskablePPO" and trained_with["action"]["mode"] == "frontier"
+    # No overrides given: the environment is rebuilt from train.json (frontier mode, 8 rows).
+    first = evaluate(str(path), "office", [5], 60)[0]
+    again = run_episode("office", 1, f"model:{path}", 5, 60)
+    assert again["explored_fraction"] == pytest.approx(first["explored_fraction"])
+    assert first["explored_fraction"] > 0.05
+
+
+def test_maskable_ppo_needs_the_frontier_mode(tmp_path: Path) -> None:
+    pytest.importorskip("sb3_contrib")
+    with pytest.raises(ValueError, match="frontier"):
+        train(scenario="office", timesteps=64, envs=1, out=str(tmp_path / "x"), algo="maskable_ppo", progress=False, **SMALL)
+    with pytest.raises(ValueError, match="algo"):
+        train(scenario="office", timesteps=64, envs=1, out=str(tmp_path / "y"), algo="dqn", progress=False, **SMALL)

@@ -106,6 +106,7 @@ def _bench(args: argparse.Namespace) -> int:
 def _train(args: argparse.Namespace) -> int:
     from frontier_gym.train import evaluate, train
 
+    overrides = {"action": {"mode": args.action_mode}} if args.action_mode else {}
     path = train(
         scenario=args.scenario,
         timesteps=args.timesteps,
@@ -114,10 +115,12 @@ def _train(args: argparse.Namespace) -> int:
         out=args.out,
         seed=args.seed,
         progress=not args.quiet,
+        algo=args.algo,
+        **overrides,
     )
     seeds = list(range(1000, 1000 + args.eval_seeds))
     trained = evaluate(str(path), args.scenario, seeds, args.eval_steps)
-    random = evaluate(None, args.scenario, seeds, args.eval_steps)
+    random = evaluate(None, args.scenario, seeds, args.eval_steps, **overrides)
     summary = {
         "model": str(path),
         "eval_seeds": seeds,
@@ -187,13 +190,19 @@ def main(argv: list[str] | None = None) -> int:
     ev.add_argument("--quiet", action="store_true")
     ev.set_defaults(func=_eval)
 
-    tr = sub.add_parser("train", help="train PPO on the native vector env, then compare it with random actions")
+    tr = sub.add_parser(
+        "train", help="train PPO (MaskablePPO in the frontier action mode) on the native vector env, then compare it with random actions"
+    )
     tr.add_argument("--scenario", default="office")
     tr.add_argument("--timesteps", type=int, default=50_000)
     tr.add_argument("--envs", type=int, default=4)
     tr.add_argument("--threads", type=int, default=0, help="0: one per core")
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--out", default="runs/ppo", help="folder for model.zip, checkpoints, logs, curve")
+    tr.add_argument("--action-mode", choices=["velocity", "discrete", "frontier", "waypoint"], default=None,
+                    help="override the scenario's action.mode")
+    tr.add_argument("--algo", choices=["auto", "ppo", "maskable_ppo"], default="auto",
+                    help="auto: MaskablePPO (sb3-contrib) in the frontier mode, PPO otherwise")
     tr.add_argument("--eval-seeds", type=int, default=5)
     tr.add_argument("--eval-steps", type=int, default=300)
     tr.add_argument("--quiet", action="store_true")

@@ -58,16 +58,17 @@ def run_episode(scenario: str, robots: int, agent: str, seed: int, steps: int, *
     from frontier_gym.agents import FrontierTeam
 
     name, params = parse_agent(agent)
+    if name == "model":
+        from frontier_gym.train import load_model, merged, model_policy
+
+        # The environment the model was trained in (train.json), then the given overrides.
+        model, trained_with = load_model(str(params["path"]))
+        overrides = merged(trained_with, overrides)
     episode = {**overrides.pop("episode", {}), "max_steps": steps}
     if name == "model":
-        from stable_baselines3 import PPO
-
         env: Any = frontier_gym.make(scenario, info_timings=True, episode=episode, **overrides)
-        model = PPO.load(str(params["path"]), device="cpu")
         obs, info = env.reset(seed=seed)
-
-        def decide(o: Any) -> Any:
-            return model.predict(o, deterministic=True)[0]
+        decide = model_policy(model, env)
     else:
         env = frontier_gym.parallel_env(scenario, robots=robots, episode=episode, **overrides)
         policy = FrontierTeam(
