@@ -124,6 +124,23 @@ def test_bench_vector_measures_every_vectorization(tmp_path: Path) -> None:
     assert row["threads_2_vs_1"] == row["native_2t"] / row["native_1t"]
 
 
+def test_bench_ppo_measures_training_on_each_vectorization(tmp_path: Path) -> None:
+    out = tmp_path / "ppo.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "frontier_gym.cli", "bench", "ppo", "--worlds", "2", "--steps", "256", "--repeats", "1", "--json", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr
+    (row,) = json.loads(out.read_text())
+    assert row["worlds"] == 2 and row["timesteps"] == 256
+    for key in ("native", "dummy", "subproc"):
+        assert row[key] > 0, key
+    assert row["native_vs_dummy"] == row["native"] / row["dummy"]
+    assert "PPO training steps per second" in proc.stdout
+
+
 def test_eval_writes_runs_and_ranks_utility_above_random(tmp_path: Path) -> None:
     proc = subprocess.run(
         [sys.executable, "-m", "frontier_gym.cli", "eval", "--agent", "utility:n=1", "--agent", "random",

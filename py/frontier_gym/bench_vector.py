@@ -80,3 +80,56 @@ def run_vector_benchmark(
         with open(json_path, "w") as f:
             json.dump(rows, f, indent=2)
     return rows
+
+
+def run_ppo_benchmark(
+    worlds: tuple[int, ...] = (8,),
+    config: str = "office",
+    timesteps: int = 4096,
+    repeats: int = 3,
+    json_path: str | None = None,
+    **overrides: Any,
+) -> list[dict[str, Any]]:
+    """End-to-end PPO training steps per second (rollouts and updates) on the native batch
+    against SB3's ``DummyVecEnv`` and ``SubprocVecEnv`` over the single env, same PPO settings,
+    same run; prints one table. The gap is what the environment side costs in training."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from frontier_gym.env import ExploreEnv
+    from frontier_gym.sb3 import ExploreVecEnv
+
+    def rate(make: Callable[[], Any]) -> float:
+        samples = []
+        for r in range(repeats):
+            venv = make()
+            venv.seed(r)
+            model = PPO("MultiInputPolicy", venv, n_steps=128, batch_size=256, n_epochs=2, seed=r, device="cpu", verbose=0)
+            start = time.perf_counter()
+            model.learn(total_timesteps=timesteps)
+            samples.append(model.num_timesteps / (time.perf_counter() - start))
+            venv.close()
+        return statistics.median(samples)
+
+    import torch
+
+    rows = []
+    for n in worlds:
+        single = [lambda: ExploreEnv(config, **overrides) for _ in range(n)]
+        row: dict[str, Any] = {"worlds": n, "config": config, "timesteps": timesteps, "torch_threads": torch.get_num_threads()}
+        row["native"] = rate(lambda: ExploreVecEnv(n, config, threads=0, **overrides))
+        row["dummy"] = rate(lambda: DummyVecEnv(single))
+        row["subproc"] = rate(lambda: SubprocVecEnv(single))
+        row["native_vs_dummy"] = row["native"] / row["dummy"]
+        row["native_vs_subproc"] = row["native"] / row["subproc"]
+        rows.append(row)
+    print(f"PPO training steps per second ({config}; MultiInputPolicy, n_steps 128, batch 256, 2 epochs; "
+          f"median of {repeats} runs of {timesteps} steps)")
+    print(f"{'worlds':>7}{'native':>9}{'Dummy':>9}{'Subproc':>9}{'/Dummy':>8}{'/Subproc':>10}")
+    for r in rows:
+        print(f"{r['worlds']:>7}{r['native']:>9.0f}{r['dummy']:>9.0f}{r['subproc']:>9.0f}"
+              f"{r['native_vs_dummy']:>8.2f}{r['native_vs_subproc']:>10.2f}")
+    if json_path:
+        with open(json_path, "w") as f:
+            json.dump(rows, f, indent=2)
+    return rows

@@ -80,6 +80,17 @@ def _bench(args: argparse.Namespace) -> int:
             json_path=args.json,
         )
         return 0
+    if args.what == "ppo":
+        from frontier_gym.bench_vector import run_ppo_benchmark
+
+        run_ppo_benchmark(
+            worlds=tuple(args.worlds or (8,)),
+            config=(args.scenario or ["office"])[0],
+            timesteps=args.steps or 4096,
+            repeats=min(args.repeats, 3),
+            json_path=args.json,
+        )
+        return 0
     if args.what == "detectors":
         from frontier_gym.bench_detectors import DEFAULT_SIZES, run_detector_benchmark
 
@@ -165,17 +176,17 @@ def main(argv: list[str] | None = None) -> int:
 
     bench = sub.add_parser(
         "bench", help="`step`: env.step vs the Rust step and its stages; `detectors`: every frontier detector; "
-        "`vector`: the native vector env vs SB3's DummyVecEnv/SubprocVecEnv"
+        "`vector`: the native vector env vs SB3's DummyVecEnv/SubprocVecEnv; `ppo`: PPO training steps/s on each"
     )
-    bench.add_argument("what", nargs="?", choices=["step", "detectors", "vector"], default="step")
+    bench.add_argument("what", nargs="?", choices=["step", "detectors", "vector", "ppo"], default="step")
     bench.add_argument("--scenario", action="append", help="step: scenario(s) to measure (default: office)")
-    bench.add_argument("--steps", type=int, default=0, help="steps per run (default: step 300, detectors 150)")
+    bench.add_argument("--steps", type=int, default=0, help="steps per run (default: step 300, detectors 150; ppo: timesteps, 4096)")
     bench.add_argument("--repeats", type=int, default=5, help="step: repetitions; medians are reported")
     bench.add_argument("--size", type=int, action="append", help="detectors: map side in cells (repeatable; default 256..4096)")
     bench.add_argument("--detector", action="append", help="detectors: backend(s) to run (default: all)")
     bench.add_argument("--large", action="store_true", help="detectors: add the L case, 4000² cells (200 × 200 m)")
     bench.add_argument("--plot", default=None, help="detectors: write a log-log PNG of time vs map size (needs matplotlib)")
-    bench.add_argument("--worlds", type=int, action="append", help="vector: numbers of worlds (repeatable; default 1..64)")
+    bench.add_argument("--worlds", type=int, action="append", help="vector, ppo: numbers of worlds (repeatable; default 1..64, ppo 8)")
     bench.add_argument("--json", default=None, help="also write the results to this JSON file")
     bench.set_defaults(func=_bench)
 
