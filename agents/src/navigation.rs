@@ -15,7 +15,7 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use env_core::map::{BlockCounts, CellState, ChangedCell};
-use env_core::sim::{Goal, PLAN_BLOCKS};
+use env_core::sim::{Goal, PLAN_BLOCKS, ROUTE_BLOCKS};
 use env_core::{GridSpec, Sim};
 
 /// Extra cost of a block within the robot radius of a wall (a straight step costs 10).
@@ -63,8 +63,10 @@ impl PlanningGrid {
         let (bx, by) = (blocks.blocks_x(), blocks.blocks_y());
         #[allow(clippy::cast_precision_loss)]
         let side = blocks.block_cells() as f64 * spec.resolution();
+        // A free block's centre is half a block from its edges: inflate walls by the rest of the
+        // clearance (for blocks of a robot diameter, nothing: Keidar's robot-sized cells).
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-        let blocks_for = |d: f64| ((d / side).ceil() as usize).max(1);
+        let blocks_for = |d: f64| ((d - side / 2.0).max(0.0) / side - 1e-9).ceil() as usize;
         let n = bx * by;
         let mut grid = Self {
             bx,
@@ -334,20 +336,34 @@ impl PlanningGrid {
         window: Option<[usize; 4]>,
         best_effort: bool,
     ) -> Option<Route> {
-        search.begin(self.bx * self.by);
         let inside = |b: usize| {
             window.is_none_or(|[x0, y0, x1, y1]| {
                 let (x, y) = (b % self.bx, b / self.bx);
                 (x0..=x1).contains(&x) && (y0..=y1).contains(&y)
             })
         };
+        self.astar_within(search, start, goal, &inside, best_effort)
+    }
+
+    /// [`PlanningGrid::astar`] through the blocks for which `inside` holds (and the start).
+    pub fn astar_within(
+        &self,
+        search: &mut Search,
+        start: usize,
+        goal: usize,
+        inside: &dyn Fn(usize) -> bool,
+        best_effort: bool,
+    ) -> Option<Route> {
+        search.begin(self.bx * self.by);
         search.set(start, 0, u32::MAX);
-        search.heap.push(Reverse((self.octile(start, goal), start)));
-        let mut best = (self.octile(start, goal), 0, start);
+        let h0 = self.octile(start, goal);
+        search.heap.push(Reverse((h0, h0, start)));
+        let mut best = (h0, 0, start);
         let mut found = false;
-        while let Some(Reverse((f, u))) = search.heap.pop() {
+        // Among equal f, the entry nearer the goal first: far fewer expansions on open ground.
+        while let Some(Reverse((f, h, u))) = search.heap.pop() {
             let g = search.dist(u);
-            if f > g.saturating_add(self.octile(u, goal)) {
+            if f > g.saturating_add(h) {
                 continue; // a stale entry
             }
             if u == goal {
@@ -355,7 +371,6 @@ impl PlanningGrid {
                 best = (0, g, u);
                 break;
             }
-            let h = self.octile(u, goal);
             if (h, g) < (best.0, best.1) {
                 best = (h, g, u);
             }
@@ -364,7 +379,8 @@ impl PlanningGrid {
                 if nd < search.dist(v) && inside(v) {
                     #[allow(clippy::cast_possible_truncation)] // blocks < MAX_CELLS
                     search.set(v, nd, u as u32);
-                    search.heap.push(Reverse((nd.saturating_add(self.octile(v, goal)), v)));
+                    let hv = self.octile(v, goal);
+                    search.heap.push(Reverse((nd.saturating_add(hv), hv, v)));
                 }
             }
         }
@@ -421,7 +437,7 @@ pub struct Search {
     current: u32,
     dist: Vec<u32>,
     prev: Vec<u32>,
-    heap: BinaryHeap<Reverse<(u32, usize)>>,
+    heap: BinaryHeap<Reverse<(u32, u32, usize)>>,
 }
 
 impl Search {
@@ -441,6 +457,11 @@ impl Search {
         } else {
             u32::MAX
         }
+    }
+    /// Whether the last search reached block `b`. After an unbounded A* that did not find its
+    /// goal, these are exactly the blocks reachable from its start.
+    pub fn reached(&self, b: usize) -> bool {
+        self.stamp.get(b).is_some_and(|&s| s == self.current)
     }
     fn prev(&self, b: usize) -> u32 {
         self.prev[b]
@@ -487,8 +508,10 @@ impl CostMap<'_> {
 
 /// A planning grid that follows a simulator's episodes: rebuilt at the first call of an
 /// episode (or after a step it did not see), otherwise updated from the step's changed cells.
-#[derive(Debug, Clone, Default)]
+/// Over the belief's [`PLAN_BLOCKS`] by default, or another block level ([`ROUTE_BLOCKS`]).
+#[derive(Debug, Clone)]
 pub struct SyncedGrid {
+    level: usize,
     grid: Option<PlanningGrid>,
     /// `(episode serial, step)` the grid reflects.
     at: (u64, u32),
@@ -496,11 +519,22 @@ pub struct SyncedGrid {
     pub rebuilds: u64,
 }
 
+impl Default for SyncedGrid {
+    fn default() -> Self {
+        Self::over(PLAN_BLOCKS)
+    }
+}
+
 impl SyncedGrid {
+    /// A grid over the belief's block counts number `level`.
+    pub fn over(level: usize) -> Self {
+        Self { level, grid: None, at: (0, 0), rebuilds: 0 }
+    }
+
     /// The planning grid of `sim`'s current belief, for robots of `sim`'s radius.
     pub fn get(&mut self, sim: &Sim) -> &PlanningGrid {
         let now = (sim.episode_serial(), sim.info().step);
-        let blocks = sim.belief().blocks(PLAN_BLOCKS);
+        let blocks = sim.belief().blocks(self.level);
         let same_episode = self.at.0 == now.0;
         let grid = match self.grid.take() {
             Some(g) if same_episode && self.at.1 == now.1 => g,
@@ -549,19 +583,90 @@ pub fn wrap_angle(a: f64) -> f64 {
     }
 }
 
-/// The navigator of the goal-directed action modes: A* on the [`SyncedGrid`] to the goal,
-/// then one step of pure pursuit along the path.
+/// The planning grids of one simulator, kept in step with it: the fine grid ([`PLAN_BLOCKS`],
+/// clearance-aware) that paths are followed on, and the coarse grid of robot-sized blocks
+/// ([`ROUTE_BLOCKS`], Keidar & Kaminka's speed-up: about 16 × fewer blocks) that route costs
+/// for comparing many goals come from.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    /// The fine grid (clearance-aware, for following).
+    pub fine: SyncedGrid,
+    /// The coarse grid (route costs).
+    pub coarse: SyncedGrid,
+    fine_search: Search,
+}
+
+impl Default for Planner {
+    fn default() -> Self {
+        Self {
+            fine: SyncedGrid::over(PLAN_BLOCKS),
+            coarse: SyncedGrid::over(ROUTE_BLOCKS),
+            fine_search: Search::default(),
+        }
+    }
+}
+
+impl Planner {
+    /// Both grids brought up to date with `sim`.
+    pub fn sync(&mut self, sim: &Sim) {
+        self.fine.get(sim);
+        self.coarse.get(sim);
+    }
+
+    /// The fine path (block centres, start first) from `from` to the traversable block nearest
+    /// `goal` (goals hug walls that inflation blocks), or as near to it as the search gets.
+    /// `window_pad` (metres) bounds the search to the box around the two points, so an
+    /// unreachable goal costs at most that box (`None`: the whole map). Empty if `from` is
+    /// off the map.
+    pub fn path(
+        &mut self,
+        sim: &Sim,
+        from: [f64; 2],
+        goal: [f64; 2],
+        window_pad: Option<f64>,
+    ) -> Vec<[f64; 2]> {
+        let radius = sim.config().robot.radius;
+        let fine = self.fine.get(sim);
+        let Some((sx, sy)) = fine.block_of(from) else { return Vec::new() };
+        let g = fine
+            .reachable_block_near(goal, fine.reach_for(radius))
+            .unwrap_or_else(|| flat(fine, fine.clamped_block_of(goal)));
+        let window = window_pad.map(|p| fine.window(from, goal, p));
+        fine.astar(&mut self.fine_search, sy * fine.dims().0 + sx, g, window, true)
+            .map(|r| r.points)
+            .unwrap_or_default()
+    }
+}
+
+impl PlanningGrid {
+    /// Inclusive block bounds `[x0, y0, x1, y1]` of the box around two points, padded by `pad`
+    /// metres, clamped to the grid.
+    pub fn window(&self, a: [f64; 2], b: [f64; 2], pad: f64) -> [usize; 4] {
+        let (ax, ay) = self.clamped_block_of(a);
+        let (gx, gy) = self.clamped_block_of(b);
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let pad = (pad.max(0.0) / self.side).ceil() as usize;
+        [
+            ax.min(gx).saturating_sub(pad),
+            ay.min(gy).saturating_sub(pad),
+            (ax.max(gx) + pad).min(self.bx - 1),
+            (ay.max(gy) + pad).min(self.by - 1),
+        ]
+    }
+}
+
+/// The navigator of the goal-directed action modes: a [`Planner`] path towards the goal, then
+/// one step of pure pursuit along it.
 ///
-/// - Frontier goal: to the traversable block nearest the cluster's goal (goals hug walls that
-///   inflation blocks); if it cannot be reached, as near as the search gets. At the goal it
-///   turns to face the cluster's centroid.
-/// - Point goal: to the point's block, or the reachable block nearest to it within a window
-///   of the lidar range around the robot and the point; at it, the robot stops.
+/// - Frontier goal: towards the traversable block nearest the cluster's goal (goals hug walls
+///   that inflation blocks); if it cannot be reached, as near as the search gets. At the goal
+///   it turns to face the cluster's centroid.
+/// - Point goal: towards the point's block, or the reachable block nearest to it within a
+///   window of the lidar range around the robot and the point; at it, the robot stops.
 /// - No goal: turn in place.
 #[derive(Debug, Clone, Default)]
 pub struct GridNavigator {
-    grid: SyncedGrid,
-    search: Search,
+    planner: Planner,
     /// Each robot's path at its last call (block centres), for display.
     pub last_paths: Vec<Vec<[f64; 2]>>,
 }
@@ -572,54 +677,29 @@ impl GridNavigator {
         Self::default()
     }
 
-    /// Full planning-grid rebuilds so far (one per episode when called every step).
+    /// Full rebuilds of the fine planning grid so far (one per episode when called every step).
     pub fn rebuilds(&self) -> u64 {
-        self.grid.rebuilds
+        self.planner.fine.rebuilds
     }
 }
 
 impl env_core::sim::Navigator for GridNavigator {
     fn drive(&mut self, sim: &Sim, robot: usize, goal: Goal) -> [f64; 2] {
         let pose = sim.poses()[robot];
-        let range = sim.config().lidar.max_range;
-        let radius = sim.config().robot.radius;
+        let from = [pose[0], pose[1]];
         if self.last_paths.len() != sim.poses().len() {
             self.last_paths = vec![Vec::new(); sim.poses().len()];
         }
-        let grid = self.grid.get(sim);
-        let Some(start) = grid.block_of([pose[0], pose[1]]) else {
-            self.last_paths[robot].clear();
-            return [0.0, 1.0];
-        };
-        let (bx, _) = grid.dims();
-        let s = start.1 * bx + start.0;
-        let (target, window, arrive) = match goal {
-            Goal::None => {
-                self.last_paths[robot].clear();
-                return [0.0, 1.0];
-            }
+        let (path, arrive) = match goal {
+            Goal::None => (Vec::new(), [0.0, 1.0]),
             Goal::Frontier { goal, centroid, .. } => {
-                let b = grid
-                    .reachable_block_near(goal, grid.reach_for(radius))
-                    .unwrap_or_else(|| flat(grid, grid.clamped_block_of(goal)));
-                (b, None, steer(pose, centroid))
+                (self.planner.path(sim, from, goal, None), steer(pose, centroid))
             }
             Goal::Point(p) => {
-                let g = grid.clamped_block_of(p);
-                #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-                let pad = (range / grid.side()).ceil() as usize;
-                let (w, h) = grid.dims();
-                let window = [
-                    start.0.min(g.0).saturating_sub(pad),
-                    start.1.min(g.1).saturating_sub(pad),
-                    (start.0.max(g.0) + pad).min(w - 1),
-                    (start.1.max(g.1) + pad).min(h - 1),
-                ];
-                (flat(grid, g), Some(window), [0.0, 0.0])
+                let pad = sim.config().lidar.max_range;
+                (self.planner.path(sim, from, p, Some(pad)), [0.0, 0.0])
             }
         };
-        let route = grid.astar(&mut self.search, s, target, window, true);
-        let path = route.map(|r| r.points).unwrap_or_default();
         let command = if path.len() > 1 { follow(pose, &path) } else { arrive };
         self.last_paths[robot] = path;
         command

@@ -7,7 +7,7 @@ use env_core::sim::Action;
 use env_core::Sim;
 
 use crate::assignment::{assign, nearest, random_choice, Target, Utility};
-use crate::navigation::{follow, steer, CostMap, PlanningGrid, Route, Search, SyncedGrid};
+use crate::navigation::{follow, steer, CostMap, Planner, PlanningGrid, Search, SyncedGrid};
 
 /// Yamauchi's nearest frontier: drive along the shortest planned path to the nearest
 /// frontier cluster goal, re-planned every step from the current belief map.
@@ -162,8 +162,11 @@ struct PathOracle<'g> {
     astar_queries: usize,
     starts: Vec<Option<usize>>,
     queries: Vec<usize>,
-    routes: HashMap<(usize, usize), Option<Route>>,
+    costs: HashMap<(usize, usize), Option<f64>>,
     full: Vec<Option<CostMap<'g>>>,
+    /// Blocks reachable from some start, learned from a search that failed: it exhausted the
+    /// start's component, so later queries into or out of it need no search to fail.
+    components: Vec<Vec<bool>>,
 }
 
 /// A* queries per robot before the oracle switches to one Dijkstra for that robot, for
@@ -190,15 +193,16 @@ impl<'g> PathOracle<'g> {
             astar_queries,
             starts,
             queries: vec![0; n],
-            routes: HashMap::new(),
+            costs: HashMap::new(),
             full: (0..n).map(|_| None).collect(),
+            components: Vec::new(),
         }
     }
 
     fn cost(&mut self, robot: usize, goal: usize) -> Option<f64> {
         let start = self.starts[robot]?;
-        if let Some(r) = self.routes.get(&(robot, goal)) {
-            return r.as_ref().map(|r| r.cost);
+        if let Some(&c) = self.costs.get(&(robot, goal)) {
+            return c;
         }
         if self.full[robot].is_none() && self.queries[robot] >= self.astar_queries {
             let (bx, _) = self.grid.dims();
@@ -207,21 +211,18 @@ impl<'g> PathOracle<'g> {
         if let Some(costs) = &self.full[robot] {
             return costs.cost_to(goal);
         }
+        if self.components.iter().any(|c| c[start] && !c[goal]) {
+            return None;
+        }
         self.queries[robot] += 1;
         let route = self.grid.astar(self.search, start, goal, None, false);
-        let cost = route.as_ref().map(|r| r.cost);
-        self.routes.insert((robot, goal), route);
+        if route.is_none() {
+            let n = self.grid.dims().0 * self.grid.dims().1;
+            self.components.push((0..n).map(|b| self.search.reached(b)).collect());
+        }
+        let cost = route.map(|r| r.cost);
+        self.costs.insert((robot, goal), cost);
         cost
-    }
-
-    fn path(&mut self, robot: usize, goal: usize) -> Vec<[f64; 2]> {
-        if self.cost(robot, goal).is_none() {
-            return Vec::new();
-        }
-        if let Some(Some(r)) = self.routes.get(&(robot, goal)) {
-            return r.points.clone();
-        }
-        self.full[robot].as_ref().and_then(|c| c.path_to(goal)).unwrap_or_default()
     }
 }
 
@@ -268,7 +269,7 @@ pub struct FrontierTeam {
     pub last_assignment: Vec<Option<usize>>,
     /// Each robot's planned path at the last decision (block centres), for display.
     pub last_paths: Vec<Vec<[f64; 2]>>,
-    grid: SyncedGrid,
+    planner: Planner,
     search: Search,
 }
 
@@ -286,13 +287,22 @@ impl FrontierTeam {
             goals: Vec::new(),
             last_assignment: Vec::new(),
             last_paths: Vec::new(),
-            grid: SyncedGrid::default(),
+            planner: Planner::default(),
             search: Search::default(),
         }
     }
 
-    /// One action per robot, in the simulator's action mode.
+    /// One action per robot, in the simulator's action mode. In the `frontier` mode the
+    /// action is the chosen cluster's row and the simulator's navigator plans the path, so the
+    /// decision is the assignment alone.
     pub fn act(&mut self, sim: &Sim) -> Vec<Action> {
+        if sim.config().action.mode == ActionMode::Frontier {
+            let assignment = self.decide(sim);
+            self.last_paths = vec![Vec::new(); assignment.len()];
+            return (0..assignment.len())
+                .map(|i| to_action(sim, i, [0.0, 0.0], assignment[i], &[]))
+                .collect();
+        }
         let commands = self.velocities(sim);
         commands
             .into_iter()
@@ -302,8 +312,45 @@ impl FrontierTeam {
     }
 
     /// Normalized `(v, ω)` per robot.
+    ///
+    /// Path costs for the assignment come from the planner's coarse grid of robot-sized blocks
+    /// (Keidar & Kaminka's speed-up); a robot that reaches no cluster there (only through a
+    /// passage narrower than two robot diameters) gets its nearest cluster by the fine grid.
+    /// Each robot then follows the planner's path for one step.
     pub fn velocities(&mut self, sim: &Sim) -> Vec<[f64; 2]> {
-        let grid = self.grid.get(sim);
+        let assignment = self.decide(sim);
+        let clusters = sim.clusters().as_slice();
+        self.last_paths.clear();
+        let mut out = Vec::with_capacity(assignment.len());
+        for (i, pose) in sim.poses().iter().enumerate() {
+            let path = assignment[i]
+                .map(|j| self.planner.path(sim, [pose[0], pose[1]], clusters[j].goal, None))
+                .unwrap_or_default();
+            let command = if path.len() > 1 {
+                follow(*pose, &path)
+            } else if let Some(j) = assignment[i] {
+                // At the goal: face the frontier to look at it.
+                steer(*pose, clusters[j].centroid)
+            } else {
+                [0.0, 1.0]
+            };
+            self.last_paths.push(path);
+            out.push(command);
+        }
+        out
+    }
+
+    /// The decision of this step: the cluster (index into `Sim::clusters`) of each robot, also
+    /// kept in [`FrontierTeam::last_assignment`].
+    pub fn decide(&mut self, sim: &Sim) -> Vec<Option<usize>> {
+        self.planner.sync(sim);
+        let assignment = self.assign(sim);
+        self.last_assignment.clone_from(&assignment);
+        assignment
+    }
+
+    fn assign(&mut self, sim: &Sim) -> Vec<Option<usize>> {
+        let grid = self.planner.coarse.get(sim);
         let reach = grid.reach_for(sim.config().robot.radius);
         let (bx, _) = grid.dims();
         let clusters = sim.clusters().as_slice();
@@ -361,28 +408,23 @@ impl FrontierTeam {
         for (k, &i) in free_robots.iter().enumerate() {
             assignment[i] = sub[k].map(|j| free_targets[j]);
         }
+        // Robots without a coarse route to any cluster: their nearest cluster by the fine grid.
+        let unassigned: Vec<usize> =
+            (0..robots.len()).filter(|&i| assignment[i].is_none()).collect();
+        if !unassigned.is_empty() && !targets.is_empty() {
+            let fine = self.planner.fine.get(sim);
+            let fine_reach = fine.reach_for(sim.config().robot.radius);
+            let fine_goals: Vec<Option<usize>> =
+                clusters.iter().map(|c| fine.reachable_block_near(c.goal, fine_reach)).collect();
+            let mut fine_oracle = PathOracle::new(fine, &mut self.search, sim, 0);
+            for i in unassigned {
+                let mut cost = |_: usize, j: usize| fine_oracle.cost(i, fine_goals[j]?);
+                assignment[i] = nearest(&[robots[i]], &targets, &mut cost)[0];
+            }
+        }
         for (i, a) in assignment.iter().enumerate() {
             self.goals[i] = a.map(|j| clusters[j].goal);
         }
-        self.last_paths.clear();
-        let mut out = Vec::with_capacity(poses.len());
-        for (i, pose) in poses.iter().enumerate() {
-            let path = assignment[i]
-                .and_then(|j| goal_blocks[j])
-                .map(|b| oracle.path(i, b))
-                .unwrap_or_default();
-            let command = if path.len() > 1 {
-                follow(*pose, &path)
-            } else if let Some(j) = assignment[i] {
-                // At the goal block: face the frontier to look at it.
-                steer(*pose, clusters[j].centroid)
-            } else {
-                [0.0, 1.0]
-            };
-            self.last_paths.push(path);
-            out.push(command);
-        }
-        self.last_assignment = assignment;
-        out
+        assignment
     }
 }

@@ -13,4 +13,5 @@ pub use observation::{
 };
 pub use step::{
     Sim, StageTimes, StepInfo, StepResult, CROP_BLOCKS, GAIN_BLOCKS, GLOBAL_BLOCKS, PLAN_BLOCKS,
+    ROUTE_BLOCKS,
 };

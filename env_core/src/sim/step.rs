@@ -28,6 +28,9 @@ pub const GAIN_BLOCKS: usize = 2;
 /// Index of the block counts of the navigation planning grid (blocks of about half a robot
 /// radius, used by the `agents` crate).
 pub const PLAN_BLOCKS: usize = 3;
+/// Index of the block counts of the coarse route grid (blocks of at least a robot diameter:
+/// Keidar & Kaminka's robot-sized planning cells), for long-range route costs.
+pub const ROUTE_BLOCKS: usize = 4;
 
 /// Wall-clock time of each stage of the last step, in nanoseconds.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -638,5 +641,7 @@ fn new_belief(config: &Config, truth: &GroundTruth) -> BeliefMap {
     let gain = ((config.gain_radius() / 8.0 / spec.resolution()).round() as usize).max(1);
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let plan = ((config.robot.radius / 2.0 / spec.resolution()).floor() as usize).max(1);
-    BeliefMap::new(spec, SensorModel::new(&config.map), &[crop, global, gain, plan])
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let route = ((2.0 * config.robot.radius / spec.resolution() - 1e-9).ceil() as usize).max(plan);
+    BeliefMap::new(spec, SensorModel::new(&config.map), &[crop, global, gain, plan, route])
 }
