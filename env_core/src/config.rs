@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CoreError, Result};
-use crate::world::{CaveParams, HotelParams, OpenFieldParams, RoomsParams};
+use crate::world::{CaveParams, HotelParams, OpenFieldParams, RoomsParams, WarehouseParams};
 
 /// The shipped scenarios: `(name, TOML text)`. The first is the default.
 pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[
@@ -18,6 +18,7 @@ pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[
     ("cave", include_str!("../../configs/cave.toml")),
     ("open_field", include_str!("../../configs/open_field.toml")),
     ("hotel", include_str!("../../configs/hotel.toml")),
+    ("warehouse", include_str!("../../configs/warehouse.toml")),
 ];
 
 /// A whole scenario.
@@ -61,6 +62,9 @@ pub enum GeneratorKind {
     OpenField,
     /// A hotel floor: lobby, central corridor, east/west corridors, rooms (region labels).
     Hotel,
+    /// A warehouse floor: loading dock, rack rows and aisles, cross aisles, an office block
+    /// (region labels).
+    Warehouse,
     /// A map file (ROS `map_server` YAML + PGM/PNG, or a plain PGM/PNG).
     File,
 }
@@ -89,6 +93,8 @@ pub struct WorldConfig {
     pub open_field: OpenFieldParams,
     /// `[world.hotel]`
     pub hotel: HotelParams,
+    /// `[world.warehouse]`
+    pub warehouse: WarehouseParams,
 }
 
 impl Default for WorldConfig {
@@ -104,6 +110,7 @@ impl Default for WorldConfig {
             cave: CaveParams::default(),
             open_field: OpenFieldParams::default(),
             hotel: HotelParams::default(),
+            warehouse: WarehouseParams::default(),
         }
     }
 }
@@ -483,6 +490,7 @@ impl Config {
         w.cave.validate("world.cave")?;
         w.open_field.validate("world.open_field")?;
         w.hotel.validate("world.hotel")?;
+        w.warehouse.validate("world.warehouse")?;
 
         let r = &self.robot;
         check("robot.count", (1..=64).contains(&r.count), "in [1, 64]", r.count)?;
@@ -664,6 +672,24 @@ mod tests {
         let err =
             Config::builtin("office", Some(table("[world.rooms]\ndoor_width = true"))).unwrap_err();
         assert!(err.to_string().contains("`world.rooms.door_width`"), "{err}");
+    }
+
+    #[test]
+    fn warehouse_parameters_are_validated_through_the_config() {
+        let c = Config::builtin("warehouse", None).unwrap();
+        assert_eq!((c.world.generator, c.robot.count), (GeneratorKind::Warehouse, 4));
+        let err = Config::builtin("warehouse", Some(table("[world.warehouse]\nracks_max = 2")))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("world.warehouse.racks_max") && err.contains("[10, 500]"), "{err}");
+        let err = Config::builtin("warehouse", Some(table("[world.warehouse]\nracks = 3")))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("racks"), "{err}");
+        let err = Config::builtin("warehouse", Some(table("[world.warehouse]\nrack_depth = -1")))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("world.warehouse.rack_depth"), "{err}");
     }
 
     #[test]

@@ -480,7 +480,7 @@ fn elapsed(t: Instant) -> u64 {
     u64::try_from(t.elapsed().as_nanos()).unwrap_or(u64::MAX)
 }
 
-/// The world of `seed`, and its region labels when the generator makes them (hotel).
+/// The world of `seed`, and its region labels when the generator makes them (hotel, warehouse).
 fn generate(config: &Config, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
     let w = &config.world;
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // validated ranges
@@ -492,6 +492,9 @@ fn generate(config: &Config, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)
         GeneratorKind::Cave => world::cave(spec, &w.cave, seed).map(|t| (t, None)),
         GeneratorKind::OpenField => world::open_field(spec, &w.open_field, seed).map(|t| (t, None)),
         GeneratorKind::Hotel => world::hotel(spec, &w.hotel, seed).map(|(t, r)| (t, Some(r))),
+        GeneratorKind::Warehouse => {
+            world::warehouse(spec, &w.warehouse, seed).map(|(t, r)| (t, Some(r)))
+        }
         GeneratorKind::File => {
             Err(CoreError::config("world.generator", "file worlds are loaded, not generated"))
         }

@@ -8,21 +8,8 @@ use serde::{Deserialize, Serialize};
 use crate::error::{CoreError, Result};
 use crate::geometry::GridSpec;
 
+use super::layout::{Carver, Region};
 use super::GroundTruth;
-
-/// What a cell of a hotel is, for metrics that split exploration by region.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
-pub enum Region {
-    /// Wall (or anything occupied).
-    Wall = 0,
-    /// The lobby in the south.
-    Lobby = 1,
-    /// Corridors (the central one and the east/west ones), doorways included.
-    Corridor = 2,
-    /// Rooms.
-    Room = 3,
-}
 
 /// `[world.hotel]`: dimensions in metres.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
@@ -91,32 +78,6 @@ impl HotelParams {
     }
 }
 
-struct Carver {
-    truth: GroundTruth,
-    regions: Vec<u8>,
-    res: f64,
-}
-
-impl Carver {
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // metres ≥ 0 on the map
-    fn cell(&self, m: f64) -> usize {
-        (m / self.res).round().max(0.0) as usize
-    }
-
-    /// Make `[x0, x1) × [y0, y1)` (metres) free space of `region`.
-    fn carve(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, region: Region) {
-        let spec = self.truth.spec();
-        let (cx0, cx1) = (self.cell(x0), self.cell(x1).min(spec.width()));
-        let (cy0, cy1) = (self.cell(y0), self.cell(y1).min(spec.height()));
-        for iy in cy0..cy1 {
-            for ix in cx0..cx1 {
-                self.truth.set_occupied(ix, iy, false);
-                self.regions[spec.index(ix, iy)] = region as u8;
-            }
-        }
-    }
-}
-
 /// A seeded hotel floor filling `spec`, and the region of every cell.
 ///
 /// From the south: the lobby, then as many wings as fit, each an east/west corridor with a row
@@ -141,11 +102,7 @@ pub fn hotel(spec: GridSpec, params: &HotelParams, seed: u64) -> Result<(GroundT
         ));
     }
     let mut rng = Pcg64Mcg::seed_from_u64(seed);
-    let mut c = Carver {
-        truth: GroundTruth::filled(spec, true),
-        regions: vec![Region::Wall as u8; spec.len()],
-        res: spec.resolution(),
-    };
+    let mut c = Carver::new(spec);
     // Lobby and central corridor.
     c.carve(t, t, w - t, t + p.lobby_depth, Region::Lobby);
     let (cx0, cx1) = (w / 2.0 - p.central_width / 2.0, w / 2.0 + p.central_width / 2.0);
@@ -188,7 +145,7 @@ pub fn hotel(spec: GridSpec, params: &HotelParams, seed: u64) -> Result<(GroundT
         }
         y = above.1 + t;
     }
-    let Carver { mut truth, mut regions, .. } = c;
+    let (mut truth, mut regions) = c.into_parts();
     truth.keep_largest_free_region();
     for (r, &occ) in regions.iter_mut().zip(truth.occupied()) {
         if occ {

@@ -2,11 +2,15 @@
 
 mod generate;
 mod hotel;
+mod layout;
 mod mapfile;
+mod warehouse;
 
 pub use generate::{cave, open_field, rooms, CaveParams, OpenFieldParams, RoomsParams};
-pub use hotel::{hotel, HotelParams, Region};
+pub use hotel::{hotel, HotelParams};
+pub use layout::Region;
 pub use mapfile::{load_map_file, save_pgm, save_ros_map, MAX_MAP_FILE_BYTES};
+pub use warehouse::{warehouse, WarehouseParams};
 
 use crate::error::{CoreError, Result};
 use crate::geometry::{GridSpec, MAX_CELLS};
