@@ -16,6 +16,8 @@ import frontier_gym
 
 # Single-robot scenarios (the Gymnasium Env's); multi-robot ones are tested in test_multi.py.
 SCENARIOS: list[str] = [s for s in frontier_gym.builtin_scenarios() if frontier_gym._core.scenario_robots(s) == 1]
+# Scenarios of several robots (PettingZoo only, not registered as Gymnasium ids).
+MULTI_SCENARIOS: list[str] = [s for s in frontier_gym.builtin_scenarios() if frontier_gym._core.scenario_robots(s) > 1]
 ACTION_MODES: list[str] = ["velocity", "discrete"]
 
 # Small worlds of each shipped scenario for tests that need many steps (all valid overrides:

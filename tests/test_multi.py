@@ -13,6 +13,8 @@ import frontier_gym
 from frontier_gym import ActionError, ConfigError
 from frontier_gym.multi import ExploreParallelEnv
 
+from conftest import MULTI_SCENARIOS
+
 SMALL = {"world": {"width": 10.0, "height": 10.0}, "episode": {"max_steps": 60}}
 
 
@@ -22,6 +24,18 @@ def _make(**kw):
 
 def test_parallel_api() -> None:
     parallel_api_test(_make(), num_cycles=60)
+
+
+@pytest.mark.parametrize("name", MULTI_SCENARIOS)
+def test_parallel_api_on_shipped_multi_robot_scenarios(name: str) -> None:
+    # Full-size worlds at their own robot count; few cycles, as every check resets the world.
+    assert name not in frontier_gym.SCENARIO_IDS
+    parallel_api_test(frontier_gym.parallel_env(name, episode={"max_steps": 30}), num_cycles=15)
+
+
+@pytest.mark.parametrize("name", MULTI_SCENARIOS)
+def test_parallel_seed_on_shipped_multi_robot_scenarios(name: str) -> None:
+    parallel_seed_test(lambda: frontier_gym.parallel_env(name, episode={"max_steps": 30}), num_cycles=10)
 
 
 def test_parallel_seed() -> None:
@@ -133,6 +147,45 @@ def test_hotel_starts_in_the_lobby_and_labels_regions() -> None:
     three = frontier_gym.parallel_env("hotel", robots=3)
     three.reset(seed=0)
     assert len(three.agents) == 3
+
+
+def test_warehouse_starts_four_robots_on_the_dock_among_racks() -> None:
+    env = frontier_gym.parallel_env("warehouse")
+    env.reset(seed=0)
+    assert env.possible_agents == ["robot_0", "robot_1", "robot_2", "robot_3"]
+    poses = env.sim.poses()
+    np.testing.assert_allclose(poses[:, :2], [[27.0, 3.0], [29.0, 3.0], [31.0, 3.0], [33.0, 3.0]], atol=1e-3)
+    labels, truth, res = env.sim.region_labels(), env.sim.ground_truth(), env.sim.resolution
+    assert truth.shape == (400, 600) and res == pytest.approx(0.1)
+    assert set(np.unique(labels[~truth])) == {1, 2, 3}, "free cells are dock, aisles or office rooms"
+    assert (labels[truth] == 0).all()
+    for x, y, _ in poses:
+        assert labels[int(y / res), int(x / res)] == 1, "the robots start on the dock (lobby)"
+    assert (env.sim.explorable() == ~truth).all(), "all free space is reachable from the dock"
+    # 2 m north of the dock every rack row stands: runs of wall between the two outer walls.
+    row = truth[int(7.5 / res)].astype(np.int8)
+    rows_of_racks = np.count_nonzero(np.diff(row) == 1) - 1
+    assert 10 <= rows_of_racks <= 13, rows_of_racks
+
+
+def test_team_baseline_and_eval_run_on_the_warehouse() -> None:
+    from frontier_gym.agents import FrontierTeam
+    from frontier_gym.evaluate import run_episode
+
+    env = frontier_gym.parallel_env("warehouse", episode={"max_steps": 40})
+    policy = FrontierTeam(env, choice="utility", n=1.0)
+    env.reset(seed=1)
+    start, spawn = env.sim.info()["explored_fraction"], env.sim.poses().copy()
+    for _ in range(25):
+        _, _, _, _, infos = env.step(policy.act())
+    assigned = [a for a in policy.last_assignment() if a is not None]
+    assert len(policy.last_assignment()) == 4 and len(assigned) == len(set(assigned)) > 0
+    assert infos["robot_0"]["explored_fraction"] > start
+    moved = np.hypot(*(env.sim.poses()[:, :2] - spawn[:, :2]).T)
+    assert (moved > 0.5).all(), moved
+    run = run_episode("warehouse", 4, "utility:n=1", seed=0, steps=5)
+    assert len(run["coverage"]) == 6
+    assert run["room_share"] == 0.0, "the office rooms are beyond the lidar from the dock"
 
 
 def test_on_arrival_keeps_targets_between_steps() -> None:

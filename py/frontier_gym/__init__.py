@@ -82,8 +82,8 @@ def _scenario_id(name: str) -> str:
 SCENARIO_IDS: dict[str, str] = {
     name: _scenario_id(name) for name in builtin_scenarios() if _core.scenario_robots(name) == 1
 }
-"""Registered Gymnasium id of each shipped single-robot scenario (the multi-robot ones, such as
-``hotel``, are PettingZoo environments: ``frontier_gym.parallel_env("hotel")``)."""
+"""Registered Gymnasium id of each shipped single-robot scenario (the multi-robot ones, ``hotel``
+and ``warehouse``, are PettingZoo environments: ``frontier_gym.parallel_env("hotel")``)."""
 
 _VECTOR = "frontier_gym.vector:ExploreVectorEnv"
 gymnasium.register(id="frontier_gym/Explore-v0", entry_point="frontier_gym.env:ExploreEnv", vector_entry_point=_VECTOR)

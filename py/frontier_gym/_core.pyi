@@ -193,7 +193,7 @@ class Simulator:
 
     def region_labels(self) -> npt.NDArray[np.uint8] | None:
         """Region label per cell, uint8 ``(height, width)``: 0 wall, 1 lobby, 2 corridor, 3 room;
-        None for worlds without labels (only the hotel generator makes them)."""
+        None for worlds without labels (only the hotel and warehouse generators make them)."""
 
     def explorable(self) -> npt.NDArray[np.bool_]:
         """Explorable cells (free space reachable from the spawn), bool ``(height, width)``."""

@@ -182,7 +182,7 @@ impl PySim {
     }
 
     /// Region label per cell, uint8 `(height, width)`: 0 wall, 1 lobby, 2 corridor, 3 room; None
-    /// for worlds without labels (only the hotel generator makes them).
+    /// for worlds without labels (only the hotel and warehouse generators make them).
     fn region_labels<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<u8>>> {
         let s = self.inner.truth().spec();
         self.inner.regions().map(|r| grid(py, s.height(), s.width(), r.to_vec()))
