@@ -8,6 +8,9 @@
 //!   map shows here.
 //! - `step/S-naive`, `step/S-wfd`, `step/S-wfd_inc`, `step/S-ffd`: the S case with each other
 //!   frontier detector (the default is `local`).
+//! - `step/M`: the M case, `hotel` (30 × 24 m at 0.05 m = 288 k cells, 2 robots, 360 beams,
+//!   8 m), both robots driving the same pattern out of phase: the multi-robot bookkeeping
+//!   (overlap between the robots' scans) shows here.
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -31,6 +34,12 @@ fn action(t: u32) -> Action {
     Action::Velocity([0.9, (t * 0.07).sin()])
 }
 
+/// The driving pattern of robot `i`: the same as robot 0's, shifted by `i` radians of phase.
+fn team_action(t: u32, i: usize) -> Action {
+    let (t, i) = (f64::from(t), f64::from(u32::try_from(i).unwrap_or(u32::MAX)));
+    Action::Velocity([0.9, (t * 0.07 + i).sin()])
+}
+
 /// Time `iters` steps, resetting (untimed) whenever an episode ends or every 400 steps.
 fn time_steps(sim: &mut Sim, iters: u64, t: &mut u32) -> Duration {
     let mut total = Duration::ZERO;
@@ -38,8 +47,9 @@ fn time_steps(sim: &mut Sim, iters: u64, t: &mut u32) -> Duration {
         if sim.is_done() || *t % 400 == 0 {
             sim.reset(u64::from(*t)).unwrap();
         }
+        let actions: Vec<Action> = (0..sim.poses().len()).map(|i| team_action(*t, i)).collect();
         let start = Instant::now();
-        black_box(sim.step(&[action(*t)]).unwrap());
+        black_box(sim.step(&actions).unwrap());
         total += start.elapsed();
         *t += 1;
     }
@@ -61,6 +71,10 @@ fn bench_step(c: &mut Criterion) {
         let mut t = 0;
         group.bench_function(label, |b| b.iter_custom(|iters| time_steps(&mut sim, iters, &mut t)));
     }
+    let hotel = "[episode]\nmax_steps = 100000\n".parse().unwrap();
+    let mut sim = Sim::new(Config::builtin("hotel", Some(hotel)).unwrap()).unwrap();
+    let mut t = 0;
+    group.bench_function("M", |b| b.iter_custom(|iters| time_steps(&mut sim, iters, &mut t)));
     group.finish();
 }
 
