@@ -163,3 +163,23 @@ def test_on_arrival_keeps_targets_between_steps() -> None:
     assert on_arrival > 0.6
     with pytest.raises(ValueError, match="reassign"):
         FrontierTeam(_make(), reassign="sometimes")
+
+
+def test_infos_report_the_overlap_between_robots() -> None:
+    env = frontier_gym.parallel_env("hotel")
+    _, infos = env.reset(seed=0)
+    known = np.count_nonzero(env.sim.cell_states() != 0) * env.sim.resolution**2
+    first = infos["robot_0"]
+    # Both robots start a metre apart in the lobby: much of what they see, both see.
+    assert 0.0 < first["overlap_area"] < known
+    assert first["overlap_fraction"] == pytest.approx(first["overlap_area"] / known, rel=1e-9)
+    assert infos["robot_1"]["overlap_area"] == first["overlap_area"]
+    overlap = first["overlap_area"]
+    for _ in range(10):
+        _, _, _, _, infos = env.step({a: env.action_space(a).sample() for a in env.agents})
+        assert infos["robot_0"]["overlap_area"] >= overlap, "observed twice stays observed twice"
+        overlap = infos["robot_0"]["overlap_area"]
+    single = frontier_gym.make("office")
+    _, info = single.reset(seed=0)
+    _, _, _, _, info = single.step(single.action_space.sample())
+    assert info["overlap_area"] == 0.0 and info["overlap_fraction"] == 0.0

@@ -6,6 +6,7 @@ import ast
 import inspect
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import frontier_gym
@@ -136,6 +137,24 @@ def test_numpy_return_dtypes_are_declared() -> None:
         annotation = ast.unparse(members[name].returns)
         assert annotation == f"npt.NDArray[np.{dtype}]", (name, annotation)
         assert getattr(sim, name)().dtype == getattr(__import__("numpy"), dtype), name
+
+
+def test_info_keys_match_the_step_info_typed_dict() -> None:
+    """The keys of ``Simulator.info()`` and of a step's info are those ``_StepInfo`` declares
+    (``NotRequired`` ones only where they apply)."""
+    fields = {
+        n.target.id: ast.unparse(n.annotation).startswith("NotRequired")
+        for n in _class(_tree(), "_StepInfo").body
+        if isinstance(n, ast.AnnAssign) and isinstance(n.target, ast.Name)
+    }
+    required = {k for k, optional in fields.items() if not optional}
+    sim = _core.Simulator("office")
+    sim.reset(0)
+    after_reset = set(sim.info())
+    *_, info = sim.step_velocity(np.zeros((1, 2)))
+    for keys in (after_reset, set(info)):
+        assert required <= keys <= set(fields), keys ^ set(fields)
+    assert "overlap_area" in required and "overlap_fraction" in required
 
 
 @pytest.mark.slow

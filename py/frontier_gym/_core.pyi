@@ -81,6 +81,11 @@ class _StepInfo(TypedDict):
     """Collisions summed over the episode."""
     path_length: float
     """Distance travelled since reset, metres, summed over robots."""
+    overlap_area: float
+    """Area observed by the scans of two or more distinct robots since reset, m² (0 for one
+    robot); a scan observes the cells its replay into the belief touches."""
+    overlap_fraction: float
+    """``overlap_area`` as a fraction of the area observed by any robot (the known cells)."""
     frontier_cells: int
     frontier_clusters: int
     """Clusters with at least ``frontier.min_cluster_cells`` cells."""

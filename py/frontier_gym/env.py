@@ -99,7 +99,8 @@ class ExploreEnv(gym.Env[ObsType, Any]):
 
     ``explored_fraction``, ``entropy`` (bits), ``information_gain`` (m²), ``collisions`` (robots
     touching something after the step), ``total_collisions``, ``path_length`` (m),
-    ``frontier_cells``, ``frontier_clusters``, ``changed_cells``, ``step``.
+    ``overlap_area`` (m²) and ``overlap_fraction`` (area observed by two or more robots' scans;
+    0 here, one robot), ``frontier_cells``, ``frontier_clusters``, ``changed_cells``, ``step``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}

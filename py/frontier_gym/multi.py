@@ -28,7 +28,8 @@ class ExploreParallelEnv(ParallelEnv):
     team's information gain minus penalties; ``reward="individual"`` credits each robot with the
     entropy its own scan removed (scans applied in robot order) minus its own penalties. The
     episode ends for all agents at once (no frontier left, explored threshold, or
-    ``max_cycles`` = ``episode.max_steps``).
+    ``max_cycles`` = ``episode.max_steps``). Every agent's info is the step's info dict, with the
+    overlap between the robots' scans (``overlap_area`` in m², ``overlap_fraction``).
     """
 
     metadata = {"render_modes": ["rgb_array"], "name": "frontier_gym_explore_v0", "is_parallelizable": True}

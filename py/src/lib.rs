@@ -384,6 +384,8 @@ fn info_dict<'py>(py: Python<'py>, i: &StepInfo) -> PyResult<Bound<'py, PyDict>>
     d.set_item("collisions", i.collisions)?;
     d.set_item("total_collisions", i.total_collisions)?;
     d.set_item("path_length", i.path_length.iter().sum::<f64>())?;
+    d.set_item("overlap_area", i.overlap_area)?;
+    d.set_item("overlap_fraction", i.overlap_fraction)?;
     d.set_item("frontier_cells", i.frontier_cells)?;
     d.set_item("frontier_clusters", i.frontier_clusters)?;
     d.set_item("changed_cells", i.changed_cells)?;

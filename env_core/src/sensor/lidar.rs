@@ -3,7 +3,7 @@
 use rand::RngExt;
 
 use crate::config::LidarConfig;
-use crate::map::BeliefMap;
+use crate::map::{BeliefMap, Observers};
 use crate::world::GroundTruth;
 
 use super::traversal::{ray_disc, traverse, TraversalEnd};
@@ -32,6 +32,39 @@ pub struct Scan {
     pub ranges: Vec<f32>,
     /// Whether each beam returned (hit a wall or a robot within range).
     pub returned: Vec<bool>,
+}
+
+/// What a scan is replayed into, cell by cell.
+pub trait ScanTarget {
+    /// One reading of cell `index`: `occupied` for a beam's wall end-point, else a miss.
+    fn observe(&mut self, index: usize, occupied: bool);
+}
+
+impl ScanTarget for BeliefMap {
+    #[inline]
+    fn observe(&mut self, index: usize, occupied: bool) {
+        BeliefMap::observe(self, index, occupied);
+    }
+}
+
+/// The scan of robot `robot` of a team: into the shared belief, every touched cell also marked
+/// in `observers` (the overlap between robots).
+#[derive(Debug)]
+pub struct TeamScan<'a> {
+    /// The team's belief map.
+    pub belief: &'a mut BeliefMap,
+    /// Who observed which cell.
+    pub observers: &'a mut Observers,
+    /// The scanning robot.
+    pub robot: u16,
+}
+
+impl ScanTarget for TeamScan<'_> {
+    #[inline]
+    fn observe(&mut self, index: usize, occupied: bool) {
+        self.belief.observe(index, occupied);
+        self.observers.mark(index, self.robot);
+    }
 }
 
 impl Lidar {
@@ -78,7 +111,8 @@ impl Lidar {
         &self.offsets
     }
 
-    /// Take a scan from `pose` and fold it into `belief`.
+    /// Take a scan from `pose` and fold it into `belief` (a [`BeliefMap`], or a [`TeamScan`]
+    /// that also records who observed each cell).
     ///
     /// Each beam walks the ground truth once (exact grid traversal) and stops at the first
     /// occupied cell; other robots (`discs`: centre and radius) are exact ray/disc tests that cut
@@ -89,7 +123,7 @@ impl Lidar {
     pub fn scan(
         &mut self,
         truth: &GroundTruth,
-        belief: &mut BeliefMap,
+        belief: &mut impl ScanTarget,
         pose: [f64; 3],
         discs: &[([f64; 2], f64)],
         rng: &mut impl rand::Rng,

@@ -10,9 +10,9 @@ use crate::error::{CoreError, Result};
 use crate::frontier::{
     make_detector, DetectorInput, FrontierClusters, FrontierDetector, FrontierSet,
 };
-use crate::map::{BeliefMap, SensorModel, UNKNOWN};
+use crate::map::{BeliefMap, CellState, Observers, SensorModel, UNKNOWN};
 use crate::physics::Physics;
-use crate::sensor::{Lidar, Scan};
+use crate::sensor::{Lidar, Scan, TeamScan};
 use crate::world::{self, GroundTruth};
 
 use super::action::Action;
@@ -63,6 +63,11 @@ pub struct StepInfo {
     pub total_collisions: u64,
     /// Distance travelled per robot since reset, metres.
     pub path_length: Vec<f64>,
+    /// Area observed by the scans of two or more distinct robots since reset, m² (0 for one
+    /// robot). A scan observes the cells its replay into the belief touches.
+    pub overlap_area: f64,
+    /// `overlap_area` as a fraction of the area observed by any robot (the known cells).
+    pub overlap_fraction: f64,
     /// Frontier cells.
     pub frontier_cells: usize,
     /// Frontier clusters (at least `frontier.min_cluster_cells` cells).
@@ -110,6 +115,8 @@ pub struct Sim {
     physics: Physics,
     lidar: Lidar,
     pub(crate) belief: BeliefMap,
+    /// Which robot observed each cell first, and which cells several did (teams only).
+    observers: Observers,
     pub(crate) scans: Vec<Scan>,
     detector: Box<dyn FrontierDetector>,
     pub(crate) frontier: FrontierSet,
@@ -155,6 +162,7 @@ impl Sim {
             physics: Physics::new(&truth, config.episode.dt),
             lidar: Lidar::new(&config.lidar),
             belief: new_belief(&config, &truth),
+            observers: Observers::default(),
             scans: Vec::new(),
             detector: make_detector(config.frontier.detector),
             frontier: FrontierSet::new(truth.spec().len()),
@@ -286,6 +294,7 @@ impl Sim {
         self.total_collisions = 0;
         self.steps = 0;
         self.belief.reset();
+        self.observers.reset(spec.len(), n);
         // Off-map pixels of the whole-map view read as wall; on-map ones are repainted from
         // the (all dirty) block counts by the first scan.
         let g = self.config.observation.global_size;
@@ -388,14 +397,32 @@ impl Sim {
                 .filter(|&(j, _)| j != i)
                 .map(|(_, p)| ([p[0], p[1]], radius))
                 .collect();
-            self.lidar.scan(
-                &self.truth,
-                &mut self.belief,
-                self.poses[i],
-                &discs,
-                &mut self.rng,
-                &mut self.scans[i],
-            );
+            // Robot ids fit u16 (at most 64 robots); scans of a single robot are not marked.
+            match u16::try_from(i) {
+                Ok(robot) if self.observers.is_tracking() => {
+                    let mut target = TeamScan {
+                        belief: &mut self.belief,
+                        observers: &mut self.observers,
+                        robot,
+                    };
+                    self.lidar.scan(
+                        &self.truth,
+                        &mut target,
+                        self.poses[i],
+                        &discs,
+                        &mut self.rng,
+                        &mut self.scans[i],
+                    );
+                }
+                _ => self.lidar.scan(
+                    &self.truth,
+                    &mut self.belief,
+                    self.poses[i],
+                    &discs,
+                    &mut self.rng,
+                    &mut self.scans[i],
+                ),
+            }
             self.robot_gains.push(
                 crate::map::entropy_difference_bits(before, self.belief.entropy_fixed()) * area,
             );
@@ -455,6 +482,16 @@ impl Sim {
         } else {
             self.explored_cells as f64 / self.explorable_cells as f64
         };
+        // Observed by any robot = touched by some scan = known (a touched cell never returns
+        // to the unknown sentinel).
+        let known = self.truth.spec().len() as u64
+            - self.belief.state_counts()[CellState::Unknown as usize];
+        let shared = self.observers.shared_cells();
+        #[allow(clippy::cast_precision_loss)] // cell counts < 2²⁶
+        let (overlap_area, overlap_fraction) = (
+            shared as f64 * self.truth.spec().cell_area(),
+            if known == 0 { 0.0 } else { shared as f64 / known as f64 },
+        );
         StepInfo {
             explored_fraction,
             entropy_bits: self.belief.entropy_bits(),
@@ -467,6 +504,8 @@ impl Sim {
             collisions,
             total_collisions: self.total_collisions,
             path_length: self.path_length.clone(),
+            overlap_area,
+            overlap_fraction,
             frontier_cells: self.frontier.len(),
             frontier_clusters: self.clusters.as_slice().len(),
             changed_cells: self.belief.changed().len(),
