@@ -144,6 +144,30 @@ def test_eval_writes_runs_and_ranks_utility_above_random(tmp_path: Path) -> None
     assert "utility:n=1" in proc.stdout
 
 
+def test_eval_writes_one_gif_per_agent_of_the_first_seed(tmp_path: Path) -> None:
+    from PIL import Image
+
+    gifs = tmp_path / "gifs"
+    proc = _run(
+        "eval", "--scenario", "hotel", "--agent", "nearest", "--agent", "utility:n=2", "--seeds", "0", "1",
+        "--steps", "12", "--gif", str(gifs), "--gif-every", "3", "--out", str(tmp_path / "out"), "--quiet",
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in gifs.iterdir()) == ["nearest.gif", "utility_n=2.gif"]
+    for name in ("nearest.gif", "utility_n=2.gif"):
+        with Image.open(gifs / name) as im:
+            assert im.format == "GIF"
+            assert im.n_frames == 5, "reset and steps 3, 6, 9, 12"
+            assert im.is_animated
+    runs = json.loads((tmp_path / "out" / "runs.json").read_text())
+    assert {(r["agent"], r["seed"]): r["gif"] for r in runs} == {
+        ("nearest", 0): str(gifs / "nearest.gif"),
+        ("nearest", 1): None,
+        ("utility:n=2", 0): str(gifs / "utility_n=2.gif"),
+        ("utility:n=2", 1): None,
+    }
+
+
 def test_eval_rejects_unknown_agents() -> None:
     from frontier_gym.evaluate import parse_agent
 

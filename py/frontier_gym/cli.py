@@ -1,4 +1,4 @@
-"""The ``frontier-gym`` command line: ``demo`` and ``bench``."""
+"""The ``frontier-gym`` command line: ``demo``, ``bench``, ``eval`` and ``train``."""
 
 from __future__ import annotations
 
@@ -141,6 +141,8 @@ def _eval(args: argparse.Namespace) -> int:
         robots=args.robots,
         out=args.out,
         progress=not args.quiet,
+        gif=args.gif,
+        gif_every=args.gif_every,
     )
     return 0
 
@@ -184,6 +186,11 @@ def main(argv: list[str] | None = None) -> int:
     ev.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ev.add_argument("--steps", type=int, default=1000)
     ev.add_argument("--out", default="eval", help="folder for runs.csv, runs.json, coverage.png")
+    ev.add_argument("--gif", default=None, metavar="DIR", help="also write each agent's first-seed episode as DIR/<agent>.gif (needs Pillow)")
+    ev.add_argument(
+        "--gif-every", type=int, default=0, metavar="K",
+        help="GIF frame every K steps (default: enough steps per frame for at most 300 frames over --steps)",
+    )
     ev.add_argument("--quiet", action="store_true")
     ev.set_defaults(func=_eval)
 

@@ -2,14 +2,18 @@
 
 Run as ``frontier-gym eval``. Every agent runs every seed of the scenario; per run it records
 the explored fraction after every step, the steps to 90 % and 95 %, the path length, the
-collisions, and the decision and detector time per step. Results: a table (mean ± std over
-seeds), per-run CSV and JSON, and a PNG of the coverage curves with their spread over seeds.
+collisions, the overlap between the robots' scans, the explored area per region (worlds with
+region labels: rooms, corridors, lobby) and the room share, and the decision and detector time
+per step. Results: a table (mean ± std over seeds), per-run CSV and JSON, a PNG of the coverage
+curves with their spread over seeds, and optionally a GIF of each agent's first episode.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import math
+import re
 import statistics
 import time
 from pathlib import Path
@@ -19,8 +23,14 @@ import numpy as np
 
 
 ROOM_SHARE_STEP = 300
-"""The step at which the room share of the explored area is also recorded (the balance of gain
-against distance shows early, before everything is explored)."""
+"""The step at which the room share and the explored area per region are also recorded (the
+balance of gain against distance shows early, before everything is explored)."""
+
+REGION_NAMES = {1: "lobby", 2: "corridor", 3: "room"}
+"""Names of the region labels of ``Simulator.region_labels()`` (0 is wall)."""
+
+GIF_FRAMES = 300
+"""Most frames of an episode GIF when ``gif_every`` is left to its default."""
 
 
 def _room_share(env: Any) -> float | None:
@@ -32,6 +42,68 @@ def _room_share(env: Any) -> float | None:
     known_free = env.sim.cell_states() == 1
     free_area = np.count_nonzero(known_free & (labels > 0))
     return float(np.count_nonzero(known_free & (labels == 3)) / free_area) if free_area else 0.0
+
+
+def region_name(label: int) -> str:
+    """``"room"``, ``"corridor"``, ``"lobby"``, or ``"label_<n>"`` for a label without a name."""
+    return REGION_NAMES.get(int(label), f"label_{int(label)}")
+
+
+def region_areas(
+    labels: np.ndarray, states: np.ndarray, explorable: np.ndarray, cell_area: float
+) -> dict[str, float]:
+    """Explored area per region label, m²: known cells of the explorable area (what
+    ``explored_fraction`` counts) carrying each label other than 0. Every label found on an
+    explorable cell gets an entry, so the areas sum to the explored area when every explorable
+    cell is labelled, and to less otherwise."""
+    explored = (states != 0) & explorable
+    return {
+        region_name(v): float(np.count_nonzero(explored & (labels == v)) * cell_area)
+        for v in np.unique(labels[explorable])
+        if v != 0
+    }
+
+
+def _regions(env: Any) -> dict[str, float | None]:
+    """The room share, the explored area and the explored area per region, m² (region keys only
+    on worlds with region labels)."""
+    sim = env.sim
+    states, explorable = sim.cell_states(), sim.explorable()
+    cell_area = sim.resolution**2
+    out: dict[str, float | None] = {
+        "room_share": _room_share(env),
+        "explored_m2": float(np.count_nonzero((states != 0) & explorable) * cell_area),
+    }
+    labels = sim.region_labels()
+    if labels is not None:
+        for name, area in region_areas(labels, states, explorable, cell_area).items():
+            out[f"explored_{name}_m2"] = area
+    return out
+
+
+def _gif_name(agent: str, taken: set[str]) -> str:
+    """A file name for the GIF of ``agent``, unique among ``taken``."""
+    stem = re.sub(r"[^A-Za-z0-9._=-]+", "_", agent).strip("_.") or "agent"
+    name, k = stem, 1
+    while name in taken:
+        k += 1
+        name = f"{stem}_{k}"
+    taken.add(name)
+    return f"{name}.gif"
+
+
+def _require_pillow() -> Any:
+    try:
+        from PIL import Image
+    except ImportError as e:
+        raise RuntimeError("writing GIFs needs Pillow: pip install pillow (it comes with matplotlib)") from e
+    return Image
+
+
+def _write_gif(path: Path, frames: list[Any]) -> None:
+    """Frames (palette images) as an endlessly looping GIF at 20 frames per second."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    frames[0].save(path, save_all=True, append_images=frames[1:], duration=50, loop=0, optimize=False)
 
 
 def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
@@ -52,24 +124,42 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
     return name, params
 
 
-def run_episode(scenario: str, robots: int, agent: str, seed: int, steps: int, **overrides: Any) -> dict[str, Any]:
-    """One episode of ``agent`` (a spec, see :func:`parse_agent`); returns its metrics."""
+def run_episode(
+    scenario: str,
+    robots: int,
+    agent: str,
+    seed: int,
+    steps: int,
+    gif: str | Path | None = None,
+    gif_every: int = 0,
+    **overrides: Any,
+) -> dict[str, Any]:
+    """One episode of ``agent`` (a spec, see :func:`parse_agent`); returns its metrics.
+
+    With ``gif`` (a file path), also writes the episode as an animated GIF of the env's
+    ``rgb_array`` render: the first frame after reset, then every ``gif_every``-th step (0: as
+    many steps as keep the GIF within ``GIF_FRAMES`` frames of the step budget) and the last.
+    """
     import frontier_gym
     from frontier_gym.agents import FrontierTeam
 
     name, params = parse_agent(agent)
     episode = {**overrides.pop("episode", {}), "max_steps": steps}
+    image = _require_pillow() if gif is not None else None
+    render_mode = "rgb_array" if gif is not None else None
+    # Reset, every `every`-th step and the last step: at most GIF_FRAMES frames by default.
+    every = gif_every if gif_every > 0 else max(1, math.ceil(steps / (GIF_FRAMES - 1)))
     if name == "model":
         from stable_baselines3 import PPO
 
-        env: Any = frontier_gym.make(scenario, info_timings=True, episode=episode, **overrides)
+        env: Any = frontier_gym.make(scenario, render_mode=render_mode, info_timings=True, episode=episode, **overrides)
         model = PPO.load(str(params["path"]), device="cpu")
         obs, info = env.reset(seed=seed)
 
         def decide(o: Any) -> Any:
             return model.predict(o, deterministic=True)[0]
     else:
-        env = frontier_gym.parallel_env(scenario, robots=robots, episode=episode, **overrides)
+        env = frontier_gym.parallel_env(scenario, robots=robots, render_mode=render_mode, episode=episode, **overrides)
         policy = FrontierTeam(
             env,
             choice=name,
@@ -84,6 +174,14 @@ def run_episode(scenario: str, robots: int, agent: str, seed: int, steps: int, *
         def decide(o: Any) -> Any:
             return policy.act(o)
 
+    frames: list[Any] = []
+
+    def capture() -> None:
+        # Palette images: a few hundred frames stay small in memory and in the file.
+        frames.append(image.fromarray(env.render()).quantize(colors=64))
+
+    if gif is not None:
+        capture()
     coverage = [info["explored_fraction"]]
     decision, detector = [], []
     done = False
@@ -101,12 +199,15 @@ def run_episode(scenario: str, robots: int, agent: str, seed: int, steps: int, *
             detector.append(env.sim.timings()["frontier"])
         coverage.append(info["explored_fraction"])
         done = terminated or truncated
+        if gif is not None and (done or (len(coverage) - 1) % every == 0):
+            capture()
         if len(coverage) - 1 == ROOM_SHARE_STEP:
-            early_share = _room_share(env)
+            early = _regions(env)
+    final = _regions(env)
     if len(coverage) - 1 < ROOM_SHARE_STEP:
-        early_share = _room_share(env)
-
-    room_share = _room_share(env)
+        early = final
+    if gif is not None:
+        _write_gif(Path(gif), frames)
 
     def first(threshold: float) -> int | None:
         return next((t for t, c in enumerate(coverage) if c >= threshold), None)
@@ -120,8 +221,10 @@ def run_episode(scenario: str, robots: int, agent: str, seed: int, steps: int, *
         "steps_to_95": first(0.95),
         "path_length_m": info["path_length"],
         "collisions": info["total_collisions"],
-        "room_share": room_share,
-        f"room_share_at_{ROOM_SHARE_STEP}": early_share,
+        "overlap_m2": info["overlap_area"],
+        "overlap_fraction": info["overlap_fraction"],
+        **final,
+        **{f"{k}_at_{ROOM_SHARE_STEP}": v for k, v in early.items()},
         "decision_ms": 1e3 * statistics.median(decision) if decision else 0.0,
         "detector_ms": 1e3 * statistics.median(detector) if detector else 0.0,
         "coverage": coverage,
@@ -136,29 +239,47 @@ def evaluate(
     robots: int = 2,
     out: str | None = None,
     progress: bool = True,
+    gif: str | None = None,
+    gif_every: int = 0,
     **overrides: Any,
 ) -> list[dict[str, Any]]:
-    """Every agent on every seed; prints the table, writes CSV/JSON/PNG into ``out``."""
+    """Every agent on every seed; prints the table, writes CSV/JSON/PNG into ``out``.
+
+    With ``gif`` (a folder), each agent's episode on the first seed is also written there as
+    ``<agent>.gif`` (see :func:`run_episode` for ``gif_every``); each run records its GIF's path
+    under ``"gif"`` (None for the other seeds).
+    """
     from tqdm import tqdm
 
     for a in agents:
         parse_agent(a)  # fail before running anything
+    if gif_every < 0:
+        raise ValueError(f"gif_every must be at least 0 (0: automatic), got {gif_every}")
+    if gif is not None:
+        _require_pillow()
+    taken: set[str] = set()
+    gifs = {a: Path(gif) / _gif_name(a, taken) for a in agents} if gif is not None else {}
     runs = []
     with tqdm(total=len(agents) * len(seeds), unit="run", desc="eval", disable=not progress) as bar:
         for agent in agents:
-            for seed in seeds:
-                runs.append(run_episode(scenario, robots, agent, seed, steps, **dict(overrides)))
+            for k, seed in enumerate(seeds):
+                path = gifs[agent] if gif is not None and k == 0 else None
+                run = run_episode(scenario, robots, agent, seed, steps, gif=path, gif_every=gif_every, **dict(overrides))
+                if gif is not None:
+                    run["gif"] = None if path is None else str(path)
+                runs.append(run)
                 bar.update(1)
     _print_table(runs, scenario, robots, steps)
     if out:
         out_dir = Path(out)
         out_dir.mkdir(parents=True, exist_ok=True)
-        fields = [k for k in runs[0] if k != "coverage"]
+        # Every key of every run (region keys exist only on labelled worlds), in first-seen order.
+        fields = [k for k in dict.fromkeys(k for r in runs for k in r) if k != "coverage"]
         with (out_dir / "runs.csv").open("w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=fields)
+            w = csv.DictWriter(f, fieldnames=fields, restval="")
             w.writeheader()
             for r in runs:
-                w.writerow({k: r[k] for k in fields})
+                w.writerow({k: r[k] for k in fields if k in r})
         (out_dir / "runs.json").write_text(json.dumps(runs, indent=2))
         _plot(runs, out_dir / "coverage.png", scenario)
     return runs
@@ -174,7 +295,7 @@ def _mean_std(values: list[float]) -> str:
 
 def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: int) -> None:
     print(f"{scenario}, {robots} robot(s), {steps}-step budget; mean ± std over seeds")
-    cols = ["explored", "to 90 %", "to 95 %", "path m", "collisions", f"rooms@{ROOM_SHARE_STEP}", "decide ms", "detect ms"]
+    cols = ["explored", "to 90 %", "to 95 %", "path m", "collisions", "overlap %", f"rooms@{ROOM_SHARE_STEP}", "decide ms", "detect ms"]
     print(f"{'agent':<22}" + "".join(f"{c:>16}" for c in cols))
     for agent in dict.fromkeys(r["agent"] for r in runs):
         rs = [r for r in runs if r["agent"] == agent]
@@ -185,11 +306,29 @@ def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: 
             _mean_std(reached("steps_to_95")) + f" ({len(reached('steps_to_95'))}/{len(rs)})",
             _mean_std([r["path_length_m"] for r in rs]),
             _mean_std([float(r["collisions"]) for r in rs]),
+            _mean_std([100.0 * r["overlap_fraction"] for r in rs]),
             _mean_std([r[f"room_share_at_{ROOM_SHARE_STEP}"] for r in rs if r["room_share"] is not None]),
             _mean_std([r["decision_ms"] for r in rs]),
             _mean_std([r["detector_ms"] for r in rs]),
         ]
         print(f"{agent:<22}" + "".join(f"{c:>16}" for c in cells))
+    regions = [k[len("explored_") : -len("_m2")] for k in dict.fromkeys(k for r in runs for k in r) if _is_region_key(k)]
+    if not regions:
+        return
+    print(f"explored area per region, m² (at step {ROOM_SHARE_STEP} / at the end)")
+    print(f"{'agent':<22}" + "".join(f"{f'{g}@{ROOM_SHARE_STEP}':>16}{g:>16}" for g in regions))
+    for agent in dict.fromkeys(r["agent"] for r in runs):
+        rs = [r for r in runs if r["agent"] == agent]
+        cells = []
+        for g in regions:
+            for key in (f"explored_{g}_m2_at_{ROOM_SHARE_STEP}", f"explored_{g}_m2"):
+                cells.append(_mean_std([float(r[key]) for r in rs if r.get(key) is not None]))
+        print(f"{agent:<22}" + "".join(f"{c:>16}" for c in cells))
+
+
+def _is_region_key(key: str) -> bool:
+    """``explored_<region>_m2``, the end-of-episode area of one region."""
+    return key.startswith("explored_") and key.endswith("_m2") and key != "explored_m2"
 
 
 def _plot(runs: list[dict[str, Any]], path: Path, scenario: str) -> None:

@@ -1,0 +1,96 @@
+"""Evaluation metrics: overlap between robots, explored area per region, episode GIFs."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import frontier_gym
+from frontier_gym import evaluate as ev
+
+
+def test_region_areas_count_explored_cells_per_label() -> None:
+    labels = np.array([[0, 1, 1], [2, 3, 3], [3, 3, 4]], dtype=np.uint8)
+    states = np.array([[2, 1, 0], [1, 1, 3], [0, 1, 1]], dtype=np.uint8)
+    explorable = np.array([[False, True, True], [True, True, True], [True, True, False]])
+    areas = ev.region_areas(labels, states, explorable, 0.25)
+    # Label 4 sits on a non-explorable cell only: no entry; unknown cells do not count.
+    assert areas == {"lobby": 0.25, "corridor": 0.25, "room": 0.75}
+
+
+def test_region_areas_sum_to_at_most_the_explored_area() -> None:
+    rng = np.random.default_rng(0)
+    states = rng.integers(0, 4, size=(50, 60)).astype(np.uint8)
+    explorable = rng.random((50, 60)) < 0.7
+    labels = np.where(explorable, rng.integers(1, 4, size=(50, 60)), 0).astype(np.uint8)
+    explored = np.count_nonzero((states != 0) & explorable) * 0.01
+    full = ev.region_areas(labels, states, explorable, 0.01)
+    assert set(full) == {"lobby", "corridor", "room"}
+    assert sum(full.values()) == pytest.approx(explored, rel=1e-12), "every explorable cell is labelled"
+    labels[:10] = 0  # some explorable cells without a region
+    partial = ev.region_areas(labels, states, explorable, 0.01)
+    assert sum(partial.values()) < explored - 0.5
+
+
+def _explorable_area(scenario: str, robots: int, seed: int) -> tuple[float, np.ndarray, np.ndarray]:
+    env = frontier_gym.parallel_env(scenario, robots=robots)
+    env.reset(seed=seed)
+    return float(env.sim.explorable().sum() * env.sim.resolution**2), env.sim.explorable(), env.sim.region_labels()
+
+
+def test_eval_reports_overlap_and_region_areas_on_the_hotel(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    runs = ev.evaluate("hotel", ["nearest"], [0], steps=40, robots=2, out=str(tmp_path), progress=False)
+    (run,) = json.loads((tmp_path / "runs.json").read_text())
+    assert run == json.loads(json.dumps(runs[0])), "the JSON holds the returned runs"
+    # The two robots start a metre apart in the lobby: their first scans overlap a lot.
+    assert run["overlap_m2"] > 10.0
+    assert 0.3 < run["overlap_fraction"] <= 1.0
+    regions = {k: v for k, v in run.items() if k.startswith("explored_") and k.endswith("_m2") and k != "explored_m2"}
+    assert set(regions) == {"explored_lobby_m2", "explored_corridor_m2", "explored_room_m2"}
+    assert all(f"{k}_at_300" in run for k in [*regions, "explored_m2", "room_share"])
+    assert run["explored_lobby_m2"] > 0.0
+    area, explorable, labels = _explorable_area("hotel", 2, 0)
+    assert (labels[explorable] != 0).all(), "the hotel labels every explorable cell"
+    assert sum(regions.values()) == pytest.approx(run["explored_m2"], rel=1e-9)
+    assert run["explored_m2"] == pytest.approx(run["explored_fraction"] * area, rel=1e-9)
+    assert run["explored_m2_at_300"] == run["explored_m2"], "a 40-step episode: step 300 is the end"
+    header = (tmp_path / "runs.csv").read_text().splitlines()[0].split(",")
+    assert {"overlap_m2", "overlap_fraction", "explored_room_m2", "explored_corridor_m2_at_300"} <= set(header)
+    printed = capsys.readouterr().out
+    assert "overlap %" in printed and "explored area per region" in printed
+
+
+def test_eval_overlap_is_zero_for_one_robot() -> None:
+    (hotel,) = ev.evaluate("hotel", ["nearest"], [1], steps=25, robots=1, progress=False)
+    assert hotel["overlap_m2"] == 0.0 and hotel["overlap_fraction"] == 0.0
+    assert hotel["explored_m2"] > 0.0
+    assert sum(v for k, v in hotel.items() if k.startswith("explored_") and k.endswith("_m2") and k != "explored_m2") == pytest.approx(hotel["explored_m2"])
+    (office,) = ev.evaluate("office", ["nearest"], [1], steps=10, robots=1, progress=False)
+    assert office["overlap_m2"] == 0.0
+    assert office["room_share"] is None
+    assert not any(k.startswith("explored_room") for k in office), "no region labels, no region areas"
+
+
+def test_default_gif_stride_bounds_the_frame_count(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from PIL import Image
+
+    monkeypatch.setattr(ev, "GIF_FRAMES", 5)
+    (run,) = ev.evaluate("hotel", ["random"], [0], steps=21, robots=2, progress=False, gif=str(tmp_path))
+    path = Path(run["gif"])
+    assert path == tmp_path / "random.gif"
+    with Image.open(path) as im:
+        # Every ceil(21 / 4) = 6 steps: reset, steps 6, 12, 18 and the last (21).
+        assert im.format == "GIF" and im.n_frames == 5
+
+
+def test_gif_without_pillow_is_a_clear_error(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "PIL", None)
+    with pytest.raises(RuntimeError, match="Pillow"):
+        ev.evaluate("hotel", ["random"], [0], steps=3, robots=2, progress=False, gif=str(tmp_path / "g"))
+    assert not (tmp_path / "g").exists(), "nothing runs before the check"
+    with pytest.raises(ValueError, match="gif_every"):
+        ev.evaluate("hotel", ["random"], [0], steps=3, robots=2, progress=False, gif_every=-1)
