@@ -145,7 +145,7 @@ def run_episode(
 
     name, params = parse_agent(agent)
     episode = {**overrides.pop("episode", {}), "max_steps": steps}
-    image = _require_pillow() if gif is not None else None
+    image: Any = _require_pillow() if gif is not None else None
     render_mode = "rgb_array" if gif is not None else None
     # Reset, every `every`-th step and the last step: at most GIF_FRAMES frames by default.
     every = gif_every if gif_every > 0 else max(1, math.ceil(steps / (GIF_FRAMES - 1)))
