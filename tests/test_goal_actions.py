@@ -39,22 +39,24 @@ def test_frontier_space_and_masks_follow_the_frontier_table() -> None:
     assert seen_partial, "the run should see fewer clusters than rows at some step"
 
 
-def test_nearest_row_explores_more_than_random_rows() -> None:
-    def explore(choose) -> float:
-        env = _env("frontier", episode={"max_steps": 400})
-        env.reset(seed=5)
+def test_nearest_row_explores_faster_than_random_rows() -> None:
+    def steps_to_finish(choose, seed: int) -> int:
+        """Steps until the episode ends (800 when the budget runs out first)."""
+        env = _env("frontier", episode={"max_steps": 800})
+        env.reset(seed=seed)
         rng = np.random.default_rng(1)
-        info = {}
-        for _ in range(400):
+        for t in range(1, 801):
             _, _, terminated, truncated, info = env.step(choose(env.action_masks(), rng))
             if terminated or truncated:
                 break
-        return info["explored_fraction"]
+        assert not terminated or info["explored_fraction"] >= 0.95
+        return t
 
-    nearest = explore(lambda mask, rng: 0)
-    random = explore(lambda mask, rng: int(rng.choice(np.flatnonzero(mask))))
-    assert nearest > 0.8, f"always the nearest cluster explored only {nearest:.3f}"
-    assert nearest > random, f"nearest {nearest:.3f} vs random rows {random:.3f}"
+    seeds = [0, 1, 2]
+    nearest = [steps_to_finish(lambda mask, rng: 0, s) for s in seeds]
+    random = [steps_to_finish(lambda mask, rng: int(rng.choice(np.flatnonzero(mask))), s) for s in seeds]
+    assert max(nearest) < 800, f"always the nearest cluster did not finish every seed: {nearest}"
+    assert sum(nearest) < sum(random), f"steps to finish: nearest {nearest} vs random rows {random}"
 
 
 @pytest.mark.parametrize("mode", ["frontier", "waypoint"])
