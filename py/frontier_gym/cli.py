@@ -194,7 +194,7 @@ def main(argv: list[str] | None = None) -> int:
 
     ev = sub.add_parser("eval", help="baselines (and SB3 models) on the same scenario and seeds: table, CSV/JSON, PNG")
     ev.add_argument("--scenario", default="office")
-    ev.add_argument("--robots", type=int, default=2)
+    ev.add_argument("--robots", type=int, default=None, help="team size (default: the scenario's robot count)")
     ev.add_argument("--agent", action="append", help="utility[:n=N] | exponential[:lam=L] | nearest | random (repeatable)")
     ev.add_argument("--model", action="append", help="an SB3 PPO model file (single robot) to evaluate too")
     ev.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])

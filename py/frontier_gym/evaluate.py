@@ -237,7 +237,7 @@ def evaluate(
     agents: list[str],
     seeds: list[int],
     steps: int,
-    robots: int = 2,
+    robots: int | None = None,
     out: str | None = None,
     progress: bool = True,
     gif: str | None = None,
@@ -248,10 +248,15 @@ def evaluate(
 
     With ``gif`` (a folder), each agent's episode on the first seed is also written there as
     ``<agent>.gif`` (see :func:`run_episode` for ``gif_every``); each run records its GIF's path
-    under ``"gif"`` (None for the other seeds).
+    under ``"gif"`` (None for the other seeds). ``robots``: the team size (default: the
+    scenario's own robot count, with its configured spawn poses).
     """
     from tqdm import tqdm
 
+    from frontier_gym._core import scenario_robots
+
+    if robots is None:
+        robots = scenario_robots(scenario)
     for a in agents:
         parse_agent(a)  # fail before running anything
     if gif_every < 0:
