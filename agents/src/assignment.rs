@@ -154,13 +154,36 @@ pub fn assign(
     utility: Utility,
     path_cost: &mut dyn FnMut(usize, usize) -> Option<f64>,
 ) -> Vec<Option<usize>> {
+    assign_with_bonus(robots, frontiers, utility, &|_, _| 0.0, path_cost)
+}
+
+/// [`assign`] with `bonus(i, j)` added to the score (ln of the utility) of robot `i` for
+/// frontier `j`, in the Euclidean and the path-planned entries alike: `ln(1 + m)` for the
+/// frontier a robot already heads for makes it switch only to a frontier more than `m` better
+/// (hysteresis against turning back and forth between near-equal frontiers). A bonus that is
+/// not finite counts as 0.
+pub fn assign_with_bonus(
+    robots: &[[f64; 2]],
+    frontiers: &[Target],
+    utility: Utility,
+    bonus: &dyn Fn(usize, usize) -> f64,
+    path_cost: &mut dyn FnMut(usize, usize) -> Option<f64>,
+) -> Vec<Option<usize>> {
+    let bonus = |i: usize, j: usize| {
+        let b = bonus(i, j);
+        if b.is_finite() {
+            b
+        } else {
+            0.0
+        }
+    };
     let (nr, nf) = (robots.len(), frontiers.len());
     let mut result = vec![None; nr];
     let mut matrix: Vec<Entry> = Vec::with_capacity(nr * nf);
-    for r in robots {
-        for f in frontiers {
+    for (i, r) in robots.iter().enumerate() {
+        for (j, f) in frontiers.iter().enumerate() {
             let d = (f.goal[0] - r[0]).hypot(f.goal[1] - r[1]);
-            matrix.push(Entry::Euclid(utility.score(f.gain, d)));
+            matrix.push(Entry::Euclid(utility.score(f.gain, d) + bonus(i, j)));
         }
     }
     // Row-major scan with a strict `>` keeps the first of equal maxima: the lowest robot,
@@ -185,7 +208,7 @@ pub fn assign(
                 // Recompute with the path-planned distance; the next pass checks whether it
                 // is still the maximum (then it is assigned as a `Planned` maximum).
                 matrix[k] = match sanitize_cost(path_cost(i, j)) {
-                    Some(d) => Entry::Planned(utility.score(frontiers[j].gain, d)),
+                    Some(d) => Entry::Planned(utility.score(frontiers[j].gain, d) + bonus(i, j)),
                     None => Entry::Gone,
                 };
             }
@@ -489,6 +512,37 @@ mod tests {
         assert_eq!(got.iter().flatten().count(), 4);
         assert!(calls.len() > 4, "detours should force extra re-checks: {calls:?}");
         assert!(calls.values().all(|&c| c == 1), "{calls:?}");
+    }
+
+    #[test]
+    fn a_bonus_keeps_the_current_frontier_until_another_is_better_by_more() {
+        // Robot at the origin; frontier 0 (current) gain 10 at 2 m, frontier 1 gain 12 at 2 m.
+        let robots = [[0.0, 0.0]];
+        let frontiers = [t(2.0, 0.0, 10.0), t(0.0, 2.0, 12.0)];
+        let u = Utility::Power { n: 1.0 };
+        let mut plan = |i: usize, j: usize| Some(euclid(&robots, &frontiers, i, j));
+        assert_eq!(assign(&robots, &frontiers, u, &mut plan), vec![Some(1)], "without a bonus");
+        let keep = |margin: f64| {
+            move |_: usize, j: usize| if j == 0 { (1.0_f64 + margin).ln() } else { 0.0 }
+        };
+        let mut plan = |i: usize, j: usize| Some(euclid(&robots, &frontiers, i, j));
+        assert_eq!(
+            assign_with_bonus(&robots, &frontiers, u, &keep(0.25), &mut plan),
+            vec![Some(0)],
+            "12 is less than 25 % above 10: keep frontier 0"
+        );
+        let mut plan = |i: usize, j: usize| Some(euclid(&robots, &frontiers, i, j));
+        assert_eq!(
+            assign_with_bonus(&robots, &frontiers, u, &keep(0.1), &mut plan),
+            vec![Some(1)],
+            "12 is more than 10 % above 10: switch"
+        );
+        let mut plan = |i: usize, j: usize| Some(euclid(&robots, &frontiers, i, j));
+        assert_eq!(
+            assign_with_bonus(&robots, &frontiers, u, &|_, _| f64::NAN, &mut plan),
+            vec![Some(1)],
+            "a non-finite bonus counts as none"
+        );
     }
 
     #[test]

@@ -6,7 +6,7 @@ use env_core::config::ActionMode;
 use env_core::sim::Action;
 use env_core::Sim;
 
-use crate::assignment::{assign, nearest, random_choice, Target, Utility};
+use crate::assignment::{assign_with_bonus, nearest, random_choice, Target, Utility};
 use crate::navigation::{follow, steer, CostMap, Planner, PlanningGrid, Search, SyncedGrid};
 
 /// Yamauchi's nearest frontier: drive along the shortest planned path to the nearest
@@ -263,6 +263,9 @@ pub struct FrontierTeam {
     /// Re-assign only robots that reached their goal or lost their frontier (the classic
     /// comparison); the default re-assigns every robot on every step.
     pub on_arrival: bool,
+    /// Re-assigning every step, a robot keeps its cluster unless another one's utility is
+    /// more than this fraction higher (0: Algorithm 1 as published, every step from scratch).
+    pub hysteresis: f64,
     /// Goal each robot is heading for (kept between steps with `on_arrival`).
     goals: Vec<Option<[f64; 2]>>,
     /// The cluster (index into `Sim::clusters`) each robot was assigned at the last decision.
@@ -284,6 +287,7 @@ impl FrontierTeam {
             choice,
             rng,
             on_arrival: false,
+            hysteresis: 0.0,
             goals: Vec::new(),
             last_assignment: Vec::new(),
             last_paths: Vec::new(),
@@ -373,19 +377,27 @@ impl FrontierTeam {
         if sim.info().step == 0 || self.goals.len() != robots.len() {
             self.goals = vec![None; robots.len()];
         }
+        // The cluster each robot headed for at the last decision, if it is still there.
+        let previous: Vec<Option<usize>> = self
+            .goals
+            .iter()
+            .map(|g| {
+                let g = (*g)?;
+                let near = clusters
+                    .iter()
+                    .enumerate()
+                    .map(|(j, c)| (j, (c.goal[0] - g[0]).hypot(c.goal[1] - g[1])))
+                    .filter(|&(_, d)| d < 1.0)
+                    .min_by(|a, b| a.1.total_cmp(&b.1))?;
+                Some(near.0)
+            })
+            .collect();
         let kept: Vec<Option<usize>> = (0..robots.len())
             .map(|i| {
                 if !self.on_arrival {
                     return None;
                 }
-                let g = self.goals[i]?;
-                let j = clusters
-                    .iter()
-                    .enumerate()
-                    .map(|(j, c)| (j, (c.goal[0] - g[0]).hypot(c.goal[1] - g[1])))
-                    .filter(|&(_, d)| d < 1.0)
-                    .min_by(|a, b| a.1.total_cmp(&b.1))?
-                    .0;
+                let j = previous[i]?;
                 let b = goal_blocks[j]?;
                 let arrived = grid.block_of(robots[i]).is_some_and(|s| s.1 * bx + s.0 == b);
                 (!arrived && path_cost(i, j).is_some()).then_some(j)
@@ -397,8 +409,18 @@ impl FrontierTeam {
         let sub_robots: Vec<[f64; 2]> = free_robots.iter().map(|&i| robots[i]).collect();
         let sub_targets: Vec<Target> = free_targets.iter().map(|&j| targets[j]).collect();
         let mut sub_cost = |i: usize, j: usize| path_cost(free_robots[i], free_targets[j]);
+        let keep_bonus = (1.0 + self.hysteresis.max(0.0)).ln();
+        let bonus = |i: usize, j: usize| {
+            if previous[free_robots[i]] == Some(free_targets[j]) {
+                keep_bonus
+            } else {
+                0.0
+            }
+        };
         let sub = match self.choice {
-            Choice::Utility(u) => assign(&sub_robots, &sub_targets, u, &mut sub_cost),
+            Choice::Utility(u) => {
+                assign_with_bonus(&sub_robots, &sub_targets, u, &bonus, &mut sub_cost)
+            }
             Choice::Nearest => nearest(&sub_robots, &sub_targets, &mut sub_cost),
             Choice::Random(_) => {
                 random_choice(&mut self.rng, &sub_robots, &sub_targets, &mut sub_cost)

@@ -11,6 +11,9 @@
 //! - `step/M`: the M case, `hotel` (30 × 24 m at 0.05 m = 288 k cells, 2 robots, 360 beams,
 //!   8 m), both robots driving the same pattern out of phase: the multi-robot bookkeeping
 //!   (overlap between the robots' scans) shows here.
+//! - `robots/R`: `hotel` with R = 1, 2, 4, 8 robots at random spawns, same pattern out of
+//!   phase: the step should grow linearly in R (one scan per robot; planning is not part of
+//!   the step in the velocity mode).
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -75,6 +78,21 @@ fn bench_step(c: &mut Criterion) {
     let mut sim = Sim::new(Config::builtin("hotel", Some(hotel)).unwrap()).unwrap();
     let mut t = 0;
     group.bench_function("M", |b| b.iter_custom(|iters| time_steps(&mut sim, iters, &mut t)));
+    group.finish();
+
+    let mut group = c.benchmark_group("robots");
+    group.sample_size(20).measurement_time(Duration::from_secs(6));
+    for robots in [1, 2, 4, 8] {
+        let extra = format!(
+            "[robot]\ncount = {robots}\nspawn = [\"random\"]\n[episode]\nmax_steps = 100000\n"
+        );
+        let config = Config::builtin("hotel", Some(extra.parse().unwrap())).unwrap();
+        let mut sim = Sim::new(config).unwrap();
+        let mut t = 0;
+        group.bench_function(robots.to_string(), |b| {
+            b.iter_custom(|iters| time_steps(&mut sim, iters, &mut t));
+        });
+    }
     group.finish();
 }
 

@@ -309,11 +309,17 @@ class TeamPolicy:
     ``"exponential"`` (``A·e^(−λd)``), ``"nearest"`` (Yamauchi) or ``"random"`` (seeded)."""
 
     def __new__(
-        cls, choice: str = "utility", n: float = 1.0, lam: float = 0.5, seed: int = 0, reassign: str = "every_step"
+        cls,
+        choice: str = "utility",
+        n: float = 1.0,
+        lam: float = 0.5,
+        seed: int = 0,
+        reassign: str = "every_step",
+        hysteresis: float = 0.0,
     ) -> TeamPolicy: ...
     def act(self, sim: Simulator) -> npt.NDArray[np.float64] | npt.NDArray[np.int64]:
-        """One action per robot: float64 ``(robots, 2)`` for velocity, int64 ``(robots,)`` for
-        discrete."""
+        """One action per robot: float64 ``(robots, 2)`` for velocity and waypoint, int64
+        ``(robots,)`` for discrete and frontier."""
 
     def last_assignment(self) -> list[int | None]:
         """The cluster index of each robot at the last decision, or None."""

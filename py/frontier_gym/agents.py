@@ -46,6 +46,8 @@ class FrontierTeam:
     path distance, assign and prune, repeat. ``"exponential"`` uses ``A·e^(−λd)``
     (González-Baños & Latombe), ``"nearest"`` each robot's nearest frontier, ``"random"`` a
     seeded random reachable one. Each robot then follows its planned path for one step.
+    ``hysteresis=h`` (re-assigning every step) keeps a robot's frontier unless another one's
+    utility is more than ``h`` (a fraction) higher; 0, the default, is Algorithm 1 as published.
     ``reassign="on_arrival"`` is the classic comparison: a robot keeps its frontier until it
     reaches it or the frontier disappears.
     Works with :class:`ExploreEnv` (returns one action) and with the PettingZoo
@@ -60,9 +62,10 @@ class FrontierTeam:
         lam: float = 0.5,
         seed: int = 0,
         reassign: str = "every_step",
+        hysteresis: float = 0.0,
     ) -> None:
         self._env = env.unwrapped if isinstance(env, gym.Env) else env
-        self._policy = TeamPolicy(choice, n, lam, seed, reassign)
+        self._policy = TeamPolicy(choice, n, lam, seed, reassign, hysteresis)
 
     def act(self, observation: Any = None) -> Any:
         actions = self._policy.act(self._env.sim)

@@ -118,8 +118,10 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
     params: dict[str, float] = {}
     for part in filter(None, rest.split(",")):
         key, _, value = part.partition("=")
-        if key not in ("n", "lam", "seed", "on_arrival"):
-            raise ValueError(f"unknown parameter {key!r} of agent {name!r}; allowed: n, lam, seed, on_arrival")
+        if key not in ("n", "lam", "seed", "on_arrival", "hysteresis"):
+            raise ValueError(
+                f"unknown parameter {key!r} of agent {name!r}; allowed: n, lam, seed, on_arrival, hysteresis"
+            )
         params[key] = float(value)
     return name, params
 
@@ -168,6 +170,7 @@ def run_episode(
             lam=params.get("lam", 0.5),
             seed=int(params.get("seed", seed)),
             reassign="on_arrival" if params.get("on_arrival", 0.0) else "every_step",
+            hysteresis=params.get("hysteresis", 0.0),
         )
         obs, infos = env.reset(seed=seed)
         info = infos["robot_0"]

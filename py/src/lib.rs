@@ -732,7 +732,9 @@ impl PyVecSim {
 /// Team baselines: every step, frontier clusters assigned to robots and followed along planned
 /// paths. `choice`: `"utility"` (Visser & Slamet's Algorithm 1 with `A/d^n`), `"exponential"`
 /// (`A·e^(−λd)`), `"nearest"` (Yamauchi) or `"random"` (seeded); `reassign`: `"every_step"`
-/// (default) or `"on_arrival"` (a robot keeps its frontier until it reaches it or it vanishes).
+/// (default) or `"on_arrival"` (a robot keeps its frontier until it reaches it or it vanishes);
+/// `hysteresis`: re-assigning every step, keep the current frontier unless another one's
+/// utility is more than this fraction higher.
 #[pyclass(module = "frontier_gym._core", name = "TeamPolicy")]
 pub struct PyTeamPolicy {
     inner: agents::FrontierTeam,
@@ -741,8 +743,15 @@ pub struct PyTeamPolicy {
 #[pymethods]
 impl PyTeamPolicy {
     #[new]
-    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = 0, reassign = "every_step"))]
-    fn new(choice: &str, n: f64, lam: f64, seed: u64, reassign: &str) -> PyResult<Self> {
+    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = 0, reassign = "every_step", hysteresis = 0.0))]
+    fn new(
+        choice: &str,
+        n: f64,
+        lam: f64,
+        seed: u64,
+        reassign: &str,
+        hysteresis: f64,
+    ) -> PyResult<Self> {
         let finite = |name: &str, v: f64| {
             if v.is_finite() && v >= 0.0 {
                 Ok(v)
@@ -762,6 +771,7 @@ impl PyTeamPolicy {
             }
         };
         let mut inner = agents::FrontierTeam::new(choice);
+        inner.hysteresis = finite("hysteresis", hysteresis)?;
         inner.on_arrival = match reassign {
             "every_step" => false,
             "on_arrival" => true,
