@@ -191,9 +191,9 @@ def test_team_baseline_and_eval_run_on_the_warehouse() -> None:
 def test_on_arrival_keeps_targets_between_steps() -> None:
     from frontier_gym.agents import FrontierTeam
 
-    def stability(reassign: str) -> float:
+    def stability(reassign: str, hysteresis: float = 0.0) -> float:
         env = _make()
-        policy = FrontierTeam(env, choice="utility", n=1.0, reassign=reassign)
+        policy = FrontierTeam(env, choice="utility", n=1.0, reassign=reassign, hysteresis=hysteresis)
         env.reset(seed=4)
         goals = []
         for _ in range(30):
@@ -214,8 +214,13 @@ def test_on_arrival_keeps_targets_between_steps() -> None:
     on_arrival, every_step = stability("on_arrival"), stability("every_step")
     assert on_arrival >= every_step, f"on_arrival {on_arrival:.2f} vs every_step {every_step:.2f}"
     assert on_arrival > 0.6
+    # Hysteresis: re-assigned every step, but kept unless another frontier is much better.
+    sticky = stability("every_step", hysteresis=1.0)
+    assert sticky >= every_step, f"hysteresis 1.0 kept {sticky:.2f} vs {every_step:.2f} without"
     with pytest.raises(ValueError, match="reassign"):
         FrontierTeam(_make(), reassign="sometimes")
+    with pytest.raises(ValueError, match="hysteresis"):
+        FrontierTeam(_make(), hysteresis=-0.5)
 
 
 def test_infos_report_the_overlap_between_robots() -> None:
