@@ -35,6 +35,8 @@ def _progress_callback(total: int) -> Any:
 
 
 ALGOS = ("auto", "ppo", "maskable_ppo")
+#: Smallest image side SB3's NatureCNN accepts (its three convolutions need 36 pixels).
+MIN_CNN_SIDE = 36
 
 
 def _algo_class(algo: str) -> Any:
@@ -84,6 +86,14 @@ def train(
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     venv = ExploreVecEnv(envs, scenario, threads=threads, **overrides)
+    for key, field in (("map", "observation.crop_size"), ("global_map", "observation.global_size")):
+        side = venv.observation_space[key].shape[-1]
+        if side < MIN_CNN_SIDE:
+            venv.close()
+            raise ValueError(
+                f"{field} = {side} is too small for stable-baselines3's NatureCNN (MultiInputPolicy's "
+                f"image extractor): use at least {MIN_CNN_SIDE}"
+            )
     mode = venv._venv.action_mode
     if algo == "auto":
         algo = "maskable_ppo" if mode == "frontier" else "ppo"
