@@ -40,6 +40,40 @@ fn grid<T: numpy::Element>(
         .map_or_else(|_| PyArray2::zeros(py, [h, w], false), |a| a.into_pyarray(py))
 }
 
+/// Rows of a float64 `(n, 2)` array as actions of `kind`; `n` (the worlds of a batch) is
+/// checked when given, a single simulator checks its robot count itself.
+fn pair_actions(
+    actions: &numpy::PyReadonlyArray2<'_, f64>,
+    n: Option<usize>,
+    kind: &str,
+    make: fn([f64; 2]) -> Action,
+) -> PyResult<Vec<Action>> {
+    let shape = actions.shape();
+    if shape[1] != 2 || n.is_some_and(|n| shape[0] != n) {
+        let rows = n.map_or_else(|| "robots".to_string(), |n| n.to_string());
+        return Err(ActionError::new_err(format!(
+            "{kind} actions must have shape ({rows}, 2), got {shape:?}"
+        )));
+    }
+    Ok(actions.as_array().rows().into_iter().map(|r| make([r[0], r[1]])).collect())
+}
+
+/// The entries of an int64 `(n,)` array as actions of `kind`, `n` checked when given.
+fn index_actions(
+    actions: &numpy::PyReadonlyArray1<'_, i64>,
+    n: Option<usize>,
+    kind: &str,
+    make: fn(i64) -> Action,
+) -> PyResult<Vec<Action>> {
+    if let Some(n) = n.filter(|&n| actions.len() != n) {
+        return Err(ActionError::new_err(format!(
+            "{kind} actions must have shape ({n},), got {:?}",
+            actions.shape()
+        )));
+    }
+    Ok(actions.as_array().iter().map(|&i| make(i)).collect())
+}
+
 /// One environment's simulator: world, robots, belief map, frontiers.
 ///
 /// Arrays of cells have shape `(height, width)`: axis 0 is `iy` (south → north), axis 1 is
@@ -76,15 +110,7 @@ impl PySim {
         py: Python<'py>,
         actions: numpy::PyReadonlyArray2<'py, f64>,
     ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
-        let shape = actions.shape();
-        if shape[1] != 2 {
-            return Err(ActionError::new_err(format!(
-                "velocity actions must have shape (robots, 2), got {shape:?}"
-            )));
-        }
-        let a = actions.as_array();
-        let acts: Vec<Action> =
-            a.rows().into_iter().map(|r| Action::Velocity([r[0], r[1]])).collect();
+        let acts = pair_actions(&actions, None, "velocity", Action::Velocity)?;
         self.step(py, &acts)
     }
 
@@ -94,7 +120,7 @@ impl PySim {
         py: Python<'py>,
         actions: numpy::PyReadonlyArray1<'py, i64>,
     ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
-        let acts: Vec<Action> = actions.as_array().iter().map(|&i| Action::Discrete(i)).collect();
+        let acts = index_actions(&actions, None, "discrete", Action::Discrete)?;
         self.step(py, &acts)
     }
 
@@ -105,7 +131,7 @@ impl PySim {
         py: Python<'py>,
         actions: numpy::PyReadonlyArray1<'py, i64>,
     ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
-        let acts: Vec<Action> = actions.as_array().iter().map(|&i| Action::Frontier(i)).collect();
+        let acts = index_actions(&actions, None, "frontier", Action::Frontier)?;
         self.step(py, &acts)
     }
 
@@ -116,15 +142,7 @@ impl PySim {
         py: Python<'py>,
         actions: numpy::PyReadonlyArray2<'py, f64>,
     ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
-        let shape = actions.shape();
-        if shape[1] != 2 {
-            return Err(ActionError::new_err(format!(
-                "waypoint actions must have shape (robots, 2), got {shape:?}"
-            )));
-        }
-        let a = actions.as_array();
-        let acts: Vec<Action> =
-            a.rows().into_iter().map(|r| Action::Waypoint([r[0], r[1]])).collect();
+        let acts = pair_actions(&actions, None, "waypoint", Action::Waypoint)?;
         self.step(py, &acts)
     }
 
@@ -588,16 +606,7 @@ impl PyVecSim {
         actions: numpy::PyReadonlyArray2<'_, f64>,
         commands: numpy::PyReadonlyArray1<'_, i64>,
     ) -> PyResult<()> {
-        let shape = actions.shape();
-        if shape != [self.inner.len(), 2] {
-            return Err(ActionError::new_err(format!(
-                "waypoint actions must have shape ({}, 2), got {shape:?}",
-                self.inner.len()
-            )));
-        }
-        let a = actions.as_array();
-        let acts: Vec<Action> =
-            a.rows().into_iter().map(|r| Action::Waypoint([r[0], r[1]])).collect();
+        let acts = pair_actions(&actions, Some(self.inner.len()), "waypoint", Action::Waypoint)?;
         self.run(py, &acts, &commands)
     }
 
@@ -608,14 +617,7 @@ impl PyVecSim {
         actions: numpy::PyReadonlyArray1<'_, i64>,
         commands: numpy::PyReadonlyArray1<'_, i64>,
     ) -> PyResult<()> {
-        if actions.len() != self.inner.len() {
-            return Err(ActionError::new_err(format!(
-                "frontier actions must have shape ({},), got {:?}",
-                self.inner.len(),
-                actions.shape()
-            )));
-        }
-        let acts: Vec<Action> = actions.as_array().iter().map(|&i| Action::Frontier(i)).collect();
+        let acts = index_actions(&actions, Some(self.inner.len()), "frontier", Action::Frontier)?;
         self.run(py, &acts, &commands)
     }
 
@@ -628,16 +630,7 @@ impl PyVecSim {
         actions: numpy::PyReadonlyArray2<'_, f64>,
         commands: numpy::PyReadonlyArray1<'_, i64>,
     ) -> PyResult<()> {
-        let shape = actions.shape();
-        if shape != [self.inner.len(), 2] {
-            return Err(ActionError::new_err(format!(
-                "velocity actions must have shape ({}, 2), got {shape:?}",
-                self.inner.len()
-            )));
-        }
-        let a = actions.as_array();
-        let acts: Vec<Action> =
-            a.rows().into_iter().map(|r| Action::Velocity([r[0], r[1]])).collect();
+        let acts = pair_actions(&actions, Some(self.inner.len()), "velocity", Action::Velocity)?;
         self.run(py, &acts, &commands)
     }
 
@@ -648,14 +641,7 @@ impl PyVecSim {
         actions: numpy::PyReadonlyArray1<'_, i64>,
         commands: numpy::PyReadonlyArray1<'_, i64>,
     ) -> PyResult<()> {
-        if actions.len() != self.inner.len() {
-            return Err(ActionError::new_err(format!(
-                "discrete actions must have shape ({},), got {:?}",
-                self.inner.len(),
-                actions.shape()
-            )));
-        }
-        let acts: Vec<Action> = actions.as_array().iter().map(|&i| Action::Discrete(i)).collect();
+        let acts = index_actions(&actions, Some(self.inner.len()), "discrete", Action::Discrete)?;
         self.run(py, &acts, &commands)
     }
 
