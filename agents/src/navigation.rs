@@ -506,16 +506,17 @@ impl CostMap<'_> {
     }
 }
 
-/// A planning grid that follows a simulator's episodes: rebuilt at the first call of an
-/// episode (or after a step it did not see), otherwise updated from the step's changed cells.
-/// Over the belief's [`PLAN_BLOCKS`] by default, or another block level ([`ROUTE_BLOCKS`]).
+/// Planning grids that follow a simulator's episodes, one per belief map (one for a team map,
+/// one per robot when each keeps its own, see `Sim::map_index`): each rebuilt at the first call
+/// of an episode (or after a step it did not see), otherwise updated from its map's changed
+/// cells of the step. Over the belief's [`PLAN_BLOCKS`] by default, or another block level
+/// ([`ROUTE_BLOCKS`]).
 #[derive(Debug, Clone)]
 pub struct SyncedGrid {
     level: usize,
-    grid: Option<PlanningGrid>,
-    /// `(episode serial, step)` the grid reflects.
-    at: (u64, u32),
-    /// Full rebuilds so far (the rest were incremental updates).
+    /// Per map: the grid and the `(episode serial, step)` it reflects.
+    grids: Vec<(Option<PlanningGrid>, (u64, u32))>,
+    /// Full rebuilds so far, over all maps (the rest were incremental updates).
     pub rebuilds: u64,
 }
 
@@ -528,28 +529,35 @@ impl Default for SyncedGrid {
 impl SyncedGrid {
     /// A grid over the belief's block counts number `level`.
     pub fn over(level: usize) -> Self {
-        Self { level, grid: None, at: (0, 0), rebuilds: 0 }
+        Self { level, grids: Vec::new(), rebuilds: 0 }
     }
 
-    /// The planning grid of `sim`'s current belief, for robots of `sim`'s radius.
-    pub fn get(&mut self, sim: &Sim) -> &PlanningGrid {
+    /// The planning grid of the belief `robot` decides on (`Sim::belief_of`), for robots of
+    /// `sim`'s radius.
+    pub fn get(&mut self, sim: &Sim, robot: usize) -> &PlanningGrid {
         let now = (sim.episode_serial(), sim.info().step);
-        let blocks = sim.belief().blocks(self.level);
-        let same_episode = self.at.0 == now.0;
-        let grid = match self.grid.take() {
-            Some(g) if same_episode && self.at.1 == now.1 => g,
-            Some(mut g) if same_episode && self.at.1 + 1 == now.1 => {
-                g.update(blocks, sim.belief().changed());
+        let k = sim.map_index(robot);
+        if self.grids.len() != sim.map_count() {
+            self.grids = vec![(None, (0, 0)); sim.map_count()];
+        }
+        let belief = sim.belief_of(robot);
+        let blocks = belief.blocks(self.level);
+        let (slot, at) = &mut self.grids[k];
+        let same_episode = at.0 == now.0;
+        let grid = match slot.take() {
+            Some(g) if same_episode && at.1 == now.1 => g,
+            Some(mut g) if same_episode && at.1 + 1 == now.1 => {
+                g.update(blocks, belief.changed());
                 g
             }
             _ => {
                 self.rebuilds += 1;
-                let spec = *sim.belief().spec();
+                let spec = *belief.spec();
                 PlanningGrid::new(blocks, &spec, sim.config().robot.radius, MARGIN)
             }
         };
-        self.at = now;
-        self.grid.insert(grid)
+        *at = now;
+        slot.insert(grid)
     }
 }
 
@@ -607,26 +615,27 @@ impl Default for Planner {
 }
 
 impl Planner {
-    /// Both grids brought up to date with `sim`.
-    pub fn sync(&mut self, sim: &Sim) {
-        self.fine.get(sim);
-        self.coarse.get(sim);
+    /// Both grids of `robot`'s map brought up to date with `sim`.
+    pub fn sync(&mut self, sim: &Sim, robot: usize) {
+        self.fine.get(sim, robot);
+        self.coarse.get(sim, robot);
     }
 
     /// The fine path (block centres, start first) from `from` to the traversable block nearest
     /// `goal` (goals hug walls that inflation blocks), or as near to it as the search gets.
     /// `window_pad` (metres) bounds the search to the box around the two points, so an
     /// unreachable goal costs at most that box (`None`: the whole map). Empty if `from` is
-    /// off the map.
+    /// off the map. Planned on the map `robot` decides on (`Sim::belief_of`).
     pub fn path(
         &mut self,
         sim: &Sim,
+        robot: usize,
         from: [f64; 2],
         goal: [f64; 2],
         window_pad: Option<f64>,
     ) -> Vec<[f64; 2]> {
         let radius = sim.config().robot.radius;
-        let fine = self.fine.get(sim);
+        let fine = self.fine.get(sim, robot);
         let Some((sx, sy)) = fine.block_of(from) else { return Vec::new() };
         let g = fine
             .reachable_block_near(goal, fine.reach_for(radius))
@@ -693,11 +702,11 @@ impl env_core::sim::Navigator for GridNavigator {
         let (path, arrive) = match goal {
             Goal::None => (Vec::new(), [0.0, 1.0]),
             Goal::Frontier { goal, centroid, .. } => {
-                (self.planner.path(sim, from, goal, None), steer(pose, centroid))
+                (self.planner.path(sim, robot, from, goal, None), steer(pose, centroid))
             }
             Goal::Point(p) => {
                 let pad = sim.config().lidar.max_range;
-                (self.planner.path(sim, from, p, Some(pad)), [0.0, 0.0])
+                (self.planner.path(sim, robot, from, p, Some(pad)), [0.0, 0.0])
             }
         };
         let command = if path.len() > 1 { follow(pose, &path) } else { arrive };

@@ -51,12 +51,12 @@ impl NearestFrontier {
             self.reached.clear();
         }
         let pose = sim.poses()[robot];
-        let grid = self.grid.get(sim);
+        let grid = self.grid.get(sim, robot);
         let reach = grid.reach_for(sim.config().robot.radius);
         let (bx, by) = grid.dims();
         // Goal block → cluster it serves (the first cluster in canonical order wins a block).
         let mut goals: HashMap<usize, usize> = HashMap::new();
-        for (j, c) in sim.clusters().as_slice().iter().enumerate() {
+        for (j, c) in sim.clusters_of(robot).as_slice().iter().enumerate() {
             let skipped = self
                 .reached
                 .iter()
@@ -87,7 +87,7 @@ impl NearestFrontier {
         } else {
             // Standing at a goal whose frontier is still there: do not come back.
             if let Some(j) = cluster {
-                self.reached.push(sim.clusters().as_slice()[j].goal);
+                self.reached.push(sim.clusters_of(robot).as_slice()[j].goal);
             }
             ([0.0, 1.0], None)
         }
@@ -110,7 +110,7 @@ fn to_action(
         ActionMode::Discrete => Action::Discrete(to_discrete(v, w)),
         ActionMode::Frontier => {
             let rows = sim.frontier_rows(robot);
-            let clusters = sim.clusters().as_slice();
+            let clusters = sim.clusters_of(robot).as_slice();
             let row = cluster.and_then(|j| {
                 rows.iter().position(|&r| r == j).or_else(|| {
                     let g = clusters[j].goal;
@@ -256,6 +256,11 @@ pub enum Choice {
 
 /// A team policy: every step, assign frontier clusters to robots (re-assignment on every step)
 /// and drive each robot along its planned path to its cluster's goal.
+///
+/// With a team map the assignment is one run over the team's clusters. When each robot keeps
+/// its own map (`map.sharing`), every robot runs the assignment on its own map's clusters and
+/// planning grids, with every robot's position known, and takes its own row of the result
+/// (Visser & Slamet's "until robot r_c is assigned"); it plans and drives on its own map.
 #[derive(Debug, Clone)]
 pub struct FrontierTeam {
     choice: Choice,
@@ -265,7 +270,8 @@ pub struct FrontierTeam {
     pub on_arrival: bool,
     /// Goal each robot is heading for (kept between steps with `on_arrival`).
     goals: Vec<Option<[f64; 2]>>,
-    /// The cluster (index into `Sim::clusters`) each robot was assigned at the last decision.
+    /// The cluster (index into `Sim::clusters_of` the robot) each robot was assigned at the
+    /// last decision.
     pub last_assignment: Vec<Option<usize>>,
     /// Each robot's planned path at the last decision (block centres), for display.
     pub last_paths: Vec<Vec<[f64; 2]>>,
@@ -319,12 +325,12 @@ impl FrontierTeam {
     /// Each robot then follows the planner's path for one step.
     pub fn velocities(&mut self, sim: &Sim) -> Vec<[f64; 2]> {
         let assignment = self.decide(sim);
-        let clusters = sim.clusters().as_slice();
         self.last_paths.clear();
         let mut out = Vec::with_capacity(assignment.len());
         for (i, pose) in sim.poses().iter().enumerate() {
+            let clusters = sim.clusters_of(i).as_slice();
             let path = assignment[i]
-                .map(|j| self.planner.path(sim, [pose[0], pose[1]], clusters[j].goal, None))
+                .map(|j| self.planner.path(sim, i, [pose[0], pose[1]], clusters[j].goal, None))
                 .unwrap_or_default();
             let command = if path.len() > 1 {
                 follow(*pose, &path)
@@ -340,20 +346,35 @@ impl FrontierTeam {
         out
     }
 
-    /// The decision of this step: the cluster (index into `Sim::clusters`) of each robot, also
-    /// kept in [`FrontierTeam::last_assignment`].
+    /// The decision of this step: the cluster (index into `Sim::clusters_of` the robot) of
+    /// each robot, also kept in [`FrontierTeam::last_assignment`].
     pub fn decide(&mut self, sim: &Sim) -> Vec<Option<usize>> {
-        self.planner.sync(sim);
-        let assignment = self.assign(sim);
+        let robots = sim.poses().len();
+        if sim.info().step == 0 || self.goals.len() != robots {
+            self.goals = vec![None; robots];
+        }
+        let assignment = if sim.map_count() == 1 {
+            self.planner.sync(sim, 0);
+            self.assign(sim, 0, None)
+        } else {
+            (0..robots)
+                .map(|r| {
+                    self.planner.sync(sim, r);
+                    self.assign(sim, r, Some(r))[r]
+                })
+                .collect()
+        };
         self.last_assignment.clone_from(&assignment);
         assignment
     }
 
-    fn assign(&mut self, sim: &Sim) -> Vec<Option<usize>> {
-        let grid = self.planner.coarse.get(sim);
+    /// Algorithm 1 on the map of robot `map` (its clusters and grids); `only`: keep the goal of
+    /// this robot alone (its own map's run), else of every robot (the team map's run).
+    fn assign(&mut self, sim: &Sim, map: usize, only: Option<usize>) -> Vec<Option<usize>> {
+        let grid = self.planner.coarse.get(sim, map);
         let reach = grid.reach_for(sim.config().robot.radius);
         let (bx, _) = grid.dims();
-        let clusters = sim.clusters().as_slice();
+        let clusters = sim.clusters_of(map).as_slice();
         // The block each cluster's goal is reached at: the traversable block nearest the goal
         // within a robot radius of it (goals hug walls that inflation blocks).
         let goal_blocks: Vec<Option<usize>> =
@@ -370,9 +391,6 @@ impl FrontierTeam {
         // With `on_arrival`, a robot keeps the cluster whose goal is (within a metre) the one it
         // was heading for, until it stands at it; only the others are assigned, among the
         // clusters nobody keeps.
-        if sim.info().step == 0 || self.goals.len() != robots.len() {
-            self.goals = vec![None; robots.len()];
-        }
         let kept: Vec<Option<usize>> = (0..robots.len())
             .map(|i| {
                 if !self.on_arrival {
@@ -412,7 +430,7 @@ impl FrontierTeam {
         let unassigned: Vec<usize> =
             (0..robots.len()).filter(|&i| assignment[i].is_none()).collect();
         if !unassigned.is_empty() && !targets.is_empty() {
-            let fine = self.planner.fine.get(sim);
+            let fine = self.planner.fine.get(sim, map);
             let fine_reach = fine.reach_for(sim.config().robot.radius);
             let fine_goals: Vec<Option<usize>> =
                 clusters.iter().map(|c| fine.reachable_block_near(c.goal, fine_reach)).collect();
@@ -423,7 +441,9 @@ impl FrontierTeam {
             }
         }
         for (i, a) in assignment.iter().enumerate() {
-            self.goals[i] = a.map(|j| clusters[j].goal);
+            if only.is_none_or(|r| r == i) {
+                self.goals[i] = a.map(|j| clusters[j].goal);
+            }
         }
         assignment
     }

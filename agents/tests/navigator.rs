@@ -28,7 +28,7 @@ fn incremental_planning_grid_equals_a_rebuild_after_every_step() {
         let mut synced = SyncedGrid::default();
         let mut team = FrontierTeam::new(agents::Choice::Nearest);
         for t in 0..150 {
-            let grid = synced.get(&sim);
+            let grid = synced.get(&sim, 0);
             assert_eq!(
                 grid.penalties(),
                 fresh_grid(&sim).penalties(),
@@ -48,14 +48,14 @@ fn skipped_steps_and_new_episodes_rebuild_the_grid() {
     let mut sim = Sim::new(config("office", "[world]\nwidth = 10.0\nheight = 10.0\n")).unwrap();
     sim.reset(1).unwrap();
     let mut synced = SyncedGrid::default();
-    synced.get(&sim);
+    synced.get(&sim, 0);
     for _ in 0..2 {
         sim.step(&[Action::Velocity([1.0, 0.3])]).unwrap();
     }
-    assert_eq!(synced.get(&sim).penalties(), fresh_grid(&sim).penalties());
+    assert_eq!(synced.get(&sim, 0).penalties(), fresh_grid(&sim).penalties());
     assert_eq!(synced.rebuilds, 2, "a skipped step must rebuild");
     sim.reset(2).unwrap();
-    assert_eq!(synced.get(&sim).penalties(), fresh_grid(&sim).penalties());
+    assert_eq!(synced.get(&sim, 0).penalties(), fresh_grid(&sim).penalties());
     assert_eq!(synced.rebuilds, 3, "a new episode must rebuild");
 }
 
@@ -217,5 +217,70 @@ fn team_baseline_acts_in_every_mode() {
             }
         }
         assert!(explored > 0.3, "{mode}: two robots explored only {explored:.3} in 200 steps");
+    }
+}
+
+fn fresh_grid_of(sim: &Sim, robot: usize) -> PlanningGrid {
+    let b = sim.belief_of(robot);
+    PlanningGrid::new(b.blocks(PLAN_BLOCKS), b.spec(), sim.config().robot.radius, MARGIN)
+}
+
+#[test]
+fn planning_grids_follow_each_robots_own_map() {
+    for sharing in ["individual", "comm_range"] {
+        let text = format!(
+            "[robot]\ncount = 2\n[world]\nwidth = 12.0\nheight = 12.0\n[map]\nsharing = \"{sharing}\"\n"
+        );
+        let mut sim = Sim::new(config("office", &text)).unwrap();
+        sim.reset(3).unwrap();
+        let mut synced = SyncedGrid::default();
+        let mut team = FrontierTeam::new(agents::Choice::Nearest);
+        for t in 0..120 {
+            for r in 0..2 {
+                assert_eq!(
+                    synced.get(&sim, r).penalties(),
+                    fresh_grid_of(&sim, r).penalties(),
+                    "{sharing}: robot {r}'s grid differs from a rebuild at step {t}"
+                );
+            }
+            let actions = team.act(&sim);
+            if sim.step(&actions).unwrap().terminated {
+                break;
+            }
+        }
+        assert_eq!(synced.rebuilds, 2, "{sharing}: one build per robot map, then updates");
+    }
+}
+
+#[test]
+fn team_baseline_explores_with_a_map_per_robot() {
+    for (sharing, mode) in
+        [("individual", "velocity"), ("individual", "frontier"), ("comm_range", "velocity")]
+    {
+        let text = format!(
+            "[action]\nmode = \"{mode}\"\n[robot]\ncount = 2\n[world]\nwidth = 12.0\n\
+             height = 12.0\n[map]\nsharing = \"{sharing}\"\ncomm_range = 3.0\n"
+        );
+        let mut sim = Sim::new(config("office", &text)).unwrap();
+        sim.set_navigator(Box::new(GridNavigator::new()));
+        sim.reset(2).unwrap();
+        let mut team =
+            FrontierTeam::new(agents::Choice::Utility(agents::Utility::Power { n: 1.0 }));
+        let mut explored = 0.0;
+        for _ in 0..300 {
+            let a = team.act(&sim);
+            // Each robot's assignment indexes its own map's clusters.
+            for (i, j) in team.last_assignment.iter().enumerate() {
+                if let Some(j) = j {
+                    assert!(*j < sim.clusters_of(i).as_slice().len());
+                }
+            }
+            let r = sim.step(&a).unwrap();
+            explored = r.info.explored_fraction;
+            if r.terminated {
+                break;
+            }
+        }
+        assert!(explored > 0.5, "{sharing}/{mode}: explored only {explored:.3} in 300 steps");
     }
 }

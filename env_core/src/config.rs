@@ -204,6 +204,37 @@ pub struct MapConfig {
     pub occupied_threshold: f64,
     /// Entropy definition.
     pub entropy: EntropyKind,
+    /// Who shares which belief map (one team map, one map per robot, or per-robot maps merged
+    /// when robots meet).
+    pub sharing: MapSharing,
+    /// With `sharing = "comm_range"`: robots at most this far apart (metres, centre to centre)
+    /// merge their maps at the end of a step.
+    pub comm_range: f64,
+}
+
+/// `map.sharing`: how the robots' scans are shared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MapSharing {
+    /// One belief map for the team: every scan updates it.
+    #[default]
+    Team,
+    /// One belief map per robot, each updated by its own robot's scans only.
+    Individual,
+    /// One map per robot, and two robots within `map.comm_range` exchange what each learned
+    /// since they last met (per cell the more confident log-odds; see `Sim`).
+    CommRange,
+}
+
+impl MapSharing {
+    /// The configuration value (`map.sharing = "…"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            MapSharing::Team => "team",
+            MapSharing::Individual => "individual",
+            MapSharing::CommRange => "comm_range",
+        }
+    }
 }
 
 impl Default for MapConfig {
@@ -216,6 +247,8 @@ impl Default for MapConfig {
             free_threshold: 0.4,
             occupied_threshold: 0.6,
             entropy: EntropyKind::Binary,
+            sharing: MapSharing::Team,
+            comm_range: 10.0,
         }
     }
 }
@@ -232,6 +265,9 @@ pub enum DetectorKind {
     Wfd,
     /// Incremental WFD (Keidar & Kaminka §6.2) with Algorithm 4.5 maintenance. Exact.
     WfdInc,
+    /// Incremental-parallel WFD (Keidar & Kaminka §6.3, Algorithm 6.2): one WFD-INC instance
+    /// per map hypothesis (here each robot's own map), the instances run in parallel. Exact.
+    WfdIp,
     /// Fast Frontier Detector (Alg. 4.1–4.5) with the changed-cell active area: exact.
     Ffd,
     /// Fast Frontier Detector to the letter of the paper (bounding-box active area): not exact
@@ -245,6 +281,7 @@ impl DetectorKind {
         DetectorKind::Naive,
         DetectorKind::Wfd,
         DetectorKind::WfdInc,
+        DetectorKind::WfdIp,
         DetectorKind::Ffd,
         DetectorKind::FfdPaper,
         DetectorKind::Local,
@@ -257,6 +294,7 @@ impl DetectorKind {
             DetectorKind::Local => "local",
             DetectorKind::Wfd => "wfd",
             DetectorKind::WfdInc => "wfd_inc",
+            DetectorKind::WfdIp => "wfd_ip",
             DetectorKind::Ffd => "ffd",
             DetectorKind::FfdPaper => "ffd_paper",
         }
@@ -573,6 +611,7 @@ impl Config {
         finite_in("map.p_max", m.p_max, m.p_hit, 0.999)?;
         finite_in("map.free_threshold", m.free_threshold, m.p_miss.max(m.p_min), 0.5)?;
         finite_in("map.occupied_threshold", m.occupied_threshold, 0.5, m.p_hit.min(m.p_max))?;
+        positive_up_to("map.comm_range", m.comm_range, 10_000.0)?;
 
         let f = &self.frontier;
         check(
@@ -752,6 +791,21 @@ mod tests {
             .unwrap();
             assert_eq!(c.frontier.detector, d);
         }
+    }
+
+    #[test]
+    fn map_sharing_is_validated_with_its_field_and_values() {
+        let c = Config::builtin("office", Some(table("[map]\nsharing = \"comm_range\""))).unwrap();
+        assert_eq!(c.map.sharing, MapSharing::CommRange);
+        assert_eq!(Config::builtin("office", None).unwrap().map.sharing, MapSharing::Team);
+        let err = Config::builtin("office", Some(table("[map]\nsharing = \"radio\"")))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("map.sharing") && err.contains("individual"), "{err}");
+        let err = Config::builtin("office", Some(table("[map]\ncomm_range = 0.0")))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("map.comm_range") && err.contains("(0, "), "{err}");
     }
 
     #[test]

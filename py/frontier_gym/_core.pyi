@@ -202,14 +202,17 @@ class Simulator:
         """Wall-clock seconds of each stage of the last step (kept out of ``info``, which
         replays bit for bit)."""
 
-    def belief_logodds(self) -> npt.NDArray[np.int16]:
-        """Log-odds per cell, int16 ``(height, width)``, in units of 1/128 nat; -32768 = unknown."""
+    def belief_logodds(self, robot: int = 0) -> npt.NDArray[np.int16]:
+        """Log-odds per cell of ``robot``'s map (the team's map when robots share one), int16
+        ``(height, width)``, in units of 1/128 nat; -32768 = unknown."""
 
-    def belief_probability(self) -> npt.NDArray[np.float32]:
-        """Occupancy probability per cell, float32 ``(height, width)``; 0.5 for unknown cells."""
+    def belief_probability(self, robot: int = 0) -> npt.NDArray[np.float32]:
+        """Occupancy probability per cell of ``robot``'s map, float32 ``(height, width)``; 0.5
+        for unknown cells."""
 
-    def cell_states(self) -> npt.NDArray[np.uint8]:
-        """Cell states, uint8 ``(height, width)``: 0 unknown, 1 free, 2 occupied, 3 uncertain."""
+    def cell_states(self, robot: int = 0) -> npt.NDArray[np.uint8]:
+        """Cell states of ``robot``'s map, uint8 ``(height, width)``: 0 unknown, 1 free,
+        2 occupied, 3 uncertain."""
 
     def ground_truth(self) -> npt.NDArray[np.bool_]:
         """Ground-truth occupancy, bool ``(height, width)``, ``True`` = wall."""
@@ -221,11 +224,12 @@ class Simulator:
     def explorable(self) -> npt.NDArray[np.bool_]:
         """Explorable cells (free space reachable from the spawn), bool ``(height, width)``."""
 
-    def frontier_cells(self) -> npt.NDArray[np.int64]:
-        """Frontier cells as int64 ``(n, 2)`` rows ``[ix, iy]``, ascending by flat index."""
+    def frontier_cells(self, robot: int = 0) -> npt.NDArray[np.int64]:
+        """Frontier cells of ``robot``'s map as int64 ``(n, 2)`` rows ``[ix, iy]``, ascending by
+        flat index."""
 
-    def frontier_clusters(self) -> list[_FrontierCluster]:
-        """Frontier clusters, ordered by smallest cell index."""
+    def frontier_clusters(self, robot: int = 0) -> list[_FrontierCluster]:
+        """Frontier clusters of ``robot``'s map, ordered by smallest cell index."""
 
     def poses(self) -> npt.NDArray[np.float64]:
         """Robot poses, float64 ``(robots, 3)``: x, y in metres, theta in radians."""
@@ -242,15 +246,24 @@ class Simulator:
     ) -> npt.NDArray[np.uint8]:
         """RGB image uint8 ``(h, w, 3)``, north up; ``ValueError`` if ``max_side < 16``."""
 
-    def recompute_entropy(self) -> float:
-        """Total entropy recomputed from every cell, in bits (O(map); for checks)."""
+    def recompute_entropy(self, robot: int = 0) -> float:
+        """Total entropy of ``robot``'s map recomputed from every cell, in bits (O(map); for
+        checks)."""
+
+    def map_entropy(self, robot: int = 0) -> float:
+        """Total entropy of ``robot``'s map as maintained incrementally, in bits."""
 
     def entropy_at_reset(self) -> float:
         """Entropy right after the last reset, in bits."""
 
-    def reference_frontier_cells(self) -> npt.NDArray[np.int64]:
-        """Frontier cells by the definition, scanning the whole map: ``(n, 2)`` like
-        :meth:`frontier_cells` (O(map); the oracle for tests)."""
+    def reference_frontier_cells(self, robot: int = 0) -> npt.NDArray[np.int64]:
+        """Frontier cells of ``robot``'s map by the definition, scanning the whole map:
+        ``(n, 2)`` like :meth:`frontier_cells` (O(map); the oracle for tests)."""
+
+    @property
+    def map_sharing(self) -> str:
+        """``"team"``, ``"individual"`` or ``"comm_range"`` (``map.sharing``; one robot always
+        has one map, reported as ``"team"``)."""
 
     @property
     def config_toml(self) -> str:

@@ -191,31 +191,49 @@ impl PySim {
         Ok(d)
     }
 
-    /// Log-odds per cell, int16 `(height, width)`, in units of 1/128 nat; -32768 = unknown.
-    fn belief_logodds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i16>> {
-        let s = self.inner.belief().spec();
-        grid(py, s.height(), s.width(), self.inner.belief().logodds().to_vec())
+    /// Log-odds per cell of `robot`'s map (the team's map when robots share one), int16
+    /// `(height, width)`, in units of 1/128 nat; -32768 = unknown.
+    #[pyo3(signature = (robot = 0))]
+    fn belief_logodds<'py>(
+        &self,
+        py: Python<'py>,
+        robot: usize,
+    ) -> PyResult<Bound<'py, PyArray2<i16>>> {
+        let b = self.belief_of(robot)?;
+        let s = b.spec();
+        Ok(grid(py, s.height(), s.width(), b.logodds().to_vec()))
     }
 
-    /// Occupancy probability per cell, float32 `(height, width)`; 0.5 for unknown cells.
-    fn belief_probability<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
-        let s = self.inner.belief().spec();
+    /// Occupancy probability per cell of `robot`'s map, float32 `(height, width)`; 0.5 for
+    /// unknown cells.
+    #[pyo3(signature = (robot = 0))]
+    fn belief_probability<'py>(
+        &self,
+        py: Python<'py>,
+        robot: usize,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let b = self.belief_of(robot)?;
+        let s = b.spec();
         #[allow(clippy::cast_possible_truncation)]
-        let v = self
-            .inner
-            .belief()
+        let v = b
             .logodds()
             .iter()
             .map(|&l| env_core::map::SensorModel::probability(l) as f32)
             .collect();
-        grid(py, s.height(), s.width(), v)
+        Ok(grid(py, s.height(), s.width(), v))
     }
 
-    /// Cell states, uint8 `(height, width)`: 0 unknown, 1 free, 2 occupied, 3 uncertain.
-    fn cell_states<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<u8>> {
-        let b = self.inner.belief();
+    /// Cell states of `robot`'s map, uint8 `(height, width)`: 0 unknown, 1 free, 2 occupied,
+    /// 3 uncertain.
+    #[pyo3(signature = (robot = 0))]
+    fn cell_states<'py>(
+        &self,
+        py: Python<'py>,
+        robot: usize,
+    ) -> PyResult<Bound<'py, PyArray2<u8>>> {
+        let b = self.belief_of(robot)?;
         let s = b.spec();
-        grid(py, s.height(), s.width(), (0..s.len()).map(|i| b.state(i) as u8).collect())
+        Ok(grid(py, s.height(), s.width(), (0..s.len()).map(|i| b.state(i) as u8).collect()))
     }
 
     /// Ground-truth occupancy, bool `(height, width)`.
@@ -238,20 +256,32 @@ impl PySim {
         grid(py, s.height(), s.width(), self.inner.explorable().to_vec())
     }
 
-    /// Frontier cells as int64 `(n, 2)` rows `[ix, iy]`, ascending by flat index.
-    fn frontier_cells<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
-        let spec = self.inner.belief().spec();
-        let cells = self.inner.frontier().sorted();
+    /// Frontier cells of `robot`'s map as int64 `(n, 2)` rows `[ix, iy]`, ascending by flat
+    /// index.
+    #[pyo3(signature = (robot = 0))]
+    fn frontier_cells<'py>(
+        &self,
+        py: Python<'py>,
+        robot: usize,
+    ) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        let spec = self.belief_of(robot)?.spec();
+        let cells = self.inner.frontier_of(robot).sorted();
         let n = cells.len();
-        grid(py, n, 2, cells_xy(spec, &cells))
+        Ok(grid(py, n, 2, cells_xy(spec, &cells)))
     }
 
-    /// Frontier clusters, ordered by smallest cell index: list of dicts with `cells` (n, 2),
-    /// `length` (m), `centroid`, `goal` (x, y in m), `goal_cell` (ix, iy) and `gain` (m²).
-    fn frontier_clusters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let spec = self.inner.belief().spec();
+    /// Frontier clusters of `robot`'s map, ordered by smallest cell index: list of dicts with
+    /// `cells` (n, 2), `length` (m), `centroid`, `goal` (x, y in m), `goal_cell` (ix, iy) and
+    /// `gain` (m²).
+    #[pyo3(signature = (robot = 0))]
+    fn frontier_clusters<'py>(
+        &self,
+        py: Python<'py>,
+        robot: usize,
+    ) -> PyResult<Bound<'py, PyList>> {
+        let spec = self.belief_of(robot)?.spec();
         let list = PyList::empty(py);
-        for c in self.inner.clusters().as_slice() {
+        for c in self.inner.clusters_of(robot).as_slice() {
             let d = PyDict::new(py);
             d.set_item("cells", grid(py, c.cells.len(), 2, cells_xy(spec, &c.cells)))?;
             d.set_item("length", c.length)?;
@@ -309,9 +339,23 @@ impl PySim {
             .map_err(|e| PyValueError::new_err(e.to_string()))
     }
 
-    /// Total entropy recomputed from every cell, in bits (O(map); for checks).
-    fn recompute_entropy(&self) -> f64 {
-        env_core::map::fixed_to_bits(self.inner.belief().recompute_entropy_fixed())
+    /// Total entropy of `robot`'s map recomputed from every cell, in bits (O(map); for checks).
+    #[pyo3(signature = (robot = 0))]
+    fn recompute_entropy(&self, robot: usize) -> PyResult<f64> {
+        Ok(env_core::map::fixed_to_bits(self.belief_of(robot)?.recompute_entropy_fixed()))
+    }
+
+    /// Total entropy of `robot`'s map as maintained incrementally, in bits.
+    #[pyo3(signature = (robot = 0))]
+    fn map_entropy(&self, robot: usize) -> PyResult<f64> {
+        Ok(self.belief_of(robot)?.entropy_bits())
+    }
+
+    /// `"team"`, `"individual"` or `"comm_range"` (`map.sharing`; one robot always has one
+    /// map, reported as `"team"`).
+    #[getter]
+    fn map_sharing(&self) -> &'static str {
+        self.inner.sharing().name()
     }
 
     /// Entropy right after the last reset, in bits.
@@ -319,12 +363,17 @@ impl PySim {
         env_core::map::fixed_to_bits(self.inner.entropy_at_reset_fixed())
     }
 
-    /// Frontier cells by the definition, scanning the whole map: `(n, 2)` like
+    /// Frontier cells of `robot`'s map by the definition, scanning the whole map: `(n, 2)` like
     /// `frontier_cells` (O(map); the oracle for tests).
-    fn reference_frontier_cells<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<i64>> {
-        let b = self.inner.belief();
+    #[pyo3(signature = (robot = 0))]
+    fn reference_frontier_cells<'py>(
+        &self,
+        py: Python<'py>,
+        robot: usize,
+    ) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        let b = self.belief_of(robot)?;
         let cells = env_core::frontier::reference_cells(b);
-        grid(py, cells.len(), 2, cells_xy(b.spec(), &cells))
+        Ok(grid(py, cells.len(), 2, cells_xy(b.spec(), &cells)))
     }
 
     /// The effective configuration as TOML text.
@@ -395,6 +444,17 @@ impl PySim {
 impl PySim {
     fn check_robot(&self, robot: usize) -> PyResult<()> {
         Ok(self.inner.check_robot(robot).map_err(Error)?)
+    }
+
+    /// The map `robot` builds; readable before the first reset (all unknown).
+    fn belief_of(&self, robot: usize) -> PyResult<&env_core::map::BeliefMap> {
+        let n = self.inner.config().robot.count;
+        if robot >= n {
+            return Err(PyValueError::new_err(format!(
+                "robot index {robot} out of range; this environment has {n} robot(s)"
+            )));
+        }
+        Ok(self.inner.belief_of(robot))
     }
 
     fn step<'py>(

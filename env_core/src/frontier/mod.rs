@@ -12,6 +12,7 @@ mod naive;
 mod set;
 mod wfd;
 mod wfd_inc;
+mod wfd_ip;
 
 pub use cluster::{FrontierCluster, FrontierClusters};
 pub use ffd::{bresenham, polar_cmp, FfdDetector, FfdMode, FfdStats};
@@ -20,6 +21,7 @@ pub use naive::NaiveDetector;
 pub use set::FrontierSet;
 pub use wfd::WfdDetector;
 pub use wfd_inc::WfdIncDetector;
+pub use wfd_ip::WfdIpDetector;
 
 use crate::config::DetectorKind;
 use crate::map::{BeliefMap, CellState, ChangedCell};
@@ -57,6 +59,7 @@ pub fn make_detector(kind: DetectorKind) -> Box<dyn FrontierDetector> {
         DetectorKind::Local => Box::new(LocalDetector),
         DetectorKind::Wfd => Box::new(WfdDetector::new()),
         DetectorKind::WfdInc => Box::new(WfdIncDetector::new()),
+        DetectorKind::WfdIp => Box::new(WfdIpDetector::new()),
         DetectorKind::Ffd => Box::new(FfdDetector::new(FfdMode::Exact)),
         DetectorKind::FfdPaper => Box::new(FfdDetector::new(FfdMode::Paper)),
     }

@@ -142,6 +142,26 @@ impl BeliefMap {
         }
     }
 
+    /// Set cell `index` to `value`, a log-odds of another map of the same model (a map merge),
+    /// with the bookkeeping of an observation: the changed-cell list (once per step, with the
+    /// value before the step), entropy, state and block counts. Returns whether the cell
+    /// changed.
+    pub fn adopt(&mut self, index: usize, value: i16) -> bool {
+        let before = self.logodds[index];
+        if value == before {
+            return false;
+        }
+        let tag = self.stamp[index];
+        let fresh = tag >> 2 != self.epoch;
+        if fresh || tag & RECORDED == 0 {
+            #[allow(clippy::cast_possible_truncation)] // index < MAX_CELLS = 2²⁶
+            self.changed.push(ChangedCell { index: index as u32, before });
+        }
+        self.stamp[index] = (self.epoch << 2) | RECORDED | if fresh { 0 } else { tag & HIT };
+        self.apply(index, before, value);
+        true
+    }
+
     /// Record a change of a cell's frontier membership in the block counts.
     pub fn record_frontier(&mut self, index: usize, frontier: bool) {
         let (ix, iy) = self.spec.cell(index);

@@ -1,6 +1,7 @@
 //! The step: actions → physics → lidar and mapping → reward → frontiers → observation.
 
 mod action;
+mod maps;
 mod navigate;
 mod observation;
 mod spawn;

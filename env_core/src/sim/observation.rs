@@ -133,14 +133,15 @@ impl Sim {
     }
 
     fn block_of(&self, blocks: &BlockCounts, p: [f64; 3]) -> (i64, i64) {
-        let spec = self.belief.spec();
+        let spec = self.maps[0].belief.spec();
         #[allow(clippy::cast_possible_wrap)]
         let k = blocks.block_cells() as i64;
         let (ix, iy) = spec.world_to_cell_signed(p[0], p[1]);
         (ix.div_euclid(k), iy.div_euclid(k))
     }
 
-    /// The observation of robot `robot` (built from the belief map only, never ground truth).
+    /// The observation of robot `robot`, built from its belief map ([`Sim::belief_of`]) only,
+    /// never from ground truth.
     ///
     /// - `map`: the `S × S` blocks centred on the robot's block. Channels: free fraction,
     ///   occupied (line strength), unknown fraction, frontier (line strength), robots (255 on
@@ -159,7 +160,8 @@ impl Sim {
         let pose = self.poses[robot];
         let o = &self.config.observation;
 
-        let crop = self.belief.blocks(CROP_BLOCKS);
+        let own = &self.maps[self.map_index(robot)];
+        let crop = own.belief.blocks(CROP_BLOCKS);
         out.map.clear();
         out.map.resize(shape.map.iter().product(), 0);
         let (cx, cy) = self.block_of(crop, pose);
@@ -167,9 +169,9 @@ impl Sim {
         let half = (o.crop_size / 2) as i64;
         paint(crop, cx - half, cy - half, o.crop_size, &mut out.map);
 
-        let global = self.belief.blocks(GLOBAL_BLOCKS);
+        let global = own.belief.blocks(GLOBAL_BLOCKS);
         out.global_map.clear();
-        out.global_map.extend_from_slice(&self.global_image);
+        out.global_map.extend_from_slice(&own.global_image);
 
         #[allow(clippy::cast_possible_wrap)]
         let (s, g) = (o.crop_size as i64, o.global_size as i64);
@@ -200,7 +202,7 @@ impl Sim {
         out.frontiers.resize(shape.frontiers[0] * FRONTIER_FEATURES, 0.0);
         let area = std::f64::consts::PI * range * range;
         for (row, i) in self.frontier_rows(robot).into_iter().enumerate() {
-            let c = &self.clusters.as_slice()[i];
+            let c = &own.clusters.as_slice()[i];
             let d = (c.goal[0] - pose[0]).hypot(c.goal[1] - pose[1]);
             let g = to_robot(c.goal);
             let m = to_robot(c.centroid);
@@ -213,7 +215,7 @@ impl Sim {
             }
         }
 
-        let spec = self.belief.spec();
+        let spec = own.belief.spec();
         let [w, h] = spec.extent();
         let [ox, oy] = spec.origin();
         let cmd = self.last_command[robot];

@@ -5,17 +5,18 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
-use crate::config::{Config, GeneratorKind};
+use rayon::prelude::*;
+
+use crate::config::{Config, DetectorKind, GeneratorKind, MapSharing};
 use crate::error::{CoreError, Result};
-use crate::frontier::{
-    make_detector, DetectorInput, FrontierClusters, FrontierDetector, FrontierSet,
-};
+use crate::frontier::{FrontierClusters, FrontierSet};
 use crate::map::{BeliefMap, CellState, Observers, SensorModel, UNKNOWN};
 use crate::physics::Physics;
 use crate::sensor::{Lidar, Scan, TeamScan};
 use crate::world::{self, GroundTruth};
 
 use super::action::{to_command, Action};
+use super::maps::{merge_pair, DetectParams, RobotMap};
 use super::navigate::{Goal, Navigator};
 use super::spawn::spawn_poses;
 
@@ -56,12 +57,14 @@ pub struct StageTimes {
 pub struct StepInfo {
     /// Known fraction of the explorable area (free space reachable from the spawn).
     pub explored_fraction: f64,
-    /// Total map entropy in bits.
+    /// Total map entropy in bits (summed over the robots' maps when each keeps its own).
     pub entropy_bits: f64,
     /// Information gain of the step in m² (the reward before penalties).
     pub information_gain: f64,
-    /// The gain each robot's own scan made, m²: scans are applied in robot order, each
-    /// credited with the entropy it removed (they sum to `information_gain`).
+    /// The gain each robot's own scan made, m²: with a team map scans are applied in robot
+    /// order, each credited with the entropy it removed; with a map per robot, the entropy the
+    /// step removed from the robot's own map (its scan and any merge). They sum to
+    /// `information_gain`.
     pub robot_gains: Vec<f64>,
     /// Robots in contact with a wall or a robot after this step.
     pub collisions: u32,
@@ -74,12 +77,16 @@ pub struct StepInfo {
     pub overlap_area: f64,
     /// `overlap_area` as a fraction of the area observed by any robot (the known cells).
     pub overlap_fraction: f64,
-    /// Frontier cells.
+    /// Frontier cells (summed over the robots' maps when each keeps its own).
     pub frontier_cells: usize,
-    /// Frontier clusters (at least `frontier.min_cluster_cells` cells).
+    /// Frontier clusters of at least `frontier.min_cluster_cells` cells (summed over the
+    /// robots' maps when each keeps its own).
     pub frontier_clusters: usize,
-    /// Cells whose log-odds the step changed.
+    /// Cells whose log-odds the step changed (summed over the robots' maps when each keeps
+    /// its own; a merged cell counts in each map it changed).
     pub changed_cells: usize,
+    /// Cells changed by merging robots' maps this step (`map.sharing = "comm_range"`).
+    pub merged_cells: usize,
     /// Steps since reset.
     pub step: u32,
     /// Stage timings of the step.
@@ -108,7 +115,14 @@ enum Phase {
     Done,
 }
 
-/// One environment: a world, its robots, their belief map and the frontier detector.
+/// One environment: a world, its robots, their belief map(s) and the frontier detector(s).
+///
+/// With `map.sharing = "team"` all robots write into one map. With `"individual"` and
+/// `"comm_range"` every robot has its own map, frontier detector, frontier set, clusters and
+/// whole-map view (see [`Sim::belief_of`]); its scans update only its own map, and its
+/// observation, frontier table, action mask and goal-directed actions read only it. With
+/// `"comm_range"` two robots within `map.comm_range` merge their maps at the end of a step,
+/// after all scans (rule in `sim::maps`). One robot has one map in every mode.
 #[derive(Debug)]
 pub struct Sim {
     pub(crate) config: Config,
@@ -120,13 +134,16 @@ pub struct Sim {
     explored_cells: u64,
     physics: Physics,
     lidar: Lidar,
-    pub(crate) belief: BeliefMap,
+    /// The team's map, or one map per robot (`map.sharing`).
+    pub(crate) maps: Vec<RobotMap>,
+    /// Whether some robot's map knows each cell (only with a map per robot), and how many do.
+    known_any: Vec<bool>,
+    known_cells: u64,
+    /// `merged[i * n + j]`: how far robot `i`'s map has merged robot `j`'s log.
+    merged: Vec<usize>,
     /// Which robot observed each cell first, and which cells several did (teams only).
     observers: Observers,
     pub(crate) scans: Vec<Scan>,
-    detector: Box<dyn FrontierDetector>,
-    pub(crate) frontier: FrontierSet,
-    pub(crate) clusters: FrontierClusters,
     rng: Pcg64,
     phase: Phase,
     pub(crate) steps: u32,
@@ -135,14 +152,13 @@ pub struct Sim {
     pub(crate) collided: Vec<bool>,
     path_length: Vec<f64>,
     robot_gains: Vec<f64>,
+    /// Cells changed by merges in the last step.
+    merged_cells: usize,
     total_collisions: u64,
     entropy_at_reset: u64,
     info: StepInfo,
     /// Region label per cell (`world::Region`), for generators that make them.
     regions: Option<Vec<u8>>,
-    /// The whole-map view without robots, repainted where blocks changed.
-    pub(crate) global_image: Vec<u8>,
-    dirty_blocks: Vec<u32>,
     /// Turns `frontier` and `waypoint` actions into motion.
     navigator: Option<Box<dyn Navigator>>,
     /// Process-wide number of the current episode (see [`Sim::episode_serial`]).
@@ -174,12 +190,12 @@ impl Sim {
             explored_cells: 0,
             physics: Physics::new(&truth, config.episode.dt),
             lidar: Lidar::new(&config.lidar),
-            belief: new_belief(&config, &truth),
+            maps: new_maps(&config, &truth),
+            known_any: Vec::new(),
+            known_cells: 0,
+            merged: Vec::new(),
             observers: Observers::default(),
             scans: Vec::new(),
-            detector: make_detector(config.frontier.detector),
-            frontier: FrontierSet::new(truth.spec().len()),
-            clusters: FrontierClusters::new(truth.spec().len()),
             rng: Pcg64::seed_from_u64(0),
             phase: Phase::NeedsReset,
             steps: 0,
@@ -188,11 +204,10 @@ impl Sim {
             collided: Vec::new(),
             path_length: Vec::new(),
             robot_gains: Vec::new(),
+            merged_cells: 0,
             total_collisions: 0,
             entropy_at_reset: 0,
             info: StepInfo::default(),
-            global_image: Vec::new(),
-            dirty_blocks: Vec::new(),
             navigator: None,
             episode_serial: 0,
             regions,
@@ -212,17 +227,51 @@ impl Sim {
     pub fn truth(&self) -> &GroundTruth {
         &self.truth
     }
-    /// The belief map.
+    /// The team's belief map; robot 0's own map when each robot keeps one.
     pub fn belief(&self) -> &BeliefMap {
-        &self.belief
+        &self.maps[0].belief
     }
-    /// Frontier cells.
+    /// Frontier cells of [`Sim::belief`].
     pub fn frontier(&self) -> &FrontierSet {
-        &self.frontier
+        &self.maps[0].frontier
     }
-    /// Frontier clusters.
+    /// Frontier clusters of [`Sim::belief`].
     pub fn clusters(&self) -> &FrontierClusters {
-        &self.clusters
+        &self.maps[0].clusters
+    }
+    /// The map `robot` builds and decides on: its own with a map per robot, else the team's.
+    /// (A robot index out of range reads robot 0's.)
+    pub fn belief_of(&self, robot: usize) -> &BeliefMap {
+        &self.maps[self.map_index(robot)].belief
+    }
+    /// Frontier cells of [`Sim::belief_of`] `robot`.
+    pub fn frontier_of(&self, robot: usize) -> &FrontierSet {
+        &self.maps[self.map_index(robot)].frontier
+    }
+    /// Frontier clusters of [`Sim::belief_of`] `robot`.
+    pub fn clusters_of(&self, robot: usize) -> &FrontierClusters {
+        &self.maps[self.map_index(robot)].clusters
+    }
+    /// Number of belief maps: 1 with a team map, else one per robot.
+    pub fn map_count(&self) -> usize {
+        self.maps.len()
+    }
+    /// Which map `robot` uses (an index below [`Sim::map_count`]): the same for every robot
+    /// with a team map. Planners that keep state per map key it by this.
+    pub fn map_index(&self, robot: usize) -> usize {
+        if robot < self.maps.len() {
+            robot
+        } else {
+            0
+        }
+    }
+    /// How the robots share maps.
+    pub fn sharing(&self) -> MapSharing {
+        if self.maps.len() > 1 {
+            self.config.map.sharing
+        } else {
+            MapSharing::Team
+        }
     }
     /// Last scan of each robot.
     pub fn scans(&self) -> &[Scan] {
@@ -286,12 +335,12 @@ impl Sim {
     }
 
     /// The clusters behind the rows of `robot`'s frontier table (indices into
-    /// [`Sim::clusters`]): nearest goal first (Euclidean), ties to the lower index, at most
-    /// `observation.max_frontiers`.
+    /// [`Sim::clusters_of`] `robot`): nearest goal first (Euclidean), ties to the lower index,
+    /// at most `observation.max_frontiers`.
     pub fn frontier_rows(&self, robot: usize) -> Vec<usize> {
         let Some(pose) = self.poses.get(robot) else { return Vec::new() };
         let mut order: Vec<(f64, usize)> = self
-            .clusters
+            .clusters_of(robot)
             .as_slice()
             .iter()
             .enumerate()
@@ -334,7 +383,7 @@ impl Sim {
                 .ok()
                 .and_then(|k| self.frontier_rows(robot).get(k).copied())
                 .map_or(Goal::None, |j| {
-                    let c = &self.clusters.as_slice()[j];
+                    let c = &self.clusters_of(robot).as_slice()[j];
                     Goal::Frontier { cluster: j, goal: c.goal, centroid: c.centroid }
                 }),
             Action::Waypoint([x, y]) => {
@@ -361,10 +410,8 @@ impl Sim {
         if self.loaded.is_none() {
             let world_seed = self.config.world.seed.unwrap_or(seed);
             (self.truth, self.regions) = generate(&self.config, world_seed)?;
-            if self.truth.spec() != *self.belief.spec() {
-                self.belief = new_belief(&self.config, &self.truth);
-                self.frontier = FrontierSet::new(self.truth.spec().len());
-                self.clusters = FrontierClusters::new(self.truth.spec().len());
+            if self.truth.spec() != *self.maps[0].belief.spec() {
+                self.maps = new_maps(&self.config, &self.truth);
             }
         } else if let Some(t) = &self.loaded {
             self.truth.clone_from(t);
@@ -388,21 +435,24 @@ impl Sim {
         self.path_length = vec![0.0; n];
         self.total_collisions = 0;
         self.steps = 0;
-        self.belief.reset();
         self.episode_serial = EPISODES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         self.observers.reset(spec.len(), n);
-        // Off-map pixels of the whole-map view read as wall; on-map ones are repainted from
-        // the (all dirty) block counts by the first scan.
         let g = self.config.observation.global_size;
-        self.global_image.clear();
-        self.global_image.resize(super::observation::MAP_CHANNELS * g * g, 0);
-        self.global_image[g * g..2 * g * g].fill(255);
-        self.frontier.clear();
-        self.clusters.clear();
-        self.detector.reset();
+        for m in &mut self.maps {
+            m.reset(g);
+        }
+        self.known_any.clear();
+        if self.maps.len() > 1 {
+            self.known_any.resize(spec.len(), false);
+        }
+        self.known_cells = 0;
+        self.merged.clear();
+        if self.sharing() == MapSharing::CommRange {
+            self.merged.resize(n * n, 0);
+        }
         self.scans = vec![Scan::default(); n];
         let times = self.sense_and_detect();
-        self.entropy_at_reset = self.belief.entropy_fixed();
+        self.entropy_at_reset = self.maps.iter().map(|m| m.belief.entropy_fixed()).sum();
         self.info = self.make_info(0.0, 0, times);
         self.phase = Phase::Running;
         Ok(())
@@ -462,14 +512,18 @@ impl Sim {
         }
         self.total_collisions += u64::from(collisions);
         let physics = elapsed(t_physics);
-        let before = self.belief.entropy_fixed();
+        let before = self.maps[0].belief.entropy_fixed();
         let mut times = self.sense_and_detect();
         times.physics = physics;
         times.navigation = navigation;
         self.steps += 1;
         // Entropy can rise in a step (a free cell hit turns uncertain): a signed difference.
-        let gain = crate::map::entropy_difference_bits(before, self.belief.entropy_fixed())
-            * self.truth.spec().cell_area();
+        let gain = if self.maps.len() == 1 {
+            crate::map::entropy_difference_bits(before, self.maps[0].belief.entropy_fixed())
+                * self.truth.spec().cell_area()
+        } else {
+            self.robot_gains.iter().sum()
+        };
         let r = &self.config.reward;
         let reward = gain
             - r.time_penalty
@@ -483,7 +537,8 @@ impl Sim {
         times.total = elapsed(t0);
         self.info = self.make_info(gain, collisions, times);
         let e = &self.config.episode;
-        let no_frontier = e.end_without_frontiers && self.clusters.as_slice().is_empty();
+        let no_frontier =
+            e.end_without_frontiers && self.maps.iter().all(|m| m.clusters.as_slice().is_empty());
         let terminated = no_frontier || self.info.explored_fraction >= e.explored_threshold;
         let truncated = !terminated && self.steps >= e.max_steps;
         if terminated || truncated {
@@ -492,15 +547,22 @@ impl Sim {
         Ok(StepResult { reward, robot_rewards, terminated, truncated, info: self.info.clone() })
     }
 
-    /// Scan from every robot into the belief map, then bring frontiers and clusters up to date.
+    /// Scan from every robot into its belief map (the team's or its own), merge maps of
+    /// robots in range, then bring frontiers and clusters of every map up to date.
     fn sense_and_detect(&mut self) -> StageTimes {
         let t = Instant::now();
-        self.belief.begin_step();
+        for m in &mut self.maps {
+            m.belief.begin_step();
+        }
+        let team = self.maps.len() == 1;
+        let map_before: Vec<u64> = self.maps.iter().map(|m| m.belief.entropy_fixed()).collect();
         let radius = self.config.robot.radius;
         self.robot_gains.clear();
         let area = self.truth.spec().cell_area();
         for i in 0..self.poses.len() {
-            let before = self.belief.entropy_fixed();
+            let k = self.map_index(i);
+            let belief = &mut self.maps[k].belief;
+            let before = belief.entropy_fixed();
             let discs: Vec<([f64; 2], f64)> = self
                 .poses
                 .iter()
@@ -511,11 +573,7 @@ impl Sim {
             // Robot ids fit u16 (at most 64 robots); scans of a single robot are not marked.
             match u16::try_from(i) {
                 Ok(robot) if self.observers.is_tracking() => {
-                    let mut target = TeamScan {
-                        belief: &mut self.belief,
-                        observers: &mut self.observers,
-                        robot,
-                    };
+                    let mut target = TeamScan { belief, observers: &mut self.observers, robot };
                     self.lidar.scan(
                         &self.truth,
                         &mut target,
@@ -527,63 +585,112 @@ impl Sim {
                 }
                 _ => self.lidar.scan(
                     &self.truth,
-                    &mut self.belief,
+                    belief,
                     self.poses[i],
                     &discs,
                     &mut self.rng,
                     &mut self.scans[i],
                 ),
             }
-            self.robot_gains.push(
-                crate::map::entropy_difference_bits(before, self.belief.entropy_fixed()) * area,
-            );
+            if team {
+                self.robot_gains.push(
+                    crate::map::entropy_difference_bits(
+                        before,
+                        self.maps[0].belief.entropy_fixed(),
+                    ) * area,
+                );
+            }
         }
+        let merged_cells = self.merge_in_range();
+        if !team {
+            for (m, &before) in self.maps.iter().zip(&map_before) {
+                self.robot_gains.push(
+                    crate::map::entropy_difference_bits(before, m.belief.entropy_fixed()) * area,
+                );
+            }
+        }
+        self.merged_cells = merged_cells;
         let lidar = elapsed(t);
         let t = Instant::now();
-        for c in self.belief.changed() {
-            if c.before == UNKNOWN && self.explorable[c.index as usize] {
-                self.explored_cells += 1;
+        if team {
+            for c in self.maps[0].belief.changed() {
+                if c.before == UNKNOWN && self.explorable[c.index as usize] {
+                    self.explored_cells += 1;
+                }
+            }
+        } else {
+            // A cell is explored when the first robot's map learns it (scan or merge).
+            for m in &self.maps {
+                for c in m.belief.changed() {
+                    let i = c.index as usize;
+                    if c.before == UNKNOWN && !self.known_any[i] {
+                        self.known_any[i] = true;
+                        self.known_cells += 1;
+                        self.explored_cells += u64::from(self.explorable[i]);
+                    }
+                }
             }
         }
         let reward = elapsed(t);
-        let t = Instant::now();
-        self.frontier.begin_step();
-        let input = DetectorInput {
-            map: &self.belief,
-            scans: &self.scans,
+        let params = DetectParams {
             beam_offsets: self.lidar.offsets(),
             max_range: self.lidar.max_range(),
-            changed: self.belief.changed(),
+            gain_radius: self.config.gain_radius(),
+            min_cluster_cells: self.config.frontier.min_cluster_cells,
+            global_size: self.config.observation.global_size,
         };
-        self.detector.update(&input, &mut self.frontier);
-        for k in 0..self.frontier.removed().len() {
-            let c = self.frontier.removed()[k] as usize;
-            self.belief.record_frontier(c, false);
-        }
-        for k in 0..self.frontier.added().len() {
-            let c = self.frontier.added()[k] as usize;
-            self.belief.record_frontier(c, true);
-        }
-        let frontier = elapsed(t);
-        let t = Instant::now();
-        self.clusters.update(
-            &self.frontier,
-            &self.belief,
-            self.belief.changed(),
-            self.belief.blocks(GAIN_BLOCKS),
-            self.config.gain_radius(),
-            self.config.frontier.min_cluster_cells,
-        );
-        let clusters = elapsed(t);
-        let g = self.config.observation.global_size;
-        self.belief.take_dirty_blocks(GLOBAL_BLOCKS, &mut self.dirty_blocks);
-        super::observation::repaint(
-            self.belief.blocks(GLOBAL_BLOCKS),
-            &self.dirty_blocks,
-            g,
-            &mut self.global_image,
-        );
+        let (frontier, clusters) = if team {
+            self.maps[0].detect(&self.scans, &params)
+        } else {
+            // Each map sees its own robot's scan. Algorithm 6.2 runs the per-map WFD-INC
+            // instances in parallel; each touches only its own map, so any schedule gives the
+            // same result.
+            let scans = &self.scans;
+            let times: Vec<(u64, u64)> = if self.config.frontier.detector == DetectorKind::WfdIp {
+                self.maps
+                    .par_iter_mut()
+                    .enumerate()
+                    .map(|(k, m)| m.detect(&scans[k..=k], &params))
+                    .collect()
+            } else {
+                self.maps
+                    .iter_mut()
+                    .enumerate()
+                    .map(|(k, m)| m.detect(&scans[k..=k], &params))
+                    .collect()
+            };
+            times.iter().fold((0, 0), |(f, c), &(a, b)| (f + a, c + b))
+        };
         StageTimes { navigation: 0, physics: 0, lidar, reward, frontier, clusters, total: 0 }
+    }
+
+    /// With `map.sharing = "comm_range"`: log this step's changes of every map, then merge the
+    /// maps of every pair of robots (in index order) within `map.comm_range`. Returns the cells
+    /// changed by merges.
+    fn merge_in_range(&mut self) -> usize {
+        if self.sharing() != MapSharing::CommRange {
+            return 0;
+        }
+        for m in &mut self.maps {
+            m.log_changes();
+        }
+        let n = self.maps.len();
+        let range = self.config.map.comm_range;
+        let mut changed = 0;
+        for i in 0..n {
+            for j in i + 1..n {
+                let (p, q) = (self.poses[i], self.poses[j]);
+                if (p[0] - q[0]).hypot(p[1] - q[1]) > range {
+                    continue;
+                }
+                let (head, tail) = self.maps.split_at_mut(j);
+                let (mut ij, mut ji) = (self.merged[i * n + j], self.merged[j * n + i]);
+                changed += merge_pair(&mut head[i], &mut tail[0], &mut ij, &mut ji);
+                self.merged[i * n + j] = ij;
+                self.merged[j * n + i] = ji;
+            }
+        }
+        changed
     }
 
     fn make_info(&self, gain: f64, collisions: u32, times: StageTimes) -> StepInfo {
@@ -595,8 +702,12 @@ impl Sim {
         };
         // Observed by any robot = touched by some scan = known (a touched cell never returns
         // to the unknown sentinel).
-        let known = self.truth.spec().len() as u64
-            - self.belief.state_counts()[CellState::Unknown as usize];
+        let known = if self.maps.len() == 1 {
+            self.truth.spec().len() as u64
+                - self.maps[0].belief.state_counts()[CellState::Unknown as usize]
+        } else {
+            self.known_cells
+        };
         let shared = self.observers.shared_cells();
         #[allow(clippy::cast_precision_loss)] // cell counts < 2²⁶
         let (overlap_area, overlap_fraction) = (
@@ -605,7 +716,7 @@ impl Sim {
         );
         StepInfo {
             explored_fraction,
-            entropy_bits: self.belief.entropy_bits(),
+            entropy_bits: self.maps.iter().map(|m| m.belief.entropy_bits()).sum(),
             information_gain: gain,
             robot_gains: if self.steps == 0 {
                 vec![0.0; self.poses.len()]
@@ -617,16 +728,17 @@ impl Sim {
             path_length: self.path_length.clone(),
             overlap_area,
             overlap_fraction,
-            frontier_cells: self.frontier.len(),
-            frontier_clusters: self.clusters.as_slice().len(),
-            changed_cells: self.belief.changed().len(),
+            frontier_cells: self.maps.iter().map(|m| m.frontier.len()).sum(),
+            frontier_clusters: self.maps.iter().map(|m| m.clusters.as_slice().len()).sum(),
+            changed_cells: self.maps.iter().map(|m| m.belief.changed().len()).sum(),
+            merged_cells: self.merged_cells,
             step: self.steps,
             times,
         }
     }
 }
 
-fn elapsed(t: Instant) -> u64 {
+pub(super) fn elapsed(t: Instant) -> u64 {
     u64::try_from(t.elapsed().as_nanos()).unwrap_or(u64::MAX)
 }
 
@@ -672,6 +784,15 @@ fn fit_resolution(truth: GroundTruth, config: &Config) -> Result<GroundTruth> {
              whole number k (the file is upsampled by k)"
         ),
     ))
+}
+
+/// The team's map, or one per robot (`map.sharing`; one robot has one map either way).
+fn new_maps(config: &Config, truth: &GroundTruth) -> Vec<RobotMap> {
+    let n = match config.map.sharing {
+        MapSharing::Team => 1,
+        MapSharing::Individual | MapSharing::CommRange => config.robot.count.max(1),
+    };
+    (0..n).map(|_| RobotMap::new(new_belief(config, truth), config)).collect()
 }
 
 fn new_belief(config: &Config, truth: &GroundTruth) -> BeliefMap {
