@@ -14,7 +14,9 @@
 //! merge were equal then). The cost is the number of log entries since the last contact, never
 //! the map. Merged cells go through [`BeliefMap::adopt`], the same bookkeeping as a scan
 //! (entropy, counts, this step's changed list), so detectors, clusters and planners see them.
-//! Logs live for an episode: one entry per cell change.
+//! Merges repeat until none changes a cell, so a chain of robots in range relays news from end
+//! to end within the step and every pair in range ends it with equal maps. Logs live for an
+//! episode: one entry per cell change.
 
 use crate::frontier::{
     make_detector, DetectorInput, FrontierClusters, FrontierDetector, FrontierSet,

@@ -665,8 +665,8 @@ impl Sim {
     }
 
     /// With `map.sharing = "comm_range"`: log this step's changes of every map, then merge the
-    /// maps of every pair of robots (in index order) within `map.comm_range`. Returns the cells
-    /// changed by merges.
+    /// maps of every pair of robots (in index order) within `map.comm_range`, repeated until
+    /// no merge changes a cell. Returns the cells changed by merges.
     fn merge_in_range(&mut self) -> usize {
         if self.sharing() != MapSharing::CommRange {
             return 0;
@@ -676,21 +676,31 @@ impl Sim {
         }
         let n = self.maps.len();
         let range = self.config.map.comm_range;
-        let mut changed = 0;
-        for i in 0..n {
-            for j in i + 1..n {
+        let pairs: Vec<(usize, usize)> = (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+            .filter(|&(i, j)| {
                 let (p, q) = (self.poses[i], self.poses[j]);
-                if (p[0] - q[0]).hypot(p[1] - q[1]) > range {
-                    continue;
-                }
+                (p[0] - q[0]).hypot(p[1] - q[1]) <= range
+            })
+            .collect();
+        // Passes until nothing changes: a chain of robots in range relays what its ends learned
+        // (robot 1 between 0 and 2 passes 2's news on to 0), so every pair in range ends the
+        // step with equal maps. A pass only reads log entries added since the last one.
+        let mut changed = 0;
+        loop {
+            let mut pass = 0;
+            for &(i, j) in &pairs {
                 let (head, tail) = self.maps.split_at_mut(j);
                 let (mut ij, mut ji) = (self.merged[i * n + j], self.merged[j * n + i]);
-                changed += merge_pair(&mut head[i], &mut tail[0], &mut ij, &mut ji);
+                pass += merge_pair(&mut head[i], &mut tail[0], &mut ij, &mut ji);
                 self.merged[i * n + j] = ij;
                 self.merged[j * n + i] = ji;
             }
+            changed += pass;
+            if pass == 0 {
+                return changed;
+            }
         }
-        changed
     }
 
     fn make_info(&self, gain: f64, collisions: u32, times: StageTimes) -> StepInfo {
