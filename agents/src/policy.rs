@@ -260,7 +260,7 @@ pub enum Choice {
 /// With a team map the assignment is one run over the team's clusters. When each robot keeps
 /// its own map (`map.sharing`), every robot runs the assignment on its own map's clusters and
 /// planning grids, with every robot's position known, and takes its own row of the result
-/// (Visser & Slamet's "until robot r_c is assigned"); it plans and drives on its own map.
+/// (Visser & Slamet's "until robot `r_c` is assigned"); it plans and drives on its own map.
 #[derive(Debug, Clone)]
 pub struct FrontierTeam {
     choice: Choice,
