@@ -124,3 +124,41 @@ def test_same_seed_same_episode_with_merging() -> None:
 
     for x, y in zip(run(), run()):
         np.testing.assert_array_equal(x, y)
+
+
+def test_eval_runs_a_scenario_file_with_merged_maps(tmp_path) -> None:
+    # `eval` takes no config overrides; a scenario file sets the sharing mode.
+    import json
+    import subprocess
+    import sys
+
+    scenario = tmp_path / "merging.toml"
+    scenario.write_text(
+        '[world]\ngenerator = "rooms"\nwidth = 10.0\nheight = 10.0\n'
+        '[robot]\ncount = 2\n[map]\nsharing = "comm_range"\ncomm_range = 5.0\n'
+    )
+    proc = subprocess.run(
+        [sys.executable, "-m", "frontier_gym.cli", "eval", "--scenario", str(scenario), "--agent", "utility:n=1",
+         "--seeds", "0", "--steps", "100", "--out", str(tmp_path / "out"), "--quiet"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr
+    runs = json.loads((tmp_path / "out" / "runs.json").read_text())
+    assert len(runs) == 1 and runs[0]["explored_fraction"] > 0.3
+
+
+@pytest.mark.parametrize("sharing", ["team", "individual", "comm_range"])
+def test_evaluation_counts_what_any_robot_knows(sharing: str) -> None:
+    from frontier_gym.evaluate import _regions
+
+    env = _make(sharing, map={"comm_range": 3.0})
+    env.reset(seed=6)
+    rng = np.random.default_rng(2)
+    for _ in range(30):
+        _, _, _, _, infos = env.step({a: rng.uniform(-1, 1, 2).astype(np.float32) for a in env.agents})
+    sim = env.sim
+    explorable_m2 = np.count_nonzero(sim.explorable()) * sim.resolution**2
+    expected = infos["robot_0"]["explored_fraction"] * explorable_m2
+    assert _regions(env)["explored_m2"] == pytest.approx(expected, rel=1e-9)

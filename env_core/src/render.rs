@@ -78,7 +78,8 @@ impl Image {
 }
 
 impl Sim {
-    /// Draw the current state.
+    /// Draw the current state: the team's map, or robot 0's own map when each robot keeps one
+    /// (`map.sharing`), with every robot on it.
     pub fn render(&self, opts: RenderOptions) -> Image {
         let spec = *self.belief().spec();
         let (w, h) = (spec.width(), spec.height());

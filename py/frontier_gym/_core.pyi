@@ -244,7 +244,8 @@ class Simulator:
     def render(
         self, show_truth: bool = False, show_scan: bool = True, max_side: int = 800
     ) -> npt.NDArray[np.uint8]:
-        """RGB image uint8 ``(h, w, 3)``, north up; ``ValueError`` if ``max_side < 16``."""
+        """RGB image uint8 ``(h, w, 3)``, north up (robot 0's map when each robot keeps one);
+        ``ValueError`` if ``max_side < 16``."""
 
     def recompute_entropy(self, robot: int = 0) -> float:
         """Total entropy of ``robot``'s map recomputed from every cell, in bits (O(map); for

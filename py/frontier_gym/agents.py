@@ -72,5 +72,6 @@ class FrontierTeam:
         return {a: actions[i] for i, a in enumerate(self._env.possible_agents) if a in agents}
 
     def last_assignment(self) -> list[int | None]:
-        """Cluster index per robot at the last decision."""
+        """Cluster index per robot at the last decision (into that robot's
+        ``sim.frontier_clusters(robot)``: the team's clusters, or its own map's)."""
         return self._policy.last_assignment()

@@ -33,13 +33,23 @@ GIF_FRAMES = 300
 """Most frames of an episode GIF when ``gif_every`` is left to its default."""
 
 
+def _team_states(sim: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``(known, free)`` masks of what the team knows: the team map's, or with a map per robot
+    (``map.sharing``) cells known, resp. free, in any robot's map."""
+    robots = 1 if sim.map_sharing == "team" else sim.num_robots
+    states = [sim.cell_states(r) for r in range(robots)]
+    known = np.logical_or.reduce([s != 0 for s in states])
+    free = np.logical_or.reduce([s == 1 for s in states])
+    return known, free
+
+
 def _room_share(env: Any) -> float | None:
     """Share of the known free area lying in rooms (worlds with region labels, e.g. the hotel);
     the rest is corridors and lobby."""
     labels = env.sim.region_labels()
     if labels is None:
         return None
-    known_free = env.sim.cell_states() == 1
+    known_free = _team_states(env.sim)[1]
     free_area = np.count_nonzero(known_free & (labels > 0))
     return float(np.count_nonzero(known_free & (labels == 3)) / free_area) if free_area else 0.0
 
@@ -68,11 +78,13 @@ def _regions(env: Any) -> dict[str, float | None]:
     """The room share, the explored area and the explored area per region, m² (region keys only
     on worlds with region labels)."""
     sim = env.sim
-    states, explorable = sim.cell_states(), sim.explorable()
+    known, explorable = _team_states(sim)[0], sim.explorable()
+    # The known cells as states region_areas reads (0 unknown, else known).
+    states = known.astype(np.uint8)
     cell_area = sim.resolution**2
     out: dict[str, float | None] = {
         "room_share": _room_share(env),
-        "explored_m2": float(np.count_nonzero((states != 0) & explorable) * cell_area),
+        "explored_m2": float(np.count_nonzero(known & explorable) * cell_area),
     }
     labels = sim.region_labels()
     if labels is not None:

@@ -17,7 +17,9 @@ __all__ = ["ExploreParallelEnv", "env", "parallel_env"]
 
 
 class ExploreParallelEnv(ParallelEnv):
-    """Several robots exploring one world with one shared (team) belief map.
+    """Several robots exploring one world: one shared (team) belief map, or with
+    ``map={"sharing": "individual"}`` / ``"comm_range"`` one map per robot (merged when robots
+    are within ``map.comm_range`` metres), each robot observing and deciding on its own map.
 
     ``robots`` (default: the scenario's ``robot.count``) sets the team size; a size other than
     the scenario's spawns the robots at random free poses unless ``robot={"spawn": ...}`` says
@@ -27,7 +29,8 @@ class ExploreParallelEnv(ParallelEnv):
     :class:`ExploreEnv`, ego-centric to itself (the robots channel shows the others). Actions are
     those of the action mode, one per agent. ``reward="team"`` (default) gives every agent the
     team's information gain minus penalties; ``reward="individual"`` credits each robot with the
-    entropy its own scan removed (scans applied in robot order) minus its own penalties. The
+    entropy its own scan removed (scans applied in robot order; with a map per robot, the entropy
+    the step removed from its own map) minus its own penalties. The
     episode ends for all agents at once (no frontier left, explored threshold, or
     ``max_cycles`` = ``episode.max_steps``). Every agent's info is the step's info dict, with the
     overlap between the robots' scans (``overlap_area`` in m², ``overlap_fraction``).

@@ -319,7 +319,7 @@ impl PySim {
         ))
     }
 
-    /// RGB image uint8 `(h, w, 3)`, north up.
+    /// RGB image uint8 `(h, w, 3)`, north up (robot 0's map when each robot keeps one).
     #[pyo3(signature = (show_truth = false, show_scan = true, max_side = 800))]
     fn render<'py>(
         &self,

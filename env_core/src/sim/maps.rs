@@ -183,6 +183,48 @@ pub(crate) fn merge_pair(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::{Config, MapConfig};
+    use crate::geometry::GridSpec;
+    use crate::map::SensorModel;
+
+    fn robot_map() -> RobotMap {
+        let spec = GridSpec::new(16, 12, 0.1, [0.0, 0.0]).unwrap();
+        let belief = BeliefMap::new(spec, SensorModel::new(&MapConfig::default()), &[4]);
+        RobotMap::new(belief, &Config::default())
+    }
+
+    /// Observe `cells` in one step and log the changes, as the step does before merging.
+    fn scan(m: &mut RobotMap, cells: &[(usize, bool)]) {
+        m.belief.begin_step();
+        for &(i, hit) in cells {
+            m.belief.observe(i, hit);
+        }
+        m.log_changes();
+    }
+
+    #[test]
+    fn merging_is_idempotent_reads_only_new_entries_and_keeps_bookkeeping() {
+        let (mut a, mut b) = (robot_map(), robot_map());
+        let (mut ar, mut br) = (0, 0);
+        scan(&mut a, &[(3, false), (4, true)]);
+        scan(&mut b, &[(4, false), (4, true), (9, false)]);
+        assert!(merge_pair(&mut a, &mut b, &mut ar, &mut br) > 0);
+        assert_eq!(a.belief.logodds(), b.belief.logodds());
+        let merged = a.belief.logodds().to_vec();
+        for m in [&a, &b] {
+            assert_eq!(m.belief.entropy_fixed(), m.belief.recompute_entropy_fixed());
+        }
+        assert_eq!(merge_pair(&mut a, &mut b, &mut ar, &mut br), 0, "a second merge is a no-op");
+        assert_eq!(a.belief.logodds(), &merged[..]);
+        // One new observation: the next merge reads one log entry and copies one cell.
+        scan(&mut a, &[(20, true)]);
+        scan(&mut b, &[]);
+        let read = (b.log.len() - ar) + (a.log.len() - br);
+        assert_eq!(read, 1);
+        assert_eq!(merge_pair(&mut a, &mut b, &mut ar, &mut br), 1);
+        assert_eq!(a.belief.logodds(), b.belief.logodds());
+        assert!(b.belief.changed().iter().any(|c| c.index == 20 && c.before == UNKNOWN));
+    }
 
     #[test]
     fn more_confident_is_symmetric_and_prefers_known_cells() {

@@ -85,7 +85,8 @@ pub struct StepInfo {
     /// Cells whose log-odds the step changed (summed over the robots' maps when each keeps
     /// its own; a merged cell counts in each map it changed).
     pub changed_cells: usize,
-    /// Cells changed by merging robots' maps this step (`map.sharing = "comm_range"`).
+    /// Cell values changed by merging robots' maps this step, counted once per map changed
+    /// (`map.sharing = "comm_range"`; 0 otherwise).
     pub merged_cells: usize,
     /// Steps since reset.
     pub step: u32,
