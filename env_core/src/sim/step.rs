@@ -33,7 +33,10 @@ pub const PLAN_BLOCKS: usize = 3;
 /// Keidar & Kaminka's robot-sized planning cells), for long-range route costs.
 pub const ROUTE_BLOCKS: usize = 4;
 
-/// Wall-clock time of each stage of the last step, in nanoseconds.
+/// Wall-clock time of each stage of the last step, in nanoseconds. With a map per robot,
+/// `frontier` and `clusters` are summed over the maps (for `wfd_ip` the maps' work runs
+/// concurrently, so their sum can exceed the stage's share of `total`), and `lidar` includes
+/// merging maps.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct StageTimes {
     /// Turning goal-directed actions into motion (the navigator; 0 in the motion modes).
