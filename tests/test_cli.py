@@ -161,6 +161,16 @@ def test_eval_writes_runs_and_ranks_utility_above_random(tmp_path: Path) -> None
     assert "utility:n=1" in proc.stdout
 
 
+def test_eval_runs_every_scenario_into_its_own_folder(tmp_path: Path) -> None:
+    proc = _run("eval", "--scenario", "office", "--scenario", "hotel", "--agent", "nearest",
+                "--seeds", "0", "--steps", "10", "--out", str(tmp_path), "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    for scenario in ("office", "hotel"):
+        (run,) = json.loads((tmp_path / scenario / "runs.json").read_text())
+        assert run["agent"] == "nearest" and run["steps"] == 10, scenario
+    assert "office, 1 robot(s)" in proc.stdout and "hotel, 2 robot(s)" in proc.stdout
+
+
 def test_eval_writes_one_gif_per_agent_of_the_first_seed(tmp_path: Path) -> None:
     from PIL import Image
 

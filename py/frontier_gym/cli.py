@@ -143,21 +143,27 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _eval(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from frontier_gym.evaluate import evaluate
 
     agents = list(args.agent or ["utility:n=1", "utility:n=2", "nearest", "random"])
     agents += [f"model:{m}" for m in args.model or []]
-    evaluate(
-        scenario=args.scenario,
-        agents=agents,
-        seeds=args.seeds,
-        steps=args.steps,
-        robots=args.robots,
-        out=args.out,
-        progress=not args.quiet,
-        gif=args.gif,
-        gif_every=args.gif_every,
-    )
+    scenarios = list(args.scenario or ["office"])
+    for scenario in scenarios:
+        # Several scenarios: one sub-folder of --out (and of --gif) each.
+        sub = (lambda d: str(Path(d) / Path(scenario).stem)) if len(scenarios) > 1 else (lambda d: d)
+        evaluate(
+            scenario=scenario,
+            agents=agents,
+            seeds=args.seeds,
+            steps=args.steps,
+            robots=args.robots,
+            out=sub(args.out) if args.out else None,
+            progress=not args.quiet,
+            gif=sub(args.gif) if args.gif else None,
+            gif_every=args.gif_every,
+        )
     return 0
 
 
@@ -193,7 +199,7 @@ def main(argv: list[str] | None = None) -> int:
     bench.set_defaults(func=_bench)
 
     ev = sub.add_parser("eval", help="baselines (and SB3 models) on the same scenario and seeds: table, CSV/JSON, PNG")
-    ev.add_argument("--scenario", default="office")
+    ev.add_argument("--scenario", action="append", help="scenario name or TOML path (repeatable; default: office)")
     ev.add_argument("--robots", type=int, default=None, help="team size (default: the scenario's robot count)")
     ev.add_argument("--agent", action="append", help="utility[:n=N] | exponential[:lam=L] | nearest | random (repeatable)")
     ev.add_argument("--model", action="append", help="an SB3 PPO model file (single robot) to evaluate too")
