@@ -6,6 +6,7 @@ try:
     import tomllib
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
+import functools
 from pathlib import Path
 from typing import Any
 
@@ -13,6 +14,7 @@ import numpy as np
 import pytest
 
 import frontier_gym
+from frontier_gym.train import merged as merge_overrides
 
 # Single-robot scenarios (the Gymnasium Env's); multi-robot ones are tested in test_multi.py.
 SCENARIOS: list[str] = [s for s in frontier_gym.builtin_scenarios() if frontier_gym._core.scenario_robots(s) == 1]
@@ -34,15 +36,8 @@ def mode_overrides(mode: str) -> dict[str, Any]:
 
 
 def merged(*dicts: dict[str, Any]) -> dict[str, Any]:
-    """Deep merge of override dicts (later wins)."""
-    out: dict[str, Any] = {}
-    for d in dicts:
-        for k, v in d.items():
-            if isinstance(v, dict) and isinstance(out.get(k), dict):
-                out[k] = merged(out[k], v)
-            else:
-                out[k] = v
-    return out
+    """Deep merge of override dicts (later wins), with the package's own merge."""
+    return functools.reduce(merge_overrides, dicts, {})
 
 
 def small_env(name: str, mode: str = "velocity", **extra: Any) -> frontier_gym.ExploreEnv:

@@ -100,12 +100,17 @@ def test_bad_actions_and_reward_mode() -> None:
         ExploreParallelEnv("office", reward="selfish")
 
 
-@pytest.mark.parametrize("choice", ["utility", "exponential", "nearest", "random"])
-def test_team_baselines_explore(choice: str) -> None:
+@pytest.mark.parametrize(
+    ("choice", "sharing", "n"),
+    [("utility", "team", 2.0), ("exponential", "team", 2.0), ("nearest", "team", 2.0), ("random", "team", 2.0),
+     ("utility", "individual", 1.0), ("utility", "comm_range", 1.0)],
+)
+def test_team_baselines_explore(choice: str, sharing: str, n: float) -> None:
+    """Also with a map per robot: each robot runs Algorithm 1 on its own map."""
     from frontier_gym.agents import FrontierTeam
 
-    env = _make(episode={"max_steps": 150})
-    policy = FrontierTeam(env, choice=choice, n=2.0)
+    env = _make(episode={"max_steps": 150}, map={"sharing": sharing})
+    policy = FrontierTeam(env, choice=choice, n=n)
     env.reset(seed=3)
     start = env.sim.info()["explored_fraction"]
     done = False
@@ -113,7 +118,7 @@ def test_team_baselines_explore(choice: str) -> None:
         _, _, terms, truncs, infos = env.step(policy.act())
         done = any(terms.values()) or any(truncs.values())
     explored = infos["robot_0"]["explored_fraction"]
-    assert explored > start + 0.1, f"{choice}: explored {start:.2f} → {explored:.2f}"
+    assert explored > start + 0.1, f"{choice}, {sharing}: explored {start:.2f} → {explored:.2f}"
     assignment = policy.last_assignment()
     assert len(assignment) == 2
 

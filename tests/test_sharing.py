@@ -94,22 +94,6 @@ def test_team_reward_is_the_sum_of_each_maps_entropy_drop() -> None:
         assert infos["robot_0"]["information_gain"] == pytest.approx(sum(drops), abs=1e-9)
 
 
-@pytest.mark.parametrize("sharing", ["individual", "comm_range"])
-def test_team_baseline_explores_with_a_map_per_robot(sharing: str) -> None:
-    from frontier_gym.agents import FrontierTeam
-
-    env = _make(sharing, episode={"max_steps": 150})
-    policy = FrontierTeam(env, choice="utility", n=1.0)
-    env.reset(seed=3)
-    start = env.sim.info()["explored_fraction"]
-    done = False
-    while not done:
-        _, _, terms, truncs, infos = env.step(policy.act())
-        done = any(terms.values()) or any(truncs.values())
-    explored = infos["robot_0"]["explored_fraction"]
-    assert explored > start + 0.1, f"{sharing}: explored {start:.2f} → {explored:.2f}"
-
-
 def test_same_seed_same_episode_with_merging() -> None:
     def run() -> list[np.ndarray]:
         env = _make("comm_range", robots=3, frontier={"detector": "wfd_ip"}, map={"comm_range": 4.0})

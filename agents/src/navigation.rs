@@ -257,18 +257,6 @@ impl PlanningGrid {
         u32::try_from(10 * hi + 4 * lo).unwrap_or(u32::MAX)
     }
 
-    /// Cheapest 8-connected path (block centres, start first) from `start` to the nearest block
-    /// with `is_goal`, through passable blocks; the start block itself is always allowed.
-    /// Ties between equally near goals go to the one settled first (deterministic).
-    pub fn shortest_path_to(
-        &self,
-        start: (usize, usize),
-        is_goal: impl Fn(usize) -> bool,
-    ) -> Option<Vec<[f64; 2]>> {
-        let costs = self.dijkstra(start, Some(&is_goal));
-        costs.path_to(costs.goal?)
-    }
-
     /// Costs from `start` to every block (one full Dijkstra): what a planner that compares
     /// many goals for one robot needs.
     pub fn costs_from(&self, start: (usize, usize)) -> CostMap<'_> {

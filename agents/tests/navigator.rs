@@ -11,9 +11,31 @@ fn config(name: &str, extra: &str) -> Config {
     Config::builtin(name, Some(extra.parse().unwrap())).unwrap()
 }
 
-fn fresh_grid(sim: &Sim) -> PlanningGrid {
-    let spec = *sim.belief().spec();
-    PlanningGrid::new(sim.belief().blocks(PLAN_BLOCKS), &spec, sim.config().robot.radius, MARGIN)
+/// The planning grid of robot `robot`'s map built from scratch.
+fn fresh_grid(sim: &Sim, robot: usize) -> PlanningGrid {
+    let b = sim.belief_of(robot);
+    PlanningGrid::new(b.blocks(PLAN_BLOCKS), b.spec(), sim.config().robot.radius, MARGIN)
+}
+
+/// Steps `sim` with the nearest-frontier team for up to `steps` steps, checking before every
+/// step that the synced grid of every map equals a rebuild; returns the grids' full builds.
+fn track_grids(sim: &mut Sim, steps: u32, label: &str) -> u64 {
+    let mut synced = SyncedGrid::default();
+    let mut team = FrontierTeam::new(agents::Choice::Nearest);
+    for t in 0..steps {
+        for r in 0..sim.map_count() {
+            assert_eq!(
+                synced.get(sim, r).penalties(),
+                fresh_grid(sim, r).penalties(),
+                "{label}: map {r}'s planning grid differs from a rebuild at step {t}"
+            );
+        }
+        let actions = team.act(sim);
+        if sim.step(&actions).unwrap().terminated {
+            break;
+        }
+    }
+    synced.rebuilds
 }
 
 #[test]
@@ -25,21 +47,8 @@ fn incremental_planning_grid_equals_a_rebuild_after_every_step() {
     ] {
         let mut sim = Sim::new(config(name, extra)).unwrap();
         sim.reset(3).unwrap();
-        let mut synced = SyncedGrid::default();
-        let mut team = FrontierTeam::new(agents::Choice::Nearest);
-        for t in 0..150 {
-            let grid = synced.get(&sim, 0);
-            assert_eq!(
-                grid.penalties(),
-                fresh_grid(&sim).penalties(),
-                "{name}: planning grid differs from a rebuild at step {t}"
-            );
-            let actions = team.act(&sim);
-            if sim.step(&actions).unwrap().terminated {
-                break;
-            }
-        }
-        assert_eq!(synced.rebuilds, 1, "{name}: the grid was rebuilt instead of updated");
+        let rebuilds = track_grids(&mut sim, 150, name);
+        assert_eq!(rebuilds, 1, "{name}: the grid was rebuilt instead of updated");
     }
 }
 
@@ -52,10 +61,10 @@ fn skipped_steps_and_new_episodes_rebuild_the_grid() {
     for _ in 0..2 {
         sim.step(&[Action::Velocity([1.0, 0.3])]).unwrap();
     }
-    assert_eq!(synced.get(&sim, 0).penalties(), fresh_grid(&sim).penalties());
+    assert_eq!(synced.get(&sim, 0).penalties(), fresh_grid(&sim, 0).penalties());
     assert_eq!(synced.rebuilds, 2, "a skipped step must rebuild");
     sim.reset(2).unwrap();
-    assert_eq!(synced.get(&sim, 0).penalties(), fresh_grid(&sim).penalties());
+    assert_eq!(synced.get(&sim, 0).penalties(), fresh_grid(&sim, 0).penalties());
     assert_eq!(synced.rebuilds, 3, "a new episode must rebuild");
 }
 
@@ -68,7 +77,7 @@ fn astar_costs_equal_dijkstra_costs() {
         let a = team.act(&sim);
         sim.step(&a).unwrap();
     }
-    let grid = fresh_grid(&sim);
+    let grid = fresh_grid(&sim, 0);
     let (bx, by) = grid.dims();
     let p = sim.poses()[0];
     let start = grid.block_of([p[0], p[1]]).unwrap();
@@ -220,11 +229,6 @@ fn team_baseline_acts_in_every_mode() {
     }
 }
 
-fn fresh_grid_of(sim: &Sim, robot: usize) -> PlanningGrid {
-    let b = sim.belief_of(robot);
-    PlanningGrid::new(b.blocks(PLAN_BLOCKS), b.spec(), sim.config().robot.radius, MARGIN)
-}
-
 #[test]
 fn planning_grids_follow_each_robots_own_map() {
     for sharing in ["individual", "comm_range"] {
@@ -233,22 +237,9 @@ fn planning_grids_follow_each_robots_own_map() {
         );
         let mut sim = Sim::new(config("office", &text)).unwrap();
         sim.reset(3).unwrap();
-        let mut synced = SyncedGrid::default();
-        let mut team = FrontierTeam::new(agents::Choice::Nearest);
-        for t in 0..120 {
-            for r in 0..2 {
-                assert_eq!(
-                    synced.get(&sim, r).penalties(),
-                    fresh_grid_of(&sim, r).penalties(),
-                    "{sharing}: robot {r}'s grid differs from a rebuild at step {t}"
-                );
-            }
-            let actions = team.act(&sim);
-            if sim.step(&actions).unwrap().terminated {
-                break;
-            }
-        }
-        assert_eq!(synced.rebuilds, 2, "{sharing}: one build per robot map, then updates");
+        assert_eq!(sim.map_count(), 2, "{sharing}: a map per robot");
+        let rebuilds = track_grids(&mut sim, 120, sharing);
+        assert_eq!(rebuilds, 2, "{sharing}: one build per robot map, then updates");
     }
 }
 

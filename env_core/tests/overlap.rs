@@ -4,47 +4,16 @@
 //! tests check it against situations with a known answer and against a recount from scratch
 //! (each robot's scans replayed into a map of its own) after every step.
 
-use std::path::PathBuf;
-
 use env_core::map::{BeliefMap, CellState, SensorModel};
 use env_core::sensor::{Lidar, Scan};
 use env_core::sim::{Action, StepInfo};
-use env_core::world::{save_pgm, GroundTruth};
-use env_core::{Config, GridSpec, Sim};
+use env_core::{Config, Sim};
 use proptest::prelude::*;
 use rand::SeedableRng;
 
-const RES: f64 = 0.05;
+mod common;
 
-/// A 6 × 4 m box with walls 4 cells thick; with `divided`, a wall 8 cells thick at x = 3 m
-/// seals it into two rooms.
-fn boxed_world(divided: bool) -> GroundTruth {
-    let (w, h) = (120, 80);
-    let spec = GridSpec::new(w, h, RES, [0.0, 0.0]).unwrap();
-    let mut truth = GroundTruth::filled(spec, false);
-    for iy in 0..h {
-        for ix in 0..w {
-            let border = ix < 4 || iy < 4 || ix >= w - 4 || iy >= h - 4;
-            let divider = divided && (56..64).contains(&ix);
-            truth.set_occupied(ix, iy, border || divider);
-        }
-    }
-    truth
-}
-
-/// A scenario on `truth` (written as a PGM), two robots at `spawn`, noise-free lidar.
-fn file_config(truth: &GroundTruth, name: &str, spawn: [[f64; 3]; 2]) -> Config {
-    let dir = std::env::temp_dir().join(format!("env_core_overlap_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path: PathBuf = dir.join(format!("{name}.pgm"));
-    save_pgm(truth, &path).unwrap();
-    let text = format!(
-        "[world]\ngenerator = \"file\"\nmap_file = {:?}\nresolution = {RES}\n\
-         [robot]\ncount = 2\nspawn = {spawn:?}\n[lidar]\nnoise_std = 0.0\n",
-        path.to_str().unwrap()
-    );
-    Config::builtin("office", Some(text.parse().unwrap())).unwrap()
-}
+use common::{boxed_world, file_config};
 
 /// A cell count as f64 (counts are below 2²⁶, exact in f64).
 fn count_f64(n: u64) -> f64 {
@@ -66,7 +35,7 @@ fn spin() -> Action {
 fn two_robots_at_the_same_pose_overlap_everything_they_observe() {
     let truth = boxed_world(false);
     let mut sim =
-        Sim::new(file_config(&truth, "same", [[2.0, 2.0, 0.3], [2.0, 2.0, 0.3]])).unwrap();
+        Sim::new(file_config(&truth, "same", [[2.0, 2.0, 0.3], [2.0, 2.0, 0.3]], "")).unwrap();
     sim.reset(0).unwrap();
     let info = sim.info();
     assert!(info.overlap_area > 1.0, "the scans observe a room: {}", info.overlap_area);
@@ -77,8 +46,8 @@ fn two_robots_at_the_same_pose_overlap_everything_they_observe() {
 #[test]
 fn robots_in_two_sealed_rooms_never_overlap() {
     let spawn = [[1.5, 2.0, 0.0], [4.5, 2.0, 0.0]];
-    let mut sealed = Sim::new(file_config(&boxed_world(true), "sealed", spawn)).unwrap();
-    let mut open = Sim::new(file_config(&boxed_world(false), "open", spawn)).unwrap();
+    let mut sealed = Sim::new(file_config(&boxed_world(true), "sealed", spawn, "")).unwrap();
+    let mut open = Sim::new(file_config(&boxed_world(false), "open", spawn, "")).unwrap();
     for (sim, divided) in [(&mut sealed, true), (&mut open, false)] {
         sim.reset(0).unwrap();
         let mut info = sim.info().clone();

@@ -3,46 +3,15 @@
 //! rule, every map's bookkeeping and frontier set stay exact after every step (also for the
 //! per-map WFD-IP), and episodes replay bit for bit whatever the thread count.
 
-use std::path::PathBuf;
-
 use env_core::config::{DetectorKind, MapSharing};
 use env_core::frontier::{reference_cells, FrontierClusters};
 use env_core::map::{entropy_difference_bits, BeliefMap, CellState, UNKNOWN};
 use env_core::sim::{Action, StageTimes, StepResult, GAIN_BLOCKS};
-use env_core::world::{save_pgm, GroundTruth};
-use env_core::{Config, GridSpec, Sim};
+use env_core::{Config, Sim};
 
-const RES: f64 = 0.05;
+mod common;
 
-/// A 6 × 4 m box with walls 4 cells thick; with `divided`, a wall 8 cells thick at x = 3 m
-/// seals it into two rooms.
-fn boxed_world(divided: bool) -> GroundTruth {
-    let (w, h) = (120, 80);
-    let spec = GridSpec::new(w, h, RES, [0.0, 0.0]).unwrap();
-    let mut truth = GroundTruth::filled(spec, false);
-    for iy in 0..h {
-        for ix in 0..w {
-            let border = ix < 4 || iy < 4 || ix >= w - 4 || iy >= h - 4;
-            let divider = divided && (56..64).contains(&ix);
-            truth.set_occupied(ix, iy, border || divider);
-        }
-    }
-    truth
-}
-
-/// Two robots at `spawn` on `truth` (written as a PGM), noise-free lidar, plus `extra` TOML.
-fn file_config(truth: &GroundTruth, name: &str, spawn: [[f64; 3]; 2], extra: &str) -> Config {
-    let dir = std::env::temp_dir().join(format!("env_core_sharing_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path: PathBuf = dir.join(format!("{name}.pgm"));
-    save_pgm(truth, &path).unwrap();
-    let text = format!(
-        "[world]\ngenerator = \"file\"\nmap_file = {:?}\nresolution = {RES}\n\
-         [robot]\ncount = 2\nspawn = {spawn:?}\n[lidar]\nnoise_std = 0.0\n{extra}",
-        path.to_str().unwrap()
-    );
-    Config::builtin("office", Some(text.parse().unwrap())).unwrap()
-}
+use common::{boxed_world, file_config};
 
 fn small(robots: usize, extra: &str) -> Config {
     let text = format!("[world]\nwidth = 10.0\nheight = 10.0\n[robot]\ncount = {robots}\n{extra}");

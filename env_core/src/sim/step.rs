@@ -360,9 +360,10 @@ impl Sim {
     /// `action_masks` wants.
     pub fn action_mask(&self, robot: usize) -> Result<Vec<bool>> {
         self.check_robot(robot)?;
-        let mut mask = vec![false; self.config.observation.max_frontiers];
-        mask[..self.frontier_rows(robot).len()].fill(true);
-        Ok(mask)
+        // The table holds the nearest clusters, as many as fit: no need to sort them here.
+        let k = self.config.observation.max_frontiers;
+        let rows = self.clusters_of(robot).as_slice().len().min(k);
+        Ok((0..k).map(|row| row < rows).collect())
     }
 
     /// `action` after checking it against the action mode (see [`Action::checked`]); in a

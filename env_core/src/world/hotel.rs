@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{CoreError, Result};
 use crate::geometry::GridSpec;
 
-use super::layout::{Carver, Region};
+use super::layout::{metres_in, Carver, Region};
 use super::GroundTruth;
 
 /// `[world.hotel]`: dimensions in metres.
@@ -51,16 +51,7 @@ impl Default for HotelParams {
 impl HotelParams {
     /// Checks every field; errors name `{prefix}.field` and the allowed range.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        let check = |name: &str, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(CoreError::config(
-                    format!("{prefix}.{name}"),
-                    format!("must be in [{lo}, {hi}] metres, got {v}"),
-                ))
-            }
-        };
+        let check = |name: &str, v: f64, lo: f64, hi: f64| metres_in(prefix, name, v, lo, hi);
         check("lobby_depth", self.lobby_depth, 1.0, 50.0)?;
         check("central_width", self.central_width, 0.5, 20.0)?;
         check("corridor_width", self.corridor_width, 0.5, 20.0)?;

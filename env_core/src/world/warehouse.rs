@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{CoreError, Result};
 use crate::geometry::GridSpec;
 
-use super::layout::{Carver, Region};
+use super::layout::{metres_in, Carver, Region};
 use super::GroundTruth;
 
 /// Shortest piece of rack built, in metres: shorter leftovers (where a cross aisle meets the
@@ -94,16 +94,7 @@ impl WarehouseParams {
     /// Checks every field; errors name `{prefix}.field` and the allowed range. Whether the
     /// floor is large enough for them is checked when the world is generated.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        let metres = |name: &str, v: f64, lo: f64, hi: f64| {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(CoreError::config(
-                    format!("{prefix}.{name}"),
-                    format!("must be in [{lo}, {hi}] metres, got {v}"),
-                ))
-            }
-        };
+        let metres = |name: &str, v: f64, lo: f64, hi: f64| metres_in(prefix, name, v, lo, hi);
         let count = |name: &str, v: u32, lo: u32, hi: u32| {
             if (lo..=hi).contains(&v) {
                 Ok(())
