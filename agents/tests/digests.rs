@@ -1,0 +1,420 @@
+//! Episode digests: seeded episodes in every scenario, action mode, map-sharing mode and
+//! detector, hashed (observations, rewards, ends, info without wall times) and compared with
+//! digests recorded before the simulator was restructured. A refactor of the step must leave
+//! every episode bit for bit as it was; a deliberate behaviour change updates the table and
+//! says why in its commit.
+//!
+//! `FRONTIER_GYM_PRINT_DIGESTS=1 cargo test -p agents --test digests -- --nocapture` prints
+//! the table.
+
+use agents::navigation::GridNavigator;
+use agents::{Choice, FrontierTeam, NearestFrontier, Utility};
+use env_core::sim::{Action, Observation};
+use env_core::{Config, Sim};
+
+/// FNV-1a, 64 bit: stable across platforms and Rust versions, unlike `DefaultHasher`.
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+    fn bytes(&mut self, b: &[u8]) {
+        for &x in b {
+            self.0 ^= u64::from(x);
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    fn f64(&mut self, v: f64) {
+        self.bytes(&v.to_bits().to_le_bytes());
+    }
+    fn u64(&mut self, v: u64) {
+        self.bytes(&v.to_le_bytes());
+    }
+}
+
+/// How the actions of an episode are chosen.
+#[derive(Clone, Copy, Debug)]
+enum Driver {
+    /// A fixed, seed-free sequence in the configured mode.
+    Scripted,
+    /// `NearestFrontier` per robot.
+    Nearest,
+    /// `FrontierTeam` with Visser & Slamet's utility, n = 1.
+    Team,
+}
+
+fn scripted(mode: &str, t: u32, robot: usize) -> Action {
+    let t = f64::from(t) + 17.0 * f64::from(u32::try_from(robot).unwrap());
+    match mode {
+        "velocity" => Action::Velocity([
+            if (t / 37.0).sin() > -0.8 { 1.0 } else { -0.6 },
+            (t * 0.13).sin() * 0.9,
+        ]),
+        "discrete" => Action::Discrete([0, 0, 1, 0, 2, 3, 0, 4][(t as usize / 5) % 8]),
+        "frontier" => Action::Frontier([0, 1, 0, 2][(t as usize / 10) % 4]),
+        "waypoint" => Action::Waypoint([(t * 0.05).cos() * 0.8, (t * 0.07).sin() * 0.8]),
+        other => panic!("unknown mode {other}"),
+    }
+}
+
+fn config(scenario: &str, overrides: &str) -> Config {
+    let table: toml::Table = overrides.parse().unwrap();
+    Config::builtin(scenario, Some(table)).unwrap()
+}
+
+/// The digest of `steps` steps from `seed` (or fewer, when the episode ends first).
+fn digest(scenario: &str, overrides: &str, driver: Driver, seed: u64, steps: u32) -> u64 {
+    let cfg = config(scenario, overrides);
+    let mode = cfg.action.mode.name();
+    let mut sim = Sim::new(cfg).unwrap();
+    sim.set_navigator(Box::new(GridNavigator::new()));
+    sim.reset(seed).unwrap();
+    let n = sim.poses().len();
+    let mut h = Fnv::new();
+    let mut obs = Observation::default();
+    let mut nearest: Vec<NearestFrontier> = (0..n).map(|_| NearestFrontier::new()).collect();
+    let mut team = FrontierTeam::new(Choice::Utility(Utility::Power { n: 1.0 }));
+    for t in 0..steps {
+        for robot in 0..n {
+            sim.observe(robot, &mut obs).unwrap();
+            h.bytes(&obs.map);
+            h.bytes(&obs.global_map);
+            for v in obs.frontiers.iter().chain(&obs.state) {
+                h.bytes(&v.to_le_bytes());
+            }
+            for m in sim.action_mask(robot).unwrap() {
+                h.bytes(&[u8::from(m)]);
+            }
+        }
+        let actions: Vec<Action> = match driver {
+            Driver::Scripted => (0..n).map(|r| scripted(mode, t, r)).collect(),
+            Driver::Nearest => (0..n).map(|r| nearest[r].act(&sim, r)).collect(),
+            Driver::Team => team.act(&sim),
+        };
+        let r = sim.step(&actions).unwrap();
+        h.f64(r.reward);
+        for &x in &r.robot_rewards {
+            h.f64(x);
+        }
+        h.bytes(&[u8::from(r.terminated), u8::from(r.truncated)]);
+        let i = &r.info;
+        for v in [i.explored_fraction, i.entropy_bits, i.information_gain, i.overlap_area] {
+            h.f64(v);
+        }
+        h.f64(i.overlap_fraction);
+        for &v in i.robot_gains.iter().chain(&i.path_length) {
+            h.f64(v);
+        }
+        for v in [
+            u64::from(i.collisions),
+            i.total_collisions,
+            i.frontier_cells as u64,
+            i.frontier_clusters as u64,
+            i.changed_cells as u64,
+            i.merged_cells as u64,
+            u64::from(i.step),
+        ] {
+            h.u64(v);
+        }
+        for p in sim.poses() {
+            for &x in p {
+                h.f64(x);
+            }
+        }
+        if r.terminated || r.truncated {
+            break;
+        }
+    }
+    h.0
+}
+
+/// Episodes covering every scenario × action mode, every detector, every sharing mode and the
+/// baseline policies; (label, scenario, overrides, driver, seed, steps, recorded digest).
+#[allow(clippy::type_complexity)]
+const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
+    ("office velocity", "office", "", Driver::Scripted, 3, 60, 0xd4c7bb419c5d58c7),
+    (
+        "office discrete",
+        "office",
+        "action.mode = \"discrete\"",
+        Driver::Scripted,
+        3,
+        60,
+        0x9978081cb8f81df5,
+    ),
+    (
+        "office frontier",
+        "office",
+        "action.mode = \"frontier\"",
+        Driver::Scripted,
+        3,
+        60,
+        0xb1dbacd1140c98c3,
+    ),
+    (
+        "office waypoint",
+        "office",
+        "action.mode = \"waypoint\"",
+        Driver::Scripted,
+        3,
+        60,
+        0x39ba04c6e7762ae2,
+    ),
+    ("cave velocity", "cave", "", Driver::Scripted, 1, 60, 0x6d2d03ac19752e2c),
+    (
+        "cave discrete",
+        "cave",
+        "action.mode = \"discrete\"",
+        Driver::Scripted,
+        1,
+        60,
+        0x961281c242169d0d,
+    ),
+    (
+        "cave frontier",
+        "cave",
+        "action.mode = \"frontier\"",
+        Driver::Scripted,
+        1,
+        60,
+        0xc96719f2e07f7ade,
+    ),
+    (
+        "cave waypoint",
+        "cave",
+        "action.mode = \"waypoint\"",
+        Driver::Scripted,
+        1,
+        60,
+        0xba1cb24f330aa8a6,
+    ),
+    ("open_field velocity", "open_field", "", Driver::Scripted, 2, 60, 0x98be0bde856abe39),
+    (
+        "open_field frontier",
+        "open_field",
+        "action.mode = \"frontier\"",
+        Driver::Scripted,
+        2,
+        60,
+        0x0750ee54dd8f075e,
+    ),
+    (
+        "open_field waypoint",
+        "open_field",
+        "action.mode = \"waypoint\"",
+        Driver::Scripted,
+        2,
+        60,
+        0x3704f09809435dc5,
+    ),
+    ("hotel velocity", "hotel", "", Driver::Scripted, 4, 40, 0x68a2851965483495),
+    (
+        "hotel discrete",
+        "hotel",
+        "action.mode = \"discrete\"",
+        Driver::Scripted,
+        4,
+        40,
+        0x81f7a1b8f2645edf,
+    ),
+    (
+        "hotel frontier",
+        "hotel",
+        "action.mode = \"frontier\"",
+        Driver::Scripted,
+        4,
+        40,
+        0xaf3ad932bef925f4,
+    ),
+    (
+        "hotel waypoint",
+        "hotel",
+        "action.mode = \"waypoint\"",
+        Driver::Scripted,
+        4,
+        40,
+        0x5342a1fe777bcd44,
+    ),
+    ("warehouse velocity", "warehouse", "", Driver::Scripted, 5, 25, 0xc5747eb3b9f0efa2),
+    (
+        "warehouse frontier",
+        "warehouse",
+        "action.mode = \"frontier\"",
+        Driver::Scripted,
+        5,
+        25,
+        0x3584df5c574a64cf,
+    ),
+    (
+        "detector naive",
+        "office",
+        "frontier.detector = \"naive\"",
+        Driver::Scripted,
+        7,
+        50,
+        0xa28e34a536eb7d7e,
+    ),
+    (
+        "detector wfd",
+        "office",
+        "frontier.detector = \"wfd\"",
+        Driver::Scripted,
+        7,
+        50,
+        0xa28e34a536eb7d7e,
+    ),
+    (
+        "detector wfd_inc",
+        "office",
+        "frontier.detector = \"wfd_inc\"",
+        Driver::Scripted,
+        7,
+        50,
+        0xa28e34a536eb7d7e,
+    ),
+    (
+        "detector wfd_ip",
+        "office",
+        "frontier.detector = \"wfd_ip\"",
+        Driver::Scripted,
+        7,
+        50,
+        0xa28e34a536eb7d7e,
+    ),
+    (
+        "detector ffd",
+        "office",
+        "frontier.detector = \"ffd\"",
+        Driver::Scripted,
+        7,
+        50,
+        0xa28e34a536eb7d7e,
+    ),
+    (
+        "detector ffd_paper",
+        "office",
+        "frontier.detector = \"ffd_paper\"",
+        Driver::Scripted,
+        7,
+        50,
+        0x4183c0d1d34b6414,
+    ),
+    (
+        "detector local",
+        "office",
+        "frontier.detector = \"local\"",
+        Driver::Scripted,
+        7,
+        50,
+        0xa28e34a536eb7d7e,
+    ),
+    (
+        "cave ffd",
+        "cave",
+        "frontier.detector = \"ffd\"",
+        Driver::Scripted,
+        8,
+        50,
+        0x984636828e0eeb5c,
+    ),
+    (
+        "cave ffd_paper",
+        "cave",
+        "frontier.detector = \"ffd_paper\"",
+        Driver::Scripted,
+        8,
+        50,
+        0x78ff5d7f47a2e326,
+    ),
+    (
+        "hotel individual",
+        "hotel",
+        "map.sharing = \"individual\"",
+        Driver::Team,
+        2,
+        60,
+        0x80e59be323206d54,
+    ),
+    (
+        "hotel comm_range",
+        "hotel",
+        "map.sharing = \"comm_range\"",
+        Driver::Team,
+        2,
+        60,
+        0x335c629c9ed16d7a,
+    ),
+    (
+        "hotel comm_range wfd_ip frontier",
+        "hotel",
+        "map.sharing = \"comm_range\"\nfrontier.detector = \"wfd_ip\"\naction.mode = \"frontier\"",
+        Driver::Team,
+        6,
+        60,
+        0xa1aff327acb7f4dc,
+    ),
+    ("hotel team utility", "hotel", "", Driver::Team, 2, 80, 0x91c2ea362b45ed06),
+    (
+        "hotel team utility discrete",
+        "hotel",
+        "action.mode = \"discrete\"",
+        Driver::Team,
+        2,
+        60,
+        0x8b6667f3ecafffca,
+    ),
+    ("warehouse team utility", "warehouse", "", Driver::Team, 1, 30, 0x5d9d466ac2f99178),
+    ("office nearest", "office", "", Driver::Nearest, 9, 120, 0x91c4d6f5d0d22dcb),
+    (
+        "office nearest frontier",
+        "office",
+        "action.mode = \"frontier\"",
+        Driver::Nearest,
+        9,
+        120,
+        0xcc50c38dc0eccb3e,
+    ),
+    (
+        "cave nearest waypoint",
+        "cave",
+        "action.mode = \"waypoint\"",
+        Driver::Nearest,
+        9,
+        80,
+        0xbb1b4902c2309a0e,
+    ),
+    (
+        "office penalties",
+        "office",
+        "reward.collision_penalty = 0.5\nreward.time_penalty = 0.01\nmap.entropy = \"paper\"",
+        Driver::Scripted,
+        10,
+        60,
+        0xde51fd9fc5413057,
+    ),
+];
+
+#[test]
+fn episodes_match_their_recorded_digests() {
+    let print = std::env::var_os("FRONTIER_GYM_PRINT_DIGESTS").is_some();
+    let mut wrong = Vec::new();
+    for &(label, scenario, overrides, driver, seed, steps, want) in CASES {
+        let got = digest(scenario, overrides, driver, seed, steps);
+        if print {
+            println!("{label:40} {got:#018x}");
+        }
+        if got != want {
+            wrong.push(format!("{label}: digest {got:#018x}, recorded {want:#018x}"));
+        }
+    }
+    assert!(wrong.is_empty(), "episodes changed:\n{}", wrong.join("\n"));
+}
+
+#[test]
+fn the_digest_sees_a_change_of_seed_and_of_action() {
+    let a = digest("office", "", Driver::Scripted, 3, 20);
+    assert_eq!(a, digest("office", "", Driver::Scripted, 3, 20), "same seed, same digest");
+    assert_ne!(a, digest("office", "", Driver::Scripted, 4, 20), "another seed");
+    assert_ne!(a, digest("office", "action.mode = \"discrete\"", Driver::Scripted, 3, 20));
+}
