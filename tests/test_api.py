@@ -59,7 +59,7 @@ def test_info_timings_are_opt_in() -> None:
     assert "timings" not in info
     env = frontier_gym.make("office", info_timings=True)
     _, info = env.reset(seed=0)
-    assert set(info["timings"]) == {"navigation", "physics", "lidar", "reward", "frontier", "clusters", "total"}
+    assert set(info["timings"]) == {"navigation", "physics", "lidar", "coverage", "frontier", "clusters", "total"}
     _, _, _, _, info = env.step(np.zeros(2, dtype=np.float32))
     t = info["timings"]
     assert t["total"] > 0.0

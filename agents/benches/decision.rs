@@ -28,7 +28,7 @@ fn explored_hotel(robots: usize, choice: Choice, steps: u32) -> (Sim, FrontierTe
     sim.reset(0).unwrap();
     let mut team = FrontierTeam::new(choice);
     for _ in 0..steps {
-        let actions = team.act(&sim);
+        let actions = team.act(&sim.view());
         sim.step(&actions).unwrap();
     }
     (sim, team)
@@ -52,11 +52,11 @@ fn bench(c: &mut Criterion) {
             sim.info().explored_fraction
         );
         group.bench_function(format!("{name}/{robots}"), |b| {
-            b.iter(|| black_box(team.decide(black_box(&sim))));
+            b.iter(|| black_box(team.decide(black_box(&sim.view()))));
         });
         if name == "utility-n1" {
             group.bench_function(format!("follow-{name}/{robots}"), |b| {
-                b.iter(|| black_box(team.velocities(black_box(&sim))));
+                b.iter(|| black_box(team.velocities(black_box(&sim.view()))));
             });
         }
     }

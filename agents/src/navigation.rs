@@ -15,8 +15,8 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use env_core::map::{BlockCounts, CellState, ChangedCell};
-use env_core::sim::{Goal, PLAN_BLOCKS, ROUTE_BLOCKS};
-use env_core::{GridSpec, Sim};
+use env_core::sim::{BeliefView, Goal, StepId, PLAN_BLOCKS, ROUTE_BLOCKS};
+use env_core::GridSpec;
 
 /// Extra cost of a block within the robot radius of a wall (a straight step costs 10).
 pub const HARD_PENALTY: u32 = 200;
@@ -495,15 +495,15 @@ impl CostMap<'_> {
 }
 
 /// Planning grids that follow a simulator's episodes, one per belief map (one for a team map,
-/// one per robot when each keeps its own, see `Sim::map_index`): each rebuilt at the first call
+/// one per robot when each keeps its own, see `BeliefView::map_index`): each rebuilt at the first call
 /// of an episode (or after a step it did not see), otherwise updated from its map's changed
 /// cells of the step. Over the belief's [`PLAN_BLOCKS`] by default, or another block level
 /// ([`ROUTE_BLOCKS`]).
 #[derive(Debug, Clone)]
 pub struct SyncedGrid {
     level: usize,
-    /// Per map: the grid and the `(episode serial, step)` it reflects.
-    grids: Vec<(Option<PlanningGrid>, (u64, u32))>,
+    /// Per map: the grid and the state it reflects.
+    grids: Vec<(Option<PlanningGrid>, StepId)>,
     /// Full rebuilds so far, over all maps (the rest were incremental updates).
     pub rebuilds: u64,
 }
@@ -520,28 +520,28 @@ impl SyncedGrid {
         Self { level, grids: Vec::new(), rebuilds: 0 }
     }
 
-    /// The planning grid of the belief `robot` decides on (`Sim::belief_of`), for robots of
-    /// `sim`'s radius.
-    pub fn get(&mut self, sim: &Sim, robot: usize) -> &PlanningGrid {
-        let now = (sim.episode_serial(), sim.info().step);
-        let k = sim.map_index(robot);
-        if self.grids.len() != sim.map_count() {
-            self.grids = vec![(None, (0, 0)); sim.map_count()];
+    /// The planning grid of the belief `robot` decides on (`BeliefView::belief_of`), for robots of
+    /// the view's radius.
+    pub fn get(&mut self, view: &BeliefView<'_>, robot: usize) -> &PlanningGrid {
+        let now = view.id();
+        let k = view.map_index(robot);
+        if self.grids.len() != view.map_count() {
+            self.grids = vec![(None, StepId::default()); view.map_count()];
         }
-        let belief = sim.belief_of(robot);
+        let belief = view.belief_of(robot);
         let blocks = belief.blocks(self.level);
         let (slot, at) = &mut self.grids[k];
-        let same_episode = at.0 == now.0;
+        let same_episode = at.episode == now.episode;
         let grid = match slot.take() {
-            Some(g) if same_episode && at.1 == now.1 => g,
-            Some(mut g) if same_episode && at.1 + 1 == now.1 => {
+            Some(g) if same_episode && at.step == now.step => g,
+            Some(mut g) if same_episode && at.step + 1 == now.step => {
                 g.update(blocks, belief.changed());
                 g
             }
             _ => {
                 self.rebuilds += 1;
                 let spec = *belief.spec();
-                PlanningGrid::new(blocks, &spec, sim.config().robot.radius, MARGIN)
+                PlanningGrid::new(blocks, &spec, view.robot_radius(), MARGIN)
             }
         };
         *at = now;
@@ -603,27 +603,27 @@ impl Default for Planner {
 }
 
 impl Planner {
-    /// Both grids of `robot`'s map brought up to date with `sim`.
-    pub fn sync(&mut self, sim: &Sim, robot: usize) {
-        self.fine.get(sim, robot);
-        self.coarse.get(sim, robot);
+    /// Both grids of `robot`'s map brought up to date with `view`.
+    pub fn sync(&mut self, view: &BeliefView<'_>, robot: usize) {
+        self.fine.get(view, robot);
+        self.coarse.get(view, robot);
     }
 
     /// The fine path (block centres, start first) from `from` to the traversable block nearest
     /// `goal` (goals hug walls that inflation blocks), or as near to it as the search gets.
     /// `window_pad` (metres) bounds the search to the box around the two points, so an
     /// unreachable goal costs at most that box (`None`: the whole map). Empty if `from` is
-    /// off the map. Planned on the map `robot` decides on (`Sim::belief_of`).
+    /// off the map. Planned on the map `robot` decides on (`BeliefView::belief_of`).
     pub fn path(
         &mut self,
-        sim: &Sim,
+        view: &BeliefView<'_>,
         robot: usize,
         from: [f64; 2],
         goal: [f64; 2],
         window_pad: Option<f64>,
     ) -> Vec<[f64; 2]> {
-        let radius = sim.config().robot.radius;
-        let fine = self.fine.get(sim, robot);
+        let radius = view.robot_radius();
+        let fine = self.fine.get(view, robot);
         let Some((sx, sy)) = fine.block_of(from) else { return Vec::new() };
         let g = fine
             .reachable_block_near(goal, fine.reach_for(radius))
@@ -681,20 +681,20 @@ impl GridNavigator {
 }
 
 impl env_core::sim::Navigator for GridNavigator {
-    fn drive(&mut self, sim: &Sim, robot: usize, goal: Goal) -> [f64; 2] {
-        let pose = sim.poses()[robot];
+    fn drive(&mut self, view: &BeliefView<'_>, robot: usize, goal: Goal) -> [f64; 2] {
+        let pose = view.poses()[robot];
         let from = [pose[0], pose[1]];
-        if self.last_paths.len() != sim.poses().len() {
-            self.last_paths = vec![Vec::new(); sim.poses().len()];
+        if self.last_paths.len() != view.poses().len() {
+            self.last_paths = vec![Vec::new(); view.poses().len()];
         }
         let (path, arrive) = match goal {
             Goal::None => (Vec::new(), [0.0, 1.0]),
             Goal::Frontier { goal, centroid, .. } => {
-                (self.planner.path(sim, robot, from, goal, None), steer(pose, centroid))
+                (self.planner.path(view, robot, from, goal, None), steer(pose, centroid))
             }
             Goal::Point(p) => {
-                let pad = sim.config().lidar.max_range;
-                (self.planner.path(sim, robot, from, p, Some(pad)), [0.0, 0.0])
+                let pad = view.lidar_range();
+                (self.planner.path(view, robot, from, p, Some(pad)), [0.0, 0.0])
             }
         };
         let command = if path.len() > 1 { follow(pose, &path) } else { arrive };

@@ -3,8 +3,7 @@
 use std::collections::HashMap;
 
 use env_core::config::ActionMode;
-use env_core::sim::Action;
-use env_core::Sim;
+use env_core::sim::{Action, BeliefView};
 
 use crate::assignment::{assign_with_bonus, nearest, random_choice, Target, Utility};
 use crate::navigation::{follow, steer, CostMap, Planner, PlanningGrid, Search, SyncedGrid};
@@ -34,29 +33,29 @@ impl NearestFrontier {
 
     /// The action for `robot`, in the simulator's action mode. With no reachable frontier the
     /// robot turns in place, which scans around it and often reveals one.
-    pub fn act(&mut self, sim: &Sim, robot: usize) -> Action {
-        let (command, cluster) = self.decide(sim, robot);
-        to_action(sim, robot, command, cluster, &self.last_path)
+    pub fn act(&mut self, view: &BeliefView<'_>, robot: usize) -> Action {
+        let (command, cluster) = self.decide(view, robot);
+        to_action(view, robot, command, cluster, &self.last_path)
     }
 
     /// Normalized `(v, ω)` for `robot`.
-    pub fn velocity(&mut self, sim: &Sim, robot: usize) -> [f64; 2] {
-        self.decide(sim, robot).0
+    pub fn velocity(&mut self, view: &BeliefView<'_>, robot: usize) -> [f64; 2] {
+        self.decide(view, robot).0
     }
 
     /// The command and the cluster it heads for.
-    fn decide(&mut self, sim: &Sim, robot: usize) -> ([f64; 2], Option<usize>) {
-        if sim.info().step == 0 {
+    fn decide(&mut self, view: &BeliefView<'_>, robot: usize) -> ([f64; 2], Option<usize>) {
+        if view.step() == 0 {
             // The first decision of an episode.
             self.reached.clear();
         }
-        let pose = sim.poses()[robot];
-        let grid = self.grid.get(sim, robot);
-        let reach = grid.reach_for(sim.config().robot.radius);
+        let pose = view.poses()[robot];
+        let grid = self.grid.get(view, robot);
+        let reach = grid.reach_for(view.robot_radius());
         let (bx, by) = grid.dims();
         // Goal block → cluster it serves (the first cluster in canonical order wins a block).
         let mut goals: HashMap<usize, usize> = HashMap::new();
-        for (j, c) in sim.clusters_of(robot).as_slice().iter().enumerate() {
+        for (j, c) in view.clusters_of(robot).as_slice().iter().enumerate() {
             let skipped = self
                 .reached
                 .iter()
@@ -87,30 +86,30 @@ impl NearestFrontier {
         } else {
             // Standing at a goal whose frontier is still there: do not come back.
             if let Some(j) = cluster {
-                self.reached.push(sim.clusters_of(robot).as_slice()[j].goal);
+                self.reached.push(view.clusters_of(robot).as_slice()[j].goal);
             }
             ([0.0, 1.0], None)
         }
     }
 }
 
-/// The action that carries out a decision in `sim`'s action mode: the velocity command
+/// The action that carries out a decision in the view's action mode: the velocity command
 /// itself, its nearest discrete primitive, the row of `robot`'s frontier table showing the
 /// chosen cluster (or the row whose goal is nearest to it when it is not among the K shown),
 /// or a waypoint on the planned path.
 fn to_action(
-    sim: &Sim,
+    view: &BeliefView<'_>,
     robot: usize,
     [v, w]: [f64; 2],
     cluster: Option<usize>,
     path: &[[f64; 2]],
 ) -> Action {
-    match sim.config().action.mode {
+    match view.action_mode() {
         ActionMode::Velocity => Action::Velocity([v, w]),
         ActionMode::Discrete => Action::Discrete(to_discrete(v, w)),
         ActionMode::Frontier => {
-            let rows = sim.frontier_rows(robot);
-            let clusters = sim.clusters_of(robot).as_slice();
+            let rows = view.frontier_rows(robot);
+            let clusters = view.clusters_of(robot).as_slice();
             let row = cluster.and_then(|j| {
                 rows.iter().position(|&r| r == j).or_else(|| {
                     let g = clusters[j].goal;
@@ -125,8 +124,8 @@ fn to_action(
             Action::Frontier(i64::try_from(row.unwrap_or(0)).unwrap_or(0))
         }
         ActionMode::Waypoint => {
-            let pose = sim.poses()[robot];
-            let range = sim.config().lidar.max_range;
+            let pose = view.poses()[robot];
+            let range = view.lidar_range();
             // A point a little ahead on the path, within the waypoint box (± the range).
             let target = path
                 .iter()
@@ -177,11 +176,11 @@ impl<'g> PathOracle<'g> {
     fn new(
         grid: &'g PlanningGrid,
         search: &'g mut Search,
-        sim: &Sim,
+        view: &BeliefView<'_>,
         astar_queries: usize,
     ) -> Self {
         let (bx, _) = grid.dims();
-        let starts: Vec<Option<usize>> = sim
+        let starts: Vec<Option<usize>> = view
             .poses()
             .iter()
             .map(|p| grid.block_of([p[0], p[1]]).map(|(x, y)| y * bx + x))
@@ -273,7 +272,7 @@ pub struct FrontierTeam {
     pub hysteresis: f64,
     /// Goal each robot is heading for (kept between steps with `on_arrival`).
     goals: Vec<Option<[f64; 2]>>,
-    /// The cluster (index into `Sim::clusters_of` the robot) each robot was assigned at the
+    /// The cluster (index into `BeliefView::clusters_of` the robot) each robot was assigned at the
     /// last decision.
     pub last_assignment: Vec<Option<usize>>,
     /// Each robot's planned path at the last decision (block centres), for display.
@@ -305,19 +304,19 @@ impl FrontierTeam {
     /// One action per robot, in the simulator's action mode. In the `frontier` mode the
     /// action is the chosen cluster's row and the simulator's navigator plans the path, so the
     /// decision is the assignment alone.
-    pub fn act(&mut self, sim: &Sim) -> Vec<Action> {
-        if sim.config().action.mode == ActionMode::Frontier {
-            let assignment = self.decide(sim);
+    pub fn act(&mut self, view: &BeliefView<'_>) -> Vec<Action> {
+        if view.action_mode() == ActionMode::Frontier {
+            let assignment = self.decide(view);
             self.last_paths = vec![Vec::new(); assignment.len()];
             return (0..assignment.len())
-                .map(|i| to_action(sim, i, [0.0, 0.0], assignment[i], &[]))
+                .map(|i| to_action(view, i, [0.0, 0.0], assignment[i], &[]))
                 .collect();
         }
-        let commands = self.velocities(sim);
+        let commands = self.velocities(view);
         commands
             .into_iter()
             .enumerate()
-            .map(|(i, vw)| to_action(sim, i, vw, self.last_assignment[i], &self.last_paths[i]))
+            .map(|(i, vw)| to_action(view, i, vw, self.last_assignment[i], &self.last_paths[i]))
             .collect()
     }
 
@@ -327,14 +326,14 @@ impl FrontierTeam {
     /// (Keidar & Kaminka's speed-up); a robot that reaches no cluster there (only through a
     /// passage narrower than two robot diameters) gets its nearest cluster by the fine grid.
     /// Each robot then follows the planner's path for one step.
-    pub fn velocities(&mut self, sim: &Sim) -> Vec<[f64; 2]> {
-        let assignment = self.decide(sim);
+    pub fn velocities(&mut self, view: &BeliefView<'_>) -> Vec<[f64; 2]> {
+        let assignment = self.decide(view);
         self.last_paths.clear();
         let mut out = Vec::with_capacity(assignment.len());
-        for (i, pose) in sim.poses().iter().enumerate() {
-            let clusters = sim.clusters_of(i).as_slice();
+        for (i, pose) in view.poses().iter().enumerate() {
+            let clusters = view.clusters_of(i).as_slice();
             let path = assignment[i]
-                .map(|j| self.planner.path(sim, i, [pose[0], pose[1]], clusters[j].goal, None))
+                .map(|j| self.planner.path(view, i, [pose[0], pose[1]], clusters[j].goal, None))
                 .unwrap_or_default();
             let command = if path.len() > 1 {
                 follow(*pose, &path)
@@ -350,21 +349,21 @@ impl FrontierTeam {
         out
     }
 
-    /// The decision of this step: the cluster (index into `Sim::clusters_of` the robot) of
+    /// The decision of this step: the cluster (index into `BeliefView::clusters_of` the robot) of
     /// each robot, also kept in [`FrontierTeam::last_assignment`].
-    pub fn decide(&mut self, sim: &Sim) -> Vec<Option<usize>> {
-        let robots = sim.poses().len();
-        if sim.info().step == 0 || self.goals.len() != robots {
+    pub fn decide(&mut self, view: &BeliefView<'_>) -> Vec<Option<usize>> {
+        let robots = view.poses().len();
+        if view.step() == 0 || self.goals.len() != robots {
             self.goals = vec![None; robots];
         }
-        let assignment = if sim.map_count() == 1 {
-            self.planner.sync(sim, 0);
-            self.assign(sim, 0, None)
+        let assignment = if view.map_count() == 1 {
+            self.planner.sync(view, 0);
+            self.assign(view, 0, None)
         } else {
             (0..robots)
                 .map(|r| {
-                    self.planner.sync(sim, r);
-                    self.assign(sim, r, Some(r))[r]
+                    self.planner.sync(view, r);
+                    self.assign(view, r, Some(r))[r]
                 })
                 .collect()
         };
@@ -374,21 +373,26 @@ impl FrontierTeam {
 
     /// Algorithm 1 on the map of robot `map` (its clusters and grids); `only`: keep the goal of
     /// this robot alone (its own map's run), else of every robot (the team map's run).
-    fn assign(&mut self, sim: &Sim, map: usize, only: Option<usize>) -> Vec<Option<usize>> {
-        let grid = self.planner.coarse.get(sim, map);
-        let reach = grid.reach_for(sim.config().robot.radius);
+    fn assign(
+        &mut self,
+        view: &BeliefView<'_>,
+        map: usize,
+        only: Option<usize>,
+    ) -> Vec<Option<usize>> {
+        let grid = self.planner.coarse.get(view, map);
+        let reach = grid.reach_for(view.robot_radius());
         let (bx, _) = grid.dims();
-        let clusters = sim.clusters_of(map).as_slice();
+        let clusters = view.clusters_of(map).as_slice();
         // The block each cluster's goal is reached at: the traversable block nearest the goal
         // within a robot radius of it (goals hug walls that inflation blocks).
         let goal_blocks: Vec<Option<usize>> =
             clusters.iter().map(|c| grid.reachable_block_near(c.goal, reach)).collect();
-        let poses = sim.poses();
+        let poses = view.poses();
         let astar_queries = match self.choice {
             Choice::Utility(_) => ASTAR_QUERIES,
             Choice::Nearest | Choice::Random(_) => 0,
         };
-        let mut oracle = PathOracle::new(grid, &mut self.search, sim, astar_queries);
+        let mut oracle = PathOracle::new(grid, &mut self.search, view, astar_queries);
         let robots: Vec<[f64; 2]> = poses.iter().map(|p| [p[0], p[1]]).collect();
         let targets: Vec<Target> = clusters.iter().map(Target::from_cluster).collect();
         let mut path_cost = |i: usize, j: usize| -> Option<f64> { oracle.cost(i, goal_blocks[j]?) };
@@ -452,11 +456,11 @@ impl FrontierTeam {
         let unassigned: Vec<usize> =
             (0..robots.len()).filter(|&i| assignment[i].is_none()).collect();
         if !unassigned.is_empty() && !targets.is_empty() {
-            let fine = self.planner.fine.get(sim, map);
-            let fine_reach = fine.reach_for(sim.config().robot.radius);
+            let fine = self.planner.fine.get(view, map);
+            let fine_reach = fine.reach_for(view.robot_radius());
             let fine_goals: Vec<Option<usize>> =
                 clusters.iter().map(|c| fine.reachable_block_near(c.goal, fine_reach)).collect();
-            let mut fine_oracle = PathOracle::new(fine, &mut self.search, sim, 0);
+            let mut fine_oracle = PathOracle::new(fine, &mut self.search, view, 0);
             for i in unassigned {
                 let mut cost = |_: usize, j: usize| fine_oracle.cost(i, fine_goals[j]?);
                 assignment[i] = nearest(&[robots[i]], &targets, &mut cost)[0];

@@ -7,6 +7,9 @@
 //! `FRONTIER_GYM_PRINT_DIGESTS=1 cargo test -p agents --test digests -- --nocapture` prints
 //! the table.
 
+// Digests are opaque hashes, kept as printed so a new table can be pasted in.
+#![allow(clippy::unreadable_literal)]
+
 use agents::navigation::GridNavigator;
 use agents::{Choice, FrontierTeam, NearestFrontier, Utility};
 use env_core::sim::{Action, Observation};
@@ -44,15 +47,16 @@ enum Driver {
     Team,
 }
 
-fn scripted(mode: &str, t: u32, robot: usize) -> Action {
-    let t = f64::from(t) + 17.0 * f64::from(u32::try_from(robot).unwrap());
+fn scripted(mode: &str, step: u32, robot: usize) -> Action {
+    let k = step as usize + 17 * robot;
+    let t = f64::from(step) + 17.0 * f64::from(u32::try_from(robot).unwrap());
     match mode {
         "velocity" => Action::Velocity([
             if (t / 37.0).sin() > -0.8 { 1.0 } else { -0.6 },
             (t * 0.13).sin() * 0.9,
         ]),
-        "discrete" => Action::Discrete([0, 0, 1, 0, 2, 3, 0, 4][(t as usize / 5) % 8]),
-        "frontier" => Action::Frontier([0, 1, 0, 2][(t as usize / 10) % 4]),
+        "discrete" => Action::Discrete([0, 0, 1, 0, 2, 3, 0, 4][(k / 5) % 8]),
+        "frontier" => Action::Frontier([0, 1, 0, 2][(k / 10) % 4]),
         "waypoint" => Action::Waypoint([(t * 0.05).cos() * 0.8, (t * 0.07).sin() * 0.8]),
         other => panic!("unknown mode {other}"),
     }
@@ -89,8 +93,8 @@ fn digest(scenario: &str, overrides: &str, driver: Driver, seed: u64, steps: u32
         }
         let actions: Vec<Action> = match driver {
             Driver::Scripted => (0..n).map(|r| scripted(mode, t, r)).collect(),
-            Driver::Nearest => (0..n).map(|r| nearest[r].act(&sim, r)).collect(),
-            Driver::Team => team.act(&sim),
+            Driver::Nearest => (0..n).map(|r| nearest[r].act(&sim.view(), r)).collect(),
+            Driver::Team => team.act(&sim.view()),
         };
         let r = sim.step(&actions).unwrap();
         h.f64(r.reward);

@@ -25,12 +25,12 @@ fn track_grids(sim: &mut Sim, steps: u32, label: &str) -> u64 {
     for t in 0..steps {
         for r in 0..sim.map_count() {
             assert_eq!(
-                synced.get(sim, r).penalties(),
+                synced.get(&sim.view(), r).penalties(),
                 fresh_grid(sim, r).penalties(),
                 "{label}: map {r}'s planning grid differs from a rebuild at step {t}"
             );
         }
-        let actions = team.act(sim);
+        let actions = team.act(&sim.view());
         if sim.step(&actions).unwrap().terminated {
             break;
         }
@@ -57,14 +57,14 @@ fn skipped_steps_and_new_episodes_rebuild_the_grid() {
     let mut sim = Sim::new(config("office", "[world]\nwidth = 10.0\nheight = 10.0\n")).unwrap();
     sim.reset(1).unwrap();
     let mut synced = SyncedGrid::default();
-    synced.get(&sim, 0);
+    synced.get(&sim.view(), 0);
     for _ in 0..2 {
         sim.step(&[Action::Velocity([1.0, 0.3])]).unwrap();
     }
-    assert_eq!(synced.get(&sim, 0).penalties(), fresh_grid(&sim, 0).penalties());
+    assert_eq!(synced.get(&sim.view(), 0).penalties(), fresh_grid(&sim, 0).penalties());
     assert_eq!(synced.rebuilds, 2, "a skipped step must rebuild");
     sim.reset(2).unwrap();
-    assert_eq!(synced.get(&sim, 0).penalties(), fresh_grid(&sim, 0).penalties());
+    assert_eq!(synced.get(&sim.view(), 0).penalties(), fresh_grid(&sim, 0).penalties());
     assert_eq!(synced.rebuilds, 3, "a new episode must rebuild");
 }
 
@@ -74,7 +74,7 @@ fn astar_costs_equal_dijkstra_costs() {
     sim.reset(5).unwrap();
     let mut team = FrontierTeam::new(agents::Choice::Utility(agents::Utility::Power { n: 1.0 }));
     for _ in 0..120 {
-        let a = team.act(&sim);
+        let a = team.act(&sim.view());
         sim.step(&a).unwrap();
     }
     let grid = fresh_grid(&sim, 0);
@@ -218,7 +218,7 @@ fn team_baseline_acts_in_every_mode() {
             FrontierTeam::new(agents::Choice::Utility(agents::Utility::Power { n: 1.0 }));
         let mut explored = 0.0;
         for _ in 0..200 {
-            let a = team.act(&sim);
+            let a = team.act(&sim.view());
             let r = sim.step(&a).unwrap();
             explored = r.info.explored_fraction;
             if r.terminated {
@@ -259,7 +259,7 @@ fn team_baseline_explores_with_a_map_per_robot() {
             FrontierTeam::new(agents::Choice::Utility(agents::Utility::Power { n: 1.0 }));
         let mut explored = 0.0;
         for _ in 0..300 {
-            let a = team.act(&sim);
+            let a = team.act(&sim.view());
             // Each robot's assignment indexes its own map's clusters.
             for (i, j) in team.last_assignment.iter().enumerate() {
                 if let Some(j) = j {

@@ -192,7 +192,7 @@ impl PySim {
         info_dict(py, self.inner.info())
     }
 
-    /// Wall-clock seconds of each stage of the last step: `physics`, `lidar`, `reward`,
+    /// Wall-clock seconds of each stage of the last step: `navigation`, `physics`, `lidar`, `coverage`,
     /// `frontier`, `clusters`, `total` (kept out of `info`, which replays bit for bit).
     fn timings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let t = &self.inner.info().times;
@@ -202,7 +202,7 @@ impl PySim {
         d.set_item("navigation", s(t.navigation))?;
         d.set_item("physics", s(t.physics))?;
         d.set_item("lidar", s(t.lidar))?;
-        d.set_item("reward", s(t.reward))?;
+        d.set_item("coverage", s(t.coverage))?;
         d.set_item("frontier", s(t.frontier))?;
         d.set_item("clusters", s(t.clusters))?;
         d.set_item("total", s(t.total))?;
@@ -541,7 +541,7 @@ impl PyNearestFrontier {
         robot: usize,
     ) -> PyResult<Bound<'py, PyAny>> {
         sim.check_robot(robot)?;
-        match self.inner.act(&sim.inner, robot) {
+        match self.inner.act(&sim.inner.view(), robot) {
             Action::Velocity(v) | Action::Waypoint(v) => Ok(v.to_vec().into_pyarray(py).into_any()),
             Action::Discrete(i) | Action::Frontier(i) => Ok(i.into_pyobject(py)?.into_any()),
         }
@@ -834,7 +834,7 @@ impl PyTeamPolicy {
     /// waypoint, int64 `(robots,)` for discrete and frontier.
     fn act<'py>(&mut self, py: Python<'py>, sim: &PySim) -> PyResult<Bound<'py, PyAny>> {
         sim.check_robot(0)?;
-        let actions = self.inner.act(&sim.inner);
+        let actions = self.inner.act(&sim.inner.view());
         if matches!(actions.first(), Some(Action::Discrete(_) | Action::Frontier(_))) {
             let v: Vec<i64> = actions
                 .iter()

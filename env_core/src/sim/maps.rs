@@ -18,13 +18,19 @@
 //! to end within the step and every pair in range ends it with equal maps. Logs live for an
 //! episode: one entry per cell change.
 
+use rand_pcg::Pcg64;
+use rayon::prelude::*;
+
+use crate::config::{Config, DetectorKind, MapSharing};
 use crate::frontier::{
     make_detector, DetectorInput, FrontierClusters, FrontierDetector, FrontierSet,
 };
-use crate::map::{BeliefMap, UNKNOWN};
-use crate::sensor::Scan;
+use crate::map::{entropy_difference_bits, BeliefMap, Observers, SensorModel, UNKNOWN};
+use crate::sensor::{Lidar, Scan, TeamScan};
+use crate::world::GroundTruth;
 
 use super::step::{GAIN_BLOCKS, GLOBAL_BLOCKS};
+use super::timing::elapsed;
 
 /// One belief map and everything maintained from it.
 #[derive(Debug)]
@@ -43,6 +49,7 @@ pub(crate) struct RobotMap {
 /// What the per-map detection stage needs besides the map.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct DetectParams<'a> {
+    pub detector: DetectorKind,
     pub beam_offsets: &'a [f64],
     pub max_range: f64,
     pub gain_radius: f64,
@@ -54,7 +61,7 @@ pub(crate) struct DetectParams<'a> {
 pub(crate) type DetectTimes = (u64, u64);
 
 impl RobotMap {
-    pub fn new(belief: BeliefMap, config: &crate::config::Config) -> Self {
+    pub fn new(belief: BeliefMap, config: &Config) -> Self {
         let cells = belief.spec().len();
         Self {
             belief,
@@ -102,7 +109,7 @@ impl RobotMap {
             let c = self.frontier.added()[k] as usize;
             self.belief.record_frontier(c, true);
         }
-        let frontier = super::step::elapsed(t);
+        let frontier = elapsed(t);
         let t = std::time::Instant::now();
         self.clusters.update(
             &self.frontier,
@@ -112,7 +119,7 @@ impl RobotMap {
             p.gain_radius,
             p.min_cluster_cells,
         );
-        let clusters = super::step::elapsed(t);
+        let clusters = elapsed(t);
         self.belief.take_dirty_blocks(GLOBAL_BLOCKS, &mut self.dirty_blocks);
         super::observation::repaint(
             self.belief.blocks(GLOBAL_BLOCKS),
@@ -127,6 +134,207 @@ impl RobotMap {
     pub fn log_changes(&mut self) {
         self.log.extend(self.belief.changed().iter().map(|c| c.index));
     }
+}
+
+/// The belief maps of a simulator (the team's, or one per robot) and the bookkeeping that
+/// spans them: who observed each cell (overlap), how far each pair has merged.
+#[derive(Debug)]
+pub(crate) struct MapSet {
+    /// The team's map, or one map per robot (`map.sharing`).
+    pub maps: Vec<RobotMap>,
+    /// How the maps are shared (`Team` whenever there is one map).
+    sharing: MapSharing,
+    /// `merged[i * n + j]`: how far robot `i`'s map has merged robot `j`'s log.
+    merged: Vec<usize>,
+    /// Which robot observed each cell first, and which cells several did (teams only).
+    pub observers: Observers,
+    /// The entropy each robot's scan removed in the last step, m² (see `StepInfo`).
+    pub robot_gains: Vec<f64>,
+    /// Cells changed by merges in the last step.
+    pub merged_cells: usize,
+}
+
+impl MapSet {
+    /// The team's map, or one per robot (`map.sharing`; one robot has one map either way).
+    pub fn new(config: &Config, truth: &GroundTruth) -> Self {
+        let n = match config.map.sharing {
+            MapSharing::Team => 1,
+            MapSharing::Individual | MapSharing::CommRange => config.robot.count.max(1),
+        };
+        let maps: Vec<RobotMap> =
+            (0..n).map(|_| RobotMap::new(new_belief(config, truth), config)).collect();
+        let sharing = if maps.len() > 1 { config.map.sharing } else { MapSharing::Team };
+        Self {
+            maps,
+            sharing,
+            merged: Vec::new(),
+            observers: Observers::default(),
+            robot_gains: Vec::new(),
+            merged_cells: 0,
+        }
+    }
+
+    /// How the robots share maps.
+    pub fn sharing(&self) -> MapSharing {
+        self.sharing
+    }
+
+    /// Whether all robots write into one map.
+    pub fn is_team(&self) -> bool {
+        self.maps.len() == 1
+    }
+
+    /// Which map `robot` uses.
+    pub fn index_of(&self, robot: usize) -> usize {
+        if robot < self.maps.len() {
+            robot
+        } else {
+            0
+        }
+    }
+
+    /// Forget the episode: every map unknown, no overlap, nothing merged.
+    pub fn reset(&mut self, cells: usize, robots: usize, global_size: usize) {
+        self.observers.reset(cells, robots);
+        for m in &mut self.maps {
+            m.reset(global_size);
+        }
+        self.merged.clear();
+        if self.sharing == MapSharing::CommRange {
+            self.merged.resize(robots * robots, 0);
+        }
+        self.robot_gains.clear();
+        self.merged_cells = 0;
+    }
+
+    /// Total entropy over the maps, fixed point.
+    pub fn entropy_fixed(&self) -> u64 {
+        self.maps.iter().map(|m| m.belief.entropy_fixed()).sum()
+    }
+
+    /// The lidar stage: a scan from every robot (in robot order) into its map, then the
+    /// merges of maps in range. Fills `robot_gains` and `merged_cells`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn sense(
+        &mut self,
+        truth: &GroundTruth,
+        poses: &[[f64; 3]],
+        radius: f64,
+        comm_range: f64,
+        lidar: &mut Lidar,
+        rng: &mut Pcg64,
+        scans: &mut [Scan],
+    ) {
+        for m in &mut self.maps {
+            m.belief.begin_step();
+        }
+        let team = self.is_team();
+        let map_before: Vec<u64> = self.maps.iter().map(|m| m.belief.entropy_fixed()).collect();
+        self.robot_gains.clear();
+        let area = truth.spec().cell_area();
+        for i in 0..poses.len() {
+            let k = self.index_of(i);
+            let belief = &mut self.maps[k].belief;
+            let before = belief.entropy_fixed();
+            let discs: Vec<([f64; 2], f64)> = poses
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, p)| ([p[0], p[1]], radius))
+                .collect();
+            // Robot ids fit u16 (at most 64 robots); scans of a single robot are not marked.
+            match u16::try_from(i) {
+                Ok(robot) if self.observers.is_tracking() => {
+                    let mut target = TeamScan { belief, observers: &mut self.observers, robot };
+                    lidar.scan(truth, &mut target, poses[i], &discs, rng, &mut scans[i]);
+                }
+                _ => lidar.scan(truth, belief, poses[i], &discs, rng, &mut scans[i]),
+            }
+            if team {
+                let after = self.maps[0].belief.entropy_fixed();
+                self.robot_gains.push(entropy_difference_bits(before, after) * area);
+            }
+        }
+        self.merged_cells = self.merge_in_range(poses, comm_range);
+        if !team {
+            for (m, &before) in self.maps.iter().zip(&map_before) {
+                let after = m.belief.entropy_fixed();
+                self.robot_gains.push(entropy_difference_bits(before, after) * area);
+            }
+        }
+    }
+
+    /// With `map.sharing = "comm_range"`: log this step's changes of every map, then merge the
+    /// maps of every pair of robots (in index order) within `range`, repeated until no merge
+    /// changes a cell. Returns the cells changed by merges.
+    fn merge_in_range(&mut self, poses: &[[f64; 3]], range: f64) -> usize {
+        if self.sharing != MapSharing::CommRange {
+            return 0;
+        }
+        for m in &mut self.maps {
+            m.log_changes();
+        }
+        let n = self.maps.len();
+        let pairs: Vec<(usize, usize)> = (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
+            .filter(|&(i, j)| {
+                let (p, q) = (poses[i], poses[j]);
+                (p[0] - q[0]).hypot(p[1] - q[1]) <= range
+            })
+            .collect();
+        // Passes until nothing changes: a chain of robots in range relays what its ends learned
+        // (robot 1 between 0 and 2 passes 2's news on to 0), so every pair in range ends the
+        // step with equal maps. A pass only reads log entries added since the last one.
+        let mut changed = 0;
+        loop {
+            let mut pass = 0;
+            for &(i, j) in &pairs {
+                let (head, tail) = self.maps.split_at_mut(j);
+                let (mut ij, mut ji) = (self.merged[i * n + j], self.merged[j * n + i]);
+                pass += merge_pair(&mut head[i], &mut tail[0], &mut ij, &mut ji);
+                self.merged[i * n + j] = ij;
+                self.merged[j * n + i] = ji;
+            }
+            changed += pass;
+            if pass == 0 {
+                return changed;
+            }
+        }
+    }
+
+    /// The frontier and clustering stages of every map; returns their summed nanoseconds.
+    pub fn detect(&mut self, scans: &[Scan], params: &DetectParams<'_>) -> DetectTimes {
+        if self.is_team() {
+            return self.maps[0].detect(scans, params);
+        }
+        // Each map sees its own robot's scan. Algorithm 6.2 runs the per-map WFD-INC instances
+        // in parallel; each touches only its own map, so any schedule gives the same result.
+        let times: Vec<DetectTimes> = if params.detector == DetectorKind::WfdIp {
+            self.maps
+                .par_iter_mut()
+                .enumerate()
+                .map(|(k, m)| m.detect(&scans[k..=k], params))
+                .collect()
+        } else {
+            self.maps.iter_mut().enumerate().map(|(k, m)| m.detect(&scans[k..=k], params)).collect()
+        };
+        times.iter().fold((0, 0), |(f, c), &(a, b)| (f + a, c + b))
+    }
+}
+
+/// A belief map with the block levels of `config` (see `BlockLevel`).
+fn new_belief(config: &Config, truth: &GroundTruth) -> BeliefMap {
+    let spec = truth.spec();
+    let crop = config.crop_block_cells();
+    let global = spec.width().max(spec.height()).div_ceil(config.observation.global_size).max(1);
+    // Gain blocks: about 8 blocks across the gain radius bounds A(f) to ~200 block reads.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let gain = ((config.gain_radius() / 8.0 / spec.resolution()).round() as usize).max(1);
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let plan = ((config.robot.radius / 2.0 / spec.resolution()).floor() as usize).max(1);
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let route = ((2.0 * config.robot.radius / spec.resolution() - 1e-9).ceil() as usize).max(plan);
+    BeliefMap::new(spec, SensorModel::new(&config.map), &[crop, global, gain, plan, route])
 }
 
 /// The more confident of two log-odds of one cell (module docs): symmetric, so both maps of a

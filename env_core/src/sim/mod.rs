@@ -1,11 +1,15 @@
 //! The step: actions → physics → lidar and mapping → reward → frontiers → observation.
 
 mod action;
+mod coverage;
+mod fleet;
 mod maps;
 mod navigate;
 mod observation;
 mod spawn;
 mod step;
+mod timing;
+mod view;
 
 pub use action::{Action, DISCRETE_ACTIONS};
 pub use navigate::{Goal, Navigator};
@@ -13,6 +17,7 @@ pub use observation::{
     Observation, ObservationShape, FRONTIER_FEATURES, MAP_CHANNELS, STATE_FEATURES,
 };
 pub use step::{
-    Sim, StageTimes, StepInfo, StepResult, CROP_BLOCKS, GAIN_BLOCKS, GLOBAL_BLOCKS, PLAN_BLOCKS,
-    ROUTE_BLOCKS,
+    Sim, StepInfo, StepResult, CROP_BLOCKS, GAIN_BLOCKS, GLOBAL_BLOCKS, PLAN_BLOCKS, ROUTE_BLOCKS,
 };
+pub use timing::StageTimes;
+pub use view::{BeliefView, StepId};

@@ -3,9 +3,10 @@
 //! In the `frontier` and `waypoint` modes an action names a place, not a motion. The simulator
 //! turns it into a [`Goal`] and asks its [`Navigator`] for one step's `(v, ω)`. The planner
 //! itself lives outside this crate (the `agents` crate's navigator plans on the belief map);
-//! a simulator in a goal-directed mode needs one set with [`Sim::set_navigator`].
+//! a simulator in a goal-directed mode needs one set with
+//! [`Sim::set_navigator`](super::Sim::set_navigator).
 
-use super::step::Sim;
+use super::view::BeliefView;
 
 /// Where a goal-directed action sends a robot.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -13,7 +14,7 @@ pub enum Goal {
     /// A frontier cluster: drive to its `goal` (a free cell next to it), then face its
     /// `centroid`.
     Frontier {
-        /// Index into [`Sim::clusters`].
+        /// Index into [`BeliefView::clusters_of`] the robot.
         cluster: usize,
         /// The cluster's goal, metres.
         goal: [f64; 2],
@@ -29,11 +30,12 @@ pub enum Goal {
 
 /// Turns goals into motion, one step at a time, from the belief map only.
 ///
-/// Called once per robot per step, in robot order, before the physics step; the simulator
-/// is the state of the step about to be taken (the last step's map and poses). A navigator
-/// may keep state between calls (an incrementally maintained planning grid, say), keyed by
-/// [`Sim::episode_serial`] and the step count so it notices resets and skipped steps.
+/// Called once per robot per step, in robot order, before the physics step, with a
+/// [`BeliefView`] of the state the step starts from (the last step's maps and poses): the
+/// ground truth is out of its reach. A navigator may keep state between calls (an
+/// incrementally maintained planning grid, say), keyed by [`BeliefView::id`] so it notices
+/// resets and skipped steps.
 pub trait Navigator: Send + Sync + std::fmt::Debug {
     /// Normalized `(v, ω)` in [-1, 1] that moves `robot` towards `goal` for one step.
-    fn drive(&mut self, sim: &Sim, robot: usize, goal: Goal) -> [f64; 2];
+    fn drive(&mut self, view: &BeliefView<'_>, robot: usize, goal: Goal) -> [f64; 2];
 }

@@ -133,7 +133,7 @@ impl Sim {
     }
 
     fn block_of(&self, blocks: &BlockCounts, p: [f64; 3]) -> (i64, i64) {
-        let spec = self.maps[0].belief.spec();
+        let spec = self.maps.maps[0].belief.spec();
         #[allow(clippy::cast_possible_wrap)]
         let k = blocks.block_cells() as i64;
         let (ix, iy) = spec.world_to_cell_signed(p[0], p[1]);
@@ -157,10 +157,10 @@ impl Sim {
     pub fn observe(&self, robot: usize, out: &mut Observation) -> Result<()> {
         self.check_robot(robot)?;
         let shape = self.observation_shape();
-        let pose = self.poses[robot];
+        let pose = self.fleet.poses[robot];
         let o = &self.config.observation;
 
-        let own = &self.maps[self.map_index(robot)];
+        let own = &self.maps.maps[self.map_index(robot)];
         let crop = own.belief.blocks(CROP_BLOCKS);
         out.map.clear();
         out.map.resize(shape.map.iter().product(), 0);
@@ -175,7 +175,7 @@ impl Sim {
 
         #[allow(clippy::cast_possible_wrap)]
         let (s, g) = (o.crop_size as i64, o.global_size as i64);
-        for p in &self.poses {
+        for p in &self.fleet.poses {
             let (bx, by) = self.block_of(crop, *p);
             let (col, row) = (bx - (cx - half), by - (cy - half));
             if (0..s).contains(&col) && (0..s).contains(&row) {
@@ -218,7 +218,7 @@ impl Sim {
         let spec = own.belief.spec();
         let [w, h] = spec.extent();
         let [ox, oy] = spec.origin();
-        let cmd = self.last_command[robot];
+        let cmd = self.fleet.last_command[robot];
         let t = f64::from(self.steps) / f64::from(self.config.episode.max_steps);
         let state = [
             cos,
@@ -227,7 +227,7 @@ impl Sim {
             cmd[1],
             ((pose[0] - ox) / w * 2.0 - 1.0).clamp(-1.0, 1.0),
             ((pose[1] - oy) / h * 2.0 - 1.0).clamp(-1.0, 1.0),
-            f64::from(u8::from(self.collided[robot])),
+            f64::from(u8::from(self.fleet.collided[robot])),
             t.min(1.0),
         ];
         out.state.clear();

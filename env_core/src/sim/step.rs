@@ -1,24 +1,38 @@
 //! The simulator of one environment and its step, stage by stage.
+//!
+//! A [`Sim`] owns its parts: the world (ground truth, region labels), the [`Fleet`] (physics,
+//! poses, odometry), the lidar with its random stream, the [`MapSet`] (the team's map or one per
+//! robot, merging, overlap), the [`Coverage`] of the explorable area, and the navigator of the
+//! goal-directed action modes. [`Sim::step`] runs the stages in order, each a call with the
+//! parts it needs, timed into [`StageTimes`]:
+//!
+//! 1. navigation: goal-directed actions → motion, from a [`BeliefView`] only;
+//! 2. physics: the fleet moves, contacts counted;
+//! 3. lidar: every robot scans into its map; maps in range merge;
+//! 4. coverage: explorable cells made known, from the changed cells;
+//! 5. frontier and clusters: each map's detector and clusters;
+//! 6. reward and episode end.
 
 use std::time::Instant;
 
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
-use rayon::prelude::*;
-
-use crate::config::{Config, DetectorKind, GeneratorKind, MapSharing};
+use crate::config::{Config, GeneratorKind, MapSharing};
 use crate::error::{CoreError, Result};
 use crate::frontier::{FrontierClusters, FrontierSet};
-use crate::map::{BeliefMap, CellState, Observers, SensorModel, UNKNOWN};
-use crate::physics::Physics;
-use crate::sensor::{Lidar, Scan, TeamScan};
+use crate::map::BeliefMap;
+use crate::sensor::{Lidar, Scan};
 use crate::world::{self, GroundTruth};
 
-use super::action::{to_command, Action};
-use super::maps::{merge_pair, DetectParams, RobotMap};
+use super::action::Action;
+use super::coverage::Coverage;
+use super::fleet::Fleet;
+use super::maps::{DetectParams, MapSet};
 use super::navigate::{Goal, Navigator};
 use super::spawn::spawn_poses;
+use super::timing::{elapsed, timed, StageTimes};
+use super::view::{BeliefView, StepId};
 
 /// Index of the crop-sized block counts of [`Sim::belief`] (also the planning grid of `agents`).
 pub const CROP_BLOCKS: usize = 0;
@@ -32,28 +46,6 @@ pub const PLAN_BLOCKS: usize = 3;
 /// Index of the block counts of the coarse route grid (blocks of at least a robot diameter:
 /// Keidar & Kaminka's robot-sized planning cells), for long-range route costs.
 pub const ROUTE_BLOCKS: usize = 4;
-
-/// Wall-clock time of each stage of the last step, in nanoseconds. With a map per robot,
-/// `frontier` and `clusters` are summed over the maps (for `wfd_ip` the maps' work runs
-/// concurrently, so their sum can exceed the stage's share of `total`), and `lidar` includes
-/// merging maps.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct StageTimes {
-    /// Turning goal-directed actions into motion (the navigator; 0 in the motion modes).
-    pub navigation: u64,
-    /// Rapier step.
-    pub physics: u64,
-    /// Lidar traversal fused with the belief update.
-    pub lidar: u64,
-    /// Reward and episode bookkeeping over the changed cells.
-    pub reward: u64,
-    /// Frontier detector.
-    pub frontier: u64,
-    /// Frontier clustering and features.
-    pub clusters: u64,
-    /// The whole step.
-    pub total: u64,
-}
 
 /// Everything a step reports besides the observation.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -133,43 +125,26 @@ pub struct Sim {
     /// A map file is loaded once; generated worlds are made at each reset.
     loaded: Option<GroundTruth>,
     pub(crate) truth: GroundTruth,
-    explorable: Vec<bool>,
-    explorable_cells: u64,
-    explored_cells: u64,
-    physics: Physics,
-    lidar: Lidar,
-    /// The team's map, or one map per robot (`map.sharing`).
-    pub(crate) maps: Vec<RobotMap>,
-    /// Whether some robot's map knows each cell (only with a map per robot), and how many do.
-    known_any: Vec<bool>,
-    known_cells: u64,
-    /// `merged[i * n + j]`: how far robot `i`'s map has merged robot `j`'s log.
-    merged: Vec<usize>,
-    /// Which robot observed each cell first, and which cells several did (teams only).
-    observers: Observers,
-    pub(crate) scans: Vec<Scan>,
-    rng: Pcg64,
-    phase: Phase,
-    pub(crate) steps: u32,
-    pub(crate) poses: Vec<[f64; 3]>,
-    pub(crate) last_command: Vec<[f64; 2]>,
-    pub(crate) collided: Vec<bool>,
-    path_length: Vec<f64>,
-    robot_gains: Vec<f64>,
-    /// Cells changed by merges in the last step.
-    merged_cells: usize,
-    total_collisions: u64,
-    entropy_at_reset: u64,
-    info: StepInfo,
     /// Region label per cell (`world::Region`), for generators that make them.
     regions: Option<Vec<u8>>,
+    pub(crate) fleet: Fleet,
+    lidar: Lidar,
+    /// The sensor-noise stream of the episode (also drew the spawn).
+    rng: Pcg64,
+    pub(crate) scans: Vec<Scan>,
+    pub(crate) maps: MapSet,
+    coverage: Coverage,
     /// Turns `frontier` and `waypoint` actions into motion.
     navigator: Option<Box<dyn Navigator>>,
-    /// Process-wide number of the current episode (see [`Sim::episode_serial`]).
+    phase: Phase,
+    pub(crate) steps: u32,
+    /// Process-wide number of the current episode (see [`StepId`]).
     episode_serial: u64,
+    entropy_at_reset: u64,
+    info: StepInfo,
 }
 
-/// Source of [`Sim::episode_serial`]: one number per reset in this process.
+/// Source of [`StepId::episode`]: one number per reset in this process.
 static EPISODES: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl Sim {
@@ -188,94 +163,72 @@ impl Sim {
             Some(t) => (t.clone(), None),
             None => generate(&config, config.world.seed.unwrap_or(0))?,
         };
-        let mut sim = Self {
-            explorable: Vec::new(),
-            explorable_cells: 0,
-            explored_cells: 0,
-            physics: Physics::new(&truth, config.episode.dt),
+        Ok(Self {
+            fleet: Fleet::new(&truth, config.episode.dt),
             lidar: Lidar::new(&config.lidar),
-            maps: new_maps(&config, &truth),
-            known_any: Vec::new(),
-            known_cells: 0,
-            merged: Vec::new(),
-            observers: Observers::default(),
+            maps: MapSet::new(&config, &truth),
+            coverage: Coverage::default(),
             scans: Vec::new(),
             rng: Pcg64::seed_from_u64(0),
             phase: Phase::NeedsReset,
             steps: 0,
-            poses: Vec::new(),
-            last_command: Vec::new(),
-            collided: Vec::new(),
-            path_length: Vec::new(),
-            robot_gains: Vec::new(),
-            merged_cells: 0,
-            total_collisions: 0,
+            episode_serial: 0,
             entropy_at_reset: 0,
             info: StepInfo::default(),
             navigator: None,
-            episode_serial: 0,
             regions,
             truth,
             loaded,
             config,
-        };
-        sim.phase = Phase::NeedsReset;
-        Ok(sim)
+        })
     }
 
     /// The configuration.
     pub fn config(&self) -> &Config {
         &self.config
     }
-    /// The ground truth of the current episode.
+    /// The ground truth of the current episode (for analysis and rendering; what robots
+    /// decide on is a [`BeliefView`]).
     pub fn truth(&self) -> &GroundTruth {
         &self.truth
     }
     /// The team's belief map; robot 0's own map when each robot keeps one.
     pub fn belief(&self) -> &BeliefMap {
-        &self.maps[0].belief
+        &self.maps.maps[0].belief
     }
     /// Frontier cells of [`Sim::belief`].
     pub fn frontier(&self) -> &FrontierSet {
-        &self.maps[0].frontier
+        &self.maps.maps[0].frontier
     }
     /// Frontier clusters of [`Sim::belief`].
     pub fn clusters(&self) -> &FrontierClusters {
-        &self.maps[0].clusters
+        &self.maps.maps[0].clusters
     }
     /// The map `robot` builds and decides on: its own with a map per robot, else the team's.
     /// (A robot index out of range reads robot 0's.)
     pub fn belief_of(&self, robot: usize) -> &BeliefMap {
-        &self.maps[self.map_index(robot)].belief
+        &self.maps.maps[self.map_index(robot)].belief
     }
     /// Frontier cells of [`Sim::belief_of`] `robot`.
     pub fn frontier_of(&self, robot: usize) -> &FrontierSet {
-        &self.maps[self.map_index(robot)].frontier
+        &self.maps.maps[self.map_index(robot)].frontier
     }
     /// Frontier clusters of [`Sim::belief_of`] `robot`.
     pub fn clusters_of(&self, robot: usize) -> &FrontierClusters {
-        &self.maps[self.map_index(robot)].clusters
+        &self.maps.maps[self.map_index(robot)].clusters
     }
     /// Number of belief maps: 1 with a team map, else one per robot.
     pub fn map_count(&self) -> usize {
-        self.maps.len()
+        self.maps.maps.len()
     }
     /// Which map `robot` uses (an index below [`Sim::map_count`]): the same for every robot
-    /// with a team map. Planners that keep state per map key it by this.
+    /// with a team map.
     pub fn map_index(&self, robot: usize) -> usize {
-        if robot < self.maps.len() {
-            robot
-        } else {
-            0
-        }
+        self.maps.index_of(robot)
     }
-    /// How the robots share maps.
+    /// How the robots share maps (`"team"` whenever there is one map).
     pub fn sharing(&self) -> MapSharing {
-        if self.maps.len() > 1 {
-            self.config.map.sharing
-        } else {
-            MapSharing::Team
-        }
+        self.maps.sharing()
     }
     /// Last scan of each robot.
     pub fn scans(&self) -> &[Scan] {
@@ -283,7 +236,7 @@ impl Sim {
     }
     /// Robot poses `[x, y, theta]`.
     pub fn poses(&self) -> &[[f64; 3]] {
-        &self.poses
+        &self.fleet.poses
     }
     /// Region label per cell (`world::Region` as u8, row-major), when the world has them.
     pub fn regions(&self) -> Option<&[u8]> {
@@ -291,7 +244,7 @@ impl Sim {
     }
     /// Explorable mask of the current world (row-major).
     pub fn explorable(&self) -> &[bool] {
-        &self.explorable
+        &self.coverage.explorable
     }
     /// Info of the last reset or step.
     pub fn info(&self) -> &StepInfo {
@@ -305,13 +258,33 @@ impl Sim {
     pub fn lidar_offsets(&self) -> Vec<f64> {
         self.lidar.offsets().to_vec()
     }
+    /// Which state the simulator is in: the episode (process-wide, new at every reset) and
+    /// its step.
+    pub fn step_id(&self) -> StepId {
+        StepId { episode: self.episode_serial, step: self.steps }
+    }
+
+    /// What a navigator or policy may read: the belief side of the simulator, never the
+    /// ground truth.
+    pub fn view(&self) -> BeliefView<'_> {
+        BeliefView {
+            maps: &self.maps.maps,
+            poses: &self.fleet.poses,
+            id: self.step_id(),
+            robot_radius: self.config.robot.radius,
+            lidar_range: self.config.lidar.max_range,
+            max_frontiers: self.config.observation.max_frontiers,
+            action_mode: self.config.action.mode,
+        }
+    }
+
     /// An error unless an episode has been started and `robot` is one of its robots: what
     /// reads the episode's state (observations, scans, policies) checks this first.
     pub fn check_robot(&self, robot: usize) -> Result<()> {
         if self.phase == Phase::NeedsReset {
             return Err(CoreError::State("no episode yet: call reset() first".into()));
         }
-        let n = self.poses.len();
+        let n = self.fleet.poses.len();
         if robot >= n {
             return Err(CoreError::Action(format!(
                 "robot index {robot} out of range; this environment has {n} robot(s)"
@@ -320,39 +293,15 @@ impl Sim {
         Ok(())
     }
 
-    /// A number that identifies the current episode of this simulator within the process
-    /// (every reset of every simulator takes a new one; 0 before the first reset). For caches
-    /// kept outside the simulator, such as a navigator's planning grid: never part of an
-    /// episode's results, which depend on seeds and actions only.
-    pub fn episode_serial(&self) -> u64 {
-        self.episode_serial
-    }
-
     /// Set the navigator that turns `frontier` and `waypoint` actions into motion.
     pub fn set_navigator(&mut self, navigator: Box<dyn Navigator>) {
         self.navigator = Some(navigator);
     }
 
-    /// Whether a navigator is set.
-    pub fn has_navigator(&self) -> bool {
-        self.navigator.is_some()
-    }
-
-    /// The clusters behind the rows of `robot`'s frontier table (indices into
-    /// [`Sim::clusters_of`] `robot`): nearest goal first (Euclidean), ties to the lower index,
-    /// at most `observation.max_frontiers`.
+    /// The clusters behind the rows of `robot`'s frontier table (see
+    /// [`BeliefView::frontier_rows`]).
     pub fn frontier_rows(&self, robot: usize) -> Vec<usize> {
-        let Some(pose) = self.poses.get(robot) else { return Vec::new() };
-        let mut order: Vec<(f64, usize)> = self
-            .clusters_of(robot)
-            .as_slice()
-            .iter()
-            .enumerate()
-            .map(|(i, c)| ((c.goal[0] - pose[0]).hypot(c.goal[1] - pose[1]), i))
-            .collect();
-        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        order.truncate(self.config.observation.max_frontiers);
-        order.into_iter().map(|(_, i)| i).collect()
+        self.view().frontier_rows(robot)
     }
 
     /// Which actions of the `frontier` mode select a cluster for `robot` (`true`) rather than
@@ -381,26 +330,6 @@ impl Sim {
         Ok(a)
     }
 
-    /// Where a checked goal-directed action sends `robot`.
-    fn goal_of(&self, robot: usize, action: Action) -> Goal {
-        match action {
-            Action::Frontier(k) => usize::try_from(k)
-                .ok()
-                .and_then(|k| self.frontier_rows(robot).get(k).copied())
-                .map_or(Goal::None, |j| {
-                    let c = &self.clusters_of(robot).as_slice()[j];
-                    Goal::Frontier { cluster: j, goal: c.goal, centroid: c.centroid }
-                }),
-            Action::Waypoint([x, y]) => {
-                let p = self.poses[robot];
-                let r = self.config.lidar.max_range;
-                let (sin, cos) = p[2].sin_cos();
-                Goal::Point([p[0] + r * (cos * x - sin * y), p[1] + r * (sin * x + cos * y)])
-            }
-            Action::Velocity(_) | Action::Discrete(_) => Goal::None,
-        }
-    }
-
     /// Whether the episode has ended (a further step is an error).
     pub fn is_done(&self) -> bool {
         self.phase == Phase::Done
@@ -412,52 +341,28 @@ impl Sim {
     /// sensor noise all come from streams seeded by `seed`.
     pub fn reset(&mut self, seed: u64) -> Result<()> {
         self.phase = Phase::NeedsReset;
-        if self.loaded.is_none() {
+        if let Some(t) = &self.loaded {
+            self.truth.clone_from(t);
+        } else {
             let world_seed = self.config.world.seed.unwrap_or(seed);
             (self.truth, self.regions) = generate(&self.config, world_seed)?;
-            if self.truth.spec() != *self.maps[0].belief.spec() {
-                self.maps = new_maps(&self.config, &self.truth);
+            if self.truth.spec() != *self.maps.maps[0].belief.spec() {
+                self.maps = MapSet::new(&self.config, &self.truth);
             }
-        } else if let Some(t) = &self.loaded {
-            self.truth.clone_from(t);
         }
         self.rng = Pcg64::seed_from_u64(seed);
         let poses = spawn_poses(&self.truth, &self.config.robot, &mut self.rng)?;
-        self.physics = Physics::new(&self.truth, self.config.episode.dt);
-        for p in &poses {
-            self.physics.add_robot(*p, self.config.robot.radius);
-        }
-        let spec = self.truth.spec();
-        let seeds: Vec<(usize, usize)> =
-            poses.iter().filter_map(|p| spec.world_to_cell(p[0], p[1])).collect();
-        self.explorable = self.truth.reachable_from(&seeds);
-        self.explorable_cells = self.explorable.iter().filter(|&&e| e).count() as u64;
-        self.explored_cells = 0;
         let n = poses.len();
-        self.poses = poses;
-        self.last_command = vec![[0.0; 2]; n];
-        self.collided = vec![false; n];
-        self.path_length = vec![0.0; n];
-        self.total_collisions = 0;
+        self.coverage.reset(&self.truth, &poses, self.maps.is_team());
+        let (dt, radius) = (self.config.episode.dt, self.config.robot.radius);
+        self.fleet.reset(&self.truth, dt, radius, poses);
         self.steps = 0;
         self.episode_serial = EPISODES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        self.observers.reset(spec.len(), n);
-        let g = self.config.observation.global_size;
-        for m in &mut self.maps {
-            m.reset(g);
-        }
-        self.known_any.clear();
-        if self.maps.len() > 1 {
-            self.known_any.resize(spec.len(), false);
-        }
-        self.known_cells = 0;
-        self.merged.clear();
-        if self.sharing() == MapSharing::CommRange {
-            self.merged.resize(n * n, 0);
-        }
+        self.maps.reset(self.truth.spec().len(), n, self.config.observation.global_size);
         self.scans = vec![Scan::default(); n];
-        let times = self.sense_and_detect();
-        self.entropy_at_reset = self.maps.iter().map(|m| m.belief.entropy_fixed()).sum();
+        let mut times = StageTimes::default();
+        self.sense_and_detect(&mut times);
+        self.entropy_at_reset = self.maps.entropy_fixed();
         self.info = self.make_info(0.0, 0, times);
         self.phase = Phase::Running;
         Ok(())
@@ -476,74 +381,28 @@ impl Sim {
             }
             Phase::Running => {}
         }
-        if actions.len() != self.poses.len() {
+        if actions.len() != self.fleet.poses.len() {
             return Err(CoreError::Action(format!(
                 "expected one action per robot ({}), got {}",
-                self.poses.len(),
+                self.fleet.poses.len(),
                 actions.len()
             )));
         }
         let checked = actions.iter().map(|&a| self.check_action(a)).collect::<Result<Vec<_>>>()?;
         let t0 = Instant::now();
-        let mut normalized: Vec<[f64; 2]> = checked.iter().filter_map(|a| a.motion()).collect();
-        if normalized.len() != checked.len() {
-            // Goal-directed: the navigator (checked to be set) plans from the current belief.
-            normalized.clear();
-            let mut navigator = self.navigator.take();
-            if let Some(nav) = navigator.as_mut() {
-                for (i, &a) in checked.iter().enumerate() {
-                    let goal = self.goal_of(i, a);
-                    let [v, w] = nav.drive(self, i, goal);
-                    // A navigator's output is clipped like a velocity action; NaN stops.
-                    let clip = |x: f64| if x.is_finite() { x.clamp(-1.0, 1.0) } else { 0.0 };
-                    normalized.push([clip(v), clip(w)]);
-                }
-            }
-            self.navigator = navigator;
-        }
-        let navigation = elapsed(t0);
-        let commands: Vec<(f64, f64)> =
-            normalized.iter().map(|&n| to_command(n, &self.config.robot)).collect();
-        self.last_command.copy_from_slice(&normalized);
-        let t_physics = Instant::now();
-        self.physics.step(&commands);
-        let mut collisions = 0;
-        for i in 0..self.poses.len() {
-            let p = self.physics.pose(i);
-            self.path_length[i] += (p[0] - self.poses[i][0]).hypot(p[1] - self.poses[i][1]);
-            self.poses[i] = p;
-            self.collided[i] = self.physics.contacts(i) > 0;
-            collisions += u32::from(self.collided[i]);
-        }
-        self.total_collisions += u64::from(collisions);
-        let physics = elapsed(t_physics);
-        let before = self.maps[0].belief.entropy_fixed();
-        let mut times = self.sense_and_detect();
-        times.physics = physics;
-        times.navigation = navigation;
+        let mut times = StageTimes::default();
+        let motion = timed(&mut times.navigation, || self.navigate(&checked));
+        let collisions =
+            timed(&mut times.physics, || self.fleet.drive(&motion, &self.config.robot));
+        let entropy_before = self.maps.maps[0].belief.entropy_fixed();
+        self.sense_and_detect(&mut times);
         self.steps += 1;
-        // Entropy can rise in a step (a free cell hit turns uncertain): a signed difference.
-        let gain = if self.maps.len() == 1 {
-            crate::map::entropy_difference_bits(before, self.maps[0].belief.entropy_fixed())
-                * self.truth.spec().cell_area()
-        } else {
-            self.robot_gains.iter().sum()
-        };
-        let r = &self.config.reward;
-        let reward = gain
-            - r.time_penalty
-            - r.collision_penalty * f64::from(u32::from(self.collided.iter().any(|&c| c)));
-        let robot_rewards = self
-            .robot_gains
-            .iter()
-            .zip(&self.collided)
-            .map(|(g, &c)| g - r.time_penalty - r.collision_penalty * f64::from(u8::from(c)))
-            .collect();
+        let (reward, robot_rewards, gain) = self.reward(entropy_before);
         times.total = elapsed(t0);
         self.info = self.make_info(gain, collisions, times);
         let e = &self.config.episode;
-        let no_frontier =
-            e.end_without_frontiers && self.maps.iter().all(|m| m.clusters.as_slice().is_empty());
+        let no_frontier = e.end_without_frontiers
+            && self.maps.maps.iter().all(|m| m.clusters.as_slice().is_empty());
         let terminated = no_frontier || self.info.explored_fraction >= e.explored_threshold;
         let truncated = !terminated && self.steps >= e.max_steps;
         if terminated || truncated {
@@ -552,209 +411,129 @@ impl Sim {
         Ok(StepResult { reward, robot_rewards, terminated, truncated, info: self.info.clone() })
     }
 
-    /// Scan from every robot into its belief map (the team's or its own), merge maps of
-    /// robots in range, then bring frontiers and clusters of every map up to date.
-    fn sense_and_detect(&mut self) -> StageTimes {
-        let t = Instant::now();
-        for m in &mut self.maps {
-            m.belief.begin_step();
+    /// The navigation stage: normalized `(v, ω)` per robot; goal-directed actions go through
+    /// the navigator (checked to be set), which sees only the belief view of the last step.
+    fn navigate(&mut self, actions: &[Action]) -> Vec<[f64; 2]> {
+        let motion: Vec<[f64; 2]> = actions.iter().filter_map(|a| a.motion()).collect();
+        if motion.len() == actions.len() {
+            return motion;
         }
-        let team = self.maps.len() == 1;
-        let map_before: Vec<u64> = self.maps.iter().map(|m| m.belief.entropy_fixed()).collect();
-        let radius = self.config.robot.radius;
-        self.robot_gains.clear();
-        let area = self.truth.spec().cell_area();
-        for i in 0..self.poses.len() {
-            let k = self.map_index(i);
-            let belief = &mut self.maps[k].belief;
-            let before = belief.entropy_fixed();
-            let discs: Vec<([f64; 2], f64)> = self
-                .poses
-                .iter()
-                .enumerate()
-                .filter(|&(j, _)| j != i)
-                .map(|(_, p)| ([p[0], p[1]], radius))
-                .collect();
-            // Robot ids fit u16 (at most 64 robots); scans of a single robot are not marked.
-            match u16::try_from(i) {
-                Ok(robot) if self.observers.is_tracking() => {
-                    let mut target = TeamScan { belief, observers: &mut self.observers, robot };
-                    self.lidar.scan(
-                        &self.truth,
-                        &mut target,
-                        self.poses[i],
-                        &discs,
-                        &mut self.rng,
-                        &mut self.scans[i],
-                    );
-                }
-                _ => self.lidar.scan(
-                    &self.truth,
-                    belief,
-                    self.poses[i],
-                    &discs,
-                    &mut self.rng,
-                    &mut self.scans[i],
-                ),
-            }
-            if team {
-                self.robot_gains.push(
-                    crate::map::entropy_difference_bits(
-                        before,
-                        self.maps[0].belief.entropy_fixed(),
-                    ) * area,
-                );
-            }
-        }
-        let merged_cells = self.merge_in_range();
-        if !team {
-            for (m, &before) in self.maps.iter().zip(&map_before) {
-                self.robot_gains.push(
-                    crate::map::entropy_difference_bits(before, m.belief.entropy_fixed()) * area,
-                );
-            }
-        }
-        self.merged_cells = merged_cells;
-        let lidar = elapsed(t);
-        let t = Instant::now();
-        if team {
-            for c in self.maps[0].belief.changed() {
-                if c.before == UNKNOWN && self.explorable[c.index as usize] {
-                    self.explored_cells += 1;
-                }
-            }
-        } else {
-            // A cell is explored when the first robot's map learns it (scan or merge).
-            for m in &self.maps {
-                for c in m.belief.changed() {
-                    let i = c.index as usize;
-                    if c.before == UNKNOWN && !self.known_any[i] {
-                        self.known_any[i] = true;
-                        self.known_cells += 1;
-                        self.explored_cells += u64::from(self.explorable[i]);
-                    }
-                }
-            }
-        }
-        let reward = elapsed(t);
+        let Some(mut navigator) = self.navigator.take() else { return motion };
+        let view = self.view();
+        let motion = actions
+            .iter()
+            .enumerate()
+            .map(|(i, &a)| {
+                let [v, w] = navigator.drive(&view, i, goal_of(&view, i, a));
+                // A navigator's output is clipped like a velocity action; NaN stops.
+                let clip = |x: f64| if x.is_finite() { x.clamp(-1.0, 1.0) } else { 0.0 };
+                [clip(v), clip(w)]
+            })
+            .collect();
+        self.navigator = Some(navigator);
+        motion
+    }
+
+    /// The lidar, coverage, frontier and cluster stages (also the initial scan of a reset).
+    fn sense_and_detect(&mut self, times: &mut StageTimes) {
+        timed(&mut times.lidar, || {
+            self.maps.sense(
+                &self.truth,
+                &self.fleet.poses,
+                self.config.robot.radius,
+                self.config.map.comm_range,
+                &mut self.lidar,
+                &mut self.rng,
+                &mut self.scans,
+            );
+        });
+        timed(&mut times.coverage, || self.coverage.update(&self.maps));
         let params = DetectParams {
+            detector: self.config.frontier.detector,
             beam_offsets: self.lidar.offsets(),
             max_range: self.lidar.max_range(),
             gain_radius: self.config.gain_radius(),
             min_cluster_cells: self.config.frontier.min_cluster_cells,
             global_size: self.config.observation.global_size,
         };
-        let (frontier, clusters) = if team {
-            self.maps[0].detect(&self.scans, &params)
-        } else {
-            // Each map sees its own robot's scan. Algorithm 6.2 runs the per-map WFD-INC
-            // instances in parallel; each touches only its own map, so any schedule gives the
-            // same result.
-            let scans = &self.scans;
-            let times: Vec<(u64, u64)> = if self.config.frontier.detector == DetectorKind::WfdIp {
-                self.maps
-                    .par_iter_mut()
-                    .enumerate()
-                    .map(|(k, m)| m.detect(&scans[k..=k], &params))
-                    .collect()
-            } else {
-                self.maps
-                    .iter_mut()
-                    .enumerate()
-                    .map(|(k, m)| m.detect(&scans[k..=k], &params))
-                    .collect()
-            };
-            times.iter().fold((0, 0), |(f, c), &(a, b)| (f + a, c + b))
-        };
-        StageTimes { navigation: 0, physics: 0, lidar, reward, frontier, clusters, total: 0 }
+        (times.frontier, times.clusters) = self.maps.detect(&self.scans, &params);
     }
 
-    /// With `map.sharing = "comm_range"`: log this step's changes of every map, then merge the
-    /// maps of every pair of robots (in index order) within `map.comm_range`, repeated until
-    /// no merge changes a cell. Returns the cells changed by merges.
-    fn merge_in_range(&mut self) -> usize {
-        if self.sharing() != MapSharing::CommRange {
-            return 0;
-        }
-        for m in &mut self.maps {
-            m.log_changes();
-        }
-        let n = self.maps.len();
-        let range = self.config.map.comm_range;
-        let pairs: Vec<(usize, usize)> = (0..n)
-            .flat_map(|i| (i + 1..n).map(move |j| (i, j)))
-            .filter(|&(i, j)| {
-                let (p, q) = (self.poses[i], self.poses[j]);
-                (p[0] - q[0]).hypot(p[1] - q[1]) <= range
-            })
+    /// The reward stage: the team's reward, each robot's, and the information gain (m²).
+    /// Entropy can rise in a step (a free cell hit turns uncertain): a signed difference.
+    fn reward(&self, entropy_before: u64) -> (f64, Vec<f64>, f64) {
+        let gain = if self.maps.is_team() {
+            crate::map::entropy_difference_bits(entropy_before, self.maps.entropy_fixed())
+                * self.truth.spec().cell_area()
+        } else {
+            self.maps.robot_gains.iter().sum()
+        };
+        let r = &self.config.reward;
+        let collided = &self.fleet.collided;
+        let reward = gain
+            - r.time_penalty
+            - r.collision_penalty * f64::from(u32::from(collided.iter().any(|&c| c)));
+        let robot_rewards = self
+            .maps
+            .robot_gains
+            .iter()
+            .zip(collided)
+            .map(|(g, &c)| g - r.time_penalty - r.collision_penalty * f64::from(u8::from(c)))
             .collect();
-        // Passes until nothing changes: a chain of robots in range relays what its ends learned
-        // (robot 1 between 0 and 2 passes 2's news on to 0), so every pair in range ends the
-        // step with equal maps. A pass only reads log entries added since the last one.
-        let mut changed = 0;
-        loop {
-            let mut pass = 0;
-            for &(i, j) in &pairs {
-                let (head, tail) = self.maps.split_at_mut(j);
-                let (mut ij, mut ji) = (self.merged[i * n + j], self.merged[j * n + i]);
-                pass += merge_pair(&mut head[i], &mut tail[0], &mut ij, &mut ji);
-                self.merged[i * n + j] = ij;
-                self.merged[j * n + i] = ji;
-            }
-            changed += pass;
-            if pass == 0 {
-                return changed;
-            }
-        }
+        (reward, robot_rewards, gain)
     }
 
     fn make_info(&self, gain: f64, collisions: u32, times: StageTimes) -> StepInfo {
-        #[allow(clippy::cast_precision_loss)]
-        let explored_fraction = if self.explorable_cells == 0 {
-            1.0
-        } else {
-            self.explored_cells as f64 / self.explorable_cells as f64
-        };
-        // Observed by any robot = touched by some scan = known (a touched cell never returns
-        // to the unknown sentinel).
-        let known = if self.maps.len() == 1 {
-            self.truth.spec().len() as u64
-                - self.maps[0].belief.state_counts()[CellState::Unknown as usize]
-        } else {
-            self.known_cells
-        };
-        let shared = self.observers.shared_cells();
+        let known = self.coverage.known_cells(&self.maps);
+        let shared = self.maps.observers.shared_cells();
         #[allow(clippy::cast_precision_loss)] // cell counts < 2²⁶
         let (overlap_area, overlap_fraction) = (
             shared as f64 * self.truth.spec().cell_area(),
             if known == 0 { 0.0 } else { shared as f64 / known as f64 },
         );
+        let maps = &self.maps.maps;
         StepInfo {
-            explored_fraction,
-            entropy_bits: self.maps.iter().map(|m| m.belief.entropy_bits()).sum(),
+            explored_fraction: self.coverage.explored_fraction(),
+            entropy_bits: maps.iter().map(|m| m.belief.entropy_bits()).sum(),
             information_gain: gain,
             robot_gains: if self.steps == 0 {
-                vec![0.0; self.poses.len()]
+                vec![0.0; self.fleet.poses.len()]
             } else {
-                self.robot_gains.clone()
+                self.maps.robot_gains.clone()
             },
             collisions,
-            total_collisions: self.total_collisions,
-            path_length: self.path_length.clone(),
+            total_collisions: self.fleet.total_collisions,
+            path_length: self.fleet.path_length.clone(),
             overlap_area,
             overlap_fraction,
-            frontier_cells: self.maps.iter().map(|m| m.frontier.len()).sum(),
-            frontier_clusters: self.maps.iter().map(|m| m.clusters.as_slice().len()).sum(),
-            changed_cells: self.maps.iter().map(|m| m.belief.changed().len()).sum(),
-            merged_cells: self.merged_cells,
+            frontier_cells: maps.iter().map(|m| m.frontier.len()).sum(),
+            frontier_clusters: maps.iter().map(|m| m.clusters.as_slice().len()).sum(),
+            changed_cells: maps.iter().map(|m| m.belief.changed().len()).sum(),
+            merged_cells: self.maps.merged_cells,
             step: self.steps,
             times,
         }
     }
 }
 
-pub(super) fn elapsed(t: Instant) -> u64 {
-    u64::try_from(t.elapsed().as_nanos()).unwrap_or(u64::MAX)
+/// Where a checked goal-directed action sends `robot`.
+fn goal_of(view: &BeliefView<'_>, robot: usize, action: Action) -> Goal {
+    match action {
+        Action::Frontier(k) => usize::try_from(k)
+            .ok()
+            .and_then(|k| view.frontier_rows(robot).get(k).copied())
+            .map_or(Goal::None, |j| {
+                let c = &view.clusters_of(robot).as_slice()[j];
+                Goal::Frontier { cluster: j, goal: c.goal, centroid: c.centroid }
+            }),
+        Action::Waypoint([x, y]) => {
+            let p = view.poses()[robot];
+            let r = view.lidar_range();
+            let (sin, cos) = p[2].sin_cos();
+            Goal::Point([p[0] + r * (cos * x - sin * y), p[1] + r * (sin * x + cos * y)])
+        }
+        Action::Velocity(_) | Action::Discrete(_) => Goal::None,
+    }
 }
 
 /// The world of `seed`, and its region labels when the generator makes them (hotel, warehouse).
@@ -799,27 +578,4 @@ fn fit_resolution(truth: GroundTruth, config: &Config) -> Result<GroundTruth> {
              whole number k (the file is upsampled by k)"
         ),
     ))
-}
-
-/// The team's map, or one per robot (`map.sharing`; one robot has one map either way).
-fn new_maps(config: &Config, truth: &GroundTruth) -> Vec<RobotMap> {
-    let n = match config.map.sharing {
-        MapSharing::Team => 1,
-        MapSharing::Individual | MapSharing::CommRange => config.robot.count.max(1),
-    };
-    (0..n).map(|_| RobotMap::new(new_belief(config, truth), config)).collect()
-}
-
-fn new_belief(config: &Config, truth: &GroundTruth) -> BeliefMap {
-    let spec = truth.spec();
-    let crop = config.crop_block_cells();
-    let global = spec.width().max(spec.height()).div_ceil(config.observation.global_size).max(1);
-    // Gain blocks: about 8 blocks across the gain radius bounds A(f) to ~200 block reads.
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let gain = ((config.gain_radius() / 8.0 / spec.resolution()).round() as usize).max(1);
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let plan = ((config.robot.radius / 2.0 / spec.resolution()).floor() as usize).max(1);
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let route = ((2.0 * config.robot.radius / spec.resolution() - 1e-9).ceil() as usize).max(plan);
-    BeliefMap::new(spec, SensorModel::new(&config.map), &[crop, global, gain, plan, route])
 }

@@ -1,0 +1,80 @@
+//! How much of the explorable area the robots know, counted from the changed cells.
+
+use crate::map::{CellState, UNKNOWN};
+use crate::world::GroundTruth;
+
+use super::maps::MapSet;
+
+/// The explorable cells of an episode (free space reachable from the spawn) and how many of
+/// them some robot's map knows; with a map per robot also which cells any map knows.
+#[derive(Debug, Default)]
+pub(crate) struct Coverage {
+    /// Explorable mask (row-major).
+    pub explorable: Vec<bool>,
+    explorable_cells: u64,
+    explored_cells: u64,
+    /// Whether some robot's map knows each cell (only with a map per robot), and how many do.
+    known_any: Vec<bool>,
+    known_cells: u64,
+}
+
+impl Coverage {
+    /// A new episode: the free space of `truth` reachable from the robots' cells.
+    pub fn reset(&mut self, truth: &GroundTruth, poses: &[[f64; 3]], team: bool) {
+        let spec = truth.spec();
+        let seeds: Vec<(usize, usize)> =
+            poses.iter().filter_map(|p| spec.world_to_cell(p[0], p[1])).collect();
+        self.explorable = truth.reachable_from(&seeds);
+        self.explorable_cells = self.explorable.iter().filter(|&&e| e).count() as u64;
+        self.explored_cells = 0;
+        self.known_any.clear();
+        if !team {
+            self.known_any.resize(spec.len(), false);
+        }
+        self.known_cells = 0;
+    }
+
+    /// The coverage stage: count the explorable cells this step's changes made known. A cell is
+    /// explored when the first robot's map learns it (by a scan or a merge).
+    pub fn update(&mut self, maps: &MapSet) {
+        if maps.is_team() {
+            for c in maps.maps[0].belief.changed() {
+                if c.before == UNKNOWN && self.explorable[c.index as usize] {
+                    self.explored_cells += 1;
+                }
+            }
+            return;
+        }
+        for m in &maps.maps {
+            for c in m.belief.changed() {
+                let i = c.index as usize;
+                if c.before == UNKNOWN && !self.known_any[i] {
+                    self.known_any[i] = true;
+                    self.known_cells += 1;
+                    self.explored_cells += u64::from(self.explorable[i]);
+                }
+            }
+        }
+    }
+
+    /// Known fraction of the explorable area (1 when nothing is explorable).
+    #[allow(clippy::cast_precision_loss)] // cell counts < 2²⁶
+    pub fn explored_fraction(&self) -> f64 {
+        if self.explorable_cells == 0 {
+            1.0
+        } else {
+            self.explored_cells as f64 / self.explorable_cells as f64
+        }
+    }
+
+    /// Cells known to some robot's map. Observed by any robot = touched by some scan = known
+    /// (a touched cell never returns to the unknown sentinel).
+    pub fn known_cells(&self, maps: &MapSet) -> u64 {
+        if maps.is_team() {
+            let b = &maps.maps[0].belief;
+            b.spec().len() as u64 - b.state_counts()[CellState::Unknown as usize]
+        } else {
+            self.known_cells
+        }
+    }
+}
