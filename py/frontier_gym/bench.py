@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-STAGES = ("physics", "lidar", "reward", "frontier", "clusters", "total")
+STAGES = ("navigation", "physics", "lidar", "coverage", "frontier", "clusters", "total")
 
 
 def _pattern(t: int) -> np.ndarray:
