@@ -14,8 +14,8 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use env_core::map::{BlockCounts, CellState, ChangedCell};
-use env_core::sim::{BeliefView, Goal, StepId, PLAN_BLOCKS, ROUTE_BLOCKS};
+use env_core::map::{BlockCounts, BlockLevel, CellCounts, ChangedCell};
+use env_core::sim::{BeliefView, Goal, StepId};
 use env_core::GridSpec;
 
 /// Extra cost of a block within the robot radius of a wall (a straight step costs 10).
@@ -84,7 +84,7 @@ impl PlanningGrid {
         };
         let counts = blocks.as_slice();
         for (b, c) in counts.iter().enumerate() {
-            if c[CellState::Occupied as usize] > 0 {
+            if c.occupied > 0 {
                 grid.wall[b] = true;
                 grid.spread(b, true);
             }
@@ -103,7 +103,7 @@ impl PlanningGrid {
             let i = c.index as usize;
             let (ix, iy) = (i % self.map_width, i / self.map_width);
             let b = (iy / self.block_cells) * self.bx + ix / self.block_cells;
-            let wall = counts[b][CellState::Occupied as usize] > 0;
+            let wall = counts[b].occupied > 0;
             if wall == self.wall[b] {
                 self.penalty[b] = self.penalty_of(&counts[b], b);
             } else {
@@ -141,10 +141,8 @@ impl PlanningGrid {
         }
     }
 
-    fn penalty_of(&self, c: &[u32; 5], b: usize) -> Option<u32> {
-        let passable = c[CellState::Free as usize] > 0
-            && c[CellState::Occupied as usize] == 0
-            && c[CellState::Uncertain as usize] == 0;
+    fn penalty_of(&self, c: &CellCounts, b: usize) -> Option<u32> {
+        let passable = c.free > 0 && c.occupied == 0 && c.uncertain == 0;
         let (x, y) = (b % self.bx, b / self.bx);
         let border = |r: usize| x < r || x + r >= self.bx || y < r || y + r >= self.by;
         passable.then(|| {
@@ -497,11 +495,11 @@ impl CostMap<'_> {
 /// Planning grids that follow a simulator's episodes, one per belief map (one for a team map,
 /// one per robot when each keeps its own, see `BeliefView::map_index`): each rebuilt at the first call
 /// of an episode (or after a step it did not see), otherwise updated from its map's changed
-/// cells of the step. Over the belief's [`PLAN_BLOCKS`] by default, or another block level
-/// ([`ROUTE_BLOCKS`]).
+/// cells of the step. Over the belief's [`BlockLevel::Plan`] by default, or another block level
+/// ([`BlockLevel::Route`]).
 #[derive(Debug, Clone)]
 pub struct SyncedGrid {
-    level: usize,
+    level: BlockLevel,
     /// Per map: the grid and the state it reflects.
     grids: Vec<(Option<PlanningGrid>, StepId)>,
     /// Full rebuilds so far, over all maps (the rest were incremental updates).
@@ -510,13 +508,13 @@ pub struct SyncedGrid {
 
 impl Default for SyncedGrid {
     fn default() -> Self {
-        Self::over(PLAN_BLOCKS)
+        Self::over(BlockLevel::Plan)
     }
 }
 
 impl SyncedGrid {
-    /// A grid over the belief's block counts number `level`.
-    pub fn over(level: usize) -> Self {
+    /// A grid over the belief's block counts of `level`.
+    pub fn over(level: BlockLevel) -> Self {
         Self { level, grids: Vec::new(), rebuilds: 0 }
     }
 
@@ -579,9 +577,9 @@ pub fn wrap_angle(a: f64) -> f64 {
     }
 }
 
-/// The planning grids of one simulator, kept in step with it: the fine grid ([`PLAN_BLOCKS`],
+/// The planning grids of one simulator, kept in step with it: the fine grid ([`BlockLevel::Plan`],
 /// clearance-aware) that paths are followed on, and the coarse grid of robot-sized blocks
-/// ([`ROUTE_BLOCKS`], Keidar & Kaminka's speed-up: about 16 × fewer blocks) that route costs
+/// ([`BlockLevel::Route`], Keidar & Kaminka's speed-up: about 16 × fewer blocks) that route costs
 /// for comparing many goals come from.
 #[derive(Debug, Clone)]
 pub struct Planner {
@@ -595,8 +593,8 @@ pub struct Planner {
 impl Default for Planner {
     fn default() -> Self {
         Self {
-            fine: SyncedGrid::over(PLAN_BLOCKS),
-            coarse: SyncedGrid::over(ROUTE_BLOCKS),
+            fine: SyncedGrid::over(BlockLevel::Plan),
+            coarse: SyncedGrid::over(BlockLevel::Route),
             fine_search: Search::default(),
         }
     }

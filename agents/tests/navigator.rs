@@ -4,7 +4,8 @@
 
 use agents::navigation::{GridNavigator, PlanningGrid, Search, SyncedGrid, MARGIN};
 use agents::FrontierTeam;
-use env_core::sim::{Action, PLAN_BLOCKS};
+use env_core::map::BlockLevel;
+use env_core::sim::Action;
 use env_core::{Config, Sim};
 
 fn config(name: &str, extra: &str) -> Config {
@@ -14,7 +15,7 @@ fn config(name: &str, extra: &str) -> Config {
 /// The planning grid of robot `robot`'s map built from scratch.
 fn fresh_grid(sim: &Sim, robot: usize) -> PlanningGrid {
     let b = sim.belief_of(robot);
-    PlanningGrid::new(b.blocks(PLAN_BLOCKS), b.spec(), sim.config().robot.radius, MARGIN)
+    PlanningGrid::new(b.blocks(BlockLevel::Plan), b.spec(), sim.config().robot.radius, MARGIN)
 }
 
 /// Steps `sim` with the nearest-frontier team for up to `steps` steps, checking before every

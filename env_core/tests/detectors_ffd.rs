@@ -5,7 +5,7 @@
 
 use env_core::config::{LidarConfig, MapConfig};
 use env_core::frontier::{DetectorInput, FfdDetector, FfdMode, FrontierDetector, FrontierSet};
-use env_core::map::{BeliefMap, SensorModel};
+use env_core::map::{BeliefMap, BlockLayout, SensorModel};
 use env_core::sensor::{Lidar, Scan};
 use env_core::world::GroundTruth;
 use env_core::{Config, GridSpec, Sim};
@@ -64,7 +64,11 @@ impl Rig {
         }
         Self {
             truth,
-            belief: BeliefMap::new(spec, SensorModel::new(&MapConfig::default()), &[]),
+            belief: BeliefMap::new(
+                spec,
+                SensorModel::new(&MapConfig::default()),
+                BlockLayout::uniform(1),
+            ),
             lidar: Lidar::new(lidar),
             exact: Run::new(FfdMode::Exact, spec.len()),
             paper: Run::new(FfdMode::Paper, spec.len()),
@@ -206,7 +210,8 @@ mod cell_turns_non_free {
     #[test]
     fn a_hit_on_a_free_cell_ends_the_frontier_beyond_the_box() {
         let spec = GridSpec::new(20, 20, 0.1, [0.0, 0.0]).unwrap();
-        let mut map = BeliefMap::new(spec, SensorModel::new(&MapConfig::default()), &[]);
+        let mut map =
+            BeliefMap::new(spec, SensorModel::new(&MapConfig::default()), BlockLayout::uniform(1));
         let mut exact = Run::new(FfdMode::Exact, spec.len());
         let mut paper = Run::new(FfdMode::Paper, spec.len());
         let pose = [0.25, 1.05, 0.0];

@@ -3,8 +3,9 @@
 //! stay out of walls.
 
 use env_core::frontier::{reference_cells, FrontierClusters};
+use env_core::map::BlockLevel;
 use env_core::map::CellState;
-use env_core::sim::{Action, StepResult, GAIN_BLOCKS};
+use env_core::sim::{Action, StepResult};
 use env_core::{Config, Sim};
 
 fn small(name: &str, extra: &str) -> Config {
@@ -59,7 +60,7 @@ fn bookkeeping_matches_recomputation_after_every_step() {
             fresh.rebuild(
                 sim.frontier(),
                 b,
-                b.blocks(GAIN_BLOCKS),
+                b.blocks(BlockLevel::Gain),
                 sim.config().gain_radius(),
                 sim.config().frontier.min_cluster_cells,
             );
@@ -93,7 +94,7 @@ fn frontier_block_counts_follow_the_frontier_set() {
     }
     let b = sim.belief();
     let spec = *b.spec();
-    for g in 0..4 {
+    for g in BlockLevel::ALL {
         let blocks = b.blocks(g);
         let k = blocks.block_cells();
         let mut expected = vec![0u32; blocks.blocks_x() * blocks.blocks_y()];
@@ -101,8 +102,8 @@ fn frontier_block_counts_follow_the_frontier_set() {
             let (ix, iy) = spec.cell(c as usize);
             expected[(iy / k) * blocks.blocks_x() + ix / k] += 1;
         }
-        let got: Vec<u32> = blocks.as_slice().iter().map(|c| c[4]).collect();
-        assert_eq!(got, expected, "frontier counts of block grid {g}");
+        let got: Vec<u32> = blocks.as_slice().iter().map(|c| c.frontier).collect();
+        assert_eq!(got, expected, "frontier counts of block level {g:?}");
     }
 }
 

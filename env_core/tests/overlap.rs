@@ -4,7 +4,7 @@
 //! tests check it against situations with a known answer and against a recount from scratch
 //! (each robot's scans replayed into a map of its own) after every step.
 
-use env_core::map::{BeliefMap, CellState, SensorModel};
+use env_core::map::{BeliefMap, BlockLayout, CellState, SensorModel};
 use env_core::sensor::{Lidar, Scan};
 use env_core::sim::{Action, StepInfo};
 use env_core::{Config, Sim};
@@ -108,7 +108,7 @@ impl Recount {
         Self {
             lidar: Lidar::new(&c.lidar),
             maps: (0..sim.poses().len())
-                .map(|_| BeliefMap::new(spec, SensorModel::new(&c.map), &[]))
+                .map(|_| BeliefMap::new(spec, SensorModel::new(&c.map), BlockLayout::uniform(1)))
                 .collect(),
             scan: Scan::default(),
             radius: c.robot.radius,

@@ -5,8 +5,8 @@
 
 use env_core::config::{DetectorKind, MapSharing};
 use env_core::frontier::{reference_cells, FrontierClusters};
-use env_core::map::{entropy_difference_bits, BeliefMap, CellState, UNKNOWN};
-use env_core::sim::{Action, StageTimes, StepResult, GAIN_BLOCKS};
+use env_core::map::{entropy_difference_bits, BeliefMap, BlockLevel, CellState, UNKNOWN};
+use env_core::sim::{Action, StageTimes, StepResult};
 use env_core::{Config, Sim};
 
 mod common;
@@ -142,24 +142,25 @@ fn check_maps(sim: &Sim, what: &str) {
             counts[b.state(i) as usize] += 1;
         }
         assert_eq!(b.state_counts(), counts, "{what}: state counts of {robot}");
-        for level in 0..5 {
+        for level in BlockLevel::ALL {
             let mut total = [0u64; 4];
             for c in b.blocks(level).as_slice() {
-                for s in 0..4 {
-                    total[s] += u64::from(c[s]);
+                for s in CellState::ALL {
+                    total[s as usize] += u64::from(c.of(s));
                 }
             }
-            assert_eq!(total, counts, "{what}: block counts {level} of {robot}");
+            assert_eq!(total, counts, "{what}: block counts {level:?} of {robot}");
         }
         let frontier = sim.frontier_of(robot);
         assert_eq!(frontier.sorted(), reference_cells(b), "{what}: frontier set of {robot}");
-        let frontier_blocks: u64 = b.blocks(0).as_slice().iter().map(|c| u64::from(c[4])).sum();
+        let frontier_blocks: u64 =
+            b.blocks(BlockLevel::Crop).as_slice().iter().map(|c| u64::from(c.frontier)).sum();
         assert_eq!(frontier_blocks, frontier.len() as u64, "{what}: frontier block counts");
         let mut fresh = FrontierClusters::new(spec.len());
         fresh.rebuild(
             frontier,
             b,
-            b.blocks(GAIN_BLOCKS),
+            b.blocks(BlockLevel::Gain),
             sim.config().gain_radius(),
             sim.config().frontier.min_cluster_cells,
         );

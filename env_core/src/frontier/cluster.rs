@@ -317,7 +317,7 @@ pub fn unknown_area_within(
                 continue;
             }
             if let Some(c) = blocks.get(x, y) {
-                unknown += u64::from(c[CellState::Unknown as usize]);
+                unknown += u64::from(c.unknown);
             }
         }
     }

@@ -662,7 +662,7 @@ impl FrontierDetector for FfdDetector {
 mod tests {
     use super::*;
     use crate::config::MapConfig;
-    use crate::map::SensorModel;
+    use crate::map::{BlockLayout, SensorModel};
     use proptest::prelude::*;
 
     #[test]
@@ -739,7 +739,8 @@ mod tests {
 
     fn tiny() -> (BeliefMap, FrontierSet, FfdDetector) {
         let spec = GridSpec::new(12, 4, 0.1, [0.0, 0.0]).unwrap();
-        let map = BeliefMap::new(spec, SensorModel::new(&MapConfig::default()), &[]);
+        let map =
+            BeliefMap::new(spec, SensorModel::new(&MapConfig::default()), BlockLayout::uniform(1));
         let mut d = FfdDetector::new(FfdMode::Exact);
         d.ensure_size(spec.len());
         (map, FrontierSet::new(spec.len()), d)

@@ -320,7 +320,7 @@ impl FrontierDetector for WfdDetector {
 pub(super) mod tests {
     use super::*;
     use crate::config::MapConfig;
-    use crate::map::SensorModel;
+    use crate::map::{BlockLayout, SensorModel};
     use crate::sensor::Scan;
 
     /// A belief map from rows of text, top row first: `.` free, `#` occupied, `?` unknown,
@@ -329,7 +329,8 @@ pub(super) mod tests {
         let h = rows.len();
         let w = rows[0].len();
         let spec = GridSpec::new(w, h, 0.1, [0.0, 0.0]).unwrap();
-        let mut m = BeliefMap::new(spec, SensorModel::new(&MapConfig::default()), &[]);
+        let mut m =
+            BeliefMap::new(spec, SensorModel::new(&MapConfig::default()), BlockLayout::uniform(1));
         m.begin_step();
         for (r, row) in rows.iter().enumerate() {
             for (ix, ch) in row.chars().enumerate() {

@@ -2,7 +2,7 @@
 
 use crate::geometry::GridSpec;
 
-use super::blocks::BlockCounts;
+use super::blocks::{BlockCounts, BlockLayout, BlockLevel};
 use super::model::{CellState, SensorModel, UNKNOWN};
 
 /// Stamp bit: a hit was applied to the cell this step.
@@ -37,16 +37,18 @@ pub struct BeliefMap {
     changed: Vec<ChangedCell>,
     entropy: u64,
     state_counts: [u64; CellState::COUNT],
+    /// One per [`BlockLevel`], in [`BlockLevel::ALL`] order.
     blocks: Vec<BlockCounts>,
     /// Lower clamp of the log-odds (cached from the model for the fast path).
     l_min: i16,
 }
 
 impl BeliefMap {
-    /// An all-unknown map, keeping counts for each block size of `block_sizes` (in cells).
-    pub fn new(spec: GridSpec, model: SensorModel, block_sizes: &[usize]) -> Self {
+    /// An all-unknown map, keeping block counts at the sizes of `layout`.
+    pub fn new(spec: GridSpec, model: SensorModel, layout: BlockLayout) -> Self {
         let n = spec.len();
-        let blocks = block_sizes.iter().map(|&k| BlockCounts::new(&spec, k)).collect();
+        let blocks =
+            BlockLevel::ALL.iter().map(|&l| BlockCounts::new(&spec, layout.cells(l))).collect();
         let model_l_min = model.bounds().0;
         let mut map = Self {
             spec,
@@ -221,15 +223,15 @@ impl BeliefMap {
     pub fn state_counts(&self) -> [u64; CellState::COUNT] {
         self.state_counts
     }
-    /// Hand over the blocks of grid `i` that changed since the last call (see
+    /// Hand over the blocks of `level` that changed since the last call (see
     /// [`BlockCounts::take_dirty`]).
-    pub fn take_dirty_blocks(&mut self, i: usize, into: &mut Vec<u32>) {
-        self.blocks[i].take_dirty(into);
+    pub fn take_dirty_blocks(&mut self, level: BlockLevel, into: &mut Vec<u32>) {
+        self.blocks[level.slot()].take_dirty(into);
     }
 
-    /// Block counts of the `i`-th block size given at construction.
-    pub fn blocks(&self, i: usize) -> &BlockCounts {
-        &self.blocks[i]
+    /// Block counts of `level`.
+    pub fn blocks(&self, level: BlockLevel) -> &BlockCounts {
+        &self.blocks[level.slot()]
     }
 }
 
@@ -257,7 +259,8 @@ mod tests {
 
     fn map() -> BeliefMap {
         let spec = GridSpec::new(16, 12, 0.1, [0.0, 0.0]).unwrap();
-        BeliefMap::new(spec, SensorModel::new(&MapConfig::default()), &[4, 5])
+        let layout = BlockLayout { crop: 4, global: 5, gain: 3, plan: 4, route: 5 };
+        BeliefMap::new(spec, SensorModel::new(&MapConfig::default()), layout)
     }
 
     #[test]
@@ -307,12 +310,11 @@ mod tests {
                     counts[m.state(i) as usize] += 1;
                 }
                 prop_assert_eq!(m.state_counts(), counts);
-                for b in 0..2 {
-                    let blocks = m.blocks(b);
+                for level in BlockLevel::ALL {
                     let mut total = [0u64; 4];
-                    for c in blocks.as_slice() {
-                        for s in 0..4 {
-                            total[s] += u64::from(c[s]);
+                    for c in m.blocks(level).as_slice() {
+                        for s in CellState::ALL {
+                            total[s as usize] += u64::from(c.of(s));
                         }
                     }
                     prop_assert_eq!(total, counts);

@@ -7,6 +7,6 @@ mod model;
 mod observers;
 
 pub use belief::{entropy_difference_bits, fixed_to_bits, BeliefMap, ChangedCell};
-pub use blocks::BlockCounts;
+pub use blocks::{BlockCounts, BlockLayout, BlockLevel, CellCounts};
 pub use model::{CellState, SensorModel, ENTROPY_ONE_BIT, LOGODDS_SCALE, UNKNOWN};
 pub use observers::Observers;

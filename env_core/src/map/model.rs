@@ -35,6 +35,8 @@ pub enum CellState {
 impl CellState {
     /// Number of states (size of per-state count arrays).
     pub const COUNT: usize = 4;
+    /// Every state, in index order.
+    pub const ALL: [CellState; 4] = [Self::Unknown, Self::Free, Self::Occupied, Self::Uncertain];
 }
 
 /// The inverse sensor model and the tables derived from a [`MapConfig`].

@@ -25,11 +25,12 @@ use crate::config::{Config, DetectorKind, MapSharing};
 use crate::frontier::{
     make_detector, DetectorInput, FrontierClusters, FrontierDetector, FrontierSet,
 };
-use crate::map::{entropy_difference_bits, BeliefMap, Observers, SensorModel, UNKNOWN};
+use crate::map::{
+    entropy_difference_bits, BeliefMap, BlockLayout, BlockLevel, Observers, SensorModel, UNKNOWN,
+};
 use crate::sensor::{Lidar, Scan, TeamScan};
 use crate::world::GroundTruth;
 
-use super::step::{GAIN_BLOCKS, GLOBAL_BLOCKS};
 use super::timing::elapsed;
 
 /// One belief map and everything maintained from it.
@@ -115,14 +116,14 @@ impl RobotMap {
             &self.frontier,
             &self.belief,
             self.belief.changed(),
-            self.belief.blocks(GAIN_BLOCKS),
+            self.belief.blocks(BlockLevel::Gain),
             p.gain_radius,
             p.min_cluster_cells,
         );
         let clusters = elapsed(t);
-        self.belief.take_dirty_blocks(GLOBAL_BLOCKS, &mut self.dirty_blocks);
+        self.belief.take_dirty_blocks(BlockLevel::Global, &mut self.dirty_blocks);
         super::observation::repaint(
-            self.belief.blocks(GLOBAL_BLOCKS),
+            self.belief.blocks(BlockLevel::Global),
             &self.dirty_blocks,
             p.global_size,
             &mut self.global_image,
@@ -322,19 +323,10 @@ impl MapSet {
     }
 }
 
-/// A belief map with the block levels of `config` (see `BlockLevel`).
+/// A belief map with the block levels `config` needs.
 fn new_belief(config: &Config, truth: &GroundTruth) -> BeliefMap {
     let spec = truth.spec();
-    let crop = config.crop_block_cells();
-    let global = spec.width().max(spec.height()).div_ceil(config.observation.global_size).max(1);
-    // Gain blocks: about 8 blocks across the gain radius bounds A(f) to ~200 block reads.
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let gain = ((config.gain_radius() / 8.0 / spec.resolution()).round() as usize).max(1);
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let plan = ((config.robot.radius / 2.0 / spec.resolution()).floor() as usize).max(1);
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let route = ((2.0 * config.robot.radius / spec.resolution() - 1e-9).ceil() as usize).max(plan);
-    BeliefMap::new(spec, SensorModel::new(&config.map), &[crop, global, gain, plan, route])
+    BeliefMap::new(spec, SensorModel::new(&config.map), BlockLayout::for_scenario(config, &spec))
 }
 
 /// The more confident of two log-odds of one cell (module docs): symmetric, so both maps of a
@@ -397,7 +389,8 @@ mod tests {
 
     fn robot_map() -> RobotMap {
         let spec = GridSpec::new(16, 12, 0.1, [0.0, 0.0]).unwrap();
-        let belief = BeliefMap::new(spec, SensorModel::new(&MapConfig::default()), &[4]);
+        let belief =
+            BeliefMap::new(spec, SensorModel::new(&MapConfig::default()), BlockLayout::uniform(4));
         RobotMap::new(belief, &Config::default())
     }
 

@@ -16,8 +16,6 @@ pub use navigate::{Goal, Navigator};
 pub use observation::{
     Observation, ObservationShape, FRONTIER_FEATURES, MAP_CHANNELS, STATE_FEATURES,
 };
-pub use step::{
-    Sim, StepInfo, StepResult, CROP_BLOCKS, GAIN_BLOCKS, GLOBAL_BLOCKS, PLAN_BLOCKS, ROUTE_BLOCKS,
-};
+pub use step::{Sim, StepInfo, StepResult};
 pub use timing::StageTimes;
 pub use view::{BeliefView, StepId};

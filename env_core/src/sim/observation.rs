@@ -4,9 +4,9 @@
 //! observation costs `C·S²` block reads, whatever the map size.
 
 use crate::error::Result;
-use crate::map::BlockCounts;
+use crate::map::{BlockCounts, BlockLevel, CellCounts};
 
-use super::step::{Sim, CROP_BLOCKS, GLOBAL_BLOCKS};
+use super::step::Sim;
 
 /// Channels of the map views: `free, occupied, unknown, frontier, robots`.
 pub const MAP_CHANNELS: usize = 5;
@@ -45,9 +45,10 @@ pub struct Observation {
 
 /// Paint one pixel (`at` in a `plane`-sized channel layout) from a block's counts.
 #[inline]
-fn paint_pixel(c: &[u32; 5], line: f32, plane: usize, at: usize, out: &mut [u8]) {
+fn paint_pixel(c: &CellCounts, line: f32, plane: usize, at: usize, out: &mut [u8]) {
     #[allow(clippy::cast_precision_loss)]
-    let [unknown, free, occupied, uncertain, frontier] = c.map(|v| v as f32);
+    let [unknown, free, occupied, uncertain, frontier] =
+        [c.unknown, c.free, c.occupied, c.uncertain, c.frontier].map(|v| v as f32);
     let area = 255.0 / (unknown + free + occupied + uncertain);
     // Areas as fractions of the block; thin structures (walls, frontiers) as the fraction of a
     // line across the block, so a one-cell wall shows at full strength. Float-to-int casts
@@ -161,7 +162,7 @@ impl Sim {
         let o = &self.config.observation;
 
         let own = &self.maps.maps[self.map_index(robot)];
-        let crop = own.belief.blocks(CROP_BLOCKS);
+        let crop = own.belief.blocks(BlockLevel::Crop);
         out.map.clear();
         out.map.resize(shape.map.iter().product(), 0);
         let (cx, cy) = self.block_of(crop, pose);
@@ -169,7 +170,7 @@ impl Sim {
         let half = (o.crop_size / 2) as i64;
         paint(crop, cx - half, cy - half, o.crop_size, &mut out.map);
 
-        let global = own.belief.blocks(GLOBAL_BLOCKS);
+        let global = own.belief.blocks(BlockLevel::Global);
         out.global_map.clear();
         out.global_map.extend_from_slice(&own.global_image);
 

@@ -34,19 +34,6 @@ use super::spawn::spawn_poses;
 use super::timing::{elapsed, timed, StageTimes};
 use super::view::{BeliefView, StepId};
 
-/// Index of the crop-sized block counts of [`Sim::belief`] (also the planning grid of `agents`).
-pub const CROP_BLOCKS: usize = 0;
-/// Index of the block counts behind the whole-map view.
-pub const GLOBAL_BLOCKS: usize = 1;
-/// Index of the block counts behind the gain estimate A(f).
-pub const GAIN_BLOCKS: usize = 2;
-/// Index of the block counts of the navigation planning grid (blocks of about half a robot
-/// radius, used by the `agents` crate).
-pub const PLAN_BLOCKS: usize = 3;
-/// Index of the block counts of the coarse route grid (blocks of at least a robot diameter:
-/// Keidar & Kaminka's robot-sized planning cells), for long-range route costs.
-pub const ROUTE_BLOCKS: usize = 4;
-
 /// Everything a step reports besides the observation.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct StepInfo {
