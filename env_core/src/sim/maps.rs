@@ -31,6 +31,7 @@ use crate::map::{
 use crate::sensor::{Lidar, Scan, TeamScan};
 use crate::world::GroundTruth;
 
+use super::paint::{repaint, MAP_CHANNELS};
 use super::timing::elapsed;
 
 /// One belief map and everything maintained from it.
@@ -82,7 +83,7 @@ impl RobotMap {
         // Off-map pixels of the whole-map view read as wall; on-map ones are repainted from
         // the (all dirty) block counts by the first scan.
         self.global_image.clear();
-        self.global_image.resize(super::observation::MAP_CHANNELS * g * g, 0);
+        self.global_image.resize(MAP_CHANNELS * g * g, 0);
         self.global_image[g * g..2 * g * g].fill(255);
         self.frontier.clear();
         self.clusters.clear();
@@ -122,7 +123,7 @@ impl RobotMap {
         );
         let clusters = elapsed(t);
         self.belief.take_dirty_blocks(BlockLevel::Global, &mut self.dirty_blocks);
-        super::observation::repaint(
+        repaint(
             self.belief.blocks(BlockLevel::Global),
             &self.dirty_blocks,
             p.global_size,

@@ -6,6 +6,7 @@ mod fleet;
 mod maps;
 mod navigate;
 mod observation;
+mod paint;
 mod spawn;
 mod step;
 mod timing;
@@ -13,9 +14,8 @@ mod view;
 
 pub use action::{Action, DISCRETE_ACTIONS};
 pub use navigate::{Goal, Navigator};
-pub use observation::{
-    Observation, ObservationShape, FRONTIER_FEATURES, MAP_CHANNELS, STATE_FEATURES,
-};
+pub use observation::{Observation, ObservationShape, FRONTIER_FEATURES, STATE_FEATURES};
+pub use paint::MAP_CHANNELS;
 pub use step::{Sim, StepInfo, StepResult};
 pub use timing::StageTimes;
 pub use view::{BeliefView, StepId};
