@@ -256,9 +256,10 @@ impl PlanningGrid {
     }
 
     /// Costs from `start` to every block (one full Dijkstra): what a planner that compares
-    /// many goals for one robot needs.
-    pub fn costs_from(&self, start: (usize, usize)) -> CostMap<'_> {
-        self.dijkstra(start, None)
+    /// many goals for one robot needs. The search runs in `scratch` (reused: no per-block
+    /// work to start it), which the result owns until [`CostMap::into_scratch`].
+    pub fn costs_from(&self, start: (usize, usize), scratch: Search) -> CostMap<'_> {
+        self.dijkstra(start, None, scratch)
     }
 
     /// Dijkstra from `start` until the first block with `is_goal` is settled (its
@@ -267,26 +268,26 @@ impl PlanningGrid {
         &self,
         start: (usize, usize),
         is_goal: impl Fn(usize) -> bool,
+        scratch: Search,
     ) -> CostMap<'_> {
-        self.dijkstra(start, Some(&is_goal))
+        self.dijkstra(start, Some(&is_goal), scratch)
     }
 
     fn dijkstra(
         &self,
         start: (usize, usize),
         is_goal: Option<&dyn Fn(usize) -> bool>,
+        mut search: Search,
     ) -> CostMap<'_> {
-        let n = self.bx * self.by;
         let s = start.1 * self.bx + start.0;
-        // Costs in integer units (straight 10, diagonal 14) keep the order exact.
-        let mut dist = vec![u32::MAX; n];
-        let mut prev = vec![u32::MAX; n];
-        let mut heap = BinaryHeap::new();
-        dist[s] = 0;
-        heap.push(Reverse((0u32, s)));
+        // Costs in integer units (straight 10, diagonal 14) keep the order exact. The heap's
+        // middle key (A*'s heuristic) is unused: entries order by cost, then block.
+        search.begin(self.bx * self.by);
+        search.set(s, 0, u32::MAX);
+        search.heap.push(Reverse((0u32, 0, s)));
         let mut goal = None;
-        while let Some(Reverse((d, u))) = heap.pop() {
-            if d > dist[u] {
+        while let Some(Reverse((d, _, u))) = search.heap.pop() {
+            if d > search.dist(u) {
                 continue;
             }
             if is_goal.is_some_and(|g| g(u)) {
@@ -295,17 +296,14 @@ impl PlanningGrid {
             }
             for (v, step) in self.moves(u) {
                 let nd = d + step;
-                if nd < dist[v] {
-                    dist[v] = nd;
+                if nd < search.dist(v) {
                     #[allow(clippy::cast_possible_truncation)] // blocks < MAX_CELLS
-                    {
-                        prev[v] = u as u32;
-                    }
-                    heap.push(Reverse((nd, v)));
+                    search.set(v, nd, u as u32);
+                    search.heap.push(Reverse((nd, 0, v)));
                 }
             }
         }
-        CostMap { grid: self, start: s, dist, prev, goal }
+        CostMap { grid: self, start: s, search, goal }
     }
 
     /// A* from `start` to `goal` (flat indices) with the octile heuristic.
@@ -459,13 +457,12 @@ impl Search {
     }
 }
 
-/// The result of a Dijkstra search from one block.
+/// The result of a Dijkstra search from one block (it owns the search's scratch).
 #[derive(Debug, Clone)]
 pub struct CostMap<'a> {
     grid: &'a PlanningGrid,
     start: usize,
-    dist: Vec<u32>,
-    prev: Vec<u32>,
+    search: Search,
     /// The goal block the search stopped at, if it had a goal.
     pub goal: Option<usize>,
 }
@@ -474,8 +471,16 @@ impl CostMap<'_> {
     /// Planned cost to block `b` (flat index) in metres, penalties included; `None` if
     /// unreachable (or not settled by a search that stopped at a goal).
     pub fn cost_to(&self, b: usize) -> Option<f64> {
-        let d = *self.dist.get(b)?;
+        if !self.search.reached(b) {
+            return None;
+        }
+        let d = self.search.dist(b);
         (d != u32::MAX).then(|| f64::from(d) / 10.0 * self.grid.side)
+    }
+
+    /// The scratch back, for the next search.
+    pub fn into_scratch(self) -> Search {
+        self.search
     }
 
     /// Block centres from the start to `b`, start first.
@@ -484,7 +489,7 @@ impl CostMap<'_> {
         let mut at = b;
         let mut path = vec![self.grid.center_of(at)];
         while at != self.start {
-            at = self.prev[at] as usize;
+            at = self.search.prev(at) as usize;
             path.push(self.grid.center_of(at));
         }
         path.reverse();
@@ -670,11 +675,6 @@ impl GridNavigator {
     /// A navigator with no state yet.
     pub fn new() -> Self {
         Self::default()
-    }
-
-    /// Full rebuilds of the fine planning grid so far (one per episode when called every step).
-    pub fn rebuilds(&self) -> u64 {
-        self.planner.fine.rebuilds
     }
 }
 

@@ -20,6 +20,8 @@ pub struct NearestFrontier {
     /// Goals reached while their frontier stayed: skipped for the rest of the episode.
     reached: Vec<[f64; 2]>,
     grid: SyncedGrid,
+    /// Scratch of the shortest-path search, reused every step.
+    search: Search,
 }
 
 /// Goals this close to a reached goal are skipped, metres.
@@ -36,11 +38,6 @@ impl NearestFrontier {
     pub fn act(&mut self, view: &BeliefView<'_>, robot: usize) -> Action {
         let (command, cluster) = self.decide(view, robot);
         to_action(view, robot, command, cluster, &self.last_path)
-    }
-
-    /// Normalized `(v, ω)` for `robot`.
-    pub fn velocity(&mut self, view: &BeliefView<'_>, robot: usize) -> [f64; 2] {
-        self.decide(view, robot).0
     }
 
     /// The command and the cluster it heads for.
@@ -73,8 +70,12 @@ impl NearestFrontier {
             }
         }
         let start = grid.block_of([pose[0], pose[1]]);
-        let costs = start.map(|s| grid.costs_until(s, |b| goals.contains_key(&b)));
+        let scratch = std::mem::take(&mut self.search);
+        let costs = start.map(|s| grid.costs_until(s, |b| goals.contains_key(&b), scratch));
         let reached = costs.as_ref().and_then(|c| Some((c.goal?, c.path_to(c.goal?)?)));
+        if let Some(c) = costs {
+            self.search = c.into_scratch();
+        }
         let Some((goal_block, path)) = reached else {
             self.last_path.clear();
             return ([0.0, 1.0], None);
@@ -158,6 +159,8 @@ const WAYPOINT_AHEAD: f64 = 1.0;
 struct PathOracle<'g> {
     grid: &'g PlanningGrid,
     search: &'g mut Search,
+    /// Scratch for the full Dijkstra searches, taken and given back (see `Drop`).
+    spare: &'g mut Vec<Search>,
     astar_queries: usize,
     starts: Vec<Option<usize>>,
     queries: Vec<usize>,
@@ -168,6 +171,12 @@ struct PathOracle<'g> {
     components: Vec<Vec<bool>>,
 }
 
+impl Drop for PathOracle<'_> {
+    fn drop(&mut self) {
+        self.spare.extend(self.full.drain(..).flatten().map(CostMap::into_scratch));
+    }
+}
+
 /// A* queries per robot before the oracle switches to one Dijkstra for that robot, for
 /// Algorithm 1 (which asks about one pair per robot, typically).
 const ASTAR_QUERIES: usize = 4;
@@ -176,6 +185,7 @@ impl<'g> PathOracle<'g> {
     fn new(
         grid: &'g PlanningGrid,
         search: &'g mut Search,
+        spare: &'g mut Vec<Search>,
         view: &BeliefView<'_>,
         astar_queries: usize,
     ) -> Self {
@@ -189,6 +199,7 @@ impl<'g> PathOracle<'g> {
         Self {
             grid,
             search,
+            spare,
             astar_queries,
             starts,
             queries: vec![0; n],
@@ -205,7 +216,8 @@ impl<'g> PathOracle<'g> {
         }
         if self.full[robot].is_none() && self.queries[robot] >= self.astar_queries {
             let (bx, _) = self.grid.dims();
-            self.full[robot] = Some(self.grid.costs_from((start % bx, start / bx)));
+            let scratch = self.spare.pop().unwrap_or_default();
+            self.full[robot] = Some(self.grid.costs_from((start % bx, start / bx), scratch));
         }
         if let Some(costs) = &self.full[robot] {
             return costs.cost_to(goal);
@@ -279,6 +291,8 @@ pub struct FrontierTeam {
     pub last_paths: Vec<Vec<[f64; 2]>>,
     planner: Planner,
     search: Search,
+    /// Scratch of the full Dijkstra searches of a decision, kept for the next one.
+    spare: Vec<Search>,
 }
 
 impl FrontierTeam {
@@ -298,6 +312,7 @@ impl FrontierTeam {
             last_paths: Vec::new(),
             planner: Planner::default(),
             search: Search::default(),
+            spare: Vec::new(),
         }
     }
 
@@ -392,7 +407,8 @@ impl FrontierTeam {
             Choice::Utility(_) => ASTAR_QUERIES,
             Choice::Nearest | Choice::Random(_) => 0,
         };
-        let mut oracle = PathOracle::new(grid, &mut self.search, view, astar_queries);
+        let mut oracle =
+            PathOracle::new(grid, &mut self.search, &mut self.spare, view, astar_queries);
         let robots: Vec<[f64; 2]> = poses.iter().map(|p| [p[0], p[1]]).collect();
         let targets: Vec<Target> = clusters.iter().map(Target::from_cluster).collect();
         let mut path_cost = |i: usize, j: usize| -> Option<f64> { oracle.cost(i, goal_blocks[j]?) };
@@ -448,6 +464,8 @@ impl FrontierTeam {
                 random_choice(&mut self.rng, &sub_robots, &sub_targets, &mut sub_cost)
             }
         };
+        // Its Dijkstra scratch back to the pool before the fine-grid oracle needs it.
+        drop(oracle);
         let mut assignment = kept;
         for (k, &i) in free_robots.iter().enumerate() {
             assignment[i] = sub[k].map(|j| free_targets[j]);
@@ -460,7 +478,7 @@ impl FrontierTeam {
             let fine_reach = fine.reach_for(view.robot_radius());
             let fine_goals: Vec<Option<usize>> =
                 clusters.iter().map(|c| fine.reachable_block_near(c.goal, fine_reach)).collect();
-            let mut fine_oracle = PathOracle::new(fine, &mut self.search, view, 0);
+            let mut fine_oracle = PathOracle::new(fine, &mut self.search, &mut self.spare, view, 0);
             for i in unassigned {
                 let mut cost = |_: usize, j: usize| fine_oracle.cost(i, fine_goals[j]?);
                 assignment[i] = nearest(&[robots[i]], &targets, &mut cost)[0];

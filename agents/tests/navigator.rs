@@ -83,7 +83,7 @@ fn astar_costs_equal_dijkstra_costs() {
     let p = sim.poses()[0];
     let start = grid.block_of([p[0], p[1]]).unwrap();
     let s = start.1 * bx + start.0;
-    let costs = grid.costs_from(start);
+    let costs = grid.costs_from(start, Search::default());
     let mut search = Search::default();
     let (mut reachable, mut unreachable) = (0, 0);
     // Every 7th block: reachable and unreachable goals, near and far.

@@ -96,11 +96,6 @@ impl Physics {
         }
     }
 
-    /// Number of wall colliders (merged rectangles plus the frame).
-    pub fn wall_colliders(&self) -> usize {
-        self.wall_colliders
-    }
-
     /// Add a disc robot at `pose = [x, y, theta]`; returns its index.
     pub fn add_robot(&mut self, pose: [f64; 3], radius: f64) -> usize {
         let body = RigidBodyBuilder::dynamic()
