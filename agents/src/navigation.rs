@@ -1,4 +1,4 @@
-//! Planning on a coarse grid of blocks kept in step with the belief map, and following the path.
+//! Planning on grids of blocks kept in step with the belief map, and following the path.
 //!
 //! - [`PlanningGrid`]: per block of the belief's planning block counts, whether a robot may
 //!   drive through and at what extra cost (near walls). Built once per episode, then updated

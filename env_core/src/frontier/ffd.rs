@@ -26,7 +26,7 @@
 //!   4. *Cells turning non-free next to a frontier*: a noisy short return puts a hit on a free
 //!      cell; a frontier cell whose only free neighbour that was can lie one cell outside the
 //!      readings' box, and is never re-tested (stale frontier).
-//! - [`FfdMode::Exact`] (`ffd`, the default): the same algorithm plus one deviation that makes it
+//! - [`FfdMode::Exact`] (the `ffd` backend): the same algorithm plus one deviation that makes it
 //!   exact. The active area is not the readings' bounding box but the cells whose *state*
 //!   changed this step (from `DetectorInput::changed`) plus their one-cell ring, which is
 //!   exactly the set of cells whose frontier status can have changed (a cell's status depends
