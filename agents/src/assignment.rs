@@ -11,12 +11,14 @@
 //!   cost for multi-robot frontier exploration*, §1.2.2).
 //! - [`nearest`]: each robot its nearest frontier by path cost (Yamauchi); frontiers may be
 //!   shared.
-//! - [`random_choice`]: each robot a uniformly random reachable frontier (xorshift64).
+//! - [`random_choice`]: each robot a uniformly random reachable frontier (a seeded PCG stream).
 //!
 //! Sanitizing, the same in all three: a gain that is negative or not finite counts as 0; a
 //! path cost that is `None`, NaN or infinite means unreachable; a negative path cost counts
 //! as 0; every distance is raised to at least [`MIN_DISTANCE`] before it enters a utility, so
 //! a robot standing on a frontier (d = 0) gets a large but finite utility.
+
+use rand::RngExt;
 
 /// Smallest distance, metres, used in a utility: distances below it (a robot on its frontier's
 /// goal, d = 0) are raised to it, so A/dⁿ stays finite. One millimetre: far below any cell.
@@ -250,25 +252,12 @@ pub fn nearest(
         .collect()
 }
 
-/// Seed used in place of a zero xorshift state (zero is xorshift's fixed point).
-const XORSHIFT_SEED: u64 = 0x9E37_79B9_7F4A_7C15;
-
-/// One xorshift64 step (Marsaglia's 13, 7, 17), returning the new state.
-fn xorshift64(state: &mut u64) -> u64 {
-    let mut x = if *state == 0 { XORSHIFT_SEED } else { *state };
-    x ^= x << 13;
-    x ^= x >> 7;
-    x ^= x << 17;
-    *state = x;
-    x
-}
-
 /// Random frontier: `result[i]` is drawn uniformly from the frontiers reachable from
 /// `robots[i]` (`path_cost` not `None`), or `None` if none is. Frontiers may be shared.
-/// Deterministic in `rng_state` (a xorshift64 state, advanced once per robot with a reachable
-/// frontier; a zero state is replaced by a fixed seed). `path_cost` is called once per pair.
+/// Deterministic in the state of `rng` (one draw per robot with a reachable frontier).
+/// `path_cost` is called once per pair.
 pub fn random_choice(
-    rng_state: &mut u64,
+    rng: &mut impl RngExt,
     robots: &[[f64; 2]],
     frontiers: &[Target],
     path_cost: &mut dyn FnMut(usize, usize) -> Option<f64>,
@@ -282,11 +271,7 @@ pub fn random_choice(
             if reachable.is_empty() {
                 return None;
             }
-            // Multiply-high maps the draw onto 0..len without modulo bias worth the name.
-            let len = u64::try_from(reachable.len()).expect("a slice length fits in u64");
-            let pick = (u128::from(xorshift64(rng_state)) * u128::from(len)) >> 64;
-            let pick = usize::try_from(pick).expect("pick < len");
-            Some(reachable[pick])
+            Some(reachable[rng.random_range(0..reachable.len())])
         })
         .collect()
 }
@@ -296,6 +281,8 @@ mod tests {
     use std::collections::HashMap;
 
     use proptest::prelude::*;
+    use rand::SeedableRng;
+    use rand_pcg::Pcg64;
 
     use super::*;
 
@@ -571,15 +558,15 @@ mod tests {
         let frontiers = [t(1.0, 0.0, 1.0), t(2.0, 0.0, 1.0), t(3.0, 0.0, 1.0), t(4.0, 0.0, 1.0)];
         // Frontier 2 unreachable for all; robot 2 reaches nothing.
         let mut cost = |i: usize, j: usize| if j == 2 || i == 2 { None } else { Some(1.0) };
-        let (mut s1, mut s2) = (42u64, 42u64);
+        let (mut s1, mut s2) = (Pcg64::seed_from_u64(42), Pcg64::seed_from_u64(42));
         let a = random_choice(&mut s1, &robots, &frontiers, &mut cost);
         let b = random_choice(&mut s2, &robots, &frontiers, &mut cost);
         assert_eq!(a, b);
-        assert_eq!(s1, s2);
-        assert_ne!(s1, 42);
+        assert_eq!(s1, s2, "the same draws advance the streams alike");
+        assert_ne!(s1, Pcg64::seed_from_u64(42), "two robots drew");
         assert_eq!(a[2], None);
-        // Over many draws: only reachable frontiers, and each of them (0 state included).
-        let mut state = 0u64;
+        // Over many draws: only reachable frontiers, and each of them.
+        let mut state = Pcg64::seed_from_u64(0);
         let mut hits = [0usize; 4];
         for _ in 0..400 {
             for j in random_choice(&mut state, &robots, &frontiers, &mut cost).into_iter().flatten()

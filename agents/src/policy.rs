@@ -4,6 +4,8 @@ use std::collections::HashMap;
 
 use env_core::config::ActionMode;
 use env_core::sim::{Action, BeliefView};
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
 
 use crate::assignment::{assign_with_bonus, nearest, random_choice, Target, Utility};
 use crate::navigation::{follow, steer, CostMap, Planner, PlanningGrid, Search, SyncedGrid};
@@ -275,7 +277,8 @@ pub enum Choice {
 #[derive(Debug, Clone)]
 pub struct FrontierTeam {
     choice: Choice,
-    rng: u64,
+    /// The random choice's stream (seeded from `Choice::Random`).
+    rng: Pcg64,
     /// Re-assign only robots that reached their goal or lost their frontier (the classic
     /// comparison); the default re-assigns every robot on every step.
     pub on_arrival: bool,
@@ -299,12 +302,12 @@ impl FrontierTeam {
     /// A team policy with this way of choosing.
     pub fn new(choice: Choice) -> Self {
         let rng = match choice {
-            Choice::Random(seed) => seed | 1,
-            _ => 1,
+            Choice::Random(seed) => seed,
+            _ => 0,
         };
         Self {
             choice,
-            rng,
+            rng: Pcg64::seed_from_u64(rng),
             on_arrival: false,
             hysteresis: 0.0,
             goals: Vec::new(),
