@@ -5,12 +5,125 @@
 //! loadable by name ([`Config::builtin`]); overrides are merged table by table before
 //! validation, so they obey the same rules as the file.
 
+use std::fmt::Display;
+use std::ops::{Bound, RangeBounds};
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CoreError, Result};
-use crate::world::{CaveParams, HotelParams, OpenFieldParams, RoomsParams, WarehouseParams};
+use crate::world::WorldTable;
+pub use crate::world::{GeneratorKind, WorldConfig, WorldSource};
+
+/// A string-valued configuration enum whose value strings are written once: the macro makes
+/// the enum and `ALL` (every value, in declaration order), `NAMES` (their strings, same order),
+/// `name()`, `Display`, `FromStr` (an error naming `$field` and listing `NAMES`) and the serde
+/// (de)serialization as those strings (an unknown string lists `NAMES`, as serde's derive did).
+///
+/// ```text
+/// config_enum! {
+///     /// docs
+///     pub enum MapSharing in "map.sharing" { /// docs
+///         Team = "team", … }
+/// }
+/// ```
+macro_rules! config_enum {
+    (
+        $(#[$meta:meta])*
+        $vis:vis enum $name:ident in $field:literal {
+            $( $(#[$vmeta:meta])* $variant:ident = $value:expr, )+
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        $vis enum $name {
+            $( $(#[$vmeta])* $variant, )+
+        }
+
+        impl $name {
+            /// Every value, in declaration order (the order errors and listings use).
+            pub const ALL: &'static [$name] = &[$($name::$variant),+];
+            /// The configuration strings of [`Self::ALL`], in the same order.
+            pub const NAMES: &'static [&'static str] = &[$($value),+];
+
+            #[doc = concat!("The configuration value (`", $field, " = \"…\"`).")]
+            pub fn name(self) -> &'static str {
+                match self {
+                    $($name::$variant => $value,)+
+                }
+            }
+        }
+
+        impl ::std::fmt::Display for $name {
+            fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        impl ::std::str::FromStr for $name {
+            type Err = $crate::error::CoreError;
+
+            fn from_str(s: &str) -> ::std::result::Result<Self, Self::Err> {
+                $crate::config::find_name(s, Self::ALL, Self::NAMES)
+                    .ok_or_else(|| $crate::config::unknown_name($field, s, Self::NAMES))
+            }
+        }
+
+        impl ::serde::Serialize for $name {
+            fn serialize<S: ::serde::Serializer>(
+                &self,
+                serializer: S,
+            ) -> ::std::result::Result<S::Ok, S::Error> {
+                serializer.serialize_str(self.name())
+            }
+        }
+
+        impl<'de> ::serde::Deserialize<'de> for $name {
+            fn deserialize<D: ::serde::Deserializer<'de>>(
+                deserializer: D,
+            ) -> ::std::result::Result<Self, D::Error> {
+                deserializer.deserialize_str($crate::config::NameVisitor {
+                    all: Self::ALL,
+                    names: Self::NAMES,
+                })
+            }
+        }
+    };
+}
+pub(crate) use config_enum;
+
+/// The value of `all` whose string in `names` (same order) is `s`.
+pub(crate) fn find_name<T: Copy>(s: &str, all: &[T], names: &[&str]) -> Option<T> {
+    names.iter().position(|n| *n == s).map(|i| all[i])
+}
+
+/// The error of a string that is none of `names`.
+pub(crate) fn unknown_name(field: &str, got: &str, names: &[&str]) -> CoreError {
+    let allowed: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+    CoreError::config(
+        field,
+        format!("unknown value `{got}`, expected one of {}", allowed.join(", ")),
+    )
+}
+
+/// Deserializes a [`config_enum!`] from its string.
+pub(crate) struct NameVisitor<T: 'static> {
+    pub(crate) all: &'static [T],
+    pub(crate) names: &'static [&'static str],
+}
+
+impl<T: Copy> serde::de::Visitor<'_> for NameVisitor<T> {
+    type Value = T;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let allowed: Vec<String> = self.names.iter().map(|n| format!("`{n}`")).collect();
+        write!(f, "one of {}", allowed.join(", "))
+    }
+
+    fn visit_str<E: serde::de::Error>(self, s: &str) -> std::result::Result<T, E> {
+        find_name(s, self.all, self.names).ok_or_else(|| E::unknown_variant(s, self.names))
+    }
+}
 
 /// The shipped scenarios: `(name, TOML text)`. The first is the default.
 pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[
@@ -48,71 +161,6 @@ pub struct Config {
     /// Folder that relative paths (map files) are resolved against; set by the loader.
     #[serde(skip)]
     pub base_dir: Option<PathBuf>,
-}
-
-/// Where the ground truth comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum GeneratorKind {
-    /// Rooms and corridors, doors connecting every room.
-    Rooms,
-    /// Cellular-automaton caves.
-    Cave,
-    /// An open field with box and disc obstacles.
-    OpenField,
-    /// A hotel floor: lobby, central corridor, east/west corridors, rooms (region labels).
-    Hotel,
-    /// A warehouse floor: loading dock, rack rows and aisles, cross aisles, an office block
-    /// (region labels).
-    Warehouse,
-    /// A map file (ROS `map_server` YAML + PGM/PNG, or a plain PGM/PNG).
-    File,
-}
-
-/// `[world]`
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct WorldConfig {
-    /// Generator or `file`.
-    pub generator: GeneratorKind,
-    /// Width in metres (generators).
-    pub width: f64,
-    /// Height in metres (generators).
-    pub height: f64,
-    /// Belief-map cell size in metres; ground truth uses the same grid.
-    pub resolution: f64,
-    /// Fixed world seed: the same world every episode. Unset: each episode seed makes its world.
-    pub seed: Option<u64>,
-    /// Map file for `generator = "file"`, relative to the scenario file.
-    pub map_file: Option<PathBuf>,
-    /// `[world.rooms]`
-    pub rooms: RoomsParams,
-    /// `[world.cave]`
-    pub cave: CaveParams,
-    /// `[world.open_field]`
-    pub open_field: OpenFieldParams,
-    /// `[world.hotel]`
-    pub hotel: HotelParams,
-    /// `[world.warehouse]`
-    pub warehouse: WarehouseParams,
-}
-
-impl Default for WorldConfig {
-    fn default() -> Self {
-        Self {
-            generator: GeneratorKind::Rooms,
-            width: 20.0,
-            height: 20.0,
-            resolution: 0.05,
-            seed: None,
-            map_file: None,
-            rooms: RoomsParams::default(),
-            cave: CaveParams::default(),
-            open_field: OpenFieldParams::default(),
-            hotel: HotelParams::default(),
-            warehouse: WarehouseParams::default(),
-        }
-    }
 }
 
 /// Where a robot starts.
@@ -176,14 +224,15 @@ impl Default for LidarConfig {
     }
 }
 
-/// Which entropy the map and the reward use.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum EntropyKind {
-    /// Binary Shannon entropy of each cell, in bits (unknown cell = 1 bit). Default.
-    Binary,
-    /// Only the `−p·log₂p` term, as written in Visser & Slamet's Eq. 1.1 (kept for comparison).
-    Paper,
+config_enum! {
+    /// Which entropy the map and the reward use.
+    pub enum EntropyKind in "map.entropy" {
+        /// Binary Shannon entropy of each cell, in bits (unknown cell = 1 bit). Default.
+        Binary = "binary",
+        /// Only the `−p·log₂p` term, as written in Visser & Slamet's Eq. 1.1 (kept for
+        /// comparison).
+        Paper = "paper",
+    }
 }
 
 /// `[map]`: inverse sensor model and cell-state thresholds, as probabilities of occupancy.
@@ -212,28 +261,18 @@ pub struct MapConfig {
     pub comm_range: f64,
 }
 
-/// `map.sharing`: how the robots' scans are shared.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum MapSharing {
-    /// One belief map for the team: every scan updates it.
-    #[default]
-    Team,
-    /// One belief map per robot, each updated by its own robot's scans only.
-    Individual,
-    /// One map per robot, and two robots within `map.comm_range` exchange what each learned
-    /// since they last met (per cell the more confident log-odds; see `Sim`).
-    CommRange,
-}
-
-impl MapSharing {
-    /// The configuration value (`map.sharing = "…"`).
-    pub fn name(self) -> &'static str {
-        match self {
-            MapSharing::Team => "team",
-            MapSharing::Individual => "individual",
-            MapSharing::CommRange => "comm_range",
-        }
+config_enum! {
+    /// `map.sharing`: how the robots' scans are shared.
+    #[derive(Default)]
+    pub enum MapSharing in "map.sharing" {
+        /// One belief map for the team: every scan updates it.
+        #[default]
+        Team = "team",
+        /// One belief map per robot, each updated by its own robot's scans only.
+        Individual = "individual",
+        /// One map per robot, and two robots within `map.comm_range` exchange what each
+        /// learned since they last met (per cell the more confident log-odds; see `Sim`).
+        CommRange = "comm_range",
     }
 }
 
@@ -253,53 +292,32 @@ impl Default for MapConfig {
     }
 }
 
-/// Which frontier detector runs inside the step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DetectorKind {
-    /// Scan every cell with the definition (Keidar & Kaminka's baseline; the test oracle).
-    Naive,
-    /// Re-test the definition around the cells whose state changed: exact, O(changed).
-    Local,
-    /// Wavefront Frontier Detector (Keidar & Kaminka §3.3): BFS over known free space. Exact.
-    Wfd,
-    /// Incremental WFD (Keidar & Kaminka §6.2) with Algorithm 4.5 maintenance. Exact.
-    WfdInc,
-    /// Incremental-parallel WFD (Keidar & Kaminka §6.3, Algorithm 6.2): one WFD-INC instance
-    /// per map hypothesis (here each robot's own map), the instances run in parallel. Exact.
-    WfdIp,
-    /// Fast Frontier Detector (Alg. 4.1–4.5) with the changed-cell active area: exact.
-    Ffd,
-    /// Fast Frontier Detector to the letter of the paper (bounding-box active area): not exact
-    /// in this simulator (see `frontier::FfdDetector`).
-    FfdPaper,
+config_enum! {
+    /// Which frontier detector runs inside the step; [`DetectorKind::ALL`] lists them in the
+    /// order benchmarks and tables do.
+    pub enum DetectorKind in "frontier.detector" {
+        /// Scan every cell with the definition (Keidar & Kaminka's baseline; the test oracle).
+        Naive = "naive",
+        /// Wavefront Frontier Detector (Keidar & Kaminka §3.3): BFS over known free space.
+        /// Exact.
+        Wfd = "wfd",
+        /// Incremental WFD (Keidar & Kaminka §6.2) with Algorithm 4.5 maintenance. Exact.
+        WfdInc = "wfd_inc",
+        /// Incremental-parallel WFD (Keidar & Kaminka §6.3, Algorithm 6.2): one WFD-INC
+        /// instance per map hypothesis (here each robot's own map), the instances run in
+        /// parallel. Exact.
+        WfdIp = "wfd_ip",
+        /// Fast Frontier Detector (Alg. 4.1–4.5) with the changed-cell active area: exact.
+        Ffd = "ffd",
+        /// Fast Frontier Detector to the letter of the paper (bounding-box active area): not
+        /// exact in this simulator (see `frontier::FfdDetector`).
+        FfdPaper = "ffd_paper",
+        /// Re-test the definition around the cells whose state changed: exact, O(changed).
+        Local = "local",
+    }
 }
 
 impl DetectorKind {
-    /// Every backend, in the order benchmarks and tables list them.
-    pub const ALL: &'static [DetectorKind] = &[
-        DetectorKind::Naive,
-        DetectorKind::Wfd,
-        DetectorKind::WfdInc,
-        DetectorKind::WfdIp,
-        DetectorKind::Ffd,
-        DetectorKind::FfdPaper,
-        DetectorKind::Local,
-    ];
-
-    /// The configuration value (`frontier.detector = "…"`).
-    pub fn name(self) -> &'static str {
-        match self {
-            DetectorKind::Naive => "naive",
-            DetectorKind::Local => "local",
-            DetectorKind::Wfd => "wfd",
-            DetectorKind::WfdInc => "wfd_inc",
-            DetectorKind::WfdIp => "wfd_ip",
-            DetectorKind::Ffd => "ffd",
-            DetectorKind::FfdPaper => "ffd_paper",
-        }
-    }
-
     /// Whether the backend's frontier cells always equal the definition (tests check it after
     /// every step); an inexact one reports precision and recall in the detector benchmark.
     pub fn is_exact(self) -> bool {
@@ -381,41 +399,27 @@ impl Default for ObservationConfig {
     }
 }
 
-/// How actions are interpreted.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ActionMode {
-    /// `Box(2)` in [-1, 1]: forward speed and turn rate as fractions of their limits.
-    Velocity,
-    /// `Discrete(5)`: forward, forward-left, forward-right, turn left, turn right (see
-    /// `sim::DISCRETE_ACTIONS`).
-    Discrete,
-    /// `Discrete(K)`: a row of the observation's frontier table (K = `observation.max_frontiers`);
-    /// a navigator plans the way to that cluster's goal and drives the robot along it for one
-    /// step. Empty rows (see the table's `valid` column, or `action_masks`) turn the robot in
-    /// place.
-    Frontier,
-    /// `Box(2)` in [-1, 1]: a point in the robot's frame, as fractions of the lidar range
-    /// (x ahead, y to the left); a navigator drives the robot towards the nearest reachable
-    /// place for one step.
-    Waypoint,
+config_enum! {
+    /// How actions are interpreted.
+    pub enum ActionMode in "action.mode" {
+        /// `Box(2)` in [-1, 1]: forward speed and turn rate as fractions of their limits.
+        Velocity = "velocity",
+        /// `Discrete(5)`: forward, forward-left, forward-right, turn left, turn right (see
+        /// `sim::DISCRETE_ACTIONS`).
+        Discrete = "discrete",
+        /// `Discrete(K)`: a row of the observation's frontier table
+        /// (K = `observation.max_frontiers`); a navigator plans the way to that cluster's goal
+        /// and drives the robot along it for one step. Empty rows (see the table's `valid`
+        /// column, or `action_masks`) turn the robot in place.
+        Frontier = "frontier",
+        /// `Box(2)` in [-1, 1]: a point in the robot's frame, as fractions of the lidar range
+        /// (x ahead, y to the left); a navigator drives the robot towards the nearest
+        /// reachable place for one step.
+        Waypoint = "waypoint",
+    }
 }
 
 impl ActionMode {
-    /// Every mode, in documentation order.
-    pub const ALL: [ActionMode; 4] =
-        [ActionMode::Velocity, ActionMode::Discrete, ActionMode::Frontier, ActionMode::Waypoint];
-
-    /// The mode's name in configuration files.
-    pub fn name(self) -> &'static str {
-        match self {
-            ActionMode::Velocity => "velocity",
-            ActionMode::Discrete => "discrete",
-            ActionMode::Frontier => "frontier",
-            ActionMode::Waypoint => "waypoint",
-        }
-    }
-
     /// Whether a navigator turns the actions into motion (`frontier`, `waypoint`).
     pub fn is_goal_directed(self) -> bool {
         matches!(self, ActionMode::Frontier | ActionMode::Waypoint)
@@ -436,7 +440,8 @@ impl Default for ActionConfig {
     }
 }
 
-fn check(field: &str, ok: bool, allowed: &str, got: impl std::fmt::Display) -> Result<()> {
+/// `Ok` when `ok`, else an error on `field`: "must be {allowed}, got {got}".
+pub(crate) fn check(field: &str, ok: bool, allowed: &str, got: impl Display) -> Result<()> {
     if ok {
         Ok(())
     } else {
@@ -444,12 +449,43 @@ fn check(field: &str, ok: bool, allowed: &str, got: impl std::fmt::Display) -> R
     }
 }
 
-fn finite_in(field: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
-    check(field, v.is_finite() && v >= lo && v <= hi, &format!("in [{lo}, {hi}]"), v)
+/// The range check of every numeric field, configuration tables and generator parameters
+/// alike: `Ok` when `value` lies in `range`, else an error on `field` that prints the range in
+/// interval notation (`[lo, hi]`, `(lo, hi]`, `at least lo`, `at most hi`) followed by `unit`
+/// (`" metres"`, or empty) and the value given. NaN lies in no range.
+pub(crate) fn in_range<T: PartialOrd + Display + Copy>(
+    field: &str,
+    value: T,
+    range: impl RangeBounds<T>,
+    unit: &str,
+) -> Result<()> {
+    if range.contains(&value) {
+        return Ok(());
+    }
+    let lo = match range.start_bound() {
+        Bound::Included(v) => Some(('[', v)),
+        Bound::Excluded(v) => Some(('(', v)),
+        Bound::Unbounded => None,
+    };
+    let hi = match range.end_bound() {
+        Bound::Included(v) => Some((v, ']')),
+        Bound::Excluded(v) => Some((v, ')')),
+        Bound::Unbounded => None,
+    };
+    let allowed = match (lo, hi) {
+        (Some((open, lo)), Some((hi, close))) => format!("in {open}{lo}, {hi}{close}"),
+        (Some(('[', lo)), None) => format!("at least {lo}"),
+        (Some((_, lo)), None) => format!("more than {lo}"),
+        (None, Some((hi, ']'))) => format!("at most {hi}"),
+        (None, Some((hi, _))) => format!("less than {hi}"),
+        (None, None) => "any value".to_owned(),
+    };
+    Err(CoreError::config(field, format!("must be {allowed}{unit}, got {value}")))
 }
 
-fn positive_up_to(field: &str, v: f64, hi: f64) -> Result<()> {
-    check(field, v.is_finite() && v > 0.0 && v <= hi, &format!("in (0, {hi}]"), v)
+/// `(lo, hi]`: the range of a quantity that must exceed `lo` (a positive size: `above(0.0, hi)`).
+pub(crate) fn above<T>(lo: T, hi: T) -> (Bound<T>, Bound<T>) {
+    (Bound::Excluded(lo), Bound::Included(hi))
 }
 
 impl Config {
@@ -520,59 +556,55 @@ impl Config {
     }
 
     /// Deserialize and validate a TOML table.
-    pub fn from_table(table: toml::Table, origin: &str) -> Result<Self> {
-        // The path of a failing field (`lidar.beams`) comes with the error, for wrong types too.
-        let config: Self =
-            serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-                let field = e.path().to_string();
-                let message = e.into_inner().message().to_owned();
-                if field.is_empty() || field == "." {
-                    CoreError::ConfigSyntax { origin: origin.to_owned(), message }
-                } else {
-                    CoreError::Config { field, message }
-                }
-            })?;
+    pub fn from_table(mut table: toml::Table, origin: &str) -> Result<Self> {
+        // `[world]` is read on its own: which of its keys may be given depends on
+        // `world.generator`, and the errors of that choice name the key they concern (inside
+        // serde they could only name `world`).
+        let world = table.remove("world");
+        let mut config: Self = deserialize_at(toml::Value::Table(table), "", origin)?;
+        if let Some(world) = world {
+            let table: WorldTable = deserialize_at(world, "world", origin)?;
+            config.world = WorldConfig::try_from(table)?;
+        }
         config.validate()?;
         Ok(config)
     }
 
-    /// This configuration as TOML text (round-trips through [`Config::from_toml_str`]).
-    pub fn to_toml_string(&self) -> String {
-        toml::to_string(self).unwrap_or_default()
+    /// This configuration as TOML text (round-trips through [`Config::from_toml_str`]); an
+    /// error names the field TOML cannot hold (a `world.seed` above `i64::MAX`, a map path
+    /// that is not UTF-8).
+    pub fn to_toml_string(&self) -> Result<String> {
+        toml::to_string(self).map_err(|e| {
+            // The document serializer reports no path; the value serializer writes field by
+            // field, so serializing again through it finds the field.
+            let mut scratch = String::new();
+            let field =
+                serde_path_to_error::serialize(self, toml::ser::ValueSerializer::new(&mut scratch))
+                    .err()
+                    .map(|e| e.path().to_string())
+                    .filter(|p| !p.is_empty() && p != ".")
+                    .unwrap_or_else(|| "config".to_owned());
+            CoreError::config(field, format!("cannot be written as TOML: {e}"))
+        })
     }
 
     /// Check every range; the first violation is returned, naming its field.
     pub fn validate(&self) -> Result<()> {
         let w = &self.world;
-        finite_in("world.resolution", w.resolution, 0.005, 1.0)?;
-        if w.generator == GeneratorKind::File {
-            check("world.map_file", w.map_file.is_some(), "set when generator = \"file\"", "none")?;
-        } else {
-            finite_in("world.width", w.width, 2.0, 2000.0)?;
-            finite_in("world.height", w.height, 2.0, 2000.0)?;
-            let cells = (w.width / w.resolution).ceil() * (w.height / w.resolution).ceil();
-            #[allow(clippy::cast_precision_loss)]
-            let max = crate::geometry::MAX_CELLS as f64;
-            check("world", cells <= max, &format!("at most {max} cells"), cells)?;
-        }
-        w.rooms.validate("world.rooms")?;
-        w.cave.validate("world.cave")?;
-        w.open_field.validate("world.open_field")?;
-        w.hotel.validate("world.hotel")?;
-        w.warehouse.validate("world.warehouse")?;
+        w.validate()?;
 
         let r = &self.robot;
-        check("robot.count", (1..=64).contains(&r.count), "in [1, 64]", r.count)?;
-        positive_up_to("robot.radius", r.radius, 5.0)?;
+        in_range("robot.count", r.count, 1..=64, "")?;
+        in_range("robot.radius", r.radius, above(0.0, 5.0), "")?;
         check(
             "robot.radius",
             r.radius >= w.resolution,
             "at least one cell (world.resolution)",
             r.radius,
         )?;
-        positive_up_to("robot.max_linear_speed", r.max_linear_speed, 20.0)?;
-        positive_up_to("robot.max_angular_speed", r.max_angular_speed, 20.0)?;
-        finite_in("robot.spawn_clearance", r.spawn_clearance, 0.0, 20.0)?;
+        in_range("robot.max_linear_speed", r.max_linear_speed, above(0.0, 20.0), "")?;
+        in_range("robot.max_angular_speed", r.max_angular_speed, above(0.0, 20.0), "")?;
+        in_range("robot.spawn_clearance", r.spawn_clearance, 0.0..=20.0, "")?;
         check(
             "robot.spawn",
             r.spawn.len() == 1 || r.spawn.len() == r.count,
@@ -599,45 +631,35 @@ impl Config {
         }
 
         let l = &self.lidar;
-        check("lidar.beams", (1..=8192).contains(&l.beams), "in [1, 8192]", l.beams)?;
-        positive_up_to("lidar.fov_deg", l.fov_deg, 360.0)?;
-        positive_up_to("lidar.max_range", l.max_range, 100.0)?;
-        finite_in("lidar.noise_std", l.noise_std, 0.0, 1.0)?;
+        in_range("lidar.beams", l.beams, 1..=8192, "")?;
+        in_range("lidar.fov_deg", l.fov_deg, above(0.0, 360.0), "")?;
+        in_range("lidar.max_range", l.max_range, above(0.0, 100.0), "")?;
+        in_range("lidar.noise_std", l.noise_std, 0.0..=1.0, "")?;
 
         let m = &self.map;
-        finite_in("map.p_hit", m.p_hit, 0.5001, 0.999)?;
-        finite_in("map.p_miss", m.p_miss, 0.001, 0.4999)?;
-        finite_in("map.p_min", m.p_min, 0.001, m.p_miss)?;
-        finite_in("map.p_max", m.p_max, m.p_hit, 0.999)?;
-        finite_in("map.free_threshold", m.free_threshold, m.p_miss.max(m.p_min), 0.5)?;
-        finite_in("map.occupied_threshold", m.occupied_threshold, 0.5, m.p_hit.min(m.p_max))?;
-        positive_up_to("map.comm_range", m.comm_range, 10_000.0)?;
+        in_range("map.p_hit", m.p_hit, 0.5001..=0.999, "")?;
+        in_range("map.p_miss", m.p_miss, 0.001..=0.4999, "")?;
+        in_range("map.p_min", m.p_min, 0.001..=m.p_miss, "")?;
+        in_range("map.p_max", m.p_max, m.p_hit..=0.999, "")?;
+        in_range("map.free_threshold", m.free_threshold, m.p_miss.max(m.p_min)..=0.5, "")?;
+        in_range("map.occupied_threshold", m.occupied_threshold, 0.5..=m.p_hit.min(m.p_max), "")?;
+        in_range("map.comm_range", m.comm_range, above(0.0, 10_000.0), "")?;
 
         let f = &self.frontier;
-        check(
-            "frontier.min_cluster_cells",
-            f.min_cluster_cells >= 1,
-            "at least 1",
-            f.min_cluster_cells,
-        )?;
-        finite_in("frontier.gain_radius", f.gain_radius, 0.0, 100.0)?;
+        in_range("frontier.min_cluster_cells", f.min_cluster_cells, 1.., "")?;
+        in_range("frontier.gain_radius", f.gain_radius, 0.0..=100.0, "")?;
 
-        finite_in("reward.collision_penalty", self.reward.collision_penalty, 0.0, 1e6)?;
-        finite_in("reward.time_penalty", self.reward.time_penalty, 0.0, 1e6)?;
+        in_range("reward.collision_penalty", self.reward.collision_penalty, 0.0..=1e6, "")?;
+        in_range("reward.time_penalty", self.reward.time_penalty, 0.0..=1e6, "")?;
 
         let e = &self.episode;
-        check("episode.max_steps", e.max_steps >= 1, "at least 1", e.max_steps)?;
-        finite_in("episode.explored_threshold", e.explored_threshold, 0.01, 1.0)?;
-        finite_in("episode.dt", e.dt, 0.001, 1.0)?;
+        in_range("episode.max_steps", e.max_steps, 1.., "")?;
+        in_range("episode.explored_threshold", e.explored_threshold, 0.01..=1.0, "")?;
+        in_range("episode.dt", e.dt, 0.001..=1.0, "")?;
 
         let o = &self.observation;
-        check(
-            "observation.crop_size",
-            (8..=512).contains(&o.crop_size),
-            "in [8, 512]",
-            o.crop_size,
-        )?;
-        positive_up_to("observation.crop_resolution", o.crop_resolution, 10.0)?;
+        in_range("observation.crop_size", o.crop_size, 8..=512, "")?;
+        in_range("observation.crop_resolution", o.crop_resolution, above(0.0, 10.0), "")?;
         let ratio = o.crop_resolution / w.resolution;
         check(
             "observation.crop_resolution",
@@ -645,18 +667,8 @@ impl Config {
             &format!("a whole multiple of world.resolution ({})", w.resolution),
             o.crop_resolution,
         )?;
-        check(
-            "observation.global_size",
-            (8..=1024).contains(&o.global_size),
-            "in [8, 1024]",
-            o.global_size,
-        )?;
-        check(
-            "observation.max_frontiers",
-            (1..=256).contains(&o.max_frontiers),
-            "in [1, 256]",
-            o.max_frontiers,
-        )?;
+        in_range("observation.global_size", o.global_size, 8..=1024, "")?;
+        in_range("observation.max_frontiers", o.max_frontiers, 1..=256, "")?;
         Ok(())
     }
 
@@ -676,14 +688,33 @@ impl Config {
         }
     }
 
-    /// Resolve the map file path against the scenario's folder.
+    /// The map file of `generator = "file"`, resolved against the scenario's folder.
     pub fn map_path(&self) -> Option<PathBuf> {
-        let p = self.world.map_file.as_ref()?;
-        Some(match &self.base_dir {
-            Some(base) if p.is_relative() => base.join(p),
-            _ => p.clone(),
-        })
+        self.world.map_path(self.base_dir.as_deref())
     }
+}
+
+/// Deserializes `value`, the table at `prefix` (`""`: the document), naming the failing field
+/// by its dotted path (`lidar.beams`), for wrong types too.
+fn deserialize_at<T: serde::de::DeserializeOwned>(
+    value: toml::Value,
+    prefix: &str,
+    origin: &str,
+) -> Result<T> {
+    serde_path_to_error::deserialize(value).map_err(|e| {
+        let path = e.path().to_string();
+        let message = e.into_inner().message().to_owned();
+        let field = match (prefix, path.as_str()) {
+            (prefix, "" | ".") => prefix.to_owned(),
+            ("", path) => path.to_owned(),
+            (prefix, path) => format!("{prefix}.{path}"),
+        };
+        if field.is_empty() {
+            CoreError::ConfigSyntax { origin: origin.to_owned(), message }
+        } else {
+            CoreError::Config { field, message }
+        }
+    })
 }
 
 /// Merge `over` into `base` recursively: tables merge key by key, anything else replaces.
@@ -747,7 +778,7 @@ mod tests {
     #[test]
     fn warehouse_parameters_are_validated_through_the_config() {
         let c = Config::builtin("warehouse", None).unwrap();
-        assert_eq!((c.world.generator, c.robot.count), (GeneratorKind::Warehouse, 4));
+        assert_eq!((c.world.generator(), c.robot.count), (GeneratorKind::Warehouse, 4));
         let err = Config::builtin("warehouse", Some(table("[world.warehouse]\nracks_max = 2")))
             .unwrap_err()
             .to_string();
@@ -809,9 +840,235 @@ mod tests {
     }
 
     #[test]
-    fn toml_round_trip() {
-        let c = Config::builtin("cave", None).unwrap();
-        let again = Config::from_toml_str(&c.to_toml_string(), "round-trip", None).unwrap();
-        assert_eq!(c, again);
+    fn every_shipped_scenario_round_trips_through_toml() {
+        for name in Config::builtin_names() {
+            let c = Config::builtin(name, None).unwrap();
+            let text = c.to_toml_string().unwrap();
+            let again = Config::from_toml_str(&text, "round-trip", None)
+                .unwrap_or_else(|e| panic!("{name}: {e}\n{text}"));
+            assert_eq!(c, again, "{name}");
+            assert_eq!(again.to_toml_string().unwrap(), text, "{name}: the text is stable");
+            // The effective configuration names its generator and only that generator's table.
+            let generator = c.world.generator().name();
+            let table: toml::Table = text.parse().unwrap();
+            let world = table["world"].as_table().unwrap();
+            assert_eq!(world["generator"].as_str(), Some(generator), "{name}");
+            for other in GeneratorKind::NAMES {
+                assert_eq!(world.contains_key(*other), *other == generator, "{name}: {other}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_map_file_world_round_trips_through_toml() {
+        let c = Config::from_toml_str(
+            "[world]\ngenerator = \"file\"\nmap_file = \"maps/lab.yaml\"\nresolution = 0.05",
+            "test",
+            None,
+        )
+        .unwrap();
+        let WorldSource::File { map_file } = &c.world.source else {
+            panic!("expected a map file, got {:?}", c.world.source);
+        };
+        assert_eq!(map_file, Path::new("maps/lab.yaml"));
+        let again = Config::from_toml_str(&c.to_toml_string().unwrap(), "round-trip", None);
+        assert_eq!(again.unwrap(), c);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_value_toml_cannot_hold_is_an_error_naming_its_field() {
+        use std::os::unix::ffi::OsStrExt;
+        let mut c = Config::builtin("office", None).unwrap();
+        let map_file = PathBuf::from(std::ffi::OsStr::from_bytes(b"\xffmap.pgm"));
+        c.world.source = WorldSource::File { map_file };
+        match c.to_toml_string().unwrap_err() {
+            CoreError::Config { field, message } => {
+                assert_eq!(field, "world.map_file");
+                assert!(message.contains("cannot be written as TOML"), "{message}");
+            }
+            other => panic!("expected a config error, got {other}"),
+        }
+    }
+
+    fn field_and_message(err: CoreError) -> (String, String) {
+        match err {
+            CoreError::Config { field, message } => (field, message),
+            other => panic!("expected a config error, got {other}"),
+        }
+    }
+
+    #[test]
+    fn only_the_chosen_generators_parameters_are_read_and_validated() {
+        // The chosen generator's table is validated, naming its field...
+        let err = Config::builtin("office", Some(table("[world.rooms]\ndoor_width = 9.0")));
+        let (field, message) = field_and_message(err.unwrap_err());
+        assert_eq!(field, "world.rooms.door_width");
+        assert!(message.contains("(0, 3] metres, got 9"), "{message}");
+        let err = Config::builtin("cave", Some(table("[world.cave]\nfill = 1.0")));
+        assert_eq!(field_and_message(err.unwrap_err()).0, "world.cave.fill");
+        // ...and absent tables are the generator's defaults.
+        let c = Config::builtin("office", None).unwrap();
+        assert_eq!(c.world.source, WorldSource::Rooms(crate::world::RoomsParams::default()));
+        let c = Config::builtin("open_field", Some(table("[world.open_field]\nobstacles = 3")));
+        let WorldSource::OpenField(p) = c.unwrap().world.source else { panic!("open field") };
+        assert_eq!(
+            (p.obstacles, p.min_size),
+            (3, 0.4),
+            "the override merges into the file's table"
+        );
+    }
+
+    #[test]
+    fn a_table_of_a_generator_not_chosen_is_an_error_naming_it() {
+        // Rejected whatever its values: it would be ignored, so it is most likely a mistake.
+        for (scenario, extra, field, generator) in [
+            ("office", "[world.cave]\nfill = 0.3", "world.cave", "rooms"),
+            ("office", "[world.warehouse]\nracks_max = 1", "world.warehouse", "rooms"),
+            ("cave", "[world]\ngenerator = \"rooms\"", "world.cave", "rooms"),
+            ("hotel", "[world.hotel]\n[world.open_field]", "world.open_field", "hotel"),
+        ] {
+            let err = Config::builtin(scenario, Some(table(extra))).unwrap_err();
+            let (got, message) = field_and_message(err);
+            assert_eq!(got, field, "{scenario} + {extra}");
+            let wanted = field.trim_start_matches("world.");
+            assert!(
+                message.contains(&format!("world.generator = \"{wanted}\""))
+                    && message.contains(&format!("got world.generator = \"{generator}\"")),
+                "{message}"
+            );
+        }
+        // A map file takes no generator table.
+        let text = "[world]\ngenerator = \"file\"\nmap_file = \"m.pgm\"\n[world.rooms]";
+        let err = Config::from_toml_str(text, "test", None).unwrap_err();
+        assert_eq!(field_and_message(err).0, "world.rooms");
+    }
+
+    #[test]
+    fn map_file_is_read_only_with_the_file_generator() {
+        let err = Config::builtin("office", Some(table("[world]\nmap_file = \"m.pgm\"")));
+        let (field, message) = field_and_message(err.unwrap_err());
+        assert_eq!(field, "world.map_file");
+        assert!(message.contains("world.generator = \"file\"") && message.contains("\"rooms\""));
+        let err = Config::from_toml_str("[world]\ngenerator = \"file\"", "test", None);
+        let (field, message) = field_and_message(err.unwrap_err());
+        assert_eq!(field, "world.map_file");
+        assert_eq!(message, "must be set when generator = \"file\", got none");
+        let c =
+            Config::from_toml_str("[world]\ngenerator = \"file\"\nmap_file = \"m.pgm\"", "t", None);
+        assert_eq!(c.unwrap().map_path(), Some(PathBuf::from("m.pgm")));
+    }
+
+    #[test]
+    fn world_keys_keep_their_dotted_paths() {
+        let err = Config::builtin("office", Some(table("[world]\nwidht = 3.0"))).unwrap_err();
+        let (field, message) = field_and_message(err);
+        assert!(field.starts_with("world") && message.contains("widht"), "{field}: {message}");
+        let err = Config::builtin("office", Some(table("[world.rooms]\nroom_mni = 3.0")));
+        let (field, message) = field_and_message(err.unwrap_err());
+        assert!(field.starts_with("world.rooms") && message.contains("room_mni"), "{field}");
+        let err = Config::from_toml_str("world = 3", "test", None).unwrap_err();
+        assert_eq!(field_and_message(err).0, "world");
+        let err = Config::builtin("office", Some(table("[world]\ngenerator = \"maze\"")));
+        let (field, message) = field_and_message(err.unwrap_err());
+        assert_eq!(field, "world.generator");
+        assert!(
+            message.contains("`maze`") && message.contains("`open_field`, `hotel`"),
+            "{message}"
+        );
+        let err = Config::builtin("office", Some(table("[world]\nwidth = 1.0"))).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "invalid config field `world.width`: must be in [2, 2000], got 1"
+        );
+    }
+
+    /// `ALL`, `NAMES`, `name()`, `Display`, `FromStr` and serde agree for one enum.
+    fn check_names<T>(all: &[T], names: &[&str], field: &str)
+    where
+        T: Copy
+            + PartialEq
+            + std::fmt::Debug
+            + Display
+            + std::str::FromStr<Err = CoreError>
+            + Serialize
+            + serde::de::DeserializeOwned,
+    {
+        #[derive(Debug, Serialize, Deserialize)]
+        struct Doc<T> {
+            value: T,
+        }
+        assert_eq!(all.len(), names.len(), "{field}");
+        for (&v, &name) in all.iter().zip(names) {
+            assert_eq!(v.to_string(), name, "{field}");
+            assert_eq!(name.parse::<T>().unwrap(), v, "{field}");
+            let text = toml::to_string(&Doc { value: v }).unwrap();
+            assert_eq!(text.trim(), format!("value = \"{name}\""), "{field}");
+            assert_eq!(toml::from_str::<Doc<T>>(&text).unwrap().value, v, "{field}");
+        }
+        let unique: std::collections::HashSet<&&str> = names.iter().collect();
+        assert_eq!(unique.len(), names.len(), "{field}: names are distinct");
+        let listed = names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ");
+        let (got, message) = field_and_message("nope".parse::<T>().unwrap_err());
+        assert_eq!(got, field);
+        assert_eq!(message, format!("unknown value `nope`, expected one of {listed}"));
+        // serde's wording (as its derive had): "expected `a` or `b`" for two names.
+        let err = toml::from_str::<Doc<T>>("value = \"nope\"").unwrap_err().to_string();
+        assert!(err.contains("unknown variant `nope`, expected "), "{err}");
+        assert!(names.iter().all(|n| err.contains(&format!("`{n}`"))), "{err}");
+        let err = toml::from_str::<Doc<T>>("value = 3").unwrap_err().to_string();
+        assert!(err.contains(&format!("expected one of {listed}")), "{err}");
+    }
+
+    #[test]
+    fn enum_names_round_trip_through_all_name_and_serde() {
+        check_names(MapSharing::ALL, MapSharing::NAMES, "map.sharing");
+        check_names(EntropyKind::ALL, EntropyKind::NAMES, "map.entropy");
+        check_names(DetectorKind::ALL, DetectorKind::NAMES, "frontier.detector");
+        check_names(ActionMode::ALL, ActionMode::NAMES, "action.mode");
+        check_names(GeneratorKind::ALL, GeneratorKind::NAMES, "world.generator");
+        assert_eq!(
+            DetectorKind::NAMES,
+            ["naive", "wfd", "wfd_inc", "wfd_ip", "ffd", "ffd_paper", "local"],
+            "the order benchmarks and tables list the detectors in"
+        );
+        assert_eq!(
+            GeneratorKind::NAMES,
+            ["rooms", "cave", "open_field", "hotel", "warehouse", "file"]
+        );
+        assert_eq!(MapSharing::default(), MapSharing::Team);
+    }
+
+    #[test]
+    fn every_generator_value_selects_its_source() {
+        for &g in GeneratorKind::ALL {
+            let extra = if g == GeneratorKind::File { "\nmap_file = \"m.pgm\"" } else { "" };
+            let text = format!("[world]\ngenerator = \"{g}\"{extra}");
+            let c = Config::from_toml_str(&text, "test", None).unwrap();
+            assert_eq!(c.world.generator(), g);
+            assert_eq!(c.world.source.generator(), g);
+        }
+    }
+
+    #[test]
+    fn range_errors_print_the_range_the_unit_and_the_value() {
+        let message = |r: Result<()>| field_and_message(r.unwrap_err()).1;
+        assert_eq!(message(in_range("a", 3.0, 0.0..=2.5, "")), "must be in [0, 2.5], got 3");
+        assert_eq!(
+            message(in_range("a", 0.0, above(0.0, 2.0), " metres")),
+            "must be in (0, 2] metres, got 0"
+        );
+        let open = (Bound::Excluded(0.0), Bound::Excluded(1.0));
+        assert_eq!(message(in_range("a", 1.0, open, "")), "must be in (0, 1), got 1");
+        assert_eq!(message(in_range("a", 0_u32, 1.., "")), "must be at least 1, got 0");
+        assert_eq!(message(in_range("a", 9.0, ..=8.0, " cells")), "must be at most 8 cells, got 9");
+        assert_eq!(message(in_range("a", f64::NAN, 0.0..=1.0, "")), "must be in [0, 1], got NaN");
+        assert!(in_range("a", f64::INFINITY, 0.0..=1e6, "").is_err());
+        assert!(in_range("a", 2.0, 2.0..=2.0, "").is_ok());
+        assert!(in_range("a", 64_usize, 1..=64, "").is_ok());
+        assert_eq!(
+            field_and_message(in_range("lidar.beams", 0, 1..=8, "").unwrap_err()).0,
+            "lidar.beams"
+        );
     }
 }

@@ -396,8 +396,8 @@ impl PySim {
 
     /// The effective configuration as TOML text.
     #[getter]
-    fn config_toml(&self) -> String {
-        self.inner.config().to_toml_string()
+    fn config_toml(&self) -> PyResult<String> {
+        Ok(self.inner.config().to_toml_string().map_err(Error)?)
     }
     /// Scenario name.
     #[getter]
@@ -896,7 +896,7 @@ fn scenario_text(name: &str) -> PyResult<&'static str> {
 #[pyfunction]
 #[pyo3(signature = (config = "office", overrides = None))]
 fn validate_config(config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<String> {
-    Ok(load_config(config, overrides)?.to_toml_string())
+    Ok(load_config(config, overrides)?.to_toml_string().map_err(Error)?)
 }
 
 /// Write an RGB uint8 `(h, w, 3)` array as PNG.

@@ -7,13 +7,13 @@ use rand_pcg::Pcg64;
 
 use rayon::prelude::*;
 
-use crate::config::{Config, DetectorKind, GeneratorKind, MapSharing};
+use crate::config::{Config, DetectorKind, MapSharing};
 use crate::error::{CoreError, Result};
 use crate::frontier::{FrontierClusters, FrontierSet};
 use crate::map::{BeliefMap, CellState, Observers, SensorModel, UNKNOWN};
 use crate::physics::Physics;
 use crate::sensor::{Lidar, Scan, TeamScan};
-use crate::world::{self, GroundTruth};
+use crate::world::GroundTruth;
 
 use super::action::{to_command, Action};
 use super::maps::{merge_pair, DetectParams, RobotMap};
@@ -176,17 +176,10 @@ impl Sim {
     /// A simulator for a validated configuration; call [`Sim::reset`] before stepping.
     pub fn new(config: Config) -> Result<Self> {
         config.validate()?;
-        let loaded = if config.world.generator == GeneratorKind::File {
-            let path = config.map_path().ok_or_else(|| {
-                CoreError::config("world.map_file", "must be set when generator = \"file\"")
-            })?;
-            Some(fit_resolution(world::load_map_file(&path, config.world.resolution)?, &config)?)
-        } else {
-            None
-        };
+        let loaded = config.world.load_map(config.base_dir.as_deref())?;
         let (truth, regions) = match &loaded {
             Some(t) => (t.clone(), None),
-            None => generate(&config, config.world.seed.unwrap_or(0))?,
+            None => config.world.generate(config.world.seed.unwrap_or(0))?,
         };
         let mut sim = Self {
             explorable: Vec::new(),
@@ -414,7 +407,7 @@ impl Sim {
         self.phase = Phase::NeedsReset;
         if self.loaded.is_none() {
             let world_seed = self.config.world.seed.unwrap_or(seed);
-            (self.truth, self.regions) = generate(&self.config, world_seed)?;
+            (self.truth, self.regions) = self.config.world.generate(world_seed)?;
             if self.truth.spec() != *self.maps[0].belief.spec() {
                 self.maps = new_maps(&self.config, &self.truth);
             }
@@ -755,50 +748,6 @@ impl Sim {
 
 pub(super) fn elapsed(t: Instant) -> u64 {
     u64::try_from(t.elapsed().as_nanos()).unwrap_or(u64::MAX)
-}
-
-/// The world of `seed`, and its region labels when the generator makes them (hotel, warehouse).
-fn generate(config: &Config, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
-    let w = &config.world;
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // validated ranges
-    let (cw, ch) =
-        ((w.width / w.resolution).round() as usize, (w.height / w.resolution).round() as usize);
-    let spec = crate::GridSpec::new(cw, ch, w.resolution, [0.0, 0.0])?;
-    match w.generator {
-        GeneratorKind::Rooms => world::rooms(spec, &w.rooms, seed).map(|t| (t, None)),
-        GeneratorKind::Cave => world::cave(spec, &w.cave, seed).map(|t| (t, None)),
-        GeneratorKind::OpenField => world::open_field(spec, &w.open_field, seed).map(|t| (t, None)),
-        GeneratorKind::Hotel => world::hotel(spec, &w.hotel, seed).map(|(t, r)| (t, Some(r))),
-        GeneratorKind::Warehouse => {
-            world::warehouse(spec, &w.warehouse, seed).map(|(t, r)| (t, Some(r)))
-        }
-        GeneratorKind::File => {
-            Err(CoreError::config("world.generator", "file worlds are loaded, not generated"))
-        }
-    }
-}
-
-/// A map file at `world.resolution`: used as is, or upsampled when its cells are a whole
-/// multiple of it; anything else is an error naming both resolutions.
-fn fit_resolution(truth: GroundTruth, config: &Config) -> Result<GroundTruth> {
-    let want = config.world.resolution;
-    let have = truth.spec().resolution();
-    let ratio = have / want;
-    if (ratio - 1.0).abs() < 1e-9 {
-        return Ok(truth);
-    }
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-    let k = ratio.round() as usize;
-    if k >= 2 && (ratio - ratio.round()).abs() < 1e-6 {
-        return truth.upsample(k);
-    }
-    Err(CoreError::config(
-        "world.resolution",
-        format!(
-            "{want} m does not fit the map file's {have} m cells: use {have} or {have}/k for a \
-             whole number k (the file is upsampled by k)"
-        ),
-    ))
 }
 
 /// The team's map, or one per robot (`map.sharing`; one robot has one map either way).

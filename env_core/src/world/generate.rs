@@ -5,11 +5,14 @@
 //! Sizes are metres, converted to cells through the resolution (rounded, at least one cell).
 //! Every world has a solid border and a free space that is one 4-connected region.
 
+use std::ops::Bound;
+
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
 
-use super::GroundTruth;
+use super::{Generator, GroundTruth};
+use crate::config::{above, in_range};
 use crate::error::{CoreError, Result};
 use crate::geometry::{GridSpec, MAX_CELLS};
 
@@ -18,23 +21,6 @@ const MAX_METRES: f64 = 1000.0;
 
 /// Border thickness of caves and open fields, in metres (at least one cell).
 const BORDER_M: f64 = 0.2;
-
-/// Checks `lo (<|≤) value ≤ hi`, naming the field, the range and the value on failure.
-fn check_range(
-    field: String,
-    value: f64,
-    lo: f64,
-    lo_open: bool,
-    hi: f64,
-    unit: &str,
-) -> Result<()> {
-    let above = if lo_open { value > lo } else { value >= lo };
-    if above && value <= hi {
-        return Ok(());
-    }
-    let open = if lo_open { '(' } else { '[' };
-    Err(CoreError::config(field, format!("must be in {open}{lo}, {hi}]{unit}, got {value}")))
-}
 
 /// Metres to a whole number of cells (rounded, at least one).
 fn cells(metres: f64, res: f64) -> usize {
@@ -93,13 +79,13 @@ impl RoomsParams {
     /// Checks every field; errors name `{prefix}.field`, the allowed range and the value.
     pub fn validate(&self, prefix: &str) -> Result<()> {
         let f = |name: &str| format!("{prefix}.{name}");
-        check_range(f("room_min"), self.room_min, 0.0, true, MAX_METRES, " metres")?;
-        check_range(f("room_max"), self.room_max, self.room_min, false, MAX_METRES, " metres")
+        in_range(&f("room_min"), self.room_min, above(0.0, MAX_METRES), " metres")?;
+        in_range(&f("room_max"), self.room_max, self.room_min..=MAX_METRES, " metres")
             .map_err(|e| with_note(e, &format!("(from room_min = {})", self.room_min)))?;
-        check_range(f("corridor_width"), self.corridor_width, 0.0, false, MAX_METRES, " metres")?;
-        check_range(f("door_width"), self.door_width, 0.0, true, self.room_min, " metres")
+        in_range(&f("corridor_width"), self.corridor_width, 0.0..=MAX_METRES, " metres")?;
+        in_range(&f("door_width"), self.door_width, above(0.0, self.room_min), " metres")
             .map_err(|e| with_note(e, &format!("(at most room_min = {})", self.room_min)))?;
-        check_range(f("wall_thickness"), self.wall_thickness, 0.0, true, 10.0, " metres")
+        in_range(&f("wall_thickness"), self.wall_thickness, above(0.0, 10.0), " metres")
     }
 }
 
@@ -131,6 +117,12 @@ struct Wall {
     start: usize,
     along0: usize,
     along1: usize,
+}
+
+impl Generator for RoomsParams {
+    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
+        rooms(spec, self, seed).map(|truth| (truth, None))
+    }
 }
 
 /// An office: the floor inside a `wall_thickness` border is split recursively (BSP) along its
@@ -287,27 +279,16 @@ impl Default for CaveParams {
 impl CaveParams {
     /// Checks every field; errors name `{prefix}.field`, the allowed range and the value.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        let fill_ok = self.fill > 0.0 && self.fill < 1.0;
-        if !fill_ok {
-            return Err(CoreError::config(
-                format!("{prefix}.fill"),
-                format!("must be in (0, 1), got {}", self.fill),
-            ));
-        }
-        if self.smoothing > 50 {
-            return Err(CoreError::config(
-                format!("{prefix}.smoothing"),
-                format!("must be in [0, 50] iterations, got {}", self.smoothing),
-            ));
-        }
-        check_range(
-            format!("{prefix}.feature_size"),
-            self.feature_size,
-            0.0,
-            true,
-            100.0,
-            " metres",
-        )
+        let open = (Bound::Excluded(0.0), Bound::Excluded(1.0));
+        in_range(&format!("{prefix}.fill"), self.fill, open, "")?;
+        in_range(&format!("{prefix}.smoothing"), self.smoothing, 0..=50, " iterations")?;
+        in_range(&format!("{prefix}.feature_size"), self.feature_size, above(0.0, 100.0), " metres")
+    }
+}
+
+impl Generator for CaveParams {
+    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
+        cave(spec, self, seed).map(|truth| (truth, None))
     }
 }
 
@@ -426,22 +407,21 @@ impl Default for OpenFieldParams {
 impl OpenFieldParams {
     /// Checks every field; errors name `{prefix}.field`, the allowed range and the value.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        if self.obstacles > 10_000 {
-            return Err(CoreError::config(
-                format!("{prefix}.obstacles"),
-                format!("must be in [0, 10000], got {}", self.obstacles),
-            ));
-        }
-        check_range(format!("{prefix}.min_size"), self.min_size, 0.0, true, MAX_METRES, " metres")?;
-        check_range(
-            format!("{prefix}.max_size"),
+        in_range(&format!("{prefix}.obstacles"), self.obstacles, 0..=10_000, "")?;
+        in_range(&format!("{prefix}.min_size"), self.min_size, above(0.0, MAX_METRES), " metres")?;
+        in_range(
+            &format!("{prefix}.max_size"),
             self.max_size,
-            self.min_size,
-            false,
-            MAX_METRES,
+            self.min_size..=MAX_METRES,
             " metres",
         )
         .map_err(|e| with_note(e, &format!("(from min_size = {})", self.min_size)))
+    }
+}
+
+impl Generator for OpenFieldParams {
+    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
+        open_field(spec, self, seed).map(|truth| (truth, None))
     }
 }
 

@@ -5,11 +5,12 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
 
+use crate::config::in_range;
 use crate::error::{CoreError, Result};
 use crate::geometry::GridSpec;
 
-use super::layout::{metres_in, Carver, Region};
-use super::GroundTruth;
+use super::layout::{Carver, Region};
+use super::{Generator, GroundTruth};
 
 /// `[world.hotel]`: dimensions in metres.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
@@ -51,7 +52,9 @@ impl Default for HotelParams {
 impl HotelParams {
     /// Checks every field; errors name `{prefix}.field` and the allowed range.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        let check = |name: &str, v: f64, lo: f64, hi: f64| metres_in(prefix, name, v, lo, hi);
+        let check = |name: &str, v: f64, lo: f64, hi: f64| {
+            in_range(&format!("{prefix}.{name}"), v, lo..=hi, " metres")
+        };
         check("lobby_depth", self.lobby_depth, 1.0, 50.0)?;
         check("central_width", self.central_width, 0.5, 20.0)?;
         check("corridor_width", self.corridor_width, 0.5, 20.0)?;
@@ -66,6 +69,12 @@ impl HotelParams {
         )?;
         check("wall_thickness", self.wall_thickness, 0.01, 2.0)?;
         Ok(())
+    }
+}
+
+impl Generator for HotelParams {
+    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
+        hotel(spec, self, seed).map(|(truth, regions)| (truth, Some(regions)))
     }
 }
 

@@ -1,23 +1,9 @@
 //! Labelled floor plans: the region of every cell, and a painter of axis-aligned rectangles
 //! given in metres, shared by the generators that label their worlds (hotel, warehouse).
 
-use crate::error::{CoreError, Result};
 use crate::geometry::GridSpec;
 
 use super::GroundTruth;
-
-/// A generator parameter in metres checked against `[lo, hi]`; the error names
-/// `{prefix}.{name}` and the range.
-pub(super) fn metres_in(prefix: &str, name: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
-    if v.is_finite() && v >= lo && v <= hi {
-        Ok(())
-    } else {
-        Err(CoreError::config(
-            format!("{prefix}.{name}"),
-            format!("must be in [{lo}, {hi}] metres, got {v}"),
-        ))
-    }
-}
 
 /// What a cell of a labelled world is, for metrics that split exploration by region.
 ///

@@ -4,12 +4,15 @@ mod generate;
 mod hotel;
 mod layout;
 mod mapfile;
+mod source;
 mod warehouse;
 
 pub use generate::{cave, open_field, rooms, CaveParams, OpenFieldParams, RoomsParams};
 pub use hotel::{hotel, HotelParams};
 pub use layout::Region;
 pub use mapfile::{load_map_file, save_pgm, save_ros_map, MAX_MAP_FILE_BYTES};
+pub(crate) use source::WorldTable;
+pub use source::{Generator, GeneratorKind, WorldConfig, WorldSource};
 pub use warehouse::{warehouse, WarehouseParams};
 
 use crate::error::{CoreError, Result};

@@ -7,11 +7,12 @@ use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
 
+use crate::config::in_range;
 use crate::error::{CoreError, Result};
 use crate::geometry::GridSpec;
 
-use super::layout::{metres_in, Carver, Region};
-use super::GroundTruth;
+use super::layout::{Carver, Region};
+use super::{Generator, GroundTruth};
 
 /// Shortest piece of rack built, in metres: shorter leftovers (where a cross aisle meets the
 /// north end of a shortened row) stay floor, and gaps leave at least this much on either side,
@@ -94,16 +95,11 @@ impl WarehouseParams {
     /// Checks every field; errors name `{prefix}.field` and the allowed range. Whether the
     /// floor is large enough for them is checked when the world is generated.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        let metres = |name: &str, v: f64, lo: f64, hi: f64| metres_in(prefix, name, v, lo, hi);
+        let metres = |name: &str, v: f64, lo: f64, hi: f64| {
+            in_range(&format!("{prefix}.{name}"), v, lo..=hi, " metres")
+        };
         let count = |name: &str, v: u32, lo: u32, hi: u32| {
-            if (lo..=hi).contains(&v) {
-                Ok(())
-            } else {
-                Err(CoreError::config(
-                    format!("{prefix}.{name}"),
-                    format!("must be in [{lo}, {hi}], got {v}"),
-                ))
-            }
+            in_range(&format!("{prefix}.{name}"), v, lo..=hi, "")
         };
         metres("dock_depth", self.dock_depth, 1.0, 100.0)?;
         count("racks_min", self.racks_min, 1, 500)?;
@@ -114,12 +110,7 @@ impl WarehouseParams {
         count("cross_aisles_max", self.cross_aisles_max, self.cross_aisles_min, 10)?;
         metres("cross_aisle_width", self.cross_aisle_width, 0.5, 20.0)?;
         metres("length_variation", self.length_variation, 0.0, 100.0)?;
-        if !(0.0..=1.0).contains(&self.gap_probability) {
-            return Err(CoreError::config(
-                format!("{prefix}.gap_probability"),
-                format!("must be in [0, 1], got {}", self.gap_probability),
-            ));
-        }
+        in_range(&format!("{prefix}.gap_probability"), self.gap_probability, 0.0..=1.0, "")?;
         metres("gap_width", self.gap_width, 0.3, 20.0)?;
         metres("room_width_min", self.room_width_min, 1.0, 50.0)?;
         metres("room_width_max", self.room_width_max, self.room_width_min, 50.0)?;
@@ -157,6 +148,12 @@ struct Plan {
     /// `(y0, y1)` of each cross aisle.
     cross: Vec<(f64, f64)>,
     rooms: u32,
+}
+
+impl Generator for WarehouseParams {
+    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
+        warehouse(spec, self, seed).map(|(truth, regions)| (truth, Some(regions)))
+    }
 }
 
 /// A seeded warehouse floor filling `spec`, and the region of every cell.
@@ -326,6 +323,7 @@ fn layout(spec: GridSpec, params: &WarehouseParams, seed: u64) -> Result<(Carver
 mod tests {
     use super::*;
     use crate::config::{Config, Spawn};
+    use crate::world::WorldSource;
     use proptest::prelude::*;
 
     /// The shipped scenario's grid and spawn cells.
@@ -348,7 +346,10 @@ mod tests {
                 Spawn::Keyword(k) => panic!("the warehouse spawns at fixed poses, got {k}"),
             })
             .collect();
-        (spec, w.warehouse.clone(), spawns)
+        let WorldSource::Warehouse(params) = &w.source else {
+            panic!("the warehouse scenario uses the warehouse generator, got {:?}", w.generator());
+        };
+        (spec, params.clone(), spawns)
     }
 
     #[allow(clippy::cast_precision_loss)] // cell counts of a test grid, far below 2^52
