@@ -4,6 +4,10 @@
 //! dotted field (`lidar.beams`) with the allowed range. Shipped scenarios are compiled in and
 //! loadable by name ([`Config::builtin`]); overrides are merged table by table before
 //! validation, so they obey the same rules as the file.
+//!
+//! `[world]` holds the chosen `generator` and only that generator's parameter table
+//! (`[world.rooms]`), or `map_file` for `generator = "file"` ([`WorldConfig`], in
+//! `world::source`); a table or key of a source not chosen is an error naming it.
 
 use std::fmt::Display;
 use std::ops::{Bound, RangeBounds};
@@ -97,13 +101,14 @@ pub(crate) fn find_name<T: Copy>(s: &str, all: &[T], names: &[&str]) -> Option<T
     names.iter().position(|n| *n == s).map(|i| all[i])
 }
 
+/// `names` as error messages list them: `` `a`, `b` ``.
+fn listed(names: &[&str]) -> String {
+    names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
+}
+
 /// The error of a string that is none of `names`.
 pub(crate) fn unknown_name(field: &str, got: &str, names: &[&str]) -> CoreError {
-    let allowed: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
-    CoreError::config(
-        field,
-        format!("unknown value `{got}`, expected one of {}", allowed.join(", ")),
-    )
+    CoreError::config(field, format!("unknown value `{got}`, expected one of {}", listed(names)))
 }
 
 /// Deserializes a [`config_enum!`] from its string.
@@ -116,8 +121,7 @@ impl<T: Copy> serde::de::Visitor<'_> for NameVisitor<T> {
     type Value = T;
 
     fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let allowed: Vec<String> = self.names.iter().map(|n| format!("`{n}`")).collect();
-        write!(f, "one of {}", allowed.join(", "))
+        write!(f, "one of {}", listed(self.names))
     }
 
     fn visit_str<E: serde::de::Error>(self, s: &str) -> std::result::Result<T, E> {

@@ -327,3 +327,109 @@ fn fit_resolution(truth: GroundTruth, resolution: f64) -> Result<GroundTruth> {
         ),
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::{cave, hotel, open_field, rooms, save_ros_map, warehouse};
+
+    fn config_field(e: &CoreError) -> &str {
+        match e {
+            CoreError::Config { field, .. } => field,
+            other => panic!("expected a config error, got {other}"),
+        }
+    }
+
+    fn world(source: WorldSource, width: f64, height: f64, resolution: f64) -> WorldConfig {
+        WorldConfig { source, width, height, resolution, seed: None }
+    }
+
+    #[test]
+    fn generate_dispatches_to_the_chosen_generator() {
+        let spec = GridSpec::new(400, 300, 0.1, [0.0, 0.0]).unwrap();
+        let w = |source| world(source, 40.0, 30.0, 0.1);
+        let r = RoomsParams::default();
+        assert_eq!(
+            w(WorldSource::Rooms(r.clone())).generate(5).unwrap(),
+            (rooms(spec, &r, 5).unwrap(), None)
+        );
+        let c = CaveParams::default();
+        assert_eq!(
+            w(WorldSource::Cave(c.clone())).generate(5).unwrap(),
+            (cave(spec, &c, 5).unwrap(), None)
+        );
+        let o = OpenFieldParams::default();
+        let got = w(WorldSource::OpenField(o.clone())).generate(5).unwrap();
+        assert_eq!(got, (open_field(spec, &o, 5).unwrap(), None));
+        let h = HotelParams::default();
+        let (truth, regions) = hotel(spec, &h, 5).unwrap();
+        assert_eq!(w(WorldSource::Hotel(h)).generate(5).unwrap(), (truth, Some(regions)));
+        let spec = GridSpec::new(600, 400, 0.1, [0.0, 0.0]).unwrap();
+        let p = WarehouseParams::default();
+        let (truth, regions) = warehouse(spec, &p, 5).unwrap();
+        let got = world(WorldSource::Warehouse(p), 60.0, 40.0, 0.1).generate(5).unwrap();
+        assert_eq!(got, (truth, Some(regions)));
+    }
+
+    #[test]
+    fn only_the_chosen_parameters_are_validated() {
+        let bad_cave = WorldSource::Cave(CaveParams { fill: 2.0, ..CaveParams::default() });
+        assert_eq!(config_field(&bad_cave.validate().unwrap_err()), "world.cave.fill");
+        let bad_hotel = HotelParams { door_width: 0.0, ..HotelParams::default() };
+        let e = WorldSource::Hotel(bad_hotel).validate().unwrap_err();
+        assert_eq!(config_field(&e), "world.hotel.door_width");
+        assert!(e.to_string().contains("[0.3, 3] metres, got 0"), "{e}");
+        let file = WorldSource::File { map_file: PathBuf::from("m.pgm") };
+        assert!(file.validate().is_ok(), "a map file has no parameters");
+        // A map file's grid comes from the file: width and height are not read.
+        assert!(world(file.clone(), f64::NAN, 0.0, 0.05).validate().is_ok());
+        let e = world(file, 20.0, 20.0, 2.0).validate().unwrap_err();
+        assert_eq!(config_field(&e), "world.resolution");
+        let e = world(WorldSource::Rooms(RoomsParams::default()), 1.0, 20.0, 0.05).validate();
+        assert_eq!(config_field(&e.unwrap_err()), "world.width");
+        let e = world(WorldSource::Rooms(RoomsParams::default()), 2000.0, 2000.0, 0.005);
+        let e = e.validate().unwrap_err();
+        assert_eq!(config_field(&e), "world");
+        assert!(e.to_string().contains(&format!("must be at most {MAX_CELLS} cells")), "{e}");
+    }
+
+    #[test]
+    fn map_files_are_loaded_not_generated() {
+        let rooms_world = WorldConfig::default();
+        assert_eq!(rooms_world.map_path(Some(Path::new("scenarios"))), None);
+        assert_eq!(rooms_world.load_map(None).unwrap(), None, "generators load nothing");
+        let file = world(WorldSource::File { map_file: "maps/a.pgm".into() }, 20.0, 20.0, 0.05);
+        assert_eq!(file.map_path(Some(Path::new("s"))), Some(PathBuf::from("s/maps/a.pgm")));
+        assert_eq!(file.map_path(None), Some(PathBuf::from("maps/a.pgm")));
+        let abs = std::env::temp_dir().join("a.pgm");
+        let file_abs = world(WorldSource::File { map_file: abs.clone() }, 20.0, 20.0, 0.05);
+        assert_eq!(file_abs.map_path(Some(Path::new("s"))), Some(abs), "absolute paths stay");
+        assert_eq!(config_field(&file.generate(0).unwrap_err()), "world.generator");
+        assert_eq!(
+            config_field(&file.source.generate(file.grid_spec().unwrap(), 0).unwrap_err()),
+            "world.generator"
+        );
+    }
+
+    #[test]
+    fn a_map_file_is_fitted_to_the_resolution() {
+        let dir = std::env::temp_dir().join(format!("frontier_gym_source_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let spec = GridSpec::new(30, 20, 0.1, [0.0, 0.0]).unwrap();
+        let truth =
+            rooms(spec, &RoomsParams { room_min: 1.0, room_max: 1.5, ..RoomsParams::default() }, 1);
+        let truth = truth.unwrap();
+        // A ROS map: the YAML carries the file's own 0.1 m cells.
+        save_ros_map(&truth, &dir.join("m.yaml")).unwrap();
+        let at = |resolution: f64| {
+            world(WorldSource::File { map_file: "m.yaml".into() }, 2.0, 2.0, resolution)
+                .load_map(Some(&dir))
+        };
+        assert!(at(0.1).unwrap() == Some(truth.clone()), "the file's own cells");
+        assert!(at(0.05).unwrap() == Some(truth.upsample(2).unwrap()), "upsampled by 2");
+        let e = at(0.07).unwrap_err();
+        assert_eq!(config_field(&e), "world.resolution");
+        assert!(e.to_string().contains("0.07 m does not fit the map file's 0.1 m cells"), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
