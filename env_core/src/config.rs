@@ -26,9 +26,12 @@ pub use crate::world::{GeneratorKind, WorldConfig, WorldSource};
 ///
 /// ```text
 /// config_enum! {
-///     /// docs
-///     pub enum MapSharing in "map.sharing" { /// docs
-///         Team = "team", … }
+///     /// What the field chooses.
+///     pub enum MapSharing in "map.sharing" {
+///         /// What this value means.
+///         Team = "team",
+///         …
+///     }
 /// }
 /// ```
 macro_rules! config_enum {

@@ -75,9 +75,13 @@ impl Default for RoomsParams {
     }
 }
 
-impl RoomsParams {
+impl Generator for RoomsParams {
+    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
+        rooms(spec, self, seed).map(|truth| (truth, None))
+    }
+
     /// Checks every field; errors name `{prefix}.field`, the allowed range and the value.
-    pub fn validate(&self, prefix: &str) -> Result<()> {
+    fn validate(&self, prefix: &str) -> Result<()> {
         let f = |name: &str| format!("{prefix}.{name}");
         in_range(&f("room_min"), self.room_min, above(0.0, MAX_METRES), " metres")?;
         in_range(&f("room_max"), self.room_max, self.room_min..=MAX_METRES, " metres")
@@ -117,12 +121,6 @@ struct Wall {
     start: usize,
     along0: usize,
     along1: usize,
-}
-
-impl Generator for RoomsParams {
-    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
-        rooms(spec, self, seed).map(|truth| (truth, None))
-    }
 }
 
 /// An office: the floor inside a `wall_thickness` border is split recursively (BSP) along its
@@ -276,19 +274,17 @@ impl Default for CaveParams {
     }
 }
 
-impl CaveParams {
+impl Generator for CaveParams {
+    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
+        cave(spec, self, seed).map(|truth| (truth, None))
+    }
+
     /// Checks every field; errors name `{prefix}.field`, the allowed range and the value.
-    pub fn validate(&self, prefix: &str) -> Result<()> {
+    fn validate(&self, prefix: &str) -> Result<()> {
         let open = (Bound::Excluded(0.0), Bound::Excluded(1.0));
         in_range(&format!("{prefix}.fill"), self.fill, open, "")?;
         in_range(&format!("{prefix}.smoothing"), self.smoothing, 0..=50, " iterations")?;
         in_range(&format!("{prefix}.feature_size"), self.feature_size, above(0.0, 100.0), " metres")
-    }
-}
-
-impl Generator for CaveParams {
-    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
-        cave(spec, self, seed).map(|truth| (truth, None))
     }
 }
 
@@ -404,9 +400,13 @@ impl Default for OpenFieldParams {
     }
 }
 
-impl OpenFieldParams {
+impl Generator for OpenFieldParams {
+    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
+        open_field(spec, self, seed).map(|truth| (truth, None))
+    }
+
     /// Checks every field; errors name `{prefix}.field`, the allowed range and the value.
-    pub fn validate(&self, prefix: &str) -> Result<()> {
+    fn validate(&self, prefix: &str) -> Result<()> {
         in_range(&format!("{prefix}.obstacles"), self.obstacles, 0..=10_000, "")?;
         in_range(&format!("{prefix}.min_size"), self.min_size, above(0.0, MAX_METRES), " metres")?;
         in_range(
@@ -416,12 +416,6 @@ impl OpenFieldParams {
             " metres",
         )
         .map_err(|e| with_note(e, &format!("(from min_size = {})", self.min_size)))
-    }
-}
-
-impl Generator for OpenFieldParams {
-    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
-        open_field(spec, self, seed).map(|truth| (truth, None))
     }
 }
 

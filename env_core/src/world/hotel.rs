@@ -49,9 +49,13 @@ impl Default for HotelParams {
     }
 }
 
-impl HotelParams {
+impl Generator for HotelParams {
+    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
+        hotel(spec, self, seed).map(|(truth, regions)| (truth, Some(regions)))
+    }
+
     /// Checks every field; errors name `{prefix}.field` and the allowed range.
-    pub fn validate(&self, prefix: &str) -> Result<()> {
+    fn validate(&self, prefix: &str) -> Result<()> {
         let check = |name: &str, v: f64, lo: f64, hi: f64| {
             in_range(&format!("{prefix}.{name}"), v, lo..=hi, " metres")
         };
@@ -69,12 +73,6 @@ impl HotelParams {
         )?;
         check("wall_thickness", self.wall_thickness, 0.01, 2.0)?;
         Ok(())
-    }
-}
-
-impl Generator for HotelParams {
-    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
-        hotel(spec, self, seed).map(|(truth, regions)| (truth, Some(regions)))
     }
 }
 

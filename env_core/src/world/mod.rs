@@ -1,4 +1,5 @@
-//! Ground truth: the boolean occupancy grid of a world, from generators or map files.
+//! Ground truth: the boolean occupancy grid of a world, from generators or map files, and
+//! `[world]`, the choice between them ([`WorldConfig`], [`WorldSource`]: `source.rs`).
 
 mod generate;
 mod hotel;

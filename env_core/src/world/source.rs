@@ -3,7 +3,7 @@
 //! the map-file loader.
 //!
 //! A new generator is one line of the `world_sources!` list below and its module: a parameter
-//! struct (`Default`, serde, an inherent `validate(prefix)`) implementing [`Generator`].
+//! struct (`Default`, serde with `deny_unknown_fields`) implementing [`Generator`].
 
 use std::path::{Path, PathBuf};
 
@@ -17,8 +17,14 @@ use crate::config::{config_enum, in_range};
 use crate::error::{CoreError, Result};
 use crate::geometry::{GridSpec, MAX_CELLS};
 
-/// What a generator's parameter table (`[world.<generator>]`) builds.
+/// A generator's parameter table (`[world.<generator>]`): how it is checked and what it
+/// builds.
 pub trait Generator {
+    /// Checks every field; errors name `{prefix}.field`, the allowed range and the value.
+    /// Whether the map is large enough for the parameters is checked by
+    /// [`Generator::generate`].
+    fn validate(&self, prefix: &str) -> Result<()>;
+
     /// The world of `seed` on `spec`, and one region label per cell (`Region as u8`) when the
     /// generator labels its worlds.
     fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)>;

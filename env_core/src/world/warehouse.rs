@@ -91,10 +91,14 @@ impl Default for WarehouseParams {
     }
 }
 
-impl WarehouseParams {
+impl Generator for WarehouseParams {
+    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
+        warehouse(spec, self, seed).map(|(truth, regions)| (truth, Some(regions)))
+    }
+
     /// Checks every field; errors name `{prefix}.field` and the allowed range. Whether the
     /// floor is large enough for them is checked when the world is generated.
-    pub fn validate(&self, prefix: &str) -> Result<()> {
+    fn validate(&self, prefix: &str) -> Result<()> {
         let metres = |name: &str, v: f64, lo: f64, hi: f64| {
             in_range(&format!("{prefix}.{name}"), v, lo..=hi, " metres")
         };
@@ -148,12 +152,6 @@ struct Plan {
     /// `(y0, y1)` of each cross aisle.
     cross: Vec<(f64, f64)>,
     rooms: u32,
-}
-
-impl Generator for WarehouseParams {
-    fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
-        warehouse(spec, self, seed).map(|(truth, regions)| (truth, Some(regions)))
-    }
 }
 
 /// A seeded warehouse floor filling `spec`, and the region of every cell.
