@@ -867,6 +867,26 @@ mod tests {
     }
 
     #[test]
+    fn every_file_in_configs_is_shipped_and_loads_from_its_path() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs");
+        let mut files: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+            .collect();
+        files.sort();
+        let mut shipped: Vec<String> = Config::builtin_names().map(str::to_owned).collect();
+        shipped.sort();
+        assert_eq!(files, shipped, "every scenario file is compiled in, and only those");
+        for name in &files {
+            let from_file = Config::from_file(&dir.join(format!("{name}.toml")), None).unwrap();
+            let builtin = Config::builtin(name, None).unwrap();
+            assert_eq!(Config { base_dir: None, ..from_file }, builtin, "{name}");
+        }
+    }
+
+    #[test]
     fn a_map_file_world_round_trips_through_toml() {
         let c = Config::from_toml_str(
             "[world]\ngenerator = \"file\"\nmap_file = \"maps/lab.yaml\"\nresolution = 0.05",
