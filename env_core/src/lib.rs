@@ -25,6 +25,7 @@ pub mod geometry;
 pub mod map;
 pub mod physics;
 pub mod render;
+mod schema;
 pub mod sensor;
 pub mod sim;
 pub mod world;
