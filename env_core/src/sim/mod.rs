@@ -11,6 +11,7 @@ mod spawn;
 mod step;
 mod timing;
 mod view;
+mod world;
 
 pub use action::{Action, DISCRETE_ACTIONS};
 pub use navigate::{Goal, Navigator};

@@ -1,9 +1,9 @@
 //! The simulator of one environment and its step, stage by stage.
 //!
-//! A [`Sim`] owns its parts: the world (ground truth, region labels), the [`Fleet`] (physics,
-//! poses, odometry), the lidar with its random stream, the [`MapSet`] (the team's map or one per
-//! robot, merging, overlap), the [`Coverage`] of the explorable area, and the navigator of the
-//! goal-directed action modes. [`Sim::step`] runs the stages in order, each a call with the
+//! A [`Sim`] owns its parts: the [`World`] (ground truth, region labels), the [`Fleet`]
+//! (physics, poses, odometry), the lidar with its random stream, the [`MapSet`] (the team's map
+//! or one per robot, merging, overlap), the [`Coverage`] of the explorable area, and the
+//! navigator of the goal-directed action modes. [`Sim::step`] runs the stages in order, each a call with the
 //! parts it needs, timed into [`StageTimes`]:
 //!
 //! 1. navigation: goal-directed actions → motion, from a [`BeliefView`] only;
@@ -33,6 +33,7 @@ use super::navigate::{Goal, Navigator};
 use super::spawn::spawn_poses;
 use super::timing::{elapsed, timed, StageTimes};
 use super::view::{BeliefView, StepId};
+use super::world::World;
 
 /// Everything a step reports besides the observation.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -109,11 +110,7 @@ enum Phase {
 #[derive(Debug)]
 pub struct Sim {
     pub(crate) config: Config,
-    /// A map file is loaded once; generated worlds are made at each reset.
-    loaded: Option<GroundTruth>,
-    pub(crate) truth: GroundTruth,
-    /// Region label per cell (`world::Region`), for generators that make them.
-    regions: Option<Vec<u8>>,
+    pub(crate) world: World,
     pub(crate) fleet: Fleet,
     lidar: Lidar,
     /// The sensor-noise stream of the episode (also drew the spawn).
@@ -138,15 +135,12 @@ impl Sim {
     /// A simulator for a validated configuration; call [`Sim::reset`] before stepping.
     pub fn new(config: Config) -> Result<Self> {
         config.validate()?;
-        let loaded = config.world.load_map(config.base_dir.as_deref())?;
-        let (truth, regions) = match &loaded {
-            Some(t) => (t.clone(), None),
-            None => config.world.generate(config.world.seed.unwrap_or(0))?,
-        };
+        let world = World::new(&config)?;
+        let truth = &world.truth;
         Ok(Self {
-            fleet: Fleet::new(&truth, config.episode.dt),
+            fleet: Fleet::new(truth, config.episode.dt),
             lidar: Lidar::new(&config.lidar),
-            maps: MapSet::new(&config, &truth),
+            maps: MapSet::new(&config, truth),
             coverage: Coverage::default(),
             scans: Vec::new(),
             rng: Pcg64::seed_from_u64(0),
@@ -156,9 +150,7 @@ impl Sim {
             entropy_at_reset: 0,
             info: StepInfo::default(),
             navigator: None,
-            regions,
-            truth,
-            loaded,
+            world,
             config,
         })
     }
@@ -170,7 +162,7 @@ impl Sim {
     /// The ground truth of the current episode (for analysis and rendering; what robots
     /// decide on is a [`BeliefView`]).
     pub fn truth(&self) -> &GroundTruth {
-        &self.truth
+        &self.world.truth
     }
     /// The team's belief map; robot 0's own map when each robot keeps one.
     pub fn belief(&self) -> &BeliefMap {
@@ -220,7 +212,7 @@ impl Sim {
     }
     /// Region label per cell (`world::Region` as u8, row-major), when the world has them.
     pub fn regions(&self) -> Option<&[u8]> {
-        self.regions.as_deref()
+        self.world.regions.as_deref()
     }
     /// Explorable mask of the current world (row-major).
     pub fn explorable(&self) -> &[bool] {
@@ -321,24 +313,19 @@ impl Sim {
     /// sensor noise all come from streams seeded by `seed`.
     pub fn reset(&mut self, seed: u64) -> Result<()> {
         self.phase = Phase::NeedsReset;
-        if let Some(t) = &self.loaded {
-            self.truth.clone_from(t);
-        } else {
-            let world_seed = self.config.world.seed.unwrap_or(seed);
-            (self.truth, self.regions) = self.config.world.generate(world_seed)?;
-            if self.truth.spec() != *self.maps.maps[0].belief.spec() {
-                self.maps = MapSet::new(&self.config, &self.truth);
-            }
+        self.world.reset(&self.config, seed)?;
+        if self.world.truth.spec() != *self.maps.maps[0].belief.spec() {
+            self.maps = MapSet::new(&self.config, &self.world.truth);
         }
         self.rng = Pcg64::seed_from_u64(seed);
-        let poses = spawn_poses(&self.truth, &self.config.robot, &mut self.rng)?;
+        let poses = spawn_poses(&self.world.truth, &self.config.robot, &mut self.rng)?;
         let n = poses.len();
-        self.coverage.reset(&self.truth, &poses, self.maps.is_team());
+        self.coverage.reset(&self.world.truth, &poses, self.maps.is_team());
         let (dt, radius) = (self.config.episode.dt, self.config.robot.radius);
-        self.fleet.reset(&self.truth, dt, radius, poses);
+        self.fleet.reset(&self.world.truth, dt, radius, poses);
         self.steps = 0;
         self.episode_serial = EPISODES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        self.maps.reset(self.truth.spec().len(), n, self.config.observation.global_size);
+        self.maps.reset(self.world.truth.spec().len(), n, self.config.observation.global_size);
         self.scans = vec![Scan::default(); n];
         let mut times = StageTimes::default();
         self.sense_and_detect(&mut times);
@@ -418,7 +405,7 @@ impl Sim {
     fn sense_and_detect(&mut self, times: &mut StageTimes) {
         timed(&mut times.lidar, || {
             self.maps.sense(
-                &self.truth,
+                &self.world.truth,
                 &self.fleet.poses,
                 self.config.robot.radius,
                 self.config.map.comm_range,
@@ -444,7 +431,7 @@ impl Sim {
     fn reward(&self, entropy_before: u64) -> (f64, Vec<f64>, f64) {
         let gain = if self.maps.is_team() {
             crate::map::entropy_difference_bits(entropy_before, self.maps.entropy_fixed())
-                * self.truth.spec().cell_area()
+                * self.world.truth.spec().cell_area()
         } else {
             self.maps.robot_gains.iter().sum()
         };
@@ -468,7 +455,7 @@ impl Sim {
         let shared = self.maps.observers.shared_cells();
         #[allow(clippy::cast_precision_loss)] // cell counts < 2²⁶
         let (overlap_area, overlap_fraction) = (
-            shared as f64 * self.truth.spec().cell_area(),
+            shared as f64 * self.world.truth.spec().cell_area(),
             if known == 0 { 0.0 } else { shared as f64 / known as f64 },
         );
         let maps = &self.maps.maps;
