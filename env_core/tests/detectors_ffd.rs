@@ -1,7 +1,7 @@
 //! FFD against the definition: a proptest over whole episodes (exact mode, every step, with the
 //! invariant checker), one regression module per regime in which the paper's algorithm is not
-//! exact here (the regime is shown on `ffd_paper`, the fix on `ffd`), and a measurement of the
-//! paper mode's precision and recall.
+//! exact here (the regime is shown on `ffd_paper`, the fix on `ffd`), and the paper mode's
+//! precision and recall over episodes.
 
 use env_core::config::{LidarConfig, MapConfig};
 use env_core::frontier::{DetectorInput, FfdDetector, FfdMode, FrontierDetector, FrontierSet};
@@ -167,17 +167,16 @@ mod limited_fov {
         assert_eq!(exact, truth, "ffd at step 0");
         let (_, _, missed0) = precision_recall(&paper, &truth);
         assert!(missed0 > 0, "ffd_paper should miss the wedge's edges at step 0");
-        let mut stale = 0;
         for t in 1..8 {
             let pose = [5.0, 5.0, std::f64::consts::FRAC_PI_4 * f64::from(t)];
             let (truth, exact, paper) = rig.step(&[pose], "step");
             assert_eq!(exact, truth, "ffd at step {t}");
-            stale += precision_recall(&paper, &truth).1;
+            // Each turn opens a new wedge whose edges the paper's contour misses again.
+            let (_, extra, missed) = precision_recall(&paper, &truth);
+            assert!(missed > 0, "ffd_paper should miss the new wedge's edges at step {t}");
+            // Stale cells need a frontier the paper mode found near the robot: it finds none.
+            assert_eq!(extra, 0, "ffd_paper reported a non-frontier cell at step {t}");
         }
-        // Stale cells need a paper-found frontier near the robot first; printed, not asserted.
-        println!(
-            "limited_fov: ffd_paper missed {missed0} at step 0, {stale} stale cell-steps after"
-        );
     }
 }
 
@@ -271,7 +270,9 @@ mod several_robots {
             let (truth, exact, _) = rig.step(&poses, "step");
             assert_eq!(exact, truth, "ffd at step {t}");
         }
-        assert!(rig.exact.det.stats().eliminated > 0 && rig.exact.det.stats().merges > 0);
+        let stats = rig.exact.det.stats();
+        assert!(stats.eliminated > 0, "no frontier cell was eliminated in 10 steps");
+        assert!(stats.merges > 0, "no frontiers were merged in 10 steps");
     }
 }
 
@@ -304,20 +305,17 @@ fn action(t: u32, k: usize) -> env_core::Action {
     env_core::Action::Velocity([if (t / 23.0).sin() > -0.7 { 1.0 } else { -0.5 }, (t * 0.21).sin()])
 }
 
-/// Runs an episode with `sim`'s own detector and a second instance fed the same inputs
-/// (so the invariant checker can look at it); returns per-step (truth, sim's, own) sets.
+/// Runs an episode with `sim`'s own detector and a second instance in `mode` fed the same
+/// inputs (so the invariant checker can look at it); hands each step's (truth, sim's set, own
+/// detector, own set) to `check`. False when the world has no spawn pose for this seed.
 fn run_episode(
     config: Config,
     steps: u32,
     seed: u64,
+    mode: FfdMode,
     mut check: impl FnMut(u32, &[u32], &[u32], &FfdDetector, &FrontierSet),
 ) -> bool {
     let robots = config.robot.count;
-    let mode = if config.frontier.detector == env_core::config::DetectorKind::FfdPaper {
-        FfdMode::Paper
-    } else {
-        FfdMode::Exact
-    };
     let mut sim = Sim::new(config).unwrap();
     if sim.reset(seed).is_err() {
         return false; // no spawn pose with the required clearance in this world
@@ -370,7 +368,7 @@ proptest! {
         };
         let config = episode_config(world, "ffd", &l, if fine { 0.05 } else { 0.1 }, robots);
         let mut failure = None;
-        let ran = run_episode(config, 60, seed, |t, truth, sim_set, det, set| {
+        let ran = run_episode(config, 60, seed, FfdMode::Exact, |t, truth, sim_set, det, set| {
             if failure.is_some() {
                 return;
             }
@@ -399,7 +397,7 @@ fn ffd_is_exact_with_flickering_cells() {
     config.map.p_max = 0.8;
     config.map.free_threshold = 0.47;
     config.map.occupied_threshold = 0.53;
-    let ran = run_episode(config, 120, 3, |t, truth, sim_set, det, set| {
+    let ran = run_episode(config, 120, 3, FfdMode::Exact, |t, truth, sim_set, det, set| {
         assert_eq!(sim_set, truth, "sim's ffd at step {t}");
         assert_eq!(set.sorted(), truth, "own ffd at step {t}");
         det.check_invariants(set).unwrap_or_else(|e| panic!("invariants at step {t}: {e}"));
@@ -407,30 +405,39 @@ fn ffd_is_exact_with_flickering_cells() {
     assert!(ran);
 }
 
-/// The paper mode's precision and recall over a few episodes, printed (run with
-/// `--nocapture`); only sanity is asserted.
+/// The paper mode's precision and recall over whole episodes, measured on a paper-mode
+/// instance fed the inputs of an exact `ffd` in the step (a paper-mode step would end the
+/// episode early: the frontiers it misses are the ones left). Each case shows a regime at long
+/// range. With noise-free beams everything `ffd_paper` reports is a frontier cell (precision 1:
+/// stale cells need a cell to turn non-free), it misses some from the first scan on and most
+/// over the episode (recall below one half), and `ffd` is exact after every step.
 #[test]
-fn paper_mode_precision_and_recall_are_measured() {
-    for (world, l) in [
-        ("office", lidar(360, 360.0, 8.0)),
-        ("cave", lidar(90, 360.0, 6.0)),
-        ("open_field", lidar(120, 180.0, 4.0)),
+fn paper_mode_misses_frontiers_that_the_exact_mode_finds() {
+    for (world, l, regime) in [
+        ("office", lidar(360, 360.0, 8.0), "interior gaps between beams"),
+        ("cave", lidar(90, 360.0, 6.0), "interior gaps between sparse beams"),
+        ("open_field", lidar(120, 180.0, 4.0), "max-range end-points and a limited view"),
     ] {
-        let (mut tp, mut fp, mut fn_) = (0usize, 0usize, 0usize);
-        let config = episode_config(world, "ffd_paper", &l, 0.05, 1);
-        let ran = run_episode(config, 60, 3, |_, truth, sim_set, _, _| {
-            let (a, b, c) = precision_recall(sim_set, truth);
+        let (mut tp, mut fn_, mut steps) = (0usize, 0usize, 0u32);
+        let config = episode_config(world, "ffd", &l, 0.05, 1);
+        let ran = run_episode(config, 60, 3, FfdMode::Paper, |t, truth, sim_set, _, paper| {
+            assert_eq!(sim_set, truth, "{world}: ffd at step {t}");
+            let (a, extra, missed) = precision_recall(&paper.sorted(), truth);
+            assert_eq!(
+                extra, 0,
+                "{world}: ffd_paper reported {extra} non-frontier cells at step {t}"
+            );
+            assert!(t > 0 || missed > 0, "{world}: ffd_paper missed nothing at step 0 ({regime})");
             tp += a;
-            fp += b;
-            fn_ += c;
+            fn_ += missed;
+            steps = t;
         });
         assert!(ran, "{world}: no spawn");
         #[allow(clippy::cast_precision_loss)]
-        let (p, r) = (tp as f64 / (tp + fp).max(1) as f64, tp as f64 / (tp + fn_).max(1) as f64);
-        println!(
-            "ffd_paper {world} ({} beams, {}°, {} m): precision {p:.3}, recall {r:.3}",
-            l.beams, l.fov_deg, l.max_range
+        let recall = tp as f64 / (tp + fn_) as f64;
+        assert!(
+            recall < 0.5,
+            "{world}: ffd_paper recall {recall:.3} over {steps} steps ({regime})"
         );
-        assert!((0.0..=1.0).contains(&p) && (0.0..=1.0).contains(&r));
     }
 }

@@ -1,7 +1,6 @@
 //! WFD and WFD-INC against the definition after every step, over random sensor settings; the
-//! published (paper) variants measured alongside; per-step detector timings (printed only).
-//!
-//! `cargo test --release -p env_core --test detectors_wfd -- --nocapture` prints the figures.
+//! published (paper) variants measured alongside, over episodes: each deviation the unit tests
+//! in `frontier::wfd` and `frontier::wfd_inc` pin shows up in whole episodes too.
 
 use std::fmt::Write as _;
 
@@ -93,8 +92,9 @@ impl Shadow {
 }
 
 /// Runs a case with `detector` in the step, asserting it equals the definition after reset and
-/// every step; returns per-step (missing, extra) of the paper WFD and paper WFD-INC shadows.
-fn run_case(c: &Case, detector: &str, steps: u32) -> Vec<[(usize, usize); 2]> {
+/// every step; with `shadows`, returns per-step (missing, extra) of the paper WFD and paper
+/// WFD-INC fed the same inputs (empty without).
+fn run_case(c: &Case, detector: &str, steps: u32, shadows: bool) -> Vec<[(usize, usize); 2]> {
     let mut sim = Sim::new(config(c, detector)).unwrap();
     // A world with no room for the robots is the generator's problem: take the next seed.
     let seed = (c.seed..c.seed + 20).find(|&s| sim.reset(s).is_ok()).expect("no spawnable seed");
@@ -112,6 +112,9 @@ fn run_case(c: &Case, detector: &str, steps: u32) -> Vec<[(usize, usize); 2]> {
         }
         let want = naive(&sim);
         assert_eq!(sim.frontier().sorted(), want, "{detector} {c:?}: frontier set at step {t}");
+        if !shadows {
+            continue;
+        }
         paper_wfd.update(&sim);
         paper_inc.update(&sim);
         out.push([diff(&paper_wfd.set.sorted(), &want), diff(&paper_inc.set.sorted(), &want)]);
@@ -147,44 +150,46 @@ proptest! {
 
     #[test]
     fn wfd_and_wfd_inc_equal_the_definition_after_every_step(c in case()) {
-        run_case(&c, "wfd", 60);
-        run_case(&c, "wfd_inc", 60);
+        run_case(&c, "wfd", 60, false);
+        run_case(&c, "wfd_inc", 60, false);
     }
 }
 
-/// How far the published algorithms are from the definition on fixed cases (printed; the
-/// regimes themselves are pinned by the unit tests in `frontier::wfd` and `frontier::wfd_inc`).
+fn measured(
+    scenario: usize,
+    fov_deg: f64,
+    beams: usize,
+    resolution: f64,
+    steps: u32,
+) -> Vec<[(usize, usize); 2]> {
+    let c =
+        Case { scenario, robots: 1, beams, fov_deg, range: 6.0, resolution, noise: 0.02, seed: 5 };
+    run_case(&c, "wfd", steps, true)
+}
+
+/// With a 90° view the robot's cell and the wedge's edges lie outside the readings' box: paper
+/// WFD-INC misses frontier cells after every step (and reports none that is not one), while
+/// paper WFD, whose flaw is free pockets only, stays exact where none forms.
 #[test]
-fn paper_variants_measured_against_the_definition() {
-    let mut report = String::new();
+fn paper_wfd_inc_misses_frontiers_with_a_limited_view() {
     for (scenario, name) in SCENARIOS.iter().enumerate() {
-        for (fov_deg, beams, noise) in [(360.0, 360, 0.0), (360.0, 60, 0.02), (90.0, 90, 0.02)] {
-            let c = Case {
-                scenario,
-                robots: 1,
-                beams,
-                fov_deg,
-                range: 6.0,
-                resolution: 0.05,
-                noise,
-                seed: 5,
-            };
-            let d = run_case(&c, "wfd", 150);
-            let bad = |k: usize| d.iter().filter(|s| s[k] != (0, 0)).count();
-            let worst = |k: usize| d.iter().map(|s| s[k].0 + s[k].1).max().unwrap_or(0);
-            writeln!(
-                report,
-                "{:10} fov {fov_deg:3} beams {beams:3} noise {noise:4}: steps {:3} | paper WFD \
-                 differs on {:3} (worst {:4} cells) | paper WFD-INC differs on {:3} (worst {:4})",
-                name,
-                d.len(),
-                bad(0),
-                worst(0),
-                bad(1),
-                worst(1)
-            )
-            .unwrap();
+        for (t, [wfd, inc]) in measured(scenario, 90.0, 90, 0.1, 20).into_iter().enumerate() {
+            assert_eq!(wfd, (0, 0), "{name}: paper WFD (missing, extra) at step {t}");
+            assert!(inc.0 > 0, "{name}: paper WFD-INC missed nothing at step {t} (regime gone?)");
+            assert_eq!(inc.1, 0, "{name}: paper WFD-INC reported a non-frontier at step {t}");
         }
     }
-    println!("{report}");
+}
+
+/// Sparse noisy beams in the open field leave free pockets: free cells no path of free cells
+/// joins to the robot. Paper WFD, searching from the robot only, misses their frontier cells
+/// (and reports no extra ones); the exact WFD in the step does not.
+#[test]
+fn paper_wfd_misses_the_frontiers_of_free_pockets() {
+    let d = measured(2, 360.0, 60, 0.05, 22);
+    for (t, [wfd, _]) in d.iter().enumerate() {
+        assert_eq!(wfd.1, 0, "open_field: paper WFD reported a non-frontier at step {t}");
+    }
+    let missed: Vec<usize> = (0..d.len()).filter(|&t| d[t][0].0 > 0).collect();
+    assert!(!missed.is_empty(), "open_field: paper WFD missed no pocket in {} steps", d.len());
 }
