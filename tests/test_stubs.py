@@ -1,10 +1,12 @@
-"""py/frontier_gym/_core.pyi declares exactly what frontier_gym._core exports."""
+"""py/frontier_gym/_core.pyi declares exactly what frontier_gym._core exports: the same names,
+kinds, docstrings and (where the compiled object has a ``__text_signature__``) parameters."""
 
 from __future__ import annotations
 
 import ast
 import inspect
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -13,6 +15,11 @@ import frontier_gym
 from frontier_gym import _core
 
 STUB = Path(frontier_gym.__file__).with_name("_core.pyi")
+
+PUBLIC = sorted(n for n in dir(_core) if not n.startswith("_"))
+EXCEPTIONS = [n for n in PUBLIC if inspect.isclass(getattr(_core, n)) and issubclass(getattr(_core, n), BaseException)]
+CLASSES = [n for n in PUBLIC if inspect.isclass(getattr(_core, n)) and n not in EXCEPTIONS]
+FUNCTIONS = [n for n in PUBLIC if inspect.isbuiltin(getattr(_core, n))]
 
 
 def _tree() -> ast.Module:
@@ -47,6 +54,48 @@ def _is_property(fn: ast.FunctionDef) -> bool:
     return any(isinstance(d, ast.Name) and d.id == "property" for d in fn.decorator_list)
 
 
+def _runtime_members(cls: type) -> dict[str, Any]:
+    """The public members a compiled class defines itself (as stored: descriptors unresolved)."""
+    return {n: v for n, v in vars(cls).items() if not n.startswith("_")}
+
+
+def _is_staticmethod(fn: ast.FunctionDef) -> bool:
+    return any(isinstance(d, ast.Name) and d.id == "staticmethod" for d in fn.decorator_list)
+
+
+def _doc(obj: Any) -> str | None:
+    """A compiled object's docstring after ``inspect.cleandoc`` (None when it has none)."""
+    doc = obj.__doc__
+    return inspect.cleandoc(doc) if doc else None
+
+
+def _stub_parameters(fn: ast.FunctionDef, skip_first: bool) -> list[tuple[str, str, Any]]:
+    """(name, kind, default) of a stub function's parameters, like ``inspect.Parameter``."""
+    a = fn.args
+    positional = [*a.posonlyargs, *a.args]
+    defaults: list[Any] = [inspect.Parameter.empty] * (len(positional) - len(a.defaults))
+    defaults += [ast.literal_eval(d) for d in a.defaults]
+    out = [(p.arg, "POSITIONAL_ONLY" if p in a.posonlyargs else "POSITIONAL_OR_KEYWORD", d)
+           for p, d in zip(positional, defaults)]
+    if a.vararg:
+        out.append((a.vararg.arg, "VAR_POSITIONAL", inspect.Parameter.empty))
+    for p, d in zip(a.kwonlyargs, a.kw_defaults):
+        out.append((p.arg, "KEYWORD_ONLY", inspect.Parameter.empty if d is None else ast.literal_eval(d)))
+    if a.kwarg:
+        out.append((a.kwarg.arg, "VAR_KEYWORD", inspect.Parameter.empty))
+    return out[1:] if skip_first else out
+
+
+def _runtime_parameters(obj: Any, method: bool = False) -> list[tuple[str, str, Any]]:
+    """(name, kind, default) from the compiled ``__text_signature__``; for a method, without
+    its ``$self``."""
+    params = list(inspect.signature(obj).parameters.values())
+    if method:
+        assert params and params[0].name == "self", params
+        params = params[1:]
+    return [(p.name, p.kind.name, p.default) for p in params]
+
+
 def test_stub_exists_and_is_shipped_with_py_typed() -> None:
     assert STUB.is_file()
     assert STUB.with_name("py.typed").is_file()
@@ -54,8 +103,10 @@ def test_stub_exists_and_is_shipped_with_py_typed() -> None:
 
 def test_every_public_name_is_declared_and_vice_versa() -> None:
     declared = {n for n in _top_level_names(_tree()) if not n.startswith("_")}
-    public = {n for n in dir(_core) if not n.startswith("_")}
-    assert declared == public
+    assert declared == set(PUBLIC)
+    # The kinds below partition the module: nothing public escapes the checks that follow.
+    assert sorted([*EXCEPTIONS, *CLASSES, *FUNCTIONS]) == PUBLIC
+    assert len(CLASSES) == 4 and len(EXCEPTIONS) == 4, (CLASSES, EXCEPTIONS)
 
 
 def test_version_and_all_are_declared() -> None:
@@ -67,61 +118,81 @@ def test_version_and_all_are_declared() -> None:
     assert set(stub_all) <= set(names)
 
 
-def test_exception_bases_match() -> None:
-    tree = _tree()
-    for name, base in [("ConfigError", ValueError), ("MapFileError", ValueError),
-                       ("ActionError", ValueError), ("StateError", RuntimeError)]:
-        cls = _class(tree, name)
-        assert [b.id for b in cls.bases if isinstance(b, ast.Name)] == [base.__name__]
-        assert issubclass(getattr(_core, name), base)
+@pytest.mark.parametrize("name", EXCEPTIONS)
+def test_exception_bases_and_docstrings_match(name: str) -> None:
+    cls = _class(_tree(), name)
+    runtime = getattr(_core, name)
+    assert [b.id for b in cls.bases if isinstance(b, ast.Name)] == [b.__name__ for b in runtime.__bases__], name
+    assert ast.get_docstring(cls) == _doc(runtime), f"{name}: docstring"
+    assert not _members(cls), f"{name}: the compiled exception defines no members"
 
 
-@pytest.mark.parametrize("cls_name", ["Simulator", "NearestFrontierPolicy"])
+@pytest.mark.parametrize("cls_name", CLASSES)
 def test_class_members_match(cls_name: str) -> None:
+    """The same members, each of the same kind: property, static method or method."""
     cls = _class(_tree(), cls_name)
     members = _members(cls)
     runtime = getattr(_core, cls_name)
-    public_runtime = {n for n in dir(runtime) if not n.startswith("_")}
-    declared = {n for n in members if not n.startswith("_")}
-    assert declared == public_runtime
-    assert "__new__" in members  # pyo3 classes are constructed by __new__
-    for name, fn in members.items():
-        if name.startswith("__"):
-            continue
-        attr = inspect.getattr_static(runtime, name)
+    assert {n for n in members if not n.startswith("_")} == set(_runtime_members(runtime)), cls_name
+    assert set(members) - set(_runtime_members(runtime)) == {"__new__"}, cls_name
+    assert "__new__" in vars(runtime)  # pyo3 classes are constructed by __new__
+    for name, attr in _runtime_members(runtime).items():
+        fn = members[name]
         if _is_property(fn):
             assert inspect.isdatadescriptor(attr), f"{cls_name}.{name} is not a property at runtime"
+        elif _is_staticmethod(fn):
+            assert isinstance(attr, staticmethod), f"{cls_name}.{name} is not a static method at runtime"
         else:
-            assert callable(attr) and not inspect.isdatadescriptor(attr), f"{cls_name}.{name} is not a method"
+            assert inspect.ismethoddescriptor(attr) and not inspect.isdatadescriptor(attr), (
+                f"{cls_name}.{name} is not a method at runtime"
+            )
 
 
-@pytest.mark.parametrize("cls_name", ["Simulator", "NearestFrontierPolicy"])
-def test_method_parameters_match_text_signatures(cls_name: str) -> None:
-    """Parameter names and defaults in the stub equal the compiled `__text_signature__`."""
+@pytest.mark.parametrize("cls_name", CLASSES)
+def test_class_docstrings_match(cls_name: str) -> None:
+    """Class, method and property docstrings equal the compiled ones. pyo3 documents the
+    constructor on the class, so the stub's ``__new__`` has none."""
+    cls = _class(_tree(), cls_name)
     runtime = getattr(_core, cls_name)
-    for name, fn in _members(_class(_tree(), cls_name)).items():
+    assert ast.get_docstring(cls) == _doc(runtime), f"{cls_name}: class docstring"
+    members = _members(cls)
+    assert ast.get_docstring(members["__new__"]) is None, f"{cls_name}.__new__: use the class docstring"
+    for name, attr in _runtime_members(runtime).items():
+        compiled = _doc(attr.__func__ if isinstance(attr, staticmethod) else attr)
+        assert ast.get_docstring(members[name]) == compiled, f"{cls_name}.{name}: docstring"
+
+
+@pytest.mark.parametrize("cls_name", CLASSES)
+def test_method_parameters_match_text_signatures(cls_name: str) -> None:
+    """Parameter names, kinds and defaults in the stub equal the compiled `__text_signature__`:
+    the class's for ``__new__``, each method's own (properties have none)."""
+    runtime = getattr(_core, cls_name)
+    members = _members(_class(_tree(), cls_name))
+    new = members["__new__"]
+    assert new.args.args[0].arg == "cls"
+    assert runtime.__text_signature__ is not None, f"{cls_name}: no constructor signature"
+    assert _stub_parameters(new, skip_first=True) == _runtime_parameters(runtime), f"{cls_name}.__new__"
+    for name, attr in _runtime_members(runtime).items():
+        fn = members[name]
         if _is_property(fn):
             continue
-        target = runtime if name == "__new__" else getattr(runtime, name)
-        sig = inspect.signature(target)
-        stub_params = [a.arg for a in fn.args.args]
-        assert stub_params[0] == ("cls" if name == "__new__" else "self")
-        rt_params = [p for p in sig.parameters if p not in ("self", "cls")]
-        assert stub_params[1:] == rt_params, f"{cls_name}.{name}"
-        stub_defaults = [ast.literal_eval(d) for d in fn.args.defaults]
-        rt_defaults = [p.default for p in sig.parameters.values() if p.default is not inspect.Parameter.empty]
-        assert stub_defaults == rt_defaults, f"{cls_name}.{name}"
+        target = getattr(runtime, name)
+        assert target.__text_signature__ is not None, f"{cls_name}.{name}: no text signature"
+        static = _is_staticmethod(fn)
+        if not static:
+            assert fn.args.args[0].arg == "self", f"{cls_name}.{name}"
+        stub = _stub_parameters(fn, skip_first=not static)
+        assert stub == _runtime_parameters(target, method=not static), f"{cls_name}.{name}"
 
 
-def test_function_parameters_match() -> None:
-    names = _top_level_names(_tree())
-    for name in ["builtin_scenarios", "scenario_text", "validate_config", "save_png"]:
-        fn = names[name]
-        assert isinstance(fn, ast.FunctionDef)
-        sig = inspect.signature(getattr(_core, name))
-        assert [a.arg for a in fn.args.args] == list(sig.parameters), name
-        rt_defaults = [p.default for p in sig.parameters.values() if p.default is not inspect.Parameter.empty]
-        assert [ast.literal_eval(d) for d in fn.args.defaults] == rt_defaults, name
+@pytest.mark.parametrize("name", FUNCTIONS)
+def test_functions_match(name: str) -> None:
+    fn = _top_level_names(_tree())[name]
+    assert isinstance(fn, ast.FunctionDef), name
+    runtime = getattr(_core, name)
+    assert runtime.__text_signature__ is not None, f"{name}: no text signature"
+    assert _stub_parameters(fn, skip_first=False) == _runtime_parameters(runtime), name
+    assert ast.get_docstring(fn) == _doc(runtime), f"{name}: docstring"
 
 
 def test_numpy_return_dtypes_are_declared() -> None:

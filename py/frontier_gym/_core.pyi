@@ -46,7 +46,7 @@ class ActionError(ValueError):
     """An action has the wrong shape, a non-finite value or an out-of-range index."""
 
 class StateError(RuntimeError):
-    """The call is not allowed now, e.g. ``step()`` before ``reset()`` or after the episode ended."""
+    """The call is not allowed now, e.g. step() before reset() or after the episode ended."""
 
 # ---------------------------------------------------------------------------------------------
 # Dicts returned by the simulator
@@ -136,135 +136,131 @@ class _FrontierCluster(TypedDict):
 class Simulator:
     """One environment's simulator: world, robots, belief map, frontiers.
 
-    Arrays of cells have shape ``(height, width)``: axis 0 is ``iy`` (south → north), axis 1 is
-    ``ix`` (west → east); images from ``render`` are flipped so that north is up.
+    Arrays of cells have shape `(height, width)`: axis 0 is `iy` (south → north), axis 1 is
+    `ix` (west → east); images from `render` are flipped so that north is up.
     """
 
-    def __new__(cls, config: str = "office", overrides: dict[str, Any] | None = None) -> Simulator:
-        """``config``: a shipped scenario name or a path to a TOML file; ``overrides``: nested
-        dicts named after the TOML tables.
-
-        Raises :class:`ConfigError` (invalid value, unknown key, wrong type),
-        ``FileNotFoundError`` (unknown scenario, missing scenario or map file),
-        :class:`MapFileError` (malformed map file), ``TypeError`` (an override value of an
-        unsupported Python type).
-        """
+    def __new__(cls, config: str = "office", overrides: dict[str, Any] | None = None) -> Simulator: ...
 
     def reset(self, seed: int) -> None:
-        """Start an episode from ``seed`` (an unsigned 64-bit integer): world (unless
-        ``world.seed`` fixes it), spawn and sensor noise all derive from it."""
+        """Start an episode from `seed`."""
 
     def step_velocity(
         self, actions: npt.NDArray[np.float64]
     ) -> tuple[float, bool, bool, _StepInfo]:
-        """Step with velocity actions, shape ``(robots, 2)`` float64 in [-1, 1] (clipped).
-
-        Returns ``(reward, terminated, truncated, info)``. Raises :class:`ActionError` for a
-        wrong shape, a non-finite value or the wrong action mode, :class:`StateError` before
-        ``reset`` or after the episode ended, ``TypeError`` for another dtype or ndim.
+        """Step with velocity actions, shape `(robots, 2)` float64 in [-1, 1].
+        Returns `(reward, terminated, truncated, info)`.
         """
 
     def step_discrete(
         self, actions: npt.NDArray[np.int64]
     ) -> tuple[float, bool, bool, _StepInfo]:
-        """Step with discrete actions, shape ``(robots,)`` int64, each an index into
-        :attr:`discrete_actions`. Returns ``(reward, terminated, truncated, info)``."""
+        """Step with discrete actions, shape `(robots,)` int64."""
 
     def step_frontier(
         self, actions: npt.NDArray[np.int64]
     ) -> tuple[float, bool, bool, _StepInfo]:
-        """Step with frontier actions, shape ``(robots,)`` int64, each a row of that robot's
-        frontier table in [0, :attr:`max_frontiers`); the navigator drives towards the row's
-        cluster for one step, an empty row turns in place."""
+        """Step with frontier actions, shape `(robots,)` int64: a row of each robot's frontier
+        table.
+        """
 
     def step_waypoint(
         self, actions: npt.NDArray[np.float64]
     ) -> tuple[float, bool, bool, _StepInfo]:
-        """Step with waypoint actions, shape ``(robots, 2)`` float64 in [-1, 1] (clipped):
-        points in each robot's frame as fractions of the lidar range."""
+        """Step with waypoint actions, shape `(robots, 2)` float64 in [-1, 1]: points in each
+        robot's frame as fractions of the lidar range.
+        """
 
     def action_mask(self, robot: int = 0) -> npt.NDArray[np.bool_]:
-        """bool ``(K,)``: which frontier actions of ``robot`` select a cluster (false for the
-        empty rows of its frontier table)."""
+        """Which `frontier` actions of `robot` select a cluster: bool `(K,)`, false for the empty
+        rows of its frontier table (what `MaskablePPO`'s `action_masks` wants).
+        """
 
     def observe(self, robot: int = 0) -> _Observation:
-        """Observation of ``robot``: dict of fresh arrays ``map``, ``global_map``,
-        ``frontiers``, ``state``. ``StateError`` before the first reset, ``ActionError`` for a
-        robot index out of range."""
+        """Observation of `robot`: dict of fresh arrays `map`, `global_map`, `frontiers`, `state`."""
 
     def observation_shape(self) -> _ObservationShape:
         """Shapes of the observation arrays, as a dict of tuples."""
 
     def info(self) -> _StepInfo:
-        """Info of the last reset or step (same keys as ``step`` returns)."""
+        """Info of the last reset or step (same keys as `step` returns)."""
 
     def timings(self) -> _Timings:
-        """Wall-clock seconds of each stage of the last step (kept out of ``info``, which
-        replays bit for bit)."""
+        """Wall-clock seconds of each stage of the last step: `physics`, `lidar`, `reward`,
+        `frontier`, `clusters`, `total` (kept out of `info`, which replays bit for bit).
+        """
 
     def belief_logodds(self, robot: int = 0) -> npt.NDArray[np.int16]:
-        """Log-odds per cell of ``robot``'s map (the team's map when robots share one), int16
-        ``(height, width)``, in units of 1/128 nat; -32768 = unknown."""
+        """Log-odds per cell of `robot`'s map (the team's map when robots share one), int16
+        `(height, width)`, in units of 1/128 nat; -32768 = unknown.
+        """
 
     def belief_probability(self, robot: int = 0) -> npt.NDArray[np.float32]:
-        """Occupancy probability per cell of ``robot``'s map, float32 ``(height, width)``; 0.5
-        for unknown cells."""
+        """Occupancy probability per cell of `robot`'s map, float32 `(height, width)`; 0.5 for
+        unknown cells.
+        """
 
     def cell_states(self, robot: int = 0) -> npt.NDArray[np.uint8]:
-        """Cell states of ``robot``'s map, uint8 ``(height, width)``: 0 unknown, 1 free,
-        2 occupied, 3 uncertain."""
+        """Cell states of `robot`'s map, uint8 `(height, width)`: 0 unknown, 1 free, 2 occupied,
+        3 uncertain.
+        """
 
     def ground_truth(self) -> npt.NDArray[np.bool_]:
-        """Ground-truth occupancy, bool ``(height, width)``, ``True`` = wall."""
+        """Ground-truth occupancy, bool `(height, width)`."""
 
     def region_labels(self) -> npt.NDArray[np.uint8] | None:
-        """Region label per cell, uint8 ``(height, width)``: 0 wall, 1 lobby, 2 corridor, 3 room;
-        None for worlds without labels (only the hotel and warehouse generators make them)."""
+        """Region label per cell, uint8 `(height, width)`: 0 wall, 1 lobby, 2 corridor, 3 room; None
+        for worlds without labels (only the hotel and warehouse generators make them).
+        """
 
     def explorable(self) -> npt.NDArray[np.bool_]:
-        """Explorable cells (free space reachable from the spawn), bool ``(height, width)``."""
+        """Explorable cells (free space reachable from the spawn), bool `(height, width)`."""
 
     def frontier_cells(self, robot: int = 0) -> npt.NDArray[np.int64]:
-        """Frontier cells of ``robot``'s map as int64 ``(n, 2)`` rows ``[ix, iy]``, ascending by
-        flat index."""
+        """Frontier cells of `robot`'s map as int64 `(n, 2)` rows `[ix, iy]`, ascending by flat
+        index.
+        """
 
     def frontier_clusters(self, robot: int = 0) -> list[_FrontierCluster]:
-        """Frontier clusters of ``robot``'s map, ordered by smallest cell index."""
+        """Frontier clusters of `robot`'s map, ordered by smallest cell index: list of dicts with
+        `cells` (n, 2), `length` (m), `centroid`, `goal` (x, y in m), `goal_cell` (ix, iy) and
+        `gain` (m²).
+        """
 
     def poses(self) -> npt.NDArray[np.float64]:
-        """Robot poses, float64 ``(robots, 3)``: x, y in metres, theta in radians."""
+        """Robot poses, float64 `(robots, 3)`: x, y in metres, theta in radians."""
 
     def scan(
         self, robot: int = 0
     ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float64], npt.NDArray[np.bool_]]:
-        """Last scan of ``robot``: ``(ranges float32 (beams,), angles float64 (beams,) relative
-        to the heading, returned bool (beams,))``; ranges are ``max_range`` for beams with no
-        return."""
+        """Last scan of `robot`: `(ranges float32, angles float64 relative to the heading,
+        returned bool)`.
+        """
 
     def render(
         self, show_truth: bool = False, show_scan: bool = True, max_side: int = 800
     ) -> npt.NDArray[np.uint8]:
-        """RGB image uint8 ``(h, w, 3)``, north up (robot 0's map when each robot keeps one);
-        ``ValueError`` if ``max_side < 16``."""
+        """RGB image uint8 `(h, w, 3)`, north up (robot 0's map when each robot keeps one)."""
 
     def recompute_entropy(self, robot: int = 0) -> float:
-        """Total entropy of ``robot``'s map recomputed from every cell, in bits (O(map); for
-        checks)."""
+        """Total entropy of `robot`'s map recomputed from every cell, in bits (O(map); for checks)."""
 
     def map_entropy(self, robot: int = 0) -> float:
-        """Total entropy of ``robot``'s map as maintained incrementally, in bits."""
+        """Total entropy of `robot`'s map as maintained incrementally, in bits."""
 
     def entropy_at_reset(self) -> float:
         """Entropy right after the last reset, in bits."""
 
     def reference_frontier_cells(self, robot: int = 0) -> npt.NDArray[np.int64]:
-        """Frontier cells of ``robot``'s map by the definition, scanning the whole map:
-        ``(n, 2)`` like :meth:`frontier_cells` (O(map); the oracle for tests)."""
+        """Frontier cells of `robot`'s map by the definition, scanning the whole map: `(n, 2)` like
+        `frontier_cells` (O(map); the oracle for tests).
+        """
 
     @property
     def map_sharing(self) -> str:
-        """``"team"``, ``"individual"`` or ``"comm_range"`` (``map.sharing``; one robot always
-        has one map, reported as ``"team"``)."""
+        """`"team"`, `"individual"` or `"comm_range"` (`map.sharing`; one robot always has one
+        map, reported as `"team"`).
+        """
 
     @property
     def config_toml(self) -> str:
@@ -274,10 +270,10 @@ class Simulator:
         """Scenario name."""
     @property
     def action_mode(self) -> str:
-        """``"velocity"``, ``"discrete"``, ``"frontier"`` or ``"waypoint"``."""
+        """`"velocity"`, `"discrete"`, `"frontier"` or `"waypoint"`."""
     @property
     def max_frontiers(self) -> int:
-        """Rows K of the frontier table: the size of the ``frontier`` action space."""
+        """Rows K of the frontier table: the size of the `frontier` action space."""
     @property
     def discrete_actions(self) -> list[str]:
         """Names of the discrete actions, in index order."""
@@ -286,19 +282,19 @@ class Simulator:
         """Number of robots."""
     @property
     def shape(self) -> tuple[int, int]:
-        """``(height, width)`` of the grid in cells."""
+        """`(height, width)` of the grid in cells."""
     @property
     def resolution(self) -> float:
         """Cell side in metres."""
     @property
     def origin(self) -> tuple[float, float]:
-        """World position ``(x, y)`` of the lower-left corner of cell (0, 0)."""
+        """World position `(x, y)` of the lower-left corner of cell (0, 0)."""
     @property
     def max_steps(self) -> int:
-        """``episode.max_steps``."""
+        """`episode.max_steps`."""
     @property
     def detector(self) -> str:
-        """Frontier detector backend name."""
+        """Frontier detector backend name (`frontier.detector`)."""
     @property
     def done(self) -> bool:
         """Whether the episode has ended."""
@@ -310,17 +306,22 @@ class NearestFrontierPolicy:
 
     def __new__(cls) -> NearestFrontierPolicy: ...
     def act(self, sim: Simulator, robot: int = 0) -> npt.NDArray[np.float64] | int:
-        """The action for ``robot`` in ``sim``'s action mode: float64 ``(2,)`` for velocity, an
-        int for discrete."""
+        """The action for `robot` in `sim`'s action mode: float64 `(2,)` for velocity and
+        waypoint, an int for discrete and frontier.
+        """
 
     def last_path(self) -> npt.NDArray[np.float64]:
-        """The path of the last decision, float64 ``(n, 2)`` block centres in metres."""
+        """The path of the last decision, float64 `(n, 2)` block centres in metres."""
 
 @final
 class TeamPolicy:
-    """Team baselines: every step, frontier clusters assigned to robots and followed along
-    planned paths. ``choice``: ``"utility"`` (Visser & Slamet's Algorithm 1 with ``A/d^n``),
-    ``"exponential"`` (``A·e^(−λd)``), ``"nearest"`` (Yamauchi) or ``"random"`` (seeded)."""
+    """Team baselines: every step, frontier clusters assigned to robots and followed along planned
+    paths. `choice`: `"utility"` (Visser & Slamet's Algorithm 1 with `A/d^n`), `"exponential"`
+    (`A·e^(−λd)`), `"nearest"` (Yamauchi) or `"random"` (seeded); `reassign`: `"every_step"`
+    (default) or `"on_arrival"` (a robot keeps its frontier until it reaches it or it vanishes);
+    `hysteresis`: re-assigning every step, keep the current frontier unless another one's
+    utility is more than this fraction higher.
+    """
 
     def __new__(
         cls,
@@ -332,11 +333,14 @@ class TeamPolicy:
         hysteresis: float = 0.0,
     ) -> TeamPolicy: ...
     def act(self, sim: Simulator) -> npt.NDArray[np.float64] | npt.NDArray[np.int64]:
-        """One action per robot: float64 ``(robots, 2)`` for velocity and waypoint, int64
-        ``(robots,)`` for discrete and frontier."""
+        """One action per robot in `sim`'s action mode: float64 `(robots, 2)` for velocity and
+        waypoint, int64 `(robots,)` for discrete and frontier.
+        """
 
     def last_assignment(self) -> list[int | None]:
-        """The cluster index of each robot at the last decision, or None."""
+        """The cluster index (into `Simulator.frontier_clusters()`) of each robot at the last
+        decision, or None.
+        """
 
 class _VectorBuffers(TypedDict):
     """The batch's output arrays (the same objects every call)."""
@@ -353,7 +357,8 @@ class _VectorBuffers(TypedDict):
 @final
 class VectorSimulator:
     """Many single-robot worlds stepped in parallel in Rust, with the GIL released, into numpy
-    buffers allocated once (``buffers()`` returns the same arrays every call)."""
+    buffers allocated once (`buffers()` returns the same arrays every call).
+    """
 
     def __new__(
         cls,
@@ -363,37 +368,45 @@ class VectorSimulator:
         overrides: dict[str, Any] | None = None,
     ) -> VectorSimulator: ...
     def buffers(self) -> _VectorBuffers:
-        """The output arrays, overwritten by every call."""
+        """The output arrays: `map`, `global_map`, `frontiers`, `state`, `reward`, `terminated`,
+        `truncated`, `info` (rows of `info_fields`). Overwritten by every call.
+        """
 
     @staticmethod
     def info_fields() -> list[str]:
-        """Names of the columns of the ``info`` buffer."""
+        """Names of the columns of the `info` buffer."""
 
     @property
-    def num_envs(self) -> int: ...
+    def num_envs(self) -> int:
+        """Number of worlds."""
     @property
-    def threads(self) -> int: ...
+    def threads(self) -> int:
+        """Threads the worlds are stepped on."""
     @property
-    def action_mode(self) -> str: ...
+    def action_mode(self) -> str:
+        """`"velocity"`, `"discrete"`, `"frontier"` or `"waypoint"`."""
     def step_velocity(self, actions: npt.NDArray[np.float64], commands: npt.NDArray[np.int64]) -> None:
-        """Velocity actions ``(n, 2)``; ``commands`` ``(n,)``: -1 steps, -2 skips, a seed ≥ 0
-        resets instead."""
+        """One call for all worlds with velocity actions `(n, 2)` float64; `commands` int64 `(n,)`:
+        -1 steps, -2 leaves the world alone, a seed ≥ 0 resets it instead (the action is
+        ignored).
+        """
 
     def step_discrete(self, actions: npt.NDArray[np.int64], commands: npt.NDArray[np.int64]) -> None:
-        """Like ``step_velocity`` with discrete actions ``(n,)``."""
+        """Like `step_velocity` with discrete actions `(n,)` int64."""
 
     def step_frontier(self, actions: npt.NDArray[np.int64], commands: npt.NDArray[np.int64]) -> None:
-        """Like ``step_velocity`` with frontier actions ``(n,)``."""
+        """Like `step_velocity` with frontier actions `(n,)` int64."""
 
     def step_waypoint(self, actions: npt.NDArray[np.float64], commands: npt.NDArray[np.int64]) -> None:
-        """Like ``step_velocity`` with waypoint actions ``(n, 2)``."""
+        """Like `step_velocity` with waypoint actions `(n, 2)` float64."""
 
     def action_masks(self) -> npt.NDArray[np.bool_]:
-        """bool ``(n, K)``: each world's frontier action mask (all false for a world that
-        needs a reset)."""
+        """The `frontier` action masks of every world: bool `(n, K)` (see
+        `Simulator.action_mask`); all false for a world that needs a reset.
+        """
 
     def render(self, i: int, show_truth: bool = False) -> npt.NDArray[np.uint8]:
-        """RGB image uint8 ``(h, w, 3)`` of world ``i``, north up."""
+        """RGB image uint8 `(h, w, 3)` of world `i`, north up."""
 
 # ---------------------------------------------------------------------------------------------
 # Functions
@@ -402,18 +415,18 @@ def builtin_scenarios() -> list[str]:
     """Names of the shipped scenarios, the default first."""
 
 def frontier_detectors(exact_only: bool = False) -> list[str]:
-    """Names of the frontier detector backends (values of ``frontier.detector``); with
-    ``exact_only``, only those whose cells always equal the definition."""
+    """Names of the frontier detector backends (values of `frontier.detector`); with
+    `exact_only`, only those whose cells always equal the definition.
+    """
 
 def scenario_robots(config: str) -> int:
     """Number of robots of a scenario (name or path), without building its world."""
 
 def scenario_text(name: str) -> str:
-    """The TOML text of a shipped scenario; ``FileNotFoundError`` for an unknown name."""
+    """The TOML text of a shipped scenario."""
 
 def validate_config(config: str = "office", overrides: dict[str, Any] | None = None) -> str:
     """Validate a scenario (name or path) with overrides; returns the effective TOML text."""
 
 def save_png(path: str | os.PathLike[str], image: npt.NDArray[np.uint8]) -> None:
-    """Write an RGB uint8 ``(h, w, 3)`` array as PNG; ``ValueError`` for another shape,
-    ``OSError`` when the file cannot be written."""
+    """Write an RGB uint8 `(h, w, 3)` array as PNG."""
