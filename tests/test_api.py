@@ -1,4 +1,5 @@
-"""Gymnasium / SB3 API conformance, registration, spaces, pickling and rendering."""
+"""Gymnasium / SB3 API conformance, registration, spaces, pickling and rendering (the SB3 tests
+skip without stable-baselines3, which needs torch; the rest does not)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,6 @@ import gymnasium
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import frontier_gym
 from frontier_gym.env import ExploreEnv
@@ -72,6 +72,7 @@ def test_info_timings_are_opt_in() -> None:
 @pytest.mark.parametrize("mode", ACTION_MODES)
 @pytest.mark.parametrize("name", SCENARIOS)
 def test_sb3_check_env(name: str, mode: str) -> None:
+    sb3_check_env = pytest.importorskip("stable_baselines3.common.env_checker").check_env
     env = frontier_gym.make(name, **mode_overrides(mode))
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

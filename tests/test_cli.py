@@ -70,15 +70,20 @@ def test_bench_detectors_agree_and_write_json(tmp_path: Path) -> None:
 
     assert {r["detector"] for r in rows} == set(frontier_gym.frontier_detectors())
     assert len({r["steps"] for r in rows}) == 1, "every backend replays the same trajectory"
-    for r in rows:
-        assert r["cells"] == 200 * 200 and 1 <= r["steps"] <= 20
-        assert r["median_ms"] >= 0 and r["map_events"] >= 1
     naive = next(r for r in rows if r["detector"] == "naive")
+    for r in rows:
+        assert r["cells"] == 200 * 200 and 1 <= r["steps"] <= 20, r["detector"]
+        # Every step moves the robot and changes cells, so each backend spends measurable time.
+        assert r["map_events"] == r["steps"], r["detector"]
+        assert r["median_ms"] > 0 and r["mean_ms"] > 0, r["detector"]
+        assert r["speedup_vs_naive"] == pytest.approx(naive["median_ms"] / r["median_ms"]), r["detector"]
     assert naive["speedup_vs_naive"] == 1.0
     assert "exact backends agree" in proc.stdout
-    paper = [r for r in rows if not r["exact"]]
-    assert all(0.0 <= r["recall"] <= 1.0 and 0.0 <= r["precision"] <= 1.0 for r in paper)
     assert all(r["precision"] == 1.0 and r["recall"] == 1.0 for r in rows if r["exact"])
+    # The paper's FFD misses frontiers between sparse beams at long range (README, detectors).
+    (paper,) = [r for r in rows if not r["exact"]]
+    assert paper["detector"] == "ffd_paper"
+    assert 0.0 < paper["recall"] < 1.0 and 0.0 < paper["precision"] <= 1.0, paper
 
 
 def test_bench_step_prints_the_stage_table(tmp_path: Path) -> None:

@@ -13,7 +13,7 @@ import frontier_gym
 from frontier_gym import ActionError, ConfigError, MapFileError, StateError
 from frontier_gym import _core
 
-from conftest import SCENARIOS
+from conftest import SCENARIOS, tomllib
 
 
 # --- exception classes ---------------------------------------------------------------------
@@ -165,7 +165,8 @@ def test_in_range_floats_are_accepted(item, u) -> None:
     if kind == "open_low" and value <= lo:
         value = (lo + hi) / 2
     text = frontier_gym.validate_config("office", {table: {key: value}})
-    assert key in text
+    # The effective configuration holds the value given (every key is in it anyway).
+    assert tomllib.loads(text)[table][key] == pytest.approx(value, rel=1e-12), (table, key)
 
 
 # --- actions -------------------------------------------------------------------------------
@@ -272,11 +273,15 @@ def test_step_after_episode_end() -> None:
 
 
 def test_bad_seeds() -> None:
+    import gymnasium
+
     env = frontier_gym.make("office")
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"seed must be in \[0, 2\*\*64\), got 18446744073709551616"):
         env.reset(seed=2**64)
-    with pytest.raises(Exception):
+    # Negative seeds are refused by Gymnasium's own seeding, before the simulator sees them.
+    with pytest.raises(gymnasium.error.Error, match="greater or equal to zero"):
         env.reset(seed=-1)
+    env.reset(seed=2**64 - 1)  # the largest seed is accepted
 
 
 def test_save_png_rejects_bad_shapes(tmp_path) -> None:
@@ -291,7 +296,10 @@ def test_save_png_rejects_bad_shapes(tmp_path) -> None:
 def test_save_png_write_error_message(tmp_path) -> None:
     with pytest.raises(OSError) as e:
         _core.save_png(tmp_path / "no_dir" / "x.png", np.zeros((4, 4, 3), np.uint8))
-    assert "read" not in str(e.value)
+    # The message names the path it could not write and why, not a read failure.
+    message = str(e.value)
+    assert str(tmp_path / "no_dir" / "x.png") in message and "No such file" in message, message
+    assert "read" not in message, message
 
 
 def test_observe_before_reset_is_a_state_error() -> None:
@@ -321,9 +329,10 @@ def test_read_access_before_reset_does_not_fail() -> None:
     assert sim.render().dtype == np.uint8
 
 
-def test_cave_too_coarse_error_names_the_right_field() -> None:
-    try:
+def test_cave_without_free_space_names_the_fields_to_change() -> None:
+    """Almost no rock at features of 3 m in a 9 m cave smooths away every open cell: the error
+    names `world.cave.fill` and the feature size, the two values that would fix it."""
+    with pytest.raises(ConfigError, match=r"world\.cave\.fill.*no free space") as e:
         env = frontier_gym.make("cave", world={"width": 9.0, "height": 9.0, "cave": {"fill": 0.01, "feature_size": 3.0}})
         env.reset(seed=0)
-    except ConfigError as e:
-        assert "feature_size" in str(e) or "smoothing" in str(e), str(e)
+    assert "feature_size = 3 m" in str(e.value), str(e.value)

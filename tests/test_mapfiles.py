@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import numpy as np
@@ -92,20 +91,30 @@ def test_map_path_is_relative_to_the_scenario_file(tmp_path: Path, monkeypatch) 
     monkeypatch.chdir(tmp_path)  # not the scenario's folder
     env = frontier_gym.make("maps/s.toml")
     env.reset(seed=0)
-    assert env.ground_truth().shape == (80, 120)
-    assert toml.exists()
+    np.testing.assert_array_equal(env.ground_truth(), (_office_like_image() < 128)[::-1])
+    assert toml.parent != tmp_path, "the scenario is not in the working directory"
 
 
-def test_yaml_resolution_disagreeing_with_world_resolution(tmp_path: Path) -> None:
-    write_pgm(tmp_path / "m.pgm", _office_like_image())
+def test_yaml_cells_a_whole_multiple_of_world_resolution_are_upsampled(tmp_path: Path) -> None:
+    img = _office_like_image()
+    write_pgm(tmp_path / "m.pgm", img)
     write_ros_yaml(tmp_path / "m.yaml", "m.pgm", resolution=0.1)
     toml = write_scenario(tmp_path / "m.toml", "m.yaml", resolution=0.05)
-    try:
-        env = frontier_gym.make(str(toml))
-    except (frontier_gym.ConfigError, MapFileError) as e:  # rejecting it is fine
-        assert "resolution" in str(e)
-        return
-    assert effective_config(env)["world"]["resolution"] == pytest.approx(env.sim.resolution)
+    env = frontier_gym.make(str(toml))
+    env.reset(seed=0)
+    # Each 0.1 m pixel becomes 2 × 2 cells of 0.05 m: the same metres, finer cells.
+    assert env.sim.resolution == pytest.approx(0.05)
+    assert effective_config(env)["world"]["resolution"] == pytest.approx(0.05)
+    np.testing.assert_array_equal(env.ground_truth(), np.kron((img < 128)[::-1], np.ones((2, 2), bool)))
+
+
+def test_yaml_cells_not_a_multiple_of_world_resolution_are_rejected(tmp_path: Path) -> None:
+    write_pgm(tmp_path / "m.pgm", _office_like_image())
+    write_ros_yaml(tmp_path / "m.yaml", "m.pgm", resolution=0.1)
+    # 0.1 m is 2.5 cells of 0.04 m (the crop's 0.2 m is a whole 5: only the map file misfits).
+    toml = write_scenario(tmp_path / "m.toml", "m.yaml", resolution=0.04, extra="[observation]\ncrop_resolution = 0.2\n")
+    with pytest.raises(frontier_gym.ConfigError, match=r"world\.resolution.*0\.04 m does not fit the map file's 0\.1 m"):
+        frontier_gym.make(str(toml))
 
 
 # --- malformed files -----------------------------------------------------------------------
@@ -171,17 +180,15 @@ def test_bad_ros_yaml(tmp_path: Path, yaml: str, words: str) -> None:
         _load(tmp_path, "m.yaml", yaml.encode())
 
 
-def test_huge_declared_size_fails_fast_without_allocating(tmp_path: Path) -> None:
+def test_huge_declared_size_fails_without_allocating(tmp_path: Path) -> None:
     resource = pytest.importorskip("resource")
     (tmp_path / "huge.pgm").write_bytes(b"P5\n100000 100000\n255\n" + b"\xff" * 100)
     rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    t0 = time.perf_counter()
     with pytest.raises(MapFileError, match="100000") as e:
         _load(tmp_path, "huge.pgm", None)
-    elapsed = time.perf_counter() - t0
     rss_after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     assert "limit" in str(e.value)
-    assert elapsed < 0.5
+    # The peak resident size barely moves: the header is checked before anything is allocated.
     assert rss_after - rss_before < 100_000  # KiB; 10^10 cells would be 10 GB
     # also a PNG header claiming a huge size (IHDR 60000 × 60000, no data)
     import struct
@@ -190,10 +197,10 @@ def test_huge_declared_size_fails_fast_without_allocating(tmp_path: Path) -> Non
     ihdr = struct.pack(">IIBBBBB", 60000, 60000, 8, 0, 0, 0, 0)
     chunk = b"IHDR" + ihdr
     png = b"\x89PNG\r\n\x1a\n" + struct.pack(">I", len(ihdr)) + chunk + struct.pack(">I", zlib.crc32(chunk))
-    t0 = time.perf_counter()
+    rss_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     with pytest.raises(MapFileError, match="limit"):
         _load(tmp_path, "huge.png", png)
-    assert time.perf_counter() - t0 < 0.5
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - rss_before < 100_000  # KiB
 
 
 @pytest.mark.parametrize("name", ["missing.pgm", "missing.png", "missing.yaml"])

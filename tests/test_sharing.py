@@ -73,7 +73,10 @@ def test_individual_maps_differ_and_robot_arguments_are_checked() -> None:
     assert a.shape == b.shape and not np.array_equal(a, b)
     assert np.array_equal(sim.belief_logodds(), a), "robot 0 is the default"
     assert sim.cell_states(1).shape == a.shape
-    assert isinstance(sim.frontier_clusters(1), list)
+    # Robot 1's clusters are made of robot 1's frontier cells, which differ from robot 0's.
+    ones = {(int(x), int(y)) for c in sim.frontier_clusters(1) for x, y in c["cells"]}
+    assert ones and ones <= {(int(x), int(y)) for x, y in sim.frontier_cells(1)}
+    assert not np.array_equal(sim.frontier_cells(0), sim.frontier_cells(1))
     with pytest.raises(ValueError, match="robot index 2"):
         sim.belief_logodds(2)
     with pytest.raises(ValueError, match="robot index 5"):

@@ -20,6 +20,7 @@ SMALL = {
 
 @pytest.mark.slow
 def test_ppo_explores_more_than_random(tmp_path: Path) -> None:
+    pytest.importorskip("stable_baselines3")
     path = train(
         scenario="office",
         timesteps=12_000,

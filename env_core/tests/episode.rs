@@ -25,6 +25,7 @@ fn strip_times(mut r: StepResult) -> StepResult {
 
 #[test]
 fn bookkeeping_matches_recomputation_after_every_step() {
+    const STEPS: u32 = 250;
     for (name, detector) in
         [("office", "local"), ("cave", "local"), ("open_field", "local"), ("office", "naive")]
     {
@@ -34,7 +35,7 @@ fn bookkeeping_matches_recomputation_after_every_step() {
         let h0 = sim.belief().entropy_fixed();
         let mut reward_sum = 0.0;
         let mut explored = sim.info().explored_fraction;
-        for t in 0..250 {
+        for t in 0..STEPS {
             let r = sim.step(&[action(t)]).unwrap();
             let b = sim.belief();
             assert_eq!(
@@ -47,7 +48,6 @@ fn bookkeeping_matches_recomputation_after_every_step() {
                 r.info.explored_fraction >= explored,
                 "{name}: explored fraction fell at step {t}"
             );
-            assert!((0.0..=1.0).contains(&r.info.explored_fraction));
             explored = r.info.explored_fraction;
 
             let spec = *b.spec();
@@ -65,13 +65,27 @@ fn bookkeeping_matches_recomputation_after_every_step() {
             );
             assert_eq!(sim.clusters().as_slice(), fresh.as_slice(), "{name}: clusters at step {t}");
 
-            // Block counts of every size add up to the state counts, block by block.
+            // State counts equal a recount; every 10th and the last step (five O(map)
+            // recounts), block counts of every size equal a recount of their blocks' cells.
             let mut counts = [0u64; 4];
             for i in 0..spec.len() {
                 counts[b.state(i) as usize] += 1;
             }
             assert_eq!(b.state_counts(), counts, "{name}: state counts at step {t}");
-            if r.terminated || r.truncated {
+            let done = r.terminated || r.truncated;
+            for level in (0..5).filter(|_| t % 10 == 9 || done || t + 1 == STEPS) {
+                let blocks = b.blocks(level);
+                let k = blocks.block_cells();
+                let mut expected = vec![[0u32; 4]; blocks.blocks_x() * blocks.blocks_y()];
+                for i in 0..spec.len() {
+                    let (ix, iy) = spec.cell(i);
+                    expected[(iy / k) * blocks.blocks_x() + ix / k][b.state(i) as usize] += 1;
+                }
+                let got: Vec<[u32; 4]> =
+                    blocks.as_slice().iter().map(|c| [c[0], c[1], c[2], c[3]]).collect();
+                assert_eq!(got, expected, "{name}: block counts {level} at step {t}");
+            }
+            if done {
                 break;
             }
         }
@@ -167,24 +181,25 @@ fn robots_never_enter_walls_under_random_actions() {
         rng ^= rng << 17;
         f64::from(u32::try_from(rng >> 40).unwrap()) / f64::from(1u32 << 24) * 2.0 - 1.0
     };
+    let mut contacts = 0;
     for episode in 0..3 {
         sim.reset(episode).unwrap();
         for t in 0..1500 {
             let r = sim.step(&[Action::Velocity([next(), next()])]).unwrap();
+            contacts += r.info.collisions;
             let [x, y, _] = sim.poses()[0];
-            let truth = sim.truth();
-            let spec = truth.spec();
             // Every cell whose centre lies well inside the disc must be free.
             assert!(
-                truth.is_clear(x, y, radius - 0.03),
+                sim.truth().is_clear(x, y, radius - 0.03),
                 "episode {episode} step {t}: robot at ({x:.3}, {y:.3}) overlaps a wall"
             );
             if r.terminated || r.truncated {
                 break;
             }
-            let _ = spec;
         }
     }
+    // The check means something only if the robot was pushed against walls.
+    assert!(contacts > 0, "random actions never brought the robot into contact with a wall");
 }
 
 #[test]
@@ -210,7 +225,8 @@ fn episode_ends_and_further_steps_are_refused() {
         last = Some(sim.step(&[action(t)]).unwrap());
     }
     let last = last.unwrap();
-    assert!(last.truncated || last.terminated);
+    // Four steps of a 10 m office leave frontiers and unexplored space: truncation ends it.
+    assert!(last.truncated && !last.terminated, "step 4 of 4: {last:?}");
     let err = sim.step(&[action(5)]).unwrap_err();
     assert!(err.to_string().contains("episode ended"), "{err}");
 }

@@ -18,6 +18,15 @@ fn small(robots: usize, extra: &str) -> Config {
     Config::builtin("office", Some(text.parse().unwrap())).unwrap()
 }
 
+/// `small` at 0.1 m: a quarter of the cells, for tests that recompute whole maps every step.
+fn coarse(robots: usize, extra: &str) -> Config {
+    let text = format!(
+        "[world]\nwidth = 10.0\nheight = 10.0\nresolution = 0.1\n[observation]\n\
+         crop_resolution = 0.3\n[robot]\ncount = {robots}\n{extra}"
+    );
+    Config::builtin("office", Some(text.parse().unwrap())).unwrap()
+}
+
 fn spin() -> Action {
     Action::Velocity([0.0, 1.0])
 }
@@ -65,7 +74,7 @@ fn a_robots_scan_never_changes_another_robots_map() {
                 .filter(|&i| spec.cell(i).0 < 56 && sim.belief_of(1).logodds()[i] != UNKNOWN)
                 .count();
             assert_eq!(left, 0, "{sharing}: robot 0's room in robot 1's map at step {t}");
-            assert!(known_from_column(sim.belief_of(1), 64) > 0);
+            assert!(known_from_column(sim.belief_of(1), 64) > 0, "{sharing}: step {t}");
             if done.terminated {
                 // Both rooms explored: the team's coverage counts cells known to either map.
                 assert!(done.info.explored_fraction >= sim.config().episode.explored_threshold);
@@ -73,16 +82,15 @@ fn a_robots_scan_never_changes_another_robots_map() {
             }
         }
         assert_ne!(sim.belief_of(0).logodds(), sim.belief_of(1).logodds());
-        // The team's coverage counts both rooms.
-        let known: u64 = (0..2)
-            .map(|r| {
-                let b = sim.belief_of(r);
-                b.spec().len() as u64 - b.state_counts()[CellState::Unknown as usize]
-            })
-            .sum();
+        // Each map knows its own robot's room: robot 0's left of x = 56 cells.
+        let spec = *sim.belief_of(0).spec();
+        let own = (0..spec.len())
+            .filter(|&i| spec.cell(i).0 < 56 && sim.belief_of(0).state(i) != CellState::Unknown)
+            .count();
+        assert!(own > 500, "{sharing}: robot 0 knows only {own} cells of its room");
+        assert!(known_from_column(sim.belief_of(1), 64) > 500, "{sharing}: robot 1's room");
         let overlap_free = sim.info().overlap_fraction;
-        assert!(overlap_free.abs() < 1e-12, "sealed rooms never overlap");
-        assert!(known > 0);
+        assert!(overlap_free.abs() < 1e-12, "{sharing}: sealed rooms never overlap");
     }
 }
 
@@ -130,26 +138,29 @@ fn robot_rewards_are_each_maps_entropy_drop_and_the_team_reward_their_sum() {
     }
 }
 
-/// Every map's bookkeeping equals a recomputation, its frontier set the definition, its
-/// clusters a rebuild.
-fn check_maps(sim: &Sim, what: &str) {
+/// Every map's frontier set equals the definition and its clusters a rebuild; with
+/// `bookkeeping`, also its entropy, state counts and block counts a recomputation.
+fn check_maps(sim: &Sim, what: &str, bookkeeping: bool) {
     for robot in 0..sim.map_count() {
         let b = sim.belief_of(robot);
-        assert_eq!(b.entropy_fixed(), b.recompute_entropy_fixed(), "{what}: entropy of {robot}");
         let spec = *b.spec();
-        let mut counts = [0u64; 4];
-        for i in 0..spec.len() {
-            counts[b.state(i) as usize] += 1;
-        }
-        assert_eq!(b.state_counts(), counts, "{what}: state counts of {robot}");
-        for level in 0..5 {
-            let mut total = [0u64; 4];
-            for c in b.blocks(level).as_slice() {
-                for s in 0..4 {
-                    total[s] += u64::from(c[s]);
-                }
+        if bookkeeping {
+            let e = b.entropy_fixed();
+            assert_eq!(e, b.recompute_entropy_fixed(), "{what}: entropy of {robot}");
+            let mut counts = [0u64; 4];
+            for i in 0..spec.len() {
+                counts[b.state(i) as usize] += 1;
             }
-            assert_eq!(total, counts, "{what}: block counts {level} of {robot}");
+            assert_eq!(b.state_counts(), counts, "{what}: state counts of {robot}");
+            for level in 0..5 {
+                let mut total = [0u64; 4];
+                for c in b.blocks(level).as_slice() {
+                    for s in 0..4 {
+                        total[s] += u64::from(c[s]);
+                    }
+                }
+                assert_eq!(total, counts, "{what}: block counts {level} of {robot}");
+            }
         }
         let frontier = sim.frontier_of(robot);
         assert_eq!(frontier.sorted(), reference_cells(b), "{what}: frontier set of {robot}");
@@ -167,22 +178,27 @@ fn check_maps(sim: &Sim, what: &str) {
     }
 }
 
+/// At 0.1 m (whole-map recounts every step) the robots of seed 7 meet from step 18 to 48 and
+/// part after: 60 steps cover merging and maps drifting apart. The maps do not depend on the detector (the actions are fixed), so
+/// their bookkeeping is recomputed with the first detector and the other runs are checked to
+/// end with the same maps.
 #[test]
 fn merged_maps_keep_exact_bookkeeping_and_frontiers_with_every_detector() {
     let (mut met, mut apart, mut merged) = (0, 0, 0);
-    for &detector in DetectorKind::ALL.iter().filter(|d| d.is_exact()) {
-        for sharing in ["individual", "comm_range"] {
+    let mut first_maps: Vec<Vec<Vec<i16>>> = Vec::new();
+    for (k, &detector) in DetectorKind::ALL.iter().filter(|d| d.is_exact()).enumerate() {
+        for (m, sharing) in ["individual", "comm_range"].into_iter().enumerate() {
             let extra = format!(
                 "[map]\nsharing = \"{sharing}\"\ncomm_range = 4.0\n[frontier]\ndetector = \"{}\"\n",
                 detector.name()
             );
-            let mut sim = Sim::new(small(3, &extra)).unwrap();
+            let mut sim = Sim::new(coarse(3, &extra)).unwrap();
             sim.reset(7).unwrap();
-            check_maps(&sim, &format!("{sharing}/{} at reset", detector.name()));
-            for t in 0..100 {
+            check_maps(&sim, &format!("{sharing}/{} at reset", detector.name()), k == 0);
+            for t in 0..60 {
                 let r = sim.step(&actions(&sim, t)).unwrap();
                 let what = format!("{sharing}/{} step {t}", detector.name());
-                check_maps(&sim, &what);
+                check_maps(&sim, &what, k == 0);
                 if sharing == "comm_range" {
                     merged += r.info.merged_cells;
                     let p = sim.poses();
@@ -205,6 +221,16 @@ fn merged_maps_keep_exact_bookkeeping_and_frontiers_with_every_detector() {
                 if r.terminated || r.truncated {
                     break;
                 }
+            }
+            let maps: Vec<Vec<i16>> = (0..3).map(|r| sim.belief_of(r).logodds().to_vec()).collect();
+            if k == 0 {
+                first_maps.push(maps);
+            } else {
+                assert!(
+                    maps == first_maps[m],
+                    "{sharing}/{}: maps differ from the first detector's",
+                    detector.name()
+                );
             }
         }
     }
@@ -232,9 +258,9 @@ fn out_of_range_robots_keep_different_maps_and_merging_is_what_makes_them_equal(
 fn wfd_ip_on_a_team_map_is_wfd_inc() {
     let run = |detector: &str| {
         let mut sim =
-            Sim::new(small(2, &format!("[frontier]\ndetector = \"{detector}\"\n"))).unwrap();
+            Sim::new(coarse(2, &format!("[frontier]\ndetector = \"{detector}\"\n"))).unwrap();
         sim.reset(3).unwrap();
-        (0..100).map(|t| strip_times(sim.step(&actions(&sim, t)).unwrap())).collect::<Vec<_>>()
+        (0..60).map(|t| strip_times(sim.step(&actions(&sim, t)).unwrap())).collect::<Vec<_>>()
     };
     assert_eq!(run("wfd_ip"), run("wfd_inc"));
 }
@@ -247,10 +273,10 @@ fn episodes_replay_bit_for_bit_whatever_the_thread_count() {
             let extra = format!(
                 "[map]\nsharing = \"{sharing}\"\ncomm_range = 4.0\n[frontier]\ndetector = \"wfd_ip\"\n"
             );
-            let mut sim = Sim::new(small(3, &extra)).unwrap();
-            sim.reset(9).unwrap();
+            let mut sim = Sim::new(coarse(3, &extra)).unwrap();
+            sim.reset(7).unwrap();
             let results: Vec<StepResult> =
-                (0..120).map(|t| strip_times(sim.step(&actions(&sim, t)).unwrap())).collect();
+                (0..60).map(|t| strip_times(sim.step(&actions(&sim, t)).unwrap())).collect();
             let maps: Vec<Vec<i16>> =
                 (0..3).map(|r| sim.belief_of(r).logodds().to_vec()).collect();
             (results, maps)
@@ -260,6 +286,9 @@ fn episodes_replay_bit_for_bit_whatever_the_thread_count() {
         let one = run(1, sharing);
         assert_eq!(one, run(4, sharing), "{sharing}: 1 vs 4 threads");
         assert_eq!(one, run(1, sharing), "{sharing}: replay");
+        // Seed 7's robots meet from step 18: the replayed episodes include merges.
+        let merged: usize = one.0.iter().map(|r| r.info.merged_cells).sum();
+        assert_eq!(merged > 0, sharing == "comm_range", "{sharing}: {merged} cells merged");
     }
 }
 
