@@ -85,8 +85,10 @@ fn astar_costs_equal_dijkstra_costs() {
     let costs = grid.costs_from(start);
     let mut search = Search::default();
     let (mut reachable, mut unreachable) = (0, 0);
-    // Every 7th block: reachable and unreachable goals, near and far.
-    for goal in (0..bx * by).step_by(7) {
+    // Every 37th block (a stride prime to the row length, so the goals spread over the map):
+    // reachable and unreachable goals, near and far. Each unreachable goal makes A* exhaust
+    // the robot's component, so this stays a sample.
+    for goal in (0..bx * by).step_by(37) {
         let route = grid.astar(&mut search, s, goal, None, false);
         match (costs.cost_to(goal), route) {
             (Some(c), Some(r)) => {
@@ -152,7 +154,9 @@ fn a_waypoint_ahead_moves_the_robot_towards_it() {
 
 #[test]
 fn goal_directed_modes_need_a_navigator_and_check_their_actions() {
-    let mut sim = Sim::new(config("office", "[action]\nmode = \"frontier\"\n")).unwrap();
+    // More rows than the first scan has clusters, so that some row is empty.
+    let text = "[action]\nmode = \"frontier\"\n[observation]\nmax_frontiers = 48\n";
+    let mut sim = Sim::new(config("office", text)).unwrap();
     sim.reset(0).unwrap();
     let err = sim.step(&[Action::Frontier(0)]).unwrap_err().to_string();
     assert!(err.contains("navigator"), "{err}");
@@ -173,14 +177,13 @@ fn goal_directed_modes_need_a_navigator_and_check_their_actions() {
     assert!(!rows.is_empty(), "the first scan leaves frontiers");
     assert!(mask.iter().take(rows.len()).all(|&m| m) && mask.iter().skip(rows.len()).all(|&m| !m));
     // An empty row is not an error: the robot turns in place.
+    assert!(rows.len() < k, "the first scan fills all {k} rows: no empty row to test");
     let empty = i64::try_from(k - 1).unwrap();
-    if rows.len() < k {
-        let before = sim.poses()[0];
-        sim.step(&[Action::Frontier(empty)]).unwrap();
-        let after = sim.poses()[0];
-        assert!((after[0] - before[0]).hypot(after[1] - before[1]) < 0.02, "moved on an empty row");
-        assert!((after[2] - before[2]).abs() > 1e-3, "did not turn on an empty row");
-    }
+    let before = sim.poses()[0];
+    sim.step(&[Action::Frontier(empty)]).unwrap();
+    let after = sim.poses()[0];
+    assert!((after[0] - before[0]).hypot(after[1] - before[1]) < 0.02, "moved on an empty row");
+    assert!((after[2] - before[2]).abs() > 1e-3, "did not turn on an empty row");
 }
 
 #[test]
@@ -195,7 +198,9 @@ fn frontier_rows_follow_the_observation_table() {
     let f = env_core::sim::FRONTIER_FEATURES;
     let pose = sim.poses()[0];
     let range = sim.config().lidar.max_range;
-    for (row, &j) in sim.frontier_rows(0).iter().enumerate() {
+    let rows = sim.frontier_rows(0);
+    assert!(!rows.is_empty(), "after 40 steps of the office some frontier is left");
+    for (row, &j) in rows.iter().enumerate() {
         let c = &sim.clusters().as_slice()[j];
         let d = (c.goal[0] - pose[0]).hypot(c.goal[1] - pose[1]) / range;
         #[allow(clippy::cast_possible_truncation)]
@@ -263,7 +268,8 @@ fn team_baseline_explores_with_a_map_per_robot() {
             // Each robot's assignment indexes its own map's clusters.
             for (i, j) in team.last_assignment.iter().enumerate() {
                 if let Some(j) = j {
-                    assert!(*j < sim.clusters_of(i).as_slice().len());
+                    let n = sim.clusters_of(i).as_slice().len();
+                    assert!(*j < n, "{sharing}/{mode}: robot {i} assigned cluster {j} of {n}");
                 }
             }
             let r = sim.step(&a).unwrap();
