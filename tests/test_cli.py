@@ -114,6 +114,7 @@ def test_bench_detectors_rejects_unknown_backend() -> None:
 
 
 def test_bench_vector_measures_every_vectorization(tmp_path: Path) -> None:
+    pytest.importorskip("stable_baselines3")  # the dummy and subprocess rows are SB3's VecEnvs
     out = tmp_path / "vec.json"
     proc = subprocess.run(
         [sys.executable, "-m", "frontier_gym.cli", "bench", "vector", "--worlds", "2", "--steps", "3", "--repeats", "1", "--json", str(out)],
@@ -130,6 +131,7 @@ def test_bench_vector_measures_every_vectorization(tmp_path: Path) -> None:
 
 
 def test_bench_ppo_measures_training_on_each_vectorization(tmp_path: Path) -> None:
+    pytest.importorskip("stable_baselines3")  # PPO is SB3's
     out = tmp_path / "ppo.json"
     proc = subprocess.run(
         [sys.executable, "-m", "frontier_gym.cli", "bench", "ppo", "--worlds", "2", "--steps", "256", "--repeats", "1", "--json", str(out)],

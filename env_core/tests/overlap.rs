@@ -40,7 +40,7 @@ fn two_robots_at_the_same_pose_overlap_everything_they_observe() {
     let info = sim.info();
     assert!(info.overlap_area > 1.0, "the scans observe a room: {}", info.overlap_area);
     assert_eq!(info.overlap_area, known_area(&sim), "both scans touch exactly the same cells");
-    assert_eq!(info.overlap_fraction, 1.0);
+    assert_eq!(info.overlap_fraction, 1.0, "everything observed is observed by both");
 }
 
 #[test]
@@ -53,10 +53,11 @@ fn robots_in_two_sealed_rooms_never_overlap() {
         let mut info = sim.info().clone();
         // The rooms are small: the episode may end (explored) within these steps.
         for _ in 0..20 {
+            let step = info.step;
             if divided {
-                assert_eq!((info.overlap_area, info.overlap_fraction), (0.0, 0.0));
+                assert_eq!((info.overlap_area, info.overlap_fraction), (0.0, 0.0), "step {step}");
             } else {
-                assert!(info.overlap_fraction > 0.2, "without the wall the robots see one room");
+                assert!(info.overlap_fraction > 0.2, "one room without the wall, step {step}");
             }
             if sim.is_done() {
                 break;
@@ -72,7 +73,6 @@ fn robots_in_two_sealed_rooms_never_overlap() {
             .count()
     };
     assert!(half(true) > 500 && half(false) > 500, "{} / {}", half(true), half(false));
-    assert!(known_area(&sealed) > 0.0);
 }
 
 #[test]
@@ -84,7 +84,8 @@ fn a_single_robot_has_no_overlap() {
     for t in 0..80u32 {
         let a = Action::Velocity([0.8, (f64::from(t) * 0.1).sin()]);
         let r = sim.step(&[a]).unwrap();
-        assert_eq!((r.info.overlap_area, r.info.overlap_fraction), (0.0, 0.0));
+        let overlap = (r.info.overlap_area, r.info.overlap_fraction);
+        assert_eq!(overlap, (0.0, 0.0), "one robot overlapping itself at step {t}");
         if r.terminated || r.truncated {
             break;
         }
