@@ -155,6 +155,8 @@ proptest! {
     }
 }
 
+/// One robot with noisy beams (0.02 m) and `wfd` in the step, checked exact after every step;
+/// per step (missing, extra) of the paper WFD and paper WFD-INC fed the same inputs.
 fn measured(
     scenario: usize,
     fov_deg: f64,
