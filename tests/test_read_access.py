@@ -160,7 +160,10 @@ def test_frontier_clusters(explored_env) -> None:
         cx, cy = c["centroid"]
         mean = (cells + 0.5).mean(axis=0) * res + np.array([ox, oy])
         assert (cx, cy) == pytest.approx(tuple(mean), abs=res)
-        assert c["length"] > 0 and c["gain"] >= 0
+        assert c["length"] == pytest.approx(len(cells) * res), "length: one cell side per cell"
+        # A(f) counts unknown area near the goal: the cluster's own unknown cells at least, and
+        # never more than the map's unknown area.
+        assert 0 < c["gain"] <= np.count_nonzero(states == 0) * res**2, c["gain"]
         flat = cells[:, 1] * sim.shape[1] + cells[:, 0]
         firsts.append(int(flat.min()))
     assert firsts == sorted(firsts), "clusters are ordered by smallest cell index"
