@@ -63,7 +63,7 @@ def test_info_timings_are_opt_in() -> None:
     _, _, _, _, info = env.step(np.zeros(2, dtype=np.float32))
     t = info["timings"]
     assert t["total"] > 0.0
-    parts = t["physics"] + t["lidar"] + t["reward"] + t["frontier"] + t["clusters"]
+    parts = sum(t[k] for k in ("navigation", "physics", "lidar", "coverage", "frontier", "clusters"))
     assert parts <= t["total"] * 1.0001, f"stages {parts} exceed the step {t['total']}"
     clone = pickle.loads(pickle.dumps(env))
     assert clone.info_timings

@@ -186,7 +186,7 @@ class Simulator:
         """Info of the last reset or step (same keys as `step` returns)."""
 
     def timings(self) -> _Timings:
-        """Wall-clock seconds of each stage of the last step: `physics`, `lidar`, `reward`,
+        """Wall-clock seconds of each stage of the last step: `navigation`, `physics`, `lidar`, `coverage`,
         `frontier`, `clusters`, `total` (kept out of `info`, which replays bit for bit).
         """
 
