@@ -57,7 +57,7 @@ class _Timings(TypedDict):
     navigation: float
     physics: float
     lidar: float
-    reward: float
+    coverage: float
     frontier: float
     clusters: float
     total: float
