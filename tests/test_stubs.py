@@ -243,3 +243,17 @@ def test_mypy_stubtest_if_available(tmp_path: Path) -> None:
         env={**os.environ, "MYPY_CACHE_DIR": str(tmp_path / "mypy_cache")},
     )
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def _typed_dict_keys(tree: ast.Module, name: str) -> set[str]:
+    return {
+        n.target.id
+        for n in _class(tree, name).body
+        if isinstance(n, ast.AnnAssign) and isinstance(n.target, ast.Name)
+    }
+
+
+def test_timings_typed_dict_has_the_compiled_keys() -> None:
+    sim = _core.Simulator("office", {"world": {"width": 6.0, "height": 6.0}})
+    sim.reset(0)
+    assert _typed_dict_keys(_tree(), "_Timings") == set(sim.timings()), "_Timings keys"
