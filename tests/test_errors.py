@@ -229,14 +229,14 @@ def test_bad_discrete_actions(discrete_env, action, words: str) -> None:
 
 def test_simulator_level_action_errors(velocity_env) -> None:
     sim = velocity_env.sim
-    with pytest.raises(ActionError, match="shape"):
-        sim.step_velocity(np.zeros((1, 3)))
+    with pytest.raises(ActionError, match=r"shape \(1, 2\); got shape \(1, 3\)"):
+        sim.step(np.zeros((1, 3)))
     with pytest.raises(ActionError, match="one action per robot"):
-        sim.step_velocity(np.zeros((2, 2)))
-    with pytest.raises(ActionError, match="velocity"):
-        sim.step_discrete(np.zeros(1, np.int64))
+        sim.step(np.zeros((2, 2)))
+    with pytest.raises(ActionError, match="velocity actions must be two numbers"):
+        sim.step("ahead")
     with pytest.raises(ActionError, match="non-finite"):
-        sim.step_velocity(np.array([[np.nan, 0.0]]))
+        sim.step(np.array([[np.nan, 0.0]]))
     with pytest.raises(ValueError, match="robot index"):
         sim.observe(1)
     with pytest.raises(ValueError, match="robot index"):

@@ -319,7 +319,7 @@ def test_several_robots_keep_apart_and_invariants_hold() -> None:
     for t in range(600):
         if t % 15 == 0:
             actions = np.column_stack([rng.uniform(0.3, 1.0, n), rng.uniform(-1.0, 1.0, n)])
-        _, terminated, truncated, info = sim.step_velocity(actions)
+        _, terminated, truncated, info = sim.step(actions)
         p = sim.poses()
         for i in range(n):
             for j in range(i + 1, n):
@@ -336,4 +336,4 @@ def test_several_robots_keep_apart_and_invariants_hold() -> None:
         ranges, _, _ = sim.scan(i)
         assert len(ranges) == 120
     with pytest.raises(frontier_gym.ActionError):
-        sim.step_velocity(np.zeros((1, 2)))
+        sim.step(np.zeros((1, 2)))

@@ -236,3 +236,77 @@ def test_velocity_command_scale() -> None:
     env.step(np.array([0.0, 1.0]))
     t2 = env.robot_pose()[2]
     assert ((t2 - t1 + math.pi) % (2 * math.pi) - math.pi) == pytest.approx(w * dt, rel=0.05)
+
+
+# --- the layout specification ---------------------------------------------------------------
+
+
+def _stub_step_info() -> dict[str, str]:
+    """``_StepInfo``'s fields in the stub: name → annotation."""
+    import ast
+    from pathlib import Path
+
+    stub = Path(frontier_gym.__file__).with_name("_core.pyi")
+    tree = ast.parse(stub.read_text())
+    cls = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "_StepInfo")
+    return {
+        n.target.id: ast.unparse(n.annotation)
+        for n in cls.body
+        if isinstance(n, ast.AnnAssign) and isinstance(n.target, ast.Name)
+    }
+
+
+def test_the_stub_step_info_matches_the_layout() -> None:
+    """``_StepInfo`` declares exactly the layout's info fields, in order, with their Python
+    types; step-only fields (and only they) are ``NotRequired``."""
+    sim = frontier_gym._core.Simulator("office")
+    fields = [f for f in sim.layout() if f["kind"] == "info"]
+    stub = _stub_step_info()
+    assert list(stub) == [f["name"] for f in fields]
+    for f in fields:
+        base = "list[float]" if f["per_robot"] else {"float64": "float", "int64": "int"}[f["dtype"]]
+        want = f"NotRequired[{base}]" if f["step_only"] else base
+        assert stub[f["name"]] == want, f["name"]
+    assert [f["name"] for f in frontier_gym._core.info_fields()] == list(stub)
+
+
+def test_layout_shapes_follow_the_configuration() -> None:
+    sim = frontier_gym._core.Simulator(
+        "hotel", {"observation": {"crop_size": 24, "global_size": 32, "max_frontiers": 6}}
+    )
+    layout = {f["name"]: f for f in sim.layout()}
+    assert layout["map"]["shape"] == (5, 24, 24)
+    assert layout["global_map"]["shape"] == (5, 32, 32)
+    assert layout["frontiers"]["shape"] == (6, 8)
+    assert layout["robot_gains"]["shape"] == (2,) and layout["robot_gains"]["per_robot"]
+    assert layout["step"]["shape"] == () and layout["step"]["dtype"] == "int64"
+    assert all(f["doc"] and f["low"] <= f["high"] for f in layout.values())
+
+
+def test_observation_spaces_are_built_from_the_layout() -> None:
+    env = frontier_gym.make("office")
+    layout = [f for f in env.unwrapped.sim.layout() if f["kind"] == "observation"]
+    assert set(env.observation_space.spaces) == {f["name"] for f in layout}  # Dict sorts keys
+    for f in layout:
+        box = env.observation_space[f["name"]]
+        assert box.dtype == np.dtype(f["dtype"]) and box.shape == f["shape"]
+        assert float(box.low.min()) == f["low"] and float(box.high.max()) == f["high"]
+    # The frontier features are clipped to the bound the space declares.
+    assert env.observation_space["frontiers"].high.max() == 100.0
+
+
+def test_single_env_info_has_every_layout_field() -> None:
+    env = frontier_gym.make("office")
+    _, info = env.reset(seed=0)
+    fields = [f for f in env.unwrapped.sim.layout() if f["kind"] == "info"]
+    assert set(info) == {f["name"] for f in fields if not f["step_only"]}
+    *_, info = env.step(env.action_space.sample())
+    assert list(info) == [f["name"] for f in fields]
+    for f in fields:
+        v = info[f["name"]]
+        if f["per_robot"]:
+            assert isinstance(v, list) and len(v) == 1
+        else:
+            assert isinstance(v, int if f["dtype"] == "int64" else float), f["name"]
+            assert f["low"] <= v <= f["high"], f["name"]
+    assert info["merged_cells"] == 0  # one robot, one map: nothing to merge

@@ -151,7 +151,7 @@ def test_info_keys_match_the_step_info_typed_dict() -> None:
     sim = _core.Simulator("office")
     sim.reset(0)
     after_reset = set(sim.info())
-    *_, info = sim.step_velocity(np.zeros((1, 2)))
+    *_, info = sim.step(np.zeros((1, 2)))
     for keys in (after_reset, set(info)):
         assert required <= keys <= set(fields), keys ^ set(fields)
     assert "overlap_area" in required and "overlap_fraction" in required

@@ -123,3 +123,74 @@ def test_bad_input_is_rejected_before_anything_moves() -> None:
         ExploreVectorEnv(0, "office")
     with pytest.raises(frontier_gym.ConfigError, match="robot.count"):
         ExploreVectorEnv(2, "office", robot={"count": 2, "spawn": ["random"]})
+
+
+def test_infos_hold_every_layout_field() -> None:
+    vec = ExploreVectorEnv(N, "office", **SMALL)
+    fields = [f for f in vec._batch.layout() if f["kind"] == "info"]
+    _, info = vec.reset(seed=3)
+    _, _, _, _, info = vec.step(np.zeros((N, 2)))
+    for f in fields:
+        v = info[f["name"]]
+        assert v.dtype == np.dtype(f["dtype"]), f["name"]
+        assert v.shape == (N, 1) if f["per_robot"] else v.shape == (N,), f["name"]
+        assert info["_" + f["name"]].all()
+    ref = ExploreEnv("office", **SMALL)
+    ref.reset(seed=3)
+    *_, ref_info = ref.step(np.zeros(2))
+    for f in fields:
+        np.testing.assert_array_equal(info[f["name"]][0], np.asarray(ref_info[f["name"]]), err_msg=f["name"])
+
+
+def test_seeds_above_2_63_match_the_single_env() -> None:
+    seed = 2**64 - 2
+    vec = ExploreVectorEnv(2, "office", **SMALL)
+    obs, _ = vec.reset(seed=seed)
+    for i, s in enumerate([seed, seed + 1]):
+        ref = ExploreEnv("office", **SMALL)
+        ref_obs, _ = ref.reset(seed=s)
+        np.testing.assert_array_equal(obs["map"][i], ref_obs["map"])
+        np.testing.assert_array_equal(obs["state"][i], ref_obs["state"])
+    with pytest.raises(ValueError, match=r"2\*\*64"):
+        vec.reset(seed=2**64 - 1)  # world 1 would get 2**64
+
+
+def test_bad_actions_raise_action_error_naming_the_problem() -> None:
+    vec = ExploreVectorEnv(2, "office", **SMALL)
+    vec.reset(seed=0)
+    with pytest.raises(ActionError, match="two numbers"):
+        vec.step("fast")
+    with pytest.raises(ActionError, match="environment 1"):
+        vec.step(np.array([[0.0, 0.0], [0.0, np.inf]]))
+    d = ExploreVectorEnv(2, "office", action={"mode": "discrete"}, **SMALL)
+    d.reset(seed=0)
+    with pytest.raises(ActionError, match=r"integers in \[0, 5\)"):
+        d.step(np.array([0.5, 1.0]))
+    with pytest.raises(ActionError, match="out of range"):
+        d.step(np.array([0, 5]))
+    with pytest.raises(ActionError, match=r"shape \(2,\); got shape \(3,\)"):
+        d.step(np.zeros(3, np.int64))
+    _, _, _, _, info = d.step(np.array([0, 4]))
+    assert info["step"].tolist() == [1, 1]
+
+
+def test_vector_simulator_commands() -> None:
+    """``VectorSimulator.step``'s masks: reset some worlds, skip others, step the rest."""
+    sim = frontier_gym._core.VectorSimulator("office", 3, 1, SMALL)
+    sim.reset(np.array([1, 2, 3], np.uint64))
+    steps = sim.buffers()["info"]["step"]
+    sim.step(np.zeros((3, 2)), skip_mask=np.array([False, True, False]))
+    assert steps.tolist() == [1, 0, 1]
+    sim.step(
+        np.zeros((3, 2)),
+        reset_seeds=np.array([0, 0, 2**64 - 1], np.uint64),
+        reset_mask=np.array([False, False, True]),
+    )
+    assert steps.tolist() == [2, 1, 0]
+    with pytest.raises(ValueError, match="both reset_mask and skip_mask"):
+        sim.step(np.zeros((3, 2)), np.zeros(3, np.uint64), np.ones(3, bool), np.ones(3, bool))
+    with pytest.raises(ValueError, match="no reset_seeds"):
+        sim.step(np.zeros((3, 2)), reset_mask=np.ones(3, bool))
+    with pytest.raises(ValueError, match=r"shape \(3,\)"):
+        sim.reset(np.zeros(2, np.uint64))
+    assert steps.tolist() == [2, 1, 0], "rejected calls move no world"

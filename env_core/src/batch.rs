@@ -7,23 +7,13 @@ use rayon::prelude::*;
 
 use crate::config::Config;
 use crate::error::{CoreError, Result};
-use crate::sim::{Action, Navigator, Observation, ObservationShape, Sim, StepInfo};
+use crate::sim::{
+    Action, Dtype, InfoField, InfoRow, Navigator, ObservationMut, ObservationShape, Sim,
+    StepReport, INFO,
+};
 
-/// Per-environment metrics written by [`SimBatch::step`], one row of [`INFO_FIELDS`] each.
-pub const INFO_FIELDS: [&str; 10] = [
-    "explored_fraction",
-    "entropy",
-    "information_gain",
-    "collisions",
-    "total_collisions",
-    "path_length",
-    "frontier_cells",
-    "frontier_clusters",
-    "changed_cells",
-    "step",
-];
-
-/// The output buffers of a batch step: `n` rows each, row-major, shapes of [`ObservationShape`].
+/// The output buffers of a batch step, `n` rows each, row-major: the observation parts of
+/// [`ObservationShape`], and one buffer per info field of [`INFO`] (`n × width`).
 #[derive(Debug)]
 pub struct BatchBuffers<'a> {
     /// `n × C × S × S`.
@@ -40,8 +30,10 @@ pub struct BatchBuffers<'a> {
     pub terminated: &'a mut [bool],
     /// `n`.
     pub truncated: &'a mut [bool],
-    /// `n × INFO_FIELDS.len()`.
-    pub info: &'a mut [f64],
+    /// The `float64` info fields of [`INFO`], in order, `n × width` each.
+    pub info_floats: Vec<&'a mut [f64]>,
+    /// The `int64` info fields of [`INFO`], in order, `n` each.
+    pub info_ints: Vec<&'a mut [i64]>,
 }
 
 /// What to do with each environment this call.
@@ -58,41 +50,39 @@ pub enum Command {
 /// One environment's share of a batch call.
 struct Row<'a> {
     sim: &'a mut Sim,
-    obs: &'a mut Observation,
     command: Command,
-    map: &'a mut [u8],
-    global_map: &'a mut [u8],
-    frontiers: &'a mut [f32],
-    state: &'a mut [f32],
-    info: &'a mut [f64],
+    obs: ObservationMut<'a>,
+    info: InfoRow<'a>,
     reward: &'a mut f64,
     terminated: &'a mut bool,
     truncated: &'a mut bool,
 }
 
 impl Row<'_> {
-    fn run(self) -> Result<()> {
-        match self.command {
+    fn run(mut self) -> Result<()> {
+        let result = match self.command {
             Command::Skip => return Ok(()),
             Command::Reset(seed) => {
                 self.sim.reset(seed)?;
                 *self.reward = 0.0;
                 *self.terminated = false;
                 *self.truncated = false;
+                None
             }
             Command::Step(a) => {
                 let r = self.sim.step(&[a])?;
                 *self.reward = r.reward;
                 *self.terminated = r.terminated;
                 *self.truncated = r.truncated;
+                Some(r)
             }
-        }
-        self.sim.observe(0, self.obs)?;
-        self.map.copy_from_slice(&self.obs.map);
-        self.global_map.copy_from_slice(&self.obs.global_map);
-        self.frontiers.copy_from_slice(&self.obs.frontiers);
-        self.state.copy_from_slice(&self.obs.state);
-        info_row(self.sim.info(), self.info);
+        };
+        self.sim.observe_into(0, &mut self.obs)?;
+        let report = match &result {
+            Some(r) => StepReport { info: &r.info, robot_rewards: Some(&r.robot_rewards) },
+            None => StepReport { info: self.sim.info(), robot_rewards: None },
+        };
+        self.info.write(&report);
         Ok(())
     }
 }
@@ -101,26 +91,22 @@ impl Row<'_> {
 #[derive(Debug)]
 pub struct SimBatch {
     sims: Vec<Sim>,
-    scratch: Vec<Observation>,
     pool: rayon::ThreadPool,
     shape: ObservationShape,
 }
 
-#[allow(clippy::cast_precision_loss)]
-fn info_row(i: &StepInfo, row: &mut [f64]) {
-    let v = [
-        i.explored_fraction,
-        i.entropy_bits,
-        i.information_gain,
-        f64::from(i.collisions),
-        i.total_collisions as f64,
-        i.path_length.iter().sum(),
-        i.frontier_cells as f64,
-        i.frontier_clusters as f64,
-        i.changed_cells as f64,
-        f64::from(i.step),
-    ];
-    row.copy_from_slice(&v);
+/// Split `buf` into `n` rows of `width` elements (its length is checked by the caller).
+fn rows<T>(buf: &mut [T], width: usize) -> impl Iterator<Item = &mut [T]> {
+    // `max(1)`: `chunks_mut` rejects 0, and a 0-wide buffer has no elements to hand out.
+    buf.chunks_mut(width.max(1))
+}
+
+fn expect_len(name: &str, len: usize, expected: usize) -> Result<()> {
+    if len == expected {
+        Ok(())
+    } else {
+        Err(CoreError::State(format!("buffer `{name}` has {len} elements, expected {expected}")))
+    }
 }
 
 impl SimBatch {
@@ -144,7 +130,7 @@ impl SimBatch {
             .map_err(|e| CoreError::config("threads", e.to_string()))?;
         let sims = (0..n).map(|_| Sim::new(config.clone())).collect::<Result<Vec<_>>>()?;
         let shape = sims[0].observation_shape();
-        Ok(Self { scratch: vec![Observation::default(); n], sims, pool, shape })
+        Ok(Self { sims, pool, shape })
     }
 
     /// Number of environments.
@@ -206,68 +192,67 @@ impl SimBatch {
             s.global_map.iter().product::<usize>(),
             s.frontiers.iter().product::<usize>(),
             s.state,
-            INFO_FIELDS.len(),
         ];
-        let expect = |name: &str, len: usize, per: usize| {
-            if len == n * per {
-                Ok(())
-            } else {
-                Err(CoreError::State(format!(
-                    "buffer `{name}` has {len} elements, expected {}",
-                    n * per
-                )))
-            }
-        };
-        expect("map", out.map.len(), sizes[0])?;
-        expect("global_map", out.global_map.len(), sizes[1])?;
-        expect("frontiers", out.frontiers.len(), sizes[2])?;
-        expect("state", out.state.len(), sizes[3])?;
-        expect("info", out.info.len(), sizes[4])?;
-        expect("reward", out.reward.len(), 1)?;
-        expect("terminated", out.terminated.len(), 1)?;
-        expect("truncated", out.truncated.len(), 1)?;
+        expect_len("map", out.map.len(), n * sizes[0])?;
+        expect_len("global_map", out.global_map.len(), n * sizes[1])?;
+        expect_len("frontiers", out.frontiers.len(), n * sizes[2])?;
+        expect_len("state", out.state.len(), n * sizes[3])?;
+        expect_len("reward", out.reward.len(), n)?;
+        expect_len("terminated", out.terminated.len(), n)?;
+        expect_len("truncated", out.truncated.len(), n)?;
+        // Info fields: float64 ones are one value or one per robot (one robot per world).
+        let robots = self.sims[0].config().robot.count;
+        let (floats, ints): (Vec<&InfoField>, Vec<&InfoField>) =
+            INFO.iter().partition(|f| f.dtype != Dtype::I64);
+        if out.info_floats.len() != floats.len() || out.info_ints.len() != ints.len() {
+            return Err(CoreError::State(format!(
+                "expected {} float64 and {} int64 info buffers, got {} and {}",
+                floats.len(),
+                ints.len(),
+                out.info_floats.len(),
+                out.info_ints.len()
+            )));
+        }
+        let float_widths: Vec<usize> =
+            floats.iter().map(|f| if f.per_robot { robots } else { 1 }).collect();
+        for ((f, buf), &w) in floats.iter().zip(&out.info_floats).zip(&float_widths) {
+            expect_len(f.name, buf.len(), n * w)?;
+        }
+        for (f, buf) in ints.iter().zip(&out.info_ints) {
+            expect_len(f.name, buf.len(), n)?;
+        }
 
-        let rows: Vec<Row<'_>> = self
-            .sims
-            .iter_mut()
-            .zip(self.scratch.iter_mut())
-            .zip(commands)
-            .zip(out.map.chunks_mut(sizes[0]))
-            .zip(out.global_map.chunks_mut(sizes[1]))
-            .zip(out.frontiers.chunks_mut(sizes[2]))
-            .zip(out.state.chunks_mut(sizes[3]))
-            .zip(out.info.chunks_mut(sizes[4]))
-            .zip(out.reward.iter_mut())
-            .zip(out.terminated.iter_mut())
-            .zip(out.truncated.iter_mut())
-            .map(
-                |(
-                    (
-                        (
-                            (
-                                ((((((sim, obs), &command), map), global_map), frontiers), state),
-                                info,
-                            ),
-                            reward,
-                        ),
-                        terminated,
-                    ),
-                    truncated,
-                )| Row {
-                    sim,
-                    obs,
-                    command,
-                    map,
-                    global_map,
-                    frontiers,
-                    state,
-                    info,
-                    reward,
-                    terminated,
-                    truncated,
-                },
-            )
-            .collect();
+        // One row per world, each taking the next chunk of every buffer.
+        let mut map = rows(out.map, sizes[0]);
+        let mut global_map = rows(out.global_map, sizes[1]);
+        let mut frontiers = rows(out.frontiers, sizes[2]);
+        let mut state = rows(out.state, sizes[3]);
+        let mut float_rows: Vec<_> =
+            out.info_floats.iter_mut().zip(&float_widths).map(|(b, &w)| rows(b, w)).collect();
+        let mut int_rows: Vec<_> = out.info_ints.iter_mut().map(|b| rows(b, 1)).collect();
+        let mut flags =
+            out.reward.iter_mut().zip(out.terminated.iter_mut()).zip(out.truncated.iter_mut());
+        let mut next = || -> Option<_> {
+            let ((reward, terminated), truncated) = flags.next()?;
+            let obs = ObservationMut {
+                map: map.next()?,
+                global_map: global_map.next()?,
+                frontiers: frontiers.next()?,
+                state: state.next()?,
+            };
+            let info = InfoRow {
+                floats: float_rows.iter_mut().map(Iterator::next).collect::<Option<_>>()?,
+                ints: int_rows.iter_mut().map(Iterator::next).collect::<Option<_>>()?,
+            };
+            Some((obs, info, reward, terminated, truncated))
+        };
+        let mut work = Vec::with_capacity(n);
+        for (sim, &command) in self.sims.iter_mut().zip(commands) {
+            let (obs, info, reward, terminated, truncated) =
+                next().ok_or_else(|| CoreError::State("batch buffers ran out of rows".into()))?;
+            work.push(Row { sim, command, obs, info, reward, terminated, truncated });
+        }
+        let rows = work;
         let threads = self.pool.current_num_threads();
         let results: Vec<Result<()>> = if threads == 1 || n == 1 {
             // On the calling thread: no hand-over, and the worlds stay in this core's caches.
@@ -278,5 +263,129 @@ impl SimBatch {
             self.pool.install(|| rows.into_par_iter().with_min_len(chunk).map(Row::run).collect())
         };
         results.into_iter().collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::{Observation, StepResult};
+
+    /// Owned buffers of a batch of `n` worlds, in the layout the bindings allocate.
+    struct Owned {
+        map: Vec<u8>,
+        global_map: Vec<u8>,
+        frontiers: Vec<f32>,
+        state: Vec<f32>,
+        reward: Vec<f64>,
+        terminated: Vec<bool>,
+        truncated: Vec<bool>,
+        floats: Vec<Vec<f64>>,
+        ints: Vec<Vec<i64>>,
+    }
+
+    impl Owned {
+        fn new(batch: &SimBatch) -> Self {
+            let (n, s) = (batch.len(), batch.shape());
+            let layout = batch.sims()[0].layout();
+            let width = |f: &crate::sim::FieldSpec| n * f.shape.iter().product::<usize>();
+            Self {
+                map: vec![0; n * s.map.iter().product::<usize>()],
+                global_map: vec![0; n * s.global_map.iter().product::<usize>()],
+                frontiers: vec![0.0; n * s.frontiers.iter().product::<usize>()],
+                state: vec![0.0; n * s.state],
+                reward: vec![0.0; n],
+                terminated: vec![false; n],
+                truncated: vec![false; n],
+                floats: layout
+                    .info
+                    .iter()
+                    .filter(|f| f.dtype != Dtype::I64)
+                    .map(|f| vec![f64::NAN; width(f)])
+                    .collect(),
+                ints: layout
+                    .info
+                    .iter()
+                    .filter(|f| f.dtype == Dtype::I64)
+                    .map(|f| vec![-1; width(f)])
+                    .collect(),
+            }
+        }
+
+        fn buffers(&mut self) -> BatchBuffers<'_> {
+            BatchBuffers {
+                map: &mut self.map,
+                global_map: &mut self.global_map,
+                frontiers: &mut self.frontiers,
+                state: &mut self.state,
+                reward: &mut self.reward,
+                terminated: &mut self.terminated,
+                truncated: &mut self.truncated,
+                info_floats: self.floats.iter_mut().map(Vec::as_mut_slice).collect(),
+                info_ints: self.ints.iter_mut().map(Vec::as_mut_slice).collect(),
+            }
+        }
+    }
+
+    fn small() -> Config {
+        let table = toml::from_str("[world]\nwidth = 8.0\nheight = 8.0").unwrap();
+        Config::load("office", Some(table)).unwrap()
+    }
+
+    #[test]
+    fn rows_equal_single_simulators_and_skipped_rows_stay() {
+        let config = small();
+        let mut batch = SimBatch::new(&config, 3, 2).unwrap();
+        let mut out = Owned::new(&batch);
+        let resets: Vec<_> = (0..3).map(|i| Command::Reset(10 + i)).collect();
+        batch.step(&resets, &mut out.buffers()).unwrap();
+        let a = Action::Velocity([0.8, 0.3]);
+        let commands = [Command::Step(a), Command::Skip, Command::Step(a)];
+        let before = out.map.clone();
+        batch.step(&commands, &mut out.buffers()).unwrap();
+
+        let s = batch.shape();
+        let per = s.map.iter().product::<usize>();
+        for (i, command) in commands.iter().enumerate() {
+            let mut sim = Sim::new(config.clone()).unwrap();
+            sim.reset(10 + i as u64).unwrap();
+            let r: Option<StepResult> =
+                matches!(command, Command::Step(_)).then(|| sim.step(&[a]).unwrap());
+            let mut obs = Observation::default();
+            sim.observe(0, &mut obs).unwrap();
+            assert_eq!(&out.map[i * per..(i + 1) * per], obs.map.as_slice(), "map of world {i}");
+            assert_eq!(&out.state[i * s.state..(i + 1) * s.state], obs.state.as_slice());
+            let k = s.frontiers.iter().product::<usize>();
+            assert_eq!(&out.frontiers[i * k..(i + 1) * k], obs.frontiers.as_slice());
+            match r {
+                Some(r) => {
+                    assert_eq!(out.reward[i].to_bits(), r.reward.to_bits());
+                    let step = INFO
+                        .iter()
+                        .filter(|f| f.dtype == Dtype::I64)
+                        .position(|f| f.name == "step");
+                    assert_eq!(out.ints[step.unwrap()][i], 1);
+                }
+                None => {
+                    assert_eq!(&out.map[i * per..(i + 1) * per], &before[i * per..(i + 1) * per]);
+                }
+            }
+        }
+        assert!(out.floats.iter().flatten().all(|v| v.is_finite()), "every info row written");
+    }
+
+    #[test]
+    fn bad_buffers_and_actions_fail_before_any_world_moves() {
+        let mut batch = SimBatch::new(&small(), 2, 1).unwrap();
+        let mut out = Owned::new(&batch);
+        batch.step(&[Command::Reset(1), Command::Reset(2)], &mut out.buffers()).unwrap();
+        let bad = [Command::Step(Action::Velocity([0.0, 0.0])), Command::Step(Action::Discrete(0))];
+        let e = batch.step(&bad, &mut out.buffers()).unwrap_err().to_string();
+        assert!(e.contains("environment 1"), "{e}");
+        out.ints.pop();
+        let ok = [Command::Step(Action::Velocity([0.0, 0.0])); 2];
+        let e = batch.step(&ok, &mut out.buffers()).unwrap_err().to_string();
+        assert!(e.contains("info buffers"), "{e}");
+        assert!(batch.sims().iter().all(|s| s.info().step == 0));
     }
 }

@@ -26,6 +26,7 @@ __all__ = [
     "scenario_robots",
     "validate_config",
     "save_png",
+    "info_fields",
     "ConfigError",
     "MapFileError",
     "ActionError",
@@ -92,6 +93,8 @@ class _StepInfo(TypedDict):
     """Clusters with at least ``frontier.min_cluster_cells`` cells."""
     changed_cells: int
     """Cells whose log-odds the step changed."""
+    merged_cells: int
+    """Cell values changed by merging robots' maps this step (``map.sharing = "comm_range"``)."""
     step: int
     """Steps since reset."""
 
@@ -106,6 +109,24 @@ class _Observation(TypedDict):
     """``(K, F)`` features of the K nearest frontier clusters, zero rows after the last."""
     state: npt.NDArray[np.float32]
     """``(D,)`` robot state."""
+
+class _FieldSpec(TypedDict):
+    """One observation array or info field of :meth:`Simulator.layout`."""
+
+    kind: str
+    """``"observation"`` or ``"info"``."""
+    name: str
+    dtype: str
+    """numpy dtype name: ``uint8``, ``float32``, ``float64`` or ``int64``."""
+    shape: tuple[int, ...]
+    """One robot's array; ``()`` for a scalar info field, ``(robots,)`` for a per-robot one."""
+    low: float
+    high: float
+    """Bounds of the values (infinite where unbounded)."""
+    per_robot: bool
+    step_only: bool
+    """Only in the info of a step, not of a reset (0 in the vector buffers after a reset)."""
+    doc: str
 
 class _ObservationShape(TypedDict):
     map: tuple[int, int, int]
@@ -154,34 +175,22 @@ class Simulator:
         """Start an episode from ``seed`` (an unsigned 64-bit integer): world (unless
         ``world.seed`` fixes it), spawn and sensor noise all derive from it."""
 
-    def step_velocity(
-        self, actions: npt.NDArray[np.float64]
-    ) -> tuple[float, bool, bool, _StepInfo]:
-        """Step with velocity actions, shape ``(robots, 2)`` float64 in [-1, 1] (clipped).
+    def step(self, actions: npt.ArrayLike) -> tuple[float, bool, bool, _StepInfo]:
+        """Step with one action per robot in :attr:`action_mode`: ``(robots, 2)`` numbers in
+        [-1, 1] for ``velocity`` (forward speed, turn rate; clipped) and ``waypoint`` (a point
+        in the robot's frame as fractions of the lidar range; clipped), ``(robots,)`` integers
+        for ``discrete`` (an index into :attr:`discrete_actions`) and ``frontier`` (a row of
+        the robot's frontier table in [0, :attr:`max_frontiers`); an empty row turns in place).
 
         Returns ``(reward, terminated, truncated, info)``. Raises :class:`ActionError` for a
-        wrong shape, a non-finite value or the wrong action mode, :class:`StateError` before
-        ``reset`` or after the episode ended, ``TypeError`` for another dtype or ndim.
+        value numpy cannot convert, a wrong shape or dtype, a non-finite value or an index out
+        of range (naming the robot when there are several), :class:`StateError` before
+        ``reset`` or after the episode ended.
         """
 
-    def step_discrete(
-        self, actions: npt.NDArray[np.int64]
-    ) -> tuple[float, bool, bool, _StepInfo]:
-        """Step with discrete actions, shape ``(robots,)`` int64, each an index into
-        :attr:`discrete_actions`. Returns ``(reward, terminated, truncated, info)``."""
-
-    def step_frontier(
-        self, actions: npt.NDArray[np.int64]
-    ) -> tuple[float, bool, bool, _StepInfo]:
-        """Step with frontier actions, shape ``(robots,)`` int64, each a row of that robot's
-        frontier table in [0, :attr:`max_frontiers`); the navigator drives towards the row's
-        cluster for one step, an empty row turns in place."""
-
-    def step_waypoint(
-        self, actions: npt.NDArray[np.float64]
-    ) -> tuple[float, bool, bool, _StepInfo]:
-        """Step with waypoint actions, shape ``(robots, 2)`` float64 in [-1, 1] (clipped):
-        points in each robot's frame as fractions of the lidar range."""
+    def layout(self) -> list[_FieldSpec]:
+        """The observation arrays and info fields of this configuration, observation keys
+        first: what the Python envs build their spaces and infos from."""
 
     def action_mask(self, robot: int = 0) -> npt.NDArray[np.bool_]:
         """bool ``(K,)``: which frontier actions of ``robot`` select a cluster (false for the
@@ -348,7 +357,9 @@ class _VectorBuffers(TypedDict):
     reward: npt.NDArray[np.float64]
     terminated: npt.NDArray[np.bool_]
     truncated: npt.NDArray[np.bool_]
-    info: npt.NDArray[np.float64]
+    info: dict[str, npt.NDArray[Any]]
+    """One array per info field of :meth:`VectorSimulator.layout`: ``(n,)``, or
+    ``(n, robots)`` for per-robot fields; float64 or int64 as the layout says."""
 
 @final
 class VectorSimulator:
@@ -365,9 +376,8 @@ class VectorSimulator:
     def buffers(self) -> _VectorBuffers:
         """The output arrays, overwritten by every call."""
 
-    @staticmethod
-    def info_fields() -> list[str]:
-        """Names of the columns of the ``info`` buffer."""
+    def layout(self) -> list[_FieldSpec]:
+        """The observation arrays and info fields of one world (see :meth:`Simulator.layout`)."""
 
     @property
     def num_envs(self) -> int: ...
@@ -375,18 +385,28 @@ class VectorSimulator:
     def threads(self) -> int: ...
     @property
     def action_mode(self) -> str: ...
-    def step_velocity(self, actions: npt.NDArray[np.float64], commands: npt.NDArray[np.int64]) -> None:
-        """Velocity actions ``(n, 2)``; ``commands`` ``(n,)``: -1 steps, -2 skips, a seed ≥ 0
-        resets instead."""
+    @property
+    def max_frontiers(self) -> int:
+        """Rows K of the frontier table: the size of the ``frontier`` action space."""
+    @property
+    def discrete_actions(self) -> list[str]:
+        """Names of the discrete actions, in index order."""
+    def step(
+        self,
+        actions: npt.ArrayLike,
+        reset_seeds: npt.NDArray[np.uint64] | None = None,
+        reset_mask: npt.NDArray[np.bool_] | None = None,
+        skip_mask: npt.NDArray[np.bool_] | None = None,
+    ) -> None:
+        """One call for all worlds: world ``i`` steps with ``actions[i]`` (``(n, 2)`` or
+        ``(n,)`` as :meth:`Simulator.step` takes per robot), except where ``reset_mask[i]``
+        (it starts an episode from ``reset_seeds[i]``, its action ignored) or ``skip_mask[i]``
+        (left alone, its rows not written). Every action and state is checked before any world
+        moves: :class:`ActionError` names the world, :class:`StateError` a world that ended."""
 
-    def step_discrete(self, actions: npt.NDArray[np.int64], commands: npt.NDArray[np.int64]) -> None:
-        """Like ``step_velocity`` with discrete actions ``(n,)``."""
-
-    def step_frontier(self, actions: npt.NDArray[np.int64], commands: npt.NDArray[np.int64]) -> None:
-        """Like ``step_velocity`` with frontier actions ``(n,)``."""
-
-    def step_waypoint(self, actions: npt.NDArray[np.float64], commands: npt.NDArray[np.int64]) -> None:
-        """Like ``step_velocity`` with waypoint actions ``(n, 2)``."""
+    def reset(self, seeds: npt.NDArray[np.uint64], mask: npt.NDArray[np.bool_] | None = None) -> None:
+        """Start episodes from ``seeds`` (uint64 ``(n,)``) in the worlds of ``mask`` (bool
+        ``(n,)``, default all); the others are left alone."""
 
     def action_masks(self) -> npt.NDArray[np.bool_]:
         """bool ``(n, K)``: each world's frontier action mask (all false for a world that
@@ -413,6 +433,10 @@ def scenario_text(name: str) -> str:
 
 def validate_config(config: str = "office", overrides: dict[str, Any] | None = None) -> str:
     """Validate a scenario (name or path) with overrides; returns the effective TOML text."""
+
+def info_fields() -> list[_FieldSpec]:
+    """The info fields of every configuration, in order (``shape`` ``(1,)`` for per-robot
+    fields: one value per robot)."""
 
 def save_png(path: str | os.PathLike[str], image: npt.NDArray[np.uint8]) -> None:
     """Write an RGB uint8 ``(h, w, 3)`` array as PNG; ``ValueError`` for another shape,

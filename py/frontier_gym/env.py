@@ -8,20 +8,20 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from frontier_gym._core import ConfigError, Simulator
-from frontier_gym.actions import INDEX_MODES, action_space_for, robot_action, step_method
+from frontier_gym._core import ConfigError, Simulator, info_fields
+from frontier_gym.actions import action_space_for
 
 ObsType = dict[str, np.ndarray]
 
 
-def observation_space_for(shape: dict[str, tuple[int, ...]]) -> spaces.Dict:
-    """The ``Dict`` observation space of one robot, from ``Simulator.observation_shape()``."""
+def observation_space_for(layout: list[dict[str, Any]]) -> spaces.Dict:
+    """The ``Dict`` observation space of one robot, from the simulator's ``layout()``: each
+    observation key a ``Box`` of its dtype, shape and bounds."""
     return spaces.Dict(
         {
-            "map": spaces.Box(0, 255, shape["map"], np.uint8),
-            "global_map": spaces.Box(0, 255, shape["global_map"], np.uint8),
-            "frontiers": spaces.Box(-100.0, 100.0, shape["frontiers"], np.float32),
-            "state": spaces.Box(-1.0, 1.0, shape["state"], np.float32),
+            f["name"]: spaces.Box(f["low"], f["high"], tuple(f["shape"]), np.dtype(f["dtype"]))
+            for f in layout
+            if f["kind"] == "observation"
         }
     )
 
@@ -101,10 +101,9 @@ class ExploreEnv(gym.Env[ObsType, Any]):
 
     ## Info
 
-    ``explored_fraction``, ``entropy`` (bits), ``information_gain`` (m²), ``collisions`` (robots
-    touching something after the step), ``total_collisions``, ``path_length`` (m),
-    ``overlap_area`` (m²) and ``overlap_fraction`` (area observed by two or more robots' scans;
-    0 here, one robot), ``frontier_cells``, ``frontier_clusters``, ``changed_cells``, ``step``.
+    The info fields of ``Simulator.layout()`` (``kind == "info"``), listed below; per-robot
+    fields are lists, ``robot_rewards`` only after a step. Timings stay out (see
+    ``info_timings``).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -131,12 +130,11 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         self.render_mode = render_mode
         self.show_truth = bool(show_truth)
         self.info_timings = bool(info_timings)
-        self.observation_space = observation_space_for(self._sim.observation_shape())
+        self.observation_space = observation_space_for(self._sim.layout())
         self.action_mode = self._sim.action_mode
         self.action_space = action_space_for(
             self.action_mode, len(self._sim.discrete_actions), self._sim.max_frontiers
         )
-        self._step = step_method(self._sim, self.action_mode)
 
     # -- Gymnasium API ---------------------------------------------------------------------
 
@@ -154,9 +152,8 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         return self._sim.observe(0), self._info()
 
     def step(self, action: Any) -> tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]:
-        n = int(self.action_space.n) if self.action_mode in INDEX_MODES else 0
-        a = robot_action(self.action_mode, action, n)
-        reward, terminated, truncated, info = self._step(a.reshape(1) if a.ndim == 0 else a.reshape(1, 2))
+        # One robot: its action is the only row of the simulator's (robots, ...) actions.
+        reward, terminated, truncated, info = self._sim.step([action])
         if self.info_timings:
             info["timings"] = self._sim.timings()
         return self._sim.observe(0), float(reward), terminated, truncated, info
@@ -231,3 +228,16 @@ class ExploreEnv(gym.Env[ObsType, Any]):
             info_timings=state.get("info_timings", False),
             **overrides,
         )
+
+
+def _info_doc() -> str:
+    """The info fields of the layout, one line each, for the docstrings."""
+    lines = []
+    for f in info_fields():
+        kind = f"list[{f['dtype']}] per robot" if f["per_robot"] else f["dtype"]
+        lines.append(f"    - ``{f['name']}`` ({kind}{', after a step' if f['step_only'] else ''}): {f['doc']}")
+    return "\n" + "\n".join(lines) + "\n"
+
+
+if ExploreEnv.__doc__ is not None:  # None under python -OO
+    ExploreEnv.__doc__ += _info_doc()

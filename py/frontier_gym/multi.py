@@ -10,7 +10,7 @@ from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
 from frontier_gym._core import ActionError, ConfigError, Simulator, scenario_robots
-from frontier_gym.actions import INDEX_MODES, action_space_for, robot_action, step_method
+from frontier_gym.actions import action_space_for
 from frontier_gym.env import observation_space_for
 
 __all__ = ["ExploreParallelEnv", "env", "parallel_env"]
@@ -64,13 +64,12 @@ class ExploreParallelEnv(ParallelEnv):
         self.render_mode = render_mode
         self.possible_agents = [f"robot_{i}" for i in range(self._sim.num_robots)]
         self.agents: list[str] = []
-        obs_space = observation_space_for(self._sim.observation_shape())
+        obs_space = observation_space_for(self._sim.layout())
         self.action_mode = self._sim.action_mode
         act_space = action_space_for(self.action_mode, len(self._sim.discrete_actions), self._sim.max_frontiers)
         # One object per agent, returned every call (PettingZoo's API test checks identity).
         self._observation_spaces = {a: obs_space for a in self.possible_agents}
         self._action_spaces = {a: act_space for a in self.possible_agents}
-        self._step = step_method(self._sim, self.action_mode)
         self._np_random, _ = seeding.np_random(None)
 
     def observation_space(self, agent: str):
@@ -100,10 +99,8 @@ class ExploreParallelEnv(ParallelEnv):
         missing = [a for a in self.agents if a not in actions]
         if missing:
             raise ActionError(f"every live agent must act; missing actions for {missing}")
-        space = self._action_spaces[self.agents[0]]
-        n = int(space.n) if self.action_mode in INDEX_MODES else 0
-        rows = [robot_action(self.action_mode, actions[a], n, f"action of {a}") for a in self.agents]
-        reward, terminated, truncated, info = self._step(np.stack(rows))
+        # Row i is robot_i's action; the simulator checks them all (messages name "robot i").
+        reward, terminated, truncated, info = self._sim.step([actions[a] for a in self.agents])
         agents = self.agents
         if self.reward_mode == "team":
             rewards = {a: float(reward) for a in agents}

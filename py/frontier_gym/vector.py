@@ -4,19 +4,16 @@ from __future__ import annotations
 
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from frontier_gym._core import Simulator, VectorSimulator
-from frontier_gym.actions import INDEX_MODES, action_space_for, batch_actions, dummy_actions, step_method
+from frontier_gym._core import StateError, VectorSimulator
+from frontier_gym.actions import action_space_for
 from frontier_gym.env import observation_space_for
 
 __all__ = ["ExploreVectorEnv"]
-
-_STEP, _SKIP = -1, -2
 
 
 class ExploreVectorEnv(VectorEnv):
@@ -25,8 +22,13 @@ class ExploreVectorEnv(VectorEnv):
     One call steps every world on ``threads`` threads with the GIL released, writing into
     numpy buffers allocated once. Each world behaves exactly like an :class:`ExploreEnv` built
     from the same scenario and seeded the same way (``reset(seed=s)`` seeds world ``i`` with
-    ``s + i``, and autoresets draw their seeds from each world's own generator, as a
-    ``SyncVectorEnv`` of ``ExploreEnv`` does), whatever the thread count.
+    ``s + i``, seeds in [0, 2**64), and autoresets draw their seeds from each world's own
+    generator, as a ``SyncVectorEnv`` of ``ExploreEnv`` does), whatever the thread count.
+
+    ## Info
+
+    One array per info field of ``VectorSimulator.layout()``, a row per world (per-robot
+    fields such as ``robot_gains`` are ``(num_envs, 1)``), each with its ``_name`` mask.
 
     ## Autoreset
 
@@ -62,22 +64,21 @@ class ExploreVectorEnv(VectorEnv):
         if int(num_envs) < 1:
             raise ValueError(f"num_envs must be at least 1, got {num_envs}")
         self._batch = VectorSimulator(str(config), int(num_envs), int(threads), overrides or None)
-        probe = Simulator(str(config), overrides or None)
         self.num_envs = int(num_envs)
         self.autoreset_mode = mode
         self.metadata = {**self.metadata, "autoreset_mode": mode}
         self.render_mode = render_mode
         self.copy = bool(copy)
-        self.single_observation_space = observation_space_for(probe.observation_shape())
-        self.action_mode = probe.action_mode
+        layout = self._batch.layout()
+        self.single_observation_space = observation_space_for(layout)
+        self._obs_keys = [f["name"] for f in layout if f["kind"] == "observation"]
+        self.action_mode = self._batch.action_mode
         self.single_action_space = action_space_for(
-            self.action_mode, len(probe.discrete_actions), probe.max_frontiers
+            self.action_mode, len(self._batch.discrete_actions), self._batch.max_frontiers
         )
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._step = step_method(self._batch, self.action_mode)
         self._buffers = self._batch.buffers()
-        self._fields = VectorSimulator.info_fields()
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
         self._needs_reset = np.ones(self.num_envs, dtype=bool)
         self._started = False
@@ -91,27 +92,22 @@ class ExploreVectorEnv(VectorEnv):
             self._rngs[i] = rng
         return int(rng.integers(0, 2**63))
 
+    def _draw_seeds(self, mask: np.ndarray) -> np.ndarray:
+        seeds = np.zeros(self.num_envs, dtype=np.uint64)
+        for i in np.flatnonzero(mask):
+            seeds[i] = self._draw_seed(i)
+        return seeds
+
     def _obs(self) -> dict[str, np.ndarray]:
-        b = self._buffers
-        obs = {k: b[k] for k in ("map", "global_map", "frontiers", "state")}
+        obs = {k: self._buffers[k] for k in self._obs_keys}
         return {k: v.copy() for k, v in obs.items()} if self.copy else obs
 
     def _infos(self, mask: np.ndarray) -> dict[str, Any]:
-        info = self._buffers["info"]
         out: dict[str, Any] = {}
-        for j, name in enumerate(self._fields):
-            column = info[:, j].copy()
-            if name in ("collisions", "total_collisions", "frontier_cells", "frontier_clusters", "changed_cells", "step"):
-                column = column.astype(np.int64)
-            out[name] = column
+        for name, column in self._buffers["info"].items():
+            out[name] = column.copy()
             out["_" + name] = mask.copy()
         return out
-
-    def _run(self, actions: np.ndarray, commands: np.ndarray) -> None:
-        self._step(actions, commands)
-
-    def _dummy_actions(self) -> np.ndarray:
-        return dummy_actions(self.action_mode, self.num_envs)
 
     def action_masks(self) -> np.ndarray:
         """bool ``(num_envs, K)``: which ``frontier`` actions of each world select a frontier
@@ -136,16 +132,16 @@ class ExploreVectorEnv(VectorEnv):
             mask = np.asarray(options["reset_mask"])
             if mask.dtype != np.bool_ or mask.shape != (self.num_envs,):
                 raise ValueError(f"options['reset_mask'] must be a bool array of shape ({self.num_envs},)")
-        commands = np.full(self.num_envs, _SKIP, dtype=np.int64)
+        chosen = np.zeros(self.num_envs, dtype=np.uint64)
         for i in np.flatnonzero(mask):
             if seeds[i] is not None:
-                if not 0 <= int(seeds[i]) < 2**63:
-                    raise ValueError(f"seeds must be in [0, 2**63), got {seeds[i]}")
+                if not 0 <= int(seeds[i]) < 2**64:
+                    raise ValueError(f"seeds must be in [0, 2**64), got {seeds[i]}")
                 self._rngs[i], _ = seeding.np_random(int(seeds[i]))
-                commands[i] = int(seeds[i])
+                chosen[i] = int(seeds[i])
             else:
-                commands[i] = self._draw_seed(i)
-        self._run(self._dummy_actions(), commands)
+                chosen[i] = self._draw_seed(i)
+        self._batch.reset(chosen, mask)
         self._needs_reset[mask] = False
         self._started = True
         return self._obs(), self._infos(mask)
@@ -154,15 +150,10 @@ class ExploreVectorEnv(VectorEnv):
         self, actions: Any
     ) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if not self._started:
-            from frontier_gym._core import StateError
-
             raise StateError("step() called before reset()")
-        n = int(self.single_action_space.n) if self.action_mode in INDEX_MODES else 0
-        a = batch_actions(self.action_mode, actions, self.num_envs, n)
-        commands = np.full(self.num_envs, _STEP, dtype=np.int64)
-        for i in np.flatnonzero(self._needs_reset):  # NEXT_STEP: the worlds that ended last step
-            commands[i] = self._draw_seed(i)
-        self._run(a, commands)
+        # NEXT_STEP: the worlds that ended last step reset instead of stepping.
+        resets = self._needs_reset.copy()
+        self._batch.step(actions, reset_seeds=self._draw_seeds(resets), reset_mask=resets)
         b = self._buffers
         terminated = b["terminated"].copy()
         truncated = b["truncated"].copy()
@@ -180,14 +171,13 @@ class ExploreVectorEnv(VectorEnv):
             infos["_final_obs"] = ended.copy()
             infos["final_info"] = {k: v.copy() for k, v in infos.items() if k != "final_obs" and k != "_final_obs"}
             infos["_final_info"] = ended.copy()
-            commands = np.full(self.num_envs, _SKIP, dtype=np.int64)
-            for i in np.flatnonzero(ended):
-                commands[i] = self._draw_seed(i)
-            self._run(self._dummy_actions(), commands)
+            self._batch.reset(self._draw_seeds(ended), ended)
             fresh = self._infos(all_envs)
             for k in fresh:
                 if not k.startswith("_"):
-                    infos[k] = np.where(ended, fresh[k], infos[k])
+                    # Per-robot fields have a robot axis: broadcast the world mask over it.
+                    rows = ended.reshape((-1,) + (1,) * (fresh[k].ndim - 1))
+                    infos[k] = np.where(rows, fresh[k], infos[k])
         self._needs_reset = np.zeros(self.num_envs, dtype=bool)
         return self._obs(), reward, terminated, truncated, infos
 

@@ -5,17 +5,18 @@
 // pyo3 hands extracted arguments (arrays, paths) over by value.
 #![allow(clippy::needless_pass_by_value)]
 
+mod actions;
 mod convert;
 mod errors;
 
-use env_core::batch::{BatchBuffers, Command, SimBatch, INFO_FIELDS};
+use env_core::batch::{BatchBuffers, Command, SimBatch};
 use env_core::render::{Image, RenderOptions};
-use env_core::sim::{Action, Observation, StepInfo};
-use env_core::{Config, Sim};
+use env_core::sim::{Action, Dtype, FieldSpec, InfoValue, Layout, Observation, StepReport, INFO};
+use env_core::{Config, CoreError, Sim};
 use numpy::ndarray::Array;
 use numpy::{
-    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods, PyReadonlyArray3,
-    PyUntypedArrayMethods,
+    IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyArrayDyn, PyArrayMethods,
+    PyReadonlyArray1, PyReadonlyArray3, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -38,40 +39,6 @@ fn grid<T: numpy::Element>(
     // The vector is built with exactly h·w elements by every caller.
     Array::from_shape_vec((h, w), v)
         .map_or_else(|_| PyArray2::zeros(py, [h, w], false), |a| a.into_pyarray(py))
-}
-
-/// Rows of a float64 `(n, 2)` array as actions of `kind`; `n` (the worlds of a batch) is
-/// checked when given, a single simulator checks its robot count itself.
-fn pair_actions(
-    actions: &numpy::PyReadonlyArray2<'_, f64>,
-    n: Option<usize>,
-    kind: &str,
-    make: fn([f64; 2]) -> Action,
-) -> PyResult<Vec<Action>> {
-    let shape = actions.shape();
-    if shape[1] != 2 || n.is_some_and(|n| shape[0] != n) {
-        let rows = n.map_or_else(|| "robots".to_string(), |n| n.to_string());
-        return Err(ActionError::new_err(format!(
-            "{kind} actions must have shape ({rows}, 2), got {shape:?}"
-        )));
-    }
-    Ok(actions.as_array().rows().into_iter().map(|r| make([r[0], r[1]])).collect())
-}
-
-/// The entries of an int64 `(n,)` array as actions of `kind`, `n` checked when given.
-fn index_actions(
-    actions: &numpy::PyReadonlyArray1<'_, i64>,
-    n: Option<usize>,
-    kind: &str,
-    make: fn(i64) -> Action,
-) -> PyResult<Vec<Action>> {
-    if let Some(n) = n.filter(|&n| actions.len() != n) {
-        return Err(ActionError::new_err(format!(
-            "{kind} actions must have shape ({n},), got {:?}",
-            actions.shape()
-        )));
-    }
-    Ok(actions.as_array().iter().map(|&i| make(i)).collect())
 }
 
 /// One environment's simulator: world, robots, belief map, frontiers.
@@ -103,47 +70,48 @@ impl PySim {
         py.detach(|| guard(|| inner.reset(seed)))
     }
 
-    /// Step with velocity actions, shape `(robots, 2)` float64 in [-1, 1].
-    /// Returns `(reward, terminated, truncated, info)`.
-    fn step_velocity<'py>(
+    /// Step with one action per robot in the action mode: `(robots, 2)` numbers in [-1, 1]
+    /// for `velocity` and `waypoint` (clipped), `(robots,)` integers for `discrete` and
+    /// `frontier`. Returns `(reward, terminated, truncated, info)`.
+    fn step<'py>(
         &mut self,
         py: Python<'py>,
-        actions: numpy::PyReadonlyArray2<'py, f64>,
+        actions: &Bound<'py, PyAny>,
     ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
-        let acts = pair_actions(&actions, None, "velocity", Action::Velocity)?;
-        self.step(py, &acts)
+        let config = self.inner.config();
+        let robots = config.robot.count;
+        let acts = actions::actions_from(
+            actions,
+            config.action.mode,
+            robots,
+            config.observation.max_frontiers,
+            "robot",
+        )?;
+        let inner = &mut self.inner;
+        let r = py.detach(|| {
+            guard(|| {
+                inner.step(&acts).map_err(|e| match e {
+                    // Name the robot whose action was rejected (only on the error path).
+                    CoreError::Action(m) if robots > 1 => {
+                        match acts.iter().position(|&a| inner.check_action(a).is_err()) {
+                            Some(i) => CoreError::Action(format!("robot {i}: {m}")),
+                            None => CoreError::Action(m),
+                        }
+                    }
+                    other => other,
+                })
+            })
+        })?;
+        let info =
+            info_dict(py, &StepReport { info: &r.info, robot_rewards: Some(&r.robot_rewards) })?;
+        Ok((r.reward, r.terminated, r.truncated, info))
     }
 
-    /// Step with discrete actions, shape `(robots,)` int64.
-    fn step_discrete<'py>(
-        &mut self,
-        py: Python<'py>,
-        actions: numpy::PyReadonlyArray1<'py, i64>,
-    ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
-        let acts = index_actions(&actions, None, "discrete", Action::Discrete)?;
-        self.step(py, &acts)
-    }
-
-    /// Step with frontier actions, shape `(robots,)` int64: a row of each robot's frontier
-    /// table.
-    fn step_frontier<'py>(
-        &mut self,
-        py: Python<'py>,
-        actions: numpy::PyReadonlyArray1<'py, i64>,
-    ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
-        let acts = index_actions(&actions, None, "frontier", Action::Frontier)?;
-        self.step(py, &acts)
-    }
-
-    /// Step with waypoint actions, shape `(robots, 2)` float64 in [-1, 1]: points in each
-    /// robot's frame as fractions of the lidar range.
-    fn step_waypoint<'py>(
-        &mut self,
-        py: Python<'py>,
-        actions: numpy::PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
-        let acts = pair_actions(&actions, None, "waypoint", Action::Waypoint)?;
-        self.step(py, &acts)
+    /// The observation arrays and info fields of this configuration: a list of dicts with
+    /// `kind` (`"observation"` or `"info"`), `name`, `dtype` (numpy name), `shape`, `low`,
+    /// `high`, `per_robot`, `step_only` and `doc`.
+    fn layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        layout_list(py, &self.inner.layout())
     }
 
     /// Which `frontier` actions of `robot` select a cluster: bool `(K,)`, false for the empty
@@ -189,7 +157,7 @@ impl PySim {
 
     /// Info of the last reset or step (same keys as `step` returns).
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        info_dict(py, self.inner.info())
+        info_dict(py, &StepReport { info: self.inner.info(), robot_rewards: None })
     }
 
     /// Wall-clock seconds of each stage of the last step: `physics`, `lidar`, `reward`,
@@ -474,18 +442,6 @@ impl PySim {
         }
         Ok(self.inner.belief_of(robot))
     }
-
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        actions: &[Action],
-    ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
-        let inner = &mut self.inner;
-        let r = py.detach(|| guard(|| inner.step(actions)))?;
-        let info = info_dict(py, &r.info)?;
-        info.set_item("robot_rewards", &r.robot_rewards)?;
-        Ok((r.reward, r.terminated, r.truncated, info))
-    }
 }
 
 fn cells_xy(spec: &env_core::GridSpec, cells: &[u32]) -> Vec<i64> {
@@ -498,23 +454,57 @@ fn cells_xy(spec: &env_core::GridSpec, cells: &[u32]) -> Vec<i64> {
         .collect()
 }
 
-#[allow(clippy::cast_precision_loss)]
-fn info_dict<'py>(py: Python<'py>, i: &StepInfo) -> PyResult<Bound<'py, PyDict>> {
+/// The info dict of a step or reset: every field of the layout ([`INFO`]) that the report
+/// has, per-robot fields as lists.
+fn info_dict<'py>(py: Python<'py>, report: &StepReport<'_>) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("explored_fraction", i.explored_fraction)?;
-    d.set_item("entropy", i.entropy_bits)?;
-    d.set_item("information_gain", i.information_gain)?;
-    d.set_item("robot_gains", &i.robot_gains)?;
-    d.set_item("collisions", i.collisions)?;
-    d.set_item("total_collisions", i.total_collisions)?;
-    d.set_item("path_length", i.path_length.iter().sum::<f64>())?;
-    d.set_item("overlap_area", i.overlap_area)?;
-    d.set_item("overlap_fraction", i.overlap_fraction)?;
-    d.set_item("frontier_cells", i.frontier_cells)?;
-    d.set_item("frontier_clusters", i.frontier_clusters)?;
-    d.set_item("changed_cells", i.changed_cells)?;
-    d.set_item("step", i.step)?;
+    for field in &INFO {
+        match (field.read)(report) {
+            Some(InfoValue::Float(v)) => d.set_item(field.name, v)?,
+            Some(InfoValue::Int(v)) => d.set_item(field.name, v)?,
+            Some(InfoValue::PerRobot(v)) => d.set_item(field.name, v)?,
+            None => {}
+        }
+    }
     Ok(d)
+}
+
+/// One field of a layout as a dict (see `Simulator.layout`).
+fn field_dict<'py>(py: Python<'py>, kind: &str, f: &FieldSpec) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("kind", kind)?;
+    d.set_item("name", f.name)?;
+    d.set_item("dtype", f.dtype.name())?;
+    d.set_item("shape", pyo3::types::PyTuple::new(py, &f.shape)?)?;
+    d.set_item("low", f.low)?;
+    d.set_item("high", f.high)?;
+    d.set_item("per_robot", f.per_robot)?;
+    d.set_item("step_only", f.step_only)?;
+    d.set_item("doc", f.doc)?;
+    Ok(d)
+}
+
+/// A layout as a list of dicts (see `Simulator.layout`).
+fn layout_list<'py>(py: Python<'py>, layout: &Layout) -> PyResult<Bound<'py, PyList>> {
+    let list = PyList::empty(py);
+    for f in &layout.observation {
+        list.append(field_dict(py, "observation", f)?)?;
+    }
+    for f in &layout.info {
+        list.append(field_dict(py, "info", f)?)?;
+    }
+    Ok(list)
+}
+
+/// The info fields of every configuration, as `Simulator.layout()` lists them, with shape
+/// `()` for scalars and `(1,)` standing for "one per robot" (see `per_robot`).
+#[pyfunction]
+fn info_fields(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
+    let list = PyList::empty(py);
+    for f in &INFO {
+        list.append(field_dict(py, "info", &f.spec(1))?)?;
+    }
+    Ok(list)
 }
 
 /// The nearest-frontier baseline (Yamauchi): shortest planned path to the nearest frontier,
@@ -566,12 +556,16 @@ pub struct PyVecSim {
     reward: Py<PyArray1<f64>>,
     terminated: Py<PyArray1<bool>>,
     truncated: Py<PyArray1<bool>>,
-    info: Py<PyArray2<f64>>,
+    /// The `float64` info fields of the layout, in order: `(n,)` or `(n, robots)`.
+    info_floats: Vec<(&'static str, Py<PyArrayDyn<f64>>)>,
+    /// The `int64` info fields of the layout, in order: `(n,)`.
+    info_ints: Vec<(&'static str, Py<PyArrayDyn<i64>>)>,
 }
 
-/// Command codes of `VectorSimulator.step_*`: a seed ≥ 0 resets, these two step or skip.
-const STEP: i64 = -1;
-const SKIP: i64 = -2;
+/// The shape of a batch's buffer for an info field: `(n,)` plus the field's own shape.
+fn info_shape(n: usize, field: &FieldSpec) -> Vec<usize> {
+    std::iter::once(n).chain(field.shape.iter().copied()).collect()
+}
 
 #[pymethods]
 impl PyVecSim {
@@ -591,6 +585,16 @@ impl PyVecSim {
         inner.set_navigators(|| Box::new(GridNavigator::new()));
         let s = inner.shape();
         let n = num_envs;
+        let layout = inner.sims()[0].layout();
+        let (mut info_floats, mut info_ints) = (Vec::new(), Vec::new());
+        for f in &layout.info {
+            let shape = info_shape(n, f);
+            if f.dtype == Dtype::I64 {
+                info_ints.push((f.name, PyArrayDyn::zeros(py, shape, false).unbind()));
+            } else {
+                info_floats.push((f.name, PyArrayDyn::zeros(py, shape, false).unbind()));
+            }
+        }
         Ok(Self {
             map: PyArray4::zeros(py, [n, s.map[0], s.map[1], s.map[2]], false).unbind(),
             global_map: PyArray4::zeros(
@@ -604,13 +608,15 @@ impl PyVecSim {
             reward: PyArray1::zeros(py, [n], false).unbind(),
             terminated: PyArray1::from_vec(py, vec![false; n]).unbind(),
             truncated: PyArray1::from_vec(py, vec![false; n]).unbind(),
-            info: PyArray2::zeros(py, [n, INFO_FIELDS.len()], false).unbind(),
+            info_floats,
+            info_ints,
             inner,
         })
     }
 
     /// The output arrays: `map`, `global_map`, `frontiers`, `state`, `reward`, `terminated`,
-    /// `truncated`, `info` (rows of `info_fields`). Overwritten by every call.
+    /// `truncated`, and `info`, a dict of one array per info field of `layout()` (`(n,)`, or
+    /// `(n, robots)` for per-robot fields). Overwritten by every call.
     fn buffers<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("map", self.map.bind(py))?;
@@ -620,14 +626,26 @@ impl PyVecSim {
         d.set_item("reward", self.reward.bind(py))?;
         d.set_item("terminated", self.terminated.bind(py))?;
         d.set_item("truncated", self.truncated.bind(py))?;
-        d.set_item("info", self.info.bind(py))?;
+        // In layout order, whatever the dtype.
+        let info = PyDict::new(py);
+        let (mut floats, mut ints) = (self.info_floats.iter(), self.info_ints.iter());
+        for field in &INFO {
+            let array = if field.dtype == Dtype::I64 {
+                ints.next().map(|(_, a)| a.bind(py).clone().into_any())
+            } else {
+                floats.next().map(|(_, a)| a.bind(py).clone().into_any())
+            };
+            if let Some(array) = array {
+                info.set_item(field.name, array)?;
+            }
+        }
+        d.set_item("info", info)?;
         Ok(d)
     }
 
-    /// Names of the columns of the `info` buffer.
-    #[staticmethod]
-    fn info_fields() -> Vec<&'static str> {
-        INFO_FIELDS.to_vec()
+    /// The observation arrays and info fields of one world (see `Simulator.layout`).
+    fn layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        layout_list(py, &self.inner.sims()[0].layout())
     }
 
     /// Number of worlds.
@@ -645,6 +663,17 @@ impl PyVecSim {
     fn action_mode(&self) -> &'static str {
         self.inner.sims()[0].config().action.mode.name()
     }
+    /// Rows K of the frontier table: the size of the `frontier` action space.
+    #[getter]
+    fn max_frontiers(&self) -> usize {
+        self.inner.sims()[0].config().observation.max_frontiers
+    }
+    /// Names of the discrete actions, in index order.
+    #[getter]
+    #[allow(clippy::unused_self)] // a property of the environment, like the others
+    fn discrete_actions(&self) -> Vec<&'static str> {
+        env_core::sim::DISCRETE_ACTIONS.iter().map(|(n, _)| *n).collect()
+    }
 
     /// The `frontier` action masks of every world: bool `(n, K)` (see
     /// `Simulator.action_mask`); all false for a world that needs a reset.
@@ -659,50 +688,60 @@ impl PyVecSim {
         grid(py, self.inner.len(), k, v)
     }
 
-    /// Like `step_velocity` with waypoint actions `(n, 2)` float64.
-    fn step_waypoint(
+    /// One call for all worlds: world `i` steps with `actions[i]` (one action per world in
+    /// the action mode, as `Simulator.step` takes per robot), except where `reset_mask[i]`
+    /// (then it starts an episode from `reset_seeds[i]`, uint64, and its action is ignored)
+    /// or `skip_mask[i]` (left alone, its rows not written). Masks are bool `(n,)`.
+    #[pyo3(signature = (actions, reset_seeds = None, reset_mask = None, skip_mask = None))]
+    fn step(
         &mut self,
         py: Python<'_>,
-        actions: numpy::PyReadonlyArray2<'_, f64>,
-        commands: numpy::PyReadonlyArray1<'_, i64>,
+        actions: &Bound<'_, PyAny>,
+        reset_seeds: Option<PyReadonlyArray1<'_, u64>>,
+        reset_mask: Option<PyReadonlyArray1<'_, bool>>,
+        skip_mask: Option<PyReadonlyArray1<'_, bool>>,
     ) -> PyResult<()> {
-        let acts = pair_actions(&actions, Some(self.inner.len()), "waypoint", Action::Waypoint)?;
-        self.run(py, &acts, &commands)
+        let n = self.inner.len();
+        let config = self.inner.sims()[0].config();
+        let acts = actions::actions_from(
+            actions,
+            config.action.mode,
+            n,
+            config.observation.max_frontiers,
+            "world",
+        )?;
+        let resets = self.resets(reset_seeds.as_ref(), reset_mask.as_ref())?;
+        let skip = mask_of("skip_mask", skip_mask.as_ref(), n)?;
+        let mut commands = Vec::with_capacity(n);
+        for (i, &a) in acts.iter().enumerate() {
+            commands.push(match (resets[i], skip.as_ref().is_some_and(|m| m[i])) {
+                (Some(_), true) => {
+                    return Err(PyValueError::new_err(format!(
+                        "world {i} is in both reset_mask and skip_mask; choose one"
+                    )))
+                }
+                (Some(seed), false) => Command::Reset(seed),
+                (None, true) => Command::Skip,
+                (None, false) => Command::Step(a),
+            });
+        }
+        self.run(py, &commands)
     }
 
-    /// Like `step_velocity` with frontier actions `(n,)` int64.
-    fn step_frontier(
+    /// Start new episodes: world `i` from `seeds[i]` (uint64 `(n,)`, any value in
+    /// [0, 2**64)) where `mask[i]` (bool `(n,)`; default: every world); the others are left
+    /// alone.
+    #[pyo3(signature = (seeds, mask = None))]
+    fn reset(
         &mut self,
         py: Python<'_>,
-        actions: numpy::PyReadonlyArray1<'_, i64>,
-        commands: numpy::PyReadonlyArray1<'_, i64>,
+        seeds: PyReadonlyArray1<'_, u64>,
+        mask: Option<PyReadonlyArray1<'_, bool>>,
     ) -> PyResult<()> {
-        let acts = index_actions(&actions, Some(self.inner.len()), "frontier", Action::Frontier)?;
-        self.run(py, &acts, &commands)
-    }
-
-    /// One call for all worlds with velocity actions `(n, 2)` float64; `commands` int64 `(n,)`:
-    /// -1 steps, -2 leaves the world alone, a seed ≥ 0 resets it instead (the action is
-    /// ignored).
-    fn step_velocity(
-        &mut self,
-        py: Python<'_>,
-        actions: numpy::PyReadonlyArray2<'_, f64>,
-        commands: numpy::PyReadonlyArray1<'_, i64>,
-    ) -> PyResult<()> {
-        let acts = pair_actions(&actions, Some(self.inner.len()), "velocity", Action::Velocity)?;
-        self.run(py, &acts, &commands)
-    }
-
-    /// Like `step_velocity` with discrete actions `(n,)` int64.
-    fn step_discrete(
-        &mut self,
-        py: Python<'_>,
-        actions: numpy::PyReadonlyArray1<'_, i64>,
-        commands: numpy::PyReadonlyArray1<'_, i64>,
-    ) -> PyResult<()> {
-        let acts = index_actions(&actions, Some(self.inner.len()), "discrete", Action::Discrete)?;
-        self.run(py, &acts, &commands)
+        let resets = self.resets(Some(&seeds), mask.as_ref())?;
+        let commands: Vec<Command> =
+            resets.into_iter().map(|r| r.map_or(Command::Skip, Command::Reset)).collect();
+        self.run(py, &commands)
     }
 
     /// RGB image uint8 `(h, w, 3)` of world `i`, north up.
@@ -725,33 +764,51 @@ impl PyVecSim {
     }
 }
 
+/// A bool `(n,)` mask's values, checked for length.
+fn mask_of(
+    name: &str,
+    mask: Option<&PyReadonlyArray1<'_, bool>>,
+    n: usize,
+) -> PyResult<Option<Vec<bool>>> {
+    let Some(mask) = mask else { return Ok(None) };
+    if mask.len() != n {
+        return Err(PyValueError::new_err(format!(
+            "{name} must be a bool array of shape ({n},), got shape {}",
+            actions::shape_text(mask.shape())
+        )));
+    }
+    Ok(Some(mask.as_array().to_vec()))
+}
+
 impl PyVecSim {
-    fn run(
-        &mut self,
-        py: Python<'_>,
-        acts: &[Action],
-        commands: &numpy::PyReadonlyArray1<'_, i64>,
-    ) -> PyResult<()> {
+    /// The seed each world resets with, if it does: `seeds[i]` where `mask[i]` (every world
+    /// when no mask is given but seeds are).
+    fn resets(
+        &self,
+        seeds: Option<&PyReadonlyArray1<'_, u64>>,
+        mask: Option<&PyReadonlyArray1<'_, bool>>,
+    ) -> PyResult<Vec<Option<u64>>> {
         let n = self.inner.len();
-        if commands.len() != n {
+        let mask = mask_of("reset_mask", mask, n)?;
+        let Some(seeds) = seeds else {
+            if mask.is_some_and(|m| m.contains(&true)) {
+                return Err(PyValueError::new_err(
+                    "reset_mask selects worlds to reset but no reset_seeds were given",
+                ));
+            }
+            return Ok(vec![None; n]);
+        };
+        if seeds.len() != n {
             return Err(PyValueError::new_err(format!(
-                "commands must have shape ({n},), got {:?}",
-                commands.shape()
+                "reset seeds must be a uint64 array of shape ({n},), got shape {}",
+                actions::shape_text(seeds.shape())
             )));
         }
-        let mut cmds = Vec::with_capacity(n);
-        for (&c, &a) in commands.as_array().iter().zip(acts) {
-            cmds.push(match c {
-                STEP => Command::Step(a),
-                SKIP => Command::Skip,
-                seed if seed >= 0 => Command::Reset(seed.unsigned_abs()),
-                other => {
-                    return Err(PyValueError::new_err(format!(
-                        "command {other} is not -1 (step), -2 (skip) or a seed ≥ 0"
-                    )))
-                }
-            });
-        }
+        let seeds = seeds.as_array();
+        Ok((0..n).map(|i| mask.as_ref().is_none_or(|m| m[i]).then_some(seeds[i])).collect())
+    }
+
+    fn run(&mut self, py: Python<'_>, commands: &[Command]) -> PyResult<()> {
         let mut map = self.map.bind(py).readwrite();
         let mut global = self.global_map.bind(py).readwrite();
         let mut frontiers = self.frontiers.bind(py).readwrite();
@@ -759,7 +816,9 @@ impl PyVecSim {
         let mut reward = self.reward.bind(py).readwrite();
         let mut terminated = self.terminated.bind(py).readwrite();
         let mut truncated = self.truncated.bind(py).readwrite();
-        let mut info = self.info.bind(py).readwrite();
+        let mut floats: Vec<_> =
+            self.info_floats.iter().map(|(_, a)| a.bind(py).readwrite()).collect();
+        let mut ints: Vec<_> = self.info_ints.iter().map(|(_, a)| a.bind(py).readwrite()).collect();
         let mut out = BatchBuffers {
             map: map.as_slice_mut()?,
             global_map: global.as_slice_mut()?,
@@ -768,10 +827,11 @@ impl PyVecSim {
             reward: reward.as_slice_mut()?,
             terminated: terminated.as_slice_mut()?,
             truncated: truncated.as_slice_mut()?,
-            info: info.as_slice_mut()?,
+            info_floats: floats.iter_mut().map(|a| a.as_slice_mut()).collect::<Result<_, _>>()?,
+            info_ints: ints.iter_mut().map(|a| a.as_slice_mut()).collect::<Result<_, _>>()?,
         };
         let inner = &mut self.inner;
-        py.detach(|| guard(|| inner.step(&cmds, &mut out)))
+        py.detach(|| guard(|| inner.step(commands, &mut out)))
     }
 }
 
@@ -929,6 +989,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario_robots, m)?)?;
     m.add_function(wrap_pyfunction!(validate_config, m)?)?;
     m.add_function(wrap_pyfunction!(save_png, m)?)?;
+    m.add_function(wrap_pyfunction!(info_fields, m)?)?;
     let py = m.py();
     m.add("ConfigError", py.get_type::<ConfigError>())?;
     m.add("MapFileError", py.get_type::<MapFileError>())?;

@@ -3,7 +3,7 @@
 //! Both map views read per-block counts that the belief map keeps up to date, so building an
 //! observation costs `C·S²` block reads, whatever the map size.
 
-use crate::error::Result;
+use crate::error::{CoreError, Result};
 use crate::map::BlockCounts;
 
 use super::step::{Sim, CROP_BLOCKS, GLOBAL_BLOCKS};
@@ -41,6 +41,19 @@ pub struct Observation {
     pub frontiers: Vec<f32>,
     /// `(8,)` float32; see [`Sim::observe`].
     pub state: Vec<f32>,
+}
+
+/// Mutable views of one robot's observation arrays, each of its [`ObservationShape`] size.
+#[derive(Debug)]
+pub struct ObservationMut<'a> {
+    /// `(C, S, S)`, as [`Observation::map`].
+    pub map: &'a mut [u8],
+    /// `(C, G, G)`, as [`Observation::global_map`].
+    pub global_map: &'a mut [u8],
+    /// `(K, F)`, as [`Observation::frontiers`].
+    pub frontiers: &'a mut [f32],
+    /// `(8,)`, as [`Observation::state`].
+    pub state: &'a mut [f32],
 }
 
 /// Paint one pixel (`at` in a `plane`-sized channel layout) from a block's counts.
@@ -155,23 +168,53 @@ impl Sim {
     ///   the limits, the position scaled to [-1, 1] over the map, 1.0 if touching something,
     ///   and the elapsed fraction of `episode.max_steps`.
     pub fn observe(&self, robot: usize, out: &mut Observation) -> Result<()> {
+        let shape = self.observation_shape();
+        out.map.resize(shape.map.iter().product(), 0);
+        out.global_map.resize(shape.global_map.iter().product(), 0);
+        out.frontiers.resize(shape.frontiers.iter().product(), 0.0);
+        out.state.resize(shape.state, 0.0);
+        self.observe_into(
+            robot,
+            &mut ObservationMut {
+                map: &mut out.map,
+                global_map: &mut out.global_map,
+                frontiers: &mut out.frontiers,
+                state: &mut out.state,
+            },
+        )
+    }
+
+    /// [`Sim::observe`] into caller-owned slices of exactly the [`ObservationShape`] sizes
+    /// (a batch writes its worlds' rows of numpy buffers this way, without copies). Every
+    /// element is written.
+    pub fn observe_into(&self, robot: usize, out: &mut ObservationMut<'_>) -> Result<()> {
         self.check_robot(robot)?;
         let shape = self.observation_shape();
+        let sizes = [
+            ("map", out.map.len(), shape.map.iter().product::<usize>()),
+            ("global_map", out.global_map.len(), shape.global_map.iter().product()),
+            ("frontiers", out.frontiers.len(), shape.frontiers.iter().product()),
+            ("state", out.state.len(), shape.state),
+        ];
+        for (name, len, expected) in sizes {
+            if len != expected {
+                return Err(CoreError::State(format!(
+                    "observation buffer `{name}` has {len} elements, expected {expected}"
+                )));
+            }
+        }
         let pose = self.poses[robot];
         let o = &self.config.observation;
 
         let own = &self.maps[self.map_index(robot)];
         let crop = own.belief.blocks(CROP_BLOCKS);
-        out.map.clear();
-        out.map.resize(shape.map.iter().product(), 0);
         let (cx, cy) = self.block_of(crop, pose);
         #[allow(clippy::cast_possible_wrap)]
         let half = (o.crop_size / 2) as i64;
-        paint(crop, cx - half, cy - half, o.crop_size, &mut out.map);
+        paint(crop, cx - half, cy - half, o.crop_size, out.map);
 
         let global = own.belief.blocks(GLOBAL_BLOCKS);
-        out.global_map.clear();
-        out.global_map.extend_from_slice(&own.global_image);
+        out.global_map.copy_from_slice(&own.global_image);
 
         #[allow(clippy::cast_possible_wrap)]
         let (s, g) = (o.crop_size as i64, o.global_size as i64);
@@ -198,8 +241,7 @@ impl Sim {
             let (dx, dy) = (p[0] - pose[0], p[1] - pose[1]);
             [(cos * dx + sin * dy) / range, (-sin * dx + cos * dy) / range]
         };
-        out.frontiers.clear();
-        out.frontiers.resize(shape.frontiers[0] * FRONTIER_FEATURES, 0.0);
+        out.frontiers.fill(0.0);
         let area = std::f64::consts::PI * range * range;
         for (row, i) in self.frontier_rows(robot).into_iter().enumerate() {
             let c = &own.clusters.as_slice()[i];
@@ -230,9 +272,11 @@ impl Sim {
             f64::from(u8::from(self.collided[robot])),
             t.min(1.0),
         ];
-        out.state.clear();
-        #[allow(clippy::cast_possible_truncation)]
-        out.state.extend(state.iter().map(|&v| v as f32));
+        for (slot, v) in out.state.iter_mut().zip(state) {
+            #[allow(clippy::cast_possible_truncation)]
+            let v = v as f32;
+            *slot = v;
+        }
         Ok(())
     }
 }

@@ -1,0 +1,112 @@
+//! Actions from Python values: one conversion for every action mode and both simulator
+//! classes, with one-line messages that say what was wrong and what is allowed. Ranges and
+//! finiteness are checked by the core (`Action::checked`), once, for the rows that step.
+
+use env_core::config::ActionMode;
+use env_core::sim::{Action, DISCRETE_ACTIONS};
+use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+use crate::errors::ActionError;
+
+/// What `rows` actions of `mode` look like (`unit`: "robot" or "world").
+fn expected(mode: ActionMode, rows: usize, frontier_rows: usize, unit: &str) -> String {
+    let pair = |meaning: &str| {
+        format!("two numbers in [-1, 1] ({meaning}), one action per {unit}: shape ({rows}, 2)")
+    };
+    let index = |len: usize, meaning: &str| {
+        format!("integers in [0, {len}) ({meaning}), one action per {unit}: shape ({rows},)")
+    };
+    match mode {
+        ActionMode::Velocity => pair("forward speed and turn rate as fractions of the limits"),
+        ActionMode::Waypoint => {
+            pair("a point in the robot's frame as fractions of the lidar range")
+        }
+        ActionMode::Discrete => {
+            let names: Vec<_> = DISCRETE_ACTIONS.iter().map(|(n, _)| *n).collect();
+            index(DISCRETE_ACTIONS.len(), &names.join(", "))
+        }
+        ActionMode::Frontier => index(frontier_rows, "rows of the frontier table"),
+    }
+}
+
+/// A short description of a rejected value.
+fn describe(value: &Bound<'_, PyAny>) -> String {
+    let text = value.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
+    if text.chars().count() > 60 {
+        format!("{}…", text.chars().take(60).collect::<String>())
+    } else {
+        text
+    }
+}
+
+/// `value` as `rows` actions of `mode`: float64 `(rows, 2)` for `velocity` and `waypoint`,
+/// integers `(rows,)` for `discrete` and `frontier`. Array-likes are converted by numpy; a
+/// value it cannot convert, a wrong shape or a non-integer dtype is an `ActionError`.
+pub fn actions_from(
+    value: &Bound<'_, PyAny>,
+    mode: ActionMode,
+    rows: usize,
+    frontier_rows: usize,
+    unit: &str,
+) -> PyResult<Vec<Action>> {
+    let py = value.py();
+    let fail = |got: String| {
+        ActionError::new_err(format!(
+            "{} actions must be {}; got {got}",
+            mode.name(),
+            expected(mode, rows, frontier_rows, unit)
+        ))
+    };
+    let np = py.import("numpy")?;
+    match mode {
+        ActionMode::Velocity | ActionMode::Waypoint => {
+            let array = match value.extract::<PyReadonlyArrayDyn<'_, f64>>() {
+                Ok(a) => a,
+                Err(_) => np
+                    .call_method1("asarray", (value, "float64"))
+                    .and_then(|a| Ok(a.cast_into::<PyArrayDyn<f64>>()?.readonly()))
+                    .map_err(|_| fail(describe(value)))?,
+            };
+            if array.shape() != [rows, 2] {
+                return Err(fail(format!("shape {}", shape_text(array.shape()))));
+            }
+            let make =
+                if mode == ActionMode::Velocity { Action::Velocity } else { Action::Waypoint };
+            Ok(array.as_array().outer_iter().map(|r| make([r[0], r[1]])).collect())
+        }
+        ActionMode::Discrete | ActionMode::Frontier => {
+            let array = np.call_method1("asarray", (value,)).map_err(|_| fail(describe(value)))?;
+            let dtype = array.getattr("dtype")?;
+            let kind: String = dtype.getattr("kind")?.extract()?;
+            let shape: Vec<usize> = array.getattr("shape")?.extract()?;
+            if !matches!(kind.as_str(), "i" | "u" | "b") {
+                return Err(fail(format!("{} of {dtype}", describe(value))));
+            }
+            if shape != [rows] {
+                return Err(fail(format!("shape {}", shape_text(&shape))));
+            }
+            let make =
+                if mode == ActionMode::Discrete { Action::Discrete } else { Action::Frontier };
+            let indices: Vec<i64> = if kind == "u" {
+                // Beyond i64 is out of range anyway; saturate so the range check reports it.
+                let v = array.call_method1("astype", ("uint64",))?;
+                let v = v.cast_into::<PyArrayDyn<u64>>()?.readonly();
+                v.as_array().iter().map(|&u| i64::try_from(u).unwrap_or(i64::MAX)).collect()
+            } else {
+                let v = array.call_method1("astype", ("int64",))?;
+                let v = v.cast_into::<PyArrayDyn<i64>>()?.readonly();
+                v.as_array().iter().copied().collect()
+            };
+            Ok(indices.into_iter().map(make).collect())
+        }
+    }
+}
+
+/// A shape as Python prints it: `(3,)`, `(2, 2)`.
+pub fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [one] => format!("({one},)"),
+        _ => format!("({})", shape.iter().map(ToString::to_string).collect::<Vec<_>>().join(", ")),
+    }
+}
