@@ -96,6 +96,11 @@ def test_bad_actions_and_reward_mode() -> None:
         env.step({"robot_0": np.zeros(2)})
     with pytest.raises(ActionError, match="shape"):
         env.step({"robot_0": np.zeros(3), "robot_1": np.zeros(2)})
+    with pytest.raises(ActionError, match="robot 1: velocity action .* non-finite"):
+        env.step({"robot_0": np.zeros(2), "robot_1": np.array([np.nan, 0.0])})
+    with pytest.raises(ActionError, match="2 robots"):
+        env.sim.step(np.zeros(2), one_robot=True)
+    assert env.sim.info()["step"] == 0, "rejected actions move no robot"
     with pytest.raises(ConfigError, match="team"):
         ExploreParallelEnv("office", reward="selfish")
 

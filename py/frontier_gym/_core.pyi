@@ -175,12 +175,14 @@ class Simulator:
         """Start an episode from ``seed`` (an unsigned 64-bit integer): world (unless
         ``world.seed`` fixes it), spawn and sensor noise all derive from it."""
 
-    def step(self, actions: npt.ArrayLike) -> tuple[float, bool, bool, _StepInfo]:
+    def step(self, actions: npt.ArrayLike, one_robot: bool = False) -> tuple[float, bool, bool, _StepInfo]:
         """Step with one action per robot in :attr:`action_mode`: ``(robots, 2)`` numbers in
         [-1, 1] for ``velocity`` (forward speed, turn rate; clipped) and ``waypoint`` (a point
         in the robot's frame as fractions of the lidar range; clipped), ``(robots,)`` integers
         for ``discrete`` (an index into :attr:`discrete_actions`) and ``frontier`` (a row of
         the robot's frontier table in [0, :attr:`max_frontiers`); an empty row turns in place).
+        With ``one_robot=True`` (one-robot scenarios), ``actions`` is robot 0's action alone:
+        ``(2,)`` or one integer.
 
         Returns ``(reward, terminated, truncated, info)``. Raises :class:`ActionError` for a
         value numpy cannot convert, a wrong shape or dtype, a non-finite value or an index out

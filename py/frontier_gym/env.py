@@ -152,8 +152,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         return self._sim.observe(0), self._info()
 
     def step(self, action: Any) -> tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]:
-        # One robot: its action is the only row of the simulator's (robots, ...) actions.
-        reward, terminated, truncated, info = self._sim.step([action])
+        reward, terminated, truncated, info = self._sim.step(action, one_robot=True)
         if self.info_timings:
             info["timings"] = self._sim.timings()
         return self._sim.observe(0), float(reward), terminated, truncated, info

@@ -9,13 +9,37 @@ use pyo3::prelude::*;
 
 use crate::errors::ActionError;
 
-/// What `rows` actions of `mode` look like (`unit`: "robot" or "world").
-fn expected(mode: ActionMode, rows: usize, frontier_rows: usize, unit: &str) -> String {
-    let pair = |meaning: &str| {
-        format!("two numbers in [-1, 1] ({meaning}), one action per {unit}: shape ({rows}, 2)")
+/// How many actions a call takes: one per robot or world, or one robot's action alone.
+#[derive(Debug, Clone, Copy)]
+pub enum Rows<'a> {
+    /// `n` actions, one per `unit` ("robot" or "world"), along a leading axis.
+    Each(usize, &'a str),
+    /// One robot's action, without the leading axis.
+    One,
+}
+
+impl Rows<'_> {
+    fn count(self) -> usize {
+        match self {
+            Rows::Each(n, _) => n,
+            Rows::One => 1,
+        }
+    }
+}
+
+/// What the actions of `mode` look like.
+fn expected(mode: ActionMode, rows: Rows<'_>, frontier_rows: usize) -> String {
+    let pair = |meaning: &str| match rows {
+        Rows::Each(n, unit) => {
+            format!("two numbers in [-1, 1] ({meaning}), one action per {unit}: shape ({n}, 2)")
+        }
+        Rows::One => format!("two numbers in [-1, 1] ({meaning}): shape (2,)"),
     };
-    let index = |len: usize, meaning: &str| {
-        format!("integers in [0, {len}) ({meaning}), one action per {unit}: shape ({rows},)")
+    let index = |len: usize, meaning: &str| match rows {
+        Rows::Each(n, unit) => {
+            format!("integers in [0, {len}) ({meaning}), one action per {unit}: shape ({n},)")
+        }
+        Rows::One => format!("an integer in [0, {len}) ({meaning})"),
     };
     match mode {
         ActionMode::Velocity => pair("forward speed and turn rate as fractions of the limits"),
@@ -40,23 +64,32 @@ fn describe(value: &Bound<'_, PyAny>) -> String {
     }
 }
 
-/// `value` as `rows` actions of `mode`: float64 `(rows, 2)` for `velocity` and `waypoint`,
-/// integers `(rows,)` for `discrete` and `frontier`. Array-likes are converted by numpy; a
-/// value it cannot convert, a wrong shape or a non-integer dtype is an `ActionError`.
+/// `value` as actions of `mode`: float64 `(n, 2)` for `velocity` and `waypoint`, integers
+/// `(n,)` for `discrete` and `frontier` (`(2,)` and `()` for [`Rows::One`]). Array-likes
+/// are converted by numpy; a value it cannot convert, a wrong shape or a non-integer dtype
+/// is an `ActionError`.
 pub fn actions_from(
     value: &Bound<'_, PyAny>,
     mode: ActionMode,
-    rows: usize,
+    rows: Rows<'_>,
     frontier_rows: usize,
-    unit: &str,
 ) -> PyResult<Vec<Action>> {
     let py = value.py();
     let fail = |got: String| {
+        let (what, be) = match rows {
+            Rows::Each(..) => ("actions", "must be"),
+            Rows::One => ("action", "must be"),
+        };
         ActionError::new_err(format!(
-            "{} actions must be {}; got {got}",
+            "{} {what} {be} {}; got {got}",
             mode.name(),
-            expected(mode, rows, frontier_rows, unit)
+            expected(mode, rows, frontier_rows)
         ))
+    };
+    let n = rows.count();
+    let (pair_shape, index_shape): (&[usize], &[usize]) = match rows {
+        Rows::Each(..) => (&[n, 2], &[n]),
+        Rows::One => (&[2], &[]),
     };
     let np = py.import("numpy")?;
     match mode {
@@ -68,12 +101,14 @@ pub fn actions_from(
                     .and_then(|a| Ok(a.cast_into::<PyArrayDyn<f64>>()?.readonly()))
                     .map_err(|_| fail(describe(value)))?,
             };
-            if array.shape() != [rows, 2] {
+            if array.shape() != pair_shape {
                 return Err(fail(format!("shape {}", shape_text(array.shape()))));
             }
             let make =
                 if mode == ActionMode::Velocity { Action::Velocity } else { Action::Waypoint };
-            Ok(array.as_array().outer_iter().map(|r| make([r[0], r[1]])).collect())
+            // Row-major values, two per action, whatever the leading axis (checked above).
+            let values: Vec<f64> = array.as_array().iter().copied().collect();
+            Ok(values.chunks_exact(2).map(|p| make([p[0], p[1]])).collect())
         }
         ActionMode::Discrete | ActionMode::Frontier => {
             let array = np.call_method1("asarray", (value,)).map_err(|_| fail(describe(value)))?;
@@ -81,9 +116,9 @@ pub fn actions_from(
             let kind: String = dtype.getattr("kind")?.extract()?;
             let shape: Vec<usize> = array.getattr("shape")?.extract()?;
             if !matches!(kind.as_str(), "i" | "u" | "b") {
-                return Err(fail(format!("{} of {dtype}", describe(value))));
+                return Err(fail(format!("{dtype} {}", describe(value))));
             }
-            if shape != [rows] {
+            if shape != index_shape {
                 return Err(fail(format!("shape {}", shape_text(&shape))));
             }
             let make =

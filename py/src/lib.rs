@@ -72,20 +72,30 @@ impl PySim {
 
     /// Step with one action per robot in the action mode: `(robots, 2)` numbers in [-1, 1]
     /// for `velocity` and `waypoint` (clipped), `(robots,)` integers for `discrete` and
-    /// `frontier`. Returns `(reward, terminated, truncated, info)`.
+    /// `frontier`; with `one_robot` (one-robot scenarios only), robot 0's action alone:
+    /// `(2,)` or one integer. Returns `(reward, terminated, truncated, info)`.
+    #[pyo3(signature = (actions, one_robot = false))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
+        one_robot: bool,
     ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
         let config = self.inner.config();
         let robots = config.robot.count;
+        if one_robot && robots != 1 {
+            return Err(ActionError::new_err(format!(
+                "one_robot=True takes one robot's action, but this environment has {robots} \
+                 robots: pass one action per robot"
+            )));
+        }
+        let rows =
+            if one_robot { actions::Rows::One } else { actions::Rows::Each(robots, "robot") };
         let acts = actions::actions_from(
             actions,
             config.action.mode,
-            robots,
+            rows,
             config.observation.max_frontiers,
-            "robot",
         )?;
         let inner = &mut self.inner;
         let r = py.detach(|| {
@@ -706,9 +716,8 @@ impl PyVecSim {
         let acts = actions::actions_from(
             actions,
             config.action.mode,
-            n,
+            actions::Rows::Each(n, "world"),
             config.observation.max_frontiers,
-            "world",
         )?;
         let resets = self.resets(reset_seeds.as_ref(), reset_mask.as_ref())?;
         let skip = mask_of("skip_mask", skip_mask.as_ref(), n)?;
