@@ -194,3 +194,14 @@ def test_vector_simulator_commands() -> None:
     with pytest.raises(ValueError, match=r"shape \(3,\)"):
         sim.reset(np.zeros(2, np.uint64))
     assert steps.tolist() == [2, 1, 0], "rejected calls move no world"
+
+
+def test_buffers_passed_back_as_masks_are_not_a_conflict() -> None:
+    """A mask that is a view of the batch's own buffers is read before the step writes them."""
+    sim = frontier_gym._core.VectorSimulator("office", 2, 1, {**SMALL, "episode": {"max_steps": 1}})
+    sim.reset(np.array([4, 5], np.uint64))
+    b = sim.buffers()
+    sim.step(np.zeros((2, 2)))
+    assert b["truncated"].all()
+    sim.step(np.zeros((2, 2)), reset_seeds=np.array([6, 7], np.uint64), reset_mask=b["truncated"])
+    assert b["info"]["step"].tolist() == [0, 0] and not b["truncated"].any()

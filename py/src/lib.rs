@@ -734,6 +734,8 @@ impl PyVecSim {
                 (None, false) => Command::Step(a),
             });
         }
+        // Release the arguments: one of them may be a view of a buffer the step writes.
+        drop((reset_seeds, reset_mask, skip_mask));
         self.run(py, &commands)
     }
 
@@ -750,6 +752,7 @@ impl PyVecSim {
         let resets = self.resets(Some(&seeds), mask.as_ref())?;
         let commands: Vec<Command> =
             resets.into_iter().map(|r| r.map_or(Command::Skip, Command::Reset)).collect();
+        drop((seeds, mask));
         self.run(py, &commands)
     }
 
@@ -818,16 +821,25 @@ impl PyVecSim {
     }
 
     fn run(&mut self, py: Python<'_>, commands: &[Command]) -> PyResult<()> {
-        let mut map = self.map.bind(py).readwrite();
-        let mut global = self.global_map.bind(py).readwrite();
-        let mut frontiers = self.frontiers.bind(py).readwrite();
-        let mut state = self.state.bind(py).readwrite();
-        let mut reward = self.reward.bind(py).readwrite();
-        let mut terminated = self.terminated.bind(py).readwrite();
-        let mut truncated = self.truncated.bind(py).readwrite();
-        let mut floats: Vec<_> =
-            self.info_floats.iter().map(|(_, a)| a.bind(py).readwrite()).collect();
-        let mut ints: Vec<_> = self.info_ints.iter().map(|(_, a)| a.bind(py).readwrite()).collect();
+        // `try_readwrite`: a buffer still borrowed (passed back in as an argument) is an
+        // error, not a panic.
+        let mut map = self.map.bind(py).try_readwrite()?;
+        let mut global = self.global_map.bind(py).try_readwrite()?;
+        let mut frontiers = self.frontiers.bind(py).try_readwrite()?;
+        let mut state = self.state.bind(py).try_readwrite()?;
+        let mut reward = self.reward.bind(py).try_readwrite()?;
+        let mut terminated = self.terminated.bind(py).try_readwrite()?;
+        let mut truncated = self.truncated.bind(py).try_readwrite()?;
+        let mut floats = self
+            .info_floats
+            .iter()
+            .map(|(_, a)| a.bind(py).try_readwrite())
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut ints = self
+            .info_ints
+            .iter()
+            .map(|(_, a)| a.bind(py).try_readwrite())
+            .collect::<Result<Vec<_>, _>>()?;
         let mut out = BatchBuffers {
             map: map.as_slice_mut()?,
             global_map: global.as_slice_mut()?,
