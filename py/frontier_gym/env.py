@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
@@ -14,7 +15,7 @@ from frontier_gym.actions import action_space_for
 ObsType = dict[str, np.ndarray]
 
 
-def observation_space_for(layout: list[dict[str, Any]]) -> spaces.Dict:
+def observation_space_for(layout: Sequence[Mapping[str, Any]]) -> spaces.Dict:
     """The ``Dict`` observation space of one robot, from the simulator's ``layout()``: each
     observation key a ``Box`` of its dtype, shape and bounds."""
     return spaces.Dict(
