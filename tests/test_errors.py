@@ -230,14 +230,17 @@ def test_bad_discrete_actions(discrete_env, action, words: str) -> None:
 
 def test_simulator_level_action_errors(velocity_env) -> None:
     sim = velocity_env.sim
-    with pytest.raises(ActionError, match="shape"):
-        sim.step_velocity(np.zeros((1, 3)))
+    with pytest.raises(ActionError, match=r"shape \(1, 2\); got shape \(1, 3\)"):
+        sim.step(np.zeros((1, 3)))
     with pytest.raises(ActionError, match="one action per robot"):
-        sim.step_velocity(np.zeros((2, 2)))
-    with pytest.raises(ActionError, match="velocity"):
-        sim.step_discrete(np.zeros(1, np.int64))
+        sim.step(np.zeros((2, 2)))
+    with pytest.raises(ActionError, match="velocity actions must be two numbers"):
+        sim.step("ahead")
     with pytest.raises(ActionError, match="non-finite"):
-        sim.step_velocity(np.array([[np.nan, 0.0]]))
+        sim.step(np.array([[np.nan, 0.0]]))
+    # One robot's action alone, as ExploreEnv passes it: the message shows that shape.
+    with pytest.raises(ActionError, match=r"velocity action must be two numbers .*: shape \(2,\); got shape \(3,\)"):
+        sim.step(np.zeros(3), one_robot=True)
     with pytest.raises(ValueError, match="robot index"):
         sim.observe(1)
     with pytest.raises(ValueError, match="robot index"):

@@ -26,6 +26,7 @@ __all__ = [
     "scenario_robots",
     "validate_config",
     "save_png",
+    "info_fields",
     "ConfigError",
     "MapFileError",
     "ActionError",
@@ -92,6 +93,8 @@ class _StepInfo(TypedDict):
     """Clusters with at least ``frontier.min_cluster_cells`` cells."""
     changed_cells: int
     """Cells whose log-odds the step changed."""
+    merged_cells: int
+    """Cell values changed by merging robots' maps this step (``map.sharing = "comm_range"``)."""
     step: int
     """Steps since reset."""
 
@@ -106,6 +109,24 @@ class _Observation(TypedDict):
     """``(K, F)`` features of the K nearest frontier clusters, zero rows after the last."""
     state: npt.NDArray[np.float32]
     """``(D,)`` robot state."""
+
+class _FieldSpec(TypedDict):
+    """One observation array or info field of :meth:`Simulator.layout`."""
+
+    kind: str
+    """``"observation"`` or ``"info"``."""
+    name: str
+    dtype: str
+    """numpy dtype name: ``uint8``, ``float32``, ``float64`` or ``int64``."""
+    shape: tuple[int, ...]
+    """One robot's array; ``()`` for a scalar info field, ``(robots,)`` for a per-robot one."""
+    low: float
+    high: float
+    """Bounds of the values (infinite where unbounded)."""
+    per_robot: bool
+    step_only: bool
+    """Only in the info of a step, not of a reset (0 in the vector buffers after a reset)."""
+    doc: str
 
 class _ObservationShape(TypedDict):
     map: tuple[int, int, int]
@@ -140,35 +161,23 @@ class Simulator:
     `ix` (west → east); images from `render` are flipped so that north is up.
     """
 
-    def __new__(cls, config: str = "office", overrides: dict[str, Any] | None = None) -> Simulator: ...
+    def __new__(cls, config: str = "office", overrides: dict[str, Any] | None = None) -> Simulator:
+        ...
 
     def reset(self, seed: int) -> None:
         """Start an episode from `seed`."""
 
-    def step_velocity(
-        self, actions: npt.NDArray[np.float64]
-    ) -> tuple[float, bool, bool, _StepInfo]:
-        """Step with velocity actions, shape `(robots, 2)` float64 in [-1, 1].
-        Returns `(reward, terminated, truncated, info)`.
+    def step(self, actions: npt.ArrayLike, one_robot: bool = False) -> tuple[float, bool, bool, _StepInfo]:
+        """Step with one action per robot in the action mode: `(robots, 2)` numbers in [-1, 1]
+        for `velocity` and `waypoint` (clipped), `(robots,)` integers for `discrete` and
+        `frontier`; with `one_robot` (one-robot scenarios only), robot 0's action alone:
+        `(2,)` or one integer. Returns `(reward, terminated, truncated, info)`.
         """
 
-    def step_discrete(
-        self, actions: npt.NDArray[np.int64]
-    ) -> tuple[float, bool, bool, _StepInfo]:
-        """Step with discrete actions, shape `(robots,)` int64."""
-
-    def step_frontier(
-        self, actions: npt.NDArray[np.int64]
-    ) -> tuple[float, bool, bool, _StepInfo]:
-        """Step with frontier actions, shape `(robots,)` int64: a row of each robot's frontier
-        table.
-        """
-
-    def step_waypoint(
-        self, actions: npt.NDArray[np.float64]
-    ) -> tuple[float, bool, bool, _StepInfo]:
-        """Step with waypoint actions, shape `(robots, 2)` float64 in [-1, 1]: points in each
-        robot's frame as fractions of the lidar range.
+    def layout(self) -> list[_FieldSpec]:
+        """The observation arrays and info fields of this configuration: a list of dicts with
+        `kind` (`"observation"` or `"info"`), `name`, `dtype` (numpy name), `shape`, `low`,
+        `high`, `per_robot`, `step_only` and `doc`.
         """
 
     def action_mask(self, robot: int = 0) -> npt.NDArray[np.bool_]:
@@ -352,7 +361,9 @@ class _VectorBuffers(TypedDict):
     reward: npt.NDArray[np.float64]
     terminated: npt.NDArray[np.bool_]
     truncated: npt.NDArray[np.bool_]
-    info: npt.NDArray[np.float64]
+    info: dict[str, npt.NDArray[Any]]
+    """One array per info field of :meth:`VectorSimulator.layout`: ``(n,)``, or
+    ``(n, robots)`` for per-robot fields; float64 or int64 as the layout says."""
 
 @final
 class VectorSimulator:
@@ -369,12 +380,12 @@ class VectorSimulator:
     ) -> VectorSimulator: ...
     def buffers(self) -> _VectorBuffers:
         """The output arrays: `map`, `global_map`, `frontiers`, `state`, `reward`, `terminated`,
-        `truncated`, `info` (rows of `info_fields`). Overwritten by every call.
+        `truncated`, and `info`, a dict of one array per info field of `layout()` (`(n,)`, or
+        `(n, robots)` for per-robot fields). Overwritten by every call.
         """
 
-    @staticmethod
-    def info_fields() -> list[str]:
-        """Names of the columns of the `info` buffer."""
+    def layout(self) -> list[_FieldSpec]:
+        """The observation arrays and info fields of one world (see `Simulator.layout`)."""
 
     @property
     def num_envs(self) -> int:
@@ -385,20 +396,30 @@ class VectorSimulator:
     @property
     def action_mode(self) -> str:
         """`"velocity"`, `"discrete"`, `"frontier"` or `"waypoint"`."""
-    def step_velocity(self, actions: npt.NDArray[np.float64], commands: npt.NDArray[np.int64]) -> None:
-        """One call for all worlds with velocity actions `(n, 2)` float64; `commands` int64 `(n,)`:
-        -1 steps, -2 leaves the world alone, a seed ≥ 0 resets it instead (the action is
-        ignored).
+    @property
+    def max_frontiers(self) -> int:
+        """Rows K of the frontier table: the size of the `frontier` action space."""
+    @property
+    def discrete_actions(self) -> list[str]:
+        """Names of the discrete actions, in index order."""
+    def step(
+        self,
+        actions: npt.ArrayLike,
+        reset_seeds: npt.NDArray[np.uint64] | None = None,
+        reset_mask: npt.NDArray[np.bool_] | None = None,
+        skip_mask: npt.NDArray[np.bool_] | None = None,
+    ) -> None:
+        """One call for all worlds: world `i` steps with `actions[i]` (one action per world in
+        the action mode, as `Simulator.step` takes per robot), except where `reset_mask[i]`
+        (then it starts an episode from `reset_seeds[i]`, uint64, and its action is ignored)
+        or `skip_mask[i]` (left alone, its rows not written). Masks are bool `(n,)`.
         """
 
-    def step_discrete(self, actions: npt.NDArray[np.int64], commands: npt.NDArray[np.int64]) -> None:
-        """Like `step_velocity` with discrete actions `(n,)` int64."""
-
-    def step_frontier(self, actions: npt.NDArray[np.int64], commands: npt.NDArray[np.int64]) -> None:
-        """Like `step_velocity` with frontier actions `(n,)` int64."""
-
-    def step_waypoint(self, actions: npt.NDArray[np.float64], commands: npt.NDArray[np.int64]) -> None:
-        """Like `step_velocity` with waypoint actions `(n, 2)` float64."""
+    def reset(self, seeds: npt.NDArray[np.uint64], mask: npt.NDArray[np.bool_] | None = None) -> None:
+        """Start new episodes: world `i` from `seeds[i]` (uint64 `(n,)`, any value in
+        [0, 2**64)) where `mask[i]` (bool `(n,)`; default: every world); the others are left
+        alone.
+        """
 
     def action_masks(self) -> npt.NDArray[np.bool_]:
         """The `frontier` action masks of every world: bool `(n, K)` (see
@@ -427,6 +448,11 @@ def scenario_text(name: str) -> str:
 
 def validate_config(config: str = "office", overrides: dict[str, Any] | None = None) -> str:
     """Validate a scenario (name or path) with overrides; returns the effective TOML text."""
+
+def info_fields() -> list[_FieldSpec]:
+    """The info fields of every configuration, as `Simulator.layout()` lists them, with shape
+    `()` for scalars and `(1,)` standing for "one per robot" (see `per_robot`).
+    """
 
 def save_png(path: str | os.PathLike[str], image: npt.NDArray[np.uint8]) -> None:
     """Write an RGB uint8 `(h, w, 3)` array as PNG."""

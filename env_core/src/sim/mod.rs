@@ -3,6 +3,7 @@
 mod action;
 mod coverage;
 mod fleet;
+mod layout;
 mod maps;
 mod navigate;
 mod observation;
@@ -14,8 +15,11 @@ mod view;
 mod world;
 
 pub use action::{Action, DISCRETE_ACTIONS};
+pub use layout::{Dtype, FieldSpec, InfoField, InfoRow, InfoValue, Layout, StepReport, INFO};
 pub use navigate::{Goal, Navigator};
-pub use observation::{Observation, ObservationShape, FRONTIER_FEATURES, STATE_FEATURES};
+pub use observation::{
+    Observation, ObservationMut, ObservationShape, FEATURE_LIMIT, FRONTIER_FEATURES, STATE_FEATURES,
+};
 pub use paint::MAP_CHANNELS;
 pub use step::{Sim, StepInfo, StepResult};
 pub use timing::StageTimes;
