@@ -10,6 +10,8 @@ use env_core::frontier::{
 use env_core::sim::Action;
 use env_core::{Config, Sim};
 use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
 
 const SCENARIOS: [&str; 3] = ["office", "cave", "open_field"];
 
@@ -42,14 +44,11 @@ fn config(c: &Case, detector: &str) -> Config {
     Config::builtin(SCENARIOS[c.scenario], Some(text.parse().unwrap())).unwrap()
 }
 
-/// A fixed, seeded action stream (xorshift): drive, turn, reverse now and then.
-struct Actions(u64);
+/// A fixed, seeded action stream: drive, turn, reverse now and then.
+struct Actions(Pcg64Mcg);
 impl Actions {
     fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        f64::from(u32::try_from(self.0 >> 40).unwrap()) / f64::from(1u32 << 24) * 2.0 - 1.0
+        self.0.random_range(-1.0..1.0)
     }
     fn step(&mut self, robots: usize) -> Vec<Action> {
         (0..robots).map(|_| Action::Velocity([self.next().max(-0.5), self.next()])).collect()
@@ -101,7 +100,7 @@ fn run_case(c: &Case, detector: &str, steps: u32, shadows: bool) -> Vec<[(usize,
     let c = &Case { seed, ..c.clone() };
     let mut paper_wfd = Shadow::new(Box::new(WfdDetector::paper()), &sim);
     let mut paper_inc = Shadow::new(Box::new(WfdIncDetector::paper()), &sim);
-    let mut actions = Actions(c.seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1);
+    let mut actions = Actions(Pcg64Mcg::seed_from_u64(c.seed));
     let mut out = Vec::new();
     for t in 0..=steps {
         if t > 0 {

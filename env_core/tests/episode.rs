@@ -7,6 +7,8 @@ use env_core::map::BlockLevel;
 use env_core::map::CellState;
 use env_core::sim::{Action, StepResult};
 use env_core::{Config, Sim};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64Mcg;
 
 fn small(name: &str, extra: &str) -> Config {
     let text = format!("[world]\nwidth = 10.0\nheight = 10.0\n{extra}");
@@ -176,14 +178,8 @@ fn every_detector_gives_the_same_observations() {
 fn robots_never_enter_walls_under_random_actions() {
     let mut sim = Sim::new(small("office", "")).unwrap();
     let radius = sim.config().robot.radius;
-    let mut rng = 0x2545_f491_4f6c_dd1d_u64;
-    let mut next = || {
-        // xorshift: a fixed, dependency-free action stream
-        rng ^= rng << 13;
-        rng ^= rng >> 7;
-        rng ^= rng << 17;
-        f64::from(u32::try_from(rng >> 40).unwrap()) / f64::from(1u32 << 24) * 2.0 - 1.0
-    };
+    let mut rng = Pcg64Mcg::seed_from_u64(0x2545_f491_4f6c_dd1d);
+    let mut next = || rng.random_range(-1.0..1.0);
     let mut contacts = 0;
     for episode in 0..3 {
         sim.reset(episode).unwrap();

@@ -43,11 +43,6 @@ pub struct CellRect {
 }
 
 impl CellRect {
-    /// Number of cells covered.
-    pub fn area(&self) -> usize {
-        (self.x1 - self.x0) * (self.y1 - self.y0)
-    }
-
     /// Whether the cell lies inside.
     pub fn contains(&self, ix: usize, iy: usize) -> bool {
         (self.x0..self.x1).contains(&ix) && (self.y0..self.y1).contains(&iy)
