@@ -32,15 +32,13 @@ def explored_env(request):
     return env
 
 
-def _free_8_neighbour(states: np.ndarray) -> np.ndarray:
-    """bool (H, W): some 8-neighbour (on the map) is free."""
+def _free_edge_neighbour(states: np.ndarray) -> np.ndarray:
+    """bool (H, W): some edge-neighbour (4-neighbourhood, on the map) is free."""
     free = np.pad(states == 1, 1, constant_values=False)
     h, w = states.shape
     out = np.zeros((h, w), bool)
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            if dx or dy:
-                out |= free[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w]
+    for dx, dy in ((0, -1), (-1, 0), (1, 0), (0, 1)):
+        out |= free[1 + dy : 1 + dy + h, 1 + dx : 1 + dx + w]
     return out
 
 
@@ -127,7 +125,7 @@ def test_frontier_cells_match_the_definition(explored_env) -> None:
     states = sim.cell_states()
     h, w = states.shape
     assert np.all((cells[:, 0] >= 0) & (cells[:, 0] < w) & (cells[:, 1] >= 0) & (cells[:, 1] < h))
-    expected = (states == 0) & _free_8_neighbour(states)
+    expected = (states == 0) & _free_edge_neighbour(states)
     ys, xs = np.nonzero(expected)
     assert rows_as_set(cells) == set(zip(xs.tolist(), ys.tolist()))
     assert rows_as_set(sim.reference_frontier_cells()) == rows_as_set(cells)

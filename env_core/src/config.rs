@@ -232,7 +232,7 @@ pub struct FrontierConfig {
 
 impl Default for FrontierConfig {
     fn default() -> Self {
-        Self { detector: DetectorKind::Local, min_cluster_cells: 5, gain_radius: 0.0 }
+        Self { detector: DetectorKind::Ffd, min_cluster_cells: 5, gain_radius: 0.0 }
     }
 }
 

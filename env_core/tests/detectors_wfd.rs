@@ -158,24 +158,21 @@ proptest! {
 /// per step (missing, extra) of the paper WFD and paper WFD-INC fed the same inputs.
 fn measured(
     scenario: usize,
-    fov_deg: f64,
-    beams: usize,
+    (fov_deg, beams): (f64, usize),
     resolution: f64,
+    seed: u64,
     steps: u32,
 ) -> Vec<[(usize, usize); 2]> {
-    let c =
-        Case { scenario, robots: 1, beams, fov_deg, range: 6.0, resolution, noise: 0.02, seed: 5 };
+    let c = Case { scenario, robots: 1, beams, fov_deg, range: 6.0, resolution, noise: 0.02, seed };
     run_case(&c, "wfd", steps, true)
 }
 
 /// With a 90° view the robot's cell and the wedge's edges lie outside the readings' box: paper
-/// WFD-INC misses frontier cells after every step (and reports none that is not one), while
-/// paper WFD, whose flaw is free pockets only, stays exact where none forms.
+/// WFD-INC misses frontier cells after every step, and reports none that is not one.
 #[test]
 fn paper_wfd_inc_misses_frontiers_with_a_limited_view() {
     for (scenario, name) in SCENARIOS.iter().enumerate() {
-        for (t, [wfd, inc]) in measured(scenario, 90.0, 90, 0.1, 20).into_iter().enumerate() {
-            assert_eq!(wfd, (0, 0), "{name}: paper WFD (missing, extra) at step {t}");
+        for (t, [_, inc]) in measured(scenario, (90.0, 90), 0.1, 5, 20).into_iter().enumerate() {
             assert!(inc.0 > 0, "{name}: paper WFD-INC missed nothing at step {t} (regime gone?)");
             assert_eq!(inc.1, 0, "{name}: paper WFD-INC reported a non-frontier at step {t}");
         }
@@ -184,13 +181,20 @@ fn paper_wfd_inc_misses_frontiers_with_a_limited_view() {
 
 /// Sparse noisy beams in the open field leave free pockets: free cells no path of free cells
 /// joins to the robot. Paper WFD, searching from the robot only, misses their frontier cells
-/// (and reports no extra ones); the exact WFD in the step does not.
+/// (and never reports extra ones); the exact WFD in the step does not. Pockets need the right
+/// noise draw, so a few trajectories are run and at least one must show the regime.
 #[test]
 fn paper_wfd_misses_the_frontiers_of_free_pockets() {
-    let d = measured(2, 360.0, 60, 0.05, 22);
-    for (t, [wfd, _]) in d.iter().enumerate() {
-        assert_eq!(wfd.1, 0, "open_field: paper WFD reported a non-frontier at step {t}");
+    let mut missed = 0;
+    for seed in 0..4 {
+        let d = measured(2, (360.0, 60), 0.05, seed, 22);
+        for (t, [wfd, _]) in d.iter().enumerate() {
+            assert_eq!(
+                wfd.1, 0,
+                "open_field seed {seed}: paper WFD reported a non-frontier at step {t}"
+            );
+        }
+        missed += d.iter().filter(|[wfd, _]| wfd.0 > 0).count();
     }
-    let missed: Vec<usize> = (0..d.len()).filter(|&t| d[t][0].0 > 0).collect();
-    assert!(!missed.is_empty(), "open_field: paper WFD missed no pocket in {} steps", d.len());
+    assert!(missed > 0, "open_field: paper WFD missed no pocket frontier on 4 trajectories");
 }

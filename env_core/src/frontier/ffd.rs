@@ -30,10 +30,10 @@
 //!   exact. The active area is not the readings' bounding box but the cells whose *state*
 //!   changed this step (from `DetectorInput::changed`) plus their one-cell ring, which is
 //!   exactly the set of cells whose frontier status can have changed (a cell's status depends
-//!   on its own state and its 8 neighbours' only). Every cell of it is re-tested: an indexed cell
+//!   on its own state and its 4 edge-neighbours' only). Every cell of it is re-tested: an indexed cell
 //!   that is no longer a frontier is eliminated (split), a frontier cell that is neither indexed
 //!   nor found on the contour is *completed* (grouped into runs of 8-adjacent cells and stored
-//!   like a contour frontier). Cost: 9 × the state-changed cells, proportional to the scan and
+//!   like a contour frontier). Cost: 5 × the state-changed cells, proportional to the scan and
 //!   smaller than the paper's box (which is O(range²) cells). The contour stage is kept, so its
 //!   frontiers keep the paper's contour order; [`FfdDetector::stats`] counts how many new cells
 //!   each source found.
@@ -560,7 +560,7 @@ impl FfdDetector {
         }
     }
 
-    /// Exact active area: cells whose state changed this step and their one-cell ring.
+    /// Exact active area: cells whose state changed this step and their edge-neighbours.
     fn retest_changed(&mut self, input: &DetectorInput<'_>, set: &mut FrontierSet) {
         let map = input.map;
         let spec = *map.spec();
@@ -572,7 +572,7 @@ impl FfdDetector {
                 continue;
             }
             let (ix, iy) = spec.cell(i);
-            for c in std::iter::once((ix, iy)).chain(spec.neighbors8(ix, iy)) {
+            for c in std::iter::once((ix, iy)).chain(spec.neighbors4(ix, iy)) {
                 #[allow(clippy::cast_possible_truncation)] // cells < MAX_CELLS = 2²⁶
                 let c = spec.index(c.0, c.1) as u32;
                 if self.has(c, TESTED) {

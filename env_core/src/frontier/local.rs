@@ -5,8 +5,9 @@ use crate::config::DetectorKind;
 use super::{is_frontier_cell, DetectorInput, FrontierDetector, FrontierSet};
 
 /// Re-tests the frontier definition on every cell whose state changed this step and on its
-/// 8-neighbours, the only cells whose frontier status can have changed (a cell's status depends
-/// on its own state and its neighbours' alone). Exact, and O(changed cells), never O(map).
+/// edge-neighbours, the only cells whose frontier status can have changed (a cell's status
+/// depends on its own state and its edge-neighbours' alone). Exact, and O(changed cells),
+/// never O(map).
 ///
 /// Not one of Keidar & Kaminka's algorithms: it needs the list of changed cells, which an
 /// occupancy-grid mapper that does not track its updates cannot give; it is the natural
@@ -33,7 +34,7 @@ impl FrontierDetector for LocalDetector {
             }
             let (ix, iy) = spec.cell(i);
             frontier.set(i, is_frontier_cell(map, ix, iy));
-            for (nx, ny) in spec.neighbors8(ix, iy) {
+            for (nx, ny) in spec.neighbors4(ix, iy) {
                 frontier.set(spec.index(nx, ny), is_frontier_cell(map, nx, ny));
             }
         }

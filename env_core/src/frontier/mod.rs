@@ -1,9 +1,22 @@
 //! Frontier detection: one trait, interchangeable backends, canonical clusters for everyone.
 //!
-//! A *frontier cell* is an unknown cell with at least one free 8-neighbour (Keidar & Kaminka
-//! §3.1). Every backend maintains the same [`FrontierSet`]; [`FrontierClusters`] turns it into
-//! the 8-connected clusters observations and agents see, so what a policy observes does not
-//! depend on the backend that found the cells.
+//! A *frontier cell* is an unknown cell with at least one free edge-neighbour (one of its 4
+//! neighbours). Every backend maintains the same [`FrontierSet`]; [`FrontierClusters`] turns it
+//! into the 8-connected clusters observations and agents see, so what a policy observes does
+//! not depend on the backend that found the cells.
+//!
+//! # Why edge-neighbours
+//!
+//! Keidar & Kaminka (§3.1) test the 8 neighbours. With an exact beam traversal that definition
+//! has frontier cells no scan can ever observe: an unknown cell whose only free neighbours are
+//! diagonal (a wall cell of a thick diagonal or staircase wall) touches the seen free space at a
+//! single corner, and a beam enters it only through that corner point, which no beam of finite
+//! count hits. Such cells stay frontier cells forever, so "no frontier left" never ends the
+//! episode and frontier-driven agents keep being drawn to them. An unknown cell that shares an
+//! *edge* with a free cell can be entered by beams crossing that edge, so every frontier cell of
+//! this definition can be observed from the free space next to it. Clusters stay 8-connected,
+//! so a diagonal run of frontier cells along a slanted free boundary is one frontier. ROS
+//! `explore_lite` uses the same pair (4-neighbour test, 8-connected frontiers).
 
 mod cluster;
 mod ffd;
@@ -79,9 +92,12 @@ pub fn reference_cells(map: &BeliefMap) -> Vec<u32> {
         .collect()
 }
 
-/// The definition: `(ix, iy)` is unknown and has a free 8-neighbour.
+/// The definition: `(ix, iy)` is unknown and has a free edge-neighbour (module docs).
+///
+/// A cell's status depends on its own state and its 4 edge-neighbours' alone, so when a cell's
+/// state changes only it and its edge-neighbours can change status.
 #[inline]
 pub fn is_frontier_cell(map: &BeliefMap, ix: usize, iy: usize) -> bool {
     map.state_at(ix, iy) == CellState::Unknown
-        && map.spec().neighbors8(ix, iy).any(|(nx, ny)| map.is_free(nx, ny))
+        && map.spec().neighbors4(ix, iy).any(|(nx, ny)| map.is_free(nx, ny))
 }

@@ -8,13 +8,13 @@
 //! Deviations from the paper, and why:
 //! - **Connectivity.** The outer search expands a popped cell to its free 8-neighbours (the
 //!   paper's line 15 reads "v has at least one open-space neighbour", its text "points that
-//!   represent open space"). 8-connectivity: a frontier cell is an unknown cell with a free
-//!   *8*-neighbour, and free space the lidar saw through a diagonal step (two occupied cells
-//!   meeting at a corner) is only 8-connected; a 4-connected search would stop there and miss the
-//!   frontiers beyond. Every free cell 8-connected to a seed is closed, and each closed cell tests
-//!   its 8 neighbours, so every frontier cell next to that free space is found. Unknown
-//!   neighbours of a free cell are frontier cells by definition and go straight to extraction
-//!   (the paper enqueues them and extracts on dequeue: same set).
+//!   represent open space"). 8-connectivity: free space the lidar saw through a diagonal step
+//!   (two occupied cells meeting at a corner) is only 8-connected; a 4-connected search would
+//!   stop there and miss the frontiers beyond. Every free cell 8-connected to a seed is closed,
+//!   and each closed cell tests its 8 neighbours, so every frontier cell next to that free space
+//!   (a frontier cell has a free edge-neighbour, see [`super`]) is found. Unknown
+//!   edge-neighbours of a free cell are frontier cells by definition and go straight to
+//!   extraction (the paper enqueues them and extracts on dequeue: same set).
 //! - **Seeds.** The robot's cell is a seed whatever its state (it may be uncertain after a noisy
 //!   return, or even unknown): the search starts there and expands to its free neighbours.
 //! - **Free pockets (exactness fix).** The published WFD finds only frontiers next to free space
@@ -166,10 +166,11 @@ impl Wavefront {
                         #[allow(clippy::cast_possible_truncation)]
                         self.queue_m.push_back(v as u32);
                     }
-                    // An unknown neighbour of a free cell is a frontier cell by definition.
+                    // An unknown edge-neighbour of a free cell is a frontier cell by definition.
                     CellState::Unknown
                         if self.frontier_mark[v] < self.f_open()
-                            && (p_free || is_frontier_cell(map, vx, vy)) =>
+                            && ((p_free && (vx == px || vy == py))
+                                || is_frontier_cell(map, vx, vy)) =>
                     {
                         self.extract(map, area, v);
                     }

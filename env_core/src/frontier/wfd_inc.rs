@@ -11,7 +11,7 @@
 //! - **Active area.** The paper's area is the bounding rectangle of the farthest readings. That
 //!   misses the robot's own cell under a limited field of view (the search then has no seed),
 //!   and it misses the one-cell ring around the changed cells: a cell turning occupied or free
-//!   changes the frontier status of its 8-neighbours, which may lie just outside the readings'
+//!   changes the frontier status of its edge-neighbours, which may lie just outside the readings'
 //!   box. Here the area is the bounding box of every cell in this step's changed list and of the
 //!   robots' cells, grown by one cell and clipped to the map. Outside it no cell or neighbour
 //!   changed, so no frontier status changed.
@@ -221,8 +221,8 @@ mod tests {
 
     #[test]
     fn a_cell_turning_occupied_ends_a_frontier_just_outside_the_changed_box() {
-        // (5, 5) free is the only free neighbour of the unknown (6, 6). Step 2 hits (5, 5); the
-        // changed box with the robot is [2, 5]², so (6, 6) lies in the one-cell ring only.
+        // (5, 5) free is the only free edge-neighbour of the unknown (6, 5). Step 2 hits (5, 5);
+        // the changed box with the robot is [2, 5]², so (6, 5) lies in the one-cell ring only.
         let mut rows = vec!["????????"; 8];
         rows[2] = "?????.??"; // iy = 5
         rows[5] = "??.?????"; // iy = 2, the robot
@@ -231,20 +231,20 @@ mod tests {
         let mut det = WfdIncDetector::new();
         let robot = [scan_at(&m, 2, 2)];
         run(&mut det, &m, &robot, &mut set);
-        assert!(set.contains(m.spec().index(6, 6)));
+        assert!(set.contains(m.spec().index(6, 5)));
         let mut m2 = m.clone();
         m2.begin_step();
         m2.observe(m.spec().index(5, 5), true);
         assert_ne!(m2.state_at(5, 5), CellState::Free);
         run(&mut det, &m2, &robot, &mut set);
         assert_eq!(set.sorted(), naive(&m2));
-        assert!(!set.contains(m.spec().index(6, 6)));
+        assert!(!set.contains(m.spec().index(6, 5)));
     }
 
     #[test]
     fn old_frontier_cells_of_the_area_with_free_neighbours_outside_it_are_kept() {
-        // Step 1: (2, 3) free, its 8 neighbours frontier cells. Step 2: (0, 5) and (3, 5) turn
-        // occupied (no robot): area x ∈ [0, 4], y ∈ [4, 5]. (1..3, 4) still are frontier cells
+        // Step 1: (2, 3) free, its 4 edge-neighbours frontier cells. Step 2: (0, 5) and (3, 5)
+        // turn occupied (no robot): area x ∈ [0, 4], y ∈ [4, 5]. (2, 4) still is a frontier cell
         // through (2, 3), outside the area; the restricted search cannot re-detect them, so the
         // published elimination (drop every old cell of the area not re-detected) loses them.
         let m = map_from(&["??????", "??????", "??.???", "??????", "??????", "??????"]);

@@ -23,7 +23,7 @@ use rayon::prelude::*;
 
 use crate::config::{Config, DetectorKind, MapSharing};
 use crate::frontier::{
-    make_detector, DetectorInput, FrontierClusters, FrontierDetector, FrontierSet,
+    make_detector, DetectorInput, FrontierClusters, FrontierDetector, FrontierSet, LocalDetector,
 };
 use crate::map::{
     entropy_difference_bits, BeliefMap, BlockLayout, BlockLevel, Observers, SensorModel, UNKNOWN,
@@ -46,6 +46,18 @@ pub(crate) struct RobotMap {
     dirty_blocks: Vec<u32>,
     /// Cells whose log-odds changed, in order (kept only when maps are merged).
     pub log: Vec<u32>,
+    /// The definition's frontiers beside an inexact detector's (`ffd_paper`), for termination.
+    exact: Option<Box<ExactFrontiers>>,
+}
+
+/// The definition's frontier cells and clusters, kept by the local detector (O(changed cells))
+/// beside an inexact backend: termination ("no frontier left") reads these, so an inexact
+/// backend changes what a policy observes but never ends an episode while frontiers remain.
+#[derive(Debug)]
+struct ExactFrontiers {
+    detector: LocalDetector,
+    frontier: FrontierSet,
+    clusters: FrontierClusters,
 }
 
 /// What the per-map detection stage needs besides the map.
@@ -73,7 +85,20 @@ impl RobotMap {
             global_image: Vec::new(),
             dirty_blocks: Vec::new(),
             log: Vec::new(),
+            exact: (!config.frontier.detector.is_exact()).then(|| {
+                Box::new(ExactFrontiers {
+                    detector: LocalDetector,
+                    frontier: FrontierSet::new(cells),
+                    clusters: FrontierClusters::new(cells),
+                })
+            }),
         }
+    }
+
+    /// The clusters of the definition's frontier cells: [`Self::clusters`] for an exact
+    /// detector, the shadow's for an inexact one.
+    pub fn exact_clusters(&self) -> &FrontierClusters {
+        self.exact.as_ref().map_or(&self.clusters, |e| &e.clusters)
     }
 
     /// Forget the episode: all cells unknown, no frontier, an unpainted view.
@@ -89,6 +114,10 @@ impl RobotMap {
         self.clusters.clear();
         self.detector.reset();
         self.log.clear();
+        if let Some(e) = &mut self.exact {
+            e.frontier.clear();
+            e.clusters.clear();
+        }
     }
 
     /// Frontier detection, clusters and the whole-map view, after this step's map updates.
@@ -103,6 +132,10 @@ impl RobotMap {
             changed: self.belief.changed(),
         };
         self.detector.update(&input, &mut self.frontier);
+        if let Some(e) = &mut self.exact {
+            e.frontier.begin_step();
+            e.detector.update(&input, &mut e.frontier);
+        }
         for k in 0..self.frontier.removed().len() {
             let c = self.frontier.removed()[k] as usize;
             self.belief.record_frontier(c, false);
@@ -121,6 +154,16 @@ impl RobotMap {
             p.gain_radius,
             p.min_cluster_cells,
         );
+        if let Some(e) = &mut self.exact {
+            e.clusters.update(
+                &e.frontier,
+                &self.belief,
+                self.belief.changed(),
+                self.belief.blocks(BlockLevel::Gain),
+                p.gain_radius,
+                p.min_cluster_cells,
+            );
+        }
         let clusters = elapsed(t);
         self.belief.take_dirty_blocks(BlockLevel::Global, &mut self.dirty_blocks);
         repaint(

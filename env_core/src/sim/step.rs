@@ -369,7 +369,7 @@ impl Sim {
         self.info = self.make_info(gain, collisions, times);
         let e = &self.config.episode;
         let no_frontier = e.end_without_frontiers
-            && self.maps.maps.iter().all(|m| m.clusters.as_slice().is_empty());
+            && self.maps.maps.iter().all(|m| m.exact_clusters().as_slice().is_empty());
         let terminated = no_frontier || self.info.explored_fraction >= e.explored_threshold;
         let truncated = !terminated && self.steps >= e.max_steps;
         if terminated || truncated {

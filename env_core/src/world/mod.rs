@@ -1,6 +1,7 @@
 //! Ground truth: the boolean occupancy grid of a world, from generators or map files, and
 //! `[world]`, the choice between them ([`WorldConfig`], [`WorldSource`]: `source.rs`).
 
+mod floorplan;
 mod generate;
 mod hotel;
 mod layout;
@@ -8,6 +9,7 @@ mod mapfile;
 mod source;
 mod warehouse;
 
+pub use floorplan::{floorplan, FloorplanParams};
 pub use generate::{cave, open_field, rooms, CaveParams, OpenFieldParams, RoomsParams};
 pub use hotel::{hotel, HotelParams};
 pub use layout::Region;

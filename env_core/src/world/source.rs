@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::{
-    load_map_file, CaveParams, GroundTruth, HotelParams, OpenFieldParams, RoomsParams,
-    WarehouseParams,
+    load_map_file, CaveParams, FloorplanParams, GroundTruth, HotelParams, OpenFieldParams,
+    RoomsParams, WarehouseParams,
 };
 use crate::error::{CoreError, Result};
 use crate::geometry::{GridSpec, MAX_CELLS};
@@ -194,6 +194,9 @@ world_sources! {
     /// A warehouse floor: loading dock, rack rows and aisles, cross aisles, an office block
     /// (region labels; `[world.warehouse]`).
     Warehouse(WarehouseParams) = warehouse,
+    /// A floor plan with rotated rooms, thick slanted and staircase walls, slits and dead
+    /// ends, the shapes of real building maps (`[world.floorplan]`).
+    Floorplan(FloorplanParams) = floorplan,
 }
 
 /// The error of a key that only `wanted` reads, given with `generator`.
