@@ -69,6 +69,8 @@ use super::{is_frontier_cell, DetectorInput, FrontierDetector, FrontierSet};
 
 /// "No frontier" in the grid of frontier indices (index 0 is a frontier like any other).
 const NONE: u32 = u32::MAX;
+/// A stretch of contour cells that are not frontier cells.
+const GAP: u32 = u32::MAX;
 /// Stamp bit: the cell is in a new frontier run this update.
 const FOUND: u32 = 1;
 /// Stamp bit: the cell was re-tested by the active-area pass this update.
@@ -127,6 +129,13 @@ pub struct FfdDetector {
     stamp: Vec<u32>,
     epoch: u32,
     readings: Vec<Reading>,
+    /// `(cos, sin)` of each beam offset, for the offsets in `trig_of` (computed once, not per
+    /// beam per step).
+    trig: Vec<[f64; 2]>,
+    trig_of: Vec<f64>,
+    /// The beams in the polar order of their directions, when no two share a direction (then
+    /// every scan with positive ranges has its end-points in this order: the sort is done once).
+    beam_order: Option<Vec<u32>>,
     contour: Vec<u32>,
     run_cells: Vec<u32>,
     runs: Vec<(usize, usize)>,
@@ -188,6 +197,20 @@ pub fn bresenham(from: (i64, i64), to: (i64, i64), mut visit: impl FnMut(i64, i6
     }
 }
 
+/// The beams in the polar order of their end-point directions in the sort frame (the robot frame
+/// turned by π), or `None` when two directions are equal or too close for the order of the
+/// scaled end-points to be the order of the directions.
+fn beam_order(trig: &[[f64; 2]]) -> Option<Vec<u32>> {
+    let dirs: Vec<[f64; 2]> = trig.iter().map(|&[c, s]| [-c, -s]).collect();
+    let mut order: Vec<u32> = (0..u32::try_from(dirs.len()).ok()?).collect();
+    order.sort_by(|&a, &b| polar_cmp(dirs[a as usize], dirs[b as usize]));
+    let distinct = order.windows(2).all(|p| {
+        let (a, b) = (dirs[p[0] as usize], dirs[p[1] as usize]);
+        half(a) != half(b) || a[0] * b[1] - a[1] * b[0] > 1e-9
+    });
+    distinct.then_some(order)
+}
+
 fn flat(spec: &GridSpec, (x, y): (i64, i64)) -> u32 {
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // clamped into the grid
     let i = (y as usize * spec.width() + x as usize) as u32;
@@ -211,6 +234,9 @@ impl FfdDetector {
             stamp: Vec::new(),
             epoch: 0,
             readings: Vec::new(),
+            trig: Vec::new(),
+            trig_of: Vec::new(),
+            beam_order: None,
             contour: Vec::new(),
             run_cells: Vec::new(),
             runs: Vec::new(),
@@ -336,34 +362,69 @@ impl FfdDetector {
     /// Alg. 4.2: end-points sorted by polar angle, starting straight behind the robot.
     fn sort_readings(&mut self, spec: &GridSpec, scan: &Scan, offsets: &[f64]) {
         self.readings.clear();
+        if self.trig_of.as_slice() != offsets {
+            self.trig_of.clear();
+            self.trig_of.extend_from_slice(offsets);
+            self.trig.clear();
+            self.trig.extend(offsets.iter().map(|o| {
+                let (s, c) = o.sin_cos();
+                [c, s]
+            }));
+            self.beam_order = beam_order(&self.trig);
+        }
         let [px, py, heading] = scan.pose;
         let (s, c) = heading.sin_cos();
         let (w, h) = (
             i64::try_from(spec.width()).unwrap_or(i64::MAX),
             i64::try_from(spec.height()).unwrap_or(i64::MAX),
         );
-        for (b, &r) in scan.ranges.iter().enumerate() {
-            let Some(&off) = offsets.get(b) else { break };
+        let reading = |r: f32, [oc, os]: [f64; 2]| {
             let r = f64::from(r);
-            let (bs, bc) = (heading + off).sin_cos();
+            // The beam direction in the world: the heading turned by the offset.
+            let (bc, bs) = (c * oc - s * os, s * oc + c * os);
             let (ex, ey) = (px + r * bc, py + r * bs);
             // Beams that leave the map end on its edge: clamp rounding back onto it.
             let (cx, cy) = spec.world_to_cell_signed(ex, ey);
             let cell = (cx.clamp(0, w - 1), cy.clamp(0, h - 1));
-            let (dx, dy) = (ex - px, ey - py);
-            let v = [-(c * dx + s * dy), -(-s * dx + c * dy)];
-            self.readings.push(Reading { v, cell });
+            // In the robot frame turned by π.
+            Reading { v: [-r * oc, -r * os], cell }
+        };
+        // A positive range keeps a beam's direction, so the end-points come in the beams' polar
+        // order, sorted once per set of offsets.
+        if let Some(order) = &self.beam_order {
+            if scan.ranges.len() == order.len() && scan.ranges.iter().all(|&r| r > 0.0) {
+                self.readings.extend(
+                    order.iter().map(|&b| reading(scan.ranges[b as usize], self.trig[b as usize])),
+                );
+                return;
+            }
         }
+        self.readings.extend(scan.ranges.iter().zip(&self.trig).map(|(&r, &t)| reading(r, t)));
         // Stable: equal angles and lengths keep beam order.
         self.readings.sort_by(|a, b| polar_cmp(a.v, b.v));
     }
 
     /// Alg. 4.3: Bresenham lines between consecutive sorted end-points; `closed` also joins
     /// the last to the first. Each point appears once per line (the shared end-points once).
-    fn build_contour(&mut self, spec: &GridSpec, closed: bool) {
+    /// Only frontier cells are kept; each stretch of other cells is one [`GAP`], which is all
+    /// the 1-D extraction needs of them (a run ends there).
+    fn build_contour(&mut self, map: &BeliefMap, closed: bool) {
+        let spec = map.spec();
         self.contour.clear();
         let n = self.readings.len();
         let contour = &mut self.contour;
+        let cells = std::cell::Cell::new(0u64);
+        let mut push = |c: u32| {
+            cells.set(cells.get() + 1);
+            if is_frontier(map, c) {
+                contour.push(c);
+            } else if contour.last() != Some(&GAP) {
+                contour.push(GAP);
+            }
+        };
+        if n == 0 {
+            return;
+        }
         for k in 0..n {
             let a = self.readings[k].cell;
             let next = if k + 1 < n {
@@ -374,7 +435,7 @@ impl FfdDetector {
                 None
             };
             let Some(j) = next else {
-                contour.push(flat(spec, a));
+                push(flat(spec, a));
                 break;
             };
             let b = self.readings[j].cell;
@@ -383,24 +444,26 @@ impl FfdDetector {
             }
             bresenham(a, b, |x, y| {
                 if (x, y) != b {
-                    contour.push(flat(spec, (x, y)));
+                    push(flat(spec, (x, y)));
                 }
             });
         }
-        if contour.is_empty() {
-            contour.push(flat(spec, self.readings[0].cell));
+        if cells.get() == 0 {
+            // Every end-point in one cell: the contour is that cell.
+            push(flat(spec, self.readings[0].cell));
         }
+        self.stats.contour_cells += cells.get();
     }
 
     /// Alg. 4.4: runs of new frontier cells along the contour, appended to `runs`.
-    fn extract_1d(&mut self, map: &BeliefMap, closed: bool) {
+    fn extract_1d(&mut self, closed: bool) {
         let first_run = self.runs.len();
         let mut open = false;
         let mut first_at_start = false;
         for k in 0..self.contour.len() {
             let c = self.contour[k];
-            self.stats.contour_cells += 1;
-            if self.has(c, FOUND) || self.index[c as usize] != NONE || !is_frontier(map, c) {
+            // Contour cells are frontier cells or a gap (see `build_contour`).
+            if c == GAP || self.has(c, FOUND) || self.index[c as usize] != NONE {
                 open = false;
                 continue;
             }
@@ -644,8 +707,8 @@ impl FrontierDetector for FfdDetector {
             if self.readings.is_empty() {
                 continue;
             }
-            self.build_contour(&spec, closed);
-            self.extract_1d(map, closed);
+            self.build_contour(map, closed);
+            self.extract_1d(closed);
             if self.mode == FfdMode::Paper {
                 self.eliminate_in_box(map, frontier);
                 self.store_runs(&spec, frontier);
@@ -693,6 +756,31 @@ mod tests {
     }
 
     proptest! {
+        #[test]
+        fn readings_in_the_cached_beam_order_are_sorted(
+            beams in 2usize..400,
+            fov_deg in 30.0f64..=360.0,
+            heading in -4.0f64..4.0,
+            ranges in proptest::collection::vec(0.0f32..9.0, 400),
+        ) {
+            let step = fov_deg.to_radians() / beams as f64;
+            let offsets: Vec<f64> =
+                (0..beams).map(|b| -0.5 * fov_deg.to_radians() + step * b as f64).collect();
+            let spec = GridSpec::new(200, 200, 0.05, [-5.0, -5.0]).unwrap();
+            let scan = Scan {
+                pose: [0.1, -0.2, heading],
+                ranges: ranges[..beams].to_vec(),
+                returned: vec![true; beams],
+            };
+            let mut det = FfdDetector::new(FfdMode::Exact);
+            det.sort_readings(&spec, &scan, &offsets);
+            let got: Vec<[f64; 2]> = det.readings.iter().map(|r| r.v).collect();
+            let mut want = got.clone();
+            want.sort_by(|a, b| polar_cmp(*a, *b));
+            prop_assert_eq!(got, want);
+            prop_assert_eq!(det.readings.len(), beams);
+        }
+
         #[test]
         fn polar_order_agrees_with_atan2(v in proptest::collection::vec((-5i32..5, -5i32..5), 1..40)) {
             let mut pts: Vec<[f64; 2]> =
