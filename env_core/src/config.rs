@@ -936,7 +936,7 @@ mod tests {
         );
         assert_eq!(
             GeneratorKind::NAMES,
-            ["rooms", "cave", "open_field", "hotel", "warehouse", "file"]
+            ["rooms", "cave", "open_field", "hotel", "warehouse", "file", "dataset"]
         );
         assert_eq!(MapSharing::default(), MapSharing::Team);
     }
@@ -944,7 +944,11 @@ mod tests {
     #[test]
     fn every_generator_value_selects_its_source() {
         for &g in GeneratorKind::ALL {
-            let extra = if g == GeneratorKind::File { "\nmap_file = \"m.pgm\"" } else { "" };
+            let extra = match g {
+                GeneratorKind::File => "\nmap_file = \"m.pgm\"",
+                GeneratorKind::Dataset => "\nmap_dir = \"maps\"",
+                _ => "",
+            };
             let text = format!("[world]\ngenerator = \"{g}\"{extra}");
             let c = Config::from_toml_str(&text, "test", None).unwrap();
             assert_eq!(c.world.generator(), g);

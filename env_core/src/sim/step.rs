@@ -210,6 +210,10 @@ impl Sim {
     pub fn poses(&self) -> &[[f64; 3]] {
         &self.fleet.poses
     }
+    /// The map file the current world was loaded from (`None`: a generated world).
+    pub fn map_file(&self) -> Option<&std::path::Path> {
+        self.world.map_file.as_deref()
+    }
     /// Region label per cell (`world::Region` as u8, row-major), when the world has them.
     pub fn regions(&self) -> Option<&[u8]> {
         self.world.regions.as_deref()
@@ -312,8 +316,15 @@ impl Sim {
     /// Same seed, same episode: the world (unless `world.seed` fixes it), the spawn and the
     /// sensor noise all come from streams seeded by `seed`.
     pub fn reset(&mut self, seed: u64) -> Result<()> {
+        self.reset_on_map(seed, None)
+    }
+
+    /// [`Sim::reset`], on the map file `map_file` when given (whatever the scenario's world
+    /// source; a relative path is taken as it is, from the working folder), resampled to
+    /// `world.resolution` and kept for later resets. Without it, the scenario's world.
+    pub fn reset_on_map(&mut self, seed: u64, map_file: Option<&std::path::Path>) -> Result<()> {
         self.phase = Phase::NeedsReset;
-        self.world.reset(&self.config, seed)?;
+        self.world.reset(&self.config, seed, map_file)?;
         if self.world.truth.spec() != *self.maps.maps[0].belief.spec() {
             self.maps = MapSet::new(&self.config, &self.world.truth);
         }

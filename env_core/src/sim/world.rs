@@ -1,8 +1,12 @@
-//! The ground truth of an episode: loaded once from a map file, or generated at each reset.
+//! The ground truth of an episode: generated at each reset, or a map file (the scenario's, one
+//! of its dataset folder's, or one given to the reset), loaded once and kept.
+
+use std::path::{Path, PathBuf};
 
 use crate::config::Config;
 use crate::error::Result;
-use crate::world::GroundTruth;
+use crate::geometry::GridSpec;
+use crate::world::{pick, split_names, GroundTruth, MapCache, WorldSource};
 
 /// The world the robots move in and scan; what they decide on never reads it.
 #[derive(Debug)]
@@ -11,26 +15,65 @@ pub(crate) struct World {
     pub truth: GroundTruth,
     /// Region label per cell (`world::Region`), for generators that make them.
     pub regions: Option<Vec<u8>>,
-    /// Whether each episode makes its own world (a generator); a map file is loaded once.
-    generated: bool,
+    /// The map file of the current episode, when it is one.
+    pub map_file: Option<PathBuf>,
+    /// The maps of a dataset's split (`world.map_dir`), in name order.
+    dataset: Vec<PathBuf>,
+    /// The map files played so far.
+    cache: MapCache,
 }
 
 impl World {
-    /// The map file, or the world of `world.seed` (0 unset) until the first reset.
+    /// The world of `world.seed` (0 unset) until the first reset: the map file, the dataset's
+    /// map of that seed or the generated world.
     pub fn new(config: &Config) -> Result<Self> {
-        if let Some(truth) = config.world.load_map(config.base_dir.as_deref())? {
-            return Ok(Self { truth, regions: None, generated: false });
-        }
-        let (truth, regions) = config.world.generate(config.world.seed.unwrap_or(0))?;
-        Ok(Self { truth, regions, generated: true })
+        let dataset = match (&config.world.source, config.world.map_dir(config.base_dir.as_deref()))
+        {
+            (WorldSource::Dataset { split, test_fraction, .. }, Some(dir)) => {
+                let names = split_names(&dir, *split, *test_fraction)?;
+                names.into_iter().map(|n| dir.join(n)).collect()
+            }
+            _ => Vec::new(),
+        };
+        let placeholder = GroundTruth::filled(GridSpec::new(1, 1, 1.0, [0.0, 0.0])?, true);
+        let mut world = Self {
+            truth: placeholder,
+            regions: None,
+            map_file: None,
+            dataset,
+            cache: MapCache::default(),
+        };
+        world.reset(config, config.world.seed.unwrap_or(0), None)?;
+        Ok(world)
     }
 
-    /// The world of an episode seeded by `seed` (unless `world.seed` fixes it); a loaded map
-    /// stays as it is.
-    pub fn reset(&mut self, config: &Config, seed: u64) -> Result<()> {
-        if self.generated {
-            (self.truth, self.regions) =
-                config.world.generate(config.world.seed.unwrap_or(seed))?;
+    /// The world of an episode seeded by `seed` (`world.seed` fixes it when set): `map_file`
+    /// when given, else the scenario's map file, the dataset's map of the seed
+    /// ([`crate::world::pick`]) or the generated world of the seed. Map files are read once
+    /// and kept.
+    pub fn reset(&mut self, config: &Config, seed: u64, map_file: Option<&Path>) -> Result<()> {
+        let seed = config.world.seed.unwrap_or(seed);
+        let path = match map_file {
+            Some(p) => Some(p.to_path_buf()),
+            None if !self.dataset.is_empty() => {
+                Some(self.dataset[pick(seed, self.dataset.len())].clone())
+            }
+            None => config.world.map_path(config.base_dir.as_deref()),
+        };
+        match path {
+            Some(path) => {
+                if self.map_file.as_deref() != Some(path.as_path()) {
+                    let w = &config.world;
+                    let map = self.cache.get(&path, w.resolution, w.image_resolution())?;
+                    self.truth = GroundTruth::clone(&map);
+                    self.regions = None;
+                    self.map_file = Some(path);
+                }
+            }
+            None => {
+                (self.truth, self.regions) = config.world.generate(seed)?;
+                self.map_file = None;
+            }
         }
         Ok(())
     }

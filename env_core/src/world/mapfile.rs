@@ -55,19 +55,24 @@ fn read_limited(path: &Path) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// Loads a map file as ground truth.
+/// Loads a map file as ground truth at the file's own cell size (the simulator then resamples
+/// it to `world.resolution`, see [`GroundTruth::resample`]).
+///
+/// Images: PGM (P2 or P5, 8 or 16 bit) and PNG (1, 2, 4, 8 or 16-bit grey, grey + alpha,
+/// RGB, RGBA, palette), recognised by their content. A pixel's value `v` on 0–255 is its grey,
+/// or the mean of R, G and B; 16-bit samples are scaled to 0–255.
 ///
 /// - `*.yaml` / `*.yml`: a ROS `map_server` map. Keys `image` (relative to the YAML's folder),
 ///   `resolution`, `origin: [x, y, yaw]` (yaw must be 0), `negate` (0/1), `occupied_thresh`,
-///   `free_thresh` are required, `mode` (`trinary`, `scale`, `raw`) is optional, other keys are
-///   ignored. As in `map_server`, a pixel's value `v` (mean of R, G, B; alpha ignored; 16-bit
-///   samples scaled to 0–255) gives `p = (255 − v) / 255` (`v / 255` when negated; in `raw`
-///   mode `p = v / 100`, values above 100 unknown). `p < free_thresh` is free; everything else,
-///   occupied (`p > occupied_thresh`) and unknown alike, is a wall, since unknown space is not
-///   explorable. The grid gets the YAML's resolution and origin.
-/// - any other path: a bare PGM (P2 or P5, 8 or 16 bit) or PNG image, recognised by its
-///   content; pixels darker than 128 (of 255) are walls. The grid has `default_resolution`
-///   metres per pixel and its origin at (0, 0).
+///   `free_thresh` are required, `mode` (`trinary`, `scale`, `raw`) is optional (default
+///   `trinary`), other keys are ignored. As in `map_server`, `p = (255 − v) / 255`
+///   (`p = v / 255` when negated); `p > occupied_thresh` is occupied, `p < free_thresh` free,
+///   anything else unknown (in `scale` mode also every pixel that is not opaque). In `raw`
+///   mode `p = v / 100` (after negation), values above 100 unknown. Only free pixels are free
+///   ground truth: occupied and unknown pixels (the grey 205 of `map_saver`) are walls, since
+///   unknown space is not explorable. The grid gets the YAML's resolution and origin.
+/// - any other path: a bare image; pixels darker than 128 (of 255) are walls, alpha is
+///   ignored. The grid has `default_resolution` metres per pixel and its origin at (0, 0).
 ///
 /// Missing files are [`CoreError::NotFound`]; malformed, empty, oversized (over
 /// [`MAX_MAP_FILE_BYTES`] or [`MAX_CELLS`] pixels) or all-wall maps are
@@ -84,7 +89,7 @@ pub fn load_map_file(path: &Path, default_resolution: f64) -> Result<GroundTruth
         ));
     }
     let bytes = read_limited(path)?;
-    let (w, h, occupied) = decode_image(path, &bytes, &|v| v < 128.0)?;
+    let (w, h, occupied) = decode_image(path, &bytes, &|v, _| v < 128.0)?;
     finish(path, w, h, default_resolution, [0.0, 0.0], occupied)
 }
 
@@ -330,6 +335,13 @@ fn parse_ros_yaml(path: &Path, text: &str) -> Result<RosMap> {
     Ok(RosMap { image, resolution, origin, negate, free_thresh, mode })
 }
 
+/// The image a ROS `map_server` YAML names, resolved against the YAML's folder.
+pub(crate) fn ros_image_path(path: &Path) -> Result<PathBuf> {
+    let bytes = read_limited(path)?;
+    let text = std::str::from_utf8(&bytes).map_err(|_| map_err(path, "not UTF-8 text"))?;
+    Ok(parse_ros_yaml(path, text)?.image)
+}
+
 fn load_ros_map(path: &Path) -> Result<GroundTruth> {
     let bytes = read_limited(path)?;
     let text = std::str::from_utf8(&bytes).map_err(|_| map_err(path, "not UTF-8 text"))?;
@@ -337,8 +349,12 @@ fn load_ros_map(path: &Path) -> Result<GroundTruth> {
     let image = read_limited(&map.image)?;
     let RosMap { negate, free_thresh, mode, .. } = map;
     // Wall unless free: occupied and unknown (between the thresholds) are both walls, so
-    // `occupied_thresh` and `scale` mode change nothing for a boolean ground truth.
-    let classify = move |v: f64| {
+    // `occupied_thresh` changes nothing for a boolean ground truth. In `scale` mode a pixel
+    // that is not opaque is unknown, as in map_server.
+    let classify = move |v: f64, opaque: bool| {
+        if mode == Mode::Scale && !opaque {
+            return true;
+        }
         let v = if negate { 255.0 - v } else { v };
         let p = match mode {
             Mode::Trinary | Mode::Scale => (255.0 - v) / 255.0,
@@ -357,11 +373,12 @@ fn load_ros_map(path: &Path) -> Result<GroundTruth> {
 const PNG_SIGNATURE: &[u8] = b"\x89PNG\r\n\x1a\n";
 
 /// Decodes a PGM or PNG into `(width, height, occupied)` in grid order (`iy` up);
-/// `is_wall` gets each pixel's grey value on a 0–255 scale.
+/// `is_wall` gets each pixel's grey value on a 0–255 scale and whether it is opaque (alpha at
+/// its maximum; images without alpha are opaque).
 fn decode_image(
     path: &Path,
     bytes: &[u8],
-    is_wall: &dyn Fn(f64) -> bool,
+    is_wall: &dyn Fn(f64, bool) -> bool,
 ) -> Result<(usize, usize, Vec<bool>)> {
     if bytes.starts_with(PNG_SIGNATURE) {
         return decode_png(path, bytes, is_wall);
@@ -404,8 +421,8 @@ fn check_size(path: &Path, w: usize, h: usize) -> Result<usize> {
 
 /// A per-value lookup for 8-bit samples (and any `maxval`), so the classifier runs once per
 /// possible value, not once per pixel.
-fn lookup(maxval: u32, is_wall: &dyn Fn(f64) -> bool) -> Vec<bool> {
-    (0..=maxval).map(|v| is_wall(f64::from(v) * 255.0 / f64::from(maxval))).collect()
+fn lookup(maxval: u32, opaque: bool, is_wall: &dyn Fn(f64, bool) -> bool) -> Vec<bool> {
+    (0..=maxval).map(|v| is_wall(f64::from(v) * 255.0 / f64::from(maxval), opaque)).collect()
 }
 
 /// Reads header tokens of a PGM, skipping whitespace and `#` comments.
@@ -442,7 +459,7 @@ impl<'a> PgmHeader<'a> {
 fn decode_pgm(
     path: &Path,
     bytes: &[u8],
-    is_wall: &dyn Fn(f64) -> bool,
+    is_wall: &dyn Fn(f64, bool) -> bool,
 ) -> Result<(usize, usize, Vec<bool>)> {
     let ascii = bytes[1] == b'2';
     let mut hdr = PgmHeader { bytes, pos: 2 };
@@ -466,7 +483,7 @@ fn decode_pgm(
         .ok()
         .filter(|&m| m > 0)
         .ok_or_else(|| map_err(path, format!("PGM maxval must be in 1..=65535, got {maxval}")))?;
-    let table = lookup(u32::from(maxval), is_wall);
+    let table = lookup(u32::from(maxval), true, is_wall);
     let mut occupied = vec![true; n];
     let mut put = |i: usize, v: u32| -> Result<()> {
         let Some(&wall) = table.get(usize::try_from(v).unwrap_or(usize::MAX)) else {
@@ -526,7 +543,7 @@ fn decode_pgm(
 fn decode_png(
     path: &Path,
     bytes: &[u8],
-    is_wall: &dyn Fn(f64) -> bool,
+    is_wall: &dyn Fn(f64, bool) -> bool,
 ) -> Result<(usize, usize, Vec<bool>)> {
     let bad = |e: png::DecodingError| map_err(path, format!("invalid or truncated PNG: {e}"));
     let mut decoder = png::Decoder::new(Cursor::new(bytes));
@@ -541,7 +558,9 @@ fn decode_png(
         return Err(map_err(path, format!("unsupported PNG bit depth {depth:?} after expansion")));
     }
     let channels = color.samples();
-    let table = lookup(255, is_wall);
+    let table = lookup(255, true, is_wall);
+    let see_through = lookup(255, false, is_wall);
+    let alpha = matches!(channels, 2 | 4);
     let mut occupied = vec![true; n];
     let mut put_row = |row: usize, data: &[u8]| -> Result<()> {
         if data.len() < w * channels {
@@ -555,7 +574,8 @@ fn decode_png(
             } else {
                 u16::from(px[0])
             };
-            *o = table[usize::from(v)];
+            let transparent = alpha && px[channels - 1] < u8::MAX;
+            *o = if transparent { see_through[usize::from(v)] } else { table[usize::from(v)] };
         }
         Ok(())
     };

@@ -1,19 +1,27 @@
-//! Ground truth: the boolean occupancy grid of a world, from generators or map files, and
-//! `[world]`, the choice between them ([`WorldConfig`], [`WorldSource`]: `source.rs`).
+//! Ground truth: the boolean occupancy grid of a world, from generators, map files or map
+//! folders, and `[world]`, the choice between them ([`WorldConfig`], [`WorldSource`]:
+//! `source.rs`); map files are resampled to the scenario's cells (`resample.rs`), map folders
+//! split and drawn from (`dataset.rs`).
 
+mod dataset;
 mod generate;
 mod hotel;
 mod layout;
 mod mapfile;
+mod resample;
 mod source;
 mod warehouse;
 
+pub use dataset::{
+    fnv1a, load_resampled, map_names, pick, split_names, split_of, MapCache, MapSplit,
+    MAP_EXTENSIONS,
+};
 pub use generate::{cave, open_field, rooms, CaveParams, OpenFieldParams, RoomsParams};
 pub use hotel::{hotel, HotelParams};
 pub use layout::Region;
 pub use mapfile::{load_map_file, save_pgm, save_ros_map, MAX_MAP_FILE_BYTES};
 pub(crate) use source::WorldTable;
-pub use source::{Generator, GeneratorKind, WorldConfig, WorldSource};
+pub use source::{Generator, GeneratorKind, WorldConfig, WorldSource, DEFAULT_TEST_FRACTION};
 pub use warehouse::{warehouse, WarehouseParams};
 
 use crate::error::{CoreError, Result};

@@ -9,10 +9,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::{
-    load_map_file, CaveParams, GroundTruth, HotelParams, OpenFieldParams, RoomsParams,
-    WarehouseParams,
-};
+use super::dataset::{load_resampled, MapSplit};
+use super::{CaveParams, GroundTruth, HotelParams, OpenFieldParams, RoomsParams, WarehouseParams};
 use crate::error::{CoreError, Result};
 use crate::geometry::{GridSpec, MAX_CELLS};
 use crate::schema::{config_enum, in_range};
@@ -44,6 +42,16 @@ macro_rules! world_sources {
                 /// `world.map_file`, relative to the scenario file's folder.
                 map_file: PathBuf,
             },
+            /// A folder of map files; each episode plays one map of the chosen split
+            /// (`world.map_dir`, `world.split`, `world.test_fraction`).
+            Dataset {
+                /// `world.map_dir`, relative to the scenario file's folder.
+                map_dir: PathBuf,
+                /// `world.split`: which maps the episodes draw from.
+                split: MapSplit,
+                /// `world.test_fraction`: the share of file names in the test split.
+                test_fraction: f64,
+            },
         }
 
         config_enum! {
@@ -53,6 +61,8 @@ macro_rules! world_sources {
                 $( $(#[$doc])* $variant = stringify!($key), )+
                 /// A map file (`world.map_file`).
                 File = "file",
+                /// A folder of map files (`world.map_dir`).
+                Dataset = "dataset",
             }
         }
 
@@ -62,16 +72,26 @@ macro_rules! world_sources {
                 match self {
                     $( WorldSource::$variant(_) => GeneratorKind::$variant, )+
                     WorldSource::File { .. } => GeneratorKind::File,
+                    WorldSource::Dataset { .. } => GeneratorKind::Dataset,
                 }
             }
 
-            /// Checks the chosen generator's parameters (a map file has none); errors name
-            /// `world.<generator>.<field>`, the allowed range and the value.
+            /// Checks the chosen generator's parameters (a map file has none; a dataset its
+            /// `test_fraction`); errors name `world.<generator>.<field>` (`world.<key>`), the
+            /// allowed range and the value.
             pub fn validate(&self) -> Result<()> {
                 match self {
                     $( WorldSource::$variant(p) => p.validate(concat!("world.", stringify!($key))), )+
                     WorldSource::File { .. } => Ok(()),
+                    WorldSource::Dataset { test_fraction, .. } => {
+                        in_range("world.test_fraction", *test_fraction, 0.0..=1.0, "")
+                    }
                 }
+            }
+
+            /// Whether the ground truth comes from map files (a file or a dataset).
+            pub fn is_map_file(&self) -> bool {
+                matches!(self, WorldSource::File { .. } | WorldSource::Dataset { .. })
             }
 
             /// The world of `seed` on `spec` and its region labels; an error for a map file
@@ -83,7 +103,7 @@ macro_rules! world_sources {
             ) -> Result<(GroundTruth, Option<Vec<u8>>)> {
                 match self {
                     $( WorldSource::$variant(p) => p.generate(spec, seed), )+
-                    WorldSource::File { .. } => Err(not_generated()),
+                    WorldSource::File { .. } | WorldSource::Dataset { .. } => Err(not_generated()),
                 }
             }
         }
@@ -101,6 +121,14 @@ macro_rules! world_sources {
             seed: Option<u64>,
             #[serde(skip_serializing_if = "Option::is_none")]
             map_file: Option<PathBuf>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            map_dir: Option<PathBuf>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            split: Option<MapSplit>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            test_fraction: Option<f64>,
+            #[serde(skip_serializing_if = "Option::is_none")]
+            map_resolution: Option<f64>,
             $(
                 #[serde(skip_serializing_if = "Option::is_none")]
                 $key: Option<$params>,
@@ -122,6 +150,27 @@ macro_rules! world_sources {
                 if t.map_file.is_some() && generator != GeneratorKind::File {
                     return Err(unread("world.map_file", GeneratorKind::File, generator));
                 }
+                let dataset = generator == GeneratorKind::Dataset;
+                for (key, set) in [
+                    ("world.map_dir", t.map_dir.is_some()),
+                    ("world.split", t.split.is_some()),
+                    ("world.test_fraction", t.test_fraction.is_some()),
+                ] {
+                    if set && !dataset {
+                        return Err(unread(key, GeneratorKind::Dataset, generator));
+                    }
+                }
+                if t.map_resolution.is_some()
+                    && !matches!(generator, GeneratorKind::File | GeneratorKind::Dataset)
+                {
+                    return Err(CoreError::config(
+                        "world.map_resolution",
+                        format!(
+                            "is read only when world.generator = \"file\" or \"dataset\", got \
+                             world.generator = \"{generator}\": remove it or choose one of those"
+                        ),
+                    ));
+                }
                 let source = match generator {
                     $( GeneratorKind::$variant => WorldSource::$variant(t.$key.unwrap_or_default()), )+
                     GeneratorKind::File => WorldSource::File {
@@ -132,6 +181,16 @@ macro_rules! world_sources {
                             )
                         })?,
                     },
+                    GeneratorKind::Dataset => WorldSource::Dataset {
+                        map_dir: t.map_dir.ok_or_else(|| {
+                            CoreError::config(
+                                "world.map_dir",
+                                "must be set when generator = \"dataset\", got none",
+                            )
+                        })?,
+                        split: t.split.unwrap_or(MapSplit::All),
+                        test_fraction: t.test_fraction.unwrap_or(DEFAULT_TEST_FRACTION),
+                    },
                 };
                 Ok(WorldConfig {
                     source,
@@ -139,6 +198,7 @@ macro_rules! world_sources {
                     height: t.height,
                     resolution: t.resolution,
                     seed: t.seed,
+                    map_resolution: t.map_resolution,
                 })
             }
         }
@@ -155,6 +215,10 @@ macro_rules! world_sources {
                     resolution: d.resolution,
                     seed: d.seed,
                     map_file: None,
+                    map_dir: None,
+                    split: None,
+                    test_fraction: None,
+                    map_resolution: None,
                     $( $key: None, )+
                 }
             }
@@ -169,11 +233,20 @@ macro_rules! world_sources {
                     resolution: w.resolution,
                     seed: w.seed,
                     map_file: None,
+                    map_dir: None,
+                    split: None,
+                    test_fraction: None,
+                    map_resolution: w.map_resolution,
                     $( $key: None, )+
                 };
                 match w.source {
                     $( WorldSource::$variant(p) => t.$key = Some(p), )+
                     WorldSource::File { map_file } => t.map_file = Some(map_file),
+                    WorldSource::Dataset { map_dir, split, test_fraction } => {
+                        t.map_dir = Some(map_dir);
+                        t.split = Some(split);
+                        t.test_fraction = Some(test_fraction);
+                    }
                 }
                 t
             }
@@ -208,28 +281,41 @@ fn unread(field: &str, wanted: GeneratorKind, generator: GeneratorKind) -> CoreE
 }
 
 fn not_generated() -> CoreError {
-    CoreError::config("world.generator", "file worlds are loaded, not generated")
+    CoreError::config("world.generator", "map-file worlds are loaded, not generated")
 }
+
+/// `world.test_fraction` when not given.
+pub const DEFAULT_TEST_FRACTION: f64 = 0.2;
 
 /// `[world]`: the grid and where its ground truth comes from.
 ///
-/// Written as `generator = "…"` beside `width`, `height`, `resolution` and `seed`, plus either
-/// `map_file` (`generator = "file"`) or the chosen generator's parameter table
+/// Written as `generator = "…"` beside `width`, `height`, `resolution` and `seed`, plus
+/// `map_file` (`generator = "file"`), `map_dir`, `split`, `test_fraction` (`generator =
+/// "dataset"`) and `map_resolution` (either), or the chosen generator's parameter table
 /// (`[world.rooms]` for `"rooms"`; defaults when absent). A key of another source is an
 /// error naming it.
+///
+/// Map files at any cell size play on the scenario's grid: they are resampled to
+/// `resolution` when loaded ([`GroundTruth::resample`]), so every map is seen at the same
+/// scale by the same observations.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(try_from = "WorldTable", into = "WorldTable")]
 pub struct WorldConfig {
-    /// The generator with its parameters, or the map file.
+    /// The generator with its parameters, the map file or the map folder.
     pub source: WorldSource,
     /// Width in metres (generators).
     pub width: f64,
     /// Height in metres (generators).
     pub height: f64,
-    /// Belief-map cell size in metres; ground truth uses the same grid.
+    /// Belief-map cell size in metres; ground truth uses the same grid (map files are
+    /// resampled to it).
     pub resolution: f64,
-    /// Fixed world seed: the same world every episode. Unset: each episode seed makes its world.
+    /// Fixed world seed: the same world (or dataset map) every episode. Unset: each episode
+    /// seed makes (or picks) its world.
     pub seed: Option<u64>,
+    /// Metres per pixel of bare PGM/PNG map files (`None`: `resolution`, one pixel per cell);
+    /// ROS YAML maps carry their own.
+    pub map_resolution: Option<f64>,
 }
 
 impl Default for WorldConfig {
@@ -240,8 +326,16 @@ impl Default for WorldConfig {
             height: 20.0,
             resolution: 0.05,
             seed: None,
+            map_resolution: None,
         }
     }
+}
+
+/// Whether `path` names a ROS YAML map (by its extension).
+pub(crate) fn is_yaml(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("yaml") || e.eq_ignore_ascii_case("yml"))
 }
 
 impl WorldConfig {
@@ -254,7 +348,19 @@ impl WorldConfig {
     /// parameters; the first violation is returned, naming its field.
     pub fn validate(&self) -> Result<()> {
         in_range("world.resolution", self.resolution, 0.005..=1.0, "")?;
-        if !matches!(self.source, WorldSource::File { .. }) {
+        if let Some(r) = self.map_resolution {
+            in_range("world.map_resolution", r, 0.0001..=100.0, " metres per pixel")?;
+        }
+        if let WorldSource::File { map_file } = &self.source {
+            if self.map_resolution.is_some() && is_yaml(map_file) {
+                return Err(CoreError::config(
+                    "world.map_resolution",
+                    "is read only for bare PGM/PNG images; a ROS YAML map gives its own \
+                     `resolution`: remove world.map_resolution",
+                ));
+            }
+        }
+        if !self.source.is_map_file() {
             in_range("world.width", self.width, 2.0..=2000.0, "")?;
             in_range("world.height", self.height, 2.0..=2000.0, "")?;
             let cells =
@@ -277,61 +383,54 @@ impl WorldConfig {
         GridSpec::new(w, h, self.resolution, [0.0, 0.0])
     }
 
-    /// The generated world of `seed` and its region labels (hotel, warehouse); an error for a
-    /// map file, which [`WorldConfig::load_map`] reads once.
+    /// The generated world of `seed` and its region labels (hotel, warehouse); an error for
+    /// map files, which [`WorldConfig::load_map`] reads.
     pub fn generate(&self, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {
-        match &self.source {
-            WorldSource::File { .. } => Err(not_generated()),
-            source => source.generate(self.grid_spec()?, seed),
+        if self.source.is_map_file() {
+            return Err(not_generated());
+        }
+        self.source.generate(self.grid_spec()?, seed)
+    }
+
+    fn resolve(base_dir: Option<&Path>, path: &Path) -> PathBuf {
+        match base_dir {
+            Some(base) if path.is_relative() => base.join(path),
+            _ => path.to_path_buf(),
         }
     }
 
     /// `world.map_file` resolved against `base_dir` (the scenario file's folder) when relative;
-    /// `None` for generators.
+    /// `None` for other sources.
     pub fn map_path(&self, base_dir: Option<&Path>) -> Option<PathBuf> {
         let WorldSource::File { map_file } = &self.source else {
             return None;
         };
-        Some(match base_dir {
-            Some(base) if map_file.is_relative() => base.join(map_file),
-            _ => map_file.clone(),
-        })
+        Some(Self::resolve(base_dir, map_file))
     }
 
-    /// For a map file: its ground truth at `world.resolution` (the file's cells, upsampled when
-    /// they are a whole multiple of it; otherwise an error naming both), read from
-    /// [`WorldConfig::map_path`]; `None` for generators, whose worlds come from
-    /// [`WorldConfig::generate`].
+    /// `world.map_dir` resolved against `base_dir` when relative; `None` for other sources.
+    pub fn map_dir(&self, base_dir: Option<&Path>) -> Option<PathBuf> {
+        let WorldSource::Dataset { map_dir, .. } = &self.source else {
+            return None;
+        };
+        Some(Self::resolve(base_dir, map_dir))
+    }
+
+    /// Metres per pixel of bare images: `world.map_resolution`, else `world.resolution`.
+    pub fn image_resolution(&self) -> f64 {
+        self.map_resolution.unwrap_or(self.resolution)
+    }
+
+    /// For a map file: its ground truth resampled to `world.resolution`
+    /// ([`GroundTruth::resample`]), read from [`WorldConfig::map_path`]; `None` for other
+    /// sources.
     pub fn load_map(&self, base_dir: Option<&Path>) -> Result<Option<GroundTruth>> {
         let Some(path) = self.map_path(base_dir) else {
             return Ok(None);
         };
-        let truth = load_map_file(&path, self.resolution)?;
-        fit_resolution(truth, self.resolution).map(Some)
+        let map = load_resampled(&path, self.resolution, self.image_resolution())?;
+        Ok(Some(GroundTruth::clone(&map)))
     }
-}
-
-/// A map file's ground truth at `resolution`: used as is, or upsampled when its cells are a
-/// whole multiple of it; anything else is an error naming both resolutions.
-fn fit_resolution(truth: GroundTruth, resolution: f64) -> Result<GroundTruth> {
-    let want = resolution;
-    let have = truth.spec().resolution();
-    let ratio = have / want;
-    if (ratio - 1.0).abs() < 1e-9 {
-        return Ok(truth);
-    }
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // saturating; k ≥ 2 checked
-    let k = ratio.round() as usize;
-    if k >= 2 && (ratio - ratio.round()).abs() < 1e-6 {
-        return truth.upsample(k);
-    }
-    Err(CoreError::config(
-        "world.resolution",
-        format!(
-            "{want} m does not fit the map file's {have} m cells: use {have} or {have}/k for a \
-             whole number k (the file is upsampled by k)"
-        ),
-    ))
 }
 
 #[cfg(test)]
@@ -347,7 +446,7 @@ mod tests {
     }
 
     fn world(source: WorldSource, width: f64, height: f64, resolution: f64) -> WorldConfig {
-        WorldConfig { source, width, height, resolution, seed: None }
+        WorldConfig { source, width, height, resolution, seed: None, map_resolution: None }
     }
 
     #[test]
@@ -418,7 +517,7 @@ mod tests {
     }
 
     #[test]
-    fn a_map_file_is_fitted_to_the_resolution() {
+    fn a_map_file_is_resampled_to_the_resolution() {
         let dir = std::env::temp_dir().join(format!("frontier_gym_source_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let spec = GridSpec::new(30, 20, 0.1, [0.0, 0.0]).unwrap();
@@ -433,9 +532,69 @@ mod tests {
         };
         assert!(at(0.1).unwrap() == Some(truth.clone()), "the file's own cells");
         assert!(at(0.05).unwrap() == Some(truth.upsample(2).unwrap()), "upsampled by 2");
-        let e = at(0.07).unwrap_err();
-        assert_eq!(config_field(&e), "world.resolution");
-        assert!(e.to_string().contains("0.07 m does not fit the map file's 0.1 m cells"), "{e}");
+        let odd = at(0.07).unwrap().unwrap();
+        assert_eq!(odd, truth.resample(0.07).unwrap(), "any resolution: resampled");
+        assert_eq!(
+            (odd.spec().width(), odd.spec().height()),
+            (43, 29),
+            "⌈3 m / 0.07⌉ × ⌈2 m / 0.07⌉"
+        );
+        // A bare image: `map_resolution` metres per pixel, else one pixel per cell.
+        crate::world::save_pgm(&truth, &dir.join("m.pgm")).unwrap();
+        let mut bare = world(WorldSource::File { map_file: "m.pgm".into() }, 2.0, 2.0, 0.05);
+        let one_to_one = bare.load_map(Some(&dir)).unwrap().unwrap();
+        assert_eq!((one_to_one.spec().width(), one_to_one.spec().resolution()), (30, 0.05));
+        bare.map_resolution = Some(0.1);
+        assert!(bare.validate().is_ok());
+        assert!(bare.load_map(Some(&dir)).unwrap() == Some(truth.upsample(2).unwrap()));
+        let mut yaml = world(WorldSource::File { map_file: "m.yaml".into() }, 2.0, 2.0, 0.05);
+        yaml.map_resolution = Some(0.1);
+        let e = yaml.validate().unwrap_err();
+        assert_eq!(config_field(&e), "world.map_resolution");
+        assert!(e.to_string().contains("a ROS YAML map gives its own `resolution`"), "{e}");
+        yaml.map_resolution = Some(0.0);
+        assert_eq!(config_field(&yaml.validate().unwrap_err()), "world.map_resolution");
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn dataset_keys_are_read_only_for_datasets() {
+        let read = |text: &str| -> Result<WorldConfig> {
+            let table: WorldTable =
+                toml::from_str(text).map_err(|e| CoreError::config("world", e.to_string()))?;
+            WorldConfig::try_from(table)
+        };
+        let w = read("generator = \"dataset\"\nmap_dir = \"maps\"\n").unwrap();
+        assert_eq!(
+            w.source,
+            WorldSource::Dataset {
+                map_dir: "maps".into(),
+                split: MapSplit::All,
+                test_fraction: 0.2
+            }
+        );
+        assert_eq!(w.map_dir(Some(Path::new("s"))), Some(PathBuf::from("s/maps")));
+        assert_eq!(w.map_path(None), None);
+        let w = read(
+            "generator = \"dataset\"\nmap_dir = \"m\"\nsplit = \"test\"\ntest_fraction = 0.5\n",
+        );
+        assert!(matches!(w.unwrap().source, WorldSource::Dataset { split: MapSplit::Test, .. }));
+        let e = read("generator = \"dataset\"\n").unwrap_err();
+        assert_eq!(config_field(&e), "world.map_dir");
+        let e = read("generator = \"rooms\"\nsplit = \"test\"\n").unwrap_err();
+        assert_eq!(config_field(&e), "world.split");
+        assert!(e.to_string().contains("world.generator = \"dataset\""), "{e}");
+        let e = read("generator = \"file\"\nmap_file = \"a.pgm\"\nmap_dir = \"m\"\n").unwrap_err();
+        assert_eq!(config_field(&e), "world.map_dir");
+        let e = read("generator = \"cave\"\nmap_resolution = 0.1\n").unwrap_err();
+        assert_eq!(config_field(&e), "world.map_resolution");
+        let bad = read("generator = \"dataset\"\nmap_dir = \"m\"\ntest_fraction = 1.5\n").unwrap();
+        let e = bad.validate().unwrap_err();
+        assert_eq!(config_field(&e), "world.test_fraction");
+        assert!(e.to_string().contains("[0, 1]"), "{e}");
+        // Round trip through the table.
+        let w = read("generator = \"dataset\"\nmap_dir = \"m\"\nmap_resolution = 0.04\n").unwrap();
+        let text = toml::to_string(&WorldTable::from(w.clone())).unwrap();
+        assert_eq!(read(&text).unwrap(), w);
     }
 }

@@ -1,0 +1,337 @@
+//! Map datasets (`world.generator = "dataset"`): a folder of map files, a reproducible
+//! train/test split by file name, the map of an episode seed, and loaded maps shared between
+//! the simulators of a process.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, OnceLock, Weak};
+
+use super::mapfile::ros_image_path;
+use super::{load_map_file, GroundTruth};
+use crate::error::{CoreError, Result};
+use crate::schema::config_enum;
+
+config_enum! {
+    /// `world.split`: which maps of the folder a dataset world draws from.
+    pub enum MapSplit in "world.split" {
+        /// Every map of the folder.
+        All = "all",
+        /// The maps not in the test split.
+        Train = "train",
+        /// The maps whose name hashes below `world.test_fraction` (see [`split_of`]).
+        Test = "test",
+    }
+}
+
+/// 64-bit FNV-1a of `bytes`: a fixed hash, the same on every platform and run.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes
+        .iter()
+        .fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// The split of the map file `name` (its file name, e.g. `house_007.yaml`): test when the
+/// FNV-1a hash of the name, as a fraction of 2⁶⁴, is below `test_fraction`, else train. A
+/// file's split depends on its name alone, so adding or removing other files never moves it.
+pub fn split_of(name: &str, test_fraction: f64) -> MapSplit {
+    #[allow(clippy::cast_precision_loss)] // a fraction; rounding at 2⁻⁵³ is irrelevant
+    let u = fnv1a(name.as_bytes()) as f64 / 18_446_744_073_709_551_616.0;
+    if u < test_fraction {
+        MapSplit::Test
+    } else {
+        MapSplit::Train
+    }
+}
+
+/// The file extensions a map in a dataset folder may have.
+pub const MAP_EXTENSIONS: &[&str] = &["yaml", "yml", "pgm", "png"];
+
+fn extension(name: &str) -> Option<String> {
+    Path::new(name).extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase)
+}
+
+fn dir_err(dir: &Path, source: std::io::Error) -> CoreError {
+    if source.kind() == std::io::ErrorKind::NotFound {
+        CoreError::NotFound { what: format!("map folder {}", dir.display()) }
+    } else {
+        CoreError::Io { path: dir.to_path_buf(), source }
+    }
+}
+
+/// The maps in `dir`, file names sorted: every `*.yaml` / `*.yml` (a ROS `map_server` map),
+/// and every `*.pgm` / `*.png` that no YAML of the folder names as its `image` (extensions in
+/// any case). Sub-folders and hidden files (`.…`) are not read.
+pub fn map_names(dir: &Path) -> Result<Vec<String>> {
+    let meta = std::fs::metadata(dir).map_err(|e| dir_err(dir, e))?;
+    if !meta.is_dir() {
+        return Err(CoreError::config(
+            "world.map_dir",
+            format!("{} is not a folder: give a folder of map files", dir.display()),
+        ));
+    }
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(|e| dir_err(dir, e))? {
+        let entry = entry.map_err(|e| dir_err(dir, e))?;
+        let Some(name) = entry.file_name().to_str().map(str::to_owned) else { continue };
+        let is_file =
+            entry.file_type().map_err(|e| dir_err(dir, e))?.is_file() || entry.path().is_file();
+        let is_map = extension(&name).is_some_and(|e| MAP_EXTENSIONS.contains(&e.as_str()));
+        if is_file && is_map && !name.starts_with('.') {
+            names.push(name);
+        }
+    }
+    let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+    let mut images = Vec::new();
+    for name in &names {
+        if matches!(extension(name).as_deref(), Some("yaml" | "yml")) {
+            images.push(canonical(&ros_image_path(&dir.join(name))?));
+        }
+    }
+    names.retain(|name| {
+        matches!(extension(name).as_deref(), Some("yaml" | "yml"))
+            || !images.contains(&canonical(&dir.join(name)))
+    });
+    names.sort();
+    Ok(names)
+}
+
+/// The maps of `split` in `dir` (see [`map_names`], [`split_of`]), sorted; an error naming the
+/// folder when there are none.
+pub fn split_names(dir: &Path, split: MapSplit, test_fraction: f64) -> Result<Vec<String>> {
+    let all = map_names(dir)?;
+    let total = all.len();
+    let names: Vec<String> = all
+        .into_iter()
+        .filter(|n| split == MapSplit::All || split_of(n, test_fraction) == split)
+        .collect();
+    if names.is_empty() {
+        let exts = MAP_EXTENSIONS.iter().map(|e| format!("*.{e}")).collect::<Vec<_>>().join(", ");
+        let message = if total == 0 {
+            format!(
+                "{} holds no map file: a dataset folder holds ROS map_server maps (YAML + \
+                 image) or bare images ({exts})",
+                dir.display()
+            )
+        } else {
+            format!(
+                "none of the {total} maps in {} is in the {split} split (world.test_fraction \
+                 = {test_fraction}): use split = \"all\", another split or another test_fraction",
+                dir.display()
+            )
+        };
+        return Err(CoreError::config("world.map_dir", message));
+    }
+    Ok(names)
+}
+
+/// Which of `n` maps the episode seed `seed` plays on: a fixed mix of the seed (SplitMix64's
+/// finalizer) scaled to `0..n`.
+pub fn pick(seed: u64, n: usize) -> usize {
+    let mut z = seed.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    let n = u128::try_from(n).unwrap_or(u128::MAX);
+    usize::try_from((u128::from(z) * n) >> 64).unwrap_or(0)
+}
+
+/// What identifies a loaded map: the file, its size and modification time, and the cell sizes.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+struct MapKey {
+    path: PathBuf,
+    len: u64,
+    modified: Option<std::time::SystemTime>,
+    resolution: u64,
+    image_resolution: u64,
+}
+
+type Shared = Mutex<HashMap<MapKey, Weak<GroundTruth>>>;
+
+fn shared() -> &'static Shared {
+    static SHARED: OnceLock<Shared> = OnceLock::new();
+    SHARED.get_or_init(|| Mutex::new(HashMap::new()))
+}
+
+/// The map file at `path` resampled to cells of `resolution` metres
+/// ([`GroundTruth::resample`]); bare images have `image_resolution` metres per pixel. A map
+/// another simulator of the process holds (same file, size, modification time and cell sizes)
+/// is shared, not read again.
+pub fn load_resampled(
+    path: &Path,
+    resolution: f64,
+    image_resolution: f64,
+) -> Result<Arc<GroundTruth>> {
+    let meta = std::fs::metadata(path).ok();
+    let key = MapKey {
+        path: std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()),
+        len: meta.as_ref().map_or(0, std::fs::Metadata::len),
+        modified: meta.and_then(|m| m.modified().ok()),
+        resolution: resolution.to_bits(),
+        image_resolution: image_resolution.to_bits(),
+    };
+    let lock = |m: &'static Shared| m.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if let Some(map) = lock(shared()).get(&key).and_then(Weak::upgrade) {
+        return Ok(map);
+    }
+    let map = Arc::new(load_map_file(path, image_resolution)?.resample(resolution)?);
+    let mut table = lock(shared());
+    table.retain(|_, w| w.strong_count() > 0);
+    table.insert(key, Arc::downgrade(&map));
+    Ok(map)
+}
+
+/// A simulator's own maps: the ones it has played, by path (what makes a repeated map cost no
+/// more than a generated world), on top of the process-wide sharing of [`load_resampled`].
+#[derive(Debug, Default)]
+pub struct MapCache {
+    maps: HashMap<PathBuf, Arc<GroundTruth>>,
+}
+
+impl MapCache {
+    /// The map at `path` (see [`load_resampled`]), loaded on first use.
+    pub fn get(
+        &mut self,
+        path: &Path,
+        resolution: f64,
+        image_resolution: f64,
+    ) -> Result<Arc<GroundTruth>> {
+        if let Some(m) = self.maps.get(path) {
+            return Ok(Arc::clone(m));
+        }
+        let m = load_resampled(path, resolution, image_resolution)?;
+        self.maps.insert(path.to_path_buf(), Arc::clone(&m));
+        Ok(m)
+    }
+
+    /// Number of maps held.
+    pub fn len(&self) -> usize {
+        self.maps.len()
+    }
+
+    /// Whether no map is held.
+    pub fn is_empty(&self) -> bool {
+        self.maps.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::GridSpec;
+    use crate::world::save_ros_map;
+
+    fn tmp(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir()
+            .join(format!("frontier_gym_dataset_{}_{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn small_map(seed: usize) -> GroundTruth {
+        let spec = GridSpec::new(9 + seed % 5, 7 + seed % 3, 0.1, [0.0, 0.0]).unwrap();
+        let mut gt = GroundTruth::filled(spec, false);
+        gt.set_occupied(seed % 7, 0, true);
+        gt
+    }
+
+    #[test]
+    fn fnv1a_is_the_published_hash() {
+        assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(fnv1a(b"foobar"), 0x8594_4171_f739_67e8);
+    }
+
+    #[test]
+    fn splits_are_disjoint_and_stable_when_files_are_added() {
+        let names: Vec<String> = (0..400).map(|i| format!("map_{i:03}.yaml")).collect();
+        let test: Vec<&String> =
+            names.iter().filter(|n| split_of(n, 0.2) == MapSplit::Test).collect();
+        assert!((50..110).contains(&test.len()), "about a fifth: {}", test.len());
+        for n in &names {
+            assert_ne!(split_of(n, 0.2), MapSplit::All);
+            assert_eq!(split_of(n, 0.0), MapSplit::Train);
+            assert_eq!(split_of(n, 1.0), MapSplit::Test);
+        }
+        // Folder listings: adding files never moves a file between splits.
+        let dir = tmp("split");
+        for i in 0..20 {
+            save_ros_map(&small_map(i), &dir.join(format!("m{i:02}.yaml"))).unwrap();
+        }
+        let before_test = split_names(&dir, MapSplit::Test, 0.3).unwrap();
+        let before_train = split_names(&dir, MapSplit::Train, 0.3).unwrap();
+        assert_eq!(before_test.len() + before_train.len(), 20);
+        assert!(before_test.iter().all(|n| !before_train.contains(n)), "disjoint");
+        for i in 20..40 {
+            save_ros_map(&small_map(i), &dir.join(format!("m{i:02}.yaml"))).unwrap();
+        }
+        let after_test = split_names(&dir, MapSplit::Test, 0.3).unwrap();
+        let after_train = split_names(&dir, MapSplit::Train, 0.3).unwrap();
+        assert!(before_test.iter().all(|n| after_test.contains(n)));
+        assert!(before_train.iter().all(|n| after_train.contains(n)));
+        assert_eq!(after_test.len() + after_train.len(), 40);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn listing_counts_each_ros_map_once_and_bare_images() {
+        let dir = tmp("list");
+        save_ros_map(&small_map(1), &dir.join("a.yaml")).unwrap(); // writes a.pgm, its image
+        crate::world::save_pgm(&small_map(2), &dir.join("b.PGM")).unwrap();
+        std::fs::write(dir.join("notes.txt"), "not a map").unwrap();
+        std::fs::write(dir.join(".hidden.pgm"), "skipped").unwrap();
+        std::fs::create_dir(dir.join("sub.yaml")).unwrap();
+        assert_eq!(map_names(&dir).unwrap(), ["a.yaml", "b.PGM"]);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn empty_folders_and_splits_are_errors_naming_the_folder() {
+        let dir = tmp("empty");
+        let e = split_names(&dir, MapSplit::All, 0.2).unwrap_err().to_string();
+        assert!(e.contains("world.map_dir") && e.contains(&dir.display().to_string()), "{e}");
+        assert!(
+            e.contains("holds no map file") && e.contains("*.yaml, *.yml, *.pgm, *.png"),
+            "{e}"
+        );
+        save_ros_map(&small_map(1), &dir.join("a.yaml")).unwrap();
+        let e = split_names(&dir, MapSplit::Test, 0.0).unwrap_err().to_string();
+        assert!(e.contains("none of the 1 maps") && e.contains("test split"), "{e}");
+        assert!(matches!(
+            split_names(&dir.join("absent"), MapSplit::All, 0.2),
+            Err(CoreError::NotFound { .. })
+        ));
+        let e = map_names(&dir.join("a.yaml")).unwrap_err().to_string();
+        assert!(e.contains("is not a folder"), "{e}");
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn pick_is_a_fixed_function_of_the_seed() {
+        assert_eq!(pick(7, 50), pick(7, 50));
+        let mut seen = [0u32; 10];
+        for s in 0..10_000u64 {
+            seen[pick(s, 10)] += 1;
+        }
+        assert!(seen.iter().all(|&c| (800..1200).contains(&c)), "{seen:?}");
+        assert_eq!(pick(u64::MAX, 1), 0);
+    }
+
+    #[test]
+    fn loaded_maps_are_shared_and_cached() {
+        let dir = tmp("cache");
+        let yaml = dir.join("a.yaml");
+        save_ros_map(&small_map(3), &yaml).unwrap();
+        let a = load_resampled(&yaml, 0.05, 0.05).unwrap();
+        let b = load_resampled(&yaml, 0.05, 0.05).unwrap();
+        assert!(Arc::ptr_eq(&a, &b), "a map held elsewhere is shared");
+        assert_eq!(*a, small_map(3).upsample(2).unwrap());
+        let c = load_resampled(&yaml, 0.1, 0.05).unwrap();
+        assert!(!Arc::ptr_eq(&a, &c), "another resolution is another map");
+        let mut cache = MapCache::default();
+        let d = cache.get(&yaml, 0.05, 0.05).unwrap();
+        assert!(Arc::ptr_eq(&a, &d));
+        assert_eq!(cache.len(), 1);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
