@@ -108,13 +108,96 @@ def test_yaml_cells_a_whole_multiple_of_world_resolution_are_upsampled(tmp_path:
     np.testing.assert_array_equal(env.ground_truth(), np.kron((img < 128)[::-1], np.ones((2, 2), bool)))
 
 
-def test_yaml_cells_not_a_multiple_of_world_resolution_are_rejected(tmp_path: Path) -> None:
+def _walls_cover_source(truth: np.ndarray, wall_px: np.ndarray, src: float, dst: float) -> None:
+    """Every source wall pixel (``wall_px`` in grid order, row 0 = south) lies within wall
+    cells of ``truth`` (cells of ``dst`` metres, same origin): each cell it overlaps by more
+    than a sliver is a wall."""
+    eps = 1e-4
+    h, w = truth.shape
+    for iy, ix in zip(*np.nonzero(wall_px)):
+        x0, x1 = int(np.floor(ix * src / dst + eps)), int(np.ceil((ix + 1) * src / dst - eps))
+        y0, y1 = int(np.floor(iy * src / dst + eps)), int(np.ceil((iy + 1) * src / dst - eps))
+        assert x1 <= w and y1 <= h, "the resampled grid covers the map"
+        assert truth[y0:y1, x0:x1].all(), f"source wall pixel ({ix}, {iy}) thinned away"
+
+
+@pytest.mark.parametrize("res", [0.037, 0.04, 0.032, 0.0368, 0.0247, 0.1, 0.13])
+def test_a_ros_map_at_any_resolution_loads_with_the_default_scenario(tmp_path: Path, res: float) -> None:
+    # 251 × 181 px (prime sides) with one-pixel walls: the thinnest walls a map can have.
+    img = np.full((181, 251), 254, np.uint8)
+    img[0] = img[-1] = 0
+    img[:, 0] = img[:, -1] = 0
+    img[10:60, 50] = 0
+    img[70, 3:90] = 0
+    img[30:33, 100:103] = 205  # unknown: not explorable
+    write_pgm(tmp_path / "m.pgm", img)
+    write_ros_yaml(tmp_path / "m.yaml", "m.pgm", resolution=res, origin=(-1.0, 2.0, 0.0))
+    env = frontier_gym.make("office", world={"generator": "file", "map_file": str(tmp_path / "m.yaml")})
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.contains(obs), "the observation geometry is the scenario's"
+    assert env.sim.resolution == pytest.approx(0.05), "the world keeps the scenario's cells"
+    assert env.sim.origin == pytest.approx((-1.0, 2.0))
+    truth = env.ground_truth()
+    assert truth.shape == (int(np.ceil(181 * res / 0.05 - 1e-6)), int(np.ceil(251 * res / 0.05 - 1e-6)))
+    wall_px = (img != 254)[::-1]
+    _walls_cover_source(truth, wall_px, res, 0.05)
+    # Free space survives: the resampled free area is at most the source's and not much less.
+    free_src = (~wall_px).sum() * res * res
+    free_dst = (~truth).sum() * 0.05 * 0.05
+    assert free_dst <= free_src + 1e-9
+    assert free_dst > 0.5 * free_src, (free_dst, free_src)
+    assert not env.sim.explorable()[truth].any(), "walls and unknown pixels are not explorable"
+    for _ in range(5):
+        env.step(env.action_space.sample())
+
+
+def test_a_one_bit_png_loads_with_the_default_scenario(tmp_path: Path) -> None:
+    from PIL import Image
+
+    img = np.ones((53, 131), bool)  # True = white = free
+    img[0] = img[-1] = False
+    img[:, 0] = img[:, -1] = False
+    img[5:40, 60] = False
+    Image.fromarray(img).convert("1").save(tmp_path / "plan.png")
+    assert Image.open(tmp_path / "plan.png").mode == "1"
+    env = frontier_gym.make(
+        "office", world={"generator": "file", "map_file": str(tmp_path / "plan.png"), "map_resolution": 0.032}
+    )
+    env.reset(seed=1)
+    truth = env.ground_truth()
+    assert truth.shape == (int(np.ceil(53 * 0.032 / 0.05)), int(np.ceil(131 * 0.032 / 0.05)))
+    _walls_cover_source(truth, ~img[::-1], 0.032, 0.05)
+    # Without map_resolution a bare image has one pixel per cell.
+    env = frontier_gym.make("office", world={"generator": "file", "map_file": str(tmp_path / "plan.png")})
+    np.testing.assert_array_equal(env.ground_truth(), ~img[::-1])
+
+
+def test_map_resolution_is_for_bare_images_only(tmp_path: Path) -> None:
     write_pgm(tmp_path / "m.pgm", _office_like_image())
     write_ros_yaml(tmp_path / "m.yaml", "m.pgm", resolution=0.1)
-    # 0.1 m is 2.5 cells of 0.04 m (the crop's 0.2 m is a whole 5: only the map file misfits).
-    toml = write_scenario(tmp_path / "m.toml", "m.yaml", resolution=0.04, extra="[observation]\ncrop_resolution = 0.2\n")
-    with pytest.raises(frontier_gym.ConfigError, match=r"world\.resolution.*0\.04 m does not fit the map file's 0\.1 m"):
-        frontier_gym.make(str(toml))
+    world = {"generator": "file", "map_file": str(tmp_path / "m.yaml"), "map_resolution": 0.1}
+    with pytest.raises(frontier_gym.ConfigError, match=r"world\.map_resolution.*own `resolution`"):
+        frontier_gym.make("office", world=world)
+    with pytest.raises(frontier_gym.ConfigError, match=r"world\.map_resolution.*read only when"):
+        frontier_gym.make("office", world={"map_resolution": 0.1})
+
+
+def test_reset_can_choose_a_map_file(tmp_path: Path) -> None:
+    write_pgm(tmp_path / "m.pgm", _office_like_image())
+    write_ros_yaml(tmp_path / "m.yaml", "m.pgm", resolution=0.1)
+    env = frontier_gym.make("office")
+    env.reset(seed=3)
+    assert env.map_file is None
+    generated = env.ground_truth().copy()
+    env.reset(seed=3, options={"map_file": str(tmp_path / "m.yaml")})
+    assert env.map_file == str(tmp_path / "m.yaml")
+    np.testing.assert_array_equal(env.ground_truth(), np.kron((_office_like_image() < 128)[::-1], np.ones((2, 2), bool)))
+    env.reset(seed=3)
+    np.testing.assert_array_equal(env.ground_truth(), generated)
+    with pytest.raises(ValueError, match=r"unknown reset option\(s\) 'map'.*allowed are 'map_file'"):
+        env.reset(seed=3, options={"map": "x"})
+    with pytest.raises(FileNotFoundError, match="absent.yaml"):
+        env.reset(seed=3, options={"map_file": str(tmp_path / "absent.yaml")})
 
 
 # --- malformed files -----------------------------------------------------------------------

@@ -164,8 +164,20 @@ class Simulator:
     def __new__(cls, config: str = "office", overrides: dict[str, Any] | None = None) -> Simulator:
         ...
 
-    def reset(self, seed: int) -> None:
-        """Start an episode from `seed`."""
+    def reset(self, seed: int, map_file: str | os.PathLike[str] | None = None) -> None:
+        """Start an episode from `seed`; on the map file `map_file` when given (ROS YAML, PGM or
+        PNG, resampled to `world.resolution`; relative to the working folder), else on the
+        scenario's world.
+        """
+
+    @property
+    def map_file(self) -> str | None:
+        """The map file the current world was loaded from, or None for a generated world."""
+
+    def save_world(self, yaml_path: str | os.PathLike[str]) -> None:
+        """Write the current ground truth as a ROS `map_server` map: the YAML at `yaml_path` and
+        the PGM beside it (same name, `.pgm`), trinary, at the world's resolution and origin.
+        """
 
     def step(self, actions: npt.ArrayLike, one_robot: bool = False) -> tuple[float, bool, bool, _StepInfo]:
         """Step with one action per robot in the action mode: `(robots, 2)` numbers in [-1, 1]
@@ -452,6 +464,12 @@ def validate_config(config: str = "office", overrides: dict[str, Any] | None = N
 def info_fields() -> list[_FieldSpec]:
     """The info fields of every configuration, as `Simulator.layout()` lists them, with shape
     `()` for scalars and `(1,)` standing for "one per robot" (see `per_robot`).
+    """
+
+def dataset_maps(map_dir: str | os.PathLike[str], split: str = "all", test_fraction: float = 0.2) -> list[str]:
+    """The map files of `split` (`"all"`, `"train"`, `"test"`) in the dataset folder `map_dir`,
+    file names sorted, as `world.generator = "dataset"` draws from them (split by the FNV-1a
+    hash of the file name against `test_fraction`).
     """
 
 def save_png(path: str | os.PathLike[str], image: npt.NDArray[np.uint8]) -> None:

@@ -1,12 +1,14 @@
-"""The ``frontier-gym`` command line: ``demo``, ``bench``, ``eval`` and ``train``."""
+"""The ``frontier-gym`` command line: ``demo``, ``bench``, ``eval``, ``train`` and ``maps``."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -114,10 +116,53 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def dataset_overrides(args: argparse.Namespace, default_split: str) -> dict[str, Any]:
+    """The ``[world]`` overrides of ``--map-dir`` (absolute), ``--split`` (``default_split``
+    when not given), ``--test-fraction`` and ``--map-resolution``; none without ``--map-dir``."""
+    if args.map_dir is None:
+        for flag in ("split", "test_fraction", "map_resolution"):
+            if getattr(args, flag) is not None:
+                raise ValueError(f"--{flag.replace('_', '-')} needs --map-dir")
+        return {}
+    world: dict[str, Any] = {
+        "generator": "dataset",
+        "map_dir": os.path.abspath(args.map_dir),
+        "split": args.split or default_split,
+    }
+    if args.test_fraction is not None:
+        world["test_fraction"] = float(args.test_fraction)
+    if args.map_resolution is not None:
+        world["map_resolution"] = float(args.map_resolution)
+    return {"world": world}
+
+
+def _add_dataset_flags(p: argparse.ArgumentParser, default_split: str) -> None:
+    p.add_argument("--map-dir", default=None, metavar="DIR",
+                   help="play on the maps of this folder (world.generator = \"dataset\")")
+    p.add_argument("--split", choices=["all", "train", "test"], default=None,
+                   help=f"with --map-dir: which maps (default: {default_split})")
+    p.add_argument("--test-fraction", type=float, default=None,
+                   help="with --map-dir: share of file names in the test split (default: 0.2)")
+    p.add_argument("--map-resolution", type=float, default=None,
+                   help="with --map-dir: metres per pixel of bare PGM/PNG maps")
+
+
+def _maps(args: argparse.Namespace) -> int:
+    from frontier_gym.maps import generate_maps
+
+    manifest = generate_maps(args.out, args.count, args.seed, args.test_fraction, progress=not args.quiet)
+    test = sum(m["split"] == "test" for m in manifest["maps"])
+    print(f"wrote {manifest['count']} maps ({test} in the test split) and manifest.json to {args.out}")
+    return 0
+
+
 def _train(args: argparse.Namespace) -> int:
     from frontier_gym.train import evaluate, train
 
-    overrides = {"action": {"mode": args.action_mode}} if args.action_mode else {}
+    overrides: dict[str, Any] = {"action": {"mode": args.action_mode}} if args.action_mode else {}
+    overrides.update(dataset_overrides(args, "train"))
+    # Models are compared on the test maps of a dataset (overrides win over train.json's).
+    eval_overrides = {**overrides, **dataset_overrides(args, "test")}
     path = train(
         scenario=args.scenario,
         timesteps=args.timesteps,
@@ -130,8 +175,9 @@ def _train(args: argparse.Namespace) -> int:
         **overrides,
     )
     seeds = list(range(1000, 1000 + args.eval_seeds))
-    trained = evaluate(str(path), args.scenario, seeds, args.eval_steps)
-    random = evaluate(None, args.scenario, seeds, args.eval_steps, **overrides)
+    trained_overrides = {k: v for k, v in eval_overrides.items() if k == "world"}
+    trained = evaluate(str(path), args.scenario, seeds, args.eval_steps, **trained_overrides)
+    random = evaluate(None, args.scenario, seeds, args.eval_steps, **eval_overrides)
     summary = {
         "model": str(path),
         "eval_seeds": seeds,
@@ -163,6 +209,7 @@ def _eval(args: argparse.Namespace) -> int:
             progress=not args.quiet,
             gif=sub(args.gif) if args.gif else None,
             gif_every=args.gif_every,
+            **dataset_overrides(args, "test"),
         )
     return 0
 
@@ -212,6 +259,7 @@ def main(argv: list[str] | None = None) -> int:
         help="GIF frame every K steps (default: enough steps per frame for at most 300 frames over --steps)",
     )
     ev.add_argument("--quiet", action="store_true")
+    _add_dataset_flags(ev, "test")
     ev.set_defaults(func=_eval)
 
     tr = sub.add_parser(
@@ -230,7 +278,16 @@ def main(argv: list[str] | None = None) -> int:
     tr.add_argument("--eval-seeds", type=int, default=5)
     tr.add_argument("--eval-steps", type=int, default=300)
     tr.add_argument("--quiet", action="store_true")
+    _add_dataset_flags(tr, "train")
     tr.set_defaults(func=_train)
+
+    mp = sub.add_parser("maps", help="write a dataset of procedural buildings as ROS maps (YAML + PGM) with a manifest")
+    mp.add_argument("--out", required=True, metavar="DIR", help="folder to write NNN_<style>.yaml/.pgm and manifest.json into")
+    mp.add_argument("--count", type=int, default=50)
+    mp.add_argument("--seed", type=int, default=0)
+    mp.add_argument("--test-fraction", type=float, default=0.2, help="the split the manifest records (default: 0.2)")
+    mp.add_argument("--quiet", action="store_true")
+    mp.set_defaults(func=_maps)
 
     args = parser.parse_args(argv)
     try:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from typing import Any, SupportsFloat
 
@@ -13,6 +14,29 @@ from frontier_gym._core import ConfigError, Simulator, info_fields
 from frontier_gym.actions import action_space_for
 
 ObsType = dict[str, np.ndarray]
+
+
+RESET_OPTIONS = ("map_file",)
+
+
+def reset_map_file(options: Mapping[str, Any] | None, allowed: Sequence[str] = RESET_OPTIONS) -> str | None:
+    """The ``map_file`` of ``reset(options=...)`` (None when absent), after checking that every
+    option is one of ``allowed``: an unknown option is a ``ValueError`` naming it."""
+    if options is None:
+        return None
+    if not isinstance(options, Mapping):
+        raise ValueError(f"reset options must be a dict, got {type(options).__name__}")
+    unknown = sorted(str(k) for k in options if k not in allowed)
+    if unknown:
+        raise ValueError(
+            f"unknown reset option(s) {', '.join(map(repr, unknown))}: allowed are {', '.join(map(repr, allowed))}"
+        )
+    path = options.get("map_file")
+    if path is None:
+        return None
+    if not isinstance(path, (str, os.PathLike)):
+        raise ValueError(f"options['map_file'] must be a path (str or os.PathLike), got {type(path).__name__}")
+    return os.fspath(path)
 
 
 def observation_space_for(layout: Sequence[Mapping[str, Any]]) -> spaces.Dict:
@@ -149,7 +173,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
             episode_seed = int(seed)
         else:
             episode_seed = int(self.np_random.integers(0, 2**63))
-        self._sim.reset(episode_seed)
+        self._sim.reset(episode_seed, reset_map_file(options))
         return self._sim.observe(0), self._info()
 
     def step(self, action: Any) -> tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]:
@@ -175,6 +199,13 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         return self._sim.action_mask(0)
 
     # -- read access -----------------------------------------------------------------------
+
+    @property
+    def map_file(self) -> str | None:
+        """The map file of the current episode (a ``map_file`` world, a dataset's map or
+        ``reset(options={"map_file": ...})``), or None for a generated world."""
+        path = self._sim.map_file
+        return None if path is None else str(path)
 
     @property
     def sim(self) -> Simulator:

@@ -11,7 +11,7 @@ from pettingzoo.utils.conversions import parallel_to_aec
 
 from frontier_gym._core import ActionError, ConfigError, Simulator, scenario_robots
 from frontier_gym.actions import action_space_for
-from frontier_gym.env import observation_space_for
+from frontier_gym.env import observation_space_for, reset_map_file
 
 __all__ = ["ExploreParallelEnv", "env", "parallel_env"]
 
@@ -89,7 +89,7 @@ class ExploreParallelEnv(ParallelEnv):
             episode_seed = int(seed)
         else:
             episode_seed = int(self._np_random.integers(0, 2**63))
-        self._sim.reset(episode_seed)
+        self._sim.reset(episode_seed, reset_map_file(options))
         self.agents = self.possible_agents[:]
         info = self._sim.info()
         observations = {a: self._sim.observe(i) for i, a in enumerate(self.agents)}

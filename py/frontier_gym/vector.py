@@ -127,6 +127,13 @@ class ExploreVectorEnv(VectorEnv):
             seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"expected {self.num_envs} seeds, got {len(seeds)}")
+        if options is not None:
+            unknown = sorted(str(k) for k in options if k != "reset_mask")
+            if unknown:
+                raise ValueError(
+                    f"unknown reset option(s) {', '.join(map(repr, unknown))}: allowed is 'reset_mask' "
+                    "(a map per world comes from its seed; ExploreEnv.reset takes 'map_file')"
+                )
         mask = np.ones(self.num_envs, dtype=bool)
         if options and "reset_mask" in options:
             mask = np.asarray(options["reset_mask"])

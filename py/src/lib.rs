@@ -64,10 +64,31 @@ impl PySim {
         Ok(Self { inner, obs: Observation::default() })
     }
 
-    /// Start an episode from `seed`.
-    fn reset(&mut self, py: Python<'_>, seed: u64) -> PyResult<()> {
+    /// Start an episode from `seed`; on the map file `map_file` when given (ROS YAML, PGM or
+    /// PNG, resampled to `world.resolution`; relative to the working folder), else on the
+    /// scenario's world.
+    #[pyo3(signature = (seed, map_file = None))]
+    fn reset(
+        &mut self,
+        py: Python<'_>,
+        seed: u64,
+        map_file: Option<std::path::PathBuf>,
+    ) -> PyResult<()> {
         let inner = &mut self.inner;
-        py.detach(|| guard(|| inner.reset(seed)))
+        py.detach(|| guard(|| inner.reset_on_map(seed, map_file.as_deref())))
+    }
+
+    /// The map file the current world was loaded from, or None for a generated world.
+    #[getter]
+    fn map_file(&self) -> Option<std::path::PathBuf> {
+        self.inner.map_file().map(std::path::Path::to_path_buf)
+    }
+
+    /// Write the current ground truth as a ROS `map_server` map: the YAML at `yaml_path` and
+    /// the PGM beside it (same name, `.pgm`), trinary, at the world's resolution and origin.
+    fn save_world(&self, py: Python<'_>, yaml_path: std::path::PathBuf) -> PyResult<()> {
+        let truth = self.inner.truth();
+        py.detach(|| guard(|| env_core::world::save_ros_map(truth, &yaml_path)))
     }
 
     /// Step with one action per robot in the action mode: `(robots, 2)` numbers in [-1, 1]
@@ -980,6 +1001,16 @@ fn validate_config(config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyRes
     Ok(load_config(config, overrides)?.to_toml_string().map_err(Error)?)
 }
 
+/// The map files of `split` (`"all"`, `"train"`, `"test"`) in the dataset folder `map_dir`,
+/// file names sorted, as `world.generator = "dataset"` draws from them (split by the FNV-1a
+/// hash of the file name against `test_fraction`).
+#[pyfunction]
+#[pyo3(signature = (map_dir, split = "all", test_fraction = env_core::world::DEFAULT_TEST_FRACTION))]
+fn dataset_maps(map_dir: std::path::PathBuf, split: &str, test_fraction: f64) -> PyResult<Vec<String>> {
+    let split: env_core::world::MapSplit = split.parse().map_err(Error)?;
+    Ok(env_core::world::split_names(&map_dir, split, test_fraction).map_err(Error)?)
+}
+
 /// Write an RGB uint8 `(h, w, 3)` array as PNG.
 #[pyfunction]
 fn save_png(
@@ -1010,6 +1041,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario_robots, m)?)?;
     m.add_function(wrap_pyfunction!(validate_config, m)?)?;
     m.add_function(wrap_pyfunction!(save_png, m)?)?;
+    m.add_function(wrap_pyfunction!(dataset_maps, m)?)?;
     m.add_function(wrap_pyfunction!(info_fields, m)?)?;
     let py = m.py();
     m.add("ConfigError", py.get_type::<ConfigError>())?;

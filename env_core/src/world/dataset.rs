@@ -9,7 +9,7 @@ use std::sync::{Arc, Mutex, OnceLock, Weak};
 use super::mapfile::ros_image_path;
 use super::{load_map_file, GroundTruth};
 use crate::error::{CoreError, Result};
-use crate::schema::config_enum;
+use crate::schema::{config_enum, in_range};
 
 config_enum! {
     /// `world.split`: which maps of the folder a dataset world draws from.
@@ -96,8 +96,9 @@ pub fn map_names(dir: &Path) -> Result<Vec<String>> {
 }
 
 /// The maps of `split` in `dir` (see [`map_names`], [`split_of`]), sorted; an error naming the
-/// folder when there are none.
+/// folder when there are none, or `world.test_fraction` outside [0, 1].
 pub fn split_names(dir: &Path, split: MapSplit, test_fraction: f64) -> Result<Vec<String>> {
+    in_range("world.test_fraction", test_fraction, 0.0..=1.0, "")?;
     let all = map_names(dir)?;
     let total = all.len();
     let names: Vec<String> = all

@@ -861,6 +861,38 @@ mod tests {
     }
 
     #[test]
+    fn unknown_grey_and_scale_mode_transparency_are_walls() {
+        let dir = tmp("unknown");
+        // map_saver's greys: 0 occupied, 205 unknown, 254 free.
+        std::fs::write(dir.join("g.pgm"), b"P2 3 1 255\n0 205 254\n").unwrap();
+        let yaml = |name: &str, image: &str, mode: &str| {
+            let p = dir.join(name);
+            let text = format!(
+                "image: {image}\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n\
+                 occupied_thresh: 0.65\nfree_thresh: 0.196\nmode: {mode}\n"
+            );
+            std::fs::write(&p, text).unwrap();
+            p
+        };
+        let gt = load_map_file(&yaml("g.yaml", "g.pgm", "trinary"), 1.0).unwrap();
+        assert_eq!(gt.occupied(), [true, true, false], "unknown (205) is a wall");
+        // White pixels, the second one half transparent.
+        let rgba = png_bytes(
+            2,
+            1,
+            png::ColorType::Rgba,
+            png::BitDepth::Eight,
+            &[255, 255, 255, 255, 255, 255, 255, 128],
+        );
+        std::fs::write(dir.join("a.png"), rgba).unwrap();
+        let trinary = load_map_file(&yaml("t.yaml", "a.png", "trinary"), 1.0).unwrap();
+        assert_eq!(trinary.occupied(), [false, false], "trinary ignores alpha");
+        let scale = load_map_file(&yaml("s.yaml", "a.png", "scale"), 1.0).unwrap();
+        assert_eq!(scale.occupied(), [false, true], "scale: not opaque is unknown");
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
     fn yaml_errors_name_the_problem() {
         let dir = tmp("yaml_err");
         std::fs::write(dir.join("m.pgm"), b"P2 2 1 255\n0 255\n").unwrap();

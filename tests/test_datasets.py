@@ -1,0 +1,192 @@
+"""Map datasets: a folder of map files, a reproducible split, one map per episode seed."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import frontier_gym
+from frontier_gym import ConfigError
+from frontier_gym._core import dataset_maps
+from frontier_gym.maps import STYLES, generate_maps
+from frontier_gym.vector import ExploreVectorEnv
+
+
+@pytest.fixture(scope="module")
+def maps(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("maps")
+    generate_maps(out, count=10, seed=3)
+    return out
+
+
+def dataset(map_dir: Path, **world: object) -> dict[str, object]:
+    return {"world": {"generator": "dataset", "map_dir": str(map_dir), **world}}
+
+
+def test_the_generated_set_has_every_style_and_a_manifest(maps: Path) -> None:
+    manifest = json.loads((maps / "manifest.json").read_text())
+    assert manifest["count"] == 10 and len(manifest["maps"]) == 10
+    assert {m["style"] for m in manifest["maps"]} == set(STYLES)
+    for m in manifest["maps"]:
+        assert (maps / m["file"]).is_file() and (maps / m["image"]).is_file()
+        assert m["split"] in ("train", "test")
+    assert dataset_maps(str(maps)) == sorted(m["file"] for m in manifest["maps"]), "one map per YAML"
+    sizes = {(m["width_cells"], m["height_cells"]) for m in manifest["maps"]}
+    assert len(sizes) == 10, "varied sizes"
+    test = [m["file"] for m in manifest["maps"] if m["split"] == "test"]
+    assert test == (dataset_maps(str(maps), "test") if test else [])
+
+
+def test_the_same_arguments_write_the_same_maps(maps: Path, tmp_path: Path) -> None:
+    generate_maps(tmp_path, count=3, seed=3)
+    for name in ("000_office.pgm", "001_hotel.yaml", "002_warehouse.pgm"):
+        assert (tmp_path / name).read_bytes() == (maps / name).read_bytes(), name
+
+
+def test_the_same_seed_picks_the_same_map(maps: Path) -> None:
+    env = frontier_gym.make("office", **dataset(maps))
+    picked = {}
+    for seed in range(12):
+        env.reset(seed=seed)
+        picked[seed] = (env.map_file, env.ground_truth().copy())
+    assert len({p for p, _ in picked.values()}) >= 4, "seeds spread over the maps"
+    other = frontier_gym.make("office", **dataset(maps))
+    for seed in (5, 0, 11, 5):
+        other.reset(seed=seed)
+        assert other.map_file == picked[seed][0]
+        np.testing.assert_array_equal(other.ground_truth(), picked[seed][1])
+    fixed = frontier_gym.make("office", world={**dataset(maps)["world"], "seed": 4})
+    files = set()
+    for seed in range(4):
+        fixed.reset(seed=seed)
+        files.add(fixed.map_file)
+    assert len(files) == 1, "world.seed fixes the map"
+
+
+def test_splits_are_disjoint_and_stable_when_files_are_added(maps: Path, tmp_path: Path) -> None:
+    for f in maps.iterdir():
+        shutil.copy(f, tmp_path / f.name)
+    train = dataset_maps(str(tmp_path), "train", 0.3)
+    test = dataset_maps(str(tmp_path), "test", 0.3)
+    assert not set(train) & set(test)
+    assert sorted(train + test) == dataset_maps(str(tmp_path), "all")
+    # Add maps under new names (the YAML names its image, so both are copied and renamed).
+    for i, name in enumerate(train[:3] + test[:2]):
+        new = f"extra_{i}"
+        shutil.copy(tmp_path / name.replace(".yaml", ".pgm"), tmp_path / f"{new}.pgm")
+        text = (tmp_path / name).read_text().replace(name.replace(".yaml", ".pgm"), f"{new}.pgm")
+        (tmp_path / f"{new}.yaml").write_text(text)
+    train2 = dataset_maps(str(tmp_path), "train", 0.3)
+    test2 = dataset_maps(str(tmp_path), "test", 0.3)
+    assert set(train) <= set(train2) and set(test) <= set(test2), "no file changes split"
+    assert len(train2) + len(test2) == 15
+    env = frontier_gym.make("office", **dataset(tmp_path, split="test", test_fraction=0.3))
+    for seed in range(8):
+        env.reset(seed=seed)
+        assert Path(env.map_file).name in test2
+
+
+def test_the_vector_env_draws_maps_per_world_like_single_envs(maps: Path) -> None:
+    n = 3
+    venv = ExploreVectorEnv(n, "office", **dataset(maps))
+    envs = [frontier_gym.make("office", **dataset(maps)) for _ in range(n)]
+    obs, _ = venv.reset(seed=20)
+    singles = [e.reset(seed=20 + i)[0] for i, e in enumerate(envs)]
+    assert len({e.map_file for e in envs}) > 1, "the worlds play different maps"
+    rng = np.random.default_rng(0)
+    for step in range(40):
+        for i in range(n):
+            for key in obs:
+                np.testing.assert_array_equal(obs[key][i], singles[i][key], err_msg=f"{key} world {i} step {step}")
+        actions = rng.uniform(-1, 1, size=(n, 2)).astype(np.float32)
+        obs, rewards, term, trunc, _ = venv.step(actions)
+        for i, e in enumerate(envs):
+            o, r, t, tr, _ = e.step(actions[i])
+            assert r == rewards[i]
+            singles[i] = o
+            assert not (t or tr)
+    venv.close()
+
+
+def test_an_episode_runs_on_dataset_worlds_of_different_sizes(maps: Path) -> None:
+    env = frontier_gym.make("office", **dataset(maps))
+    shapes = set()
+    for seed in range(6):
+        obs, _ = env.reset(seed=seed)
+        shapes.add(env.ground_truth().shape)
+        total = 0.0
+        for _ in range(30):
+            assert env.observation_space.contains(obs), "the spaces hold on every map"
+            obs, r, terminated, truncated, info = env.step(env.action_space.sample())
+            total += r
+            if terminated or truncated:
+                break
+        assert total > 0, "the robot learns something of every map"
+    assert len(shapes) > 1, "maps of several sizes"
+
+
+def test_a_nearest_frontier_episode_explores_a_dataset_map(maps: Path) -> None:
+    from frontier_gym.agents import NearestFrontier
+
+    env = frontier_gym.make("office", action={"mode": "frontier"}, episode={"max_steps": 150}, **dataset(maps))
+    env.reset(seed=2)
+    agent = NearestFrontier(env)
+    explored = 0.0
+    for _ in range(150):
+        _, _, terminated, truncated, info = env.step(agent.act())
+        explored = info["explored_fraction"]
+        if terminated or truncated:
+            break
+    assert explored > 0.2, explored
+
+
+def test_empty_folders_and_empty_splits_name_the_folder(tmp_path: Path, maps: Path) -> None:
+    with pytest.raises(ConfigError, match=rf"world\.map_dir.*{tmp_path}.*holds no map file.*\*\.yaml, \*\.yml, \*\.pgm, \*\.png"):
+        frontier_gym.make("office", **dataset(tmp_path))
+    with pytest.raises(ConfigError, match=r"world\.map_dir.*none of the 10 maps.*test split"):
+        frontier_gym.make("office", **dataset(maps, split="test", test_fraction=0.0))
+    with pytest.raises(FileNotFoundError, match="absent"):
+        frontier_gym.make("office", **dataset(tmp_path / "absent"))
+    with pytest.raises(ConfigError, match=r"world\.split.*`all`, `train`, `test`"):
+        frontier_gym.make("office", **dataset(maps, split="validation"))
+    with pytest.raises(ConfigError, match=r"world\.test_fraction"):
+        frontier_gym.make("office", **dataset(maps, test_fraction=2.0))
+    with pytest.raises(ConfigError, match=r"world\.map_dir.*must be set"):
+        frontier_gym.make("office", world={"generator": "dataset"})
+    with pytest.raises(ConfigError, match=r"world\.split.*read only when world\.generator = \"dataset\""):
+        frontier_gym.make("office", world={"split": "test"})
+
+
+def test_unknown_reset_options_are_errors(maps: Path) -> None:
+    env = frontier_gym.make("office")
+    with pytest.raises(ValueError, match=r"unknown reset option\(s\) 'mapfile'.*allowed are 'map_file'"):
+        env.reset(seed=0, options={"mapfile": "x.yaml"})
+    par = frontier_gym.parallel_env("office")
+    with pytest.raises(ValueError, match=r"unknown reset option\(s\) 'level'"):
+        par.reset(seed=0, options={"level": 2})
+    par.reset(seed=0, options={"map_file": str(maps / "000_office.yaml")})
+    assert par.sim.map_file is not None and Path(par.sim.map_file).name == "000_office.yaml"
+    venv = ExploreVectorEnv(2, "office")
+    with pytest.raises(ValueError, match=r"unknown reset option\(s\) 'map_file': allowed is 'reset_mask'"):
+        venv.reset(seed=0, options={"map_file": "x"})
+    venv.close()
+
+
+def test_the_cli_writes_a_dataset_and_evaluates_on_its_test_split(tmp_path: Path) -> None:
+    from frontier_gym.cli import main
+
+    out = tmp_path / "maps"
+    assert main(["maps", "--out", str(out), "--count", "5", "--seed", "1", "--quiet"]) == 0
+    assert len(dataset_maps(str(out))) == 5
+    code = main(
+        ["eval", "--map-dir", str(out), "--split", "all", "--agent", "nearest", "--seeds", "0", "1",
+         "--steps", "20", "--out", str(tmp_path / "eval"), "--quiet"]
+    )
+    assert code == 0
+    runs = json.loads((tmp_path / "eval" / "runs.json").read_text())
+    assert len(runs) == 2
+    assert main(["eval", "--split", "test", "--quiet"]) == 2, "--split needs --map-dir"
