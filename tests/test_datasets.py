@@ -166,7 +166,7 @@ def test_unknown_reset_options_are_errors(maps: Path) -> None:
     with pytest.raises(ValueError, match=r"unknown reset option\(s\) 'mapfile'.*allowed are 'map_file'"):
         env.reset(seed=0, options={"mapfile": "x.yaml"})
     par = frontier_gym.parallel_env("office")
-    with pytest.raises(ValueError, match=r"unknown reset option\(s\) 'level'"):
+    with pytest.warns(UserWarning, match=r"unknown reset option\(s\) 'level'.*ignored"):
         par.reset(seed=0, options={"level": 2})
     par.reset(seed=0, options={"map_file": str(maps / "000_office.yaml")})
     assert par.sim.map_file is not None and Path(par.sim.map_file).name == "000_office.yaml"

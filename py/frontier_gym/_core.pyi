@@ -26,6 +26,7 @@ __all__ = [
     "scenario_robots",
     "validate_config",
     "save_png",
+    "dataset_maps",
     "info_fields",
     "ConfigError",
     "MapFileError",
@@ -466,7 +467,7 @@ def info_fields() -> list[_FieldSpec]:
     `()` for scalars and `(1,)` standing for "one per robot" (see `per_robot`).
     """
 
-def dataset_maps(map_dir: str | os.PathLike[str], split: str = "all", test_fraction: float = 0.2) -> list[str]:
+def dataset_maps(map_dir: str | os.PathLike[str], split: str = "all", test_fraction: float = ...) -> list[str]:
     """The map files of `split` (`"all"`, `"train"`, `"test"`) in the dataset folder `map_dir`,
     file names sorted, as `world.generator = "dataset"` draws from them (split by the FNV-1a
     hash of the file name against `test_fraction`).

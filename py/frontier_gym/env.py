@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Mapping, Sequence
 from typing import Any, SupportsFloat
 
@@ -19,18 +20,22 @@ ObsType = dict[str, np.ndarray]
 RESET_OPTIONS = ("map_file",)
 
 
-def reset_map_file(options: Mapping[str, Any] | None, allowed: Sequence[str] = RESET_OPTIONS) -> str | None:
+def reset_map_file(
+    options: Mapping[str, Any] | None, allowed: Sequence[str] = RESET_OPTIONS, strict: bool = True
+) -> str | None:
     """The ``map_file`` of ``reset(options=...)`` (None when absent), after checking that every
-    option is one of ``allowed``: an unknown option is a ``ValueError`` naming it."""
+    option is one of ``allowed``: an unknown option is a ``ValueError`` naming it (with
+    ``strict=False`` a ``UserWarning`` naming it, and it is ignored)."""
     if options is None:
         return None
     if not isinstance(options, Mapping):
         raise ValueError(f"reset options must be a dict, got {type(options).__name__}")
     unknown = sorted(str(k) for k in options if k not in allowed)
     if unknown:
-        raise ValueError(
-            f"unknown reset option(s) {', '.join(map(repr, unknown))}: allowed are {', '.join(map(repr, allowed))}"
-        )
+        message = f"unknown reset option(s) {', '.join(map(repr, unknown))}: allowed are {', '.join(map(repr, allowed))}"
+        if strict:
+            raise ValueError(message)
+        warnings.warn(message + "; ignored", UserWarning, stacklevel=3)
     path = options.get("map_file")
     if path is None:
         return None

@@ -27,7 +27,7 @@ def style_world(style: str, rng: np.random.Generator) -> dict[str, Any]:
         return {
             "width": _uniform(rng, 14.0, 30.0),
             "height": _uniform(rng, 14.0, 30.0),
-            "resolution": float(rng.choice([0.04, 0.05])),
+            "resolution": float(rng.choice([0.025, 0.05])),
             "rooms": {
                 "room_min": room_min,
                 "room_max": round(room_min + _uniform(rng, 2.0, 3.5), 1),

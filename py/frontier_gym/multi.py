@@ -84,12 +84,15 @@ class ExploreParallelEnv(ParallelEnv):
         return self._sim
 
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Start an episode (``seed`` as ``ExploreEnv.reset``). ``options={"map_file": path}``
+        plays that map file; other options are ignored with a ``UserWarning`` naming them
+        (PettingZoo's API test passes arbitrary options, so they cannot be an error here)."""
         if seed is not None:
             self._np_random, _ = seeding.np_random(int(seed))
             episode_seed = int(seed)
         else:
             episode_seed = int(self._np_random.integers(0, 2**63))
-        self._sim.reset(episode_seed, reset_map_file(options))
+        self._sim.reset(episode_seed, reset_map_file(options, strict=False))
         self.agents = self.possible_agents[:]
         info = self._sim.info()
         observations = {a: self._sim.observe(i) for i, a in enumerate(self.agents)}

@@ -1006,7 +1006,11 @@ fn validate_config(config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyRes
 /// hash of the file name against `test_fraction`).
 #[pyfunction]
 #[pyo3(signature = (map_dir, split = "all", test_fraction = env_core::world::DEFAULT_TEST_FRACTION))]
-fn dataset_maps(map_dir: std::path::PathBuf, split: &str, test_fraction: f64) -> PyResult<Vec<String>> {
+fn dataset_maps(
+    map_dir: std::path::PathBuf,
+    split: &str,
+    test_fraction: f64,
+) -> PyResult<Vec<String>> {
     let split: env_core::world::MapSplit = split.parse().map_err(Error)?;
     Ok(env_core::world::split_names(&map_dir, split, test_fraction).map_err(Error)?)
 }

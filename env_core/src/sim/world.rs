@@ -60,20 +60,17 @@ impl World {
             }
             None => config.world.map_path(config.base_dir.as_deref()),
         };
-        match path {
-            Some(path) => {
-                if self.map_file.as_deref() != Some(path.as_path()) {
-                    let w = &config.world;
-                    let map = self.cache.get(&path, w.resolution, w.image_resolution())?;
-                    self.truth = GroundTruth::clone(&map);
-                    self.regions = None;
-                    self.map_file = Some(path);
-                }
+        if let Some(path) = path {
+            if self.map_file.as_deref() != Some(path.as_path()) {
+                let w = &config.world;
+                let map = self.cache.get(&path, w.resolution, w.image_resolution())?;
+                self.truth = GroundTruth::clone(&map);
+                self.regions = None;
+                self.map_file = Some(path);
             }
-            None => {
-                (self.truth, self.regions) = config.world.generate(seed)?;
-                self.map_file = None;
-            }
+        } else {
+            (self.truth, self.regions) = config.world.generate(seed)?;
+            self.map_file = None;
         }
         Ok(())
     }

@@ -125,8 +125,8 @@ pub fn split_names(dir: &Path, split: MapSplit, test_fraction: f64) -> Result<Ve
     Ok(names)
 }
 
-/// Which of `n` maps the episode seed `seed` plays on: a fixed mix of the seed (SplitMix64's
-/// finalizer) scaled to `0..n`.
+/// Which of `n` maps the episode seed `seed` plays on: a fixed mix of the seed (the
+/// `SplitMix64` finalizer) scaled to `0..n`.
 pub fn pick(seed: u64, n: usize) -> usize {
     let mut z = seed.wrapping_add(0x9e37_79b9_7f4a_7c15);
     z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);

@@ -107,6 +107,8 @@ impl GroundTruth {
 }
 
 #[cfg(test)]
+// Grid sides are small in tests (exact in f64); resolutions are copied, not computed.
+#[allow(clippy::cast_precision_loss, clippy::float_cmp)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
@@ -119,7 +121,6 @@ mod tests {
     fn square(spec: &GridSpec, ix: usize, iy: usize) -> [f64; 4] {
         let r = spec.resolution();
         let [ox, oy] = spec.origin();
-        #[allow(clippy::cast_precision_loss)]
         let (x, y) = (ix as f64, iy as f64);
         [ox + x * r, oy + y * r, ox + (x + 1.0) * r, oy + (y + 1.0) * r]
     }
@@ -179,7 +180,6 @@ mod tests {
                 let left = (3, 20);
                 let right = (out.spec().width() - 4, 20);
                 let open = out.reachable_from(&[left])[out.spec().index(right.0, right.1)];
-                #[allow(clippy::cast_precision_loss)]
                 let width_m = door as f64 * 0.037;
                 if width_m >= 2.0 * 0.05 {
                     assert!(open, "a {width_m:.3} m door (≥ 2 cells) must stay open");
