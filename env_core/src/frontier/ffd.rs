@@ -211,6 +211,20 @@ fn beam_order(trig: &[[f64; 2]]) -> Option<Vec<u32>> {
     distinct.then_some(order)
 }
 
+/// `v.floor()` as an integer without a libm call (saturating, like `as`).
+#[inline]
+fn floor_i64(v: f64) -> i64 {
+    #[allow(clippy::cast_possible_truncation, clippy::cast_precision_loss)] // saturating; exact
+    let t = v as i64;
+    #[allow(clippy::cast_precision_loss)]
+    let back = t as f64;
+    if back > v {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
+}
+
 fn flat(spec: &GridSpec, (x, y): (i64, i64)) -> u32 {
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // clamped into the grid
     let i = (y as usize * spec.width() + x as usize) as u32;
@@ -378,13 +392,17 @@ impl FfdDetector {
             i64::try_from(spec.width()).unwrap_or(i64::MAX),
             i64::try_from(spec.height()).unwrap_or(i64::MAX),
         );
+        let [ox, oy] = spec.origin();
+        let inv = 1.0 / spec.resolution();
         let reading = |r: f32, [oc, os]: [f64; 2]| {
             let r = f64::from(r);
             // The beam direction in the world: the heading turned by the offset.
             let (bc, bs) = (c * oc - s * os, s * oc + c * os);
             let (ex, ey) = (px + r * bc, py + r * bs);
-            // Beams that leave the map end on its edge: clamp rounding back onto it.
-            let (cx, cy) = spec.world_to_cell_signed(ex, ey);
+            // The end-point's cell (a multiply and an inlined floor: the contour is only where
+            // new frontiers are looked for first, the exact pass does not depend on it). Beams
+            // that leave the map end on its edge: clamp rounding back onto it.
+            let (cx, cy) = (floor_i64((ex - ox) * inv), floor_i64((ey - oy) * inv));
             let cell = (cx.clamp(0, w - 1), cy.clamp(0, h - 1));
             // In the robot frame turned by π.
             Reading { v: [-r * oc, -r * os], cell }
@@ -755,7 +773,23 @@ mod tests {
         assert_eq!(axes, vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]);
     }
 
+    #[test]
+    fn floor_i64_is_floor() {
+        for v in [-1e30_f64, -2.5, -2.0, -1e-300, -0.0, 0.0, 1e-300, 0.5, 2.0, 2.999_999, 1e30] {
+            #[allow(clippy::cast_possible_truncation)]
+            let want = v.floor() as i64;
+            assert_eq!(floor_i64(v), want, "{v}");
+        }
+    }
+
     proptest! {
+        #[test]
+        fn floor_i64_matches_floor(v in -1e7f64..1e7) {
+            #[allow(clippy::cast_possible_truncation)]
+            let want = v.floor() as i64;
+            prop_assert_eq!(floor_i64(v), want);
+        }
+
         #[test]
         fn readings_in_the_cached_beam_order_are_sorted(
             beams in 2usize..400,
