@@ -8,6 +8,8 @@
 //!   goal-directed action modes.
 //! - [`assignment`]: multi-robot frontier assignment (Visser & Slamet's Algorithm 1), nearest
 //!   and random frontier, as pure functions over positions, gains and path costs.
+//! - [`blacklist`]: goals given up after a bounded effort without progress (as ROS
+//!   `explore_lite` does).
 //! - [`policy`]: baseline policies acting through the same actions an RL policy uses.
 //!
 //! Everything here reads a simulator through [`env_core::sim::BeliefView`]: the belief maps,
@@ -15,8 +17,11 @@
 #![warn(missing_docs)]
 
 pub mod assignment;
+pub mod blacklist;
 pub mod navigation;
 pub mod policy;
 
 pub use assignment::{assign, Target, Utility};
+pub use blacklist::Blacklist;
+pub use navigation::Traffic;
 pub use policy::{Choice, FrontierTeam, NearestFrontier};

@@ -229,12 +229,17 @@ impl PlanningGrid {
     /// Neighbours of block `u` reachable in one move and the move's cost (straight 10,
     /// diagonal 14, plus the entered block's penalty); no corner cutting between two
     /// impassable blocks.
-    fn moves(&self, u: usize) -> impl Iterator<Item = (usize, u32)> + '_ {
+    fn moves<'s>(
+        &'s self,
+        u: usize,
+        robots: &'s [RobotDisc],
+    ) -> impl Iterator<Item = (usize, u32)> + 's {
         let (ux, uy) = (u % self.bx, u / self.bx);
+        let cu = self.center_of(u);
         env_core::geometry::NEIGHBORS8.into_iter().filter_map(move |(dx, dy)| {
             let vx = ux.checked_add_signed(dx).filter(|&v| v < self.bx)?;
             let vy = uy.checked_add_signed(dy).filter(|&v| v < self.by)?;
-            let extra = self.penalty[vy * self.bx + vx]?;
+            let mut extra = self.penalty[vy * self.bx + vx]?;
             let diagonal = dx != 0 && dy != 0;
             if diagonal
                 && self.penalty[uy * self.bx + vx].is_none()
@@ -242,7 +247,26 @@ impl PlanningGrid {
             {
                 return None;
             }
-            Some((vy * self.bx + vx, extra + if diagonal { 14 } else { 10 }))
+            let v = vy * self.bx + vx;
+            if !robots.is_empty() {
+                let cv = self.center_of(v);
+                for r in robots {
+                    let dv = (cv[0] - r.center[0]).hypot(cv[1] - r.center[1]);
+                    if dv >= r.radius {
+                        continue;
+                    }
+                    match r.penalty {
+                        Some(p) => extra += p,
+                        // Inside an impassable disc only moves away from its centre: a robot
+                        // that stands too close can still back off.
+                        None if dv <= (cu[0] - r.center[0]).hypot(cu[1] - r.center[1]) => {
+                            return None
+                        }
+                        None => {}
+                    }
+                }
+            }
+            Some((v, extra + if diagonal { 14 } else { 10 }))
         })
     }
 
@@ -283,6 +307,7 @@ impl PlanningGrid {
         // Costs in integer units (straight 10, diagonal 14) keep the order exact. The heap's
         // middle key (A*'s heuristic) is unused: entries order by cost, then block.
         search.begin(self.bx * self.by);
+        let robots = std::mem::take(&mut search.robots);
         search.set(s, 0, u32::MAX);
         search.heap.push(Reverse((0u32, 0, s)));
         let mut goal = None;
@@ -294,7 +319,7 @@ impl PlanningGrid {
                 goal = Some(u);
                 break;
             }
-            for (v, step) in self.moves(u) {
+            for (v, step) in self.moves(u, &robots) {
                 let nd = d + step;
                 if nd < search.dist(v) {
                     #[allow(clippy::cast_possible_truncation)] // blocks < MAX_CELLS
@@ -303,6 +328,7 @@ impl PlanningGrid {
                 }
             }
         }
+        search.robots = robots;
         CostMap { grid: self, start: s, search, goal }
     }
 
@@ -339,6 +365,7 @@ impl PlanningGrid {
         best_effort: bool,
     ) -> Option<Route> {
         search.begin(self.bx * self.by);
+        let robots = std::mem::take(&mut search.robots);
         search.set(start, 0, u32::MAX);
         let h0 = self.octile(start, goal);
         search.heap.push(Reverse((h0, h0, start)));
@@ -358,7 +385,7 @@ impl PlanningGrid {
             if (h, g) < (best.0, best.1) {
                 best = (h, g, u);
             }
-            for (v, step) in self.moves(u) {
+            for (v, step) in self.moves(u, &robots) {
                 let nd = g + step;
                 if nd < search.dist(v) && inside(v) {
                     #[allow(clippy::cast_possible_truncation)] // blocks < MAX_CELLS
@@ -368,6 +395,7 @@ impl PlanningGrid {
                 }
             }
         }
+        search.robots = robots;
         if !found && !best_effort {
             return None;
         }
@@ -414,7 +442,8 @@ pub struct Route {
 }
 
 /// Reusable scratch of [`PlanningGrid::astar`]: distances are valid only where stamped with
-/// the current search, so starting a search costs nothing per block.
+/// the current search, so starting a search costs nothing per block. It also carries the
+/// other robots the searches keep clear of ([`Search::keep_clear_of`]).
 #[derive(Debug, Clone, Default)]
 pub struct Search {
     stamp: Vec<u32>,
@@ -422,9 +451,30 @@ pub struct Search {
     dist: Vec<u32>,
     prev: Vec<u32>,
     heap: BinaryHeap<Reverse<(u32, u32, usize)>>,
+    robots: Vec<RobotDisc>,
+}
+
+/// Another robot as the planner sees it: blocks whose centre lies within `radius` of `center`
+/// cost `penalty` more to enter, or, with `None`, may be entered only moving away from the
+/// centre (impassable, but a robot already inside can leave).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotDisc {
+    /// The robot's position, metres.
+    pub center: [f64; 2],
+    /// Radius of the disc kept clear, metres.
+    pub radius: f64,
+    /// Extra cost per block entered inside the disc; `None`: impassable.
+    pub penalty: Option<u32>,
 }
 
 impl Search {
+    /// The robots later searches in this scratch keep clear of (replacing the last set).
+    /// Each adds its own test per move, so a few robots cost a few comparisons per move.
+    pub fn keep_clear_of(&mut self, robots: &[RobotDisc]) {
+        self.robots.clear();
+        self.robots.extend_from_slice(robots);
+    }
+
     fn begin(&mut self, n: usize) {
         if self.stamp.len() != n || self.current == u32::MAX {
             self.stamp = vec![0; n];
@@ -560,6 +610,12 @@ pub fn steer(pose: [f64; 3], target: [f64; 2]) -> [f64; 2] {
     [v, w]
 }
 
+/// Turn in place towards `target` (normalized `(0, ω)`): how a robot that stands at its goal
+/// faces the frontier without driving into what lies beyond it.
+pub fn face(pose: [f64; 3], target: [f64; 2]) -> [f64; 2] {
+    [0.0, steer(pose, target)[1]]
+}
+
 /// Pure pursuit along `path` (start first): steer at the first point [`LOOKAHEAD`] away.
 pub fn follow(pose: [f64; 3], path: &[[f64; 2]]) -> [f64; 2] {
     let Some(&last) = path.last() else { return [0.0, 0.0] };
@@ -625,6 +681,20 @@ impl Planner {
         goal: [f64; 2],
         window_pad: Option<f64>,
     ) -> Vec<[f64; 2]> {
+        self.path_among(view, robot, from, goal, window_pad, &[])
+    }
+
+    /// [`Planner::path`] keeping clear of `robots` (see [`Traffic::discs`]).
+    pub fn path_among(
+        &mut self,
+        view: &BeliefView<'_>,
+        robot: usize,
+        from: [f64; 2],
+        goal: [f64; 2],
+        window_pad: Option<f64>,
+        robots: &[RobotDisc],
+    ) -> Vec<[f64; 2]> {
+        self.fine_search.keep_clear_of(robots);
         let radius = view.robot_radius();
         let fine = self.fine.get(view, robot);
         let Some((sx, sy)) = fine.block_of(from) else { return Vec::new() };
@@ -655,6 +725,202 @@ impl PlanningGrid {
     }
 }
 
+/// Radius, in robot radii, of the disc around another robot that planned paths keep clear of
+/// (its centre-to-centre distance: 2 radii touch, 3 leave a gap of one radius).
+pub const KEEP_APART: f64 = 3.0;
+/// Extra cost per block of a path through the disc of a robot of lower priority (which gives
+/// way): about five blocks' worth of detour per block inside.
+pub const ROBOT_PENALTY: u32 = 50;
+/// A robot gives way to a robot of higher priority within this many robot radii.
+pub const YIELD_DISTANCE: f64 = 8.0;
+/// How far along the higher-priority robot's path, in robot radii, a robot must not stand.
+pub const YIELD_HORIZON: f64 = 15.0;
+/// Steps a robot that gave way keeps waiting once the path ahead of it is clear, while the
+/// robot it gave way to is still within [`YIELD_DISTANCE`].
+pub const YIELD_HOLD: u32 = 10;
+
+/// The traffic rule of a team: robots plan around each other, and a robot gives way by
+/// priority (the lower index has priority).
+///
+/// - *Planning*: robot `i` treats every robot `j < i` as an impassable disc of
+///   [`KEEP_APART`] radii (it may only move out of one it stands in) and every robot `j > i`
+///   as a cost ([`ROBOT_PENALTY`] per block inside its disc). Paths go around teammates
+///   where there is room; where there is none (a corridor one robot wide), the
+///   higher-priority robot plans through the other, and the assignment's route costs see the
+///   same discs, so a lower-priority robot is sent to frontiers it can reach without passing
+///   one of higher priority.
+/// - *Giving way*: when a robot `j` of higher priority is within [`YIELD_DISTANCE`] radii and
+///   the first [`YIELD_HORIZON`] radii of its path (planned earlier in the same step: robots
+///   are planned in robot order) pass within [`KEEP_APART`] radii of robot `i`, robot `i`
+///   drives to the nearest block clear of those paths (Dijkstra over its discs), or, if none
+///   is reachable, to the reachable block farthest from them; once clear it waits
+///   [`YIELD_HOLD`] steps. One robot always has the right of way, so a head-on meeting in a
+///   corridor resolves: the lower-priority robot backs off to a side branch, a wider place or
+///   the far end of the other's path, and the other passes.
+/// - *Guard*: a robot never drives forward into a robot standing less than [`KEEP_APART`]
+///   radii ahead of it in its lane (two radii either side of its heading); it turns instead.
+///
+/// Chosen over pure re-planning (two robots each planning around the other still meet
+/// head-on where there is no room) and over waiting alone (two waiting robots wait forever):
+/// a total priority order always leaves one robot free to move. Deterministic: it reads
+/// poses and this step's paths in robot order only.
+#[derive(Debug, Clone, Default)]
+pub struct Traffic {
+    at: StepId,
+    /// Each robot's path planned this step (block centres, start first), empty until planned.
+    paths: Vec<Vec<[f64; 2]>>,
+    /// Step until which each robot keeps waiting after giving way.
+    hold_until: Vec<u32>,
+    /// Robot-steps spent giving way since reset.
+    pub yield_steps: u64,
+    search: Search,
+}
+
+impl Traffic {
+    /// Follow `view`: a new step forgets the paths of the last, a new episode everything.
+    pub fn begin(&mut self, view: &BeliefView<'_>) {
+        let now = view.id();
+        let n = view.robots();
+        if now.episode != self.at.episode || self.paths.len() != n {
+            self.hold_until = vec![0; n];
+            self.paths = vec![Vec::new(); n];
+            self.yield_steps = 0;
+        } else if now != self.at {
+            self.paths.iter_mut().for_each(Vec::clear);
+        }
+        self.at = now;
+    }
+
+    /// The other robots as `robot`'s planner sees them (rule in the type's docs).
+    pub fn discs(view: &BeliefView<'_>, robot: usize) -> Vec<RobotDisc> {
+        let radius = KEEP_APART * view.robot_radius();
+        view.poses()
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != robot)
+            .map(|(j, p)| RobotDisc {
+                center: [p[0], p[1]],
+                radius,
+                penalty: if j < robot { None } else { Some(ROBOT_PENALTY) },
+            })
+            .collect()
+    }
+
+    /// Record the path `robot` follows this step (for the robots after it).
+    pub fn record(&mut self, robot: usize, path: &[[f64; 2]]) {
+        if let Some(p) = self.paths.get_mut(robot) {
+            p.clear();
+            p.extend_from_slice(path);
+        }
+    }
+
+    /// The first [`YIELD_HORIZON`] radii of `robot`'s path this step.
+    fn ahead(&self, robot: usize, radius: f64) -> &[[f64; 2]] {
+        let path = &self.paths[robot];
+        let mut length = 0.0;
+        for k in 1..path.len() {
+            length += (path[k][0] - path[k - 1][0]).hypot(path[k][1] - path[k - 1][1]);
+            if length > YIELD_HORIZON * radius {
+                return &path[..=k];
+            }
+        }
+        path
+    }
+
+    /// The robots `robot` must give way to now: higher priority, near, and their path ahead
+    /// passes it.
+    fn conflicts(&self, view: &BeliefView<'_>, robot: usize) -> Vec<usize> {
+        let r = view.robot_radius();
+        let p = view.poses()[robot];
+        (0..robot.min(self.paths.len()))
+            .filter(|&j| {
+                let q = view.poses()[j];
+                (q[0] - p[0]).hypot(q[1] - p[1]) < YIELD_DISTANCE * r
+                    && near_path(self.ahead(j, r), [p[0], p[1]]) < KEEP_APART * r
+            })
+            .collect()
+    }
+
+    /// If `robot` has to give way this step, the path it follows instead (start first; one
+    /// block or empty: stand still), planned on `grid` (its fine planning grid). `None`: it
+    /// may follow its own path.
+    pub fn give_way(
+        &mut self,
+        view: &BeliefView<'_>,
+        robot: usize,
+        grid: &PlanningGrid,
+    ) -> Option<Vec<[f64; 2]>> {
+        self.begin(view);
+        let conflicts = self.conflicts(view, robot);
+        let r = view.robot_radius();
+        let step = view.step();
+        if conflicts.is_empty() {
+            let p = view.poses()[robot];
+            let near = (0..robot).any(|j| {
+                let q = view.poses()[j];
+                (q[0] - p[0]).hypot(q[1] - p[1]) < YIELD_DISTANCE * r
+            });
+            if step < self.hold_until[robot] && near {
+                self.yield_steps += 1;
+                return Some(Vec::new());
+            }
+            return None;
+        }
+        self.yield_steps += 1;
+        self.hold_until[robot] = step + YIELD_HOLD;
+        let pose = view.poses()[robot];
+        let start = grid.block_of([pose[0], pose[1]])?;
+        let mut lanes: Vec<[f64; 2]> = Vec::new();
+        for &j in &conflicts {
+            let q = view.poses()[j];
+            lanes.push([q[0], q[1]]);
+            lanes.extend_from_slice(self.ahead(j, r));
+        }
+        self.search.keep_clear_of(&Self::discs(view, robot));
+        // Ties to the block settled first; the farthest block from the lanes as the fallback.
+        let farthest = std::cell::Cell::new((f64::NEG_INFINITY, start.1 * grid.dims().0 + start.0));
+        let clear = |b: usize| {
+            let d = near_path(&lanes, grid.center_of(b));
+            if d > farthest.get().0 {
+                farthest.set((d, b));
+            }
+            d >= KEEP_APART * r
+        };
+        let costs = grid.costs_until(start, clear, std::mem::take(&mut self.search));
+        let target = costs.goal.unwrap_or(farthest.get().1);
+        let path = costs.path_to(target).unwrap_or_default();
+        self.search = costs.into_scratch();
+        Some(path)
+    }
+
+    /// `command` for `robot`, with the forward speed dropped when a robot stands in its lane
+    /// less than [`KEEP_APART`] radii ahead.
+    pub fn guard(view: &BeliefView<'_>, robot: usize, command: [f64; 2]) -> [f64; 2] {
+        if command[0] <= 0.0 {
+            return command;
+        }
+        let r = view.robot_radius();
+        let p = view.poses()[robot];
+        let (sin, cos) = p[2].sin_cos();
+        let blocked = view.poses().iter().enumerate().any(|(j, q)| {
+            let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+            let along = cos * dx + sin * dy;
+            let across = (cos * dy - sin * dx).abs();
+            j != robot && along > 0.0 && along < KEEP_APART * r && across < 2.0 * r
+        });
+        if blocked {
+            [0.0, command[1]]
+        } else {
+            command
+        }
+    }
+}
+
+/// Distance from `p` to the nearest point of `path` (infinite for an empty path).
+fn near_path(path: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    path.iter().map(|q| (q[0] - p[0]).hypot(q[1] - p[1])).fold(f64::INFINITY, f64::min)
+}
+
 /// The navigator of the goal-directed action modes: a [`Planner`] path towards the goal, then
 /// one step of pure pursuit along it.
 ///
@@ -664,9 +930,15 @@ impl PlanningGrid {
 /// - Point goal: towards the point's block, or the reachable block nearest to it within a
 ///   window of the lidar range around the robot and the point; at it, the robot stops.
 /// - No goal: turn in place.
+///
+/// Robots keep to the team's [`Traffic`] rule: paths keep clear of the other robots by
+/// priority, a robot in the way of a higher-priority one gives way, and none drives into a
+/// robot just ahead.
 #[derive(Debug, Clone, Default)]
 pub struct GridNavigator {
     planner: Planner,
+    /// The traffic rule's state (this step's paths, who is waiting).
+    pub traffic: Traffic,
     /// Each robot's path at its last call (block centres), for display.
     pub last_paths: Vec<Vec<[f64; 2]>>,
 }
@@ -685,19 +957,30 @@ impl env_core::sim::Navigator for GridNavigator {
         if self.last_paths.len() != view.poses().len() {
             self.last_paths = vec![Vec::new(); view.poses().len()];
         }
+        self.traffic.begin(view);
+        let grid = self.planner.fine.get(view, robot);
+        if let Some(path) = self.traffic.give_way(view, robot, grid) {
+            let command = if path.len() > 1 { follow(pose, &path) } else { [0.0, 0.0] };
+            self.traffic.record(robot, &path);
+            self.last_paths[robot] = path;
+            return Traffic::guard(view, robot, command);
+        }
+        let discs = Traffic::discs(view, robot);
         let (path, arrive) = match goal {
             Goal::None => (Vec::new(), [0.0, 1.0]),
-            Goal::Frontier { goal, centroid, .. } => {
-                (self.planner.path(view, robot, from, goal, None), steer(pose, centroid))
-            }
+            Goal::Frontier { goal, centroid, .. } => (
+                self.planner.path_among(view, robot, from, goal, None, &discs),
+                face(pose, centroid),
+            ),
             Goal::Point(p) => {
                 let pad = view.lidar_range();
-                (self.planner.path(view, robot, from, p, Some(pad)), [0.0, 0.0])
+                (self.planner.path_among(view, robot, from, p, Some(pad), &discs), [0.0, 0.0])
             }
         };
         let command = if path.len() > 1 { follow(pose, &path) } else { arrive };
+        self.traffic.record(robot, &path);
         self.last_paths[robot] = path;
-        command
+        Traffic::guard(view, robot, command)
     }
 }
 

@@ -8,26 +8,32 @@ use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
 use crate::assignment::{assign_with_bonus, nearest, random_choice, Target, Utility};
-use crate::navigation::{follow, steer, CostMap, Planner, PlanningGrid, Search, SyncedGrid};
+use crate::blacklist::Blacklist;
+use crate::navigation::{
+    face, follow, CostMap, Planner, PlanningGrid, RobotDisc, Search, SyncedGrid, Traffic,
+};
 
 /// Yamauchi's nearest frontier: drive along the shortest planned path to the nearest
 /// frontier cluster goal, re-planned every step from the current belief map.
 ///
-/// A goal whose block the robot reached without the frontier going away (a frontier seen
-/// through a gap too narrow to pass, say) is not chosen again in this episode.
+/// Goals are given up for the rest of the episode (see [`crate::blacklist`]) when the robot
+/// reached their block without the frontier going away (a frontier seen through a gap too
+/// narrow to pass, say), or made no progress towards them for
+/// [`PROGRESS_TIMEOUT`](crate::blacklist::PROGRESS_TIMEOUT) steps. With several robots, one
+/// policy asked for every robot in robot order keeps to the team's [`Traffic`] rule (paths
+/// around teammates by priority, giving way); separate policies per robot still plan around
+/// the others and do not drive into them.
 #[derive(Debug, Clone, Default)]
 pub struct NearestFrontier {
     /// Path of the last decision (block centres), for display.
     pub last_path: Vec<[f64; 2]>,
-    /// Goals reached while their frontier stayed: skipped for the rest of the episode.
-    reached: Vec<[f64; 2]>,
+    /// Goals given up in this episode.
+    blacklist: Blacklist,
+    traffic: Traffic,
     grid: SyncedGrid,
     /// Scratch of the shortest-path search, reused every step.
     search: Search,
 }
-
-/// Goals this close to a reached goal are skipped, metres.
-const REACHED_RADIUS: f64 = 0.5;
 
 impl NearestFrontier {
     /// A new policy.
@@ -42,23 +48,42 @@ impl NearestFrontier {
         to_action(view, robot, command, cluster, &self.last_path)
     }
 
+    /// Goals given up in this episode (unreachable, or reached without the frontier going
+    /// away).
+    pub fn given_up(&self) -> usize {
+        self.blacklist.given_up()
+    }
+
     /// The command and the cluster it heads for.
     fn decide(&mut self, view: &BeliefView<'_>, robot: usize) -> ([f64; 2], Option<usize>) {
-        if view.step() == 0 {
-            // The first decision of an episode.
-            self.reached.clear();
-        }
+        let (command, cluster) = self.plan(view, robot);
+        (Traffic::guard(view, robot, command), cluster)
+    }
+
+    fn plan(&mut self, view: &BeliefView<'_>, robot: usize) -> ([f64; 2], Option<usize>) {
+        self.blacklist.sync(view);
+        self.traffic.begin(view);
         let pose = view.poses()[robot];
         let grid = self.grid.get(view, robot);
+        if let Some(path) = self.traffic.give_way(view, robot, grid) {
+            self.blacklist.hold(robot);
+            self.traffic.record(robot, &path);
+            self.last_path = path;
+            let command =
+                if self.last_path.len() > 1 { follow(pose, &self.last_path) } else { [0.0; 2] };
+            return (command, None);
+        }
         let reach = grid.reach_for(view.robot_radius());
         let (bx, by) = grid.dims();
         // Goal block → cluster it serves (the first cluster in canonical order wins a block).
+        // Once every goal is given up, a new round starts.
+        let clusters = view.clusters_of(robot).as_slice();
+        if !clusters.is_empty() && clusters.iter().all(|c| self.blacklist.contains(c.goal)) {
+            self.blacklist.start_over();
+        }
         let mut goals: HashMap<usize, usize> = HashMap::new();
         for (j, c) in view.clusters_of(robot).as_slice().iter().enumerate() {
-            let skipped = self
-                .reached
-                .iter()
-                .any(|r| (r[0] - c.goal[0]).hypot(r[1] - c.goal[1]) < REACHED_RADIUS);
+            let skipped = self.blacklist.contains(c.goal);
             let Some((gx, gy)) = grid.block_of(c.goal) else { continue };
             if skipped {
                 continue;
@@ -72,24 +97,33 @@ impl NearestFrontier {
             }
         }
         let start = grid.block_of([pose[0], pose[1]]);
-        let scratch = std::mem::take(&mut self.search);
+        let mut scratch = std::mem::take(&mut self.search);
+        scratch.keep_clear_of(&Traffic::discs(view, robot));
         let costs = start.map(|s| grid.costs_until(s, |b| goals.contains_key(&b), scratch));
-        let reached = costs.as_ref().and_then(|c| Some((c.goal?, c.path_to(c.goal?)?)));
+        let reached = costs
+            .as_ref()
+            .and_then(|c| Some((c.goal?, c.path_to(c.goal?)?, c.cost_to(c.goal?)?)));
         if let Some(c) = costs {
             self.search = c.into_scratch();
         }
-        let Some((goal_block, path)) = reached else {
+        let Some((goal_block, path, cost)) = reached else {
             self.last_path.clear();
+            self.traffic.record(robot, &[]);
             return ([0.0, 1.0], None);
         };
         let cluster = goals.get(&goal_block).copied();
+        self.traffic.record(robot, &path);
         self.last_path = path;
+        let goal = cluster.map(|j| view.clusters_of(robot).as_slice()[j].goal);
         if self.last_path.len() > 1 {
+            if let Some(g) = goal {
+                self.blacklist.report(robot, view.step(), g, cost);
+            }
             (follow(pose, &self.last_path), cluster)
         } else {
             // Standing at a goal whose frontier is still there: do not come back.
-            if let Some(j) = cluster {
-                self.reached.push(view.clusters_of(robot).as_slice()[j].goal);
+            if let Some(g) = goal {
+                self.blacklist.give_up(g);
             }
             ([0.0, 1.0], None)
         }
@@ -165,12 +199,15 @@ struct PathOracle<'g> {
     spare: &'g mut Vec<Search>,
     astar_queries: usize,
     starts: Vec<Option<usize>>,
+    /// Per robot, the other robots its routes keep clear of ([`Traffic::discs`]).
+    discs: Vec<Vec<RobotDisc>>,
     queries: Vec<usize>,
     costs: HashMap<(usize, usize), Option<f64>>,
     full: Vec<Option<CostMap<'g>>>,
-    /// Blocks reachable from some start, learned from a search that failed: it exhausted the
-    /// start's component, so later queries into or out of it need no search to fail.
-    components: Vec<Vec<bool>>,
+    /// Blocks reachable from a robot's start, learned from a search of that robot that failed:
+    /// it exhausted the start's component (around that robot's discs), so later queries of
+    /// the robot into or out of it need no search to fail.
+    components: Vec<(usize, Vec<bool>)>,
 }
 
 impl Drop for PathOracle<'_> {
@@ -204,6 +241,7 @@ impl<'g> PathOracle<'g> {
             spare,
             astar_queries,
             starts,
+            discs: (0..n).map(|i| Traffic::discs(view, i)).collect(),
             queries: vec![0; n],
             costs: HashMap::new(),
             full: (0..n).map(|_| None).collect(),
@@ -218,20 +256,22 @@ impl<'g> PathOracle<'g> {
         }
         if self.full[robot].is_none() && self.queries[robot] >= self.astar_queries {
             let (bx, _) = self.grid.dims();
-            let scratch = self.spare.pop().unwrap_or_default();
+            let mut scratch = self.spare.pop().unwrap_or_default();
+            scratch.keep_clear_of(&self.discs[robot]);
             self.full[robot] = Some(self.grid.costs_from((start % bx, start / bx), scratch));
         }
         if let Some(costs) = &self.full[robot] {
             return costs.cost_to(goal);
         }
-        if self.components.iter().any(|c| c[start] && !c[goal]) {
+        if self.components.iter().any(|(r, c)| *r == robot && c[start] && !c[goal]) {
             return None;
         }
         self.queries[robot] += 1;
+        self.search.keep_clear_of(&self.discs[robot]);
         let route = self.grid.astar(self.search, start, goal, None, false);
         if route.is_none() {
             let n = self.grid.dims().0 * self.grid.dims().1;
-            self.components.push((0..n).map(|b| self.search.reached(b)).collect());
+            self.components.push((robot, (0..n).map(|b| self.search.reached(b)).collect()));
         }
         let cost = route.map(|r| r.cost);
         self.costs.insert((robot, goal), cost);
@@ -274,6 +314,13 @@ pub enum Choice {
 /// its own map (`map.sharing`), every robot runs the assignment on its own map's clusters and
 /// planning grids, with every robot's position known, and takes its own row of the result
 /// (Visser & Slamet's "until robot `r_c` is assigned"); it plans and drives on its own map.
+///
+/// Robots keep to the [`Traffic`] rule: route costs and paths keep clear of teammates by
+/// priority (so a robot is not assigned a frontier only reachable through a robot of higher
+/// priority), a robot in the way of a higher-priority one gives way, and none drives into a
+/// robot just ahead. Goals without progress for
+/// [`PROGRESS_TIMEOUT`](crate::blacklist::PROGRESS_TIMEOUT) steps are given up for the
+/// episode ([`crate::blacklist`]; not with the random choice, which changes goals by design).
 #[derive(Debug, Clone)]
 pub struct FrontierTeam {
     choice: Choice,
@@ -296,6 +343,9 @@ pub struct FrontierTeam {
     search: Search,
     /// Scratch of the full Dijkstra searches of a decision, kept for the next one.
     spare: Vec<Search>,
+    /// The traffic rule's state (this step's paths, who is waiting).
+    pub traffic: Traffic,
+    blacklist: Blacklist,
 }
 
 impl FrontierTeam {
@@ -316,7 +366,19 @@ impl FrontierTeam {
             planner: Planner::default(),
             search: Search::default(),
             spare: Vec::new(),
+            traffic: Traffic::default(),
+            blacklist: Blacklist::default(),
         }
+    }
+
+    /// Goals given up in this episode (no progress for a bounded effort).
+    pub fn given_up(&self) -> usize {
+        self.blacklist.given_up()
+    }
+
+    /// The goals given up in this episode, metres, in the order they were given up.
+    pub fn given_up_goals(&self) -> &[[f64; 2]] {
+        self.blacklist.goals()
     }
 
     /// One action per robot, in the simulator's action mode. In the `frontier` mode the
@@ -343,26 +405,42 @@ impl FrontierTeam {
     /// Path costs for the assignment come from the planner's coarse grid of robot-sized blocks
     /// (Keidar & Kaminka's speed-up); a robot that reaches no cluster there (only through a
     /// passage narrower than two robot diameters) gets its nearest cluster by the fine grid.
-    /// Each robot then follows the planner's path for one step.
+    /// Each robot then follows the planner's path for one step, in robot order, or gives way
+    /// ([`Traffic`]).
     pub fn velocities(&mut self, view: &BeliefView<'_>) -> Vec<[f64; 2]> {
         let assignment = self.decide(view);
         self.last_paths.clear();
+        self.traffic.begin(view);
         let mut out = Vec::with_capacity(assignment.len());
         for (i, pose) in view.poses().iter().enumerate() {
+            let grid = self.planner.fine.get(view, i);
+            if let Some(path) = self.traffic.give_way(view, i, grid) {
+                self.blacklist.hold(i);
+                let command = if path.len() > 1 { follow(*pose, &path) } else { [0.0; 2] };
+                self.traffic.record(i, &path);
+                self.last_paths.push(path);
+                out.push(Traffic::guard(view, i, command));
+                continue;
+            }
             let clusters = view.clusters_of(i).as_slice();
+            let discs = Traffic::discs(view, i);
             let path = assignment[i]
-                .map(|j| self.planner.path(view, i, [pose[0], pose[1]], clusters[j].goal, None))
+                .map(|j| {
+                    let goal = clusters[j].goal;
+                    self.planner.path_among(view, i, [pose[0], pose[1]], goal, None, &discs)
+                })
                 .unwrap_or_default();
+            self.traffic.record(i, &path);
             let command = if path.len() > 1 {
                 follow(*pose, &path)
             } else if let Some(j) = assignment[i] {
                 // At the goal: face the frontier to look at it.
-                steer(*pose, clusters[j].centroid)
+                face(*pose, clusters[j].centroid)
             } else {
                 [0.0, 1.0]
             };
             self.last_paths.push(path);
-            out.push(command);
+            out.push(Traffic::guard(view, i, command));
         }
         out
     }
@@ -374,6 +452,7 @@ impl FrontierTeam {
         if view.step() == 0 || self.goals.len() != robots {
             self.goals = vec![None; robots];
         }
+        self.blacklist.sync(view);
         let assignment = if view.map_count() == 1 {
             self.planner.sync(view, 0);
             self.assign(view, 0, None)
@@ -403,8 +482,21 @@ impl FrontierTeam {
         let clusters = view.clusters_of(map).as_slice();
         // The block each cluster's goal is reached at: the traversable block nearest the goal
         // within a robot radius of it (goals hug walls that inflation blocks).
-        let goal_blocks: Vec<Option<usize>> =
-            clusters.iter().map(|c| grid.reachable_block_near(c.goal, reach)).collect();
+        // Given-up goals have none; once every goal is given up, a new round starts.
+        if !clusters.is_empty() && clusters.iter().all(|c| self.blacklist.contains(c.goal)) {
+            self.blacklist.start_over();
+        }
+        let blacklist = &self.blacklist;
+        let goal_blocks: Vec<Option<usize>> = clusters
+            .iter()
+            .map(|c| {
+                if blacklist.contains(c.goal) {
+                    None
+                } else {
+                    grid.reachable_block_near(c.goal, reach)
+                }
+            })
+            .collect();
         let poses = view.poses();
         let astar_queries = match self.choice {
             Choice::Utility(_) => ASTAR_QUERIES,
@@ -467,29 +559,47 @@ impl FrontierTeam {
                 random_choice(&mut self.rng, &sub_robots, &sub_targets, &mut sub_cost)
             }
         };
-        // Its Dijkstra scratch back to the pool before the fine-grid oracle needs it.
-        drop(oracle);
         let mut assignment = kept;
         for (k, &i) in free_robots.iter().enumerate() {
             assignment[i] = sub[k].map(|j| free_targets[j]);
         }
+        // The planned distance of each assignment (known to the oracle: it was planned).
+        let mut distances: Vec<Option<f64>> = (0..robots.len())
+            .map(|i| assignment[i].and_then(|j| oracle.cost(i, goal_blocks[j]?)))
+            .collect();
+        // Its Dijkstra scratch back to the pool before the fine-grid oracle needs it.
+        drop(oracle);
         // Robots without a coarse route to any cluster: their nearest cluster by the fine grid.
         let unassigned: Vec<usize> =
             (0..robots.len()).filter(|&i| assignment[i].is_none()).collect();
         if !unassigned.is_empty() && !targets.is_empty() {
             let fine = self.planner.fine.get(view, map);
             let fine_reach = fine.reach_for(view.robot_radius());
-            let fine_goals: Vec<Option<usize>> =
-                clusters.iter().map(|c| fine.reachable_block_near(c.goal, fine_reach)).collect();
+            let blacklist = &self.blacklist;
+            let fine_goals: Vec<Option<usize>> = clusters
+                .iter()
+                .map(|c| {
+                    if blacklist.contains(c.goal) {
+                        None
+                    } else {
+                        fine.reachable_block_near(c.goal, fine_reach)
+                    }
+                })
+                .collect();
             let mut fine_oracle = PathOracle::new(fine, &mut self.search, &mut self.spare, view, 0);
             for i in unassigned {
                 let mut cost = |_: usize, j: usize| fine_oracle.cost(i, fine_goals[j]?);
                 assignment[i] = nearest(&[robots[i]], &targets, &mut cost)[0];
+                distances[i] = assignment[i].and_then(|j| fine_oracle.cost(i, fine_goals[j]?));
             }
         }
+        let track = !matches!(self.choice, Choice::Random(_));
         for (i, a) in assignment.iter().enumerate() {
             if only.is_none_or(|r| r == i) {
                 self.goals[i] = a.map(|j| clusters[j].goal);
+                if let (true, Some(j), Some(d)) = (track, *a, distances[i]) {
+                    self.blacklist.report(i, view.step(), clusters[j].goal, d);
+                }
             }
         }
         assignment
