@@ -594,12 +594,15 @@ impl FrontierTeam {
             }
         }
         let track = !matches!(self.choice, Choice::Random(_));
-        for (i, a) in assignment.iter().enumerate() {
+        for (i, a) in assignment.iter_mut().enumerate() {
             if only.is_none_or(|r| r == i) {
-                self.goals[i] = a.map(|j| clusters[j].goal);
                 if let (true, Some(j), Some(d)) = (track, *a, distances[i]) {
-                    self.blacklist.report(i, view.step(), clusters[j].goal, d);
+                    if self.blacklist.report(i, view.step(), clusters[j].goal, d) {
+                        // Given up now: no goal this step, a new choice at the next.
+                        *a = None;
+                    }
                 }
+                self.goals[i] = a.map(|j| clusters[j].goal);
             }
         }
         assignment

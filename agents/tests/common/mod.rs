@@ -58,13 +58,20 @@ pub const SPAWN: [[f64; 3]; 4] = [
 /// The corridor world (written as a ROS map in a folder of this process) with `robots` robots
 /// of radius 0.2 m, a 3 m lidar, `max_steps` steps, plus `extra` TOML.
 pub fn corridor_config(robots: usize, max_steps: u32, extra: &str) -> Config {
+    corridor_config_with(robots, max_steps, "", extra)
+}
+
+/// [`corridor_config`] with `robot` TOML lines added to its `[robot]` table.
+pub fn corridor_config_with(robots: usize, max_steps: u32, robot: &str, extra: &str) -> Config {
+    static FILES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let dir = std::env::temp_dir().join(format!("agents_corridor_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let path: PathBuf = dir.join("corridor.yaml");
+    let k = FILES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path: PathBuf = dir.join(format!("corridor_{k}.yaml"));
     save_ros_map(&corridor_world(), &path).unwrap();
     let text = format!(
         "[world]\ngenerator = \"file\"\nmap_file = {:?}\nresolution = {RES}\n\
-         [robot]\ncount = {robots}\nradius = 0.2\nspawn = {:?}\n[lidar]\nmax_range = 3.0\n\
+         [robot]\ncount = {robots}\nradius = 0.2\nspawn = {:?}\n{robot}\n[lidar]\nmax_range = 3.0\n\
          [episode]\nmax_steps = {max_steps}\nexplored_threshold = 0.99\n{extra}",
         path.to_str().unwrap(),
         &SPAWN[..robots],
