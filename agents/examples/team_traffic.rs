@@ -1,5 +1,5 @@
 //! Team traffic measurements: collisions, steps to 99 % and the explored fraction at the
-//! budget for FrontierTeam on the corridor world (2 and 4 robots), `hotel` (2) and
+//! budget for `FrontierTeam` on the corridor world (2 and 4 robots), `hotel` (2) and
 //! `warehouse` (4), over seeds. `cargo run --release -p agents --example team_traffic --
 //! [world ...]` prints one tab-separated row per episode.
 
@@ -17,18 +17,25 @@ fn main() {
         args.iter().map(String::as_str).collect()
     };
     let seeds: Vec<u64> = std::env::var("SEEDS")
-        .map(|s| s.split(',').map(|v| v.parse().unwrap()).collect())
-        .unwrap_or_else(|_| vec![1, 2, 3]);
+        .map_or_else(|_| vec![1, 2, 3], |s| s.split(',').map(|v| v.parse().unwrap()).collect());
     let mode = std::env::var("MODE").unwrap_or_else(|_| "velocity".into());
     println!("world\tpolicy\tseed\tsteps\texplored\tsteps_to_99\tcollisions\trobot_contacts\tlongest_close\tgiven_up");
     for world in worlds {
         let extra = format!("[action]\nmode = {mode:?}\n");
         let (cfg, policies): (Config, &[&str]) = match world {
-            "corridor2" => (common::corridor_config(2, 3000, &extra), &["utility_n1", "utility_n2", "nearest"]),
-            "corridor4" => (common::corridor_config(4, 3000, &extra), &["utility_n1", "utility_n2", "nearest"]),
+            "corridor2" => {
+                (common::corridor_config(2, 3000, &extra), &["utility_n1", "utility_n2", "nearest"])
+            }
+            "corridor4" => {
+                (common::corridor_config(4, 3000, &extra), &["utility_n1", "utility_n2", "nearest"])
+            }
             "hotel" | "warehouse" => {
-                let text = format!("[episode]\nmax_steps = 3000\nexplored_threshold = 0.99\n{extra}");
-                (Config::builtin(world, Some(text.parse().unwrap())).unwrap(), &["utility_n1", "nearest"])
+                let text =
+                    format!("[episode]\nmax_steps = 3000\nexplored_threshold = 0.99\n{extra}");
+                (
+                    Config::builtin(world, Some(text.parse().unwrap())).unwrap(),
+                    &["utility_n1", "nearest"],
+                )
             }
             other => panic!("unknown world {other}"),
         };
@@ -40,7 +47,12 @@ fn main() {
                 let to99 = r.steps_to_99.map_or("-".into(), |s| s.to_string());
                 println!(
                     "{world}\t{policy}\t{seed}\t{}\t{:.3}\t{to99}\t{}\t{}\t{}\t{}",
-                    r.steps, r.explored, r.collisions, r.robot_contacts, r.longest_close.0, team.given_up()
+                    r.steps,
+                    r.explored,
+                    r.collisions,
+                    r.robot_contacts,
+                    r.longest_close.0,
+                    team.given_up()
                 );
             }
         }

@@ -91,12 +91,9 @@ impl Blacklist {
     pub fn report(&mut self, robot: usize, step: u32, goal: [f64; 2], distance: f64) -> bool {
         let Some(efforts) = self.efforts.get_mut(robot) else { return false };
         efforts.retain(|e| step.saturating_sub(e.chosen_at) <= SWITCH_WINDOW);
-        let k = match efforts.iter().position(|e| near(e.goal, goal)) {
-            Some(k) => k,
-            None => {
-                efforts.push(Effort { goal, best: distance, progress_at: step, chosen_at: step });
-                return false;
-            }
+        let Some(k) = efforts.iter().position(|e| near(e.goal, goal)) else {
+            efforts.push(Effort { goal, best: distance, progress_at: step, chosen_at: step });
+            return false;
         };
         let e = &mut efforts[k];
         e.goal = goal;

@@ -100,9 +100,8 @@ impl NearestFrontier {
         let mut scratch = std::mem::take(&mut self.search);
         scratch.keep_clear_of(&Traffic::discs(view, robot));
         let costs = start.map(|s| grid.costs_until(s, |b| goals.contains_key(&b), scratch));
-        let reached = costs
-            .as_ref()
-            .and_then(|c| Some((c.goal?, c.path_to(c.goal?)?, c.cost_to(c.goal?)?)));
+        let reached =
+            costs.as_ref().and_then(|c| Some((c.goal?, c.path_to(c.goal?)?, c.cost_to(c.goal?)?)));
         if let Some(c) = costs {
             self.search = c.into_scratch();
         }

@@ -322,6 +322,11 @@ class NearestFrontierPolicy:
     def last_path(self) -> npt.NDArray[np.float64]:
         """The path of the last decision, float64 `(n, 2)` block centres in metres."""
 
+    def given_up(self) -> int:
+        """Goals given up in this episode: reached without the frontier going away, or no
+        progress towards them for a bounded number of steps.
+        """
+
 @final
 class TeamPolicy:
     """Team baselines: every step, frontier clusters assigned to robots and followed along planned
@@ -350,6 +355,9 @@ class TeamPolicy:
         """The cluster index (into `Simulator.frontier_clusters()`) of each robot at the last
         decision, or None.
         """
+
+    def given_up(self) -> int:
+        """Goals given up in this episode: no progress towards them for a bounded number of steps."""
 
 class _VectorBuffers(TypedDict):
     """The batch's output arrays (the same objects every call)."""

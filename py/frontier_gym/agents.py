@@ -37,6 +37,11 @@ class NearestFrontier:
         """float64 ``(n, 2)`` waypoints of the last decision, metres."""
         return self._policy.last_path()
 
+    def given_up(self) -> int:
+        """Goals given up in this episode (reached without the frontier going away, or no
+        progress towards them for a bounded number of steps)."""
+        return int(self._policy.given_up())
+
 
 class FrontierTeam:
     """Frontier assignment for one robot or a team, re-assigned on every step.
@@ -78,3 +83,8 @@ class FrontierTeam:
         """Cluster index per robot at the last decision (into that robot's
         ``sim.frontier_clusters(robot)``: the team's clusters, or its own map's)."""
         return self._policy.last_assignment()
+
+    def given_up(self) -> int:
+        """Goals the team gave up in this episode: no progress towards them for a bounded
+        number of steps (as ROS explore_lite's ``progress_timeout``); reset with the episode."""
+        return int(self._policy.given_up())

@@ -2,7 +2,7 @@
 
 Run as ``frontier-gym eval``. Every agent runs every seed of the scenario; per run it records
 the explored fraction after every step, the steps to 90 % and 95 %, the path length, the
-collisions, the overlap between the robots' scans, the explored area per region (worlds with
+collisions, the goals the baseline gave up (``given_up_goals``), the overlap between the robots' scans, the explored area per region (worlds with
 region labels: rooms, corridors, lobby) and the room share, and the decision and detector time
 per step. Results: a table (mean ± std over seeds), per-run CSV and JSON, a PNG of the coverage
 curves with their spread over seeds, and optionally a GIF of each agent's first episode.
@@ -237,6 +237,7 @@ def run_episode(
         "steps_to_95": first(0.95),
         "path_length_m": info["path_length"],
         "collisions": info["total_collisions"],
+        "given_up_goals": None if name == "model" else policy.given_up(),
         "overlap_m2": info["overlap_area"],
         "overlap_fraction": info["overlap_fraction"],
         **final,
@@ -316,7 +317,7 @@ def _mean_std(values: list[float]) -> str:
 
 def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: int) -> None:
     print(f"{scenario}, {robots} robot(s), {steps}-step budget; mean ± std over seeds")
-    cols = ["explored", "to 90 %", "to 95 %", "path m", "collisions", "overlap %", f"rooms@{ROOM_SHARE_STEP}", "decide ms", "detect ms"]
+    cols = ["explored", "to 90 %", "to 95 %", "path m", "collisions", "given up", "overlap %", f"rooms@{ROOM_SHARE_STEP}", "decide ms", "detect ms"]
     print(f"{'agent':<22}" + "".join(f"{c:>16}" for c in cols))
     for agent in dict.fromkeys(r["agent"] for r in runs):
         rs = [r for r in runs if r["agent"] == agent]
@@ -327,6 +328,7 @@ def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: 
             _mean_std(reached("steps_to_95")) + f" ({len(reached('steps_to_95'))}/{len(rs)})",
             _mean_std([r["path_length_m"] for r in rs]),
             _mean_std([float(r["collisions"]) for r in rs]),
+            _mean_std([float(r["given_up_goals"]) for r in rs if r.get("given_up_goals") is not None]),
             _mean_std([100.0 * r["overlap_fraction"] for r in rs]),
             _mean_std([r[f"room_share_at_{ROOM_SHARE_STEP}"] for r in rs if r["room_share"] is not None]),
             _mean_std([r["decision_ms"] for r in rs]),

@@ -552,6 +552,12 @@ impl PyNearestFrontier {
         let p = &self.inner.last_path;
         grid(py, p.len(), 2, p.iter().flatten().copied().collect())
     }
+
+    /// Goals given up in this episode: reached without the frontier going away, or no
+    /// progress towards them for a bounded number of steps.
+    fn given_up(&self) -> usize {
+        self.inner.given_up()
+    }
 }
 
 /// Many single-robot worlds stepped in parallel in Rust, with the GIL released, into numpy
@@ -940,6 +946,11 @@ impl PyTeamPolicy {
     /// decision, or None.
     fn last_assignment(&self) -> Vec<Option<usize>> {
         self.inner.last_assignment.clone()
+    }
+
+    /// Goals given up in this episode: no progress towards them for a bounded number of steps.
+    fn given_up(&self) -> usize {
+        self.inner.given_up()
     }
 }
 

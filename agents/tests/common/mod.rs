@@ -34,8 +34,10 @@ pub fn corridor_world() -> GroundTruth {
         for ix in 0..w {
             #[allow(clippy::cast_precision_loss)]
             let (x, y) = ((ix as f64 + 0.5) * RES, (iy as f64 + 0.5) * RES);
-            let column = COLUMNS.iter().any(|&c| within(x, c, c + CORRIDOR)) && within(y, ROWS[0], y_end);
-            let row = ROWS.iter().any(|&r| within(y, r, r + CORRIDOR)) && within(x, COLUMNS[0], x_end);
+            let column =
+                COLUMNS.iter().any(|&c| within(x, c, c + CORRIDOR)) && within(y, ROWS[0], y_end);
+            let row =
+                ROWS.iter().any(|&r| within(y, r, r + CORRIDOR)) && within(x, COLUMNS[0], x_end);
             let branch = COLUMNS[..4].iter().any(|&c| within(x, c + 1.6, c + 1.6 + CORRIDOR))
                 && ROWS[..3].iter().any(|&r| within(y, r + CORRIDOR, r + 2.0));
             if column || row || branch {
