@@ -209,13 +209,13 @@ def test_digests_cover_every_action_mode() -> None:
 
 
 DIGESTS = {
-    "office-velocity": "140bde5b14073bd9c0ace89f0842ad9e063088b02b5db2756da2bda2986eb22d",
-    "office-discrete": "cbc12df694a58bd687c738503d12dedced32332de76ba8298f21e96be13c9657",
-    "office-frontier": "e27542d083d819e7a1b93563de9281b6a77cc549b6668e078ad82c41923ebc59",
-    "office-waypoint": "4d1037e93846596ff3d6f1b109ce482373d9d94383b0317bd2504b9e60ae196c",
-    "hotel-frontier": "d1404500ec14d143c96cb61f5f2bee1a223ec6fcbf0a22e3fbe234e67ced4aa5",
-    "vector-NextStep": "120614221e83a5f97a342a868f831cbd3293d1835442fee4bb60714a5ba26746",
-    "vector-SameStep": "7e28fd478ccd0d697d34a96e0dbf21604ed3f8be34f00e4584ac0aa4ad616daa",
-    "parallel-hotel": "af49fd7dd293522e5e9741ebc7d4e03ee57fa81f152c3fc4510c92cfdd54fe55",
-    "sb3-office": "ca075b1465def6748667872b9de02ecfd0e184391fb1b7d9da50a4b6183ccc7e",
+    "office-velocity": "ab3c436b7d9c34268f60895b77de5d70034fc0386191eeeb48d5e2b25b6f9fba",
+    "office-discrete": "38360a6a5b7181cbea8f13ae7bc71e80fcac5bc5008405930c4853bc0a274fe5",
+    "office-frontier": "1e5e341b9d48d89fa085d777eb80854c72e7f53830ec467f424c59954d8cb3bf",
+    "office-waypoint": "515a0461eabc66bc50328370445a0bcb4dd5bcf59943a03aadc8342b7caf801c",
+    "hotel-frontier": "c117f15daf005500dac2d82b178136168757ccc5ed63c4f3ba2871d702297098",
+    "vector-NextStep": "9d614956deed7a565bfa67beec9f1306410b0d14fb8d282e3b1bb9a66980ee3c",
+    "vector-SameStep": "1d397568dc894cce341ec997b473d604486f43b2ac598ebd3595d77a21394af5",
+    "parallel-hotel": "2cbf7c479deac4132c41b91babee4299d730d147a0f04422ccdf07946a32bf9e",
+    "sb3-office": "ddc1ea09ecdff2242ab826eca54f8d2cedd041182918340486ca016962430137",
 }

@@ -1,8 +1,8 @@
 //! Episode digests: seeded episodes in every scenario, action mode, map-sharing mode and
 //! detector, hashed (observations, rewards, ends, info without wall times) and compared with
-//! digests recorded before the simulator was restructured. A refactor of the step must leave
-//! every episode bit for bit as it was; a deliberate behaviour change updates the table and
-//! says why in its commit.
+//! recorded digests. A refactor of the step must leave every episode bit for bit as it was; a
+//! deliberate behaviour change updates the table and says why in its commit (last: frontier
+//! cells by edge-neighbours, FFD as the default detector, the team traffic rule).
 //!
 //! `FRONTIER_GYM_PRINT_DIGESTS=1 cargo test -p agents --test digests -- --nocapture` prints
 //! the table.
@@ -137,7 +137,7 @@ fn digest(scenario: &str, overrides: &str, driver: Driver, seed: u64, steps: u32
 /// baseline policies; (label, scenario, overrides, driver, seed, steps, recorded digest).
 #[allow(clippy::type_complexity)]
 const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
-    ("office velocity", "office", "", Driver::Scripted, 3, 60, 0xd4c7bb419c5d58c7),
+    ("office velocity", "office", "", Driver::Scripted, 3, 60, 0x0e91f43d6d0d372b),
     (
         "office discrete",
         "office",
@@ -145,7 +145,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         3,
         60,
-        0x9978081cb8f81df5,
+        0xabcdd0bc8f7fe16d,
     ),
     (
         "office frontier",
@@ -154,7 +154,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         3,
         60,
-        0xb1dbacd1140c98c3,
+        0xa31d9e90e39d8a29,
     ),
     (
         "office waypoint",
@@ -163,9 +163,9 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         3,
         60,
-        0x39ba04c6e7762ae2,
+        0x42d83eecc6887ea3,
     ),
-    ("cave velocity", "cave", "", Driver::Scripted, 1, 60, 0x6d2d03ac19752e2c),
+    ("cave velocity", "cave", "", Driver::Scripted, 1, 60, 0x53577218bc50aed8),
     (
         "cave discrete",
         "cave",
@@ -173,7 +173,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         1,
         60,
-        0x961281c242169d0d,
+        0xd04d0ce351d4aa91,
     ),
     (
         "cave frontier",
@@ -182,7 +182,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         1,
         60,
-        0xc96719f2e07f7ade,
+        0x371192c52503bbaf,
     ),
     (
         "cave waypoint",
@@ -191,9 +191,9 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         1,
         60,
-        0xba1cb24f330aa8a6,
+        0x93e4ee6ad09e6ce1,
     ),
-    ("open_field velocity", "open_field", "", Driver::Scripted, 2, 60, 0x98be0bde856abe39),
+    ("open_field velocity", "open_field", "", Driver::Scripted, 2, 60, 0xb7414d585a5315af),
     (
         "open_field frontier",
         "open_field",
@@ -201,7 +201,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         2,
         60,
-        0x0750ee54dd8f075e,
+        0x7ffaba8afe74371d,
     ),
     (
         "open_field waypoint",
@@ -210,9 +210,9 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         2,
         60,
-        0x3704f09809435dc5,
+        0x77b5fb8f49c66394,
     ),
-    ("hotel velocity", "hotel", "", Driver::Scripted, 4, 40, 0x68a2851965483495),
+    ("hotel velocity", "hotel", "", Driver::Scripted, 4, 40, 0x6fc8b6721314c7e1),
     (
         "hotel discrete",
         "hotel",
@@ -220,7 +220,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         4,
         40,
-        0x81f7a1b8f2645edf,
+        0xa85d65a59ccd5084,
     ),
     (
         "hotel frontier",
@@ -229,7 +229,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         4,
         40,
-        0xaf3ad932bef925f4,
+        0xbabdb3cd297ad5f0,
     ),
     (
         "hotel waypoint",
@@ -238,9 +238,9 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         4,
         40,
-        0x5342a1fe777bcd44,
+        0x83f697e2c57f374d,
     ),
-    ("warehouse velocity", "warehouse", "", Driver::Scripted, 5, 25, 0xc5747eb3b9f0efa2),
+    ("warehouse velocity", "warehouse", "", Driver::Scripted, 5, 25, 0x6d27dc2f0b9342d8),
     (
         "warehouse frontier",
         "warehouse",
@@ -248,7 +248,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         5,
         25,
-        0x3584df5c574a64cf,
+        0x77081b7862f6e744,
     ),
     (
         "detector naive",
@@ -257,7 +257,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         7,
         50,
-        0xa28e34a536eb7d7e,
+        0x3699682a460a05b7,
     ),
     (
         "detector wfd",
@@ -266,7 +266,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         7,
         50,
-        0xa28e34a536eb7d7e,
+        0x3699682a460a05b7,
     ),
     (
         "detector wfd_inc",
@@ -275,7 +275,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         7,
         50,
-        0xa28e34a536eb7d7e,
+        0x3699682a460a05b7,
     ),
     (
         "detector wfd_ip",
@@ -284,7 +284,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         7,
         50,
-        0xa28e34a536eb7d7e,
+        0x3699682a460a05b7,
     ),
     (
         "detector ffd",
@@ -293,7 +293,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         7,
         50,
-        0xa28e34a536eb7d7e,
+        0x3699682a460a05b7,
     ),
     (
         "detector ffd_paper",
@@ -302,7 +302,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         7,
         50,
-        0x4183c0d1d34b6414,
+        0x00438aeb2767ac91,
     ),
     (
         "detector local",
@@ -311,7 +311,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         7,
         50,
-        0xa28e34a536eb7d7e,
+        0x3699682a460a05b7,
     ),
     (
         "cave ffd",
@@ -320,7 +320,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         8,
         50,
-        0x984636828e0eeb5c,
+        0x0f7655e696540e02,
     ),
     (
         "cave ffd_paper",
@@ -329,7 +329,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         8,
         50,
-        0x78ff5d7f47a2e326,
+        0x50d9d059031b13c1,
     ),
     (
         "hotel individual",
@@ -338,7 +338,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Team,
         2,
         60,
-        0x80e59be323206d54,
+        0x20659daad828451e,
     ),
     (
         "hotel comm_range",
@@ -347,7 +347,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Team,
         2,
         60,
-        0x335c629c9ed16d7a,
+        0x0a52934760c16e22,
     ),
     (
         "hotel comm_range wfd_ip frontier",
@@ -356,9 +356,9 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Team,
         6,
         60,
-        0xa1aff327acb7f4dc,
+        0xb89b736546ae27f0,
     ),
-    ("hotel team utility", "hotel", "", Driver::Team, 2, 80, 0x91c2ea362b45ed06),
+    ("hotel team utility", "hotel", "", Driver::Team, 2, 80, 0x5abb338365c31a5e),
     (
         "hotel team utility discrete",
         "hotel",
@@ -366,10 +366,10 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Team,
         2,
         60,
-        0x8b6667f3ecafffca,
+        0x59a2f896cb43b681,
     ),
-    ("warehouse team utility", "warehouse", "", Driver::Team, 1, 30, 0x5d9d466ac2f99178),
-    ("office nearest", "office", "", Driver::Nearest, 9, 120, 0x91c4d6f5d0d22dcb),
+    ("warehouse team utility", "warehouse", "", Driver::Team, 1, 30, 0x95b91d36bb280d30),
+    ("office nearest", "office", "", Driver::Nearest, 9, 120, 0x5ff1976875faab9a),
     (
         "office nearest frontier",
         "office",
@@ -377,7 +377,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Nearest,
         9,
         120,
-        0xcc50c38dc0eccb3e,
+        0x9dc3ff6034624c11,
     ),
     (
         "cave nearest waypoint",
@@ -386,7 +386,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Nearest,
         9,
         80,
-        0xbb1b4902c2309a0e,
+        0x71bf873b8441aefe,
     ),
     (
         "office penalties",
@@ -395,7 +395,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         10,
         60,
-        0xde51fd9fc5413057,
+        0x15b693c5d9595f0e,
     ),
 ];
 

@@ -792,19 +792,19 @@ mod tests {
 
         #[test]
         fn readings_in_the_cached_beam_order_are_sorted(
-            beams in 2usize..400,
+            beams in 2u32..400,
             fov_deg in 30.0f64..=360.0,
             heading in -4.0f64..4.0,
             ranges in proptest::collection::vec(0.0f32..9.0, 400),
         ) {
-            let step = fov_deg.to_radians() / beams as f64;
+            let step = fov_deg.to_radians() / f64::from(beams);
             let offsets: Vec<f64> =
-                (0..beams).map(|b| -0.5 * fov_deg.to_radians() + step * b as f64).collect();
+                (0..beams).map(|b| -0.5 * fov_deg.to_radians() + step * f64::from(b)).collect();
             let spec = GridSpec::new(200, 200, 0.05, [-5.0, -5.0]).unwrap();
             let scan = Scan {
                 pose: [0.1, -0.2, heading],
-                ranges: ranges[..beams].to_vec(),
-                returned: vec![true; beams],
+                ranges: ranges[..beams as usize].to_vec(),
+                returned: vec![true; beams as usize],
             };
             let mut det = FfdDetector::new(FfdMode::Exact);
             det.sort_readings(&spec, &scan, &offsets);
@@ -812,7 +812,7 @@ mod tests {
             let mut want = got.clone();
             want.sort_by(|a, b| polar_cmp(*a, *b));
             prop_assert_eq!(got, want);
-            prop_assert_eq!(det.readings.len(), beams);
+            prop_assert_eq!(det.readings.len(), beams as usize);
         }
 
         #[test]

@@ -209,7 +209,7 @@ pub fn floorplan(spec: GridSpec, params: &FloorplanParams, seed: u64) -> Result<
             }
         }
     }
-    let mut rng = Pcg64Mcg::seed_from_u64(seed ^ 0xf100_2b1a_11);
+    let mut rng = Pcg64Mcg::seed_from_u64(seed ^ 0x00f1_002b_1a11);
     let mut placed: Vec<Disc> = Vec::new();
     let margin = BORDER_M + params.clearance;
     let place = |rng: &mut Pcg64Mcg, radius: f64, placed: &mut Vec<Disc>| {
