@@ -219,6 +219,17 @@ impl PlanningGrid {
         best.map(|(_, b)| b)
     }
 
+    /// Where a robot standing off the traversable blocks (pushed into a gap no wider than
+    /// itself, say, where no move leads out) heads first: the centre of the nearest traversable
+    /// block within `reach` blocks. `None` when its own block is traversable, or none is near.
+    pub fn escape_from(&self, p: [f64; 2], reach: usize) -> Option<[f64; 2]> {
+        let b = self.block_of(p)?;
+        if self.is_traversable(b) {
+            return None;
+        }
+        self.reachable_block_near(p, reach).map(|b| self.center_of(b))
+    }
+
     /// Blocks around a goal that still count as reaching it, for a robot of `radius` metres.
     pub fn reach_for(&self, radius: f64) -> usize {
         #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
@@ -977,7 +988,20 @@ impl env_core::sim::Navigator for GridNavigator {
                 (self.planner.path_among(view, robot, from, p, Some(pad), &discs), [0.0, 0.0])
             }
         };
-        let command = if path.len() > 1 { follow(pose, &path) } else { arrive };
+        let escape = if path.len() > 1 || matches!(goal, Goal::None) {
+            None
+        } else {
+            let grid = self.planner.fine.get(view, robot);
+            grid.escape_from(from, 2 * grid.reach_for(view.robot_radius()))
+        };
+        let (path, command) = match escape {
+            Some(target) => (vec![from, target], follow(pose, &[from, target])),
+            None if path.len() > 1 => {
+                let command = follow(pose, &path);
+                (path, command)
+            }
+            None => (path, arrive),
+        };
         self.traffic.record(robot, &path);
         self.last_paths[robot] = path;
         Traffic::guard(view, robot, command)

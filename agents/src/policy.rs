@@ -106,6 +106,13 @@ impl NearestFrontier {
             self.search = c.into_scratch();
         }
         let Some((goal_block, path, cost)) = reached else {
+            let from = [pose[0], pose[1]];
+            // Wedged where no move leads out: first back out to the nearest traversable block.
+            if let Some(target) = grid.escape_from(from, 2 * reach) {
+                self.last_path = vec![from, target];
+                self.traffic.record(robot, &self.last_path);
+                return (follow(pose, &self.last_path), None);
+            }
             self.last_path.clear();
             self.traffic.record(robot, &[]);
             return ([0.0, 1.0], None);
@@ -423,12 +430,21 @@ impl FrontierTeam {
             }
             let clusters = view.clusters_of(i).as_slice();
             let discs = Traffic::discs(view, i);
-            let path = assignment[i]
+            let from = [pose[0], pose[1]];
+            let mut path = assignment[i]
                 .map(|j| {
                     let goal = clusters[j].goal;
-                    self.planner.path_among(view, i, [pose[0], pose[1]], goal, None, &discs)
+                    self.planner.path_among(view, i, from, goal, None, &discs)
                 })
                 .unwrap_or_default();
+            if path.len() <= 1 {
+                // Wedged where no move leads out: first back out to the nearest traversable
+                // block.
+                let grid = self.planner.fine.get(view, i);
+                if let Some(target) = grid.escape_from(from, 2 * grid.reach_for(view.robot_radius())) {
+                    path = vec![from, target];
+                }
+            }
             self.traffic.record(i, &path);
             let command = if path.len() > 1 {
                 follow(*pose, &path)

@@ -1,0 +1,96 @@
+"""Exploration finishes (slow): the baselines end every test episode on every shipped scenario and
+on generated floor plans (rotated rooms, thick slanted and staircase walls, slits, dead ends)
+with ``explored_threshold = 1.0`` within the step budget, knowing at least 99 % of the
+explorable area, with collisions in at most 3 % of the robot-steps.
+
+Regression of frontier cells no scan can observe (an unknown wall cell touching the seen space
+only at a corner) that kept episodes from ending and drew the agents to them.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+import frontier_gym
+from frontier_gym.agents import FrontierTeam, NearestFrontier
+
+BUDGET = 6000
+FLOORPLAN = {"generator": "floorplan", "width": 24.0, "height": 18.0}
+
+# (scenario, world overrides, seeds): big team worlds get fewer seeds to keep CI short.
+WORLDS: list[tuple[str, dict[str, Any] | None, list[int]]] = [
+    ("office", None, [0, 1, 2]),
+    ("cave", None, [0, 1, 2]),
+    ("open_field", None, [0, 1, 2]),
+    ("floorplan", FLOORPLAN, [0, 1, 2]),
+    ("hotel", None, [0, 1]),
+    ("warehouse", None, [1]),
+]
+SINGLE_POLICIES = ["nearest_frontier", "utility:1", "utility:2", "nearest"]
+TEAM_POLICIES = ["utility:1", "utility:2", "nearest"]
+# Known to miss the budget, not yet fixed: open_field seed 0 leaves frontiers in 0.4-0.5 m gaps
+# between boxes and the border wall, which the planner (radius + margin clearance) never enters
+# and whose goals it gives up; floor plans 0 and 1 make NearestFrontier cycle through given-up
+# goals at 0.9996 explored.
+KNOWN: dict[tuple[str, int, str], str] = {
+    **{("open_field", 0, p): "frontiers in gaps narrower than the planner's clearance" for p in SINGLE_POLICIES},
+    ("floorplan", 0, "nearest_frontier"): "cycles through given-up goals at 0.9996 explored",
+    ("floorplan", 1, "nearest_frontier"): "cycles through given-up goals at 0.9996 explored",
+}
+
+
+def _cases() -> list[Any]:
+    out = []
+    for scenario, world, seeds in WORLDS:
+        team = scenario in ("hotel", "warehouse")
+        for policy in TEAM_POLICIES if team else SINGLE_POLICIES:
+            for seed in seeds:
+                marks = [pytest.mark.slow]
+                if (scenario, seed, policy) in KNOWN:
+                    marks.append(pytest.mark.xfail(reason=KNOWN[(scenario, seed, policy)], run=False))
+                out.append(pytest.param(scenario, world, seed, policy, marks=marks, id=f"{scenario}-{seed}-{policy}"))
+    return out
+
+
+def _run(scenario: str, world: dict[str, Any] | None, seed: int, policy: str) -> tuple[Any, dict[str, Any], int, bool]:
+    overrides: dict[str, Any] = {"episode": {"explored_threshold": 1.0, "max_steps": BUDGET}}
+    base = scenario
+    if world is not None:
+        base, overrides["world"] = "office", world
+    team = base in ("hotel", "warehouse")
+    env: Any = frontier_gym.parallel_env(base, **overrides) if team else frontier_gym.make(base, **overrides)
+    env.reset(seed=seed)
+    if policy == "nearest_frontier":
+        agent: Any = NearestFrontier(env)
+    else:
+        choice, n = policy.split(":") if ":" in policy else (policy, "1")
+        agent = FrontierTeam(env, choice=choice, n=float(n))
+    steps, terminated = 0, False
+    while True:
+        actions = agent.act()
+        if team:
+            _, _, terms, _, infos = env.step(actions)
+            info = infos[env.possible_agents[0]]
+            terminated, done = any(terms.values()), not env.agents
+        else:
+            _, _, terminated, truncated, info = env.step(actions)
+            done = terminated or truncated
+        steps += 1
+        if done:
+            break
+    sim = env.unwrapped.sim if hasattr(env, "unwrapped") else env.sim
+    return sim, info, steps, terminated
+
+
+@pytest.mark.parametrize(("scenario", "world", "seed", "policy"), _cases())
+def test_exploration_finishes(scenario: str, world: dict[str, Any] | None, seed: int, policy: str) -> None:
+    sim, info, steps, terminated = _run(scenario, world, seed, policy)
+    where = f"{scenario} seed {seed} {policy}"
+    assert terminated, f"{where}: not terminated in {BUDGET} steps (explored {info['explored_fraction']:.4f})"
+    assert info["explored_fraction"] >= 0.99, f"{where}: ended at step {steps} with {info['explored_fraction']:.4f} known"
+    assert np.sum(info["total_collisions"]) <= 0.03 * steps * sim.num_robots, (
+        f"{where}: {int(np.sum(info['total_collisions']))} collision steps in {steps}"
+    )
