@@ -94,3 +94,21 @@ def test_exploration_finishes(scenario: str, world: dict[str, Any] | None, seed:
     assert np.sum(info["total_collisions"]) <= 0.03 * steps * sim.num_robots, (
         f"{where}: {int(np.sum(info['total_collisions']))} collision steps in {steps}"
     )
+
+
+@pytest.mark.slow
+def test_a_robot_wedged_beside_a_box_backs_out() -> None:
+    """Regression: on ``open_field`` seed 0 the robot drove into the 0.4 m gap between a box and
+    the east border wall, where no planning move led out, and turned in place against the walls,
+    colliding on nearly every step (4674 collision steps in 8000 with this policy). It now heads for the nearest
+    traversable block first."""
+    overrides = {"episode": {"explored_threshold": 1.0, "max_steps": 5000}}
+    env = frontier_gym.make("open_field", **overrides)
+    env.reset(seed=0)
+    agent = FrontierTeam(env, choice="utility", n=1.0)
+    for step in range(5000):
+        _, _, terminated, truncated, info = env.step(agent.act())
+        if terminated or truncated:
+            break
+    assert info["total_collisions"] < 60, f"{int(info['total_collisions'])} collision steps in {step + 1}"
+    assert info["explored_fraction"] >= 0.99, f"explored {info['explored_fraction']:.4f}"
