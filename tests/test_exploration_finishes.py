@@ -33,12 +33,11 @@ SINGLE_POLICIES = ["nearest_frontier", "utility:1", "utility:2", "nearest"]
 TEAM_POLICIES = ["utility:1", "utility:2", "nearest"]
 # Known to miss the budget, not yet fixed: open_field seed 0 leaves frontiers in 0.4-0.5 m gaps
 # between boxes and the border wall, which the planner (radius + margin clearance) never enters
-# and whose goals it gives up; floor plans 0 and 1 make NearestFrontier cycle through given-up
-# goals at 0.9996 explored.
+# and whose goals it gives up; on floor plan 0 NearestFrontier cycles through given-up goals at
+# 0.9998 explored.
 KNOWN: dict[tuple[str, int, str], str] = {
     **{("open_field", 0, p): "frontiers in gaps narrower than the planner's clearance" for p in SINGLE_POLICIES},
-    ("floorplan", 0, "nearest_frontier"): "cycles through given-up goals at 0.9996 explored",
-    ("floorplan", 1, "nearest_frontier"): "cycles through given-up goals at 0.9996 explored",
+    ("floorplan", 0, "nearest_frontier"): "cycles through given-up goals at 0.9998 explored",
 }
 
 

@@ -16,10 +16,10 @@ use crate::navigation::{
 /// Yamauchi's nearest frontier: drive along the shortest planned path to the nearest
 /// frontier cluster goal, re-planned every step from the current belief map.
 ///
-/// Goals are given up for the rest of the episode (see [`crate::blacklist`]) when the robot
-/// reached their block without the frontier going away (a frontier seen through a gap too
-/// narrow to pass, say), or made no progress towards them for
-/// [`PROGRESS_TIMEOUT`](crate::blacklist::PROGRESS_TIMEOUT) steps. With several robots, one
+/// At a goal the robot turns to face the frontier's centroid. Goals are given up for the rest
+/// of the episode (see [`crate::blacklist`]) when the robot made no progress towards them, or
+/// stood at them without the frontier going away (a frontier seen through a gap too narrow to
+/// pass, say), for [`PROGRESS_TIMEOUT`](crate::blacklist::PROGRESS_TIMEOUT) steps. With several robots, one
 /// policy asked for every robot in robot order keeps to the team's [`Traffic`] rule (paths
 /// around teammates by priority, giving way); separate policies per robot still plan around
 /// the others and do not drive into them.
@@ -126,11 +126,12 @@ impl NearestFrontier {
                 self.blacklist.report(robot, view.step(), g, cost);
             }
             (follow(pose, &self.last_path), cluster)
+        } else if let (Some(g), Some(j)) = (goal, cluster) {
+            // At the goal: face the frontier to look at it (a frontier seen through a slit is
+            // observed along it). If it stays, the progress clock gives it up.
+            self.blacklist.report(robot, view.step(), g, cost);
+            (face(pose, view.clusters_of(robot).as_slice()[j].centroid), cluster)
         } else {
-            // Standing at a goal whose frontier is still there: do not come back.
-            if let Some(g) = goal {
-                self.blacklist.give_up(g);
-            }
             ([0.0, 1.0], None)
         }
     }
@@ -441,7 +442,9 @@ impl FrontierTeam {
                 // Wedged where no move leads out: first back out to the nearest traversable
                 // block.
                 let grid = self.planner.fine.get(view, i);
-                if let Some(target) = grid.escape_from(from, 2 * grid.reach_for(view.robot_radius())) {
+                if let Some(target) =
+                    grid.escape_from(from, 2 * grid.reach_for(view.robot_radius()))
+                {
                     path = vec![from, target];
                 }
             }
