@@ -6,8 +6,8 @@
 //!   the first wall (beams × cells per beam, each touched once): what no lidar can undercut.
 //! - `step/4x`: `office` at 40 × 40 m (640 k cells), same sensor: a stage that grows with the
 //!   map shows here.
-//! - `step/S-naive`, `step/S-wfd`, `step/S-wfd_inc`, `step/S-ffd`: the S case with each other
-//!   frontier detector (the default is `local`).
+//! - `step/S-naive`, `step/S-wfd`, `step/S-wfd_inc`, `step/S-local`: the S case with each other
+//!   frontier detector (the default is `ffd`).
 //! - `step/M`: the M case, `hotel` (30 × 24 m at 0.05 m = 288 k cells, 2 robots, 360 beams,
 //!   8 m), both robots driving the same pattern out of phase: the multi-robot bookkeeping
 //!   (overlap between the robots' scans) shows here.
@@ -68,7 +68,7 @@ fn bench_step(c: &mut Criterion) {
         ("S-naive", 20.0, Some("naive")),
         ("S-wfd", 20.0, Some("wfd")),
         ("S-wfd_inc", 20.0, Some("wfd_inc")),
-        ("S-ffd", 20.0, Some("ffd")),
+        ("S-local", 20.0, Some("local")),
     ] {
         let mut sim = Sim::new(config(size, detector)).unwrap();
         let mut t = 0;
