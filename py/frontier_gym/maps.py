@@ -11,8 +11,10 @@ import numpy as np
 
 from frontier_gym._core import ConfigError, Simulator, dataset_maps
 
-#: The styles, one shipped scenario each (its generator), in the order maps cycle through.
-STYLES = ("office", "hotel", "warehouse", "cave", "open_field")
+#: The styles, in the order maps cycle through: one shipped scenario each (its generator), and
+#: ``floorplan`` (the office scenario with the floor-plan generator: rotated rooms, thick slanted
+#: and staircase walls, slits, dead ends).
+STYLES = ("office", "hotel", "warehouse", "cave", "open_field", "floorplan")
 
 
 def _uniform(rng: np.random.Generator, lo: float, hi: float, digits: int = 1) -> float:
@@ -53,6 +55,19 @@ def style_world(style: str, rng: np.random.Generator) -> dict[str, Any]:
             "resolution": 0.1,
             "open_field": {"obstacles": int(rng.integers(10, 41))},
         }
+    if style == "floorplan":
+        return {
+            "generator": "floorplan",
+            "width": _uniform(rng, 16.0, 30.0),
+            "height": _uniform(rng, 12.0, 24.0),
+            "resolution": 0.05,
+            "floorplan": {
+                "rooms": int(rng.integers(3, 9)),
+                "walls": int(rng.integers(2, 7)),
+                "staircases": int(rng.integers(1, 4)),
+                "dead_ends": int(rng.integers(1, 4)),
+            },
+        }
     raise ValueError(f"unknown map style {style!r}: allowed are {', '.join(STYLES)}")
 
 
@@ -76,7 +91,7 @@ def generate_maps(
         style = STYLES[i % len(STYLES)]
         world = style_world(style, rng)
         world_seed = int(rng.integers(0, 2**32))
-        sim = Simulator(style, {"world": {**world, "seed": world_seed}})
+        sim = Simulator("office" if style == "floorplan" else style, {"world": {**world, "seed": world_seed}})
         name = f"{i:03d}_{style}.yaml"
         sim.save_world(str(out / name))
         height, width = sim.shape
