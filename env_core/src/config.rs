@@ -936,7 +936,7 @@ mod tests {
         );
         assert_eq!(
             GeneratorKind::NAMES,
-            ["rooms", "cave", "open_field", "hotel", "warehouse", "file", "dataset"]
+            ["rooms", "cave", "open_field", "hotel", "warehouse", "floorplan", "file", "dataset"]
         );
         assert_eq!(MapSharing::default(), MapSharing::Team);
     }
