@@ -102,7 +102,7 @@ def test_validate_config_raises_like_make() -> None:
 
 # Numeric fields with their valid range (closed unless noted), from env_core/src/config.rs.
 FLOAT_FIELDS = {
-    ("lidar", "max_range"): (0.0, 100.0, "open_low"),
+    ("lidar", "max_range"): (0.01, 100.0, "closed"),
     ("lidar", "noise_std"): (0.0, 1.0, "closed"),
     ("lidar", "fov_deg"): (0.0, 360.0, "open_low"),
     ("robot", "max_linear_speed"): (0.0, 20.0, "open_low"),
@@ -339,3 +339,26 @@ def test_cave_without_free_space_names_the_fields_to_change() -> None:
         env = frontier_gym.make("cave", world={"width": 9.0, "height": 9.0, "cave": {"fill": 0.01, "feature_size": 3.0}})
         env.reset(seed=0)
     assert "feature_size = 3 m" in str(e.value), str(e.value)
+
+
+def test_a_lidar_range_too_short_to_see_a_cell_is_rejected() -> None:
+    """Regression: ``lidar.max_range = 1e-200`` was accepted and put NaN into the frontier table."""
+    with pytest.raises(ConfigError, match=r"lidar\.max_range.*\[0\.01, 100\]"):
+        frontier_gym.make("office", lidar={"max_range": 1e-200})
+
+
+def test_render_sizes_beyond_the_limit_are_value_errors() -> None:
+    """Regression: ``render(max_side=10**6)`` aborted the interpreter (an allocation of 3 TB) and
+    ``2**40`` raised a PanicException."""
+    sim = _core.Simulator("office")
+    sim.reset(0)
+    for side in (10**6, 2**40, 2**64 - 1):
+        with pytest.raises(ValueError, match=r"max_side must be in \[16, 8192\]"):
+            sim.render(max_side=side)
+    assert sim.render(max_side=64).shape[2] == 3
+
+
+def test_thread_counts_beyond_the_limit_are_config_errors() -> None:
+    """Regression: ``threads`` was never checked, ``threads=10000`` spawned OS threads for minutes."""
+    with pytest.raises(ConfigError, match=r"threads.*\[0, 256\].*10000"):
+        _core.VectorSimulator("office", 2, 10000)

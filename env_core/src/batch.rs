@@ -109,11 +109,22 @@ fn expect_len(name: &str, len: usize, expected: usize) -> Result<()> {
     }
 }
 
+/// Most worker threads a batch accepts: more than any machine's cores, few enough that a typo
+/// does not spawn thousands of OS threads.
+pub const MAX_THREADS: usize = 256;
+
 impl SimBatch {
-    /// `n` simulators of `config`, stepped on `threads` threads (0: one per core).
+    /// `n` simulators of `config`, stepped on `threads` threads (0: one per core; at most
+    /// [`MAX_THREADS`]).
     pub fn new(config: &Config, n: usize, threads: usize) -> Result<Self> {
         if n == 0 {
             return Err(CoreError::config("num_envs", "must be at least 1"));
+        }
+        if threads > MAX_THREADS {
+            return Err(CoreError::config(
+                "threads",
+                format!("must be in [0, {MAX_THREADS}] (0: one per core), got {threads}"),
+            ));
         }
         if config.robot.count != 1 {
             return Err(CoreError::config(

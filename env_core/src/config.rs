@@ -479,7 +479,7 @@ impl Config {
         let l = &self.lidar;
         in_range("lidar.beams", l.beams, 1..=8192, "")?;
         in_range("lidar.fov_deg", l.fov_deg, above(0.0, 360.0), "")?;
-        in_range("lidar.max_range", l.max_range, above(0.0, 100.0), "")?;
+        in_range("lidar.max_range", l.max_range, 0.01..=100.0, " metres")?;
         in_range("lidar.noise_std", l.noise_std, 0.0..=1.0, "")?;
 
         let m = &self.map;

@@ -25,6 +25,9 @@ use pyo3::types::{PyDict, PyList};
 use agents::navigation::GridNavigator;
 use errors::{guard, ActionError, ConfigError, Error, MapFileError, StateError};
 
+/// Largest image side `render` draws (an 8192² RGB image is 192 MiB).
+const MAX_RENDER_SIDE: usize = 8192;
+
 fn load_config(config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Config> {
     let table = overrides.map(|d| convert::dict_to_table(d, "")).transpose()?;
     Ok(Config::load(config, table).map_err(Error)?)
@@ -345,9 +348,9 @@ impl PySim {
         show_scan: bool,
         max_side: usize,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        if max_side < 16 {
+        if !(16..=MAX_RENDER_SIDE).contains(&max_side) {
             return Err(PyValueError::new_err(format!(
-                "max_side must be at least 16 pixels, got {max_side}"
+                "max_side must be in [16, {MAX_RENDER_SIDE}] pixels, got {max_side}"
             )));
         }
         let img = self.inner.render(RenderOptions { show_truth, show_scan, max_side });
