@@ -129,6 +129,15 @@ impl Blacklist {
         self.goals.clear();
     }
 
+    /// A new round ([`Self::start_over`]) when there are `goals` and every one is given up:
+    /// the only work left is to try them again.
+    pub fn start_over_if_all_given_up(&mut self, goals: impl IntoIterator<Item = [f64; 2]>) {
+        let mut goals = goals.into_iter().peekable();
+        if goals.peek().is_some() && goals.all(|g| self.contains(g)) {
+            self.start_over();
+        }
+    }
+
     /// The goals given up in this round, metres, in the order they were given up.
     pub fn goals(&self) -> &[[f64; 2]] {
         &self.goals

@@ -219,15 +219,17 @@ impl PlanningGrid {
         best.map(|(_, b)| b)
     }
 
-    /// Where a robot standing off the traversable blocks (pushed into a gap no wider than
-    /// itself, say, where no move leads out) heads first: the centre of the nearest traversable
-    /// block within `reach` blocks. `None` when its own block is traversable, or none is near.
-    pub fn escape_from(&self, p: [f64; 2], reach: usize) -> Option<[f64; 2]> {
+    /// The way out for a robot of `radius` metres at `p` standing off the traversable blocks
+    /// (pushed into a gap no wider than itself, say, where no move leads out): the straight
+    /// path `[p, centre]` to the nearest traversable block within twice its goal reach. `None`
+    /// when its own block is traversable, or none is near.
+    pub fn escape_path(&self, p: [f64; 2], radius: f64) -> Option<Vec<[f64; 2]>> {
         let b = self.block_of(p)?;
         if self.is_traversable(b) {
             return None;
         }
-        self.reachable_block_near(p, reach).map(|b| self.center_of(b))
+        let target = self.reachable_block_near(p, 2 * self.reach_for(radius))?;
+        Some(vec![p, self.center_of(target)])
     }
 
     /// Blocks around a goal that still count as reaching it, for a robot of `radius` metres.
@@ -988,20 +990,14 @@ impl env_core::sim::Navigator for GridNavigator {
                 (self.planner.path_among(view, robot, from, p, Some(pad), &discs), [0.0, 0.0])
             }
         };
-        let escape = if path.len() > 1 || matches!(goal, Goal::None) {
-            None
+        let path = if path.len() > 1 || matches!(goal, Goal::None) {
+            path
         } else {
+            // Wedged where no move leads out: first back out to a traversable block.
             let grid = self.planner.fine.get(view, robot);
-            grid.escape_from(from, 2 * grid.reach_for(view.robot_radius()))
+            grid.escape_path(from, view.robot_radius()).unwrap_or(path)
         };
-        let (path, command) = match escape {
-            Some(target) => (vec![from, target], follow(pose, &[from, target])),
-            None if path.len() > 1 => {
-                let command = follow(pose, &path);
-                (path, command)
-            }
-            None => (path, arrive),
-        };
+        let command = if path.len() > 1 { follow(pose, &path) } else { arrive };
         self.traffic.record(robot, &path);
         self.last_paths[robot] = path;
         Traffic::guard(view, robot, command)

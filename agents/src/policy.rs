@@ -3,6 +3,7 @@
 use std::collections::HashMap;
 
 use env_core::config::ActionMode;
+use env_core::frontier::FrontierCluster;
 use env_core::sim::{Action, BeliefView};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
@@ -78,9 +79,7 @@ impl NearestFrontier {
         // Goal block → cluster it serves (the first cluster in canonical order wins a block).
         // Once every goal is given up, a new round starts.
         let clusters = view.clusters_of(robot).as_slice();
-        if !clusters.is_empty() && clusters.iter().all(|c| self.blacklist.contains(c.goal)) {
-            self.blacklist.start_over();
-        }
+        self.blacklist.start_over_if_all_given_up(clusters.iter().map(|c| c.goal));
         let mut goals: HashMap<usize, usize> = HashMap::new();
         for (j, c) in view.clusters_of(robot).as_slice().iter().enumerate() {
             let skipped = self.blacklist.contains(c.goal);
@@ -106,10 +105,9 @@ impl NearestFrontier {
             self.search = c.into_scratch();
         }
         let Some((goal_block, path, cost)) = reached else {
-            let from = [pose[0], pose[1]];
             // Wedged where no move leads out: first back out to the nearest traversable block.
-            if let Some(target) = grid.escape_from(from, 2 * reach) {
-                self.last_path = vec![from, target];
+            if let Some(path) = grid.escape_path([pose[0], pose[1]], view.robot_radius()) {
+                self.last_path = path;
                 self.traffic.record(robot, &self.last_path);
                 return (follow(pose, &self.last_path), None);
             }
@@ -135,6 +133,26 @@ impl NearestFrontier {
             ([0.0, 1.0], None)
         }
     }
+}
+
+/// The block each cluster's goal is reached at on `grid`: the traversable block nearest the
+/// goal within `reach` blocks; none for a goal given up.
+fn goal_blocks_on(
+    grid: &PlanningGrid,
+    clusters: &[FrontierCluster],
+    blacklist: &Blacklist,
+    reach: usize,
+) -> Vec<Option<usize>> {
+    clusters
+        .iter()
+        .map(|c| {
+            if blacklist.contains(c.goal) {
+                None
+            } else {
+                grid.reachable_block_near(c.goal, reach)
+            }
+        })
+        .collect()
 }
 
 /// The action that carries out a decision in the view's action mode: the velocity command
@@ -439,13 +457,10 @@ impl FrontierTeam {
                 })
                 .unwrap_or_default();
             if path.len() <= 1 {
-                // Wedged where no move leads out: first back out to the nearest traversable
-                // block.
+                // Wedged where no move leads out: first back out to a traversable block.
                 let grid = self.planner.fine.get(view, i);
-                if let Some(target) =
-                    grid.escape_from(from, 2 * grid.reach_for(view.robot_radius()))
-                {
-                    path = vec![from, target];
+                if let Some(escape) = grid.escape_path(from, view.robot_radius()) {
+                    path = escape;
                 }
             }
             self.traffic.record(i, &path);
@@ -501,20 +516,8 @@ impl FrontierTeam {
         // The block each cluster's goal is reached at: the traversable block nearest the goal
         // within a robot radius of it (goals hug walls that inflation blocks).
         // Given-up goals have none; once every goal is given up, a new round starts.
-        if !clusters.is_empty() && clusters.iter().all(|c| self.blacklist.contains(c.goal)) {
-            self.blacklist.start_over();
-        }
-        let blacklist = &self.blacklist;
-        let goal_blocks: Vec<Option<usize>> = clusters
-            .iter()
-            .map(|c| {
-                if blacklist.contains(c.goal) {
-                    None
-                } else {
-                    grid.reachable_block_near(c.goal, reach)
-                }
-            })
-            .collect();
+        self.blacklist.start_over_if_all_given_up(clusters.iter().map(|c| c.goal));
+        let goal_blocks = goal_blocks_on(grid, clusters, &self.blacklist, reach);
         let poses = view.poses();
         let astar_queries = match self.choice {
             Choice::Utility(_) => ASTAR_QUERIES,
@@ -593,17 +596,7 @@ impl FrontierTeam {
         if !unassigned.is_empty() && !targets.is_empty() {
             let fine = self.planner.fine.get(view, map);
             let fine_reach = fine.reach_for(view.robot_radius());
-            let blacklist = &self.blacklist;
-            let fine_goals: Vec<Option<usize>> = clusters
-                .iter()
-                .map(|c| {
-                    if blacklist.contains(c.goal) {
-                        None
-                    } else {
-                        fine.reachable_block_near(c.goal, fine_reach)
-                    }
-                })
-                .collect();
+            let fine_goals = goal_blocks_on(fine, clusters, &self.blacklist, fine_reach);
             let mut fine_oracle = PathOracle::new(fine, &mut self.search, &mut self.spare, view, 0);
             for i in unassigned {
                 let mut cost = |_: usize, j: usize| fine_oracle.cost(i, fine_goals[j]?);

@@ -133,19 +133,25 @@ impl GridSpec {
     /// The up to four edge-neighbours of a cell that lie on the grid.
     #[inline]
     pub fn neighbors4(&self, ix: usize, iy: usize) -> impl Iterator<Item = (usize, usize)> {
-        let (w, h) = (self.width, self.height);
-        NEIGHBORS4.iter().filter_map(move |&(dx, dy)| {
-            let nx = ix.checked_add_signed(dx)?;
-            let ny = iy.checked_add_signed(dy)?;
-            (nx < w && ny < h).then_some((nx, ny))
-        })
+        self.neighbors(&NEIGHBORS4, ix, iy)
     }
 
     /// The up to eight neighbours of a cell that lie on the grid (no wrapping across rows).
     #[inline]
     pub fn neighbors8(&self, ix: usize, iy: usize) -> impl Iterator<Item = (usize, usize)> {
+        self.neighbors(&NEIGHBORS8, ix, iy)
+    }
+
+    /// The cells at `offsets` from `(ix, iy)` that lie on the grid, in the offsets' order.
+    #[inline]
+    fn neighbors(
+        &self,
+        offsets: &'static [(isize, isize)],
+        ix: usize,
+        iy: usize,
+    ) -> impl Iterator<Item = (usize, usize)> {
         let (w, h) = (self.width, self.height);
-        NEIGHBORS8.iter().filter_map(move |&(dx, dy)| {
+        offsets.iter().filter_map(move |&(dx, dy)| {
             let nx = ix.checked_add_signed(dx)?;
             let ny = iy.checked_add_signed(dy)?;
             (nx < w && ny < h).then_some((nx, ny))

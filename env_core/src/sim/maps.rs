@@ -60,6 +60,23 @@ struct ExactFrontiers {
     clusters: FrontierClusters,
 }
 
+/// Brings `clusters` of `frontier` up to date with this step's changes of `belief`.
+fn update_clusters(
+    clusters: &mut FrontierClusters,
+    frontier: &FrontierSet,
+    belief: &BeliefMap,
+    p: &DetectParams<'_>,
+) {
+    clusters.update(
+        frontier,
+        belief,
+        belief.changed(),
+        belief.blocks(BlockLevel::Gain),
+        p.gain_radius,
+        p.min_cluster_cells,
+    );
+}
+
 /// What the per-map detection stage needs besides the map.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct DetectParams<'a> {
@@ -146,23 +163,9 @@ impl RobotMap {
         }
         let frontier = elapsed(t);
         let t = std::time::Instant::now();
-        self.clusters.update(
-            &self.frontier,
-            &self.belief,
-            self.belief.changed(),
-            self.belief.blocks(BlockLevel::Gain),
-            p.gain_radius,
-            p.min_cluster_cells,
-        );
+        update_clusters(&mut self.clusters, &self.frontier, &self.belief, p);
         if let Some(e) = &mut self.exact {
-            e.clusters.update(
-                &e.frontier,
-                &self.belief,
-                self.belief.changed(),
-                self.belief.blocks(BlockLevel::Gain),
-                p.gain_radius,
-                p.min_cluster_cells,
-            );
+            update_clusters(&mut e.clusters, &e.frontier, &self.belief, p);
         }
         let clusters = elapsed(t);
         self.belief.take_dirty_blocks(BlockLevel::Global, &mut self.dirty_blocks);
