@@ -241,9 +241,9 @@ def test_simulator_level_action_errors(velocity_env) -> None:
     # One robot's action alone, as ExploreEnv passes it: the message shows that shape.
     with pytest.raises(ActionError, match=r"velocity action must be two numbers .*: shape \(2,\); got shape \(3,\)"):
         sim.step(np.zeros(3), one_robot=True)
-    with pytest.raises(ValueError, match="robot index"):
+    with pytest.raises(IndexError, match="robot index"):
         sim.observe(1)
-    with pytest.raises(ValueError, match="robot index"):
+    with pytest.raises(IndexError, match="robot index"):
         sim.scan(3)
 
 

@@ -77,9 +77,9 @@ def test_individual_maps_differ_and_robot_arguments_are_checked() -> None:
     ones = {(int(x), int(y)) for c in sim.frontier_clusters(1) for x, y in c["cells"]}
     assert ones and ones <= {(int(x), int(y)) for x, y in sim.frontier_cells(1)}
     assert not np.array_equal(sim.frontier_cells(0), sim.frontier_cells(1))
-    with pytest.raises(ValueError, match="robot index 2"):
+    with pytest.raises(IndexError, match="robot index 2"):
         sim.belief_logodds(2)
-    with pytest.raises(ValueError, match="robot index 5"):
+    with pytest.raises(IndexError, match="robot index 5"):
         sim.frontier_cells(5)
 
 

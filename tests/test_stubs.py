@@ -106,7 +106,7 @@ def test_every_public_name_is_declared_and_vice_versa() -> None:
     assert declared == set(PUBLIC)
     # The kinds below partition the module: nothing public escapes the checks that follow.
     assert sorted([*EXCEPTIONS, *CLASSES, *FUNCTIONS]) == PUBLIC
-    assert len(CLASSES) == 4 and len(EXCEPTIONS) == 4, (CLASSES, EXCEPTIONS)
+    assert len(CLASSES) == 4 and len(EXCEPTIONS) == 5, (CLASSES, EXCEPTIONS)
 
 
 def test_version_and_all_are_declared() -> None:

@@ -15,8 +15,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{CoreError, Result};
 use crate::schema::{above, check, config_enum, in_range};
-use crate::world::WorldTable;
+use crate::world::{read_bounded, WorldTable};
 pub use crate::world::{GeneratorKind, WorldConfig, WorldSource};
+
+/// Largest scenario file read, in bytes: 1 MiB (a scenario is a few hundred bytes; the bound
+/// keeps a huge or endless file from being read whole).
+pub const MAX_SCENARIO_FILE_BYTES: u64 = 1 << 20;
 
 /// The shipped scenarios: `(name, TOML text)`. The first is the default.
 pub const BUILTIN_SCENARIOS: &[(&str, &str)] = &[
@@ -57,13 +61,52 @@ pub struct Config {
 }
 
 /// Where a robot starts.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Spawn {
     /// `"random"`: a uniformly drawn free pose with `spawn_clearance` around it.
     Keyword(String),
     /// `[x, y, theta]` in metres and radians.
     Pose([f64; 3]),
+}
+
+/// A string or three numbers, with an error that says so (serde's untagged enums only say
+/// that no variant matched).
+impl<'de> Deserialize<'de> for Spawn {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct SpawnVisitor;
+        impl<'de> serde::de::Visitor<'de> for SpawnVisitor {
+            type Value = Spawn;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("\"random\" or a pose [x, y, theta] (three numbers)")
+            }
+
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> std::result::Result<Spawn, E> {
+                Ok(Spawn::Keyword(s.to_owned()))
+            }
+
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> std::result::Result<Spawn, A::Error> {
+                let mut pose = Vec::with_capacity(3);
+                while let Some(v) = seq.next_element::<f64>()? {
+                    pose.push(v);
+                    if pose.len() > 3 {
+                        break;
+                    }
+                }
+                <[f64; 3]>::try_from(pose.as_slice()).map(Spawn::Pose).map_err(|_| {
+                    serde::de::Error::invalid_length(
+                        pose.len(),
+                        &"a pose [x, y, theta] of three numbers",
+                    )
+                })
+            }
+        }
+        d.deserialize_any(SpawnVisitor)
+    }
 }
 
 /// `[robot]`
@@ -362,13 +405,11 @@ impl Config {
 
     /// A scenario file, with overrides; relative map paths resolve against its folder.
     pub fn from_file(path: &Path, overrides: Option<toml::Table>) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| match e.kind() {
-            std::io::ErrorKind::NotFound => {
-                CoreError::NotFound { what: format!("scenario file {}", path.display()) }
-            }
-            _ => CoreError::Io { path: path.to_owned(), source: e },
-        })?;
-        let mut c = Self::from_toml_str(&text, &path.display().to_string(), overrides)?;
+        let origin = path.display().to_string();
+        let bad = |message: String| CoreError::ConfigSyntax { origin: origin.clone(), message };
+        let bytes = read_bounded(path, MAX_SCENARIO_FILE_BYTES, "scenario file", bad)?;
+        let text = String::from_utf8(bytes).map_err(|_| bad("not UTF-8 text".to_owned()))?;
+        let mut c = Self::from_toml_str(&text, &origin, overrides)?;
         c.base_dir = path.parent().map(Path::to_path_buf);
         if c.name.is_empty() {
             c.name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
@@ -403,6 +444,7 @@ impl Config {
 
     /// Deserialize and validate a TOML table.
     pub fn from_table(mut table: toml::Table, origin: &str) -> Result<Self> {
+        require_tables(&table, &schema_tables(), "")?;
         // `[world]` is read on its own: which of its keys may be given depends on
         // `world.generator`, and the errors of that choice name the key they concern (inside
         // serde they could only name `world`).
@@ -475,6 +517,28 @@ impl Config {
                 )?,
             }
         }
+        // Two discs placed overlapping start inside each other: rapier pushes them apart in
+        // the first step, an unasked-for jump.
+        let poses: Vec<(usize, [f64; 3])> = r
+            .spawn
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| if let Spawn::Pose(p) = s { Some((i, *p)) } else { None })
+            .collect();
+        for (k, &(i, a)) in poses.iter().enumerate() {
+            for &(j, b) in &poses[k + 1..] {
+                let gap = (a[0] - b[0]).hypot(a[1] - b[1]);
+                check(
+                    &format!("robot.spawn[{j}]"),
+                    gap >= 2.0 * r.radius,
+                    &format!(
+                        "at least two robot radii ({} m) from robot.spawn[{i}] = {a:?}",
+                        2.0 * r.radius
+                    ),
+                    format!("{b:?}, {gap:.3} m away"),
+                )?;
+            }
+        }
 
         let l = &self.lidar;
         in_range("lidar.beams", l.beams, 1..=8192, "")?;
@@ -490,6 +554,7 @@ impl Config {
         in_range("map.free_threshold", m.free_threshold, m.p_miss.max(m.p_min)..=0.5, "")?;
         in_range("map.occupied_threshold", m.occupied_threshold, 0.5..=m.p_hit.min(m.p_max), "")?;
         in_range("map.comm_range", m.comm_range, above(0.0, 10_000.0), "")?;
+        crate::map::SensorModel::check_reachable(m)?;
 
         let f = &self.frontier;
         in_range("frontier.min_cluster_cells", f.min_cluster_cells, 1.., "")?;
@@ -557,10 +622,56 @@ fn deserialize_at<T: serde::de::DeserializeOwned>(
         };
         if field.is_empty() {
             CoreError::ConfigSyntax { origin: origin.to_owned(), message }
+        } else if let Some(rest) = message.strip_prefix("unknown field `") {
+            // serde names the key in the message; the path already ends with it.
+            let allowed = rest.split_once("`, ").map_or("", |(_, allowed)| allowed).to_owned();
+            CoreError::UnknownField { field, allowed }
         } else {
             CoreError::Config { field, message }
         }
     })
+}
+
+/// The tables of the schema, nested as in a scenario file (values are the defaults; only
+/// which keys hold tables matters): the tables of [`Config`] and every generator's table.
+fn schema_tables() -> toml::Table {
+    let mut tables = toml::Table::try_from(Config::default()).unwrap_or_default();
+    let mut world = toml::Table::new();
+    for name in GeneratorKind::NAMES.iter().filter(|&&n| n != "file" && n != "dataset") {
+        world.insert((*name).to_owned(), toml::Value::Table(toml::Table::new()));
+    }
+    tables.insert("world".to_owned(), toml::Value::Table(world));
+    tables
+}
+
+/// serde reads a struct from an array as well, field by field in declaration order
+/// (`lidar = [1, 2]` would set `beams` and `fov_deg`): every table of the schema must be
+/// given as a table.
+fn require_tables(given: &toml::Table, schema: &toml::Table, path: &str) -> Result<()> {
+    for (key, value) in given {
+        let Some(toml::Value::Table(inner)) = schema.get(key) else { continue };
+        let field = if path.is_empty() { key.clone() } else { format!("{path}.{key}") };
+        match value {
+            toml::Value::Table(t) => require_tables(t, inner, &field)?,
+            other => {
+                let text = other.to_string();
+                let text = if text.chars().count() > 40 {
+                    format!("{}…", text.chars().take(40).collect::<String>())
+                } else {
+                    text
+                };
+                return Err(CoreError::config(
+                    &field,
+                    format!(
+                        "must be a table (`[{field}]` in a scenario file, a dict in Python), \
+                         got {} {text}",
+                        other.type_str()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// An override that changes `world.generator` replaces the world source as a whole: the
@@ -863,12 +974,17 @@ mod tests {
 
     #[test]
     fn world_keys_keep_their_dotted_paths() {
+        // Unknown keys are named by their whole path, with the keys their table allows.
+        let unknown = |err: CoreError| match err {
+            CoreError::UnknownField { field, allowed } => (field, allowed),
+            other => panic!("expected an unknown field, got {other}"),
+        };
         let err = Config::builtin("office", Some(table("[world]\nwidht = 3.0"))).unwrap_err();
-        let (field, message) = field_and_message(err);
-        assert!(field.starts_with("world") && message.contains("widht"), "{field}: {message}");
+        let (field, allowed) = unknown(err);
+        assert_eq!(field, "world.widht");
+        assert!(allowed.contains("`width`"), "{allowed}");
         let err = Config::builtin("office", Some(table("[world.rooms]\nroom_mni = 3.0")));
-        let (field, message) = field_and_message(err.unwrap_err());
-        assert!(field.starts_with("world.rooms") && message.contains("room_mni"), "{field}");
+        assert_eq!(unknown(err.unwrap_err()).0, "world.rooms.room_mni");
         let err = Config::from_toml_str("world = 3", "test", None).unwrap_err();
         assert_eq!(field_and_message(err).0, "world");
         let err = Config::builtin("office", Some(table("[world]\ngenerator = \"maze\"")));

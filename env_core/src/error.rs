@@ -13,6 +13,14 @@ pub enum CoreError {
         /// What is wrong and what is allowed.
         message: String,
     },
+    /// A configuration key that no table of the schema has; `field` is its dotted path.
+    #[error("unknown config field `{field}`: {allowed}")]
+    UnknownField {
+        /// Dotted path of the key given, e.g. `world.upsample`.
+        field: String,
+        /// The keys its table accepts.
+        allowed: String,
+    },
     /// A configuration document could not be parsed at all.
     #[error("cannot parse config {origin}: {message}")]
     ConfigSyntax {
@@ -38,6 +46,17 @@ pub enum CoreError {
     /// An action has the wrong shape, a non-finite value or an out-of-range index.
     #[error("invalid action: {0}")]
     Action(String),
+    /// A robot (or world) index is out of range.
+    #[error("{0}")]
+    Index(String),
+    /// A grid or buffer would not fit in memory: `bytes` were asked for `what`.
+    #[error("cannot allocate {bytes} bytes for {what}: out of memory")]
+    OutOfMemory {
+        /// What was being allocated (e.g. "a 8000×8000 world").
+        what: String,
+        /// The size asked for.
+        bytes: u64,
+    },
     /// The call is not allowed in the simulator's current state (e.g. `step` before `reset`).
     #[error("{0}")]
     State(String),

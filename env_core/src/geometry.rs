@@ -18,6 +18,9 @@ pub struct GridSpec {
 /// Largest grid accepted, in cells (the L case, 4096², fits; this bounds memory per world).
 pub const MAX_CELLS: usize = 1 << 26;
 
+/// Largest |coordinate| of a map origin, in metres.
+pub const MAX_ORIGIN: f64 = 1e9;
+
 impl GridSpec {
     /// A grid of `width × height` cells of `resolution` metres, whose cell (0, 0) has its lower
     /// left corner at `origin`.
@@ -34,8 +37,18 @@ impl GridSpec {
         if !(resolution.is_finite() && resolution > 0.0) {
             return Err(CoreError::config("world.resolution", "must be a positive number"));
         }
-        if !(origin[0].is_finite() && origin[1].is_finite()) {
-            return Err(CoreError::config("world.origin", "must be finite"));
+        // Poses are f64 world coordinates: beyond 1e9 m their spacing (~1e-7 m) would
+        // approach a cell's size at high resolutions, and nothing on Earth needs it (UTM
+        // northings stay below 1e7 m).
+        if !origin.iter().all(|v| v.is_finite() && v.abs() <= MAX_ORIGIN) {
+            return Err(CoreError::config(
+                "world.origin",
+                format!(
+                    "must be finite with |x|, |y| at most {MAX_ORIGIN:e} m, got [{}, {}]",
+                    crate::schema::shown(origin[0]),
+                    crate::schema::shown(origin[1])
+                ),
+            ));
         }
         Ok(Self { width, height, resolution, origin })
     }

@@ -24,6 +24,9 @@ pub struct Physics {
     ccd: CCDSolver,
     robots: Vec<(RigidBodyHandle, ColliderHandle)>,
     wall_colliders: usize,
+    /// The map's origin: rapier works in f32 map-local coordinates (metres from the origin),
+    /// so a map far from (0, 0), as ROS maps in UTM coordinates are, keeps cell precision.
+    origin: [f64; 2],
 }
 
 impl std::fmt::Debug for Physics {
@@ -35,7 +38,7 @@ impl std::fmt::Debug for Physics {
     }
 }
 
-#[allow(clippy::cast_possible_truncation)] // world coordinates fit f32 at cell precision
+#[allow(clippy::cast_possible_truncation)] // map-local coordinates fit f32 at cell precision
 fn f(v: f64) -> f32 {
     v as f32
 }
@@ -48,15 +51,14 @@ impl Physics {
         let mut colliders = ColliderSet::new();
         let spec = truth.spec();
         let res = spec.resolution();
-        let [ox, oy] = spec.origin();
         let rects = truth.wall_rectangles();
         for r in &rects {
             #[allow(clippy::cast_precision_loss)]
             let (x0, y0, x1, y1) = (r.x0 as f64, r.y0 as f64, r.x1 as f64, r.y1 as f64);
             let hx = (x1 - x0) * res / 2.0;
             let hy = (y1 - y0) * res / 2.0;
-            let cx = ox + x0 * res + hx;
-            let cy = oy + y0 * res + hy;
+            let cx = x0 * res + hx;
+            let cy = y0 * res + hy;
             colliders.insert(
                 ColliderBuilder::cuboid(f(hx), f(hy))
                     .translation(Vector::new(f(cx), f(cy)))
@@ -68,10 +70,10 @@ impl Physics {
         let [w, h] = spec.extent();
         let t = 1.0;
         for (cx, cy, hx, hy) in [
-            (ox + w / 2.0, oy - t / 2.0, w / 2.0 + t, t / 2.0),
-            (ox + w / 2.0, oy + h + t / 2.0, w / 2.0 + t, t / 2.0),
-            (ox - t / 2.0, oy + h / 2.0, t / 2.0, h / 2.0 + t),
-            (ox + w + t / 2.0, oy + h / 2.0, t / 2.0, h / 2.0 + t),
+            (w / 2.0, -t / 2.0, w / 2.0 + t, t / 2.0),
+            (w / 2.0, h + t / 2.0, w / 2.0 + t, t / 2.0),
+            (-t / 2.0, h / 2.0, t / 2.0, h / 2.0 + t),
+            (w + t / 2.0, h / 2.0, t / 2.0, h / 2.0 + t),
         ] {
             colliders.insert(
                 ColliderBuilder::cuboid(f(hx), f(hy))
@@ -93,13 +95,14 @@ impl Physics {
             ccd: CCDSolver::new(),
             robots: Vec::new(),
             wall_colliders: rects.len() + 4,
+            origin: spec.origin(),
         }
     }
 
     /// Add a disc robot at `pose = [x, y, theta]`; returns its index.
     pub fn add_robot(&mut self, pose: [f64; 3], radius: f64) -> usize {
         let body = RigidBodyBuilder::dynamic()
-            .translation(Vector::new(f(pose[0]), f(pose[1])))
+            .translation(Vector::new(f(pose[0] - self.origin[0]), f(pose[1] - self.origin[1])))
             .rotation(f(pose[2]))
             .ccd_enabled(true)
             .build();
@@ -142,7 +145,11 @@ impl Physics {
     pub fn pose(&self, i: usize) -> [f64; 3] {
         let rb = &self.bodies[self.robots[i].0];
         let t = rb.translation();
-        [f64::from(t.x), f64::from(t.y), f64::from(rb.rotation().angle())]
+        [
+            f64::from(t.x) + self.origin[0],
+            f64::from(t.y) + self.origin[1],
+            f64::from(rb.rotation().angle()),
+        ]
     }
 
     /// Number of colliders (walls or robots) robot `i` is in contact with.

@@ -120,12 +120,22 @@ impl<T: Copy> serde::de::Visitor<'_> for NameVisitor<T> {
     }
 }
 
+/// `value` as an error message prints it: numbers whose plain form is long (`1e300` has 301
+/// digits) in scientific notation.
+pub(crate) fn shown(value: impl Display) -> String {
+    let text = value.to_string();
+    match text.parse::<f64>() {
+        Ok(x) if text.len() > 24 => format!("{x:e}"),
+        _ => text,
+    }
+}
+
 /// `Ok` when `ok`, else an error on `field`: "must be {allowed}, got {got}".
 pub(crate) fn check(field: &str, ok: bool, allowed: &str, got: impl Display) -> Result<()> {
     if ok {
         Ok(())
     } else {
-        Err(CoreError::config(field, format!("must be {allowed}, got {got}")))
+        Err(CoreError::config(field, format!("must be {allowed}, got {}", shown(got))))
     }
 }
 
@@ -143,13 +153,13 @@ pub(crate) fn in_range<T: PartialOrd + Display + Copy>(
         return Ok(());
     }
     let lo = match range.start_bound() {
-        Bound::Included(v) => Some(('[', v)),
-        Bound::Excluded(v) => Some(('(', v)),
+        Bound::Included(v) => Some(('[', shown(v))),
+        Bound::Excluded(v) => Some(('(', shown(v))),
         Bound::Unbounded => None,
     };
     let hi = match range.end_bound() {
-        Bound::Included(v) => Some((v, ']')),
-        Bound::Excluded(v) => Some((v, ')')),
+        Bound::Included(v) => Some((shown(v), ']')),
+        Bound::Excluded(v) => Some((shown(v), ')')),
         Bound::Unbounded => None,
     };
     let allowed = match (lo, hi) {
@@ -160,7 +170,7 @@ pub(crate) fn in_range<T: PartialOrd + Display + Copy>(
         (None, Some((hi, _))) => format!("less than {hi}"),
         (None, None) => "any value".to_owned(),
     };
-    Err(CoreError::config(field, format!("must be {allowed}{unit}, got {value}")))
+    Err(CoreError::config(field, format!("must be {allowed}{unit}, got {}", shown(value))))
 }
 
 /// `(lo, hi]`: the range of a quantity that must exceed `lo` (a positive size: `above(0.0, hi)`).

@@ -21,6 +21,7 @@ from frontier_gym import _core
 from frontier_gym._core import (
     ActionError,
     ConfigError,
+    InternalError,
     MapFileError,
     Simulator,
     StateError,
@@ -37,6 +38,7 @@ __all__ = [
     "ActionError",
     "ConfigError",
     "ExploreEnv",
+    "InternalError",
     "MapFileError",
     "Simulator",
     "StateError",

@@ -32,6 +32,7 @@ __all__ = [
     "MapFileError",
     "ActionError",
     "StateError",
+    "InternalError",
     "__version__",
 ]
 
@@ -49,6 +50,9 @@ class ActionError(ValueError):
 
 class StateError(RuntimeError):
     """The call is not allowed now, e.g. step() before reset() or after the episode ended."""
+
+class InternalError(RuntimeError):
+    """A bug in the simulator (a Rust panic), caught at the boundary; reset the environment."""
 
 # ---------------------------------------------------------------------------------------------
 # Dicts returned by the simulator

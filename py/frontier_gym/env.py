@@ -11,7 +11,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from frontier_gym._core import ConfigError, Simulator, info_fields
+from frontier_gym._core import ConfigError, Simulator, StateError, info_fields
 from frontier_gym.actions import action_space_for
 
 ObsType = dict[str, np.ndarray]
@@ -243,9 +243,12 @@ class ExploreEnv(gym.Env[ObsType, Any]):
 
     def robot_pose(self) -> np.ndarray:
         """float64 ``(3,)``: x, y (m), theta (rad)."""
-        return self._sim.poses()[0]
+        poses = self._sim.poses()
+        if len(poses) == 0:
+            raise StateError("robot_pose() needs an episode: call reset() first")
+        return poses[0]
 
-    # -- pickling: rebuilt from its arguments (a fresh environment, reset it) ---------------
+    # -- pickling: a copy continues the episode exactly (the simulator replays its log) -----
 
     def __getstate__(self) -> dict[str, Any]:
         return {
@@ -253,6 +256,9 @@ class ExploreEnv(gym.Env[ObsType, Any]):
             "render_mode": self.render_mode,
             "show_truth": self.show_truth,
             "info_timings": self.info_timings,
+            "sim": self._sim,
+            "np_random": self._np_random,
+            "np_random_seed": getattr(self, "_np_random_seed", None),
         }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -264,6 +270,10 @@ class ExploreEnv(gym.Env[ObsType, Any]):
             info_timings=state.get("info_timings", False),
             **overrides,
         )
+        if "sim" in state:
+            self._sim = state["sim"]
+            self._np_random = state["np_random"]
+            self._np_random_seed = state.get("np_random_seed")
 
 
 def _info_doc() -> str:

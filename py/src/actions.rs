@@ -4,7 +4,7 @@
 
 use env_core::config::ActionMode;
 use env_core::sim::{Action, DISCRETE_ACTIONS};
-use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 
 use crate::errors::ActionError;
@@ -57,6 +57,8 @@ fn expected(mode: ActionMode, rows: Rows<'_>, frontier_rows: usize) -> String {
 /// A short description of a rejected value.
 fn describe(value: &Bound<'_, PyAny>) -> String {
     let text = value.repr().map_or_else(|_| "?".to_owned(), |r| r.to_string());
+    // One line: array reprs wrap.
+    let text = text.split_whitespace().collect::<Vec<_>>().join(" ");
     if text.chars().count() > 60 {
         format!("{}…", text.chars().take(60).collect::<String>())
     } else {
@@ -92,18 +94,25 @@ pub fn actions_from(
         Rows::One => (&[2], &[]),
     };
     let np = py.import("numpy")?;
+    // numpy converts bools, complex numbers, strings and masked arrays without complaint
+    // (dropping imaginary parts and masks): only real numbers are actions.
+    if value.is_instance(&np.getattr("ma")?.getattr("MaskedArray")?)? {
+        return Err(fail(format!("a masked array {}", describe(value))));
+    }
+    let array = np.call_method1("asarray", (value,)).map_err(|_| fail(describe(value)))?;
+    let dtype = array.getattr("dtype")?;
+    let kind: String = dtype.getattr("kind")?.extract()?;
+    let shape: Vec<usize> = array.getattr("shape")?.extract()?;
     match mode {
         ActionMode::Velocity | ActionMode::Waypoint => {
-            let array = match value.extract::<PyReadonlyArrayDyn<'_, f64>>() {
-                Ok(a) => a,
-                Err(_) => np
-                    .call_method1("asarray", (value, "float64"))
-                    .and_then(|a| Ok(a.cast_into::<PyArrayDyn<f64>>()?.readonly()))
-                    .map_err(|_| fail(describe(value)))?,
-            };
-            if array.shape() != pair_shape {
-                return Err(fail(format!("shape {}", shape_text(array.shape()))));
+            if !matches!(kind.as_str(), "f" | "i" | "u") {
+                return Err(fail(format!("{dtype} {}", describe(value))));
             }
+            if shape != pair_shape {
+                return Err(fail(format!("shape {}", shape_text(&shape))));
+            }
+            let array = array.call_method1("astype", ("float64",))?;
+            let array = array.cast_into::<PyArrayDyn<f64>>()?.readonly();
             let make =
                 if mode == ActionMode::Velocity { Action::Velocity } else { Action::Waypoint };
             // Row-major values, two per action, whatever the leading axis (checked above).
@@ -111,11 +120,7 @@ pub fn actions_from(
             Ok(values.chunks_exact(2).map(|p| make([p[0], p[1]])).collect())
         }
         ActionMode::Discrete | ActionMode::Frontier => {
-            let array = np.call_method1("asarray", (value,)).map_err(|_| fail(describe(value)))?;
-            let dtype = array.getattr("dtype")?;
-            let kind: String = dtype.getattr("kind")?.extract()?;
-            let shape: Vec<usize> = array.getattr("shape")?.extract()?;
-            if !matches!(kind.as_str(), "i" | "u" | "b") {
+            if !matches!(kind.as_str(), "i" | "u") {
                 return Err(fail(format!("{dtype} {}", describe(value))));
             }
             if shape != index_shape {
@@ -124,10 +129,14 @@ pub fn actions_from(
             let make =
                 if mode == ActionMode::Discrete { Action::Discrete } else { Action::Frontier };
             let indices: Vec<i64> = if kind == "u" {
-                // Beyond i64 is out of range anyway; saturate so the range check reports it.
                 let v = array.call_method1("astype", ("uint64",))?;
                 let v = v.cast_into::<PyArrayDyn<u64>>()?.readonly();
-                v.as_array().iter().map(|&u| i64::try_from(u).unwrap_or(i64::MAX)).collect()
+                let v = v.as_array();
+                // Beyond i64 is out of every range; name the value given, not a saturated one.
+                if let Some(big) = v.iter().find(|&&u| i64::try_from(u).is_err()) {
+                    return Err(fail(big.to_string()));
+                }
+                v.iter().map(|&u| i64::try_from(u).unwrap_or(i64::MAX)).collect()
             } else {
                 let v = array.call_method1("astype", ("int64",))?;
                 let v = v.cast_into::<PyArrayDyn<i64>>()?.readonly();

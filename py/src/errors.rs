@@ -2,7 +2,9 @@
 
 use env_core::CoreError;
 use pyo3::create_exception;
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{
+    PyFileNotFoundError, PyIndexError, PyMemoryError, PyOSError, PyRuntimeError, PyValueError,
+};
 use pyo3::PyErr;
 
 create_exception!(
@@ -30,6 +32,13 @@ create_exception!(
     "The call is not allowed now, e.g. step() before reset() or after the episode ended."
 );
 
+create_exception!(
+    frontier_gym._core,
+    InternalError,
+    PyRuntimeError,
+    "A bug in the simulator (a Rust panic), caught at the boundary; reset the environment."
+);
+
 /// Core errors as Python exceptions (orphan rule: a wrapper, converted with `?`).
 pub struct Error(pub CoreError);
 
@@ -43,17 +52,22 @@ impl From<Error> for PyErr {
     fn from(Error(e): Error) -> Self {
         let msg = e.to_string();
         match e {
-            CoreError::Config { .. } | CoreError::ConfigSyntax { .. } => ConfigError::new_err(msg),
+            CoreError::Config { .. }
+            | CoreError::UnknownField { .. }
+            | CoreError::ConfigSyntax { .. } => ConfigError::new_err(msg),
             CoreError::MapFile { .. } => MapFileError::new_err(msg),
             CoreError::Action(_) => ActionError::new_err(msg),
             CoreError::State(_) => StateError::new_err(msg),
+            CoreError::Index(_) => PyIndexError::new_err(msg),
+            CoreError::OutOfMemory { .. } => PyMemoryError::new_err(msg),
             CoreError::NotFound { .. } => PyFileNotFoundError::new_err(msg),
             CoreError::Io { .. } => PyOSError::new_err(msg),
         }
     }
 }
 
-/// Run `f`, turning a Rust panic into a `RuntimeError` instead of aborting or poisoning Python.
+/// Run `f`, turning a Rust panic into an [`InternalError`] (an `Exception`, unlike pyo3's
+/// `PanicException`) instead of aborting or poisoning Python.
 pub fn guard<T>(f: impl FnOnce() -> Result<T, CoreError>) -> Result<T, PyErr> {
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)) {
         Ok(r) => r.map_err(|e| Error(e).into()),
@@ -63,7 +77,7 @@ pub fn guard<T>(f: impl FnOnce() -> Result<T, CoreError>) -> Result<T, PyErr> {
                 .map(|s| (*s).to_owned())
                 .or_else(|| panic.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".to_owned());
-            Err(PyRuntimeError::new_err(format!(
+            Err(InternalError::new_err(format!(
                 "internal error in the simulator: {what}; the environment must be reset"
             )))
         }

@@ -18,12 +18,12 @@ use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyArrayDyn, PyArrayMethods,
     PyReadonlyArray1, PyReadonlyArray3, PyUntypedArrayMethods,
 };
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyIndexError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use agents::navigation::GridNavigator;
-use errors::{guard, ActionError, ConfigError, Error, MapFileError, StateError};
+use errors::{guard, ActionError, ConfigError, Error, InternalError, MapFileError, StateError};
 
 /// Largest image side `render` draws (an 8192² RGB image is 192 MiB).
 const MAX_RENDER_SIDE: usize = 8192;
@@ -154,14 +154,16 @@ impl PySim {
     fn action_mask<'py>(
         &self,
         py: Python<'py>,
-        robot: usize,
+        robot: i64,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let robot = self.robot(robot)?;
         Ok(self.inner.action_mask(robot).map_err(Error)?.into_pyarray(py))
     }
 
     /// Observation of `robot`: dict of fresh arrays `map`, `global_map`, `frontiers`, `state`.
     #[pyo3(signature = (robot = 0))]
-    fn observe<'py>(&mut self, py: Python<'py>, robot: usize) -> PyResult<Bound<'py, PyDict>> {
+    fn observe<'py>(&mut self, py: Python<'py>, robot: i64) -> PyResult<Bound<'py, PyDict>> {
+        let robot = self.robot(robot)?;
         self.inner.observe(robot, &mut self.obs).map_err(Error)?;
         let s = self.inner.observation_shape();
         let d = PyDict::new(py);
@@ -217,7 +219,7 @@ impl PySim {
     fn belief_logodds<'py>(
         &self,
         py: Python<'py>,
-        robot: usize,
+        robot: i64,
     ) -> PyResult<Bound<'py, PyArray2<i16>>> {
         let b = self.belief_of(robot)?;
         let s = b.spec();
@@ -230,7 +232,7 @@ impl PySim {
     fn belief_probability<'py>(
         &self,
         py: Python<'py>,
-        robot: usize,
+        robot: i64,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let b = self.belief_of(robot)?;
         let s = b.spec();
@@ -246,11 +248,7 @@ impl PySim {
     /// Cell states of `robot`'s map, uint8 `(height, width)`: 0 unknown, 1 free, 2 occupied,
     /// 3 uncertain.
     #[pyo3(signature = (robot = 0))]
-    fn cell_states<'py>(
-        &self,
-        py: Python<'py>,
-        robot: usize,
-    ) -> PyResult<Bound<'py, PyArray2<u8>>> {
+    fn cell_states<'py>(&self, py: Python<'py>, robot: i64) -> PyResult<Bound<'py, PyArray2<u8>>> {
         let b = self.belief_of(robot)?;
         let s = b.spec();
         Ok(grid(py, s.height(), s.width(), (0..s.len()).map(|i| b.state(i) as u8).collect()))
@@ -282,9 +280,10 @@ impl PySim {
     fn frontier_cells<'py>(
         &self,
         py: Python<'py>,
-        robot: usize,
+        robot: i64,
     ) -> PyResult<Bound<'py, PyArray2<i64>>> {
         let spec = self.belief_of(robot)?.spec();
+        let robot = robot_index(robot, self.inner.config().robot.count)?;
         let cells = self.inner.frontier_of(robot).sorted();
         let n = cells.len();
         Ok(grid(py, n, 2, cells_xy(spec, &cells)))
@@ -294,12 +293,9 @@ impl PySim {
     /// `cells` (n, 2), `length` (m), `centroid`, `goal` (x, y in m), `goal_cell` (ix, iy) and
     /// `gain` (m²).
     #[pyo3(signature = (robot = 0))]
-    fn frontier_clusters<'py>(
-        &self,
-        py: Python<'py>,
-        robot: usize,
-    ) -> PyResult<Bound<'py, PyList>> {
+    fn frontier_clusters<'py>(&self, py: Python<'py>, robot: i64) -> PyResult<Bound<'py, PyList>> {
         let spec = self.belief_of(robot)?.spec();
+        let robot = robot_index(robot, self.inner.config().robot.count)?;
         let list = PyList::empty(py);
         for c in self.inner.clusters_of(robot).as_slice() {
             let d = PyDict::new(py);
@@ -327,10 +323,10 @@ impl PySim {
     fn scan<'py>(
         &self,
         py: Python<'py>,
-        robot: usize,
+        robot: i64,
     ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>)>
     {
-        self.check_robot(robot)?;
+        let robot = self.robot(robot)?;
         let s = &self.inner.scans()[robot];
         Ok((
             s.ranges.clone().into_pyarray(py),
@@ -361,13 +357,13 @@ impl PySim {
 
     /// Total entropy of `robot`'s map recomputed from every cell, in bits (O(map); for checks).
     #[pyo3(signature = (robot = 0))]
-    fn recompute_entropy(&self, robot: usize) -> PyResult<f64> {
+    fn recompute_entropy(&self, robot: i64) -> PyResult<f64> {
         Ok(env_core::map::fixed_to_bits(self.belief_of(robot)?.recompute_entropy_fixed()))
     }
 
     /// Total entropy of `robot`'s map as maintained incrementally, in bits.
     #[pyo3(signature = (robot = 0))]
-    fn map_entropy(&self, robot: usize) -> PyResult<f64> {
+    fn map_entropy(&self, robot: i64) -> PyResult<f64> {
         Ok(self.belief_of(robot)?.entropy_bits())
     }
 
@@ -389,11 +385,70 @@ impl PySim {
     fn reference_frontier_cells<'py>(
         &self,
         py: Python<'py>,
-        robot: usize,
+        robot: i64,
     ) -> PyResult<Bound<'py, PyArray2<i64>>> {
         let b = self.belief_of(robot)?;
         let cells = env_core::frontier::reference_cells(b);
         Ok(grid(py, cells.len(), 2, cells_xy(b.spec(), &cells)))
+    }
+
+    /// Pickling: the configuration and the current episode's log (its reset and actions).
+    /// Unpickling builds a simulator of that configuration and replays the log, so a copy of a
+    /// running episode continues exactly as the original would (the simulator is
+    /// deterministic); a copy taken before any reset is a fresh simulator.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let state = PyDict::new(py);
+        let config = this.inner.config();
+        state.set_item("config", config.to_toml_string().map_err(Error)?)?;
+        state.set_item("base_dir", config.base_dir.clone())?;
+        if let Some(log) = this.inner.episode_log() {
+            state.set_item("seed", log.seed)?;
+            state.set_item("map_file", log.map_file.clone())?;
+            let values: Vec<f64> = log.actions.iter().flat_map(|a| action_values(*a)).collect();
+            let n = log.actions.len();
+            let actions = Array::from_shape_vec((n, 2), values)
+                .map_err(|e| PyValueError::new_err(e.to_string()))?;
+            state.set_item("actions", actions.into_pyarray(py))?;
+        }
+        Ok((slf.getattr("_from_state")?, (state,)))
+    }
+
+    /// The simulator a pickled state describes (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(py: Python<'_>, state: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let item = |key: &str| -> PyResult<Bound<'_, PyAny>> {
+            state.get_item(key)?.ok_or_else(|| {
+                PyValueError::new_err(format!("a pickled Simulator state lacks `{key}`"))
+            })
+        };
+        let text: String = item("config")?.extract()?;
+        let base_dir: Option<std::path::PathBuf> = item("base_dir")?.extract()?;
+        let mut config =
+            Config::from_toml_str(&text, "a pickled Simulator", None).map_err(Error)?;
+        config.base_dir = base_dir;
+        let mode = config.action.mode;
+        let mut inner = py.detach(|| guard(|| Sim::new(config)))?;
+        inner.set_navigator(Box::new(GridNavigator::new()));
+        if let Some(seed) = state.get_item("seed")? {
+            let actions = item("actions")?;
+            let actions = actions.cast::<PyArray2<f64>>()?.readonly();
+            let log = env_core::sim::EpisodeLog {
+                seed: seed.extract()?,
+                map_file: item("map_file")?.extract()?,
+                actions: actions
+                    .as_array()
+                    .rows()
+                    .into_iter()
+                    .map(|r| action_from_values(mode, [r[0], r[1]]))
+                    .collect(),
+            };
+            py.detach(|| guard(|| inner.replay(&log)))?;
+        }
+        Ok(Self { inner, obs: Observation::default() })
     }
 
     /// The effective configuration as TOML text.
@@ -462,20 +517,53 @@ impl PySim {
 }
 
 impl PySim {
-    fn check_robot(&self, robot: usize) -> PyResult<()> {
-        Ok(self.inner.check_robot(robot).map_err(Error)?)
+    /// `robot` as an index into the robots of the running episode.
+    fn robot(&self, robot: i64) -> PyResult<usize> {
+        let index = robot_index(robot, self.inner.config().robot.count)?;
+        self.inner.check_robot(index).map_err(Error)?;
+        Ok(index)
     }
 
     /// The map `robot` builds; readable before the first reset (all unknown).
-    fn belief_of(&self, robot: usize) -> PyResult<&env_core::map::BeliefMap> {
-        let n = self.inner.config().robot.count;
-        if robot >= n {
-            return Err(PyValueError::new_err(format!(
-                "robot index {robot} out of range; this environment has {n} robot(s)"
-            )));
-        }
+    fn belief_of(&self, robot: i64) -> PyResult<&env_core::map::BeliefMap> {
+        let robot = robot_index(robot, self.inner.config().robot.count)?;
         Ok(self.inner.belief_of(robot))
     }
+}
+
+/// An action as two numbers, as a pickled episode log stores it (indices exactly: they are
+/// validated to be small).
+fn action_values(action: Action) -> [f64; 2] {
+    match action {
+        Action::Velocity(v) | Action::Waypoint(v) => v,
+        #[allow(clippy::cast_precision_loss)] // |i| < 2^53: an index into a short table
+        Action::Discrete(i) | Action::Frontier(i) => [i as f64, 0.0],
+    }
+}
+
+/// The inverse of [`action_values`] for the action mode `mode`.
+fn action_from_values(mode: env_core::config::ActionMode, [a, b]: [f64; 2]) -> Action {
+    use env_core::config::ActionMode;
+    #[allow(clippy::cast_possible_truncation)] // written from an i64 index by action_values
+    let index = a as i64;
+    match mode {
+        ActionMode::Velocity => Action::Velocity([a, b]),
+        ActionMode::Waypoint => Action::Waypoint([a, b]),
+        ActionMode::Discrete => Action::Discrete(index),
+        ActionMode::Frontier => Action::Frontier(index),
+    }
+}
+
+/// A robot index from Python, checked against the `n` robots: an `IndexError` naming the
+/// range otherwise (negative indices do not count from the end: a robot index is an id).
+fn robot_index(robot: i64, n: usize) -> PyResult<usize> {
+    usize::try_from(robot).ok().filter(|&r| r < n).ok_or_else(|| {
+        PyIndexError::new_err(format!(
+            "robot index {robot} out of range: this environment has {n} robot(s), indices \
+             0 to {}",
+            n - 1
+        ))
+    })
 }
 
 fn cells_xy(spec: &env_core::GridSpec, cells: &[u32]) -> Vec<i64> {
@@ -562,9 +650,9 @@ impl PyNearestFrontier {
         &mut self,
         py: Python<'py>,
         sim: &PySim,
-        robot: usize,
+        robot: i64,
     ) -> PyResult<Bound<'py, PyAny>> {
-        sim.check_robot(robot)?;
+        let robot = sim.robot(robot)?;
         match self.inner.act(&sim.inner.view(), robot) {
             Action::Velocity(v) | Action::Waypoint(v) => Ok(v.to_vec().into_pyarray(py).into_any()),
             Action::Discrete(i) | Action::Frontier(i) => Ok(i.into_pyobject(py)?.into_any()),
@@ -620,38 +708,39 @@ impl PyVecSim {
         threads: usize,
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let config = load_config(config, overrides)?;
-        let mut inner = py.detach(|| guard(|| SimBatch::new(&config, num_envs, threads)))?;
-        inner.set_navigators(|| Box::new(GridNavigator::new()));
-        let s = inner.shape();
-        let n = num_envs;
-        let layout = inner.sims()[0].layout();
-        let (mut info_floats, mut info_ints) = (Vec::new(), Vec::new());
-        for f in &layout.info {
-            let shape = info_shape(n, f);
-            if f.dtype == Dtype::I64 {
-                info_ints.push((f.name, PyArrayDyn::zeros(py, shape, false).unbind()));
-            } else {
-                info_floats.push((f.name, PyArrayDyn::zeros(py, shape, false).unbind()));
-            }
-        }
-        Ok(Self {
-            map: PyArray4::zeros(py, [n, s.map[0], s.map[1], s.map[2]], false).unbind(),
-            global_map: PyArray4::zeros(
-                py,
-                [n, s.global_map[0], s.global_map[1], s.global_map[2]],
-                false,
-            )
-            .unbind(),
-            frontiers: PyArray3::zeros(py, [n, s.frontiers[0], s.frontiers[1]], false).unbind(),
-            state: PyArray2::zeros(py, [n, s.state], false).unbind(),
-            reward: PyArray1::zeros(py, [n], false).unbind(),
-            terminated: PyArray1::from_vec(py, vec![false; n]).unbind(),
-            truncated: PyArray1::from_vec(py, vec![false; n]).unbind(),
-            info_floats,
-            info_ints,
-            inner,
-        })
+        Self::build(py, &load_config(config, overrides)?, num_envs, threads)
+    }
+
+    /// Pickling: the configuration, the number of worlds and threads. A copy is a fresh
+    /// `VectorSimulator` of the same worlds (reset it); unlike `Simulator`, running episodes are
+    /// not carried over.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let config = this.inner.sims()[0].config();
+        let state = PyDict::new(py);
+        state.set_item("config", config.to_toml_string().map_err(Error)?)?;
+        state.set_item("base_dir", config.base_dir.clone())?;
+        state.set_item("num_envs", this.inner.len())?;
+        state.set_item("threads", this.inner.threads())?;
+        Ok((slf.getattr("_from_state")?, (state,)))
+    }
+
+    /// The `VectorSimulator` a pickled state describes (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(py: Python<'_>, state: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let item = |key: &str| -> PyResult<Bound<'_, PyAny>> {
+            state.get_item(key)?.ok_or_else(|| {
+                PyValueError::new_err(format!("a pickled VectorSimulator state lacks `{key}`"))
+            })
+        };
+        let text: String = item("config")?.extract()?;
+        let mut config =
+            Config::from_toml_str(&text, "a pickled VectorSimulator", None).map_err(Error)?;
+        config.base_dir = item("base_dir")?.extract()?;
+        Self::build(py, &config, item("num_envs")?.extract()?, item("threads")?.extract()?)
     }
 
     /// The output arrays: `map`, `global_map`, `frontiers`, `state`, `reward`, `terminated`,
@@ -823,6 +912,40 @@ fn mask_of(
 }
 
 impl PyVecSim {
+    fn build(py: Python<'_>, config: &Config, num_envs: usize, threads: usize) -> PyResult<Self> {
+        let mut inner = py.detach(|| guard(|| SimBatch::new(config, num_envs, threads)))?;
+        inner.set_navigators(|| Box::new(GridNavigator::new()));
+        let s = inner.shape();
+        let n = num_envs;
+        let layout = inner.sims()[0].layout();
+        let (mut info_floats, mut info_ints) = (Vec::new(), Vec::new());
+        for f in &layout.info {
+            let shape = info_shape(n, f);
+            if f.dtype == Dtype::I64 {
+                info_ints.push((f.name, PyArrayDyn::zeros(py, shape, false).unbind()));
+            } else {
+                info_floats.push((f.name, PyArrayDyn::zeros(py, shape, false).unbind()));
+            }
+        }
+        Ok(Self {
+            map: PyArray4::zeros(py, [n, s.map[0], s.map[1], s.map[2]], false).unbind(),
+            global_map: PyArray4::zeros(
+                py,
+                [n, s.global_map[0], s.global_map[1], s.global_map[2]],
+                false,
+            )
+            .unbind(),
+            frontiers: PyArray3::zeros(py, [n, s.frontiers[0], s.frontiers[1]], false).unbind(),
+            state: PyArray2::zeros(py, [n, s.state], false).unbind(),
+            reward: PyArray1::zeros(py, [n], false).unbind(),
+            terminated: PyArray1::from_vec(py, vec![false; n]).unbind(),
+            truncated: PyArray1::from_vec(py, vec![false; n]).unbind(),
+            info_floats,
+            info_ints,
+            inner,
+        })
+    }
+
     /// The seed each world resets with, if it does: `seeds[i]` where `mask[i]` (every world
     /// when no mask is given but seeds are).
     fn resets(
@@ -944,7 +1067,7 @@ impl PyTeamPolicy {
     /// One action per robot in `sim`'s action mode: float64 `(robots, 2)` for velocity and
     /// waypoint, int64 `(robots,)` for discrete and frontier.
     fn act<'py>(&mut self, py: Python<'py>, sim: &PySim) -> PyResult<Bound<'py, PyAny>> {
-        sim.check_robot(0)?;
+        sim.robot(0)?;
         let actions = self.inner.act(&sim.inner.view());
         if matches!(actions.first(), Some(Action::Discrete(_) | Action::Frontier(_))) {
             let v: Vec<i64> = actions
@@ -1066,6 +1189,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MapFileError", py.get_type::<MapFileError>())?;
     m.add("ActionError", py.get_type::<ActionError>())?;
     m.add("StateError", py.get_type::<StateError>())?;
+    m.add("InternalError", py.get_type::<InternalError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -10,6 +10,7 @@
 //! from-scratch recomputation gives.
 
 use crate::config::{EntropyKind, MapConfig};
+use crate::error::{CoreError, Result};
 
 /// Quantization of log-odds: stored value = round(nats × `LOGODDS_SCALE`).
 pub const LOGODDS_SCALE: f64 = 128.0;
@@ -80,6 +81,37 @@ fn to_fixed(bits: f64) -> u64 {
 }
 
 impl SensorModel {
+    /// Whether every cell state can be reached once the thresholds are quantized: a cell
+    /// clamped at `p_min` must lie strictly below the free threshold, one clamped at `p_max`
+    /// strictly above the occupied one. Otherwise no cell would ever be free (the episode
+    /// ends at once with nothing explorable) or occupied; the error names the threshold.
+    pub fn check_reachable(c: &MapConfig) -> Result<()> {
+        let (l_min, l_max) = (quantize(logit(c.p_min)), quantize(logit(c.p_max)));
+        let free_below = quantize(logit(c.free_threshold));
+        let occupied_above = quantize(logit(c.occupied_threshold));
+        if l_min >= free_below {
+            return Err(CoreError::config(
+                "map.free_threshold",
+                format!(
+                    "must be above map.p_min ({}) by at least one log-odds step (1/{LOGODDS_SCALE} \
+                     nat), else no cell can ever be free; got {}",
+                    c.p_min, c.free_threshold
+                ),
+            ));
+        }
+        if l_max <= occupied_above {
+            return Err(CoreError::config(
+                "map.occupied_threshold",
+                format!(
+                    "must be below map.p_max ({}) by at least one log-odds step (1/{LOGODDS_SCALE} \
+                     nat), else no cell can ever be occupied; got {}",
+                    c.p_max, c.occupied_threshold
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Build the model and its tables from a validated map configuration.
     pub fn new(c: &MapConfig) -> Self {
         let l_min = quantize(logit(c.p_min));

@@ -22,6 +22,7 @@ use rand_pcg::Pcg64;
 use rayon::prelude::*;
 
 use crate::config::{Config, DetectorKind, MapSharing};
+use crate::error::{CoreError, Result};
 use crate::frontier::{
     make_detector, DetectorInput, FrontierClusters, FrontierDetector, FrontierSet, LocalDetector,
 };
@@ -202,13 +203,44 @@ pub(crate) struct MapSet {
     pub merged_cells: usize,
 }
 
+/// Bytes a simulator holds per cell of its world besides its belief maps (ground truth,
+/// explorable area, coverage, region labels), and per cell of each belief map (log-odds, state
+/// counts, observers, the frontier detector's tables, the planner's grid). Measured as RSS
+/// after the first reset on 100 m × 100 m `office` worlds: 29.5 B/cell (local), 33.8 (ffd),
+/// 37.5 (wfd), 129.7 with four robots each keeping a map; rounded up.
+const BYTES_PER_CELL: u64 = 16;
+const BYTES_PER_MAP_CELL: u64 = 32;
+
+/// Number of belief maps of `config`: the team's one, or one per robot.
+fn map_count(config: &Config) -> usize {
+    match config.map.sharing {
+        MapSharing::Team => 1,
+        MapSharing::Individual | MapSharing::CommRange => config.robot.count.max(1),
+    }
+}
+
+/// A `MemoryError` before the allocations of a world of `cells` cells rather than an abort in
+/// the middle of them: the address space the simulator will need is reserved once and given
+/// back (nothing is touched, so this costs no memory), and a refusal names the size.
+pub(crate) fn check_memory(config: &Config, cells: usize) -> Result<()> {
+    let maps = map_count(config);
+    let per_cell = BYTES_PER_CELL + BYTES_PER_MAP_CELL * u64::try_from(maps).unwrap_or(u64::MAX);
+    let bytes = u64::try_from(cells).unwrap_or(u64::MAX).saturating_mul(per_cell);
+    let fits = usize::try_from(bytes).is_ok_and(|b| Vec::<u8>::new().try_reserve_exact(b).is_ok());
+    if fits {
+        Ok(())
+    } else {
+        Err(CoreError::OutOfMemory {
+            what: format!("a world of {cells} cells with {maps} belief map(s)"),
+            bytes,
+        })
+    }
+}
+
 impl MapSet {
     /// The team's map, or one per robot (`map.sharing`; one robot has one map either way).
     pub fn new(config: &Config, truth: &GroundTruth) -> Self {
-        let n = match config.map.sharing {
-            MapSharing::Team => 1,
-            MapSharing::Individual | MapSharing::CommRange => config.robot.count.max(1),
-        };
+        let n = map_count(config);
         let maps: Vec<RobotMap> =
             (0..n).map(|_| RobotMap::new(new_belief(config, truth), config)).collect();
         let sharing = if maps.len() > 1 { config.map.sharing } else { MapSharing::Team };

@@ -21,6 +21,6 @@ pub use observation::{
     Observation, ObservationMut, ObservationShape, FEATURE_LIMIT, FRONTIER_FEATURES, STATE_FEATURES,
 };
 pub use paint::MAP_CHANNELS;
-pub use step::{Sim, StepInfo, StepResult};
+pub use step::{EpisodeLog, Sim, StepInfo, StepResult};
 pub use timing::StageTimes;
 pub use view::{BeliefView, StepId};

@@ -28,7 +28,7 @@ use crate::world::GroundTruth;
 use super::action::Action;
 use super::coverage::Coverage;
 use super::fleet::Fleet;
-use super::maps::{DetectParams, MapSet};
+use super::maps::{check_memory, DetectParams, MapSet};
 use super::navigate::{Goal, Navigator};
 use super::spawn::spawn_poses;
 use super::timing::{elapsed, timed, StageTimes};
@@ -92,6 +92,20 @@ pub struct StepResult {
     pub info: StepInfo,
 }
 
+/// How the current episode came about: its reset and every action since. The simulator is
+/// deterministic, so replaying the log on a simulator of the same configuration rebuilds the
+/// episode bit for bit ([`Sim::replay`]); this is what a copy of a running environment
+/// carries, a few bytes per step instead of every map, detector table and rapier body.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct EpisodeLog {
+    /// Seed of the reset.
+    pub seed: u64,
+    /// Map file given to the reset, if one was.
+    pub map_file: Option<std::path::PathBuf>,
+    /// The actions of every step, one per robot, step after step.
+    pub actions: Vec<Action>,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Phase {
     NeedsReset,
@@ -126,6 +140,8 @@ pub struct Sim {
     episode_serial: u64,
     entropy_at_reset: u64,
     info: StepInfo,
+    /// The current episode's reset and actions (None before the first reset).
+    log: Option<EpisodeLog>,
 }
 
 /// Source of [`StepId::episode`]: one number per reset in this process.
@@ -135,7 +151,11 @@ impl Sim {
     /// A simulator for a validated configuration; call [`Sim::reset`] before stepping.
     pub fn new(config: Config) -> Result<Self> {
         config.validate()?;
+        if !config.world.source.is_map_file() {
+            check_memory(&config, config.world.grid_spec()?.len())?;
+        }
         let world = World::new(&config)?;
+        check_memory(&config, world.truth.spec().len())?;
         let truth = &world.truth;
         Ok(Self {
             fleet: Fleet::new(truth, config.episode.dt),
@@ -150,6 +170,7 @@ impl Sim {
             entropy_at_reset: 0,
             info: StepInfo::default(),
             navigator: None,
+            log: None,
             world,
             config,
         })
@@ -262,7 +283,7 @@ impl Sim {
         }
         let n = self.fleet.poses.len();
         if robot >= n {
-            return Err(CoreError::Action(format!(
+            return Err(CoreError::Index(format!(
                 "robot index {robot} out of range; this environment has {n} robot(s)"
             )));
         }
@@ -324,8 +345,10 @@ impl Sim {
     /// `world.resolution` and kept for later resets. Without it, the scenario's world.
     pub fn reset_on_map(&mut self, seed: u64, map_file: Option<&std::path::Path>) -> Result<()> {
         self.phase = Phase::NeedsReset;
+        self.log = None;
         self.world.reset(&self.config, seed, map_file)?;
         if self.world.truth.spec() != *self.maps.maps[0].belief.spec() {
+            check_memory(&self.config, self.world.truth.spec().len())?;
             self.maps = MapSet::new(&self.config, &self.world.truth);
         }
         self.rng = Pcg64::seed_from_u64(seed);
@@ -343,6 +366,34 @@ impl Sim {
         self.entropy_at_reset = self.maps.entropy_fixed();
         self.info = self.make_info(0.0, 0, times);
         self.phase = Phase::Running;
+        self.log = Some(EpisodeLog {
+            seed,
+            map_file: map_file.map(std::path::Path::to_path_buf),
+            actions: Vec::new(),
+        });
+        Ok(())
+    }
+
+    /// The reset and the actions of the current episode; None before the first reset or
+    /// after a failed one.
+    pub fn episode_log(&self) -> Option<&EpisodeLog> {
+        self.log.as_ref()
+    }
+
+    /// Rebuild the episode of `log`: reset as it did, then step its actions. On a simulator
+    /// of the same configuration (and navigator) the result is the logged episode exactly.
+    pub fn replay(&mut self, log: &EpisodeLog) -> Result<()> {
+        self.reset_on_map(log.seed, log.map_file.as_deref())?;
+        let robots = self.fleet.poses.len();
+        if log.actions.len() % robots != 0 {
+            return Err(CoreError::State(format!(
+                "an episode log of {} actions does not hold whole steps of {robots} robot(s)",
+                log.actions.len()
+            )));
+        }
+        for actions in log.actions.chunks(robots) {
+            self.step(actions)?;
+        }
         Ok(())
     }
 
@@ -367,6 +418,9 @@ impl Sim {
             )));
         }
         let checked = actions.iter().map(|&a| self.check_action(a)).collect::<Result<Vec<_>>>()?;
+        if let Some(log) = &mut self.log {
+            log.actions.extend_from_slice(actions);
+        }
         let t0 = Instant::now();
         let mut times = StageTimes::default();
         let motion = timed(&mut times.navigation, || self.navigate(&checked));

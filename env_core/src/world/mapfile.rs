@@ -19,38 +19,50 @@ fn map_err(path: &Path, message: impl Into<String>) -> CoreError {
     CoreError::MapFile { path: path.to_path_buf(), message: message.into() }
 }
 
-fn io_err(path: &Path, source: std::io::Error) -> CoreError {
-    if source.kind() == std::io::ErrorKind::NotFound {
-        CoreError::NotFound { what: format!("map file {}", path.display()) }
-    } else {
-        CoreError::Io { path: path.to_path_buf(), source }
-    }
+/// Reads a whole map file, refusing missing, non-regular, empty and oversized files.
+fn read_limited(path: &Path) -> Result<Vec<u8>> {
+    read_bounded(path, MAX_MAP_FILE_BYTES, "map file", |m| map_err(path, m))
 }
 
-/// Reads a whole file, refusing missing, non-regular, empty and oversized files.
-fn read_limited(path: &Path) -> Result<Vec<u8>> {
-    let meta = std::fs::metadata(path).map_err(|e| io_err(path, e))?;
+/// Reads a whole file of at most `limit` bytes. Missing files are `NotFound` (naming the
+/// `what` and the path); what is not a
+/// regular file (a folder, a FIFO that would block, a device such as `/dev/zero` that never
+/// ends), empty or larger than `limit` becomes `bad(reason)`. The reasons name no content of
+/// the file.
+pub(crate) fn read_bounded(
+    path: &Path,
+    limit: u64,
+    what: &str,
+    bad: impl Fn(String) -> CoreError,
+) -> Result<Vec<u8>> {
+    let io_err = |e: std::io::Error| {
+        if e.kind() == std::io::ErrorKind::NotFound {
+            CoreError::NotFound { what: format!("{what} {}", path.display()) }
+        } else {
+            CoreError::Io { path: path.to_path_buf(), source: e }
+        }
+    };
+    let meta = std::fs::metadata(path).map_err(io_err)?;
     if !meta.is_file() {
-        return Err(map_err(path, "not a regular file"));
+        let kind = if meta.is_dir() { "a folder" } else { "a special file" };
+        return Err(bad(format!("is {kind}, not a regular file")));
     }
-    if meta.len() > MAX_MAP_FILE_BYTES {
-        return Err(map_err(
-            path,
-            format!(
-                "file is {} bytes, over the limit of {MAX_MAP_FILE_BYTES} bytes (64 MiB)",
-                meta.len()
-            ),
-        ));
+    let mib = limit >> 20;
+    if meta.len() > limit {
+        return Err(bad(format!(
+            "file is {} bytes, over the limit of {limit} bytes ({mib} MiB)",
+            meta.len()
+        )));
     }
-    let file = std::fs::File::open(path).map_err(|e| io_err(path, e))?;
+    let file = std::fs::File::open(path).map_err(io_err)?;
     let mut bytes = Vec::new();
     // `take` guards against a file that grows after the size check.
-    file.take(MAX_MAP_FILE_BYTES + 1).read_to_end(&mut bytes).map_err(|e| io_err(path, e))?;
-    if u64::try_from(bytes.len()).unwrap_or(u64::MAX) > MAX_MAP_FILE_BYTES {
-        return Err(map_err(path, "file grew past the limit of 64 MiB while being read"));
+    file.take(limit + 1).read_to_end(&mut bytes).map_err(io_err)?;
+    if u64::try_from(bytes.len()).unwrap_or(u64::MAX) > limit {
+        return Err(bad(format!("file grew past the limit of {mib} MiB while being read")));
     }
     if bytes.is_empty() {
-        return Err(map_err(path, "file is empty"));
+        return Err(bad("file is empty".to_owned()));
     }
     Ok(bytes)
 }
@@ -107,7 +119,13 @@ fn finish(
             "no free cell: every pixel is a wall or unknown (check negate and the thresholds)",
         ));
     }
-    let spec = GridSpec::new(w, h, resolution, origin)?;
+    // The grid's checks (origin, size) are about this file, not a scenario field.
+    let spec = GridSpec::new(w, h, resolution, origin).map_err(|e| match e {
+        CoreError::Config { field, message } => {
+            map_err(path, format!("{}: {message}", field.trim_start_matches("world.")))
+        }
+        other => other,
+    })?;
     GroundTruth::new(spec, occupied)
 }
 
@@ -327,12 +345,44 @@ fn parse_ros_yaml(path: &Path, text: &str) -> Result<RosMap> {
         Some(YamlValue::List(_)) => return Err(err("key `mode` must be a single value".into())),
     };
     let image = Path::new(image);
-    let image = if image.is_absolute() {
-        image.to_path_buf()
-    } else {
-        path.parent().unwrap_or(Path::new("")).join(image)
-    };
+    let image = contained_image_path(path, image).map_err(err)?;
     Ok(RosMap { image, resolution, origin, negate, free_thresh, mode })
+}
+
+/// The image a YAML names, which must lie in the YAML's folder or below it: a map file is data
+/// someone else wrote, and `image: /etc/shadow` or `../../secret` must not make the loader
+/// read (and describe) a file outside the folder the user pointed at. Symbolic links are
+/// followed before the check, so a link out of the folder is refused as well.
+fn contained_image_path(yaml: &Path, image: &Path) -> std::result::Result<PathBuf, String> {
+    use std::path::Component;
+    let shown = image.display();
+    if image.is_absolute() || image.components().any(|c| matches!(c, Component::Prefix(_))) {
+        return Err(format!(
+            "`image: {shown}` is an absolute path; it must be relative to the YAML's folder \
+             (copy the image next to the YAML)"
+        ));
+    }
+    if image.components().any(|c| c == Component::ParentDir) {
+        return Err(format!(
+            "`image: {shown}` leaves the YAML's folder (`..`); the image must be in that \
+             folder or below it"
+        ));
+    }
+    let folder = yaml.parent().unwrap_or(Path::new(""));
+    let joined = folder.join(image);
+    // A missing image is reported by the read that follows, as a missing file.
+    if let (Ok(real_folder), Ok(real_image)) = (
+        std::fs::canonicalize(if folder.as_os_str().is_empty() { Path::new(".") } else { folder }),
+        std::fs::canonicalize(&joined),
+    ) {
+        if !real_image.starts_with(&real_folder) {
+            return Err(format!(
+                "`image: {shown}` is a link to a file outside the YAML's folder; the image \
+                 must be in that folder or below it"
+            ));
+        }
+    }
+    Ok(joined)
 }
 
 /// The image a ROS `map_server` YAML names, resolved against the YAML's folder.
@@ -392,16 +442,8 @@ fn decode_image(
                 char::from(*d)
             ),
         )),
-        _ => {
-            let head: Vec<String> = bytes.iter().take(4).map(|b| format!("{b:02x}")).collect();
-            Err(map_err(
-                path,
-                format!(
-                    "bad magic: not a PGM (P2/P5) or PNG image (starts with bytes {})",
-                    head.join(" ")
-                ),
-            ))
-        }
+        // No bytes of the file in the message: the path may name a file that is not a map.
+        _ => Err(map_err(path, "not a PGM (P2/P5) or PNG image")),
     }
 }
 
@@ -597,6 +639,9 @@ fn decode_png(
             put_row(row, data.data())?;
         }
     }
+    // The rest of the file: the CRC of the last image chunk and the IEND chunk. A file cut
+    // short or damaged after its pixels is as broken as one damaged before them.
+    reader.finish().map_err(bad)?;
     Ok((w, h, occupied))
 }
 
@@ -941,7 +986,7 @@ mod tests {
         let big = b"P5 10000 10000 255\n\0\0".to_vec();
         let cases: Vec<(&str, Vec<u8>, &str)> = vec![
             ("empty.pgm", vec![], "file is empty"),
-            ("magic.pgm", b"GIF89a....".to_vec(), "bad magic"),
+            ("magic.pgm", b"GIF89a....".to_vec(), "not a PGM (P2/P5) or PNG image"),
             ("p6.pgm", b"P6 1 1 255\n\0\0\0".to_vec(), "unsupported Netpbm type P6"),
             ("zero.pgm", b"P5 0 4 255\n".to_vec(), "zero-size image (0×4 pixels)"),
             ("huge.pgm", big, "exceeds the limit"),

@@ -21,6 +21,7 @@ pub use floorplan::{floorplan, FloorplanParams};
 pub use generate::{cave, open_field, rooms, CaveParams, OpenFieldParams, RoomsParams};
 pub use hotel::{hotel, HotelParams};
 pub use layout::Region;
+pub(crate) use mapfile::read_bounded;
 pub use mapfile::{load_map_file, save_pgm, save_ros_map, MAX_MAP_FILE_BYTES};
 pub(crate) use source::WorldTable;
 pub use source::{Generator, GeneratorKind, WorldConfig, WorldSource, DEFAULT_TEST_FRACTION};
