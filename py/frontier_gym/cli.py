@@ -1,16 +1,180 @@
-"""The ``frontier-gym`` command line: ``demo``, ``bench``, ``eval``, ``train`` and ``maps``."""
+"""The ``frontier-gym`` command line: ``demo``, ``bench``, ``eval``, ``train`` and ``maps``.
+
+Every argument is checked before anything runs. Errors are one line on stderr,
+``frontier-gym[ COMMAND]: error: ...``, never a traceback; exit codes: 0 success, 2 a usage
+error (an argument, scenario, configuration, map or model file was rejected), 1 a failure while
+running (an output that could not be written, a missing optional package, an unexpected
+error). ``FRONTIER_GYM_TRACEBACK=1`` shows the traceback of an error as well.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
+
+DESCRIPTION = """Multi-robot frontier exploration environments: run one baseline episode (demo), measure speed
+(bench), compare baselines and trained models (eval), train PPO (train), or write a dataset of
+generated maps (maps). "frontier-gym COMMAND --help" describes a command's options."""
+
+EPILOG = """exit status:
+  0  success
+  1  the command was valid but failed while running (an output could not be written,
+     a missing optional package, an unexpected error)
+  2  usage error: an argument, scenario, configuration, map or model file was rejected
+Errors are one line on stderr; FRONTIER_GYM_TRACEBACK=1 also prints the traceback.
+Model files: eval loads what "frontier-gym train" wrote without unpickling anything; any
+other model file needs --trust-model (see README, Safety)."""
+
+USAGE_ERROR = 2
+RUNTIME_ERROR = 1
+SEED_MAX = 2**64 - 1
+#: Largest step budget (episode.max_steps is a 32-bit count).
+STEPS_MAX = 2**32 - 1
+
+
+def one_line(text: str) -> str:
+    """``text`` with its line breaks and runs of spaces folded into single spaces."""
+    return " ".join(str(text).split())
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with its errors on one line (no usage block), exit code 2."""
+
+    def error(self, message: str) -> Any:  # type: ignore[override]
+        self.exit(USAGE_ERROR, f"{self.prog}: error: {one_line(message)} (usage: {self.prog} --help)\n")
+
+
+# ---------------------------------------------------------------------------------------------
+# Argument types: each rejects a bad value with "got X; allowed: Y" (argparse names the option).
+
+
+def _int_in(lo: int, hi: int | None = None) -> Callable[[str], int]:
+    # Bounds one past a power of two read better as 2^k: [0, 2^64) rather than its digits.
+    top = f"2^{(hi + 1).bit_length() - 1})" if hi is not None and hi > 10**6 and (hi + 1) & hi == 0 else f"{hi}]"
+    allowed = f"an integer >= {lo}" if hi is None else f"an integer in [{lo}, {top}"
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text, 10)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"got {text!r}; allowed: {allowed}") from None
+        if value < lo or (hi is not None and value > hi):
+            raise argparse.ArgumentTypeError(f"got {text!r}; allowed: {allowed}")
+        return value
+
+    return parse
+
+
+def _float_in(lo: float, hi: float | None = None, lo_open: bool = False) -> Callable[[str], float]:
+    low = f"> {lo:g}" if lo_open else f">= {lo:g}"
+    allowed = f"a number {low}" if hi is None else f"a number in {'(' if lo_open else '['}{lo:g}, {hi:g}]"
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"got {text!r}; allowed: {allowed}") from None
+        if not math.isfinite(value) or value < lo or (lo_open and value == lo) or (hi is not None and value > hi):
+            raise argparse.ArgumentTypeError(f"got {text!r}; allowed: {allowed}")
+        return value
+
+    return parse
+
+
+def _check_writable(path: Path, text: str) -> None:
+    """``path`` can be created: its nearest existing ancestor is a writable directory."""
+    ancestor = path.absolute().parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise argparse.ArgumentTypeError(f"got {text!r}: {ancestor} is a file, not a folder; allowed: a writable path")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise argparse.ArgumentTypeError(f"got {text!r}: {ancestor} is not writable; allowed: a writable path")
+
+
+def _out_file(suffix: str) -> Callable[[str], str]:
+    """A file to write, named ``*<suffix>`` (the format written is the suffix's)."""
+
+    def parse(text: str) -> str:
+        path = Path(text)
+        if path.suffix.lower() != suffix:
+            raise argparse.ArgumentTypeError(f"got {text!r}; allowed: a file name ending in {suffix} (that format is written)")
+        if path.is_dir():
+            raise argparse.ArgumentTypeError(f"got {text!r}: a folder; allowed: a {suffix} file")
+        _check_writable(path, text)
+        return text
+
+    return parse
+
+
+def _out_dir(text: str) -> str:
+    """A folder to write into (created if missing)."""
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise argparse.ArgumentTypeError(f"got {text!r}: an existing file; allowed: a folder (created if missing)")
+    if not path.exists():
+        _check_writable(path, text)
+    elif not os.access(path, os.W_OK | os.X_OK):
+        raise argparse.ArgumentTypeError(f"got {text!r}: the folder is not writable")
+    return text
+
+
+def _in_dir(text: str) -> str:
+    if not Path(text).is_dir():
+        what = "a file" if Path(text).exists() else "no such folder"
+        raise argparse.ArgumentTypeError(f"got {text!r}: {what}; allowed: an existing folder")
+    return text
+
+
+def _model_file(text: str) -> str:
+    path = Path(text)
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(
+            f"got {text!r}: a folder; allowed: the model.zip or policy.pt written by frontier-gym train (or a "
+            "stable-baselines3 .zip with --trust-model)"
+        )
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(f"got {text!r}: no such file; allowed: a model file")
+    return text
+
+
+def _scenario(text: str) -> str:
+    """A shipped scenario name or a TOML file (the core names the allowed scenarios)."""
+    path = Path(text)
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"got {text!r}: a folder; allowed: a scenario name or a .toml file")
+    if path.suffix.lower() == ".toml" and not path.is_file():
+        raise argparse.ArgumentTypeError(f"got {text!r}: no such file; allowed: a scenario name or a .toml file")
+    return text
+
+
+def _agent(text: str) -> str:
+    from frontier_gym.evaluate import parse_agent
+
+    try:
+        name, params = parse_agent(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"got {text!r}: {e}") from None
+    if name == "model":
+        _model_file(str(params["path"]))
+    return text
+
+
+def _detector(text: str) -> str:
+    from frontier_gym import frontier_detectors
+
+    names = frontier_detectors()
+    if text not in names:
+        raise argparse.ArgumentTypeError(f"got {text!r}; allowed: {', '.join(names)}")
+    return text
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -76,43 +240,53 @@ def _bench(args: argparse.Namespace) -> int:
 
         run_vector_benchmark(
             worlds=tuple(args.worlds or DEFAULT_WORLDS),
-            config=(args.scenario or ["office"])[0],
-            calls=args.steps or 50,
+            config=args.scenario,
+            calls=args.steps,
             repeats=args.repeats,
             json_path=args.json,
         )
-        return 0
-    if args.what == "ppo":
+    elif args.what == "ppo":
         from frontier_gym.bench_vector import run_ppo_benchmark
 
         run_ppo_benchmark(
             worlds=tuple(args.worlds or (8,)),
-            config=(args.scenario or ["office"])[0],
-            timesteps=args.steps or 4096,
-            repeats=min(args.repeats, 3),
+            config=args.scenario,
+            timesteps=args.steps,
+            repeats=args.repeats,
             json_path=args.json,
         )
-        return 0
-    if args.what == "detectors":
+    elif args.what == "detectors":
         from frontier_gym.bench_detectors import DEFAULT_SIZES, run_detector_benchmark
 
         run_detector_benchmark(
             sizes=tuple(args.size or DEFAULT_SIZES),
-            steps=args.steps or 150,
+            steps=args.steps,
             detectors=args.detector,
             large=args.large,
             json_path=args.json,
             plot_path=args.plot,
         )
-        return 0
-    from frontier_gym.bench import run_step_benchmark
+    elif args.what == "soak":
+        from frontier_gym.bench_soak import run_soak
 
-    run_step_benchmark(
-        scenarios=args.scenario or ["office"],
-        steps=args.steps or 300,
-        repeats=args.repeats,
-        json_path=args.json,
-    )
+        result = run_soak(
+            config=args.scenario,
+            steps=args.steps,
+            calls=args.calls,
+            worlds=args.worlds_count,
+            warmup=args.warmup,
+            json_path=args.json,
+        )
+        return 0 if result["passed"] else RUNTIME_ERROR
+    else:
+        from frontier_gym.bench import run_step_benchmark
+
+        run_step_benchmark(
+            scenarios=args.scenario or ["office"],
+            steps=args.steps,
+            repeats=args.repeats,
+            json_path=args.json,
+        )
     return 0
 
 
@@ -134,17 +308,6 @@ def dataset_overrides(args: argparse.Namespace, default_split: str) -> dict[str,
     if args.map_resolution is not None:
         world["map_resolution"] = float(args.map_resolution)
     return {"world": world}
-
-
-def _add_dataset_flags(p: argparse.ArgumentParser, default_split: str) -> None:
-    p.add_argument("--map-dir", default=None, metavar="DIR",
-                   help="play on the maps of this folder (world.generator = \"dataset\")")
-    p.add_argument("--split", choices=["all", "train", "test"], default=None,
-                   help=f"with --map-dir: which maps (default: {default_split})")
-    p.add_argument("--test-fraction", type=float, default=None,
-                   help="with --map-dir: share of file names in the test split (default: 0.2)")
-    p.add_argument("--map-resolution", type=float, default=None,
-                   help="with --map-dir: metres per pixel of bare PGM/PNG maps")
 
 
 def _maps(args: argparse.Namespace) -> int:
@@ -188,17 +351,32 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _eval(args: argparse.Namespace) -> int:
-    from pathlib import Path
+def scenario_folders(scenarios: list[str]) -> list[str]:
+    """One distinct sub-folder name per scenario: its file stem, numbered ``_2``, ``_3``, …
+    when stems repeat (``a/office.toml`` and ``b/office.toml`` must not share a folder)."""
+    taken: set[str] = set()
+    names = []
+    for scenario in scenarios:
+        stem = Path(scenario).stem or "scenario"
+        name, k = stem, 1
+        while name in taken:
+            k += 1
+            name = f"{stem}_{k}"
+        taken.add(name)
+        names.append(name)
+    return names
 
+
+def _eval(args: argparse.Namespace) -> int:
     from frontier_gym.evaluate import evaluate
 
     agents = list(args.agent or ["utility:n=1", "utility:n=2", "nearest", "random"])
     agents += [f"model:{m}" for m in args.model or []]
     scenarios = list(args.scenario or ["office"])
-    for scenario in scenarios:
+    folders = scenario_folders(scenarios)
+    for scenario, folder in zip(scenarios, folders):
         # Several scenarios: one sub-folder of --out (and of --gif) each.
-        sub = (lambda d: str(Path(d) / Path(scenario).stem)) if len(scenarios) > 1 else (lambda d: d)
+        sub = (lambda d: str(Path(d) / folder)) if len(scenarios) > 1 else (lambda d: d)
         evaluate(
             scenario=scenario,
             agents=agents,
@@ -209,92 +387,209 @@ def _eval(args: argparse.Namespace) -> int:
             progress=not args.quiet,
             gif=sub(args.gif) if args.gif else None,
             gif_every=args.gif_every,
+            trust_model=args.trust_model,
             **dataset_overrides(args, "test"),
         )
     return 0
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``frontier-gym``."""
-    parser = argparse.ArgumentParser(prog="frontier-gym", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+def _add_dataset_flags(p: argparse.ArgumentParser, default_split: str) -> None:
+    p.add_argument("--map-dir", type=_in_dir, default=None, metavar="DIR",
+                   help="play on the maps of this folder (world.generator = \"dataset\")")
+    p.add_argument("--split", choices=["all", "train", "test"], default=None,
+                   help=f"with --map-dir: which maps (default: {default_split})")
+    p.add_argument("--test-fraction", type=_float_in(0.0, 1.0), default=None, metavar="F",
+                   help="with --map-dir: share of file names in the test split, in [0, 1] (default: 0.2)")
+    p.add_argument("--map-resolution", type=_float_in(0.0, lo_open=True), default=None, metavar="M",
+                   help="with --map-dir: metres per pixel of bare PGM/PNG maps")
 
-    demo = sub.add_parser("demo", help="run one episode with the nearest-frontier baseline and save the map")
-    demo.add_argument("--scenario", default="office", help="shipped scenario name or path to a TOML file (default: office)")
-    demo.add_argument("--seed", type=int, default=0)
-    demo.add_argument("--steps", type=int, default=0, help="step budget (default: the scenario's episode.max_steps)")
-    demo.add_argument("--out", default="frontier_gym_demo.png", help="PNG of the final map")
+
+def _add_json(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", type=_out_file(".json"), default=None, metavar="FILE.json",
+                   help="also write the results to this JSON file")
+
+
+BENCH_COMMANDS = ("step", "detectors", "vector", "ppo", "soak")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``frontier-gym`` (every subcommand and option)."""
+    from frontier_gym import __version__
+
+    parser = _Parser(
+        prog="frontier-gym", description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--version", action="version", version=f"frontier-gym {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    demo = sub.add_parser("demo", help="run one episode with the nearest-frontier baseline and save the map",
+                          description="One episode with the nearest-frontier baseline: a progress bar, a summary, a PNG of the map.")
+    demo.add_argument("--scenario", type=_scenario, default="office", help="shipped scenario name or path to a TOML file (default: office)")
+    demo.add_argument("--seed", type=_int_in(0, SEED_MAX), default=0, help="episode seed, in [0, 2^64) (default: 0)")
+    demo.add_argument("--steps", type=_int_in(0, STEPS_MAX), default=0, help="step budget (default 0: the scenario's episode.max_steps)")
+    demo.add_argument("--out", type=_out_file(".png"), default="frontier_gym_demo.png", metavar="FILE.png",
+                      help="PNG of the final map (default: frontier_gym_demo.png)")
     demo.add_argument("--show-truth", action="store_true", help="draw unseen walls too")
     demo.add_argument("--json", action="store_true", help="print the summary as JSON")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(func=_demo)
 
     bench = sub.add_parser(
-        "bench", help="`step`: env.step vs the Rust step and its stages; `detectors`: every frontier detector; "
-        "`vector`: the native vector env vs SB3's DummyVecEnv/SubprocVecEnv; `ppo`: PPO training steps/s on each"
+        "bench", help="speed: `step` (default), `detectors`, `vector`, `ppo`; `soak`: memory over a long run",
+        description="Benchmarks. Without a subcommand: `step`. \"frontier-gym bench WHAT --help\" describes each.",
     )
-    bench.add_argument("what", nargs="?", choices=["step", "detectors", "vector", "ppo"], default="step")
-    bench.add_argument("--scenario", action="append", help="step: scenario(s) to measure (default: office)")
-    bench.add_argument("--steps", type=int, default=0, help="steps per run (default: step 300, detectors 150; ppo: timesteps, 4096)")
-    bench.add_argument("--repeats", type=int, default=5, help="step: repetitions; medians are reported")
-    bench.add_argument("--size", type=int, action="append", help="detectors: map side in cells (repeatable; default 256..4096)")
-    bench.add_argument("--detector", action="append", help="detectors: backend(s) to run (default: all)")
-    bench.add_argument("--large", action="store_true", help="detectors: add the L case, 4000² cells (200 × 200 m)")
-    bench.add_argument("--plot", default=None, help="detectors: write a log-log PNG of time vs map size (needs matplotlib)")
-    bench.add_argument("--worlds", type=int, action="append", help="vector, ppo: numbers of worlds (repeatable; default 1..64, ppo 8)")
-    bench.add_argument("--json", default=None, help="also write the results to this JSON file")
-    bench.set_defaults(func=_bench)
+    bsub = bench.add_subparsers(dest="what", required=True, metavar="WHAT")
+    step = bsub.add_parser("step", help="env.step against the Rust step and each of its stages",
+                           description="Python env.step against the Rust step and each stage, medians over repeats.")
+    step.add_argument("--scenario", type=_scenario, action="append", help="scenario(s) to measure (repeatable; default: office)")
+    step.add_argument("--steps", type=_int_in(1, STEPS_MAX), default=300, help="steps per run (default: 300)")
+    step.add_argument("--repeats", type=_int_in(1, 1000), default=5, help="runs; medians are reported (default: 5)")
+    _add_json(step)
 
-    ev = sub.add_parser("eval", help="baselines (and SB3 models) on the same scenario and seeds: table, CSV/JSON, PNG")
-    ev.add_argument("--scenario", action="append", help="scenario name or TOML path (repeatable; default: office)")
-    ev.add_argument("--robots", type=int, default=None, help="team size (default: the scenario's robot count)")
-    ev.add_argument("--agent", action="append", help="utility[:n=N] | exponential[:lam=L] | nearest | random (repeatable)")
-    ev.add_argument("--model", action="append", help="an SB3 PPO model file (single robot) to evaluate too")
-    ev.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
-    ev.add_argument("--steps", type=int, default=1000)
-    ev.add_argument("--out", default="eval", help="folder for runs.csv, runs.json, coverage.png")
-    ev.add_argument("--gif", default=None, metavar="DIR", help="also write each agent's first-seed episode as DIR/<agent>.gif (needs Pillow)")
-    ev.add_argument(
-        "--gif-every", type=int, default=0, metavar="K",
-        help="GIF frame every K steps (default: enough steps per frame for at most 300 frames over --steps)",
+    det = bsub.add_parser("detectors", help="every frontier detector on the same trajectories, by map size",
+                          description="One nearest-frontier trajectory per map size replayed through every "
+                          "frontier detector: agreement, time per step, speed-up over naive.")
+    det.add_argument("--size", type=_int_in(40, 8192), action="append", metavar="CELLS",
+                     help="map side in cells, in [40, 8192] (repeatable; default 256, 512, 1024, 2048, 4096)")
+    det.add_argument("--detector", type=_detector, action="append", help="backend(s) to run (repeatable; default: all)")
+    det.add_argument("--large", action="store_true", help="add the L case, 4000^2 cells (200 x 200 m)")
+    det.add_argument("--steps", type=_int_in(1, 1_000_000), default=150, help="steps per trajectory (default: 150)")
+    det.add_argument("--plot", type=_out_file(".png"), default=None, metavar="FILE.png",
+                     help="write a log-log PNG of time vs map size (needs matplotlib)")
+    _add_json(det)
+
+    vec = bsub.add_parser("vector", help="the native vector env against SB3's DummyVecEnv and SubprocVecEnv",
+                          description="Environment steps per second of the native batch on 1 and 2 threads against "
+                          "stable-baselines3's DummyVecEnv and SubprocVecEnv.")
+    ppo = bsub.add_parser("ppo", help="PPO training steps/s on the native batch, DummyVecEnv and SubprocVecEnv",
+                          description="End-to-end PPO training steps per second on the native batch, DummyVecEnv and SubprocVecEnv.")
+    for p, default_worlds, steps_help, repeats in (
+        (vec, "1, 2, 4, 8, 16, 32, 64", "vector calls per run (default: 50)", 5),
+        (ppo, "8", "training timesteps per run (default: 4096)", 3),
+    ):
+        p.add_argument("--scenario", type=_scenario, default="office", help="scenario (default: office)")
+        p.add_argument("--worlds", type=_int_in(1, 1024), action="append", metavar="N",
+                       help=f"number of worlds, in [1, 1024] (repeatable; default {default_worlds})")
+        p.add_argument("--steps", type=_int_in(1, 10**9), default=50 if p is vec else 4096, help=steps_help)
+        p.add_argument("--repeats", type=_int_in(1, 1000), default=repeats, help=f"runs; medians are reported (default: {repeats})")
+        _add_json(p)
+
+    from frontier_gym.bench_soak import CALLS, STEPS, THRESHOLD, WARMUP, WORLDS
+
+    soak = bsub.add_parser(
+        "soak", help="memory over a long run: RSS growth after warm-up of single-env steps and vector calls",
+        description=f"Steps one env {STEPS} times and a vector env {CALLS} times (resetting as episodes end) and "
+        f"reports the resident memory (RSS) growth after the warm-up; exit 1 when it reaches {THRESHOLD:.0%}.",
     )
-    ev.add_argument("--quiet", action="store_true")
+    soak.add_argument("--scenario", type=_scenario, default="office", help="scenario (default: office)")
+    soak.add_argument("--steps", type=_int_in(1, 10**9), default=STEPS, help=f"single-env steps (default: {STEPS})")
+    soak.add_argument("--calls", type=_int_in(1, 10**9), default=CALLS, help=f"vector env calls (default: {CALLS})")
+    soak.add_argument("--worlds", dest="worlds_count", type=_int_in(1, 1024), default=WORLDS,
+                      help=f"worlds of the vector env (default: {WORLDS})")
+    soak.add_argument("--warmup", type=_float_in(0.0, 0.9), default=WARMUP,
+                      help=f"share of each run before the baseline RSS is taken, in [0, 0.9] (default: {WARMUP})")
+    _add_json(soak)
+    for p in (bench, step, det, vec, ppo, soak):
+        p.set_defaults(func=_bench)
+
+    ev = sub.add_parser("eval", help="baselines (and SB3 models) on the same scenario and seeds: table, CSV/JSON, PNG",
+                        description="Every agent on every seed of each scenario: a table, runs.csv, runs.json and "
+                        "coverage.png in --out, optionally GIFs.")
+    ev.add_argument("--scenario", type=_scenario, action="append", help="scenario name or TOML path (repeatable; default: office)")
+    ev.add_argument("--robots", type=_int_in(1), default=None, help="team size (default: the scenario's robot count)")
+    ev.add_argument("--agent", type=_agent, action="append",
+                    help="utility[:n=N] | exponential[:lam=L] | nearest | random | model:FILE (repeatable; "
+                    "default: utility:n=1, utility:n=2, nearest, random)")
+    ev.add_argument("--model", type=_model_file, action="append", metavar="FILE",
+                    help="a model written by frontier-gym train (its model.zip or policy.pt; single robot) to evaluate too")
+    ev.add_argument("--trust-model", action="store_true",
+                    help="also load model files not written by frontier-gym train with stable-baselines3's loader, "
+                    "which unpickles them: a crafted file runs arbitrary code, so only for files you trust")
+    ev.add_argument("--seeds", type=_int_in(0, SEED_MAX), nargs="+", default=[0, 1, 2], metavar="SEED",
+                    help="episode seeds (default: 0 1 2)")
+    ev.add_argument("--steps", type=_int_in(1, STEPS_MAX), default=1000, help="step budget per episode (default: 1000)")
+    ev.add_argument("--out", type=_out_dir, default="eval", metavar="DIR",
+                    help="folder for runs.csv, runs.json, coverage.png (default: eval)")
+    ev.add_argument("--gif", type=_out_dir, default=None, metavar="DIR",
+                    help="also write each agent's first-seed episode as DIR/<agent>.gif (needs Pillow)")
+    ev.add_argument(
+        "--gif-every", type=_int_in(0, STEPS_MAX), default=0, metavar="K",
+        help="GIF frame every K steps (default 0: enough steps per frame for at most 300 frames over --steps)",
+    )
+    ev.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_dataset_flags(ev, "test")
     ev.set_defaults(func=_eval)
 
     tr = sub.add_parser(
-        "train", help="train PPO (MaskablePPO in the frontier action mode) on the native vector env, then compare it with random actions"
+        "train", help="train PPO (MaskablePPO in the frontier action mode) on the native vector env, then compare it with random actions",
+        description="PPO (MultiInputPolicy) on the native vector env, then the model against random actions on "
+        "fixed seeds. Writes policy.pt and train.json (what eval loads, without unpickling), model.zip (SB3's "
+        "file, to resume training), checkpoints, a monitor CSV and a learning curve into --out.",
     )
-    tr.add_argument("--scenario", default="office")
-    tr.add_argument("--timesteps", type=int, default=50_000)
-    tr.add_argument("--envs", type=int, default=4)
-    tr.add_argument("--threads", type=int, default=0, help="0: one per core")
-    tr.add_argument("--seed", type=int, default=0)
-    tr.add_argument("--out", default="runs/ppo", help="folder for model.zip, checkpoints, logs, curve")
+    tr.add_argument("--scenario", type=_scenario, default="office", help="scenario name or TOML path (default: office)")
+    tr.add_argument("--timesteps", type=_int_in(1, 10**12), default=50_000, help="environment steps to train for (default: 50000)")
+    tr.add_argument("--envs", type=_int_in(1, 1024), default=4, help="worlds stepped together, in [1, 1024] (default: 4)")
+    tr.add_argument("--threads", type=_int_in(0, 256), default=0, help="threads stepping the worlds, in [0, 256] (default 0: one per core)")
+    tr.add_argument("--seed", type=_int_in(0, 2**32 - 1), default=0, help="seed of the worlds and of PPO, in [0, 2^32) (default: 0)")
+    tr.add_argument("--out", type=_out_dir, default="runs/ppo", metavar="DIR",
+                    help="folder for policy.pt, train.json, model.zip, checkpoints, logs, curve (default: runs/ppo)")
     tr.add_argument("--action-mode", choices=["velocity", "discrete", "frontier", "waypoint"], default=None,
                     help="override the scenario's action.mode")
     tr.add_argument("--algo", choices=["auto", "ppo", "maskable_ppo"], default="auto",
                     help="auto: MaskablePPO (sb3-contrib) in the frontier mode, PPO otherwise")
-    tr.add_argument("--eval-seeds", type=int, default=5)
-    tr.add_argument("--eval-steps", type=int, default=300)
-    tr.add_argument("--quiet", action="store_true")
+    tr.add_argument("--eval-seeds", type=_int_in(1, 10_000), default=5,
+                    help="seeds of the comparison with random actions (1000, 1001, ...; default: 5)")
+    tr.add_argument("--eval-steps", type=_int_in(1, STEPS_MAX), default=300, help="step budget of each comparison episode (default: 300)")
+    tr.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_dataset_flags(tr, "train")
     tr.set_defaults(func=_train)
 
-    mp = sub.add_parser("maps", help="write a dataset of procedural buildings as ROS maps (YAML + PGM) with a manifest")
-    mp.add_argument("--out", required=True, metavar="DIR", help="folder to write NNN_<style>.yaml/.pgm and manifest.json into")
-    mp.add_argument("--count", type=int, default=50)
-    mp.add_argument("--seed", type=int, default=0)
-    mp.add_argument("--test-fraction", type=float, default=0.2, help="the split the manifest records (default: 0.2)")
-    mp.add_argument("--quiet", action="store_true")
+    mp = sub.add_parser("maps", help="write a dataset of procedural buildings as ROS maps (YAML + PGM) with a manifest",
+                        description="A dataset of generated buildings as ROS map_server maps with manifest.json.")
+    mp.add_argument("--out", type=_out_dir, required=True, metavar="DIR", help="folder to write NNN_<style>.yaml/.pgm and manifest.json into")
+    mp.add_argument("--count", type=_int_in(1, 100_000), default=50, help="number of maps, in [1, 100000] (default: 50)")
+    mp.add_argument("--seed", type=_int_in(0, 2**63 - 1), default=0, help="dataset seed, in [0, 2^63) (default: 0)")
+    mp.add_argument("--test-fraction", type=_float_in(0.0, 1.0), default=0.2, metavar="F",
+                    help="the split the manifest records, in [0, 1] (default: 0.2)")
+    mp.add_argument("--quiet", action="store_true", help="no progress")
     mp.set_defaults(func=_maps)
+    return parser
 
-    args = parser.parse_args(argv)
+
+def _error_exit(e: BaseException) -> int:
+    """Print ``e`` as one line; the exit code of its kind (2 rejected input, 1 runtime)."""
+    from frontier_gym import ConfigError, MapFileError
+
+    usage = isinstance(e, (ValueError, FileNotFoundError, IsADirectoryError, NotADirectoryError, ConfigError, MapFileError))
+    message = one_line(str(e))
+    if not usage and not isinstance(e, (OSError, RuntimeError, ImportError)):
+        message = f"{type(e).__name__}: {message}" if message else type(e).__name__
+    print(f"frontier-gym: error: {message or type(e).__name__}", file=sys.stderr)
+    if os.environ.get("FRONTIER_GYM_TRACEBACK"):
+        import traceback
+
+        traceback.print_exception(e)
+    return USAGE_ERROR if usage else RUNTIME_ERROR
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``frontier-gym``; returns the exit code (see the module docstring)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    # `bench` without a subcommand is `bench step` (its options follow `bench` directly).
+    if argv[:1] == ["bench"] and (len(argv) == 1 or argv[1] not in (*BENCH_COMMANDS, "-h", "--help")):
+        argv.insert(1, "step")
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # usage errors, --help, --version: argparse has printed them
+        return e.code if isinstance(e.code, int) else USAGE_ERROR
     try:
         return int(args.func(args))
-    except (ValueError, FileNotFoundError, RuntimeError) as e:
-        print(f"frontier-gym: error: {e}", file=sys.stderr)
-        return 2
+    except KeyboardInterrupt:
+        print("frontier-gym: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # noqa: BLE001 - nothing reaches the user as a traceback
+        return _error_exit(e)
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ import json
 import math
 import re
 import statistics
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -134,8 +135,39 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
             raise ValueError(
                 f"unknown parameter {key!r} of agent {name!r}; allowed: n, lam, seed, on_arrival, hysteresis"
             )
-        params[key] = float(value)
+        try:
+            number = float(value)
+        except ValueError:
+            number = math.nan
+        if not math.isfinite(number):
+            raise ValueError(f"parameter {key} of agent {spec!r} must be a finite number, got {value!r}")
+        if key == "seed" and not (number >= 0 and number.is_integer()):
+            raise ValueError(f"parameter seed of agent {spec!r} must be an integer >= 0, got {value!r}")
+        params[key] = number
     return name, params
+
+
+def agent_label(spec: str) -> str:
+    """A readable name of an agent spec, for plots: ``"utility:n=2"`` → ``"utility, n = 2"``,
+    ``"nearest"`` → ``"nearest frontier"``, ``"model:runs/ppo/model.zip"`` → ``"model ppo/model.zip"``."""
+    name, params = parse_agent(spec)
+    if name == "model":
+        path = Path(str(params["path"]))
+        return f"model {Path(path.parent.name) / path.name}" if path.parent.name else f"model {path.name}"
+    base = {"utility": "utility A/d^n", "exponential": "exponential", "nearest": "nearest frontier", "random": "random frontier"}[name]
+    fmt = lambda v: f"{v:g}"  # noqa: E731
+    parts = []
+    if name == "utility":
+        parts.append(f"n = {fmt(params.get('n', 1.0))}")
+    if name == "exponential":
+        parts.append(f"λ = {fmt(params.get('lam', 0.5))}")
+    if params.get("hysteresis"):
+        parts.append(f"hysteresis {fmt(params['hysteresis'])}")
+    if params.get("on_arrival"):
+        parts.append("reassigned on arrival")
+    if "seed" in params:
+        parts.append(f"seed {fmt(params['seed'])}")
+    return ", ".join([base, *parts])
 
 
 def run_episode(
@@ -146,9 +178,15 @@ def run_episode(
     steps: int,
     gif: str | Path | None = None,
     gif_every: int = 0,
+    trust_model: bool = False,
+    loaded_model: tuple[Any, dict[str, Any]] | None = None,
     **overrides: Any,
 ) -> dict[str, Any]:
     """One episode of ``agent`` (a spec, see :func:`parse_agent`); returns its metrics.
+
+    A ``model:PATH`` agent is loaded by :func:`frontier_gym.train.load_model` (``trust_model``:
+    whether a file not written by ``frontier-gym train`` may be unpickled) unless
+    ``loaded_model`` (what ``load_model`` returned) is given.
 
     With ``gif`` (a file path), also writes the episode as an animated GIF of the env's
     ``rgb_array`` render: the first frame after reset, then every ``gif_every``-th step (0: as
@@ -162,7 +200,7 @@ def run_episode(
         from frontier_gym.train import load_model, merged, model_policy
 
         # The environment the model was trained in (train.json), then the given overrides.
-        model, trained_with = load_model(str(params["path"]))
+        model, trained_with = loaded_model or load_model(str(params["path"]), trust=trust_model)
         overrides = merged(trained_with, overrides)
     episode = {**overrides.pop("episode", {}), "max_steps": steps}
     image: Any = _require_pillow() if gif is not None else None
@@ -258,9 +296,13 @@ def evaluate(
     progress: bool = True,
     gif: str | None = None,
     gif_every: int = 0,
+    trust_model: bool = False,
     **overrides: Any,
 ) -> list[dict[str, Any]]:
     """Every agent on every seed; prints the table, writes CSV/JSON/PNG into ``out``.
+
+    Model agents (``model:PATH``) are loaded once, before anything runs; ``trust_model``: see
+    :func:`frontier_gym.train.load_model`.
 
     With ``gif`` (a folder), each agent's episode on the first seed is also written there as
     ``<agent>.gif`` (see :func:`run_episode` for ``gif_every``); each run records its GIF's path
@@ -273,8 +315,13 @@ def evaluate(
 
     if robots is None:
         robots = scenario_robots(scenario)
+    models: dict[str, tuple[Any, dict[str, Any]]] = {}
     for a in agents:
-        parse_agent(a)  # fail before running anything
+        name, params = parse_agent(a)  # fail before running anything
+        if name == "model" and a not in models:
+            from frontier_gym.train import load_model
+
+            models[a] = load_model(str(params["path"]), trust=trust_model)
     if gif_every < 0:
         raise ValueError(f"gif_every must be at least 0 (0: automatic), got {gif_every}")
     if gif is not None:
@@ -286,7 +333,10 @@ def evaluate(
         for agent in agents:
             for k, seed in enumerate(seeds):
                 path = gifs[agent] if gif is not None and k == 0 else None
-                run = run_episode(scenario, robots, agent, seed, steps, gif=path, gif_every=gif_every, **dict(overrides))
+                run = run_episode(
+                    scenario, robots, agent, seed, steps, gif=path, gif_every=gif_every,
+                    loaded_model=models.get(agent), **dict(overrides),
+                )
                 if gif is not None:
                     run["gif"] = None if path is None else str(path)
                 runs.append(run)
@@ -361,6 +411,11 @@ def _plot(runs: list[dict[str, Any]], path: Path, scenario: str) -> None:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
+        # The runs are written; only the plot is optional, and its absence must not go unseen.
+        print(
+            f"frontier-gym: note: {path.name} not written: the plot needs matplotlib (pip install 'frontier-gym[plot]')",
+            file=sys.stderr,
+        )
         return
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for agent in dict.fromkeys(r["agent"] for r in runs):
@@ -368,7 +423,7 @@ def _plot(runs: list[dict[str, Any]], path: Path, scenario: str) -> None:
         n = max(len(c) for c in curves)
         padded = np.array([c + [c[-1]] * (n - len(c)) for c in curves])
         mean = padded.mean(axis=0)
-        ax.plot(mean, label=agent)
+        ax.plot(mean, label=agent_label(agent))
         ax.fill_between(np.arange(n), padded.min(axis=0), padded.max(axis=0), alpha=0.2)
     ax.set_xlabel("step")
     ax.set_ylabel("explored fraction")

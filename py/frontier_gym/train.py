@@ -35,6 +35,55 @@ def _progress_callback(total: int) -> Any:
 
 
 ALGOS = ("auto", "ppo", "maskable_ppo")
+MODEL_FILE = "model.zip"
+POLICY_FILE = "policy.pt"
+META_FILE = "train.json"
+#: Version of ``train.json``'s layout; 1 is the first to name a weights-only policy file.
+META_FORMAT = 1
+#: Hyperparameters of (Maskable)PPO that ``train.json`` records when their value is a plain
+#: number, string, bool or None (a schedule, i.e. a callable, is not recorded).
+ALGO_KWARGS = (
+    "n_steps", "batch_size", "n_epochs", "learning_rate", "gamma", "gae_lambda", "clip_range",
+    "clip_range_vf", "normalize_advantage", "ent_coef", "vf_coef", "max_grad_norm", "use_sde",
+    "sde_sample_freq", "target_kl",
+)
+#: Policy arguments ``train.json`` can record: they decide the shapes of the weights.
+POLICY_KWARGS = ("net_arch", "activation_fn", "ortho_init", "share_features_extractor", "normalize_images", "log_std_init")
+#: Activation functions a policy may name in ``train.json`` (``torch.nn`` classes).
+ACTIVATIONS = ("ReLU", "Tanh", "ELU", "LeakyReLU", "GELU", "SiLU", "Sigmoid")
+
+
+class UntrustedModelError(ValueError):
+    """A model file that only a pickle-based loader reads, given without ``trust=True``."""
+
+
+def _is_plain(value: Any) -> bool:
+    """JSON scalars and nested lists/dicts of them (what ``train.json`` may hold)."""
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return True
+    if isinstance(value, (list, tuple)):
+        return all(_is_plain(v) for v in value)
+    if isinstance(value, dict):
+        return all(isinstance(k, str) and _is_plain(v) for k, v in value.items())
+    return False
+
+
+def _recordable_kwargs(kwargs: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The hyperparameters and policy arguments of ``kwargs`` as ``train.json`` records them.
+    Policy arguments that cannot be recorded are refused before training: the weights could
+    not be loaded back without them."""
+    algo_kwargs = {k: v for k, v in kwargs.items() if k in ALGO_KWARGS and _is_plain(v)}
+    policy_kwargs: dict[str, Any] = {}
+    for k, v in dict(kwargs.get("policy_kwargs") or {}).items():
+        if k == "activation_fn" and isinstance(v, type) and v.__name__ in ACTIVATIONS:
+            v = v.__name__
+        if k not in POLICY_KWARGS or not _is_plain(v):
+            raise ValueError(
+                f"policy_kwargs[{k!r}] = {v!r} cannot be recorded in {META_FILE}; allowed: "
+                f"{', '.join(POLICY_KWARGS)} with plain values (activation_fn one of {', '.join(ACTIVATIONS)})"
+            )
+        policy_kwargs[k] = v
+    return algo_kwargs, policy_kwargs
 #: Smallest image side SB3's NatureCNN accepts (its three convolutions need 36 pixels).
 MIN_CNN_SIDE = 36
 
@@ -70,11 +119,14 @@ def train(
     environment's ``action_masks``: the ``frontier`` action mode only) or ``"auto"``
     (MaskablePPO in the ``frontier`` mode, PPO otherwise).
 
-    Writes into ``out``: ``model.zip`` (the final model), ``train.json`` (scenario, algorithm,
-    overrides: what ``evaluate`` and ``frontier-gym eval --model`` rebuild the environment
-    from), ``checkpoints/``, ``monitor.csv`` (one row per finished episode: steps, return,
-    explored fraction), ``tensorboard/`` when the ``tensorboard`` package is installed, and
-    ``learning_curve.png`` when matplotlib is.
+    Writes into ``out``: ``policy.pt`` (the final policy's weights: tensors only),
+    ``train.json`` (scenario, algorithm, its JSON-representable hyperparameters, policy
+    arguments, environment overrides: what :func:`load_model` rebuilds the model and its
+    environment from, so that ``frontier-gym eval --model`` unpickles nothing), ``model.zip``
+    (stable-baselines3's own file of the final model, to resume training with SB3; its loader
+    unpickles, see :func:`load_model`), ``checkpoints/`` (SB3 files too), ``monitor.csv`` (one
+    row per finished episode: steps, return, explored fraction), ``tensorboard/`` when the
+    ``tensorboard`` package is installed, and ``learning_curve.png`` when matplotlib is.
     """
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.vec_env import VecMonitor
@@ -83,6 +135,8 @@ def train(
 
     if algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+    if int(timesteps) < 1:
+        raise ValueError(f"timesteps must be at least 1, got {timesteps}")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     venv = ExploreVecEnv(envs, scenario, threads=threads, **overrides)
@@ -109,16 +163,35 @@ def train(
     except ImportError:
         tb = None
     kwargs = {"n_steps": 128, "batch_size": 128, "learning_rate": 3e-4, "ent_coef": 0.01, **(ppo_kwargs or {})}
+    algo_kwargs, policy_kwargs = _recordable_kwargs(kwargs)
     model = algo_class("MultiInputPolicy", venv, seed=seed, device="cpu", tensorboard_log=tb, verbose=0, **kwargs)
     callbacks = [CheckpointCallback(max(checkpoint_every // envs, 1), str(out_dir / "checkpoints"), name_prefix=algo)]
     if progress:
         callbacks.append(_progress_callback(timesteps))
     model.learn(total_timesteps=timesteps, callback=CallbackList(callbacks))
-    path = out_dir / "model.zip"
+    import torch
+
+    path = out_dir / MODEL_FILE
+    # SB3's own file, to resume training with SB3 (its load unpickles, so eval does not use it).
     model.save(path)
-    (out_dir / "train.json").write_text(
+    # What eval loads: tensors only, read back with torch.load(weights_only=True).
+    torch.save(model.policy.state_dict(), out_dir / POLICY_FILE)
+    (out_dir / META_FILE).write_text(
         json.dumps(
-            {"scenario": scenario, "algo": algo, "timesteps": timesteps, "envs": envs, "seed": seed, "overrides": overrides},
+            {
+                "format": META_FORMAT,
+                "scenario": scenario,
+                "algo": algo,
+                "policy": "MultiInputPolicy",
+                "model_file": MODEL_FILE,
+                "policy_file": POLICY_FILE,
+                "algo_kwargs": algo_kwargs,
+                "policy_kwargs": policy_kwargs,
+                "timesteps": timesteps,
+                "envs": envs,
+                "seed": seed,
+                "overrides": overrides,
+            },
             indent=2,
         )
     )
@@ -165,22 +238,121 @@ def merged(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def load_model(path: str | Path) -> tuple[Any, dict[str, Any]]:
-    """A model saved by :func:`train` and the environment overrides it was trained with (from
-    the ``train.json`` beside it; none for a model file from elsewhere, which is loaded as
-    PPO, or as MaskablePPO when its policy comes from sb3-contrib)."""
-    path = Path(path)
-    meta_file = path.with_name("train.json")
-    meta = json.loads(meta_file.read_text()) if meta_file.exists() else {}
-    algo = meta.get("algo")
-    if algo is None:
-        import zipfile
+def _meta_naming(path: Path) -> dict[str, Any] | None:
+    """``train.json`` beside ``path`` when it names ``path`` as its model or policy file."""
+    meta_file = path.with_name(META_FILE)
+    if not meta_file.is_file():
+        return None
+    try:
+        meta = json.loads(meta_file.read_text())
+    except (ValueError, UnicodeDecodeError) as e:
+        raise ValueError(f"{meta_file}: not valid JSON ({e})") from e
+    if not isinstance(meta, dict) or path.name not in (meta.get("model_file"), meta.get("policy_file"), "model.zip"):
+        return None
+    return meta
 
+
+def _field(meta: dict[str, Any], key: str, kind: type | tuple[type, ...], source: Path) -> Any:
+    value = meta.get(key)
+    if not isinstance(value, kind):
+        raise ValueError(f"{source}: field {key!r} is missing or has the wrong type ({value!r})")
+    return value
+
+
+def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
+    """The model of a ``train.json`` rebuilt from its fields and ``policy.pt`` (tensors only)."""
+    import warnings
+
+    import torch
+
+    import frontier_gym
+
+    source = path.with_name(META_FILE)
+    algo = _field(meta, "algo", str, source)
+    if algo not in ("ppo", "maskable_ppo"):
+        raise ValueError(f"{source}: algo {algo!r} is not one of ppo, maskable_ppo")
+    policy_name = _field(meta, "policy_file", str, source)
+    if Path(policy_name).name != policy_name or policy_name in ("", ".", ".."):
+        raise ValueError(f"{source}: policy_file {policy_name!r} must be a file name beside it")
+    policy_file = path.with_name(policy_name)
+    try:
+        # weights_only: tensors and plain containers; anything else is refused, not run.
+        state = torch.load(policy_file, map_location="cpu", weights_only=True)
+    except FileNotFoundError as e:
+        raise FileNotFoundError(f"{policy_file}: the policy weights {source} names do not exist") from e
+    except Exception as e:  # noqa: BLE001 - torch raises UnpicklingError, RuntimeError, EOFError...
+        first = (str(e).strip().splitlines() or [type(e).__name__])[0]
+        raise ValueError(f"{policy_file}: not a file of tensors only ({first})") from e
+    if not isinstance(state, dict) or not all(isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in state.items()):
+        raise ValueError(f"{policy_file}: not a policy state_dict (names to tensors)")
+    algo_kwargs = {k: v for k, v in dict(_field(meta, "algo_kwargs", dict, source)).items() if k in ALGO_KWARGS and _is_plain(v)}
+    policy_kwargs = dict(meta.get("policy_kwargs") or {})
+    for k, v in policy_kwargs.items():
+        if k not in POLICY_KWARGS or not _is_plain(v):
+            raise ValueError(f"{source}: policy_kwargs[{k!r}] is not allowed; allowed: {', '.join(POLICY_KWARGS)}")
+    if "activation_fn" in policy_kwargs:
+        if policy_kwargs["activation_fn"] not in ACTIVATIONS:
+            raise ValueError(f"{source}: activation_fn must be one of {', '.join(ACTIVATIONS)}")
+        policy_kwargs["activation_fn"] = getattr(torch.nn, policy_kwargs["activation_fn"])
+    overrides = dict(_field(meta, "overrides", dict, source))
+    # The spaces the weights were trained on: the training environment, rebuilt.
+    env = frontier_gym.make(_field(meta, "scenario", str, source), **overrides)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # SB3's remarks on batch sizes concern training only
+        model = _algo_class(algo)(
+            "MultiInputPolicy", env, device="cpu", verbose=0, policy_kwargs=policy_kwargs or None, **algo_kwargs
+        )
+    try:
+        model.policy.load_state_dict(state)
+    except RuntimeError as e:
+        first = (str(e).strip().splitlines() or [""])[0]
+        raise ValueError(f"{policy_file}: the weights do not fit the policy {source} describes ({first})") from e
+    return model
+
+
+def load_model(path: str | Path, trust: bool = False) -> tuple[Any, dict[str, Any]]:
+    """A model and the environment overrides it was trained with.
+
+    A model written by :func:`train` (``model.zip`` or ``policy.pt``, with the ``train.json``
+    beside it naming that file) is rebuilt from ``train.json`` and ``policy.pt``, read with
+    ``torch.load(weights_only=True)``: nothing is unpickled, so a crafted file cannot run
+    code. Any other file is a stable-baselines3 zip whose loader unpickles parts of it (and
+    so runs whatever code they hold): it is loaded only with ``trust=True``, as PPO, or as
+    MaskablePPO when its policy comes from sb3-contrib; otherwise
+    :class:`UntrustedModelError` is raised before the file is opened.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise IsADirectoryError(f"model {path}: is a directory; allowed: the model.zip or policy.pt written by frontier-gym train")
+    if not path.is_file():
+        raise FileNotFoundError(f"model {path}: no such file")
+    meta = _meta_naming(path)
+    if meta is not None and "policy_file" in meta:
+        return _load_weights_only(path, meta), dict(meta.get("overrides") or {})
+    if not trust:
+        raise UntrustedModelError(
+            f"model {path}: not written by frontier-gym train (no {META_FILE} naming a weights-only "
+            f"{POLICY_FILE} beside it); loading it unpickles its contents, which can run arbitrary code: "
+            "pass --trust-model (trust=True) only for a file from a source you trust"
+        )
+    import zipfile
+
+    if not zipfile.is_zipfile(path):
+        raise ValueError(f"model {path}: not a zip file; allowed: a stable-baselines3 model .zip")
+    try:
         with zipfile.ZipFile(path) as z:
             data = json.loads(z.read("data"))
-        module = data.get("policy_class", {}).get("__module__", "")
-        algo = "maskable_ppo" if module.startswith("sb3_contrib") else "ppo"
-    return _algo_class(algo).load(str(path), device="cpu"), dict(meta.get("overrides", {}))
+        policy_class = data.get("policy_class", {})
+        module = policy_class.get("__module__", "") if isinstance(policy_class, dict) else ""
+    except (KeyError, ValueError, zipfile.BadZipFile) as e:
+        raise ValueError(f"model {path}: not a stable-baselines3 model (no readable 'data' entry: {e})") from e
+    algo = (meta or {}).get("algo") or ("maskable_ppo" if module.startswith("sb3_contrib") else "ppo")
+    try:
+        model = _algo_class(algo).load(str(path), device="cpu")
+    except Exception as e:  # noqa: BLE001 - SB3 raises anything its unpickled contents raise
+        first = (str(e).strip().splitlines() or [type(e).__name__])[0]
+        raise ValueError(f"model {path}: stable-baselines3 could not load it ({type(e).__name__}: {first})") from e
+    return model, dict((meta or {}).get("overrides") or {})
 
 
 def model_policy(model: Any, env: Any) -> Any:
@@ -202,16 +374,19 @@ def random_policy(env: Any, seed: int) -> Any:
     return lambda obs: rng.uniform(-1, 1, size=2).astype(np.float32)
 
 
-def evaluate(model_path: str | None, scenario: str, seeds: list[int], steps: int, **overrides: Any) -> list[dict[str, Any]]:
+def evaluate(
+    model_path: str | None, scenario: str, seeds: list[int], steps: int, trust_model: bool = False, **overrides: Any
+) -> list[dict[str, Any]]:
     """Explored fraction and return of a saved model (or uniform random actions when
     ``model_path`` is None) on fixed seeds, single env, deterministic actions. A model is run
-    with the overrides it was trained with, then ``overrides``."""
+    with the overrides it was trained with, then ``overrides``; ``trust_model``: see
+    :func:`load_model`."""
     import frontier_gym
 
     model = None
     overrides = dict(overrides)
     if model_path is not None:
-        model, trained_with = load_model(model_path)
+        model, trained_with = load_model(model_path, trust=trust_model)
         overrides = merged(trained_with, overrides)
     results = []
     episode = {**overrides.pop("episode", {}), "max_steps": steps}
