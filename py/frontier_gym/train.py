@@ -276,13 +276,17 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
         raise ValueError(f"{source}: policy_file {policy_name!r} must be a file name beside it")
     policy_file = path.with_name(policy_name)
     try:
-        # weights_only: tensors and plain containers; anything else is refused, not run.
-        state = torch.load(policy_file, map_location="cpu", weights_only=True)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # remarks on pickle protocols: the error says enough
+            # weights_only: tensors and plain containers; anything else is refused, not run.
+            state = torch.load(policy_file, map_location="cpu", weights_only=True)
     except FileNotFoundError as e:
         raise FileNotFoundError(f"{policy_file}: the policy weights {source} names do not exist") from e
     except Exception as e:  # noqa: BLE001 - torch raises UnpicklingError, RuntimeError, EOFError...
-        first = (str(e).strip().splitlines() or [type(e).__name__])[0]
-        raise ValueError(f"{policy_file}: not a file of tensors only ({first})") from e
+        # torch's own advice (retry with weights_only=False) is the unsafe path: give its reason only.
+        lines = [line.strip() for line in str(e).splitlines() if line.strip()]
+        reason = next((line for line in lines if "Unsupported" in line or "error:" in line), type(e).__name__)
+        raise ValueError(f"{policy_file}: not a file of tensors only, refused unread ({reason})") from e
     if not isinstance(state, dict) or not all(isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in state.items()):
         raise ValueError(f"{policy_file}: not a policy state_dict (names to tensors)")
     algo_kwargs = {k: v for k, v in dict(_field(meta, "algo_kwargs", dict, source)).items() if k in ALGO_KWARGS and _is_plain(v)}
