@@ -210,3 +210,87 @@ def test_eval_rejects_unknown_agents() -> None:
         parse_agent("greedy")
     with pytest.raises(ValueError, match="parameter"):
         parse_agent("utility:k=3")
+
+
+# ---------------------------------------------------------------------------------------------
+# Help, version, module entry point
+
+
+def test_top_level_help_is_plain_text_with_the_exit_codes() -> None:
+    r = _run("--help")
+    assert r.returncode == 0, r.stderr
+    assert "``" not in r.stdout, "no reStructuredText markup"
+    for command in ("demo", "bench", "eval", "train", "maps"):
+        assert command in r.stdout
+    assert "exit status" in r.stdout and "usage error" in r.stdout
+    assert "--trust-model" in r.stdout
+
+
+def test_version_and_python_dash_m_frontier_gym() -> None:
+    import frontier_gym
+
+    r = subprocess.run([sys.executable, "-m", "frontier_gym", "--version"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == f"frontier-gym {frontier_gym.__version__}"
+
+
+def test_every_train_option_has_help_text() -> None:
+    from frontier_gym.cli import build_parser
+
+    parser = build_parser()
+    train = parser._subparsers._group_actions[0].choices["train"]  # type: ignore[union-attr]
+    options = [a for a in train._actions if a.option_strings and a.dest != "help"]
+    assert len(options) >= 14
+    assert [a.option_strings[0] for a in options if not a.help] == []
+
+
+def test_bench_subcommands_show_only_their_own_options() -> None:
+    detectors = _run("bench", "detectors", "--help")
+    assert detectors.returncode == 0
+    assert "--size" in detectors.stdout and "--plot" in detectors.stdout
+    assert "--worlds" not in detectors.stdout and "--repeats" not in detectors.stdout
+    vector = _run("bench", "vector", "--help")
+    assert "--worlds" in vector.stdout and "--size" not in vector.stdout
+
+
+# ---------------------------------------------------------------------------------------------
+# Outputs that went silently wrong
+
+
+def test_scenarios_with_the_same_stem_get_distinct_folders(tmp_path: Path) -> None:
+    import frontier_gym
+    from frontier_gym.cli import scenario_folders
+
+    assert scenario_folders(["office", "a/office.toml", "b/office.toml", "hotel"]) == ["office", "office_2", "office_3", "hotel"]
+    for d in ("a", "b"):
+        (tmp_path / d).mkdir()
+        (tmp_path / d / "office.toml").write_text(frontier_gym.scenario_text("office"))
+    proc = _run("eval", "--scenario", str(tmp_path / "a" / "office.toml"), "--scenario", str(tmp_path / "b" / "office.toml"),
+                "--agent", "nearest", "--seeds", "0", "--steps", "5", "--out", str(tmp_path / "out"), "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["office", "office_2"]
+    for sub in ("office", "office_2"):
+        (run,) = json.loads((tmp_path / "out" / sub / "runs.json").read_text())
+        assert run["steps"] == 5, sub
+
+
+def test_coverage_legend_names_policies_readably(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    pytest.importorskip("matplotlib")
+    import matplotlib.figure
+
+    from frontier_gym import evaluate as ev
+
+    assert ev.agent_label("utility:n=2") == "utility A/d^n, n = 2"
+    assert ev.agent_label("utility") == "utility A/d^n, n = 1"
+    assert ev.agent_label("exponential:lam=0.25") == "exponential, λ = 0.25"
+    assert ev.agent_label("nearest") == "nearest frontier"
+    assert ev.agent_label("utility:n=1,on_arrival=1") == "utility A/d^n, n = 1, reassigned on arrival"
+    assert ev.agent_label("model:runs/ppo/model.zip") == "model ppo/model.zip"
+    legends: list[list[str]] = []
+
+    def capture(fig: matplotlib.figure.Figure, *args: object, **kwargs: object) -> None:
+        legends.append([t.get_text() for t in fig.axes[0].get_legend().get_texts()])
+
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", capture)
+    ev.evaluate("office", ["utility:n=2", "nearest"], [0], steps=3, out=str(tmp_path), progress=False)
+    assert legends == [["utility A/d^n, n = 2", "nearest frontier"]]

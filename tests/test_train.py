@@ -79,3 +79,51 @@ def test_views_too_small_for_the_cnn_are_rejected_by_name(tmp_path: Path) -> Non
     small = {**SMALL, "observation": {"crop_size": 24, "global_size": 36}}
     with pytest.raises(ValueError, match=r"observation\.crop_size = 24.*at least 36"):
         train(scenario="office", timesteps=64, envs=1, out=str(tmp_path / "z"), progress=False, **small)
+
+
+def test_train_rejects_a_budget_below_one_step(tmp_path: Path) -> None:
+    pytest.importorskip("stable_baselines3")
+    for timesteps in (0, -5):
+        with pytest.raises(ValueError, match="timesteps must be at least 1"):
+            train(scenario="office", timesteps=timesteps, envs=1, out=str(tmp_path / "t"), progress=False, **SMALL)
+    assert not (tmp_path / "t").exists(), "nothing trained, nothing written"
+
+
+def test_a_trained_model_evaluates_without_unpickling_anything(tmp_path: Path) -> None:
+    """eval --model reads train.json and policy.pt (weights only): model.zip, SB3's pickle-bearing
+    file, is not opened, so replacing it with a crafted payload changes nothing."""
+    pytest.importorskip("stable_baselines3")
+    import json
+    import pickle
+    import subprocess
+    import sys
+
+    path = train(scenario="office", timesteps=128, envs=1, out=str(tmp_path / "run"), seed=0, progress=False, **SMALL)
+    meta = json.loads((tmp_path / "run" / "train.json").read_text())
+    assert meta["policy_file"] == "policy.pt" and meta["model_file"] == "model.zip" and meta["algo"] == "ppo"
+    assert meta["algo_kwargs"]["n_steps"] == 128 and meta["overrides"] == SMALL
+    expected = evaluate(str(path), "office", [3], 40)[0]["explored_fraction"]
+
+    class CreatesMarker:
+        def __reduce__(self) -> tuple[object, tuple[str, str]]:
+            return (open, (str(tmp_path / "marker"), "w"))
+
+    path.write_bytes(pickle.dumps(CreatesMarker()))
+    proc = subprocess.run(
+        [sys.executable, "-m", "frontier_gym.cli", "eval", "--model", str(path), "--agent", "nearest", "--seeds", "3",
+         "--steps", "40", "--out", str(tmp_path / "eval"), "--quiet"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert not (tmp_path / "marker").exists()
+    runs = {r["agent"]: r for r in json.loads((tmp_path / "eval" / "runs.json").read_text())}
+    assert runs[f"model:{path}"]["explored_fraction"] == pytest.approx(expected), "the same deterministic policy"
+
+
+def test_policy_arguments_train_json_cannot_hold_are_refused_before_training(tmp_path: Path) -> None:
+    pytest.importorskip("stable_baselines3")
+    import torch
+
+    with pytest.raises(ValueError, match=r"policy_kwargs\['features_extractor_class'\]"):
+        train(scenario="office", timesteps=64, envs=1, out=str(tmp_path / "p"), progress=False,
+              ppo_kwargs={"policy_kwargs": {"features_extractor_class": torch.nn.Module}}, **SMALL)
