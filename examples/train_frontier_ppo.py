@@ -8,8 +8,8 @@ baselines acting through the same actions: a random cluster, and always the near
     pip install 'frontier-gym[sb3,plot]'
     python examples/train_frontier_ppo.py --timesteps 20000 --out runs/frontier_ppo
 
-Writes ``model.zip``, ``train.json``, ``monitor.monitor.csv`` and ``learning_curve.png`` into
-``--out`` and prints a table of explored fractions.
+Writes ``policy.pt``, ``train.json``, ``model.zip``, ``monitor.monitor.csv`` and
+``learning_curve.png`` into ``--out`` and prints a table of explored fractions.
 """
 
 from __future__ import annotations
