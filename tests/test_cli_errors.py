@@ -286,3 +286,14 @@ def test_train_json_naming_a_path_outside_its_folder_is_refused(tmp_path: Path) 
     r = _run("eval", "--model", str(tmp_path / "model.zip"), "--agent", "nearest", "--seeds", "0", "--steps", "2",
              "--quiet", "--out", str(tmp_path / "out"))
     _assert_one_line_error(r, 2, "policy_file", "../elsewhere.pt")
+
+
+def test_detector_plot_without_matplotlib_fails_before_the_benchmark(tmp_path: Path) -> None:
+    code = (
+        "import sys; sys.modules['matplotlib'] = None\n"
+        "from frontier_gym.cli import main\n"
+        f"sys.exit(main(['bench', 'detectors', '--size', '64', '--steps', '2', '--plot', {str(tmp_path / 'p.png')!r}]))\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    _assert_one_line_error(r, 1, "--plot", "matplotlib")
+    assert r.stdout == "", "no benchmark table: it did not run"

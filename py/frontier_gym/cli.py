@@ -258,6 +258,12 @@ def _bench(args: argparse.Namespace) -> int:
     elif args.what == "detectors":
         from frontier_gym.bench_detectors import DEFAULT_SIZES, run_detector_benchmark
 
+        if args.plot:
+            try:
+                import matplotlib  # noqa: F401
+            except ImportError as e:  # say so before the benchmark runs, not after
+                raise RuntimeError("--plot needs matplotlib: pip install 'frontier-gym[plot]'") from e
+
         run_detector_benchmark(
             sizes=tuple(args.size or DEFAULT_SIZES),
             steps=args.steps,

@@ -214,6 +214,9 @@ def _plot_learning_curve(monitor_csv: Path, png: Path) -> None:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
+        import sys
+
+        print(f"frontier-gym: note: {png.name} not written: the plot needs matplotlib", file=sys.stderr)
         return
     steps = np.cumsum([int(r["l"]) for r in rows])
     returns = np.array([float(r["r"]) for r in rows])
