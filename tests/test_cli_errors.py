@@ -297,3 +297,15 @@ def test_detector_plot_without_matplotlib_fails_before_the_benchmark(tmp_path: P
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     _assert_one_line_error(r, 1, "--plot", "matplotlib")
     assert r.stdout == "", "no benchmark table: it did not run"
+
+
+def test_frontier_gym_traceback_adds_the_traceback_for_reports(tmp_path: Path) -> None:
+    import os
+
+    args = ["-m", "frontier_gym.cli", "demo", "--steps", "2", "--quiet", "--out", "/proc/frontier_gym_map.png"]
+    if not Path("/proc/self").is_dir():
+        pytest.skip("needs /proc")
+    r = subprocess.run([sys.executable, *args], capture_output=True, text=True, timeout=120,
+                       env={**os.environ, "FRONTIER_GYM_TRACEBACK": "1"})
+    assert r.returncode == 1
+    assert r.stderr.startswith("frontier-gym: error: ") and "Traceback" in r.stderr

@@ -57,6 +57,8 @@ def test_frontier_mode_trains_maskable_ppo_and_replays_with_masks(tmp_path: Path
     from frontier_gym.evaluate import run_episode
     from frontier_gym.train import load_model
 
+    # Rebuilt from train.json and the weights-only policy.pt: SB3's pickle-bearing zip is not read.
+    path.unlink()
     model, trained_with = load_model(path)
     assert type(model).__name__ == "MaskablePPO" and trained_with["action"]["mode"] == "frontier"
     # No overrides given: the environment is rebuilt from train.json (frontier mode, 8 rows).

@@ -331,11 +331,11 @@ def load_model(path: str | Path, trust: bool = False) -> tuple[Any, dict[str, An
     path = Path(path)
     if path.is_dir():
         raise IsADirectoryError(f"model {path}: is a directory; allowed: the model.zip or policy.pt written by frontier-gym train")
+    meta = _meta_naming(path)
+    if meta is not None and "policy_file" in meta:  # model.zip itself need not even exist
+        return _load_weights_only(path, meta), dict(meta.get("overrides") or {})
     if not path.is_file():
         raise FileNotFoundError(f"model {path}: no such file")
-    meta = _meta_naming(path)
-    if meta is not None and "policy_file" in meta:
-        return _load_weights_only(path, meta), dict(meta.get("overrides") or {})
     if not trust:
         raise UntrustedModelError(
             f"model {path}: not written by frontier-gym train (no {META_FILE} naming a weights-only "
