@@ -554,7 +554,6 @@ impl Config {
         in_range("map.free_threshold", m.free_threshold, m.p_miss.max(m.p_min)..=0.5, "")?;
         in_range("map.occupied_threshold", m.occupied_threshold, 0.5..=m.p_hit.min(m.p_max), "")?;
         in_range("map.comm_range", m.comm_range, above(0.0, 10_000.0), "")?;
-        crate::map::SensorModel::check_reachable(m)?;
 
         let f = &self.frontier;
         in_range("frontier.min_cluster_cells", f.min_cluster_cells, 1.., "")?;

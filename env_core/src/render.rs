@@ -1,4 +1,5 @@
-//! RGB images of an environment: belief map, frontiers, lidar end-points, robots.
+//! RGB images of an environment: belief map, frontiers, lidar end-points, robots with their
+//! paths and goals, in the colours of [`LEGEND`] and [`ROBOT_COLOURS`].
 //!
 //! Rendering reads every pixel's cell, so it costs O(image); it runs only when asked, never
 //! inside the step. Images are row 0 = north (top), as image viewers expect.
@@ -44,8 +45,36 @@ const UNCERTAIN: [u8; 3] = [185, 185, 185];
 const HIDDEN_WALL: [u8; 3] = [95, 95, 125];
 const FRONTIER: [u8; 3] = [255, 120, 0];
 const SCAN: [u8; 3] = [0, 190, 60];
-const ROBOT: [u8; 3] = [30, 90, 255];
 const HEADING: [u8; 3] = [255, 255, 255];
+
+/// The colours of the map, as a legend names them (robots have [`ROBOT_COLOURS`]).
+pub const LEGEND: &[(&str, [u8; 3])] = &[
+    ("unknown", UNKNOWN),
+    ("free", FREE),
+    ("occupied", OCCUPIED),
+    ("uncertain", UNCERTAIN),
+    ("frontier", FRONTIER),
+    ("lidar return", SCAN),
+    ("unseen wall (truth)", HIDDEN_WALL),
+];
+
+/// One colour per robot (robot `i` has colour `i mod 8`): distinct from each other and from
+/// the map's colours, drawn as the disc, its path since reset (lighter) and its goal (a cross).
+pub const ROBOT_COLOURS: [[u8; 3]; 8] = [
+    [30, 90, 255],
+    [220, 30, 60],
+    [150, 60, 200],
+    [0, 150, 170],
+    [200, 160, 0],
+    [230, 60, 200],
+    [110, 70, 30],
+    [40, 40, 140],
+];
+
+/// `c` halfway to white: the path behind a robot.
+fn lighter(c: [u8; 3]) -> [u8; 3] {
+    c.map(|v| u8::midpoint(v, u8::MAX))
+}
 
 impl Image {
     fn put(&mut self, x: i64, y: i64, c: [u8; 3]) {
@@ -53,6 +82,29 @@ impl Image {
         if x < self.width && y < self.height {
             let at = (y * self.width + x) * 3;
             self.rgb[at..at + 3].copy_from_slice(&c);
+        }
+    }
+
+    /// A straight line of pixels from `a` to `b` (Bresenham).
+    fn line(&mut self, a: (i64, i64), b: (i64, i64), c: [u8; 3]) {
+        let (mut x, mut y) = a;
+        let (dx, dy) = ((b.0 - x).abs(), -(b.1 - y).abs());
+        let (sx, sy) = ((b.0 - x).signum(), (b.1 - y).signum());
+        let mut err = dx + dy;
+        loop {
+            self.put(x, y, c);
+            if (x, y) == b {
+                break;
+            }
+            let e2 = 2 * err;
+            if e2 >= dy {
+                err += dy;
+                x += sx;
+            }
+            if e2 <= dx {
+                err += dx;
+                y += sy;
+            }
         }
     }
 
@@ -140,14 +192,31 @@ impl Sim {
             }
         }
         let radius = self.config().robot.radius;
-        for p in self.poses() {
+        #[allow(clippy::cast_possible_truncation)]
+        let r = ((radius * scale).ceil() as i64).max(2);
+        let colour = |i: usize| ROBOT_COLOURS[i % ROBOT_COLOURS.len()];
+        for (i, trail) in self.trails().iter().enumerate() {
+            let c = lighter(colour(i));
+            for pair in trail.windows(2) {
+                img.line(to_px(pair[0][0], pair[0][1]), to_px(pair[1][0], pair[1][1]), c);
+            }
+        }
+        for (i, goal) in self.goals().iter().enumerate() {
+            if let Some([gx, gy]) = goal {
+                let (x, y) = to_px(*gx, *gy);
+                for k in -r..=r {
+                    for (dx, dy) in [(k, k), (k, -k)] {
+                        img.put(x + dx, y + dy, colour(i));
+                    }
+                }
+            }
+        }
+        for (i, p) in self.poses().iter().enumerate() {
             let (cx, cy) = to_px(p[0], p[1]);
-            #[allow(clippy::cast_possible_truncation)]
-            let r = ((radius * scale).ceil() as i64).max(2);
             for dy in -r..=r {
                 for dx in -r..=r {
                     if dx * dx + dy * dy <= r * r {
-                        img.put(cx + dx, cy + dy, ROBOT);
+                        img.put(cx + dx, cy + dy, colour(i));
                     }
                 }
             }

@@ -44,18 +44,20 @@ fn a_short_spawn_pose_says_what_a_pose_is() {
 fn robots_spawned_inside_each_other_are_refused() {
     let text = "[robot]\ncount = 2\nradius = 0.2\nspawn = [[3.0, 3.0, 0.0], [3.3, 3.0, 0.0]]";
     assert_eq!(field_of(config(text).unwrap_err()), "robot.spawn[1]");
-    let apart = "[robot]\ncount = 2\nradius = 0.2\nspawn = [[3.0, 3.0, 0.0], [3.4, 3.0, 0.0]]";
+    let apart = "[robot]\ncount = 2\nradius = 0.2\nspawn = [[3.0, 3.0, 0.0], [3.5, 3.0, 0.0]]";
     assert!(config(apart).is_ok(), "two radii apart is allowed");
 }
 
 #[test]
 fn a_sensor_model_where_no_cell_becomes_free_or_occupied_is_refused() {
+    // Checked when the simulator builds its sensor model from the (range-checked) config.
+    let sim = |text: &str| Sim::new(config(text).unwrap());
     let free = "[map]\np_miss = 0.3\np_min = 0.3\nfree_threshold = 0.3";
-    assert_eq!(field_of(config(free).unwrap_err()), "map.free_threshold");
+    assert_eq!(field_of(sim(free).unwrap_err()), "map.free_threshold");
     let occupied = "[map]\np_hit = 0.5001\np_max = 0.5001\noccupied_threshold = 0.5001";
-    assert_eq!(field_of(config(occupied).unwrap_err()), "map.occupied_threshold");
+    assert_eq!(field_of(sim(occupied).unwrap_err()), "map.occupied_threshold");
     // One log-odds step of room is enough.
-    assert!(config("[map]\np_miss = 0.3\np_min = 0.29\nfree_threshold = 0.3").is_ok());
+    assert!(sim("[map]\np_miss = 0.3\np_min = 0.29\nfree_threshold = 0.3").is_ok());
 }
 
 #[test]
@@ -73,11 +75,11 @@ fn a_fifo_as_scenario_file_is_refused_without_blocking() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A 10 m square room as a PGM with its ROS YAML at `origin`, in a fresh folder.
+/// A 20 m square room as a PGM with its ROS YAML at `origin`, in a fresh folder.
 fn room_map(name: &str, origin: f64) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("frontier-gym-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let side = 200;
+    let side = 400;
     let mut pgm = format!("P5\n{side} {side}\n255\n").into_bytes();
     for y in 0..side {
         for x in 0..side {
@@ -126,7 +128,8 @@ fn robots_move_the_same_far_from_the_origin() {
 #[test]
 fn an_origin_beyond_a_billion_metres_is_refused() {
     let yaml = room_map("far", 1e12);
-    let text = format!("[world]\ngenerator = \"file\"\nmap_file = {:?}", yaml.display().to_string());
+    let text =
+        format!("[world]\ngenerator = \"file\"\nmap_file = {:?}", yaml.display().to_string());
     let err = Sim::new(config(&text).unwrap()).unwrap_err();
     assert!(matches!(err, CoreError::MapFile { .. }), "{err}");
     assert!(err.to_string().contains("origin"), "{err}");

@@ -26,6 +26,7 @@ __all__ = [
     "scenario_robots",
     "validate_config",
     "save_png",
+    "render_palette",
     "dataset_maps",
     "info_fields",
     "ConfigError",
@@ -56,6 +57,12 @@ class InternalError(RuntimeError):
 
 # ---------------------------------------------------------------------------------------------
 # Dicts returned by the simulator
+
+class _Palette(TypedDict):
+    """Colours of rendered images: the map's, by name, and one per robot."""
+
+    legend: list[tuple[str, tuple[int, int, int]]]
+    robots: list[tuple[int, int, int]]
 
 class _Timings(TypedDict):
     """Wall-clock seconds of each stage of the last step (not deterministic)."""
@@ -174,6 +181,10 @@ class Simulator:
         PNG, resampled to `world.resolution`; relative to the working folder), else on the
         scenario's world.
         """
+
+    @property
+    def episode_seed(self) -> int | None:
+        """The seed of the current episode's reset, or None before the first reset."""
 
     @property
     def map_file(self) -> str | None:
@@ -483,6 +494,11 @@ def dataset_maps(map_dir: str | os.PathLike[str], split: str = "all", test_fract
     """The map files of `split` (`"all"`, `"train"`, `"test"`) in the dataset folder `map_dir`,
     file names sorted, as `world.generator = "dataset"` draws from them (split by the FNV-1a
     hash of the file name against `test_fraction`).
+    """
+
+def render_palette() -> _Palette:
+    """The colours of `render`: `{"legend": [(name, (r, g, b)), ...], "robots": [(r, g, b), ...]}`
+    (robot `i` has `robots[i % len(robots)]`).
     """
 
 def save_png(path: str | os.PathLike[str], image: npt.NDArray[np.uint8]) -> None:

@@ -81,6 +81,12 @@ impl PySim {
         py.detach(|| guard(|| inner.reset_on_map(seed, map_file.as_deref())))
     }
 
+    /// The seed of the current episode's reset, or None before the first reset.
+    #[getter]
+    fn episode_seed(&self) -> Option<u64> {
+        self.inner.episode_log().map(|log| log.seed)
+    }
+
     /// The map file the current world was loaded from, or None for a generated world.
     #[getter]
     fn map_file(&self) -> Option<std::path::PathBuf> {
@@ -1152,6 +1158,20 @@ fn dataset_maps(
     Ok(env_core::world::split_names(&map_dir, split, test_fraction).map_err(Error)?)
 }
 
+/// The colours of `render`: `{"legend": [(name, (r, g, b)), ...], "robots": [(r, g, b), ...]}`
+/// (robot `i` has `robots[i % len(robots)]`).
+#[pyfunction]
+fn render_palette(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    let legend: Vec<(&str, (u8, u8, u8))> =
+        env_core::render::LEGEND.iter().map(|&(n, [r, g, b])| (n, (r, g, b))).collect();
+    let robots: Vec<(u8, u8, u8)> =
+        env_core::render::ROBOT_COLOURS.iter().map(|&[r, g, b]| (r, g, b)).collect();
+    d.set_item("legend", legend)?;
+    d.set_item("robots", robots)?;
+    Ok(d)
+}
+
 /// Write an RGB uint8 `(h, w, 3)` array as PNG.
 #[pyfunction]
 fn save_png(
@@ -1182,6 +1202,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario_robots, m)?)?;
     m.add_function(wrap_pyfunction!(validate_config, m)?)?;
     m.add_function(wrap_pyfunction!(save_png, m)?)?;
+    m.add_function(wrap_pyfunction!(render_palette, m)?)?;
     m.add_function(wrap_pyfunction!(dataset_maps, m)?)?;
     m.add_function(wrap_pyfunction!(info_fields, m)?)?;
     let py = m.py();

@@ -20,6 +20,8 @@ pub(crate) struct Fleet {
     pub path_length: Vec<f64>,
     /// Robot-steps in contact since reset.
     pub total_collisions: u64,
+    /// Positions `[x, y]` of each robot since reset, one per step (for pictures).
+    pub trails: Vec<Vec<[f64; 2]>>,
 }
 
 impl Fleet {
@@ -32,6 +34,7 @@ impl Fleet {
             collided: Vec::new(),
             path_length: Vec::new(),
             total_collisions: 0,
+            trails: Vec::new(),
         }
     }
 
@@ -42,6 +45,7 @@ impl Fleet {
             self.physics.add_robot(*p, radius);
         }
         let n = poses.len();
+        self.trails = poses.iter().map(|p| vec![[p[0], p[1]]]).collect();
         self.poses = poses;
         self.last_command = vec![[0.0; 2]; n];
         self.collided = vec![false; n];
@@ -60,6 +64,7 @@ impl Fleet {
             let p = self.physics.pose(i);
             self.path_length[i] += (p[0] - self.poses[i][0]).hypot(p[1] - self.poses[i][1]);
             self.poses[i] = p;
+            self.trails[i].push([p[0], p[1]]);
             self.collided[i] = self.physics.contacts(i) > 0;
             collisions += u32::from(self.collided[i]);
         }

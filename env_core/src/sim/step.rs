@@ -142,6 +142,8 @@ pub struct Sim {
     info: StepInfo,
     /// The current episode's reset and actions (None before the first reset).
     log: Option<EpisodeLog>,
+    /// Where each robot's goal-directed action of the last step sent it, metres.
+    goals: Vec<Option<[f64; 2]>>,
 }
 
 /// Source of [`StepId::episode`]: one number per reset in this process.
@@ -151,6 +153,7 @@ impl Sim {
     /// A simulator for a validated configuration; call [`Sim::reset`] before stepping.
     pub fn new(config: Config) -> Result<Self> {
         config.validate()?;
+        crate::map::SensorModel::check_reachable(&config.map)?;
         if !config.world.source.is_map_file() {
             check_memory(&config, config.world.grid_spec()?.len())?;
         }
@@ -171,6 +174,7 @@ impl Sim {
             info: StepInfo::default(),
             navigator: None,
             log: None,
+            goals: Vec::new(),
             world,
             config,
         })
@@ -358,6 +362,7 @@ impl Sim {
         let (dt, radius) = (self.config.episode.dt, self.config.robot.radius);
         self.fleet.reset(&self.world.truth, dt, radius, poses);
         self.steps = 0;
+        self.goals = vec![None; n];
         self.episode_serial = EPISODES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         self.maps.reset(self.world.truth.spec().len(), n, self.config.observation.global_size);
         self.scans = vec![Scan::default(); n];
@@ -447,23 +452,43 @@ impl Sim {
     /// the navigator (checked to be set), which sees only the belief view of the last step.
     fn navigate(&mut self, actions: &[Action]) -> Vec<[f64; 2]> {
         let motion: Vec<[f64; 2]> = actions.iter().filter_map(|a| a.motion()).collect();
+        self.goals = vec![None; actions.len()];
         if motion.len() == actions.len() {
             return motion;
         }
         let Some(mut navigator) = self.navigator.take() else { return motion };
         let view = self.view();
+        let mut goals = vec![None; actions.len()];
         let motion = actions
             .iter()
             .enumerate()
             .map(|(i, &a)| {
-                let [v, w] = navigator.drive(&view, i, goal_of(&view, i, a));
+                let goal = goal_of(&view, i, a);
+                goals[i] = match goal {
+                    Goal::Frontier { goal, .. } => Some(goal),
+                    Goal::Point(p) => Some(p),
+                    Goal::None => None,
+                };
+                let [v, w] = navigator.drive(&view, i, goal);
                 // A navigator's output is clipped like a velocity action; NaN stops.
                 let clip = |x: f64| if x.is_finite() { x.clamp(-1.0, 1.0) } else { 0.0 };
                 [clip(v), clip(w)]
             })
             .collect();
         self.navigator = Some(navigator);
+        self.goals = goals;
         motion
+    }
+
+    /// Positions of each robot since reset, one per step.
+    pub fn trails(&self) -> &[Vec<[f64; 2]>] {
+        &self.fleet.trails
+    }
+
+    /// Where each robot's goal-directed action (`frontier`, `waypoint`) of the last step sent
+    /// it; None for velocity and discrete actions and empty frontier rows.
+    pub fn goals(&self) -> &[Option<[f64; 2]>] {
+        &self.goals
     }
 
     /// The lidar, coverage, frontier and cluster stages (also the initial scan of a reset).
