@@ -78,9 +78,13 @@ def test_maskable_ppo_needs_the_frontier_mode(tmp_path: Path) -> None:
 
 def test_views_too_small_for_the_cnn_are_rejected_by_name(tmp_path: Path) -> None:
     pytest.importorskip("stable_baselines3")  # the check sits with the policy it protects
+    from stable_baselines3.common.torch_layers import CombinedExtractor
+
+    # SB3's own extractor (NatureCNN per image) needs 36 pixels; the default one does not.
+    nature = {"policy_kwargs": {"features_extractor_class": CombinedExtractor}}
     small = {**SMALL, "observation": {"crop_size": 24, "global_size": 36}}
     with pytest.raises(ValueError, match=r"observation\.crop_size = 24.*at least 36"):
-        train(scenario="office", timesteps=64, envs=1, out=str(tmp_path / "z"), progress=False, **small)
+        train(scenario="office", timesteps=64, envs=1, out=str(tmp_path / "z"), progress=False, ppo_kwargs=nature, **small)
 
 
 def test_train_rejects_a_budget_below_one_step(tmp_path: Path) -> None:

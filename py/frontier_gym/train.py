@@ -48,7 +48,12 @@ ALGO_KWARGS = (
     "sde_sample_freq", "target_kl",
 )
 #: Policy arguments ``train.json`` can record: they decide the shapes of the weights.
-POLICY_KWARGS = ("net_arch", "activation_fn", "ortho_init", "share_features_extractor", "normalize_images", "log_std_init")
+POLICY_KWARGS = (
+    "net_arch", "activation_fn", "ortho_init", "share_features_extractor", "normalize_images", "log_std_init",
+    "features_extractor_class", "features_extractor_kwargs",
+)
+#: Features extractors a policy may name in ``train.json``: this package's, SB3's default.
+EXTRACTORS = ("ExplorationExtractor", "CombinedExtractor")
 #: Activation functions a policy may name in ``train.json`` (``torch.nn`` classes).
 ACTIVATIONS = ("ReLU", "Tanh", "ELU", "LeakyReLU", "GELU", "SiLU", "Sigmoid")
 
@@ -77,15 +82,31 @@ def _recordable_kwargs(kwargs: dict[str, Any]) -> tuple[dict[str, Any], dict[str
     for k, v in dict(kwargs.get("policy_kwargs") or {}).items():
         if k == "activation_fn" and isinstance(v, type) and v.__name__ in ACTIVATIONS:
             v = v.__name__
+        if k == "features_extractor_class" and isinstance(v, type) and v is _extractor_class(v.__name__):
+            v = v.__name__
         if k not in POLICY_KWARGS or not _is_plain(v):
             raise ValueError(
                 f"policy_kwargs[{k!r}] = {v!r} cannot be recorded in {META_FILE}; allowed: "
-                f"{', '.join(POLICY_KWARGS)} with plain values (activation_fn one of {', '.join(ACTIVATIONS)})"
+                f"{', '.join(POLICY_KWARGS)} with plain values (activation_fn one of {', '.join(ACTIVATIONS)}, "
+                f"features_extractor_class one of {', '.join(EXTRACTORS)})"
             )
         policy_kwargs[k] = v
     return algo_kwargs, policy_kwargs
 #: Smallest image side SB3's NatureCNN accepts (its three convolutions need 36 pixels).
 MIN_CNN_SIDE = 36
+
+
+def _extractor_class(name: str) -> Any:
+    """The features extractor ``train.json`` names (one of :data:`EXTRACTORS`), or None."""
+    if name == "ExplorationExtractor":
+        from frontier_gym.extractor import ExplorationExtractor
+
+        return ExplorationExtractor
+    if name == "CombinedExtractor":
+        from stable_baselines3.common.torch_layers import CombinedExtractor
+
+        return CombinedExtractor
+    return None
 
 
 def _algo_class(algo: str) -> Any:
@@ -113,7 +134,9 @@ def train(
     ppo_kwargs: dict[str, Any] | None = None,
     **overrides: Any,
 ) -> Path:
-    """Train PPO (``MultiInputPolicy``) on ``envs`` native worlds; returns the model file.
+    """Train PPO (``MultiInputPolicy`` with :class:`~frontier_gym.extractor.ExplorationExtractor`
+    unless ``ppo_kwargs["policy_kwargs"]`` names another extractor) on ``envs`` native worlds;
+    returns the model file.
 
     ``algo``: ``"ppo"``, ``"maskable_ppo"`` (sb3-contrib's MaskablePPO, reading the
     environment's ``action_masks``: the ``frontier`` action mode only) or ``"auto"``
@@ -139,10 +162,16 @@ def train(
         raise ValueError(f"timesteps must be at least 1, got {timesteps}")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
+    kwargs = {"n_steps": 128, "batch_size": 128, "learning_rate": 3e-4, "ent_coef": 0.01, **(ppo_kwargs or {})}
+    # The extractor made for this observation, unless the caller chose one.
+    policy_kwargs_given = dict(kwargs.get("policy_kwargs") or {})
+    policy_kwargs_given.setdefault("features_extractor_class", _extractor_class("ExplorationExtractor"))
+    kwargs["policy_kwargs"] = policy_kwargs_given
+    nature_cnn = policy_kwargs_given["features_extractor_class"] is _extractor_class("CombinedExtractor")
     venv = ExploreVecEnv(envs, scenario, threads=threads, **overrides)
     for key, field in (("map", "observation.crop_size"), ("global_map", "observation.global_size")):
         side = venv.observation_space[key].shape[-1]
-        if side < MIN_CNN_SIDE:
+        if nature_cnn and side < MIN_CNN_SIDE:
             venv.close()
             raise ValueError(
                 f"{field} = {side} is too small for stable-baselines3's NatureCNN (MultiInputPolicy's "
@@ -162,7 +191,6 @@ def train(
         tb: str | None = str(out_dir / "tensorboard")
     except ImportError:
         tb = None
-    kwargs = {"n_steps": 128, "batch_size": 128, "learning_rate": 3e-4, "ent_coef": 0.01, **(ppo_kwargs or {})}
     algo_kwargs, policy_kwargs = _recordable_kwargs(kwargs)
     model = algo_class("MultiInputPolicy", venv, seed=seed, device="cpu", tensorboard_log=tb, verbose=0, **kwargs)
     callbacks = [CheckpointCallback(max(checkpoint_every // envs, 1), str(out_dir / "checkpoints"), name_prefix=algo)]
@@ -301,6 +329,11 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
         if policy_kwargs["activation_fn"] not in ACTIVATIONS:
             raise ValueError(f"{source}: activation_fn must be one of {', '.join(ACTIVATIONS)}")
         policy_kwargs["activation_fn"] = getattr(torch.nn, policy_kwargs["activation_fn"])
+    if "features_extractor_class" in policy_kwargs:
+        extractor = _extractor_class(str(policy_kwargs["features_extractor_class"]))
+        if extractor is None:
+            raise ValueError(f"{source}: features_extractor_class must be one of {', '.join(EXTRACTORS)}")
+        policy_kwargs["features_extractor_class"] = extractor
     overrides = dict(_field(meta, "overrides", dict, source))
     # The spaces the weights were trained on: the training environment, rebuilt.
     env = frontier_gym.make(_field(meta, "scenario", str, source), **overrides)

@@ -1,0 +1,83 @@
+"""The SB3 features extractor for this observation: shapes, a set encoder of the frontier
+table, and training and loading through ``frontier-gym train``'s path."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("stable_baselines3")
+
+import frontier_gym  # noqa: E402
+from frontier_gym.extractor import ExplorationExtractor, FrontierSetEncoder  # noqa: E402
+
+
+def batch(env, n: int = 3, seed: int = 0) -> dict[str, torch.Tensor]:
+    obs = []
+    env.reset(seed=seed)
+    for _ in range(n):
+        o, *_ = env.step(env.action_space.sample())
+        obs.append(o)
+    return {k: torch.as_tensor(np.stack([o[k] for o in obs])).float() for k in obs[0]}
+
+
+@pytest.mark.parametrize("crop", [16, 64])
+def test_features_have_the_declared_size(crop: int) -> None:
+    env = frontier_gym.make("office", observation={"crop_size": crop, "global_size": crop})
+    extractor = ExplorationExtractor(env.observation_space)
+    features = extractor(batch(env))
+    assert features.shape == (3, extractor.features_dim) == (3, 256)
+    assert torch.isfinite(features).all()
+
+
+def test_the_frontier_encoder_reads_a_set() -> None:
+    torch.manual_seed(0)
+    encoder = FrontierSetEncoder(8)
+    table = torch.zeros(2, 6, 8)
+    table[:, :4, 0] = 1.0  # four valid rows, two empty ones
+    table[:, :4, 1:] = torch.randn(2, 4, 7)
+    base = encoder(table)
+    # Any order of the rows: the same features.
+    shuffled = table[:, torch.tensor([3, 1, 5, 0, 4, 2])]
+    torch.testing.assert_close(encoder(shuffled), base)
+    # Whatever an invalid row holds, it counts for nothing.
+    noisy = table.clone()
+    noisy[:, 4:, 1:] = 50.0
+    torch.testing.assert_close(encoder(noisy), base)
+    # One more valid row changes the features; no valid row gives zeros.
+    more = table.clone()
+    more[:, 4, 0] = 1.0
+    more[:, 4, 1:] = 2.0
+    assert not torch.allclose(encoder(more), base)
+    assert torch.equal(encoder(torch.zeros(1, 6, 8)), torch.zeros(1, encoder.out_dim))
+
+
+def test_an_observation_without_the_tables_is_a_clear_error() -> None:
+    import gymnasium
+
+    space = gymnasium.spaces.Dict({"map": gymnasium.spaces.Box(0, 255, (5, 16, 16), np.uint8)})
+    with pytest.raises(ValueError, match="lacks"):
+        ExplorationExtractor(space)
+
+
+def test_train_uses_the_extractor_and_eval_loads_it(tmp_path) -> None:
+    from frontier_gym.train import load_model, train
+
+    out = tmp_path / "run"
+    overrides = {"observation": {"crop_size": 24, "global_size": 24}, "episode": {"max_steps": 50}}
+    train("office", timesteps=64, envs=2, out=str(out), progress=False, ppo_kwargs={"n_steps": 32, "batch_size": 32}, **overrides)
+    meta = json.loads((out / "train.json").read_text())
+    assert meta["policy_kwargs"]["features_extractor_class"] == "ExplorationExtractor"
+    # 24-pixel crops: too small for NatureCNN, fine for this extractor.
+    (out / "model.zip").unlink()  # nothing is unpickled: the weights and train.json suffice
+    model, loaded_overrides = load_model(out / "policy.pt")
+    assert isinstance(model.policy.features_extractor, ExplorationExtractor)
+    assert loaded_overrides == overrides
+    env = frontier_gym.make("office", **overrides)
+    obs, _ = env.reset(seed=1)
+    a1, _ = model.predict(obs, deterministic=True)
+    a2, _ = load_model(out / "policy.pt")[0].predict(obs, deterministic=True)
+    np.testing.assert_array_equal(a1, a2)
