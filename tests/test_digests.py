@@ -128,6 +128,17 @@ def test_single_env_episode(scenario: str, mode: str) -> None:
     _check(f"{scenario}-{mode}", d.hexdigest())
 
 
+def _final_rows(obs: dict[str, np.ndarray], info: dict[str, Any]) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    """The last observation and info of every world, stacked (Gymnasium's ``final_obs`` is an
+    object array, None where a world did not end: there the step's own rows are the last)."""
+    ended = info["_final_obs"]
+    final_obs = {
+        k: np.stack([info["final_obs"][i][k] if ended[i] else obs[k][i] for i in range(len(ended))]) for k in OBS_KEYS
+    }
+    final_info = {k: np.where(ended, info["final_info"][k], info[k]) for k in VECTOR_INFO_KEYS}
+    return final_obs, final_info
+
+
 @pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
 def test_vector_env_episodes(mode: AutoresetMode) -> None:
     n = 3
@@ -149,8 +160,9 @@ def test_vector_env_episodes(mode: AutoresetMode) -> None:
         if "final_obs" in info:
             d.tag("final")
             d.numbers(info["_final_obs"])
-            d.obs(info["final_obs"])
-            d.info(info["final_info"], VECTOR_INFO_KEYS)
+            final_obs, final_info = _final_rows(obs, info)
+            d.obs(final_obs)
+            d.info(final_info, VECTOR_INFO_KEYS)
         ended += int((terminated | truncated).sum())
     assert ended == 2 * n
     _check(f"vector-{mode.value}", d.hexdigest())
@@ -163,7 +175,10 @@ def test_parallel_env_episode() -> None:
     obs, infos = env.reset(seed=99)
     for a in env.possible_agents:
         d.obs(obs[a])
-        d.info(infos[a], INFO_KEYS)
+        # Reset infos carry robot_rewards as zeros (TorchRL needs the same keys as a step's);
+        # the digest was taken without them.
+        assert not infos[a]["robot_rewards"].any()
+        d.info(infos[a], tuple(k for k in INFO_KEYS if k != "robot_rewards"))
     n = int(env.action_space(env.possible_agents[0]).n)
     while env.agents:
         actions = {a: int(rng.integers(0, n)) for a in env.agents}

@@ -56,7 +56,7 @@ def test_matches_single_envs_step_for_step(mode: AutoresetMode, threads: int) ->
             for k in ref_out[4]["final_obs"][0]:
                 for i in np.flatnonzero(out[4]["_final_obs"]):
                     np.testing.assert_array_equal(
-                        out[4]["final_obs"][k][i], ref_out[4]["final_obs"][i][k], err_msg=f"final_obs[{k}] env {i} step {t}"
+                        out[4]["final_obs"][i][k], ref_out[4]["final_obs"][i][k], err_msg=f"final_obs[{k}] env {i} step {t}"
                     )
     assert ended >= N * 2, "the run must exercise autoreset"
 

@@ -29,7 +29,7 @@ from frontier_gym._core import (
     scenario_text,
     validate_config,
 )
-from frontier_gym.env import ExploreEnv
+from frontier_gym.env import ExploreEnv, UnexpectedArgumentError
 
 __version__: str = _core.__version__
 
@@ -40,6 +40,7 @@ __all__ = [
     "MapFileError",
     "Simulator",
     "StateError",
+    "UnexpectedArgumentError",
     "builtin_scenarios",
     "frontier_detectors",
     "make",
@@ -55,15 +56,26 @@ def make(
     render_mode: str | None = None,
     show_truth: bool = False,
     info_timings: bool = False,
+    observation_format: str = "dict",
+    max_episode_steps: int | None = None,
     **overrides: Any,
 ) -> ExploreEnv:
     """An :class:`ExploreEnv` for a shipped scenario name or a path to a TOML file.
 
     ``overrides`` are nested dicts named after the scenario's TOML tables, validated like the
-    file: ``make("office", lidar={"beams": 180}, episode={"max_steps": 500})``.
+    file: ``make("office", lidar={"beams": 180}, episode={"max_steps": 500})``; any other
+    keyword is a ``TypeError`` (:class:`~frontier_gym.env.UnexpectedArgumentError`).
+    ``observation_format``: ``"dict"``, ``"channels_last"``, ``"image"`` or ``"flat"`` (see
+    :mod:`frontier_gym.formats`).
     """
     return ExploreEnv(
-        config, render_mode=render_mode, show_truth=show_truth, info_timings=info_timings, **overrides
+        config,
+        render_mode=render_mode,
+        show_truth=show_truth,
+        info_timings=info_timings,
+        observation_format=observation_format,
+        max_episode_steps=max_episode_steps,
+        **overrides,
     )
 
 
@@ -83,7 +95,8 @@ SCENARIO_IDS: dict[str, str] = {
     name: _scenario_id(name) for name in builtin_scenarios() if _core.scenario_robots(name) == 1
 }
 """Registered Gymnasium id of each shipped single-robot scenario (the multi-robot ones, ``hotel``
-and ``warehouse``, are PettingZoo environments: ``frontier_gym.parallel_env("hotel")``)."""
+and ``warehouse``, are PettingZoo environments: ``frontier_gym.parallel_env("hotel")`` or
+``frontier_gym.envs.hotel_v0.parallel_env()``)."""
 
 _VECTOR = "frontier_gym.vector:ExploreVectorEnv"
 gymnasium.register(id="frontier_gym/Explore-v0", entry_point="frontier_gym.env:ExploreEnv", vector_entry_point=_VECTOR)

@@ -25,3 +25,37 @@ def action_space_for(mode: str, discrete_actions: int, max_frontiers: int) -> sp
     if mode in ("velocity", "waypoint"):
         return spaces.Box(-1.0, 1.0, (2,), np.float32)
     raise ValueError(f"action mode must be one of {MODES}, got {mode!r}")
+
+
+def allowed_actions(mode: str, max_index: int, per: str = "") -> str:
+    """What an action of ``mode`` may be, for error messages (``per``: ", one per world")."""
+    if mode in INDEX_MODES:
+        return f"{mode} actions are integers in [0, {max_index}){per}"
+    return f"{mode} actions are two numbers in [-1, 1] (ints or floats, not booleans){per}"
+
+
+def check_action_types(actions: object, mode: str, max_index: int, per: str = "") -> None:
+    """Reject, with :class:`~frontier_gym.ActionError` naming what is allowed, the action
+    values that numpy would silently convert: ``None``, booleans, complex numbers, strings,
+    bytes and masked arrays. Everything else (shape, range, NaN) is checked by the simulator."""
+    from frontier_gym._core import ActionError
+
+    allowed = allowed_actions(mode, max_index, per)
+    if actions is None:
+        raise ActionError(f"action is None: {allowed}")
+    if isinstance(actions, np.ma.MaskedArray):
+        raise ActionError(f"masked arrays are not accepted as actions: {allowed}")
+    if isinstance(actions, (str, bytes)):
+        raise ActionError(f"got the string {actions!r} as an action: {allowed}")
+    try:
+        array = np.asarray(actions)
+    except (ValueError, TypeError):  # ragged or odd input: the simulator names the problem
+        return
+    kind = array.dtype.kind
+    names = {"b": "booleans", "c": "complex numbers", "U": "strings", "S": "bytes", "M": "dates", "m": "time deltas"}
+    if kind in names:
+        raise ActionError(f"got {names[kind]} ({array.dtype} array) as actions: {allowed}")
+    if kind == "O":
+        for value in array.ravel():
+            if value is None or isinstance(value, (bool, np.bool_, complex, str, bytes)):
+                raise ActionError(f"got {value!r} ({type(value).__name__}) in the actions: {allowed}")

@@ -12,9 +12,72 @@ import numpy as np
 from gymnasium import spaces
 
 from frontier_gym._core import ConfigError, Simulator, info_fields
-from frontier_gym.actions import action_space_for
+from frontier_gym.actions import action_space_for, check_action_types
+from frontier_gym.formats import ObservationFormat
 
 ObsType = dict[str, np.ndarray]
+
+#: The tables (and the ``name`` key) of a scenario file: what ``**overrides`` may name.
+CONFIG_TABLES = ("name", "world", "robot", "lidar", "map", "frontier", "reward", "episode", "observation", "action")
+
+#: Every seed (``reset(seed=...)`` of each env, the vector env's ``s + i``, SB3's ``seed``) is
+#: an integer in [0, SEED_LIMIT).
+SEED_LIMIT = 2**64
+
+
+class UnexpectedArgumentError(ConfigError, TypeError):
+    """A keyword argument that is neither a parameter of the environment nor a scenario table.
+
+    Both a :class:`~frontier_gym.ConfigError` and a ``TypeError``, as Python raises for an
+    unexpected keyword argument (what libraries such as TorchRL probe for)."""
+
+
+def check_overrides(owner: str, overrides: Mapping[str, Any], parameters: Sequence[str]) -> None:
+    """Raise :class:`UnexpectedArgumentError` for a keyword that is no scenario table."""
+    unknown = [k for k in overrides if k not in CONFIG_TABLES]
+    if unknown:
+        raise UnexpectedArgumentError(
+            f"{owner}() got an unexpected keyword argument {unknown[0]!r}: allowed are the parameters "
+            f"{', '.join(parameters)} and the scenario tables {', '.join(CONFIG_TABLES)}"
+        )
+
+
+class SeedError(ValueError, gym.error.Error):
+    """A seed that is not an integer in [0, 2**64): a ``ValueError`` and, as Gymnasium's own
+    seeding raises for negative seeds, a ``gymnasium.error.Error``."""
+
+
+def check_seed(seed: Any, what: str = "seed") -> int:
+    """``seed`` as an int, or a :class:`SeedError` unless it is an integer in [0, 2**64)."""
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
+        raise SeedError(f"{what} must be an integer in [0, 2**64) or None, got {seed!r}")
+    if int(seed) < 0:
+        raise SeedError(f"{what} must be in [0, 2**64) (greater or equal to zero), got {seed}")
+    if int(seed) >= SEED_LIMIT:
+        raise SeedError(f"{what} must be in [0, 2**64), got {seed}")
+    return int(seed)
+
+
+def with_max_steps(overrides: dict[str, Any], max_episode_steps: int | None) -> dict[str, Any]:
+    """``overrides`` with ``episode.max_steps`` set from Gymnasium's ``max_episode_steps``."""
+    if max_episode_steps is None:
+        return overrides
+    episode = overrides.get("episode", {})
+    if not isinstance(episode, Mapping):
+        return overrides  # the simulator rejects it with the field's name
+    if isinstance(max_episode_steps, bool) or not isinstance(max_episode_steps, (int, np.integer)):
+        raise ConfigError(f"max_episode_steps must be a positive integer (episode.max_steps), got {max_episode_steps!r}")
+    return {**overrides, "episode": {**episode, "max_steps": int(max_episode_steps)}}
+
+
+def spec_with_max_steps(spec: Any, max_steps: int) -> Any:
+    """A Gymnasium ``EnvSpec`` whose ``max_episode_steps`` says where the episode is truncated
+    (the simulator's ``episode.max_steps``, when the registration left it unset)."""
+    if spec is not None and spec.max_episode_steps is None:
+        import dataclasses
+
+        spec = dataclasses.replace(spec, max_episode_steps=int(max_steps))
+    return spec
 
 
 RESET_OPTIONS = ("map_file",)
@@ -120,9 +183,17 @@ class ExploreEnv(gym.Env[ObsType, Any]):
 
     ## Arguments
 
-    ``ExploreEnv(config="office", render_mode=None, show_truth=False, **overrides)``:
+    ``ExploreEnv(config="office", render_mode=None, show_truth=False, info_timings=False,
+    observation_format="dict", max_episode_steps=None, **overrides)``:
     ``config`` is a shipped scenario (``frontier_gym.builtin_scenarios()``) or a path to a TOML
-    file; ``overrides`` are nested dicts named after its tables, e.g. ``lidar={"beams": 180}``.
+    file; ``overrides`` are nested dicts named after its tables, e.g. ``lidar={"beams": 180}``
+    (any other keyword is an :class:`UnexpectedArgumentError`, a ``TypeError``).
+    ``observation_format`` is ``"dict"`` (above), ``"channels_last"`` (the same ``Dict``, images
+    ``(S, S, C)``), ``"image"`` (``Box`` uint8 ``(S, S, C)``: the crop alone) or ``"flat"``
+    (``Box`` float32: ``gymnasium.spaces.flatten`` of the ``Dict``); see
+    :mod:`frontier_gym.formats`. ``max_episode_steps`` is ``episode.max_steps``; ``env.spec``
+    (after ``gymnasium.make``) reports it as ``max_episode_steps``. Seeds are integers in
+    [0, 2**64).
     ``render_mode="rgb_array"`` renders the belief map, frontiers, lidar and robot;
     ``show_truth`` also draws the walls not seen yet. ``info_timings=True`` adds
     ``info["timings"]``, the wall-clock seconds of each stage of the step (physics, lidar,
@@ -144,8 +215,15 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         render_mode: str | None = None,
         show_truth: bool = False,
         info_timings: bool = False,
+        observation_format: str = "dict",
+        max_episode_steps: int | None = None,
         **overrides: Any,
     ) -> None:
+        check_overrides(
+            "ExploreEnv", overrides,
+            ("config", "render_mode", "show_truth", "info_timings", "observation_format", "max_episode_steps"),
+        )
+        overrides = with_max_steps(dict(overrides), max_episode_steps)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
@@ -160,7 +238,9 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         self.render_mode = render_mode
         self.show_truth = bool(show_truth)
         self.info_timings = bool(info_timings)
-        self.observation_space = observation_space_for(self._sim.layout())
+        self._format = ObservationFormat(observation_format, observation_space_for(self._sim.layout()))
+        self.observation_format = self._format.name
+        self.observation_space = self._format.space
         self.action_mode = self._sim.action_mode
         self.action_space = action_space_for(
             self.action_mode, len(self._sim.discrete_actions), self._sim.max_frontiers
@@ -171,21 +251,32 @@ class ExploreEnv(gym.Env[ObsType, Any]):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[ObsType, dict[str, Any]]:
+        if seed is not None:
+            seed = check_seed(seed)
         super().reset(seed=seed)
         if seed is not None:
-            if not 0 <= int(seed) < 2**64:
-                raise ValueError(f"seed must be in [0, 2**64), got {seed}")
-            episode_seed = int(seed)
+            episode_seed = seed
         else:
             episode_seed = int(self.np_random.integers(0, 2**63))
         self._sim.reset(episode_seed, reset_map_file(options))
-        return self._sim.observe(0), self._info()
+        return self._format(self._sim.observe(0)), self._info()
 
     def step(self, action: Any) -> tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]:
+        check_action_types(action, self.action_mode, int(getattr(self.action_space, "n", 0)))
         reward, terminated, truncated, info = self._sim.step(action, one_robot=True)
         if self.info_timings:
             info["timings"] = self._sim.timings()
-        return self._sim.observe(0), float(reward), terminated, truncated, info
+        return self._format(self._sim.observe(0)), float(reward), terminated, truncated, info
+
+    @property  # type: ignore[override]
+    def spec(self) -> Any:
+        """The Gymnasium ``EnvSpec`` (set by ``gymnasium.make``); its ``max_episode_steps`` is
+        the scenario's ``episode.max_steps`` unless the registration or ``make`` set one."""
+        return getattr(self, "_spec", None)
+
+    @spec.setter
+    def spec(self, value: Any) -> None:
+        self._spec = spec_with_max_steps(value, self._sim.max_steps)
 
     def _info(self) -> dict[str, Any]:
         info = self._sim.info()
@@ -253,6 +344,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
             "render_mode": self.render_mode,
             "show_truth": self.show_truth,
             "info_timings": self.info_timings,
+            "observation_format": self.observation_format,
         }
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -262,6 +354,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
             render_mode=state["render_mode"],
             show_truth=state["show_truth"],
             info_timings=state.get("info_timings", False),
+            observation_format=state.get("observation_format", "dict"),
             **overrides,
         )
 

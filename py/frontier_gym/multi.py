@@ -9,11 +9,19 @@ from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
-from frontier_gym._core import ActionError, ConfigError, Simulator, scenario_robots
-from frontier_gym.actions import action_space_for
-from frontier_gym.env import observation_space_for, reset_map_file
+from collections.abc import Mapping
+
+from gymnasium import spaces
+
+from frontier_gym._core import ActionError, ConfigError, Simulator, StateError, scenario_robots
+from frontier_gym.actions import action_space_for, check_action_types
+from frontier_gym.env import check_overrides, check_seed, observation_space_for, reset_map_file, with_max_steps
+from frontier_gym.formats import ObservationFormat
 
 __all__ = ["ExploreParallelEnv", "env", "parallel_env"]
+
+#: The credit modes of ``reward=``.
+CREDITS = ("team", "individual")
 
 
 class ExploreParallelEnv(ParallelEnv):
@@ -32,23 +40,79 @@ class ExploreParallelEnv(ParallelEnv):
     entropy its own scan removed (scans applied in robot order; with a map per robot, the entropy
     the step removed from its own map) minus its own penalties. The
     episode ends for all agents at once (no frontier left, explored threshold, or
-    ``max_cycles`` = ``episode.max_steps``). Every agent's info is the step's info dict, with the
-    overlap between the robots' scans (``overlap_area`` in m², ``overlap_fraction``).
+    ``max_cycles`` = ``episode.max_steps``).
+
+    ## Action Space
+
+    Per agent, the action space of the action mode (``Box(-1, 1, (2,))`` or ``Discrete``).
+    ``step`` takes one action per live agent; a missing agent, an agent that is not live
+    (unknown, or the episode is over) and ``None``, booleans, complex numbers, strings or
+    masked arrays raise :class:`~frontier_gym.ActionError` naming what is allowed.
+
+    ## Observation Space
+
+    Per agent the observation of :class:`~frontier_gym.ExploreEnv` (in ``observation_format``),
+    ego-centric to that robot.
+
+    ## State
+
+    ``state()`` (space ``state_space``), for centralised critics (MAPPO, QMIX): a ``Dict`` of
+    ``global_map``, the whole belief map as robot 0 sees it (the team map with
+    ``map.sharing = "team"``; robots channel: every robot), and ``robots``, float32
+    ``(n, 8)``, every robot's ``state`` row. ``"channels_last"`` puts the map's channels last;
+    ``"image"`` and ``"flat"`` give one float32 ``Box``, ``gymnasium.spaces.flatten`` of the
+    ``Dict``.
+
+    ## Info
+
+    Every agent's info is the step's info dict (per-robot fields as float64 arrays, and
+    ``robot_rewards``, zeros at reset, in every info), with the overlap between the robots'
+    scans (``overlap_area`` in m², ``overlap_fraction``); in the ``frontier`` action mode also
+    ``action_mask``: int8 ``(K,)``, 1 for the actions of that agent that select a cluster
+    (PettingZoo's convention for action masks: ``action_space.sample(mask)`` takes it).
+
+    ## Arguments
+
+    ``ExploreParallelEnv(config="office", robots=None, reward="team", render_mode=None,
+    max_cycles=None, observation_format="dict", **overrides)``: ``reward`` is the credit,
+    ``"team"`` or ``"individual"``, or a dict of the scenario's ``[reward]`` table (penalties)
+    with the credit, if not team, under ``"credit"``; ``overrides`` are scenario tables.
+    Seeds are integers in [0, 2**64).
     """
 
-    metadata = {"render_modes": ["rgb_array"], "name": "frontier_gym_explore_v0", "is_parallelizable": True}
+    metadata = {
+        "render_modes": ["rgb_array"],
+        "name": "frontier_gym_explore_v0",
+        "is_parallelizable": True,
+        "render_fps": 10,
+    }
 
     def __init__(
         self,
         config: str = "office",
         robots: int | None = None,
-        reward: str = "team",
+        reward: str | Mapping[str, Any] = "team",
         render_mode: str | None = None,
         max_cycles: int | None = None,
+        observation_format: str = "dict",
         **overrides: Any,
     ) -> None:
-        if reward not in ("team", "individual"):
-            raise ConfigError(f"reward must be 'team' or 'individual', got {reward!r}")
+        check_overrides(
+            "ExploreParallelEnv", overrides,
+            ("config", "robots", "reward", "render_mode", "max_cycles", "observation_format"),
+        )
+        if isinstance(reward, Mapping):
+            table = dict(reward)
+            credit = table.pop("credit", "team")
+            if table:
+                overrides = {**overrides, "reward": {**dict(overrides.get("reward", {})), **table}}
+        else:
+            credit = reward
+        if credit not in CREDITS:
+            raise ConfigError(
+                f"reward must be 'team' or 'individual' (the credit), or a dict of the [reward] table "
+                f"(collision_penalty, time_penalty, ...; optional 'credit'), got {reward!r}"
+            )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         robot = dict(overrides.pop("robot", {}))
@@ -56,21 +120,38 @@ class ExploreParallelEnv(ParallelEnv):
             # A robot count other than the scenario's: random spawns unless given.
             if int(robots) != scenario_robots(str(config)):
                 robot = {"count": int(robots), "spawn": ["random"], **robot}
+        overrides = with_max_steps(overrides, max_cycles)
         episode = dict(overrides.pop("episode", {}))
-        if max_cycles is not None:
-            episode["max_steps"] = int(max_cycles)
         self._sim = Simulator(str(config), {"robot": robot, "episode": episode, **overrides})
-        self.reward_mode = reward
+        self.reward_mode = credit
         self.render_mode = render_mode
         self.possible_agents = [f"robot_{i}" for i in range(self._sim.num_robots)]
         self.agents: list[str] = []
-        obs_space = observation_space_for(self._sim.layout())
+        native = observation_space_for(self._sim.layout())
+        self._format = ObservationFormat(observation_format, native)
+        self.observation_format = self._format.name
+        obs_space = self._format.space
         self.action_mode = self._sim.action_mode
         act_space = action_space_for(self.action_mode, len(self._sim.discrete_actions), self._sim.max_frontiers)
         # One object per agent, returned every call (PettingZoo's API test checks identity).
         self._observation_spaces = {a: obs_space for a in self.possible_agents}
         self._action_spaces = {a: act_space for a in self.possible_agents}
+        state_native = spaces.Dict(
+            {
+                "global_map": native["global_map"],
+                "robots": spaces.Box(
+                    np.repeat(native["state"].low[None], len(self.possible_agents), axis=0),
+                    np.repeat(native["state"].high[None], len(self.possible_agents), axis=0),
+                    dtype=np.float32,
+                ),
+            }
+        )
+        state_format = {"dict": "dict", "channels_last": "channels_last"}.get(self.observation_format, "flat")
+        self._state_format = ObservationFormat(state_format, state_native)
+        self.state_space = self._state_format.space
         self._np_random, _ = seeding.np_random(None)
+        self._last_obs: list[dict[str, np.ndarray]] = []
+        self._started = False
 
     def observation_space(self, agent: str):
         return self._observation_spaces[agent]
@@ -88,37 +169,91 @@ class ExploreParallelEnv(ParallelEnv):
         plays that map file; other options are ignored with a ``UserWarning`` naming them
         (PettingZoo's API test passes arbitrary options, so they cannot be an error here)."""
         if seed is not None:
-            self._np_random, _ = seeding.np_random(int(seed))
-            episode_seed = int(seed)
+            seed = check_seed(seed)
+            self._np_random, _ = seeding.np_random(seed)
+            episode_seed = seed
         else:
             episode_seed = int(self._np_random.integers(0, 2**63))
         self._sim.reset(episode_seed, reset_map_file(options, strict=False))
+        self._started = True
         self.agents = self.possible_agents[:]
-        info = self._sim.info()
-        observations = {a: self._sim.observe(i) for i, a in enumerate(self.agents)}
-        return observations, {a: dict(info) for a in self.agents}
+        info = self._info(self._sim.info())
+        observations = self._observe(self.agents)
+        return observations, {a: self._agent_info(info, i) for i, a in enumerate(self.agents)}
 
     def step(self, actions: dict[str, Any]):
+        if not self._started:
+            raise StateError("no episode yet: call reset() first")
+        if not self.agents:
+            raise StateError("the episode is over (no live agents): call reset() to start a new one")
+        allowed = f"a dict of one action per live agent ({', '.join(self.agents)})"
+        if not isinstance(actions, Mapping):
+            raise ActionError(f"actions must be {allowed}, got {type(actions).__name__}")
+        unknown = [a for a in actions if a not in self.agents]
+        if unknown:
+            raise ActionError(f"actions for agents that are not live: {unknown}; expected {allowed}")
         missing = [a for a in self.agents if a not in actions]
         if missing:
             raise ActionError(f"every live agent must act; missing actions for {missing}")
+        n = int(getattr(self._action_spaces[self.agents[0]], "n", 0))
+        for a in self.agents:
+            try:
+                check_action_types(actions[a], self.action_mode, n)
+            except ActionError as e:
+                raise ActionError(f"{a}: {e}") from None
         # Row i is robot_i's action; the simulator checks them all (messages name "robot i").
         reward, terminated, truncated, info = self._sim.step([actions[a] for a in self.agents])
+        info = self._info(info)
         agents = self.agents
         if self.reward_mode == "team":
             rewards = {a: float(reward) for a in agents}
         else:
             rewards = {a: float(r) for a, r in zip(agents, info["robot_rewards"])}
-        observations = {a: self._sim.observe(i) for i, a in enumerate(agents)}
+        observations = self._observe(agents)
         terminations = {a: bool(terminated) for a in agents}
         truncations = {a: bool(truncated) for a in agents}
-        infos = {a: dict(info) for a in agents}
+        infos = {a: self._agent_info(info, i) for i, a in enumerate(agents)}
         if terminated or truncated:
             self.agents = []
         return observations, rewards, terminations, truncations, infos
 
+    def _observe(self, agents: list[str]) -> dict[str, Any]:
+        self._last_obs = [self._sim.observe(i) for i in range(len(self.possible_agents))]
+        return {a: self._format(self._last_obs[i]) for i, a in enumerate(agents)}
+
+    def _info(self, info: dict[str, Any]) -> dict[str, Any]:
+        """Per-robot fields as float64 arrays; ``robot_rewards`` zeros at reset."""
+        out = dict(info)
+        n = len(self.possible_agents)
+        out.setdefault("robot_rewards", [0.0] * n)
+        for k, v in out.items():
+            if isinstance(v, list):
+                out[k] = np.asarray(v, dtype=np.float64)
+        return out
+
+    def _agent_info(self, info: dict[str, Any], robot: int) -> dict[str, Any]:
+        out = {k: v.copy() if isinstance(v, np.ndarray) else v for k, v in info.items()}
+        if self.action_mode == "frontier":
+            out["action_mask"] = self._sim.action_mask(robot).astype(np.int8)
+        return out
+
+    def state(self) -> Any:
+        """The global state for centralised critics (see ``state_space``): robot 0's whole-map
+        view and every robot's ``state`` row."""
+        if not self._started:
+            raise StateError("no episode yet: call reset() first")
+        if not self._last_obs:
+            self._last_obs = [self._sim.observe(i) for i in range(len(self.possible_agents))]
+        native = {
+            "global_map": self._last_obs[0]["global_map"].copy(),
+            "robots": np.stack([o["state"] for o in self._last_obs]).astype(np.float32),
+        }
+        return self._state_format(native)
+
     def action_mask(self, agent: str) -> np.ndarray:
         """bool ``(K,)``: which ``frontier`` actions of ``agent`` select a frontier cluster."""
+        if agent not in self.possible_agents:
+            raise ValueError(f"unknown agent {agent!r}: agents are {', '.join(self.possible_agents)}")
         return self._sim.action_mask(self.possible_agents.index(agent))
 
     def render(self) -> np.ndarray | None:
@@ -138,3 +273,6 @@ def parallel_env(**kwargs: Any) -> ExploreParallelEnv:
 def env(**kwargs: Any):
     """The AEC form, through PettingZoo's converter."""
     return parallel_to_aec(ExploreParallelEnv(**kwargs))
+
+
+raw_env = ExploreParallelEnv

@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
+from frontier_gym.env import ExploreEnv, check_seed, check_overrides
 from frontier_gym.vector import ExploreVectorEnv
 
 __all__ = ["ExploreVecEnv"]
@@ -26,15 +27,59 @@ class ExploreVecEnv(VecEnv):
     mode, ``env_method("action_masks")`` gives each world's mask, which is how
     ``sb3_contrib.MaskablePPO`` finds the frontier rows that hold a cluster.
 
-    ``ExploreVecEnv(num_envs, config="office", threads=0, **overrides)``.
+    ``ExploreVecEnv(num_envs, config="office", threads=0, render_mode=None,
+    observation_format="dict", **overrides)``: with ``render_mode="rgb_array"``, ``render()``
+    tiles the worlds' images and ``VecVideoRecorder`` records them (at
+    ``metadata["render_fps"]``); ``observation_format`` as in :class:`ExploreEnv` (``"image"``
+    or ``"flat"`` for ``VecFrameStack``, ``VecNormalize``, ``CnnPolicy``, ``MlpPolicy``).
+    ``get_attr`` knows ``render_mode``, ``spec`` (a Gymnasium ``EnvSpec`` that rebuilds one
+    world with ``gymnasium.make``), ``metadata``, ``observation_space``, ``action_space`` and
+    ``action_mode``. Seeds (``seed(s)``: world ``i`` gets ``s + i``) are in [0, 2**64).
     """
 
-    def __init__(self, num_envs: int = 1, config: str = "office", threads: int = 0, **overrides: Any) -> None:
-        self._venv = ExploreVectorEnv(
-            num_envs, config, threads=threads, autoreset_mode=AutoresetMode.SAME_STEP, copy=True, **overrides
+    def __init__(
+        self,
+        num_envs: int = 1,
+        config: str = "office",
+        threads: int = 0,
+        render_mode: str | None = None,
+        observation_format: str = "dict",
+        **overrides: Any,
+    ) -> None:
+        check_overrides(
+            "ExploreVecEnv", overrides, ("num_envs", "config", "threads", "render_mode", "observation_format")
         )
-        self._attrs: list[dict[str, Any]] = [{"render_mode": None} for _ in range(num_envs)]
+        self._venv = ExploreVectorEnv(
+            num_envs,
+            config,
+            threads=threads,
+            autoreset_mode=AutoresetMode.SAME_STEP,
+            copy=True,
+            render_mode=render_mode,
+            observation_format=observation_format,
+            **overrides,
+        )
+        spec = gym.envs.registration.EnvSpec(
+            id="frontier_gym/Explore-v0",
+            entry_point="frontier_gym.env:ExploreEnv",
+            vector_entry_point="frontier_gym.vector:ExploreVectorEnv",
+            kwargs={"config": str(config), "observation_format": observation_format, **overrides},
+        )
+        self._venv.spec = spec  # fills in max_episode_steps from the scenario
+        metadata = dict(ExploreEnv.metadata)
+        self._attrs: list[dict[str, Any]] = [
+            {
+                "render_mode": render_mode,
+                "spec": self._venv.spec,
+                "metadata": metadata,
+                "observation_space": self._venv.single_observation_space,
+                "action_space": self._venv.single_action_space,
+                "action_mode": self._venv.action_mode,
+            }
+            for _ in range(num_envs)
+        ]
         super().__init__(num_envs, self._venv.single_observation_space, self._venv.single_action_space)
+        self.metadata = {**self.metadata, "render_fps": ExploreEnv.metadata["render_fps"]}
         self._actions: np.ndarray | None = None
 
     # -- VecEnv API ------------------------------------------------------------------------
@@ -63,14 +108,20 @@ class ExploreVecEnv(VecEnv):
         if dones.any():
             final = info["final_obs"]
             for i in np.flatnonzero(dones):
-                infos[i]["terminal_observation"] = {k: v[i] for k, v in final.items()}
-                infos[i].update({k: _scalar(v[i]) for k, v in info["final_info"].items() if not k.startswith("_")})
+                infos[i]["terminal_observation"] = final[i]
+                infos[i].update(
+                    {k: _value(v[i]) for k, v in info["final_info"].items() if not k.startswith("_")}
+                )
         return obs, reward.astype(np.float32), dones, infos
 
     def close(self) -> None:
         self._venv.close()
 
     def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        if seed is not None:
+            check_seed(seed)
+            if int(seed) + self.num_envs > 2**64:
+                raise ValueError(f"seed must be in [0, 2**64 - num_envs] (world i gets seed + i), got {seed}")
         return super().seed(seed)
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
@@ -119,4 +170,9 @@ _METHODS = ("action_masks", "render")
 
 def _scalar(v: Any) -> Any:
     return v.item() if isinstance(v, np.generic) else v
+
+
+def _value(v: Any) -> Any:
+    """A row of an info column as the per-world infos hold it: a scalar, or a list per robot."""
+    return v.tolist() if isinstance(v, (np.ndarray, np.generic)) else v
 

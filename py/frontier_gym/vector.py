@@ -10,8 +10,16 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from frontier_gym._core import StateError, VectorSimulator
-from frontier_gym.actions import action_space_for
-from frontier_gym.env import observation_space_for
+from frontier_gym.actions import action_space_for, check_action_types
+from frontier_gym.env import (
+    SEED_LIMIT,
+    check_overrides,
+    check_seed,
+    observation_space_for,
+    spec_with_max_steps,
+    with_max_steps,
+)
+from frontier_gym.formats import ObservationFormat
 
 __all__ = ["ExploreVectorEnv"]
 
@@ -22,8 +30,20 @@ class ExploreVectorEnv(VectorEnv):
     One call steps every world on ``threads`` threads with the GIL released, writing into
     numpy buffers allocated once. Each world behaves exactly like an :class:`ExploreEnv` built
     from the same scenario and seeded the same way (``reset(seed=s)`` seeds world ``i`` with
-    ``s + i``, seeds in [0, 2**64), and autoresets draw their seeds from each world's own
-    generator, as a ``SyncVectorEnv`` of ``ExploreEnv`` does), whatever the thread count.
+    ``s + i``; every seed, and so ``s + num_envs - 1``, must be in [0, 2**64); autoresets draw
+    their seeds from each world's own generator, as a ``SyncVectorEnv`` of ``ExploreEnv``
+    does), whatever the thread count.
+
+    ## Action Space
+
+    The single env's action space batched: ``Box(-1, 1, (num_envs, 2))`` or
+    ``MultiDiscrete``. Booleans, complex numbers, strings, ``None`` and masked arrays raise
+    :class:`~frontier_gym.ActionError` (as shapes, NaN and out-of-range indices do), and a
+    rejected step changes nothing, not even the seed a world waiting to reset will draw.
+
+    ## Observation Space
+
+    The single env's observation space (in its ``observation_format``) batched.
 
     ## Info
 
@@ -33,18 +53,27 @@ class ExploreVectorEnv(VectorEnv):
     ## Autoreset
 
     ``autoreset_mode`` is ``AutoresetMode.NEXT_STEP`` (default: the step after an episode ends
-    resets that world, ignoring its action, and returns its first observation with reward 0) or
-    ``AutoresetMode.SAME_STEP`` (the world is reset in the step that ended it; the last
-    observation and info are in ``infos["final_obs"]`` / ``infos["final_info"]``).
+    resets that world, ignoring its action, and returns its first observation with reward 0),
+    ``AutoresetMode.SAME_STEP`` (the world is reset in the step that ended it; as in
+    Gymnasium's ``SyncVectorEnv``, ``infos["final_obs"]`` is an object array with the last
+    observation of each ended world and None elsewhere, and ``infos["final_info"]`` a dict of
+    arrays with the last info, each field with its ``_name`` mask of the ended worlds) or
+    ``AutoresetMode.DISABLED`` (nothing resets by itself: ``reset(options={"reset_mask":
+    mask})`` restarts the ended worlds; stepping a world whose episode ended is a
+    :class:`~frontier_gym.StateError`).
 
     ## Arguments
 
     ``ExploreVectorEnv(num_envs, config="office", threads=0, autoreset_mode=NEXT_STEP,
-    copy=True, **overrides)``: ``threads=0`` uses one thread per core; with ``copy=False`` the
-    returned arrays are the batch's own buffers, overwritten by the next call.
+    copy=True, render_mode=None, observation_format="dict", max_episode_steps=None,
+    **overrides)``: ``threads=0`` uses one thread per core; with ``copy=False`` the returned
+    arrays are the batch's own buffers, overwritten by the next call (``"dict"`` format only);
+    ``max_episode_steps`` is ``episode.max_steps`` (what ``gymnasium.make_vec(...,
+    max_episode_steps=N)`` passes); other keywords are scenario tables, anything else an
+    :class:`~frontier_gym.env.UnexpectedArgumentError` (a ``TypeError``).
     """
 
-    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": ["rgb_array"]}
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": ["rgb_array"], "render_fps": 10}
 
     def __init__(
         self,
@@ -54,11 +83,23 @@ class ExploreVectorEnv(VectorEnv):
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         copy: bool = True,
         render_mode: str | None = None,
+        observation_format: str = "dict",
+        max_episode_steps: int | None = None,
         **overrides: Any,
     ) -> None:
-        mode = AutoresetMode(autoreset_mode)
-        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
-            raise ValueError(f"autoreset_mode must be NEXT_STEP or SAME_STEP, got {mode}")
+        check_overrides(
+            "ExploreVectorEnv", overrides,
+            ("num_envs", "config", "threads", "autoreset_mode", "copy", "render_mode", "observation_format",
+             "max_episode_steps"),
+        )
+        overrides = with_max_steps(dict(overrides), max_episode_steps)
+        try:
+            mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            raise ValueError(
+                f"autoreset_mode must be one of {[m.value for m in AutoresetMode]} (an AutoresetMode), "
+                f"got {autoreset_mode!r}"
+            ) from None
         if render_mode is not None and render_mode != "rgb_array":
             raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
         if int(num_envs) < 1:
@@ -70,7 +111,9 @@ class ExploreVectorEnv(VectorEnv):
         self.render_mode = render_mode
         self.copy = bool(copy)
         layout = self._batch.layout()
-        self.single_observation_space = observation_space_for(layout)
+        self._format = ObservationFormat(observation_format, observation_space_for(layout))
+        self.observation_format = self._format.name
+        self.single_observation_space = self._format.space
         self._obs_keys = [f["name"] for f in layout if f["kind"] == "observation"]
         self.action_mode = self._batch.action_mode
         self.single_action_space = action_space_for(
@@ -81,7 +124,23 @@ class ExploreVectorEnv(VectorEnv):
         self._buffers = self._batch.buffers()
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
         self._needs_reset = np.ones(self.num_envs, dtype=bool)
+        self._ended = np.zeros(self.num_envs, dtype=bool)
         self._started = False
+        self._config = (str(config), overrides)
+
+    @property  # type: ignore[override]
+    def spec(self) -> Any:
+        """The Gymnasium ``EnvSpec`` (set by ``gymnasium.make_vec``); its ``max_episode_steps``
+        is ``episode.max_steps`` unless the registration set one."""
+        return getattr(self, "_spec", None)
+
+    @spec.setter
+    def spec(self, value: Any) -> None:
+        if value is not None and value.max_episode_steps is None:
+            from frontier_gym._core import Simulator
+
+            value = spec_with_max_steps(value, Simulator(self._config[0], self._config[1] or None).max_steps)
+        self._spec = value
 
     # -- helpers ---------------------------------------------------------------------------
 
@@ -98,9 +157,16 @@ class ExploreVectorEnv(VectorEnv):
             seeds[i] = self._draw_seed(i)
         return seeds
 
-    def _obs(self) -> dict[str, np.ndarray]:
+    def _obs(self) -> Any:
         obs = {k: self._buffers[k] for k in self._obs_keys}
-        return {k: v.copy() for k, v in obs.items()} if self.copy else obs
+        if self.copy:
+            obs = {k: v.copy() for k, v in obs.items()}
+        return self._format(obs)
+
+    def _row(self, obs: Any, i: int) -> Any:
+        if isinstance(obs, dict):
+            return {k: v[i].copy() for k, v in obs.items()}
+        return obs[i].copy()
 
     def _infos(self, mask: np.ndarray) -> dict[str, Any]:
         out: dict[str, Any] = {}
@@ -121,12 +187,21 @@ class ExploreVectorEnv(VectorEnv):
     ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         if seed is None:
             seeds: list[int | None] = [None] * self.num_envs
-        elif isinstance(seed, (int, np.integer)):
-            seeds = [int(seed) + i for i in range(self.num_envs)]
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_)):
+            first = check_seed(seed)
+            if first + self.num_envs > SEED_LIMIT:
+                raise ValueError(
+                    f"seed must be in [0, 2**64 - num_envs] (world i gets seed + i), got {seed} for {self.num_envs} worlds"
+                )
+            seeds = [first + i for i in range(self.num_envs)]
         else:
-            seeds = list(seed)
+            try:
+                seeds = list(seed)
+            except TypeError:
+                raise ValueError(f"seed must be an integer in [0, 2**64), a list of them (one per world) or None, got {seed!r}") from None
             if len(seeds) != self.num_envs:
                 raise ValueError(f"expected {self.num_envs} seeds, got {len(seeds)}")
+            seeds = [None if s is None else check_seed(s, f"seed of world {i}") for i, s in enumerate(seeds)]
         if options is not None:
             unknown = sorted(str(k) for k in options if k != "reset_mask")
             if unknown:
@@ -142,14 +217,13 @@ class ExploreVectorEnv(VectorEnv):
         chosen = np.zeros(self.num_envs, dtype=np.uint64)
         for i in np.flatnonzero(mask):
             if seeds[i] is not None:
-                if not 0 <= int(seeds[i]) < 2**64:
-                    raise ValueError(f"seeds must be in [0, 2**64), got {seeds[i]}")
                 self._rngs[i], _ = seeding.np_random(int(seeds[i]))
                 chosen[i] = int(seeds[i])
             else:
                 chosen[i] = self._draw_seed(i)
         self._batch.reset(chosen, mask)
         self._needs_reset[mask] = False
+        self._ended[mask] = False
         self._started = True
         return self._obs(), self._infos(mask)
 
@@ -158,9 +232,26 @@ class ExploreVectorEnv(VectorEnv):
     ) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if not self._started:
             raise StateError("step() called before reset()")
+        per = f", one per world: shape ({self.num_envs}{'' if self.action_mode in ('discrete', 'frontier') else ', 2'})"
+        check_action_types(actions, self.action_mode, int(getattr(self.single_action_space, "n", 0)), per)
+        if self.autoreset_mode == AutoresetMode.DISABLED and self._ended.any():
+            raise StateError(
+                f"worlds {np.flatnonzero(self._ended).tolist()} ended their episodes; with autoreset_mode "
+                "DISABLED reset them first: reset(options={'reset_mask': mask})"
+            )
         # NEXT_STEP: the worlds that ended last step reset instead of stepping.
         resets = self._needs_reset.copy()
-        self._batch.step(actions, reset_seeds=self._draw_seeds(resets), reset_mask=resets)
+        saved = {i: self._rngs[i].bit_generator.state for i in np.flatnonzero(resets) if self._rngs[i] is not None}
+        try:
+            self._batch.step(actions, reset_seeds=self._draw_seeds(resets), reset_mask=resets)
+        except BaseException:
+            # A rejected step changes nothing: the worlds waiting to reset draw the same seeds next time.
+            for i in np.flatnonzero(resets):
+                if i in saved:
+                    self._rngs[i].bit_generator.state = saved[i]
+                else:
+                    self._rngs[i] = None
+            raise
         b = self._buffers
         terminated = b["terminated"].copy()
         truncated = b["truncated"].copy()
@@ -170,14 +261,22 @@ class ExploreVectorEnv(VectorEnv):
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             self._needs_reset = ended
             return self._obs(), reward, terminated, truncated, self._infos(all_envs)
+        if self.autoreset_mode == AutoresetMode.DISABLED:
+            self._ended = ended
+            return self._obs(), reward, terminated, truncated, self._infos(all_envs)
         # SAME_STEP: keep what the ended worlds saw, then reset them in place.
         infos = self._infos(all_envs)
         if ended.any():
-            final_obs = {k: v.copy() for k, v in self._obs().items()}
-            infos["final_obs"] = final_obs
-            infos["_final_obs"] = ended.copy()
-            infos["final_info"] = {k: v.copy() for k, v in infos.items() if k != "final_obs" and k != "_final_obs"}
-            infos["_final_info"] = ended.copy()
+            last_obs = self._obs()
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            for i in np.flatnonzero(ended):
+                final_obs[i] = self._row(last_obs, i)
+            final_info: dict[str, Any] = {}
+            for k, v in infos.items():
+                if not k.startswith("_"):
+                    rows = ended.reshape((-1,) + (1,) * (v.ndim - 1))
+                    final_info[k] = np.where(rows, v, np.zeros_like(v))
+                    final_info["_" + k] = ended.copy()
             self._batch.reset(self._draw_seeds(ended), ended)
             fresh = self._infos(all_envs)
             for k in fresh:
@@ -185,6 +284,10 @@ class ExploreVectorEnv(VectorEnv):
                     # Per-robot fields have a robot axis: broadcast the world mask over it.
                     rows = ended.reshape((-1,) + (1,) * (fresh[k].ndim - 1))
                     infos[k] = np.where(rows, fresh[k], infos[k])
+            infos["final_obs"] = final_obs
+            infos["_final_obs"] = ended.copy()
+            infos["final_info"] = final_info
+            infos["_final_info"] = ended.copy()
         self._needs_reset = np.zeros(self.num_envs, dtype=bool)
         return self._obs(), reward, terminated, truncated, infos
 
