@@ -56,12 +56,11 @@ class ExploreParallelEnv(ParallelEnv):
 
     ## State
 
-    ``state()`` (space ``state_space``), for centralised critics (MAPPO, QMIX): a ``Dict`` of
-    ``global_map``, the whole belief map as robot 0 sees it (the team map with
-    ``map.sharing = "team"``; robots channel: every robot), and ``robots``, float32
-    ``(n, 8)``, every robot's ``state`` row. ``"channels_last"`` puts the map's channels last;
-    ``"image"`` and ``"flat"`` give one float32 ``Box``, ``gymnasium.spaces.flatten`` of the
-    ``Dict``.
+    ``state()`` (space ``state_space``), for centralised critics (MAPPO, QMIX): a float32
+    ``Box`` of ``C·G·G + 8·n`` values, whatever the ``observation_format``: the whole belief
+    map as robot 0 sees it (``global_map``, channels first, flattened; the team map with
+    ``map.sharing = "team"``), then every robot's ``state`` row (robot order), i.e.
+    ``gymnasium.spaces.flatten`` of ``Dict(global_map, robots)``.
 
     ## Info
 
@@ -146,8 +145,7 @@ class ExploreParallelEnv(ParallelEnv):
                 ),
             }
         )
-        state_format = {"dict": "dict", "channels_last": "channels_last"}.get(self.observation_format, "flat")
-        self._state_format = ObservationFormat(state_format, state_native)
+        self._state_format = ObservationFormat("flat", state_native)
         self.state_space = self._state_format.space
         self._np_random, _ = seeding.np_random(None)
         self._last_obs: list[dict[str, np.ndarray]] = []
