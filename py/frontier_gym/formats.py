@@ -73,7 +73,8 @@ class ObservationFormat:
             return {k: np.ascontiguousarray(np.moveaxis(v, -3, -1)) if k in IMAGE_KEYS else v for k, v in obs.items()}
         if self.name == "image":
             return np.ascontiguousarray(np.moveaxis(obs["map"], -3, -1))
-        lead = obs["state"].shape[:-1]
+        first = np.asarray(obs[self.keys[0]])
+        lead = first.shape[: first.ndim - len(self.native[self.keys[0]].shape)]
         return np.concatenate(
             [np.asarray(obs[k], dtype=np.float32).reshape(*lead, -1) for k in self.keys], axis=-1
         )
