@@ -1,0 +1,53 @@
+"""Every ```python block of README.md runs as written, each in its own interpreter.
+
+A block that must not run carries the marker comment ``# readme: not run`` on its first line
+(the list of such blocks is asserted, so it stays short)."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import frontier_gym
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+SKIP_MARKER = "# readme: not run"
+#: Seconds one block may take (the slowest here trains PPO for a few hundred steps).
+TIMEOUT = 240
+
+
+def _blocks() -> list[tuple[int, str]]:
+    """(line number, code) of each ```python block."""
+    text = README.read_text(encoding="utf-8")
+    out = []
+    for m in re.finditer(r"^```python\n(.*?)^```", text, flags=re.S | re.M):
+        out.append((text.count("\n", 0, m.start()) + 1, m.group(1)))
+    return out
+
+
+BLOCKS = _blocks()
+
+
+def test_the_readme_has_python_examples_and_skips_none() -> None:
+    assert len(BLOCKS) >= 6
+    skipped = [line for line, code in BLOCKS if code.startswith(SKIP_MARKER)]
+    assert skipped == [], f"README blocks marked {SKIP_MARKER!r} at lines {skipped}"
+
+
+@pytest.mark.parametrize(("line", "code"), BLOCKS, ids=[f"line{line}" for line, _ in BLOCKS])
+def test_readme_block_runs(line: int, code: str, tmp_path: Path) -> None:
+    if code.startswith(SKIP_MARKER):
+        pytest.skip(f"README block at line {line} is marked {SKIP_MARKER!r}")
+    package_root = str(Path(frontier_gym.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([package_root, os.environ.get("PYTHONPATH", "")])}
+    script = tmp_path / f"readme_line{line}.py"
+    script.write_text(code, encoding="utf-8")
+    result = subprocess.run(
+        [sys.executable, str(script)], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=TIMEOUT
+    )
+    assert result.returncode == 0, f"README block at line {line} failed:\n{result.stderr[-3000:]}"
