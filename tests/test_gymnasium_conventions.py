@@ -54,7 +54,9 @@ def test_same_step_final_obs_and_final_info_are_built_as_sync_vector_env_builds_
     for k in ("explored_fraction", "entropy", "step", "path_length", "overlap_area", "overlap_fraction"):
         np.testing.assert_array_equal(fi[k], ref_fi[k], err_msg=f"final_info[{k!r}]")
         np.testing.assert_array_equal(fi["_" + k], ref_fi["_" + k])
-    np.testing.assert_array_equal(fi["robot_gains"][:, 0], [g[0] for g in ref_fi["robot_gains"]])
+    for k in ("robot_gains", "robot_rewards"):
+        assert fi[k].shape == ref_fi[k].shape == (n, 1) and fi[k].dtype == ref_fi[k].dtype == np.float64
+        np.testing.assert_array_equal(fi[k], ref_fi[k], err_msg=f"final_info[{k!r}]")
 
 
 def test_final_obs_is_none_for_worlds_that_did_not_end() -> None:

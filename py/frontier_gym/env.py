@@ -70,6 +70,15 @@ def with_max_steps(overrides: dict[str, Any], max_episode_steps: int | None) -> 
     return {**overrides, "episode": {**episode, "max_steps": int(max_episode_steps)}}
 
 
+def per_robot_arrays(info: dict[str, Any]) -> dict[str, Any]:
+    """``info`` with its per-robot fields (lists from the simulator) as float64 arrays, so that
+    a ``SyncVectorEnv`` stacks them into ``(num_envs, robots)`` as the native vector env does."""
+    for k, v in info.items():
+        if isinstance(v, list):
+            info[k] = np.asarray(v, dtype=np.float64)
+    return info
+
+
 def spec_with_max_steps(spec: Any, max_steps: int) -> Any:
     """A Gymnasium ``EnvSpec`` whose ``max_episode_steps`` says where the episode is truncated
     (the simulator's ``episode.max_steps``, when the registration left it unset)."""
@@ -203,7 +212,9 @@ class ExploreEnv(gym.Env[ObsType, Any]):
     ## Info
 
     The info fields of ``Simulator.layout()`` (``kind == "info"``), listed below; per-robot
-    fields are lists, ``robot_rewards`` only after a step. Timings stay out (see
+    fields are float64 arrays ``(1,)`` (a ``SyncVectorEnv`` stacks them to ``(num_envs, 1)``,
+    as :class:`~frontier_gym.vector.ExploreVectorEnv` reports them), ``robot_rewards`` only
+    after a step. Timings stay out (see
     ``info_timings``).
     """
 
@@ -264,6 +275,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
     def step(self, action: Any) -> tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]:
         check_action_types(action, self.action_mode, int(getattr(self.action_space, "n", 0)))
         reward, terminated, truncated, info = self._sim.step(action, one_robot=True)
+        info = per_robot_arrays(info)
         if self.info_timings:
             info["timings"] = self._sim.timings()
         return self._format(self._sim.observe(0)), float(reward), terminated, truncated, info
@@ -279,7 +291,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         self._spec = spec_with_max_steps(value, self._sim.max_steps)
 
     def _info(self) -> dict[str, Any]:
-        info = self._sim.info()
+        info = per_robot_arrays(self._sim.info())
         if self.info_timings:
             info["timings"] = self._sim.timings()
         return info

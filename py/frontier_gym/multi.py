@@ -15,7 +15,14 @@ from gymnasium import spaces
 
 from frontier_gym._core import ActionError, ConfigError, Simulator, StateError, scenario_robots
 from frontier_gym.actions import action_space_for, check_action_types
-from frontier_gym.env import check_overrides, check_seed, observation_space_for, reset_map_file, with_max_steps
+from frontier_gym.env import (
+    check_overrides,
+    check_seed,
+    observation_space_for,
+    per_robot_arrays,
+    reset_map_file,
+    with_max_steps,
+)
 from frontier_gym.formats import ObservationFormat
 
 __all__ = ["ExploreParallelEnv", "env", "parallel_env"]
@@ -222,12 +229,8 @@ class ExploreParallelEnv(ParallelEnv):
     def _info(self, info: dict[str, Any]) -> dict[str, Any]:
         """Per-robot fields as float64 arrays; ``robot_rewards`` zeros at reset."""
         out = dict(info)
-        n = len(self.possible_agents)
-        out.setdefault("robot_rewards", [0.0] * n)
-        for k, v in out.items():
-            if isinstance(v, list):
-                out[k] = np.asarray(v, dtype=np.float64)
-        return out
+        out.setdefault("robot_rewards", [0.0] * len(self.possible_agents))
+        return per_robot_arrays(out)
 
     def _agent_info(self, info: dict[str, Any], robot: int) -> dict[str, Any]:
         out = {k: v.copy() if isinstance(v, np.ndarray) else v for k, v in info.items()}
