@@ -305,7 +305,8 @@ def test_single_env_info_has_every_layout_field() -> None:
     for f in fields:
         v = info[f["name"]]
         if f["per_robot"]:
-            assert isinstance(v, list) and len(v) == 1
+            # float64 arrays, one value per robot (stacked by SyncVectorEnv as the vector env's rows)
+            assert isinstance(v, np.ndarray) and v.shape == (1,) and v.dtype == np.float64, f["name"]
         else:
             assert isinstance(v, int if f["dtype"] == "int64" else float), f["name"]
             assert f["low"] <= v <= f["high"], f["name"]
