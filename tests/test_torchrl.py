@@ -71,3 +71,23 @@ def test_pettingzoo_wrapper() -> None:
     assert rollout["next", "robot", "info", "robot_rewards"].shape[-1] == 2
     assert bool(rollout["next", "done"][-1].all())
     np.testing.assert_array_equal(rollout["robot", "observation", "map"].shape[-3:], (5, 16, 16))
+
+
+def test_gym_wrapper_reads_the_native_batch_as_it_reads_a_sync_vector_env() -> None:
+    """The same rollout from the native batch and from Gymnasium's ``SyncVectorEnv`` of single
+    envs: the final observations and infos follow one convention."""
+    from gymnasium.vector import SyncVectorEnv
+
+    kw = {"observation_format": "flat", "episode": {"max_steps": 5}, **SMALL}
+    rollouts = []
+    for venv in (
+        SyncVectorEnv([lambda: frontier_gym.make("office", **kw) for _ in range(2)], autoreset_mode=AutoresetMode.SAME_STEP),
+        ExploreVectorEnv(2, "office", autoreset_mode=AutoresetMode.SAME_STEP, **kw),
+    ):
+        env = GymWrapper(venv)
+        env.set_seed(7)  # world i gets seed 7 + i in both
+        stand_still = env.action_spec.zero()
+        rollouts.append(env.rollout(8, policy=lambda td: td.set("action", stand_still), break_when_any_done=False))
+    sync, native = rollouts
+    np.testing.assert_array_equal(native["next", "observation"].numpy(), sync["next", "observation"].numpy())
+    np.testing.assert_array_equal(native["next", "done"].numpy(), sync["next", "done"].numpy())
