@@ -148,3 +148,47 @@ def test_a_copied_vector_simulator_is_fresh_with_the_same_worlds() -> None:
     clone.reset(seeds)
     for key in ("map", "global_map", "frontiers", "state"):
         np.testing.assert_array_equal(clone.buffers()[key], batch.buffers()[key], err_msg=key)
+
+
+def test_a_copied_parallel_env_continues_exactly() -> None:
+    env = frontier_gym.parallel_env(config="hotel", action={"mode": "frontier"})
+    env.reset(seed=2)
+    for _ in range(5):
+        env.step({agent: 0 for agent in env.agents})
+    clone = pickle.loads(pickle.dumps(env))
+    assert clone.agents == env.agents
+    for step in range(5):
+        actions = {agent: step % 2 for agent in env.agents}
+        a, b = env.step(actions), clone.step(actions)
+        for agent in env.possible_agents:
+            assert a[1][agent] == b[1][agent], f"step {step}: reward of {agent}"
+            for key in a[0][agent]:
+                np.testing.assert_array_equal(a[0][agent][key], b[0][agent][key], err_msg=f"step {step}: {agent} {key}")
+
+
+def test_a_copied_vector_env_is_a_fresh_batch() -> None:
+    from frontier_gym.vector import ExploreVectorEnv
+
+    venv = ExploreVectorEnv(2, "office", lidar={"beams": 60})
+    venv.reset(seed=5)
+    venv.step(venv.action_space.sample())
+    clone = pickle.loads(pickle.dumps(venv))
+    assert clone.num_envs == 2 and clone.autoreset_mode == venv.autoreset_mode
+    a, _ = venv.reset(seed=9)
+    b, _ = clone.reset(seed=9)
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+
+
+def test_a_copied_sb3_vec_env_steps() -> None:
+    pytest.importorskip("stable_baselines3")
+    cloudpickle = pytest.importorskip("cloudpickle")
+    from frontier_gym.sb3 import ExploreVecEnv
+
+    venv = ExploreVecEnv(2, "office", lidar={"beams": 60})
+    clone = cloudpickle.loads(cloudpickle.dumps(venv))
+    clone.seed(3)
+    venv.seed(3)
+    np.testing.assert_array_equal(clone.reset()["map"], venv.reset()["map"])
+    actions = np.zeros((2, 2), dtype=np.float32)
+    np.testing.assert_array_equal(clone.step(actions)[1], venv.step(actions)[1])

@@ -126,3 +126,43 @@ def test_without_a_display_the_window_is_a_clear_error() -> None:
     assert proc.returncode != 0
     last = proc.stderr.strip().splitlines()[-1]
     assert last.startswith("RuntimeError: render_mode='human' needs a display"), last
+
+
+def test_env_frames_carry_the_title_and_legend() -> None:
+    import frontier_gym
+
+    env = frontier_gym.make("office", render_mode="rgb_array", lidar={"beams": 90})
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    frame = env.render()
+    raw = env.unwrapped.sim.render()
+    assert frame.shape[1] == raw.shape[1] and frame.shape[0] > raw.shape[0]
+    assert frame.dtype == np.uint8 and frame.ndim == 3
+
+
+def test_pettingzoo_render_test_in_every_mode(monkeypatch: pytest.MonkeyPatch) -> None:
+    pytest.importorskip("pygame")
+    from pettingzoo.test import render_test
+
+    import frontier_gym.multi
+
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")  # a window nobody sees
+    assert frontier_gym.multi.ExploreParallelEnv.metadata["render_modes"] == ["rgb_array", "human"]
+    render_test(lambda render_mode=None: frontier_gym.multi.env(config="hotel", render_mode=render_mode, lidar={"beams": 60}))
+
+
+def test_human_mode_without_a_display_fails_at_construction(monkeypatch: pytest.MonkeyPatch) -> None:
+    pytest.importorskip("pygame")
+    if not sys.platform.startswith("linux"):
+        pytest.skip("display detection is Linux's")
+    import frontier_gym
+
+    for var in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER"):
+        monkeypatch.delenv(var, raising=False)
+    with pytest.raises(RuntimeError, match="needs a display"):
+        frontier_gym.make("office", render_mode="human")
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    env = frontier_gym.make("office", render_mode="human")
+    env.reset(seed=0)
+    assert env.render() is None, "human mode draws into the window and returns nothing"
+    env.close()

@@ -56,14 +56,11 @@ def test_markov_vector_env_into_ppo() -> None:
     assert actions.shape == (4, 2)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=TypeError,
-    reason="concat_vec_envs_v1 copies the env with cloudpickle, and the simulator (Rust state) cannot be pickled yet",
-)
-def test_concat_vec_envs_into_ppo() -> None:
+@pytest.mark.parametrize("num_cpus", [0, 2], ids=["in_process", "subprocesses"])
+def test_concat_vec_envs_into_ppo(num_cpus: int) -> None:
+    # concat_vec_envs_v1 copies the env with cloudpickle (into worker processes with num_cpus).
     vec = ss.pettingzoo_env_to_vec_env_v1(_parallel("flat"))
-    venv = ss.concat_vec_envs_v1(vec, 2, num_cpus=0, base_class="stable_baselines3")
+    venv = ss.concat_vec_envs_v1(vec, 2, num_cpus=num_cpus, base_class="stable_baselines3")
     model = PPO("MlpPolicy", venv, n_steps=64, batch_size=128, n_epochs=1, device="cpu")
     model.learn(total_timesteps=256)
     assert model.num_timesteps >= 256

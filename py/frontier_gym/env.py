@@ -14,6 +14,7 @@ from gymnasium import spaces
 from frontier_gym._core import ConfigError, Simulator, StateError, info_fields
 from frontier_gym.actions import action_space_for, check_action_types
 from frontier_gym.formats import ObservationFormat
+from frontier_gym.render import HumanWindow, annotated_frame
 
 ObsType = dict[str, np.ndarray]
 
@@ -203,8 +204,10 @@ class ExploreEnv(gym.Env[ObsType, Any]):
     :mod:`frontier_gym.formats`. ``max_episode_steps`` is ``episode.max_steps``; ``env.spec``
     (after ``gymnasium.make``) reports it as ``max_episode_steps``. Seeds are integers in
     [0, 2**64).
-    ``render_mode="rgb_array"`` renders the belief map, frontiers, lidar and robot;
-    ``show_truth`` also draws the walls not seen yet. ``info_timings=True`` adds
+    ``render_mode="rgb_array"`` renders the belief map, frontiers, lidar and robot with its
+    path and goal, under a title bar (scenario, seed, step, explored %) and above a legend;
+    ``"human"`` shows the same in a pygame window (a ``RuntimeError`` at construction where
+    no display exists); ``show_truth`` also draws the walls not seen yet. ``info_timings=True`` adds
     ``info["timings"]``, the wall-clock seconds of each stage of the step (physics, lidar,
     reward, frontier, clusters, total); it is off by default because wall-clock times differ
     between identical runs, and the rest of ``info`` replays bit for bit.
@@ -218,7 +221,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
     ``info_timings``).
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
 
     def __init__(
         self,
@@ -249,6 +252,8 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         self.render_mode = render_mode
         self.show_truth = bool(show_truth)
         self.info_timings = bool(info_timings)
+        # The window opens at the first frame; a missing display is an error now, not then.
+        self._window = HumanWindow(f"frontier-gym: {self._sim.name}", self.metadata["render_fps"]) if render_mode == "human" else None
         self._format = ObservationFormat(observation_format, observation_space_for(self._sim.layout()))
         self.observation_format = self._format.name
         self.observation_space = self._format.space
@@ -297,9 +302,20 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         return info
 
     def render(self) -> np.ndarray | None:
-        if self.render_mode == "rgb_array":
-            return self._sim.render(show_truth=self.show_truth)
-        return None
+        """``rgb_array``: the map with a title (scenario, seed, step, explored %) and a legend
+        (:func:`frontier_gym.render.annotated_frame`); ``human``: the same in a window."""
+        if self.render_mode is None:
+            return None
+        frame = annotated_frame(self._sim, show_truth=self.show_truth)
+        if self._window is not None:
+            self._window.show(frame)
+            return None
+        return frame
+
+    def close(self) -> None:
+        if getattr(self, "_window", None) is not None:
+            self._window.close()
+        super().close()
 
     def action_masks(self) -> np.ndarray:
         """bool ``(K,)``: which ``frontier`` actions select a frontier cluster (the rows of the

@@ -24,6 +24,7 @@ from frontier_gym.env import (
     with_max_steps,
 )
 from frontier_gym.formats import ObservationFormat
+from frontier_gym.render import HumanWindow, annotated_frame
 
 __all__ = ["ExploreParallelEnv", "env", "parallel_env"]
 
@@ -87,7 +88,7 @@ class ExploreParallelEnv(ParallelEnv):
     """
 
     metadata = {
-        "render_modes": ["rgb_array"],
+        "render_modes": ["rgb_array", "human"],
         "name": "frontier_gym_explore_v0",
         "is_parallelizable": True,
         "render_fps": 10,
@@ -131,6 +132,7 @@ class ExploreParallelEnv(ParallelEnv):
         self._sim = Simulator(str(config), {"robot": robot, "episode": episode, **overrides})
         self.reward_mode = credit
         self.render_mode = render_mode
+        self._window = HumanWindow(f"frontier-gym: {self._sim.name}", self.metadata["render_fps"]) if render_mode == "human" else None
         self.possible_agents = [f"robot_{i}" for i in range(self._sim.num_robots)]
         self.agents: list[str] = []
         native = observation_space_for(self._sim.layout())
@@ -258,12 +260,31 @@ class ExploreParallelEnv(ParallelEnv):
         return self._sim.action_mask(self.possible_agents.index(agent))
 
     def render(self) -> np.ndarray | None:
-        if self.render_mode == "rgb_array":
-            return self._sim.render()
-        return None
+        """``rgb_array``: the map with every robot in its colour, a title and a legend;
+        ``human``: the same in a window."""
+        if self.render_mode is None:
+            return None
+        frame = annotated_frame(self._sim)
+        if self._window is not None:
+            self._window.show(frame)
+            return None
+        return frame
 
     def close(self) -> None:
-        pass
+        if getattr(self, "_window", None) is not None:
+            self._window.close()
+
+    # -- pickling: a copy continues the episode exactly (the simulator replays its log) -----
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_window"] = None  # a window is not data; the copy opens its own
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        if self.render_mode == "human":
+            self._window = HumanWindow(f"frontier-gym: {self._sim.name}", self.metadata["render_fps"])
 
 
 def parallel_env(**kwargs: Any) -> ExploreParallelEnv:

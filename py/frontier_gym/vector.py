@@ -127,6 +127,21 @@ class ExploreVectorEnv(VectorEnv):
         self._ended = np.zeros(self.num_envs, dtype=bool)
         self._started = False
         self._config = (str(config), overrides)
+        self._init_args = {
+            "num_envs": self.num_envs, "config": str(config), "threads": int(threads), "autoreset_mode": mode,
+            "copy": self.copy, "render_mode": render_mode, "observation_format": self.observation_format,
+            **overrides,
+        }
+
+    # -- pickling: a copy is a fresh batch of the same worlds (reset it) ---------------------
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"args": self._init_args, "spec": getattr(self, "_spec", None)}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__init__(**state["args"])
+        if state.get("spec") is not None:
+            self._spec = state["spec"]
 
     @property  # type: ignore[override]
     def spec(self) -> Any:
