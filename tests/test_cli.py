@@ -142,9 +142,10 @@ def test_bench_ppo_measures_training_on_each_vectorization(tmp_path: Path) -> No
     assert proc.returncode == 0, proc.stderr
     (row,) = json.loads(out.read_text())
     assert row["worlds"] == 2 and row["timesteps"] == 256
-    for key in ("native", "dummy", "subproc"):
+    for key in ("native_nature_cnn", "native", "dummy", "subproc"):
         assert row[key] > 0, key
     assert row["native_vs_dummy"] == row["native"] / row["dummy"]
+    assert row["extractor_vs_nature_cnn"] == row["native"] / row["native_nature_cnn"]
     assert "PPO training steps per second" in proc.stdout
 
 

@@ -90,45 +90,59 @@ def run_ppo_benchmark(
     json_path: str | None = None,
     **overrides: Any,
 ) -> list[dict[str, Any]]:
-    """End-to-end PPO training steps per second (rollouts and updates) on the native batch
-    against SB3's ``DummyVecEnv`` and ``SubprocVecEnv`` over the single env, same PPO settings,
-    same run; prints one table. The gap is what the environment side costs in training."""
+    """End-to-end PPO training steps per second (rollouts and updates), same PPO settings, same
+    run, runs interleaved: on the native batch with SB3's default extractor (a NatureCNN per
+    image) and with :class:`~frontier_gym.extractor.ExplorationExtractor` (the default of
+    ``frontier-gym train``), and, with the latter, on SB3's ``DummyVecEnv`` and
+    ``SubprocVecEnv`` over the single env. Prints one table; medians of ``repeats`` runs."""
     from stable_baselines3 import PPO
+    from stable_baselines3.common.torch_layers import CombinedExtractor
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     from frontier_gym.env import ExploreEnv
+    from frontier_gym.extractor import ExplorationExtractor
     from frontier_gym.sb3 import ExploreVecEnv
 
-    def rate(make: Callable[[], Any]) -> float:
-        samples = []
-        for r in range(repeats):
-            venv = make()
-            venv.seed(r)
-            model = PPO("MultiInputPolicy", venv, n_steps=128, batch_size=256, n_epochs=2, seed=r, device="cpu", verbose=0)
-            start = time.perf_counter()
-            model.learn(total_timesteps=timesteps)
-            samples.append(model.num_timesteps / (time.perf_counter() - start))
-            venv.close()
-        return statistics.median(samples)
+    def one_run(make: Callable[[], Any], extractor: type, seed: int) -> float:
+        venv = make()
+        venv.seed(seed)
+        model = PPO(
+            "MultiInputPolicy", venv, n_steps=128, batch_size=256, n_epochs=2, seed=seed, device="cpu", verbose=0,
+            policy_kwargs={"features_extractor_class": extractor},
+        )
+        start = time.perf_counter()
+        model.learn(total_timesteps=timesteps)
+        rate = model.num_timesteps / (time.perf_counter() - start)
+        venv.close()
+        return rate
 
     import torch
 
     rows = []
     for n in worlds:
         single = [lambda: ExploreEnv(config, **overrides) for _ in range(n)]
+        runs: dict[str, tuple[Callable[[], Any], type]] = {
+            "native_nature_cnn": (lambda: ExploreVecEnv(n, config, threads=0, **overrides), CombinedExtractor),
+            "native": (lambda: ExploreVecEnv(n, config, threads=0, **overrides), ExplorationExtractor),
+            "dummy": (lambda: DummyVecEnv(single), ExplorationExtractor),
+            "subproc": (lambda: SubprocVecEnv(single), ExplorationExtractor),
+        }
+        samples: dict[str, list[float]] = {k: [] for k in runs}
+        for r in range(repeats):  # interleaved, so that load on the machine hits every column alike
+            for key, (make, extractor) in runs.items():
+                samples[key].append(one_run(make, extractor, r))
         row: dict[str, Any] = {"worlds": n, "config": config, "timesteps": timesteps, "torch_threads": torch.get_num_threads()}
-        row["native"] = rate(lambda: ExploreVecEnv(n, config, threads=0, **overrides))
-        row["dummy"] = rate(lambda: DummyVecEnv(single))
-        row["subproc"] = rate(lambda: SubprocVecEnv(single))
+        row.update({k: statistics.median(v) for k, v in samples.items()})
+        row["extractor_vs_nature_cnn"] = row["native"] / row["native_nature_cnn"]
         row["native_vs_dummy"] = row["native"] / row["dummy"]
         row["native_vs_subproc"] = row["native"] / row["subproc"]
         rows.append(row)
     print(f"PPO training steps per second ({config}; MultiInputPolicy, n_steps 128, batch 256, 2 epochs; "
-          f"median of {repeats} runs of {timesteps} steps)")
-    print(f"{'worlds':>7}{'native':>9}{'Dummy':>9}{'Subproc':>9}{'/Dummy':>8}{'/Subproc':>10}")
+          f"median of {repeats} interleaved runs of {timesteps} steps)")
+    print(f"{'worlds':>7}{'NatureCNN':>11}{'extractor':>11}{'ratio':>7}{'Dummy':>9}{'Subproc':>9}{'/Dummy':>8}{'/Subproc':>10}")
     for r in rows:
-        print(f"{r['worlds']:>7}{r['native']:>9.0f}{r['dummy']:>9.0f}{r['subproc']:>9.0f}"
-              f"{r['native_vs_dummy']:>8.2f}{r['native_vs_subproc']:>10.2f}")
+        print(f"{r['worlds']:>7}{r['native_nature_cnn']:>11.0f}{r['native']:>11.0f}{r['extractor_vs_nature_cnn']:>7.2f}"
+              f"{r['dummy']:>9.0f}{r['subproc']:>9.0f}{r['native_vs_dummy']:>8.2f}{r['native_vs_subproc']:>10.2f}")
     if json_path:
         with open(json_path, "w") as f:
             json.dump(rows, f, indent=2)

@@ -467,8 +467,11 @@ def build_parser() -> argparse.ArgumentParser:
     vec = bsub.add_parser("vector", help="the native vector env against SB3's DummyVecEnv and SubprocVecEnv",
                           description="Environment steps per second of the native batch on 1 and 2 threads against "
                           "stable-baselines3's DummyVecEnv and SubprocVecEnv.")
-    ppo = bsub.add_parser("ppo", help="PPO training steps/s on the native batch, DummyVecEnv and SubprocVecEnv",
-                          description="End-to-end PPO training steps per second on the native batch, DummyVecEnv and SubprocVecEnv.")
+    ppo = bsub.add_parser("ppo", help="PPO training steps/s: NatureCNN vs the exploration extractor; native batch, "
+                          "DummyVecEnv and SubprocVecEnv",
+                          description="End-to-end PPO training steps per second on the native batch with SB3's "
+                          "NatureCNN and with the exploration extractor (frontier-gym train's default), and with "
+                          "the latter on DummyVecEnv and SubprocVecEnv; runs interleaved.")
     for p, default_worlds, steps_help, repeats in (
         (vec, "1, 2, 4, 8, 16, 32, 64", "vector calls per run (default: 50)", 5),
         (ppo, "8", "training timesteps per run (default: 4096)", 3),
