@@ -90,9 +90,9 @@ def test_robot_count_two_rejected_by_explore_env() -> None:
         frontier_gym.make("office", robot={"count": 2})
 
 
-def test_render_mode_human_rejected() -> None:
-    with pytest.raises(ValueError, match="render_mode"):
-        frontier_gym.make("office", render_mode="human")
+def test_unknown_render_mode_rejected() -> None:
+    with pytest.raises(ValueError, match=r"render_mode must be one of \['rgb_array', 'human'\]"):
+        frontier_gym.make("office", render_mode="ansi")
 
 
 def test_validate_config_raises_like_make() -> None:

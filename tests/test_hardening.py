@@ -336,7 +336,7 @@ def test_non_numeric_velocity_actions_are_refused(action: str, dtype: str) -> No
 
 def test_bool_discrete_actions_are_refused() -> None:
     code = "env = fg.make('office', action={'mode': 'discrete'}); env.reset(seed=0); env.step(np.bool_(True))"
-    assert_raises(run_case(code), "ActionError", "bool", "an integer in [0, 5)")
+    assert_raises(run_case(code), "ActionError", "bool", "integers in [0, 5)")
 
 
 def test_a_fractional_robot_count_is_refused() -> None:

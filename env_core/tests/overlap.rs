@@ -32,15 +32,18 @@ fn spin() -> Action {
 
 #[test]
 #[allow(clippy::float_cmp)] // equal cell counts times the same cell area: bit-equal
-fn two_robots_at_the_same_pose_overlap_everything_they_observe() {
+fn two_robots_side_by_side_overlap_most_of_what_they_observe() {
+    // Nearly as close as spawns may be (two radii, centre to centre): the scans see mostly the
+    // same room; each robot hides a part of it from the other. (Coincident spawns, which
+    // observed exactly the same cells, are refused.)
     let truth = boxed_world(false);
     let mut sim =
-        Sim::new(file_config(&truth, "same", [[2.0, 2.0, 0.3], [2.0, 2.0, 0.3]], "")).unwrap();
+        Sim::new(file_config(&truth, "near", [[2.0, 2.0, 0.3], [2.0, 2.45, 0.3]], "")).unwrap();
     sim.reset(0).unwrap();
     let info = sim.info();
     assert!(info.overlap_area > 1.0, "the scans observe a room: {}", info.overlap_area);
-    assert_eq!(info.overlap_area, known_area(&sim), "both scans touch exactly the same cells");
-    assert_eq!(info.overlap_fraction, 1.0, "everything observed is observed by both");
+    assert!(info.overlap_area <= known_area(&sim), "overlap within what is known");
+    assert!(info.overlap_fraction > 0.7, "most of it observed twice: {}", info.overlap_fraction);
 }
 
 #[test]

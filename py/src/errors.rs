@@ -48,9 +48,16 @@ impl From<CoreError> for Error {
     }
 }
 
+/// `text` on one line: control characters (a newline in a value someone typed) escaped.
+fn one_line(text: &str) -> String {
+    text.chars()
+        .map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() })
+        .collect()
+}
+
 impl From<Error> for PyErr {
     fn from(Error(e): Error) -> Self {
-        let msg = e.to_string();
+        let msg = one_line(&e.to_string());
         match e {
             CoreError::Config { .. }
             | CoreError::UnknownField { .. }
