@@ -136,9 +136,11 @@ def _in_dir(text: str) -> str:
 
 def _model_file(text: str) -> str:
     path = Path(text)
+    if path.is_dir() and (path / "rllib_checkpoint.json").is_file():
+        return text  # a checkpoint of frontier-gym train --engine rllib
     if path.is_dir():
         raise argparse.ArgumentTypeError(
-            f"got {text!r}: a folder; allowed: the model.zip or policy.pt written by frontier-gym train (or a "
+            f"got {text!r}: a folder; allowed: the model.zip or policy.pt written by frontier-gym train, its RLlib checkpoint (or a "
             "stable-baselines3 .zip with --trust-model)"
         )
     if not path.is_file():
@@ -332,6 +334,11 @@ def _train(args: argparse.Namespace) -> int:
     overrides.update(dataset_overrides(args, "train"))
     # Models are compared on the test maps of a dataset (overrides win over train.json's).
     eval_overrides = {**overrides, **dataset_overrides(args, "test")}
+    if args.engine == "rllib":
+        return _train_rllib(args, overrides, eval_overrides)
+    for flag in ("address", "env_runners", "envs_per_runner", "multi_agent"):
+        if getattr(args, flag) not in (None, False):
+            raise ValueError(f"--{flag.replace('_', '-')} needs --engine rllib")
     path = train(
         scenario=args.scenario,
         timesteps=args.timesteps,
@@ -355,6 +362,54 @@ def _train(args: argparse.Namespace) -> int:
     }
     print(json.dumps(summary, indent=2))
     return 0
+
+
+def _train_rllib(args: argparse.Namespace, overrides: dict[str, Any], eval_overrides: dict[str, Any]) -> int:
+    from frontier_gym.train_rllib import train
+
+    if args.algo not in ("auto", "ppo"):
+        raise ValueError(f"--algo {args.algo} is stable-baselines3's; with --engine rllib the algorithm is PPO (masked in the frontier mode)")
+    path = train(
+        scenario=args.scenario,
+        timesteps=args.timesteps,
+        env_runners=2 if args.env_runners is None else args.env_runners,
+        envs_per_runner=args.envs_per_runner or args.envs,
+        out=args.out,
+        seed=args.seed,
+        address=args.address,
+        multi_agent=args.multi_agent,
+        progress=not args.quiet,
+        **overrides,
+    )
+    seeds = list(range(1000, 1000 + args.eval_seeds))
+    trained_overrides = {k: v for k, v in eval_overrides.items() if k == "world"}
+    if args.multi_agent:
+        from frontier_gym.evaluate import run_episode
+
+        # The shared policy drives the whole team; the floor is a random frontier per robot.
+        robots = _robots_of(args.scenario)
+        trained = [run_episode(args.scenario, robots, f"model:{path}", s, args.eval_steps, **trained_overrides) for s in seeds]
+        random = [run_episode(args.scenario, robots, "random", s, args.eval_steps, **eval_overrides) for s in seeds]
+    else:
+        from frontier_gym.train import evaluate
+
+        trained = evaluate(str(path), args.scenario, seeds, args.eval_steps, **trained_overrides)
+        random = evaluate(None, args.scenario, seeds, args.eval_steps, **eval_overrides)
+    summary = {
+        "model": str(path),
+        "checkpoint": str(Path(args.out) / "checkpoint"),
+        "eval_seeds": seeds,
+        "trained_explored": float(np.mean([r["explored_fraction"] for r in trained])),
+        "random_explored": float(np.mean([r["explored_fraction"] for r in random])),
+    }
+    print(json.dumps(summary, indent=2))
+    return 0
+
+
+def _robots_of(scenario: str) -> int:
+    from frontier_gym._core import scenario_robots
+
+    return int(scenario_robots(scenario))
 
 
 def scenario_folders(scenarios: list[str]) -> list[str]:
@@ -546,6 +601,16 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--eval-seeds", type=_int_in(1, 10_000), default=5,
                     help="seeds of the comparison with random actions (1000, 1001, ...; default: 5)")
     tr.add_argument("--eval-steps", type=_int_in(1, STEPS_MAX), default=300, help="step budget of each comparison episode (default: 300)")
+    tr.add_argument("--engine", choices=["sb3", "rllib"], default="sb3",
+                    help="sb3: stable-baselines3 on one machine (default); rllib: Ray RLlib PPO, locally or on a Ray cluster")
+    tr.add_argument("--address", default=None, metavar="ADDRESS",
+                    help="with --engine rllib: the Ray cluster to run on (HOST:PORT of `ray start --head`, or auto; default: a local Ray)")
+    tr.add_argument("--env-runners", type=_int_in(0, 1024), default=None, metavar="N",
+                    help="with --engine rllib: remote env runners, one CPU each (0: sample in this process; default: 2)")
+    tr.add_argument("--envs-per-runner", type=_int_in(1, 1024), default=None, metavar="M",
+                    help="with --engine rllib: worlds per env runner, stepped as one native batch (default: --envs)")
+    tr.add_argument("--multi-agent", action="store_true",
+                    help="with --engine rllib: every robot of the scenario (hotel, warehouse) acts with one shared policy")
     tr.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_dataset_flags(tr, "train")
     tr.set_defaults(func=_train)

@@ -207,10 +207,21 @@ def run_episode(
     render_mode = "rgb_array" if gif is not None else None
     # Reset, every `every`-th step and the last step: at most GIF_FRAMES frames by default.
     every = gif_every if gif_every > 0 else max(1, math.ceil(steps / (GIF_FRAMES - 1)))
-    if name == "model":
+    # A multi-agent model (RLlib, shared policy) drives every robot of the team.
+    team_model = name == "model" and getattr(model, "multi_agent", False)
+    single = name == "model" and not team_model
+    if single:
         env: Any = frontier_gym.make(scenario, render_mode=render_mode, info_timings=True, episode=episode, **overrides)
         obs, info = env.reset(seed=seed)
         decide = model_policy(model, env)
+    elif team_model:
+        env = frontier_gym.parallel_env(scenario, robots=robots, render_mode=render_mode, episode=episode, **overrides)
+        obs, infos = env.reset(seed=seed)
+        info = infos["robot_0"]
+
+        def decide(o: Any) -> Any:
+            return {a: model.predict(x, deterministic=True)[0] for a, x in o.items()}
+
     else:
         env = frontier_gym.parallel_env(scenario, robots=robots, render_mode=render_mode, episode=episode, **overrides)
         policy = FrontierTeam(
@@ -243,7 +254,7 @@ def run_episode(
         start = time.perf_counter()
         action = decide(obs)
         decision.append(time.perf_counter() - start)
-        if name == "model":
+        if single:
             obs, _, terminated, truncated, info = env.step(action)
             detector.append(info["timings"]["frontier"])
         else:

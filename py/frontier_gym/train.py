@@ -329,9 +329,17 @@ def load_model(path: str | Path, trust: bool = False) -> tuple[Any, dict[str, An
     :class:`UntrustedModelError` is raised before the file is opened.
     """
     path = Path(path)
+    if path.is_dir() and (path / "rllib_checkpoint.json").is_file():
+        from frontier_gym.train_rllib import load_policy  # an RLlib checkpoint: its policy.pt, weights only
+
+        return load_policy(path)
     if path.is_dir():
         raise IsADirectoryError(f"model {path}: is a directory; allowed: the model.zip or policy.pt written by frontier-gym train")
     meta = _meta_naming(path)
+    if meta is not None and meta.get("engine") == "rllib":
+        from frontier_gym.train_rllib import load_policy
+
+        return load_policy(path, meta)
     if meta is not None and "policy_file" in meta:  # model.zip itself need not even exist
         return _load_weights_only(path, meta), dict(meta.get("overrides") or {})
     if not path.is_file():

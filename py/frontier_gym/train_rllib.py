@@ -1,0 +1,297 @@
+"""Training with Ray RLlib (PPO, new API stack): ``frontier-gym train --engine rllib``.
+
+A run folder gets what the stable-baselines3 path writes, in RLlib's terms: ``train.json`` (the
+same record: scenario, algorithm, hyperparameters, module arguments, overrides), ``policy.pt``
+(the final RLModule's weights, tensors only), ``checkpoint/`` (RLlib's checkpoint of the final
+algorithm, to resume training; ``checkpoints/iter_NNNN/`` every ``checkpoint_every``
+iterations), ``progress.csv`` (one row per iteration) and ``learning_curve.png``. Every checkpoint
+folder also holds its own ``policy.pt`` and ``train.json``, so ``frontier-gym eval --model
+CHECKPOINT`` loads the weights without unpickling anything (RLlib's own files are pickles).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from frontier_gym.train import META_FILE, META_FORMAT, POLICY_FILE
+
+CHECKPOINT_DIR = "checkpoint"
+PROGRESS_FILE = "progress.csv"
+#: PPO settings ``train.json`` records (the arguments of :func:`frontier_gym.rllib.ppo_config`).
+ALGO_KWARGS = ("rollout_length", "minibatch_size", "epochs")
+
+
+def init_ray(address: str | None, env_runners: int) -> None:
+    """Connect to the cluster at ``address`` (``"auto"``: the one this machine belongs to), or
+    start a local Ray with one CPU per env runner."""
+    import ray
+
+    if ray.is_initialized():
+        return
+    if address:
+        ray.init(address=address, log_to_driver=False)
+    else:
+        ray.init(num_cpus=max(1, int(env_runners)), include_dashboard=False, log_to_driver=False)
+
+
+def _record(
+    scenario: str, overrides: dict[str, Any], model_config: dict[str, Any], algo_kwargs: dict[str, Any],
+    timesteps: int, env_runners: int, envs_per_runner: int, multi_agent: bool, seed: int, robots: int | None,
+) -> dict[str, Any]:
+    return {
+        "format": META_FORMAT,
+        "engine": "rllib",
+        "scenario": scenario,
+        "algo": "ppo",
+        "policy": "ExploreRLModule",
+        "model_file": CHECKPOINT_DIR,
+        "policy_file": POLICY_FILE,
+        "algo_kwargs": algo_kwargs,
+        "policy_kwargs": model_config,
+        "timesteps": timesteps,
+        "envs": max(env_runners, 1) * envs_per_runner,
+        "env_runners": env_runners,
+        "envs_per_runner": envs_per_runner,
+        "multi_agent": multi_agent,
+        "robots": robots,
+        "seed": seed,
+        "overrides": overrides,
+    }
+
+
+def save(algo: Any, folder: Path, record: dict[str, Any]) -> Path:
+    """RLlib's checkpoint of ``algo`` in ``folder``, with ``policy.pt`` (the policy's weights,
+    tensors only) and ``train.json`` beside it."""
+    import torch
+
+    from frontier_gym.rllib import SHARED_POLICY
+
+    folder.mkdir(parents=True, exist_ok=True)
+    algo.save_to_path(str(folder.absolute()))
+    module = algo.get_module(SHARED_POLICY if record["multi_agent"] else None)
+    torch.save(module.state_dict(), folder / POLICY_FILE)
+    (folder / META_FILE).write_text(json.dumps({**record, "model_file": "."}, indent=2))
+    return folder
+
+
+def _progress(total: int, quiet: bool) -> Any:
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="step", desc="train (rllib)", disable=quiet)
+
+
+def train(
+    scenario: str = "office",
+    timesteps: int = 20_000,
+    env_runners: int = 2,
+    envs_per_runner: int = 4,
+    out: str = "runs/rllib",
+    seed: int = 0,
+    address: str | None = None,
+    multi_agent: bool = False,
+    robots: int | None = None,
+    checkpoint_every: int = 10,
+    progress: bool = True,
+    rollout_length: int = 64,
+    minibatch_size: int = 128,
+    epochs: int = 2,
+    model_config: dict[str, Any] | None = None,
+    **overrides: Any,
+) -> Path:
+    """PPO with :class:`~frontier_gym.rllib.ExploreRLModule` until ``timesteps`` env steps are
+    sampled; returns ``policy.pt`` of the run folder ``out`` (see the module docstring).
+
+    ``multi_agent``: every robot of ``scenario`` (``hotel``, ``warehouse``; ``robots`` sets the
+    team size) acts with one shared policy. ``address``: the Ray cluster to run on (None: a
+    local Ray); the learner runs in this process, the env runners on the cluster's nodes, and
+    every file is written here.
+    """
+    from frontier_gym import rllib
+
+    if int(timesteps) < 1:
+        raise ValueError(f"timesteps must be at least 1, got {timesteps}")
+    if int(checkpoint_every) < 1:
+        raise ValueError(f"checkpoint_every must be at least 1, got {checkpoint_every}")
+    from frontier_gym._core import scenario_robots
+
+    if not multi_agent and scenario_robots(scenario) != 1:
+        raise ValueError(f"scenario {scenario!r} has {scenario_robots(scenario)} robots: train it with --multi-agent")
+    out_dir = Path(out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    algo_kwargs = {"rollout_length": int(rollout_length), "minibatch_size": int(minibatch_size), "epochs": int(epochs)}
+    config = rllib.ppo_config(
+        scenario, overrides, env_runners=env_runners, envs_per_runner=envs_per_runner, multi_agent=multi_agent,
+        seed=seed, model_config=model_config, callbacks=rllib.NodeSteps, robots=robots, **algo_kwargs,
+    )
+    module_config = dict(config.rl_module_spec.rl_module_specs[rllib.SHARED_POLICY].model_config) if multi_agent else dict(
+        config.rl_module_spec.model_config
+    )
+    record = _record(scenario, overrides, module_config, algo_kwargs, int(timesteps), int(env_runners),
+                     int(envs_per_runner), bool(multi_agent), int(seed), robots)
+    init_ray(address, env_runners)
+    algo = config.build_algo()
+    rows: list[dict[str, Any]] = []
+    start = time.perf_counter()
+    steps = 0
+    try:
+        with _progress(int(timesteps), not progress) as bar:
+            while steps < timesteps:
+                result = algo.train()
+                runners = result.get("env_runners", {})
+                new_steps = int(result.get("num_env_steps_sampled_lifetime", 0))
+                bar.update(min(new_steps, int(timesteps)) - min(steps, int(timesteps)))
+                steps = new_steps
+                row = {
+                    "iteration": int(result["training_iteration"]),
+                    "env_steps": steps,
+                    "episodes": int(runners.get("num_episodes_lifetime", 0)),
+                    "episode_return_mean": float(runners.get("episode_return_mean", np.nan)),
+                    "episode_len_mean": float(runners.get("episode_len_mean", np.nan)),
+                    "seconds": round(time.perf_counter() - start, 3),
+                    "nodes": len(rllib.node_steps(result)),
+                }
+                rows.append(row)
+                bar.set_postfix(ep_return=f"{row['episode_return_mean']:.1f}", it=row["iteration"])
+                if row["iteration"] % int(checkpoint_every) == 0:
+                    save(algo, out_dir / "checkpoints" / f"iter_{row['iteration']:04d}", record)
+        final = out_dir / CHECKPOINT_DIR
+        if final.exists():
+            shutil.rmtree(final)
+        save(algo, final, record)
+    finally:
+        algo.stop()
+    shutil.copyfile(final / POLICY_FILE, out_dir / POLICY_FILE)
+    (out_dir / META_FILE).write_text(json.dumps(record, indent=2))
+    with (out_dir / PROGRESS_FILE).open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    plot_learning_curve(rows, out_dir / "learning_curve.png")
+    return out_dir / POLICY_FILE
+
+
+def plot_learning_curve(rows: list[dict[str, Any]], png: Path) -> None:
+    """Mean episode return of each iteration against env steps (matplotlib; a note without it)."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print(f"frontier-gym: note: {png.name} not written: the plot needs matplotlib", file=sys.stderr)
+        return
+    steps = [r["env_steps"] for r in rows]
+    returns = [r["episode_return_mean"] for r in rows]
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(steps, returns, marker="o", label="mean episode return (per iteration)")
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("return (m² of information gained)")
+    ax.set_title("PPO (RLlib)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------------------------------------
+# Loading a trained policy for evaluation (weights only)
+
+
+class RLlibPolicy:
+    """A trained :class:`~frontier_gym.rllib.ExploreRLModule` acting on one robot's observation,
+    with ``predict`` like stable-baselines3's (``deterministic``: the most likely action)."""
+
+    def __init__(self, module: Any, multi_agent: bool) -> None:
+        self.module = module
+        self.multi_agent = multi_agent
+
+    def predict(self, obs: dict[str, np.ndarray], deterministic: bool = True, **kwargs: Any) -> tuple[Any, None]:
+        import gymnasium as gym
+        import torch
+        from ray.rllib.core.columns import Columns
+
+        batch = {k: torch.as_tensor(np.asarray(v)[None]) for k, v in obs.items()}
+        with torch.no_grad():
+            logits = self.module.forward_inference({Columns.OBS: batch})[Columns.ACTION_DIST_INPUTS][0]
+        space = self.module.action_space
+        if isinstance(space, gym.spaces.Discrete):
+            if deterministic:
+                return int(torch.argmax(logits)), None
+            return int(torch.distributions.Categorical(logits=logits).sample()), None
+        mean, log_std = logits.chunk(2)
+        action = mean if deterministic else mean + torch.randn_like(mean) * log_std.exp()
+        return np.clip(action.numpy(), space.low, space.high).astype(space.dtype), None
+
+
+def is_checkpoint(path: str | Path) -> bool:
+    """A folder written by :func:`save` (an RLlib checkpoint with ``train.json`` and ``policy.pt``)."""
+    path = Path(path)
+    return path.is_dir() and (path / "rllib_checkpoint.json").is_file()
+
+
+def load_policy(path: str | Path, meta: dict[str, Any] | None = None) -> tuple[RLlibPolicy, dict[str, Any]]:
+    """The policy of an RLlib run: ``path`` is its ``policy.pt`` or a checkpoint folder of it.
+    The module is rebuilt from ``train.json`` and the environment it names, the weights read
+    with ``torch.load(weights_only=True)``: nothing is unpickled. Returns it with the
+    environment overrides it was trained with."""
+    import warnings
+
+    import torch
+
+    from frontier_gym import rllib
+
+    path = Path(path)
+    folder = path if path.is_dir() else path.parent
+    policy_file = folder / POLICY_FILE if path.is_dir() else path
+    if meta is None:
+        meta_file = folder / META_FILE
+        if not meta_file.is_file():
+            raise FileNotFoundError(f"{folder}: no {META_FILE}; allowed: a checkpoint or policy.pt written by frontier-gym train --engine rllib")
+        try:
+            meta = json.loads(meta_file.read_text())
+        except (ValueError, UnicodeDecodeError) as e:
+            raise ValueError(f"{meta_file}: not valid JSON ({e})") from e
+    if not isinstance(meta, dict) or meta.get("engine") != "rllib":
+        raise ValueError(f"{folder / META_FILE}: not the record of an RLlib run (engine is not 'rllib')")
+    scenario = meta.get("scenario")
+    overrides = meta.get("overrides")
+    model_config = meta.get("policy_kwargs")
+    if not isinstance(scenario, str) or not isinstance(overrides, dict) or not isinstance(model_config, dict):
+        raise ValueError(f"{folder / META_FILE}: scenario, overrides or policy_kwargs missing or of the wrong type")
+    multi_agent = bool(meta.get("multi_agent", False))
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            state = torch.load(policy_file, map_location="cpu", weights_only=True)
+    except FileNotFoundError as e:
+        raise FileNotFoundError(f"{policy_file}: the policy weights of this run do not exist") from e
+    except Exception as e:  # noqa: BLE001 - torch raises UnpicklingError, RuntimeError, EOFError...
+        raise ValueError(f"{policy_file}: not a file of tensors only, refused unread ({type(e).__name__})") from e
+    if not isinstance(state, dict) or not all(isinstance(v, torch.Tensor) for v in state.values()):
+        raise ValueError(f"{policy_file}: not a module state_dict (names to tensors)")
+    # The spaces the weights were trained on: the training environment, rebuilt.
+    if multi_agent:
+        env_config = {"scenario": scenario, "overrides": overrides}
+        if meta.get("robots") is not None:
+            env_config["robots"] = int(meta["robots"])
+        env: Any = rllib.ExploreMultiAgentEnv(env_config)
+        obs_space, act_space = env.observation_spaces["robot_0"], env.action_spaces["robot_0"]
+    else:
+        env = rllib.env_creator({"scenario": scenario, "overrides": overrides})
+        obs_space, act_space = env.observation_space, env.action_space
+    module = rllib.ExploreRLModule(observation_space=obs_space, action_space=act_space, model_config=model_config)
+    try:
+        module.load_state_dict(state)
+    except RuntimeError as e:
+        first = (str(e).strip().splitlines() or [""])[0]
+        raise ValueError(f"{policy_file}: the weights do not fit the module {META_FILE} describes ({first})") from e
+    module.eval()
+    return RLlibPolicy(module, multi_agent), dict(overrides)
