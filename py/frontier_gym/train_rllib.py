@@ -156,7 +156,7 @@ def train(
                     "episode_return_mean": float(runners.get("episode_return_mean", np.nan)),
                     "episode_len_mean": float(runners.get("episode_len_mean", np.nan)),
                     "seconds": round(time.perf_counter() - start, 3),
-                    "nodes": len(rllib.node_steps(result)),
+                    "sampling_nodes": " ".join(sorted(rllib.node_steps(result))),
                 }
                 rows.append(row)
                 bar.set_postfix(ep_return=f"{row['episode_return_mean']:.1f}", it=row["iteration"])
