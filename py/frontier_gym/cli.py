@@ -274,6 +274,18 @@ def _bench(args: argparse.Namespace) -> int:
             json_path=args.json,
             plot_path=args.plot,
         )
+    elif args.what == "rllib":
+        from frontier_gym.bench_rllib import run_rllib_benchmark
+
+        run_rllib_benchmark(
+            runners=tuple(args.env_runners or (1, 2)),
+            worlds=args.worlds,
+            config=args.scenario,
+            steps=args.steps,
+            repeats=args.repeats,
+            iterations=args.iterations,
+            json_path=args.json,
+        )
     elif args.what == "soak":
         from frontier_gym.bench_soak import run_soak
 
@@ -470,7 +482,7 @@ def _add_json(p: argparse.ArgumentParser) -> None:
                    help="also write the results to this JSON file")
 
 
-BENCH_COMMANDS = ("step", "detectors", "vector", "ppo", "soak")
+BENCH_COMMANDS = ("step", "detectors", "vector", "ppo", "soak", "rllib")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -550,7 +562,18 @@ def build_parser() -> argparse.ArgumentParser:
     soak.add_argument("--warmup", type=_float_in(0.0, 0.9), default=WARMUP,
                       help=f"share of each run before the baseline RSS is taken, in [0, 0.9] (default: {WARMUP})")
     _add_json(soak)
-    for p in (bench, step, det, vec, ppo, soak):
+    rl = bsub.add_parser("rllib", help="RLlib sampling: the native batch against RLlib's sync vectorization; PPO steps/s",
+                         description="Env steps per second sampled by 1 and 2 RLlib env runners with the native batch and "
+                         "with RLlib's default sync vectorization, then end-to-end PPO (needs frontier-gym[rllib]).")
+    rl.add_argument("--scenario", type=_scenario, default="office", help="single-robot scenario (default: office)")
+    rl.add_argument("--env-runners", type=_int_in(1, 64), action="append", metavar="N",
+                    help="remote env runners, one CPU each (repeatable; default 1, 2)")
+    rl.add_argument("--worlds", type=_int_in(1, 1024), default=4, metavar="M", help="worlds per env runner (default: 4)")
+    rl.add_argument("--steps", type=_int_in(1, 10**9), default=512, help="env steps per runner per measurement (default: 512)")
+    rl.add_argument("--repeats", type=_int_in(1, 1000), default=3, help="measurements; medians are reported (default: 3)")
+    rl.add_argument("--iterations", type=_int_in(1, 1000), default=3, help="PPO iterations timed after one warm-up (default: 3)")
+    _add_json(rl)
+    for p in (bench, step, det, vec, ppo, soak, rl):
         p.set_defaults(func=_bench)
 
     ev = sub.add_parser("eval", help="baselines (and SB3 models) on the same scenario and seeds: table, CSV/JSON, PNG",

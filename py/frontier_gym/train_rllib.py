@@ -31,15 +31,23 @@ ALGO_KWARGS = ("rollout_length", "minibatch_size", "epochs")
 
 def init_ray(address: str | None, env_runners: int) -> None:
     """Connect to the cluster at ``address`` (``"auto"``: the one this machine belongs to), or
-    start a local Ray with one CPU per env runner."""
+    start a local Ray with one CPU per env runner; a Ray already initialized is kept."""
+    import logging
+
     import ray
 
     if ray.is_initialized():
         return
-    if address:
-        ray.init(address=address, log_to_driver=False)
-    else:
-        ray.init(num_cpus=max(1, int(env_runners)), include_dashboard=False, log_to_driver=False)
+    # Ray's and RLlib's notices (API stack, deprecations) would bury the progress bar.
+    logging.getLogger("ray").setLevel(logging.ERROR)
+    try:
+        if address:
+            ray.init(address=address, log_to_driver=False, logging_level=logging.ERROR)
+        else:
+            ray.init(num_cpus=max(1, int(env_runners)), include_dashboard=False, log_to_driver=False,
+                     logging_level=logging.ERROR)
+    except ConnectionError as e:
+        raise RuntimeError(f"no Ray cluster at {address}: start one with `ray start --head` ({e})") from e
 
 
 def _record(
