@@ -4,7 +4,7 @@ and end-to-end PPO, all in one run.
 Run as ``frontier-gym bench rllib``. For 1 and 2 remote env runners of ``worlds`` worlds each,
 it measures the env steps per second the runners sample together (``EnvRunner.sample`` on every
 runner at once, the ExploreRLModule choosing the actions, resets included; median over
-repeats) with each runner's worlds as one native :class:`ExploreVectorEnv`
+repeats), with the mean milliseconds of one vector-env step and of one module forward pass, with each runner's worlds as one native :class:`ExploreVectorEnv`
 (``gym_env_vectorize_mode="vector_entry_point"``) and as RLlib's default ``SyncVectorEnv`` of
 single :class:`ExploreEnv` (``"sync"``); then PPO training iterations with the native batch
 (env steps per second of sampling and learning together).
@@ -20,7 +20,15 @@ from typing import Any
 DEFAULT_RUNNERS = (1, 2)
 
 
-def _sampling_rate(algo: Any, steps: int, repeats: int) -> float:
+def _timer(runner: Any, name: str) -> float:
+    """Seconds of one vector-env step or one module forward pass: the runner's moving mean."""
+    stat = runner.get_metrics().get(name)
+    return float(stat.peek()) if hasattr(stat, "peek") else float(stat or 0.0)
+
+
+def _sampling_rate(algo: Any, steps: int, repeats: int) -> tuple[float, float, float]:
+    """Env steps/s of all remote runners sampling at once (median), and the mean ms per
+    vector-env step and per module forward pass (where a runner's time goes)."""
     group = algo.env_runner_group
 
     def sample(runner: Any) -> int:
@@ -32,7 +40,9 @@ def _sampling_rate(algo: Any, steps: int, repeats: int) -> float:
         start = time.perf_counter()
         total = sum(group.foreach_env_runner(sample, local_env_runner=False))
         rates.append(total / (time.perf_counter() - start))
-    return statistics.median(rates)
+    env = statistics.fmean(group.foreach_env_runner(lambda r: _timer(r, "env_step_timer"), local_env_runner=False))
+    module = statistics.fmean(group.foreach_env_runner(lambda r: _timer(r, "rlmodule_inference_timer"), local_env_runner=False))
+    return statistics.median(rates), 1e3 * env, 1e3 * module
 
 
 def run_rllib_benchmark(
@@ -60,7 +70,10 @@ def run_rllib_benchmark(
                 algo = rllib.ppo_config(config, overrides, env_runners=n, envs_per_runner=worlds, vectorize=vectorize).build_algo()
                 try:
                     # Steps per runner and call: `steps` env steps over all of its worlds.
-                    row[f"sample_{vectorize}"] = _sampling_rate(algo, steps, repeats)
+                    rate, env_ms, module_ms = _sampling_rate(algo, steps, repeats)
+                    row[f"sample_{vectorize}"] = rate
+                    row[f"env_step_ms_{vectorize}"] = env_ms
+                    row[f"module_ms_{vectorize}"] = module_ms
                     if vectorize == "native":
                         warm = algo.train()  # warm-up iteration
                         start = time.perf_counter()
@@ -75,9 +88,11 @@ def run_rllib_benchmark(
     finally:
         ray.shutdown()
     print(f"{config}, {action_mode} actions, {worlds} worlds per env runner; env steps/s (median of {repeats})")
-    print(f"{'env runners':>12}{'native batch':>16}{'RLlib sync':>14}{'speed-up':>10}{'PPO (native)':>16}")
+    print(f"{'env runners':>12}{'native batch':>14}{'RLlib sync':>12}{'speed-up':>10}{'PPO (native)':>14}"
+          f"{'env ms native/sync':>20}{'module ms':>11}")
     for r in rows:
-        print(f"{r['env_runners']:>12}{r['sample_native']:>16.0f}{r['sample_sync']:>14.0f}{r['speedup']:>9.2f}x{r['ppo_native']:>16.0f}")
+        print(f"{r['env_runners']:>12}{r['sample_native']:>14.0f}{r['sample_sync']:>12.0f}{r['speedup']:>9.2f}x{r['ppo_native']:>14.0f}"
+              f"{r['env_step_ms_native']:>11.2f} / {r['env_step_ms_sync']:<6.2f}{r['module_ms_native']:>11.2f}")
     if json_path:
         with open(json_path, "w") as f:
             json.dump(rows, f, indent=2)

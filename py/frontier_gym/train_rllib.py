@@ -145,6 +145,12 @@ def train(
     record = _record(scenario, overrides, module_config, algo_kwargs, int(timesteps), int(env_runners),
                      int(envs_per_runner), bool(multi_agent), int(seed), robots)
     init_ray(address, env_runners)
+    import ray
+
+    cpus = int(ray.cluster_resources().get("CPU", 0))
+    if int(env_runners) > cpus:
+        # RLlib would wait forever for the CPUs of env runners that cannot be placed.
+        raise ValueError(f"{env_runners} env runners need {env_runners} CPUs (one each); the Ray cluster has {cpus}")
     algo = config.build_algo()
     rows: list[dict[str, Any]] = []
     start = time.perf_counter()
