@@ -11,6 +11,9 @@ on every node):
 - :data:`MULTI_AGENT_ENV` (``"frontier_gym_multi_agent"``): several robots in one world, an
   RLlib ``MultiAgentEnv`` over :class:`~frontier_gym.multi.ExploreParallelEnv`.
 
+The Gymnasium ids (``"frontier_gym/Office-v0"``, …) are registered with Ray as well, for
+``config.environment(<id>)`` on remote env runners.
+
 ``env_config`` of both: ``scenario`` (a shipped name or a TOML path), ``overrides`` (nested dicts
 as for ``frontier_gym.make``), ``threads`` (native batch threads, 0 = one per core; default 1,
 since each env runner already has its own CPU); the multi-agent env also takes ``robots`` and
@@ -25,13 +28,13 @@ are masked (the mask is the table's ``valid`` column, i.e. ``env.action_masks()`
 
 from __future__ import annotations
 
-import json
-import os
-from pathlib import Path
+import functools
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
+
+from frontier_gym import SCENARIO_IDS
 
 try:
     import ray
@@ -141,8 +144,18 @@ def multi_agent_env_creator(config: Any = None) -> ExploreMultiAgentEnv:
     return ExploreMultiAgentEnv(config)
 
 
+def scenario_env_creator(scenario: str, config: Any = None) -> Any:
+    """:func:`env_creator` with ``scenario`` unless ``config`` names another."""
+    return env_creator({"scenario": scenario, **dict(config or {})})
+
+
 register_env(ENV, env_creator)
 register_env(MULTI_AGENT_ENV, multi_agent_env_creator)
+# The Gymnasium ids too, so that `config.environment("frontier_gym/Office-v0")` works on remote
+# env runners, which never import frontier_gym themselves.
+for _name, _id in SCENARIO_IDS.items():
+    register_env(_id, functools.partial(scenario_env_creator, _name))
+register_env("frontier_gym/Explore-v0", env_creator)
 
 
 # ---------------------------------------------------------------------------------------------
