@@ -326,7 +326,8 @@ def load_model(path: str | Path, trust: bool = False) -> tuple[Any, dict[str, An
     code. Any other file is a stable-baselines3 zip whose loader unpickles parts of it (and
     so runs whatever code they hold): it is loaded only with ``trust=True``, as PPO, or as
     MaskablePPO when its policy comes from sb3-contrib; otherwise
-    :class:`UntrustedModelError` is raised before the file is opened.
+    :class:`UntrustedModelError` is raised before the file is opened. A run of ``--engine
+    rllib`` (its ``policy.pt`` or a checkpoint folder): see :func:`frontier_gym.train_rllib.load_policy`.
     """
     path = Path(path)
     if path.is_dir() and (path / "rllib_checkpoint.json").is_file():
