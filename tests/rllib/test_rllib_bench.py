@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import pytest
+
+pytest.importorskip("ray", reason="the RLlib tests need pip install 'frontier-gym[rllib]'")
+
 import json
 from pathlib import Path
 

@@ -3,10 +3,13 @@ end to end, bad input as one line, weights read without unpickling."""
 
 from __future__ import annotations
 
+import pytest
+
+pytest.importorskip("ray", reason="the RLlib tests need pip install 'frontier-gym[rllib]'")
+
 import json
 from pathlib import Path
 
-import pytest
 import torch
 
 from frontier_gym import cli

@@ -3,6 +3,10 @@
 
 from __future__ import annotations
 
+import pytest
+
+pytest.importorskip("ray", reason="the RLlib tests need pip install 'frontier-gym[rllib]'")
+
 import csv
 import json
 import os
@@ -16,7 +20,6 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
-import pytest
 
 from frontier_gym import cli
 

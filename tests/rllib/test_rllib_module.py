@@ -3,9 +3,12 @@ the env creators and the native batch inside an env runner."""
 
 from __future__ import annotations
 
+import pytest
+
+pytest.importorskip("ray", reason="the RLlib tests need pip install 'frontier-gym[rllib]'")
+
 import gymnasium as gym
 import numpy as np
-import pytest
 import torch
 from ray.rllib.core.columns import Columns
 from ray.rllib.core.distribution.torch.torch_distribution import TorchCategorical
