@@ -149,13 +149,21 @@ def scenario_env_creator(scenario: str, config: Any = None) -> Any:
     return env_creator({"scenario": scenario, **dict(config or {})})
 
 
-register_env(ENV, env_creator)
-register_env(MULTI_AGENT_ENV, multi_agent_env_creator)
-# The Gymnasium ids too, so that `config.environment("frontier_gym/Office-v0")` works on remote
-# env runners, which never import frontier_gym themselves.
-for _name, _id in SCENARIO_IDS.items():
-    register_env(_id, functools.partial(scenario_env_creator, _name))
-register_env("frontier_gym/Explore-v0", env_creator)
+def register_envs() -> None:
+    """Register :data:`ENV`, :data:`MULTI_AGENT_ENV` and the Gymnasium ids with Ray's registry.
+
+    Done on import; again by :func:`ppo_config`, because Ray's registry lives in the cluster it
+    was flushed to: after ``ray.shutdown()`` a new ``ray.init()`` no longer knows the names."""
+    register_env(ENV, env_creator)
+    register_env(MULTI_AGENT_ENV, multi_agent_env_creator)
+    # The Gymnasium ids too, so that `config.environment("frontier_gym/Office-v0")` works on
+    # remote env runners, which never import frontier_gym themselves.
+    for name, gym_id in SCENARIO_IDS.items():
+        register_env(gym_id, functools.partial(scenario_env_creator, name))
+    register_env("frontier_gym/Explore-v0", env_creator)
+
+
+register_envs()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -337,6 +345,7 @@ def ppo_config(
     from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec
     from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 
+    register_envs()
     if vectorize not in ("native", "sync"):
         raise ValueError(f"vectorize must be 'native' or 'sync', got {vectorize!r}")
     for name, value, low in (("env_runners", env_runners, 0), ("envs_per_runner", envs_per_runner, 1),

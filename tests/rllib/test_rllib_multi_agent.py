@@ -29,12 +29,11 @@ class CheckedTeam(rllib.ExploreMultiAgentEnv):
         return super().step(action_dict)
 
 
-register_env(CHECKED_ENV, lambda config: CheckedTeam(config))
-
 
 def test_one_iteration_of_shared_policy_ppo_on_the_hotel_never_sends_a_masked_action(local_ray):
     overrides = {"action": {"mode": "frontier"}, "episode": {"max_steps": 40}}
     config = rllib.ppo_config("hotel", overrides, env_runners=0, envs_per_runner=1, multi_agent=True, rollout_length=48)
+    register_env(CHECKED_ENV, CheckedTeam)  # in this test's Ray: the registry lives in the cluster
     config = config.environment(CHECKED_ENV, env_config={"scenario": "hotel", "overrides": overrides})
     algo = config.build_algo()
     try:
