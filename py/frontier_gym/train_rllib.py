@@ -40,6 +40,8 @@ def init_ray(address: str | None, env_runners: int) -> None:
         return
     # Ray's and RLlib's notices (API stack, deprecations) would bury the progress bar.
     logging.getLogger("ray").setLevel(logging.ERROR)
+    if address and address != "auto":
+        check_reachable(address)
     try:
         if address:
             ray.init(address=address, log_to_driver=False, logging_level=logging.ERROR)
@@ -48,6 +50,23 @@ def init_ray(address: str | None, env_runners: int) -> None:
                      logging_level=logging.ERROR)
     except ConnectionError as e:
         raise RuntimeError(f"no Ray cluster at {address}: start one with `ray start --head` ({e})") from e
+
+
+def check_reachable(address: str, timeout: float = 5.0) -> None:
+    """``HOST:PORT`` accepts connections; otherwise a one-line error now (Ray itself retries for
+    minutes before it gives up)."""
+    import socket
+
+    host, sep, port = address.rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise ValueError(f"--address {address!r}: allowed: HOST:PORT of the head node (as `ray start --head` prints it) or auto")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except OSError as e:
+        raise RuntimeError(
+            f"no Ray cluster at {address} ({e.strerror or type(e).__name__}): start one with `ray start --head --port {port}` "
+            "on that machine, or check the address and the firewall"
+        ) from None
 
 
 def _record(
