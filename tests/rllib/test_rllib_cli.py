@@ -8,7 +8,6 @@ import pytest
 pytest.importorskip("ray", reason="the RLlib tests need pip install 'frontier-gym[rllib]'")
 
 import json
-import time
 from pathlib import Path
 
 import torch
@@ -54,21 +53,6 @@ def test_bad_train_options_are_one_line_errors(argv, message, tmp_path: Path, ca
     assert cli.main([*argv, "--out", str(tmp_path / "run"), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
-
-
-def test_an_address_without_a_cluster_fails_at_once(tmp_path: Path, capsys):
-    import socket
-
-    with socket.socket() as s:  # a port nobody listens on
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    start = time.monotonic()
-    code = cli.main(["train", "--engine", "rllib", "--address", f"127.0.0.1:{port}", "--out", str(tmp_path / "run"), "--quiet"])
-    assert code == 1 and time.monotonic() - start < 30
-    err = capsys.readouterr().err
-    assert f"no Ray cluster at 127.0.0.1:{port}" in err and len(err.strip().splitlines()) == 1
-    assert cli.main(["train", "--engine", "rllib", "--address", "head-node", "--out", str(tmp_path / "run"), "--quiet"]) == 2
-    assert "allowed: HOST:PORT" in capsys.readouterr().err
 
 
 def write_run(folder: Path, state: object) -> Path:

@@ -138,3 +138,18 @@ def test_training_on_a_two_node_cluster_samples_on_both_and_its_checkpoint_resto
         ("nearest", 0), ("nearest", 1), (f"model:{checkpoint}", 0), (f"model:{checkpoint}", 1)
     ]
     assert all(0.0 < r["explored_fraction"] <= 1.0 and r["steps"] == 20 for r in runs)
+
+
+def test_an_address_without_a_cluster_fails_at_once(tmp_path: Path, capsys):
+    import ray
+
+    assert not ray.is_initialized()  # else train would use that Ray and never look at --address
+    port = free_port()  # nobody listens on it
+    start = time.monotonic()
+    code = cli.main(["train", "--engine", "rllib", "--address", f"127.0.0.1:{port}", "--timesteps", "1",
+                     "--out", str(tmp_path / "run"), "--quiet"])
+    assert code == 1 and time.monotonic() - start < 30
+    err = capsys.readouterr().err
+    assert f"no Ray cluster at 127.0.0.1:{port}" in err and len(err.strip().splitlines()) == 1
+    assert cli.main(["train", "--engine", "rllib", "--address", "head-node", "--out", str(tmp_path / "run"), "--quiet"]) == 2
+    assert "allowed: HOST:PORT" in capsys.readouterr().err
