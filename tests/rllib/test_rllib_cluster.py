@@ -46,7 +46,7 @@ def stop(node: subprocess.Popen) -> None:
     if node.poll() is None:
         os.killpg(node.pid, signal.SIGTERM)
         try:
-            node.wait(timeout=30)
+            node.wait(timeout=10)  # `ray start --block` may not exit on SIGTERM alone
         except subprocess.TimeoutExpired:
             os.killpg(node.pid, signal.SIGKILL)
             node.wait()
