@@ -136,9 +136,11 @@ def _in_dir(text: str) -> str:
 
 def _model_file(text: str) -> str:
     path = Path(text)
+    if path.is_dir() and (path / "rllib_checkpoint.json").is_file():
+        return text  # a checkpoint of frontier-gym train --engine rllib
     if path.is_dir():
         raise argparse.ArgumentTypeError(
-            f"got {text!r}: a folder; allowed: the model.zip or policy.pt written by frontier-gym train (or a "
+            f"got {text!r}: a folder; allowed: the model.zip or policy.pt written by frontier-gym train, its RLlib checkpoint (or a "
             "stable-baselines3 .zip with --trust-model)"
         )
     if not path.is_file():
@@ -272,6 +274,18 @@ def _bench(args: argparse.Namespace) -> int:
             json_path=args.json,
             plot_path=args.plot,
         )
+    elif args.what == "rllib":
+        from frontier_gym.bench_rllib import run_rllib_benchmark
+
+        run_rllib_benchmark(
+            runners=tuple(args.env_runners or (1, 2)),
+            worlds=args.worlds,
+            config=args.scenario,
+            steps=args.steps,
+            repeats=args.repeats,
+            iterations=args.iterations,
+            json_path=args.json,
+        )
     elif args.what == "soak":
         from frontier_gym.bench_soak import run_soak
 
@@ -332,6 +346,11 @@ def _train(args: argparse.Namespace) -> int:
     overrides.update(dataset_overrides(args, "train"))
     # Models are compared on the test maps of a dataset (overrides win over train.json's).
     eval_overrides = {**overrides, **dataset_overrides(args, "test")}
+    if args.engine == "rllib":
+        return _train_rllib(args, overrides, eval_overrides)
+    for flag in ("address", "env_runners", "envs_per_runner", "multi_agent"):
+        if getattr(args, flag) not in (None, False):
+            raise ValueError(f"--{flag.replace('_', '-')} needs --engine rllib")
     path = train(
         scenario=args.scenario,
         timesteps=args.timesteps,
@@ -355,6 +374,54 @@ def _train(args: argparse.Namespace) -> int:
     }
     print(json.dumps(summary, indent=2))
     return 0
+
+
+def _train_rllib(args: argparse.Namespace, overrides: dict[str, Any], eval_overrides: dict[str, Any]) -> int:
+    from frontier_gym.train_rllib import train
+
+    if args.algo not in ("auto", "ppo"):
+        raise ValueError(f"--algo {args.algo} is stable-baselines3's; with --engine rllib the algorithm is PPO (masked in the frontier mode)")
+    path = train(
+        scenario=args.scenario,
+        timesteps=args.timesteps,
+        env_runners=2 if args.env_runners is None else args.env_runners,
+        envs_per_runner=args.envs_per_runner or args.envs,
+        out=args.out,
+        seed=args.seed,
+        address=args.address,
+        multi_agent=args.multi_agent,
+        progress=not args.quiet,
+        **overrides,
+    )
+    seeds = list(range(1000, 1000 + args.eval_seeds))
+    trained_overrides = {k: v for k, v in eval_overrides.items() if k == "world"}
+    if args.multi_agent:
+        from frontier_gym.evaluate import run_episode
+
+        # The shared policy drives the whole team; the floor is a random frontier per robot.
+        robots = _robots_of(args.scenario)
+        trained = [run_episode(args.scenario, robots, f"model:{path}", s, args.eval_steps, **trained_overrides) for s in seeds]
+        random = [run_episode(args.scenario, robots, "random", s, args.eval_steps, **eval_overrides) for s in seeds]
+    else:
+        from frontier_gym.train import evaluate
+
+        trained = evaluate(str(path), args.scenario, seeds, args.eval_steps, **trained_overrides)
+        random = evaluate(None, args.scenario, seeds, args.eval_steps, **eval_overrides)
+    summary = {
+        "model": str(path),
+        "checkpoint": str(Path(args.out) / "checkpoint"),
+        "eval_seeds": seeds,
+        "trained_explored": float(np.mean([r["explored_fraction"] for r in trained])),
+        "random_explored": float(np.mean([r["explored_fraction"] for r in random])),
+    }
+    print(json.dumps(summary, indent=2))
+    return 0
+
+
+def _robots_of(scenario: str) -> int:
+    from frontier_gym._core import scenario_robots
+
+    return int(scenario_robots(scenario))
 
 
 def scenario_folders(scenarios: list[str]) -> list[str]:
@@ -415,7 +482,7 @@ def _add_json(p: argparse.ArgumentParser) -> None:
                    help="also write the results to this JSON file")
 
 
-BENCH_COMMANDS = ("step", "detectors", "vector", "ppo", "soak")
+BENCH_COMMANDS = ("step", "detectors", "vector", "ppo", "soak", "rllib")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -498,7 +565,18 @@ def build_parser() -> argparse.ArgumentParser:
     soak.add_argument("--warmup", type=_float_in(0.0, 0.9), default=WARMUP,
                       help=f"share of each run before the baseline RSS is taken, in [0, 0.9] (default: {WARMUP})")
     _add_json(soak)
-    for p in (bench, step, det, vec, ppo, soak):
+    rl = bsub.add_parser("rllib", help="RLlib sampling: the native batch against RLlib's sync vectorization; PPO steps/s",
+                         description="Env steps per second sampled by 1 and 2 RLlib env runners with the native batch and "
+                         "with RLlib's default sync vectorization, then end-to-end PPO (needs frontier-gym[rllib]).")
+    rl.add_argument("--scenario", type=_scenario, default="office", help="single-robot scenario (default: office)")
+    rl.add_argument("--env-runners", type=_int_in(1, 64), action="append", metavar="N",
+                    help="remote env runners, one CPU each (repeatable; default 1, 2)")
+    rl.add_argument("--worlds", type=_int_in(1, 1024), default=4, metavar="M", help="worlds per env runner (default: 4)")
+    rl.add_argument("--steps", type=_int_in(1, 10**9), default=512, help="env steps per runner per measurement (default: 512)")
+    rl.add_argument("--repeats", type=_int_in(1, 1000), default=3, help="measurements; medians are reported (default: 3)")
+    rl.add_argument("--iterations", type=_int_in(1, 1000), default=3, help="PPO iterations timed after one warm-up (default: 3)")
+    _add_json(rl)
+    for p in (bench, step, det, vec, ppo, soak, rl):
         p.set_defaults(func=_bench)
 
     ev = sub.add_parser("eval", help="baselines (and SB3 models) on the same scenario and seeds: table, CSV/JSON, PNG",
@@ -510,7 +588,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="utility[:n=N] | exponential[:lam=L] | nearest | random | model:FILE (repeatable; "
                     "default: utility:n=1, utility:n=2, nearest, random)")
     ev.add_argument("--model", type=_model_file, action="append", metavar="FILE",
-                    help="a model written by frontier-gym train (its model.zip or policy.pt; single robot) to evaluate too")
+                    help="a model written by frontier-gym train (its model.zip or policy.pt, or with --engine rllib its checkpoint "
+                    "folder; a multi-agent policy drives the whole team) to evaluate too")
     ev.add_argument("--trust-model", action="store_true",
                     help="also load model files not written by frontier-gym train with stable-baselines3's loader, "
                     "which unpickles them: a crafted file runs arbitrary code, so only for files you trust")
@@ -549,6 +628,16 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--eval-seeds", type=_int_in(1, 10_000), default=5,
                     help="seeds of the comparison with random actions (1000, 1001, ...; default: 5)")
     tr.add_argument("--eval-steps", type=_int_in(1, STEPS_MAX), default=300, help="step budget of each comparison episode (default: 300)")
+    tr.add_argument("--engine", choices=["sb3", "rllib"], default="sb3",
+                    help="sb3: stable-baselines3 on one machine (default); rllib: Ray RLlib PPO, locally or on a Ray cluster")
+    tr.add_argument("--address", default=None, metavar="ADDRESS",
+                    help="with --engine rllib: the Ray cluster to run on (HOST:PORT of `ray start --head`, or auto; default: a local Ray)")
+    tr.add_argument("--env-runners", type=_int_in(0, 1024), default=None, metavar="N",
+                    help="with --engine rllib: remote env runners, one CPU each (0: sample in this process; default: 2)")
+    tr.add_argument("--envs-per-runner", type=_int_in(1, 1024), default=None, metavar="M",
+                    help="with --engine rllib: worlds per env runner, stepped as one native batch (default: --envs)")
+    tr.add_argument("--multi-agent", action="store_true",
+                    help="with --engine rllib: every robot of the scenario (hotel, warehouse) acts with one shared policy")
     tr.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_dataset_flags(tr, "train")
     tr.set_defaults(func=_train)
