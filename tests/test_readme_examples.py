@@ -5,6 +5,7 @@ A block that must not run carries the marker comment ``# readme: not run`` on it
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import re
 import subprocess
@@ -33,16 +34,29 @@ def _blocks() -> list[tuple[int, str]]:
 BLOCKS = _blocks()
 
 
+def _needs_ray(code: str) -> bool:
+    """Whether a block needs the ``rllib`` extra, which lives in its own environment (RLlib
+    pins its gymnasium): CI runs those blocks there, ``-k rllib``."""
+    return "frontier_gym.rllib" in code or re.search(r"^\s*(import|from) ray\b", code, flags=re.M) is not None
+
+
+IDS = [f"line{line}-rllib" if _needs_ray(code) else f"line{line}" for line, code in BLOCKS]
+
+
 def test_the_readme_has_python_examples_and_skips_none() -> None:
     assert len(BLOCKS) >= 6
     skipped = [line for line, code in BLOCKS if code.startswith(SKIP_MARKER)]
     assert skipped == [], f"README blocks marked {SKIP_MARKER!r} at lines {skipped}"
 
 
-@pytest.mark.parametrize(("line", "code"), BLOCKS, ids=[f"line{line}" for line, _ in BLOCKS])
+@pytest.mark.parametrize(("line", "code"), BLOCKS, ids=IDS)
 def test_readme_block_runs(line: int, code: str, tmp_path: Path) -> None:
     if code.startswith(SKIP_MARKER):
         pytest.skip(f"README block at line {line} is marked {SKIP_MARKER!r}")
+    if _needs_ray(code) and importlib.util.find_spec("ray") is None:
+        if os.environ.get("FRONTIER_GYM_REQUIRE_RAY"):
+            pytest.fail(f"README block at line {line} needs Ray, which this environment lacks")
+        pytest.skip("needs the rllib extra (pip install 'frontier-gym[rllib]'); CI runs it in its RLlib environment")
     package_root = str(Path(frontier_gym.__file__).resolve().parents[1])
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([package_root, os.environ.get("PYTHONPATH", "")])}
     script = tmp_path / f"readme_line{line}.py"
