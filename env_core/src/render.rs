@@ -7,6 +7,7 @@
 use std::path::Path;
 
 use crate::error::{CoreError, Result};
+use crate::frontier::bresenham;
 use crate::map::CellState;
 use crate::sim::Sim;
 
@@ -82,29 +83,6 @@ impl Image {
         if x < self.width && y < self.height {
             let at = (y * self.width + x) * 3;
             self.rgb[at..at + 3].copy_from_slice(&c);
-        }
-    }
-
-    /// A straight line of pixels from `a` to `b` (Bresenham).
-    fn line(&mut self, a: (i64, i64), b: (i64, i64), c: [u8; 3]) {
-        let (mut x, mut y) = a;
-        let (dx, dy) = ((b.0 - x).abs(), -(b.1 - y).abs());
-        let (sx, sy) = ((b.0 - x).signum(), (b.1 - y).signum());
-        let mut err = dx + dy;
-        loop {
-            self.put(x, y, c);
-            if (x, y) == b {
-                break;
-            }
-            let e2 = 2 * err;
-            if e2 >= dy {
-                err += dy;
-                x += sx;
-            }
-            if e2 <= dx {
-                err += dx;
-                y += sy;
-            }
         }
     }
 
@@ -198,7 +176,8 @@ impl Sim {
         for (i, trail) in self.trails().iter().enumerate() {
             let c = lighter(colour(i));
             for pair in trail.windows(2) {
-                img.line(to_px(pair[0][0], pair[0][1]), to_px(pair[1][0], pair[1][1]), c);
+                let (a, b) = (to_px(pair[0][0], pair[0][1]), to_px(pair[1][0], pair[1][1]));
+                bresenham(a, b, |x, y| img.put(x, y, c));
             }
         }
         for (i, goal) in self.goals().iter().enumerate() {

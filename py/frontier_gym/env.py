@@ -14,7 +14,7 @@ from gymnasium import spaces
 from frontier_gym._core import ConfigError, Simulator, StateError, info_fields
 from frontier_gym.actions import action_space_for, check_action_types
 from frontier_gym.formats import ObservationFormat
-from frontier_gym.render import HumanWindow, annotated_frame
+from frontier_gym.render import render_env, window_for
 
 ObsType = dict[str, np.ndarray]
 
@@ -252,8 +252,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         self.render_mode = render_mode
         self.show_truth = bool(show_truth)
         self.info_timings = bool(info_timings)
-        # The window opens at the first frame; a missing display is an error now, not then.
-        self._window = HumanWindow(f"frontier-gym: {self._sim.name}", self.metadata["render_fps"]) if render_mode == "human" else None
+        self._window = window_for(render_mode, self._sim, self.metadata["render_fps"])
         self._format = ObservationFormat(observation_format, observation_space_for(self._sim.layout()))
         self.observation_format = self._format.name
         self.observation_space = self._format.space
@@ -304,13 +303,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
     def render(self) -> np.ndarray | None:
         """``rgb_array``: the map with a title (scenario, seed, step, explored %) and a legend
         (:func:`frontier_gym.render.annotated_frame`); ``human``: the same in a window."""
-        if self.render_mode is None:
-            return None
-        frame = annotated_frame(self._sim, show_truth=self.show_truth)
-        if self._window is not None:
-            self._window.show(frame)
-            return None
-        return frame
+        return render_env(self.render_mode, self._sim, self._window, self.show_truth)
 
     def close(self) -> None:
         if getattr(self, "_window", None) is not None:

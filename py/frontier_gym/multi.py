@@ -24,7 +24,7 @@ from frontier_gym.env import (
     with_max_steps,
 )
 from frontier_gym.formats import ObservationFormat
-from frontier_gym.render import HumanWindow, annotated_frame
+from frontier_gym.render import render_env, window_for
 
 __all__ = ["ExploreParallelEnv", "env", "parallel_env"]
 
@@ -132,7 +132,7 @@ class ExploreParallelEnv(ParallelEnv):
         self._sim = Simulator(str(config), {"robot": robot, "episode": episode, **overrides})
         self.reward_mode = credit
         self.render_mode = render_mode
-        self._window = HumanWindow(f"frontier-gym: {self._sim.name}", self.metadata["render_fps"]) if render_mode == "human" else None
+        self._window = window_for(render_mode, self._sim, self.metadata["render_fps"])
         self.possible_agents = [f"robot_{i}" for i in range(self._sim.num_robots)]
         self.agents: list[str] = []
         native = observation_space_for(self._sim.layout())
@@ -262,13 +262,7 @@ class ExploreParallelEnv(ParallelEnv):
     def render(self) -> np.ndarray | None:
         """``rgb_array``: the map with every robot in its colour, a title and a legend;
         ``human``: the same in a window."""
-        if self.render_mode is None:
-            return None
-        frame = annotated_frame(self._sim)
-        if self._window is not None:
-            self._window.show(frame)
-            return None
-        return frame
+        return render_env(self.render_mode, self._sim, self._window)
 
     def close(self) -> None:
         if getattr(self, "_window", None) is not None:
@@ -283,8 +277,7 @@ class ExploreParallelEnv(ParallelEnv):
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
-        if self.render_mode == "human":
-            self._window = HumanWindow(f"frontier-gym: {self._sim.name}", self.metadata["render_fps"])
+        self._window = window_for(self.render_mode, self._sim, self.metadata["render_fps"])
 
 
 def parallel_env(**kwargs: Any) -> ExploreParallelEnv:

@@ -156,3 +156,23 @@ class HumanWindow:
         if self._screen is not None:
             self._pygame.display.quit()
             self._screen = None
+
+
+def window_for(render_mode: str | None, sim: Simulator, fps: float) -> HumanWindow | None:
+    """The window of ``render_mode="human"`` (opened at its first frame; a missing display is an
+    error now, not then), or None for the other modes."""
+    return HumanWindow(f"frontier-gym: {sim.name}", fps) if render_mode == "human" else None
+
+
+def render_env(
+    render_mode: str | None, sim: Simulator, window: HumanWindow | None, show_truth: bool = False
+) -> np.ndarray | None:
+    """What an env's ``render()`` returns: the annotated frame for ``rgb_array``; for ``human``
+    the frame goes to ``window`` and nothing is returned; None without a render mode."""
+    if render_mode is None:
+        return None
+    frame = annotated_frame(sim, show_truth=show_truth)
+    if window is not None:
+        window.show(frame)
+        return None
+    return frame
