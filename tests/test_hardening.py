@@ -388,3 +388,9 @@ def test_a_short_spawn_pose_says_what_a_pose_is() -> None:
     message = assert_raises(run_case("fg.make('office', robot={'spawn': [[1, 1]]})"), "ConfigError", "robot.spawn[0]")
     assert "three numbers" in message and "untagged" not in message
 
+
+
+def test_a_typed_newline_is_escaped_in_the_message() -> None:
+    # Found by tests/test_fuzz.py: serde quoted the value, newline and all.
+    message = assert_raises(run_case("fg.make('office', action={'mode': 'velo\\ncity'})"), "ConfigError", "action.mode")
+    assert "velo\\ncity" in message
