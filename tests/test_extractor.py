@@ -35,7 +35,7 @@ def test_features_have_the_declared_size(crop: int) -> None:
 
 def test_the_frontier_encoder_reads_a_set() -> None:
     torch.manual_seed(0)
-    encoder = FrontierSetEncoder(8)
+    encoder = FrontierSetEncoder(8, 6, row_features=0)
     table = torch.zeros(2, 6, 8)
     table[:, :4, 0] = 1.0  # four valid rows, two empty ones
     table[:, :4, 1:] = torch.randn(2, 4, 7)
@@ -53,6 +53,25 @@ def test_the_frontier_encoder_reads_a_set() -> None:
     more[:, 4, 1:] = 2.0
     assert not torch.allclose(encoder(more), base)
     assert torch.equal(encoder(torch.zeros(1, 6, 8)), torch.zeros(1, encoder.out_dim))
+
+
+def test_the_row_features_say_which_row_is_which() -> None:
+    """The frontier action mode names rows: the ordered part must follow the rows, the pooled
+    part must not."""
+    torch.manual_seed(0)
+    encoder = FrontierSetEncoder(8, 6, row_features=4)
+    assert encoder.out_dim == 2 * 64 + 6 * 4
+    table = torch.zeros(1, 6, 8)
+    table[:, :3, 0] = 1.0
+    table[:, :3, 1:] = torch.randn(1, 3, 7)
+    swapped = table[:, torch.tensor([1, 0, 2, 3, 4, 5])]
+    base, other = encoder(table), encoder(swapped)
+    torch.testing.assert_close(other[:, :128], base[:, :128])
+    ordered, ordered_swapped = base[:, 128:].view(6, 4), other[:, 128:].view(6, 4)
+    assert not torch.allclose(ordered, ordered_swapped), "swapping rows 0 and 1 must change the ordered features"
+    torch.testing.assert_close(ordered_swapped[0], ordered[1])
+    torch.testing.assert_close(ordered_swapped[1], ordered[0])
+    assert torch.equal(ordered[3:], torch.zeros(3, 4)), "empty rows must give zeros"
 
 
 def test_an_observation_without_the_tables_is_a_clear_error() -> None:

@@ -100,15 +100,17 @@ def run_ppo_benchmark(
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     from frontier_gym.env import ExploreEnv
-    from frontier_gym.extractor import ExplorationExtractor
+    from frontier_gym.extractor import ExplorationExtractor, default_policy_kwargs
     from frontier_gym.sb3 import ExploreVecEnv
 
     def one_run(make: Callable[[], Any], extractor: type, seed: int) -> float:
         venv = make()
         venv.seed(seed)
+        # Each extractor as its users get it: SB3's default, or frontier-gym train's.
+        policy_kwargs = default_policy_kwargs() if extractor is ExplorationExtractor else {"features_extractor_class": extractor}
         model = PPO(
             "MultiInputPolicy", venv, n_steps=128, batch_size=256, n_epochs=2, seed=seed, device="cpu", verbose=0,
-            policy_kwargs={"features_extractor_class": extractor},
+            policy_kwargs=policy_kwargs,
         )
         start = time.perf_counter()
         model.learn(total_timesteps=timesteps)

@@ -1,4 +1,4 @@
-"""The ``frontier-gym`` command line: ``demo``, ``bench``, ``eval``, ``train`` and ``maps``.
+"""The ``frontier-gym`` command line: ``demo``, ``bench``, ``eval``, ``benchmark``, ``train`` and ``maps``.
 
 Every argument is checked before anything runs. Errors are one line on stderr,
 ``frontier-gym[ COMMAND]: error: ...``, never a traceback; exit codes: 0 success, 2 a usage
@@ -21,8 +21,8 @@ from typing import Any, Callable
 import numpy as np
 
 DESCRIPTION = """Multi-robot frontier exploration environments: run one baseline episode (demo), measure speed
-(bench), compare baselines and trained models (eval), train PPO (train), or write a dataset of
-generated maps (maps). "frontier-gym COMMAND --help" describes a command's options."""
+(bench), compare baselines and trained models (eval), run the benchmark protocol (benchmark), train
+PPO (train), or write a dataset of generated maps (maps). "frontier-gym COMMAND --help" describes a command's options."""
 
 EPILOG = """exit status:
   0  success
@@ -135,6 +135,14 @@ def _in_dir(text: str) -> str:
 
 
 def _model_file(text: str) -> str:
+    """A model file written by ``frontier-gym train`` (or its RLlib checkpoint), or the name of a
+    shipped model (:mod:`frontier_gym.models`), which becomes the path of its ``policy.pt``."""
+    from frontier_gym import models
+
+    try:
+        text = models.resolve(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"got {text!r}: neither a model file nor a shipped model name ({e})") from None
     path = Path(text)
     if path.is_dir() and (path / "rllib_checkpoint.json").is_file():
         return text  # a checkpoint of frontier-gym train --engine rllib
@@ -166,7 +174,7 @@ def _agent(text: str) -> str:
     except ValueError as e:
         raise argparse.ArgumentTypeError(f"got {text!r}: {e}") from None
     if name == "model":
-        _model_file(str(params["path"]))
+        return f"model:{_model_file(str(params['path']))}"
     return text
 
 
@@ -340,7 +348,7 @@ def _maps(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
-    from frontier_gym.train import evaluate, train
+    from frontier_gym.train import train
 
     overrides: dict[str, Any] = {"action": {"mode": args.action_mode}} if args.action_mode else {}
     overrides.update(dataset_overrides(args, "train"))
@@ -348,7 +356,7 @@ def _train(args: argparse.Namespace) -> int:
     eval_overrides = {**overrides, **dataset_overrides(args, "test")}
     if args.engine == "rllib":
         return _train_rllib(args, overrides, eval_overrides)
-    for flag in ("address", "env_runners", "envs_per_runner", "multi_agent"):
+    for flag in ("address", "env_runners", "envs_per_runner"):
         if getattr(args, flag) not in (None, False):
             raise ValueError(f"--{flag.replace('_', '-')} needs --engine rllib")
     path = train(
@@ -360,12 +368,12 @@ def _train(args: argparse.Namespace) -> int:
         seed=args.seed,
         progress=not args.quiet,
         algo=args.algo,
+        team=args.multi_agent,
         **overrides,
     )
     seeds = list(range(1000, 1000 + args.eval_seeds))
     trained_overrides = {k: v for k, v in eval_overrides.items() if k == "world"}
-    trained = evaluate(str(path), args.scenario, seeds, args.eval_steps, **trained_overrides)
-    random = evaluate(None, args.scenario, seeds, args.eval_steps, **eval_overrides)
+    trained, random = _compare_with_random(args, path, seeds, trained_overrides, eval_overrides)
     summary = {
         "model": str(path),
         "eval_seeds": seeds,
@@ -395,18 +403,7 @@ def _train_rllib(args: argparse.Namespace, overrides: dict[str, Any], eval_overr
     )
     seeds = list(range(1000, 1000 + args.eval_seeds))
     trained_overrides = {k: v for k, v in eval_overrides.items() if k == "world"}
-    if args.multi_agent:
-        from frontier_gym.evaluate import run_episode
-
-        # The shared policy drives the whole team; the floor is a random frontier per robot.
-        robots = _robots_of(args.scenario)
-        trained = [run_episode(args.scenario, robots, f"model:{path}", s, args.eval_steps, **trained_overrides) for s in seeds]
-        random = [run_episode(args.scenario, robots, "random", s, args.eval_steps, **eval_overrides) for s in seeds]
-    else:
-        from frontier_gym.train import evaluate
-
-        trained = evaluate(str(path), args.scenario, seeds, args.eval_steps, **trained_overrides)
-        random = evaluate(None, args.scenario, seeds, args.eval_steps, **eval_overrides)
+    trained, random = _compare_with_random(args, path, seeds, trained_overrides, eval_overrides)
     summary = {
         "model": str(path),
         "checkpoint": str(Path(args.out) / "checkpoint"),
@@ -416,6 +413,26 @@ def _train_rllib(args: argparse.Namespace, overrides: dict[str, Any], eval_overr
     }
     print(json.dumps(summary, indent=2))
     return 0
+
+
+def _compare_with_random(
+    args: argparse.Namespace, path: Any, seeds: list[int], trained_overrides: dict[str, Any], eval_overrides: dict[str, Any]
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """The trained model and the random floor on the comparison seeds: single-robot episodes,
+    or with ``--multi-agent`` the shared policy driving the whole team against a random
+    frontier per robot."""
+    if args.multi_agent:
+        from frontier_gym.evaluate import run_episode
+
+        robots = _robots_of(args.scenario)
+        trained = [run_episode(args.scenario, robots, f"model:{path}", s, args.eval_steps, **trained_overrides) for s in seeds]
+        random = [run_episode(args.scenario, robots, "random", s, args.eval_steps, **eval_overrides) for s in seeds]
+        return trained, random
+    from frontier_gym.train import evaluate
+
+    trained = evaluate(str(path), args.scenario, seeds, args.eval_steps, **trained_overrides)
+    random = evaluate(None, args.scenario, seeds, args.eval_steps, **eval_overrides)
+    return trained, random
 
 
 def _robots_of(scenario: str) -> int:
@@ -463,6 +480,17 @@ def _eval(args: argparse.Namespace) -> int:
             trust_model=args.trust_model,
             **dataset_overrides(args, "test"),
         )
+    return 0
+
+
+def _benchmark(args: argparse.Namespace) -> int:
+    from frontier_gym.benchmark import BASELINES, benchmark
+
+    agents = list(args.agent or BASELINES)
+    agents += [f"model:{m}" for m in args.model or []]
+    benchmark(tracks=args.track, agents=agents, episodes=args.episodes, budget=args.budget, out=args.out,
+              maps=args.maps, jobs=args.jobs, progress=not args.quiet)
+    print(f"\nresults in {args.out}: results.md, summary.csv, episodes.csv, benchmark.json, coverage_<track>.png")
     return 0
 
 
@@ -608,6 +636,32 @@ def build_parser() -> argparse.ArgumentParser:
     _add_dataset_flags(ev, "test")
     ev.set_defaults(func=_eval)
 
+    from frontier_gym.benchmark import BASELINES, DEFAULT_EPISODES, TRACKS
+
+    bm = sub.add_parser(
+        "benchmark", help="the benchmark protocol: fixed tracks, test splits, budgets and metrics; tables, CSV/JSON, plots",
+        description="Every agent on every test episode of each track (fixed seeds or test-split maps, fixed step "
+        "budgets): explored fraction at fixed steps, steps to 90/95/99 %%, path length, collisions, overlap, as mean "
+        "± standard error. Writes episodes.csv, summary.csv, benchmark.json, results.md and coverage_<track>.png "
+        "into --out. Tracks: " + "; ".join(f"{t.name} ({t.description}, {t.budget} steps)" for t in TRACKS.values()),
+    )
+    bm.add_argument("--track", choices=list(TRACKS), action="append", help="track(s) to run (repeatable; default: all)")
+    bm.add_argument("--agent", type=_agent, action="append",
+                    help=f"agent spec as for eval (repeatable; default: {', '.join(BASELINES)})")
+    bm.add_argument("--model", type=_model_file, action="append", metavar="NAME|FILE",
+                    help="a shipped model's name or a model written by frontier-gym train, added to the agents; it runs "
+                    "on the tracks given with --track")
+    bm.add_argument("--episodes", type=_int_in(1, 100_000), default=DEFAULT_EPISODES,
+                    help=f"test episodes per track (default: {DEFAULT_EPISODES}, the protocol; fewer marks the results as not the protocol)")
+    bm.add_argument("--budget", type=_int_in(1, STEPS_MAX), default=None,
+                    help="replace every track's step budget (quick checks; marks the results as not the protocol)")
+    bm.add_argument("--maps", type=_in_dir, default=None, metavar="DIR",
+                    help="the buildings track's maps (default: generated into OUT/maps by frontier-gym maps --count 50 --seed 0)")
+    bm.add_argument("--jobs", type=_int_in(1, 256), default=1, help="episodes run in parallel processes (default: 1)")
+    bm.add_argument("--out", type=_out_dir, default="benchmark", metavar="DIR", help="results folder (default: benchmark)")
+    bm.add_argument("--quiet", action="store_true", help="no progress bar")
+    bm.set_defaults(func=_benchmark)
+
     tr = sub.add_parser(
         "train", help="train PPO (MaskablePPO in the frontier action mode) on the native vector env, then compare it with random actions",
         description="PPO (MultiInputPolicy) on the native vector env, then the model against random actions on "
@@ -637,7 +691,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--envs-per-runner", type=_int_in(1, 1024), default=None, metavar="M",
                     help="with --engine rllib: worlds per env runner, stepped as one native batch (default: --envs)")
     tr.add_argument("--multi-agent", action="store_true",
-                    help="with --engine rllib: every robot of the scenario (hotel, warehouse) acts with one shared policy")
+                    help="every robot of the scenario (hotel, warehouse) acts with one shared policy (sb3: TeamVecEnv slots; rllib: a multi-agent env)")
     tr.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_dataset_flags(tr, "train")
     tr.set_defaults(func=_train)

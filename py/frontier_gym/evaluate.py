@@ -219,7 +219,11 @@ def run_episode(
         obs, infos = env.reset(seed=seed)
         info = infos["robot_0"]
 
+        masked = type(model).__name__ == "MaskablePPO"
+
         def decide(o: Any) -> Any:
+            if masked:  # a shared SB3 team policy: each robot's own frontier rows
+                return {a: model.predict(x, action_masks=env.action_mask(a), deterministic=True)[0] for a, x in o.items()}
             return {a: model.predict(x, deterministic=True)[0] for a, x in o.items()}
 
     else:

@@ -5,12 +5,15 @@ Atari frames, a 512-unit linear layer) and flattens the frontier table: most of 
 into those two CNNs, and the table's rows are read position by position, although they are a
 set. :class:`ExplorationExtractor` instead has
 
-- one small strided CNN per map (``map``, ``global_map``): 16 and 32 channels, three
-  stride-2 convolutions and an average pool to 4 × 4 cells, so its cost is a small fraction of
-  NatureCNN's at 64 pixels;
+- one small CNN per map (``map``, ``global_map``, :class:`MapEncoder`): block means down to
+  16 × 16 cells (at the default 64-pixel crop of 0.25 m, 1 m blocks), a convolution over 4 × 4
+  patches of them and a linear layer;
 - a permutation-invariant encoder of the frontier table (Deep Sets): the same MLP on every row,
   then the masked mean and max over the valid rows (column 0 of a row says whether it is one),
   so a cluster means the same in any row and empty rows count for nothing;
+- that MLP's encoding of each row, projected to ``row_features`` numbers, in row order (zeros
+  for empty rows): in the ``frontier`` action mode an action names a row, and a policy can only
+  score row ``i`` from features that still say which row is which (pooling alone forgets it);
 - a linear layer over ``state``.
 
 Use it with ``policy_kwargs=dict(features_extractor_class=ExplorationExtractor)``; ``frontier-gym
@@ -19,6 +22,7 @@ train`` does by default.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import gymnasium as gym
@@ -27,50 +31,91 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
 
-def _map_encoder(channels: int, side: int, out: int) -> nn.Module:
-    if side < 8:
-        raise ValueError(f"map images must be at least 8 pixels wide for the extractor's CNN, got {side}")
-    return nn.Sequential(
-        nn.Conv2d(channels, 16, kernel_size=5, stride=2, padding=2),
-        nn.ReLU(),
-        nn.Conv2d(16, 32, kernel_size=3, stride=2, padding=1),
-        nn.ReLU(),
-        nn.Conv2d(32, 32, kernel_size=3, stride=2, padding=1),
-        nn.ReLU(),
-        nn.AdaptiveAvgPool2d(4),
-        nn.Flatten(),
-        nn.Linear(32 * 4 * 4, out),
-        nn.ReLU(),
-    )
+def pooling_matrix(side: int, cells: int) -> torch.Tensor:
+    """``(side, cells)``: column ``i`` averages the pixels ``[⌊i·side/cells⌋, ⌈(i+1)·side/cells⌉)``,
+    the bins of adaptive average pooling (exact block means when ``cells`` divides ``side``)."""
+    m = torch.zeros(side, cells)
+    for i in range(cells):
+        lo, hi = (i * side) // cells, -(-((i + 1) * side) // cells)
+        m[lo:hi, i] = 1.0 / (hi - lo)
+    return m
+
+
+class MapEncoder(nn.Module):
+    """One map image ``(batch, C, S, S)``, times ``scale``, → ``out`` features: block means down to
+    ``POOLED × POOLED`` cells, a convolution of 4 × 4-cell patches (64 channels, stride 4: a 4 × 4
+    grid of patch features) and a linear layer.
+
+    The channels are fractions of each pixel's cells (free, occupied, unknown, frontier,
+    robots), so a block mean is exactly what a coarser crop would hold: a wall or a frontier
+    thinner than a block stays visible as a partial fraction. The pooling is two matrix
+    products with a fixed matrix, the cheapest way to shrink an image on a CPU (pooling kernels
+    and the weight gradients of a convolution over 64 × 64 pixels cost far more); one layer
+    over the patches keeps the number of operations per call, which dominates the small
+    batches of rollouts, low."""
+
+    POOLED = 16
+
+    def __init__(self, channels: int, side: int, out: int, scale: float = 1.0) -> None:
+        super().__init__()
+        if side < 8:
+            raise ValueError(f"map images must be at least 8 pixels wide for the extractor's CNN, got {side}")
+        # The pixel scale (1/255 for raw uint8 values) rides in the pooling matrix: free.
+        self.register_buffer("pool", pooling_matrix(side, self.POOLED) * math.sqrt(scale), persistent=False)
+        patch = self.POOLED // 4
+        self.net = nn.Sequential(
+            nn.Conv2d(channels, 64, kernel_size=patch, stride=patch),
+            nn.ReLU(),
+            nn.Flatten(),
+            nn.Linear(64 * 4 * 4, out),
+            nn.ReLU(),
+        )
+
+    def forward(self, image: torch.Tensor) -> torch.Tensor:
+        pooled = torch.matmul(self.pool.T, torch.matmul(image, self.pool))
+        return self.net(pooled)
 
 
 class FrontierSetEncoder(nn.Module):
     """Deep Sets over the frontier table ``(batch, K, F)``: a shared row MLP, then the mean and
-    the max over the rows whose column 0 (``valid``) is set; a table without valid rows gives
-    zeros."""
+    the max over the rows whose column 0 (``valid``) is set (a table without valid rows gives
+    zeros), followed by each row's encoding projected to ``row_features`` in row order (0: none)."""
 
-    def __init__(self, columns: int, hidden: int = 64) -> None:
+    def __init__(self, columns: int, rows: int, hidden: int = 64, row_features: int = 16) -> None:
         super().__init__()
         self.row = nn.Sequential(nn.Linear(columns, hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU())
-        self.out_dim = 2 * hidden
+        self.per_row = nn.Linear(hidden, row_features) if row_features > 0 else None
+        self.out_dim = 2 * hidden + rows * row_features
 
     def forward(self, table: torch.Tensor) -> torch.Tensor:
         valid = (table[..., :1] > 0.5).to(table.dtype)  # (B, K, 1)
         rows = self.row(table) * valid
-        count = valid.sum(dim=1).clamp(min=1.0)
-        mean = rows.sum(dim=1) / count
-        # Invalid rows get -inf before the max; a table with no valid row takes 0.
-        masked = rows.masked_fill(valid == 0, float("-inf")).amax(dim=1)
-        maximum = torch.where(torch.isfinite(masked), masked, torch.zeros_like(masked))
-        return torch.cat([mean, maximum], dim=1)
+        mean = rows.sum(dim=1) / valid.sum(dim=1).clamp(min=1.0)
+        # Row encodings are ReLU outputs, >= 0: the zeroed invalid rows never raise the max,
+        # and a table without valid rows gives 0.
+        parts = [mean, rows.amax(dim=1)]
+        if self.per_row is not None:
+            parts.append((self.per_row(rows) * valid).flatten(start_dim=1))
+        return torch.cat(parts, dim=1)
 
 
 class ExplorationExtractor(BaseFeaturesExtractor):
     """Features of the ``Dict`` observation (``map``, ``global_map``, ``frontiers``, ``state``,
     channels first) for SB3 policies: small CNNs, a set encoder, a state layer (see the module
-    docstring). ``map_features`` per image, ``features_dim`` in total."""
+    docstring). ``map_features`` per image, ``row_features`` per frontier row in row order,
+    ``features_dim`` in total. ``image_scale`` multiplies the map pixels: 1 for images SB3 has
+    already divided by 255 (its default, ``normalize_images=True``), 1/255 with
+    ``normalize_images=False``, which saves SB3's division of every batch (what
+    :func:`default_policy_kwargs` gives)."""
 
-    def __init__(self, observation_space: gym.spaces.Dict, map_features: int = 128, features_dim: int = 256) -> None:
+    def __init__(
+        self,
+        observation_space: gym.spaces.Dict,
+        map_features: int = 128,
+        features_dim: int = 256,
+        row_features: int = 16,
+        image_scale: float = 1.0,
+    ) -> None:
         super().__init__(observation_space, features_dim)
         spaces = observation_space.spaces
         missing = {"map", "global_map", "frontiers", "state"} - set(spaces)
@@ -80,16 +125,19 @@ class ExplorationExtractor(BaseFeaturesExtractor):
                 f"the observation lacks {sorted(missing)}"
             )
         self.maps = nn.ModuleDict(
-            {key: _map_encoder(spaces[key].shape[0], spaces[key].shape[-1], map_features) for key in ("map", "global_map")}
+            {
+                key: MapEncoder(spaces[key].shape[0], spaces[key].shape[-1], map_features, image_scale)
+                for key in ("map", "global_map")
+            }
         )
-        self.frontiers = FrontierSetEncoder(spaces["frontiers"].shape[-1])
+        k, columns = spaces["frontiers"].shape
+        self.frontiers = FrontierSetEncoder(int(columns), int(k), row_features=row_features)
         state_dim = int(spaces["state"].shape[0])
         self.state = nn.Sequential(nn.Linear(state_dim, 32), nn.ReLU())
         total = 2 * map_features + self.frontiers.out_dim + 32
         self.head = nn.Sequential(nn.Linear(total, features_dim), nn.ReLU())
 
     def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
-        # SB3 has already scaled uint8 images to [0, 1] (normalize_images).
         parts = [self.maps[key](observations[key].float()) for key in ("map", "global_map")]
         parts.append(self.frontiers(observations["frontiers"].float()))
         parts.append(self.state(observations["state"].float()))
@@ -97,5 +145,10 @@ class ExplorationExtractor(BaseFeaturesExtractor):
 
 
 def default_policy_kwargs() -> dict[str, Any]:
-    """What ``frontier-gym train`` gives the policy: this extractor."""
-    return {"features_extractor_class": ExplorationExtractor}
+    """What ``frontier-gym train`` gives the policy: this extractor, scaling the raw pixels
+    itself (``normalize_images=False``, ``image_scale=1/255``)."""
+    return {
+        "features_extractor_class": ExplorationExtractor,
+        "features_extractor_kwargs": {"image_scale": 1.0 / 255.0},
+        "normalize_images": False,
+    }

@@ -13,7 +13,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices,
 from frontier_gym.env import ExploreEnv, check_seed, check_overrides
 from frontier_gym.vector import ExploreVectorEnv
 
-__all__ = ["ExploreVecEnv"]
+__all__ = ["ExploreVecEnv", "TeamVecEnv"]
 
 
 class ExploreVecEnv(VecEnv):
@@ -176,3 +176,128 @@ def _value(v: Any) -> Any:
     """A row of an info column as the per-world infos hold it: a scalar, or a list per robot."""
     return v.tolist() if isinstance(v, (np.ndarray, np.generic)) else v
 
+
+
+class TeamVecEnv(VecEnv):
+    """Parameter sharing for stable-baselines3: every robot of ``worlds`` team worlds
+    (:class:`~frontier_gym.multi.ExploreParallelEnv`) is one slot of the ``VecEnv``, so one
+    policy acts for every robot, each from its own ego-centric observation.
+
+    Slot ``w * robots + i`` is robot ``i`` of world ``w``; ``num_envs = worlds * robots``.
+    Rewards are per robot (the ``reward`` credit of the parallel env: ``"team"`` gives every
+    robot the team's gain). A world's episode ends for all its robots in the same step; it then
+    resets at once, with ``infos[slot]["terminal_observation"]`` and
+    ``infos[slot]["TimeLimit.truncated"]`` as in SB3's ``DummyVecEnv``. ``seed(s)`` seeds the
+    next ``reset()`` (world ``w`` gets ``s + w``); later resets of world ``w`` draw their seeds
+    from a generator seeded the same way, in ``[0, 2**63)``. In the ``frontier`` action mode
+    ``env_method("action_masks")`` gives every slot's mask, for ``sb3_contrib.MaskablePPO``.
+
+    ``TeamVecEnv(worlds, config="hotel", robots=None, reward="team", **overrides)``.
+    """
+
+    def __init__(self, worlds: int = 1, config: str = "hotel", robots: int | None = None, reward: Any = "team",
+                 **overrides: Any) -> None:
+        from frontier_gym.multi import ExploreParallelEnv
+
+        check_overrides("TeamVecEnv", overrides, ("worlds", "config", "robots", "reward"))
+        if int(worlds) < 1:
+            raise ValueError(f"worlds must be at least 1, got {worlds}")
+        self._envs = [ExploreParallelEnv(config, robots=robots, reward=reward, **overrides) for _ in range(int(worlds))]
+        self._agents = list(self._envs[0].possible_agents)
+        first = self._agents[0]
+        self.action_mode = self._envs[0].action_mode
+        super().__init__(
+            len(self._envs) * len(self._agents),
+            self._envs[0].observation_space(first),
+            self._envs[0].action_space(first),
+        )
+        self.robots = len(self._agents)
+        self._actions: np.ndarray | None = None
+        self._rngs: list[np.random.Generator] = [np.random.default_rng() for _ in self._envs]
+        self._masks = np.ones((self.num_envs, int(getattr(self.action_space, "n", 1))), dtype=bool)
+
+    def _reset_world(self, w: int, seed: int) -> list[Any]:
+        obs, _ = self._envs[w].reset(seed=seed)
+        self._update_masks(w)
+        return [obs[a] for a in self._agents]
+
+    def _update_masks(self, w: int) -> None:
+        if self.action_mode == "frontier":
+            for i, a in enumerate(self._agents):
+                self._masks[w * self.robots + i] = self._envs[w].action_mask(a)
+
+    def _stack(self, rows: list[Any]) -> Any:
+        if isinstance(rows[0], dict):
+            return {k: np.stack([r[k] for r in rows]) for k in rows[0]}
+        return np.stack(rows)
+
+    def reset(self) -> Any:
+        rows: list[Any] = []
+        for w in range(len(self._envs)):
+            given = self._seeds[w] if w < len(self._seeds) else None
+            seed = int(given) if given is not None else int(self._rngs[w].integers(0, 2**63))
+            self._rngs[w] = np.random.default_rng(seed)
+            rows += self._reset_world(w, seed)
+        self._reset_seeds()
+        self._reset_options()
+        return self._stack(rows)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions)
+
+    def step_wait(self) -> VecEnvStepReturn:
+        if self._actions is None:
+            raise RuntimeError("step_wait() without step_async()")
+        actions, self._actions = self._actions, None
+        rows: list[Any] = []
+        rewards = np.zeros(self.num_envs, dtype=np.float32)
+        dones = np.zeros(self.num_envs, dtype=bool)
+        infos: list[dict[str, Any]] = []
+        for w, env in enumerate(self._envs):
+            base = w * self.robots
+            act = {a: actions[base + i] for i, a in enumerate(self._agents)}
+            obs, rew, term, trunc, info = env.step(act)
+            ended = any(term.values()) or any(trunc.values())
+            late = ended and not any(term.values())
+            for i, a in enumerate(self._agents):
+                rewards[base + i] = rew[a]
+                dones[base + i] = ended
+                infos.append({"TimeLimit.truncated": late, **{k: _value(v) for k, v in info[a].items() if k != "action_mask"}})
+            if ended:
+                for i, a in enumerate(self._agents):
+                    infos[base + i]["terminal_observation"] = obs[a]
+                rows += self._reset_world(w, int(self._rngs[w].integers(0, 2**63)))
+            else:
+                self._update_masks(w)
+                rows += [obs[a] for a in self._agents]
+        return self._stack(rows), rewards, dones, infos
+
+    def close(self) -> None:
+        for env in self._envs:
+            env.close()
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        known = ("observation_space", "action_space", "action_mode", "render_mode", "metadata")
+        if attr_name not in known:
+            raise AttributeError(f"TeamVecEnv slots know {', '.join(known)}, not {attr_name!r}")
+        # render_mode is asked for by VecEnv.__init__, before the spaces exist: no rendering here.
+        value = None if attr_name == "render_mode" else getattr(self, attr_name)
+        return [value for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        raise AttributeError(f"TeamVecEnv slots are robots of shared worlds: cannot set {attr_name!r}")
+
+    def has_attr(self, attr_name: str) -> bool:
+        return (attr_name == "action_masks" and self.action_mode == "frontier") or attr_name in (
+            "observation_space", "action_space", "action_mode", "render_mode", "metadata")
+
+    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any) -> list[Any]:
+        if method_name == "action_masks":
+            return [self._masks[i].copy() for i in self._get_indices(indices)]
+        raise AttributeError(f"TeamVecEnv supports env_method('action_masks') only, got {method_name!r}")
+
+    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        return [None for _ in range(self.num_envs)]

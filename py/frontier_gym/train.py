@@ -132,6 +132,7 @@ def train(
     progress: bool = True,
     algo: str = "auto",
     ppo_kwargs: dict[str, Any] | None = None,
+    team: bool = False,
     **overrides: Any,
 ) -> Path:
     """Train PPO (``MultiInputPolicy`` with :class:`~frontier_gym.extractor.ExplorationExtractor`
@@ -141,6 +142,10 @@ def train(
     ``algo``: ``"ppo"``, ``"maskable_ppo"`` (sb3-contrib's MaskablePPO, reading the
     environment's ``action_masks``: the ``frontier`` action mode only) or ``"auto"``
     (MaskablePPO in the ``frontier`` mode, PPO otherwise).
+
+    ``team``: every robot of the scenario's team (``hotel``, ``warehouse``) acts with one shared
+    policy from its own observation (:class:`~frontier_gym.sb3.TeamVecEnv`, ``envs`` worlds of
+    ``robots`` slots each); ``train.json`` records it, and evaluation drives the whole team.
 
     Writes into ``out``: ``policy.pt`` (the final policy's weights: tensors only),
     ``train.json`` (scenario, algorithm, its JSON-representable hyperparameters, policy
@@ -165,10 +170,18 @@ def train(
     kwargs = {"n_steps": 128, "batch_size": 128, "learning_rate": 3e-4, "ent_coef": 0.01, **(ppo_kwargs or {})}
     # The extractor made for this observation, unless the caller chose one.
     policy_kwargs_given = dict(kwargs.get("policy_kwargs") or {})
-    policy_kwargs_given.setdefault("features_extractor_class", _extractor_class("ExplorationExtractor"))
+    if "features_extractor_class" not in policy_kwargs_given:
+        from frontier_gym.extractor import default_policy_kwargs
+
+        policy_kwargs_given = {**default_policy_kwargs(), **policy_kwargs_given}
     kwargs["policy_kwargs"] = policy_kwargs_given
     nature_cnn = policy_kwargs_given["features_extractor_class"] is _extractor_class("CombinedExtractor")
-    venv = ExploreVecEnv(envs, scenario, threads=threads, **overrides)
+    if team:
+        from frontier_gym.sb3 import TeamVecEnv
+
+        venv = TeamVecEnv(envs, scenario, **overrides)
+    else:
+        venv = ExploreVecEnv(envs, scenario, threads=threads, **overrides)
     for key, field in (("map", "observation.crop_size"), ("global_map", "observation.global_size")):
         side = venv.observation_space[key].shape[-1]
         if nature_cnn and side < MIN_CNN_SIDE:
@@ -177,7 +190,7 @@ def train(
                 f"{field} = {side} is too small for stable-baselines3's NatureCNN (MultiInputPolicy's "
                 f"image extractor): use at least {MIN_CNN_SIDE}"
             )
-    mode = venv._venv.action_mode
+    mode = venv.action_mode if team else venv._venv.action_mode
     if algo == "auto":
         algo = "maskable_ppo" if mode == "frontier" else "ppo"
     if algo == "maskable_ppo" and mode != "frontier":
@@ -218,6 +231,7 @@ def train(
                 "timesteps": timesteps,
                 "envs": envs,
                 "seed": seed,
+                "team": bool(team),
                 "overrides": overrides,
             },
             indent=2,
@@ -335,8 +349,12 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
             raise ValueError(f"{source}: features_extractor_class must be one of {', '.join(EXTRACTORS)}")
         policy_kwargs["features_extractor_class"] = extractor
     overrides = dict(_field(meta, "overrides", dict, source))
+    team = meta.get("team", False)
+    if not isinstance(team, bool):
+        raise ValueError(f"{source}: field 'team' must be true or false, got {team!r}")
     # The spaces the weights were trained on: the training environment, rebuilt.
-    env = frontier_gym.make(_field(meta, "scenario", str, source), **overrides)
+    scenario = _field(meta, "scenario", str, source)
+    env: Any = _SpacesOf(frontier_gym.parallel_env(scenario, **overrides)) if team else frontier_gym.make(scenario, **overrides)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # SB3's remarks on batch sizes concern training only
         model = _algo_class(algo)(
@@ -347,7 +365,19 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
     except RuntimeError as e:
         first = (str(e).strip().splitlines() or [""])[0]
         raise ValueError(f"{policy_file}: the weights do not fit the policy {source} describes ({first})") from e
+    # A shared team policy drives every robot of the team (as RLlib's multi-agent policies do).
+    model.multi_agent = team
     return model
+
+
+class _SpacesOf(gym.Env):  # type: ignore[misc]
+    """One agent's spaces of a parallel env: what a shared team policy is rebuilt on."""
+
+    def __init__(self, parallel: Any) -> None:
+        agent = parallel.possible_agents[0]
+        self.observation_space = parallel.observation_space(agent)
+        self.action_space = parallel.action_space(agent)
+        parallel.close()
 
 
 def load_model(path: str | Path, trust: bool = False) -> tuple[Any, dict[str, Any]]:

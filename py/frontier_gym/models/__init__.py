@@ -1,0 +1,39 @@
+"""Policies trained with ``frontier-gym train`` and shipped with the package, by name.
+
+Each model is a folder here holding ``train.json`` and ``policy.pt`` (weights only: loaded with
+``torch.load(weights_only=True)``, nothing is unpickled) and ``card.json``: its track of the
+benchmark protocol, the exact command that trained it, its training wall time and what it is.
+``frontier-gym eval --model NAME`` and ``frontier-gym benchmark --model NAME`` take these names.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+_HERE = Path(__file__).resolve().parent
+
+
+def available() -> dict[str, dict[str, Any]]:
+    """Every shipped model's card (``card.json``), by name, sorted by name."""
+    cards = {}
+    for folder in sorted(p for p in _HERE.iterdir() if p.is_dir() and (p / "card.json").is_file()):
+        cards[folder.name] = json.loads((folder / "card.json").read_text())
+    return cards
+
+
+def path(name: str) -> Path:
+    """The ``policy.pt`` of the shipped model ``name`` (what :func:`frontier_gym.train.load_model` takes)."""
+    models = available()
+    if name not in models:
+        allowed = ", ".join(models) or "none are installed"
+        raise ValueError(f"unknown model {name!r}: shipped models are {allowed}")
+    return _HERE / name / "policy.pt"
+
+
+def resolve(spec: str) -> str:
+    """A shipped model's name → its ``policy.pt``; anything else (a file path) unchanged."""
+    if "/" in spec or "\\" in spec or Path(spec).suffix:
+        return spec
+    return str(path(spec))

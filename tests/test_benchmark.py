@@ -1,0 +1,123 @@
+"""The benchmark protocol: disjoint, stable splits; the metrics from coverage curves; the
+``frontier-gym benchmark`` command end to end on a tiny budget."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import pytest
+
+from frontier_gym import benchmark as bm
+from frontier_gym.cli import main
+
+
+def test_test_seeds_are_outside_everything_training_draws() -> None:
+    seeds = bm.test_seeds(bm.DEFAULT_EPISODES)
+    assert seeds == list(range(2**63, 2**63 + 20))
+    assert all(bm.is_test_seed(s) for s in seeds)
+    # frontier-gym train seeds worlds seed + i (seed < 2^32, i < 1024); autoresets draw below 2^63.
+    assert not bm.is_test_seed(2**32 - 1 + 1023)
+    assert not bm.is_test_seed(2**63 - 1)
+    # Stable: more episodes extend the list, never reorder it.
+    assert bm.test_seeds(30)[:20] == seeds
+
+
+def test_the_vector_env_never_draws_a_test_seed() -> None:
+    from frontier_gym.vector import ExploreVectorEnv
+
+    venv = ExploreVectorEnv(2, "office", world={"width": 8.0, "height": 8.0}, episode={"max_steps": 1})
+    venv.reset(seed=0)
+    drawn = [venv._draw_seed(i % 2) for i in range(2000)]
+    assert not any(bm.is_test_seed(s) for s in drawn)
+    venv.close()
+
+
+def test_dataset_split_is_disjoint_and_stable(tmp_path) -> None:
+    from frontier_gym._core import dataset_maps
+    from frontier_gym.maps import generate_maps
+
+    generate_maps(tmp_path / "a", count=12, seed=0)
+
+    def split(folder, which):
+        return {p.split("/")[-1] for p in dataset_maps(str(folder), which, bm.DATASET_TEST_FRACTION)}
+
+    train, test = split(tmp_path / "a", "train"), split(tmp_path / "a", "test")
+    assert train and test and not (train & test)
+    # Adding maps never moves a map from one split to the other.
+    generate_maps(tmp_path / "b", count=24, seed=0)
+    assert test <= split(tmp_path / "b", "test")
+    assert train <= split(tmp_path / "b", "train")
+
+
+def test_metrics_from_a_coverage_curve() -> None:
+    coverage = [0.0, 0.5, 0.91, 0.96, 0.995]
+    assert bm.first_step(coverage, 0.9) == 2
+    assert bm.first_step(coverage, 0.99) == 4
+    assert bm.first_step(coverage, 1.0) is None
+    # An episode that ended early keeps its last value at later reporting steps.
+    assert bm.explored_at(coverage, 2) == 0.91
+    assert bm.explored_at(coverage, 1000) == 0.995
+    mean, se = bm.mean_se([1.0, 2.0, 3.0, 4.0])
+    assert mean == 2.5 and math.isclose(se, 1.2909944487358056 / 2)
+    assert bm.mean_se([]) == (pytest.approx(math.nan, nan_ok=True),) * 2
+
+
+def test_unknown_tracks_and_bad_counts_are_refused(tmp_path) -> None:
+    with pytest.raises(ValueError, match="unknown track 'mars'.*allowed are office"):
+        bm.benchmark(["mars"], out=tmp_path)
+    with pytest.raises(ValueError, match="episodes must be at least 1"):
+        bm.benchmark(["office"], episodes=0, out=tmp_path)
+
+
+def test_benchmark_command_end_to_end(tmp_path, capsys) -> None:
+    out = tmp_path / "bench"
+    code = main(["benchmark", "--track", "office", "--track", "hotel", "--agent", "nearest", "--agent", "random",
+                 "--episodes", "2", "--budget", "30", "--out", str(out), "--quiet"])
+    assert code == 0
+    text = capsys.readouterr().out
+    assert "| nearest frontier |" in text and "| random frontier |" in text
+    result = json.loads((out / "benchmark.json").read_text())
+    assert result["protocol"] is False, "a changed budget is not the protocol"
+    assert result["protocol_version"] == bm.PROTOCOL_VERSION
+    office, hotel = result["tracks"]["office"], result["tracks"]["hotel"]
+    assert office["budget"] == 30 and office["report_at"] == [30]
+    assert [e["seed"] for e in office["episodes"]] == [2**63, 2**63 + 1] * 2
+    assert all(len(e["coverage"]) <= 31 for e in office["episodes"])
+    assert hotel["robots"] == 2 and "overlap_fraction_mean" in hotel["summary"][0]
+    rows = list(csv.DictReader((out / "episodes.csv").open()))
+    assert len(rows) == 8 and {r["track"] for r in rows} == {"office", "hotel"}
+    summary = list(csv.DictReader((out / "summary.csv").open()))
+    assert [(s["track"], s["agent"]) for s in summary] == [
+        ("office", "nearest"), ("office", "random"), ("hotel", "nearest"), ("hotel", "random")]
+    assert all(0.0 < float(s["explored_at_30_mean"]) <= 1.0 for s in summary)
+    assert "### office" in (out / "results.md").read_text()
+    assert (out / "coverage_office.png").stat().st_size > 1000
+
+
+def test_the_same_benchmark_twice_gives_the_same_episodes(tmp_path) -> None:
+    a = bm.benchmark(["office"], agents=["utility:n=2"], episodes=2, budget=40, out=tmp_path / "a", progress=False)
+    b = bm.benchmark(["office"], agents=["utility:n=2"], episodes=2, budget=40, out=tmp_path / "b", progress=False)
+    assert a["tracks"]["office"]["episodes"] == b["tracks"]["office"]["episodes"]
+
+
+def test_the_buildings_track_plays_test_split_maps(tmp_path) -> None:
+    from frontier_gym._core import dataset_maps
+    from frontier_gym.maps import generate_maps
+
+    maps = tmp_path / "maps"
+    generate_maps(maps, count=6, seed=0)
+    result = bm.benchmark(["buildings"], agents=["nearest"], episodes=2, budget=5, out=tmp_path / "out", maps=maps,
+                          progress=False)
+    track = result["tracks"]["buildings"]
+    assert track["dataset"] and len(track["episodes"]) == 2
+    assert dataset_maps(str(maps), "test", bm.DATASET_TEST_FRACTION), "the test split must hold maps"
+
+
+def test_bad_benchmark_arguments_are_usage_errors(capsys) -> None:
+    assert main(["benchmark", "--track", "mars"]) == 2
+    assert "invalid choice: 'mars'" in capsys.readouterr().err
+    assert main(["benchmark", "--episodes", "0"]) == 2
+    assert main(["benchmark", "--model", "no-such-model"]) == 2
+    assert "neither a model file nor a shipped model name" in capsys.readouterr().err

@@ -1,0 +1,84 @@
+"""The shipped models: found by name, loaded without unpickling, deterministic on test episodes,
+and the frontier-mode model explores more than the nearest-frontier heuristic (slow)."""
+
+from __future__ import annotations
+
+import json
+import statistics
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("torch")
+pytest.importorskip("sb3_contrib")
+
+from frontier_gym import models  # noqa: E402
+from frontier_gym.benchmark import TRACKS, test_seeds  # noqa: E402
+from frontier_gym.cli import main  # noqa: E402
+from frontier_gym.evaluate import run_episode  # noqa: E402
+from frontier_gym.train import load_model  # noqa: E402
+
+SHIPPED = ("office-frontier", "office-velocity")
+
+
+def test_every_shipped_model_has_a_card_and_weights() -> None:
+    cards = models.available()
+    assert set(SHIPPED) <= set(cards), f"shipped models missing: {set(SHIPPED) - set(cards)}"
+    for name, card in cards.items():
+        folder = models.path(name).parent
+        assert card["name"] == name and card["track"] in TRACKS
+        assert card["command"].startswith("python examples/train_shipped_models.py " + name)
+        assert card["training_wall_time_s"] > 0 and card["timesteps"] > 0
+        size = sum(f.stat().st_size for f in folder.iterdir())
+        assert size < 4 * 2**20, f"{name}: {size} bytes, more than a few MB"
+        assert not (folder / "model.zip").exists(), "only weights and train.json are shipped"
+
+
+def test_unknown_model_names_are_refused_with_the_shipped_names() -> None:
+    with pytest.raises(ValueError, match="unknown model 'nope': shipped models are .*office-frontier"):
+        models.path("nope")
+    # A path is not a name: passed through unchanged.
+    assert models.resolve("runs/ppo/model.zip") == "runs/ppo/model.zip"
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_a_shipped_model_loads_from_weights_and_replays_exactly(name: str) -> None:
+    model, overrides = load_model(models.path(name))
+    meta = json.loads((models.path(name).parent / "train.json").read_text())
+    assert overrides == meta["overrides"]
+    loaded = (model, overrides)
+    track = TRACKS[models.available()[name]["track"]]
+    runs = [
+        run_episode(track.scenario, 1, f"model:{models.path(name)}", seed, 60, loaded_model=loaded,
+                    **track.episode_overrides(60))
+        for seed in test_seeds(2) * 2
+    ]
+    assert runs[0]["coverage"] == runs[2]["coverage"] and runs[1]["coverage"] == runs[3]["coverage"]
+    assert runs[0]["coverage"][-1] > runs[0]["coverage"][0], "the model must explore something in 60 steps"
+
+
+def test_eval_takes_a_shipped_model_by_name(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["eval", "--model", "office-frontier", "--agent", "nearest", "--seeds", "0", "--steps", "20",
+                 "--out", str(tmp_path), "--quiet"])
+    assert code == 0
+    runs = json.loads((tmp_path / "runs.json").read_text())
+    assert [r["agent"] for r in runs] == ["nearest", f"model:{models.path('office-frontier')}"]
+    assert main(["eval", "--model", "no-such-model"]) == 2
+    assert "neither a model file nor a shipped model name" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_the_frontier_model_beats_nearest_frontier_on_test_episodes() -> None:
+    """Five test episodes of the office track at 1000 steps: the shipped frontier-mode policy
+    explores more on average than the nearest-frontier baseline."""
+    track = TRACKS["office"]
+    budget = 1000
+    overrides = track.episode_overrides(budget)
+    loaded = load_model(models.path("office-frontier"))
+    seeds = test_seeds(5)
+    model = [run_episode("office", 1, "model:office-frontier", s, budget, loaded_model=loaded, **overrides)
+             for s in seeds]
+    nearest = [run_episode("office", 1, "nearest", s, budget, **overrides) for s in seeds]
+    m = statistics.fmean(r["explored_fraction"] for r in model)
+    n = statistics.fmean(r["explored_fraction"] for r in nearest)
+    assert m > n, f"model {m:.3f} vs nearest frontier {n:.3f} explored after {budget} steps"
