@@ -120,12 +120,15 @@ def _write_gif(path: Path, frames: list[Any]) -> None:
 
 
 def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
-    """``"utility:n=2"`` → ``("utility", {"n": 2.0})``; ``"model:path.zip"`` → a model file."""
+    """``"utility:n=2"`` → ``("utility", {"n": 2.0})``; ``"model:path.zip"`` → a model file;
+    ``"model:NAME"`` → the ``policy.pt`` of a shipped model (:mod:`frontier_gym.models`)."""
     name, _, rest = spec.partition(":")
     if name == "model":
         if not rest:
-            raise ValueError("model agents need a file: model:PATH.zip")
-        return name, {"path": rest}  # type: ignore[dict-item]
+            raise ValueError("model agents need a file or a shipped model's name: model:PATH.zip, model:NAME")
+        from frontier_gym import models
+
+        return name, {"path": models.resolve(rest)}  # type: ignore[dict-item]
     if name not in ("utility", "exponential", "nearest", "random"):
         raise ValueError(f"unknown agent {name!r}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, model:PATH")
     params: dict[str, float] = {}
@@ -147,10 +150,18 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
     return name, params
 
 
+def _shipped_models() -> dict[str, Any]:
+    from frontier_gym import models
+
+    return models.available()
+
+
 def agent_label(spec: str) -> str:
     """A readable name of an agent spec, for plots: ``"utility:n=2"`` → ``"utility, n = 2"``,
     ``"nearest"`` → ``"nearest frontier"``, ``"model:runs/ppo/model.zip"`` → ``"model ppo/model.zip"``."""
     name, params = parse_agent(spec)
+    if name == "model" and spec.partition(":")[2] in _shipped_models():
+        return f"{spec.partition(':')[2]} (shipped)"
     if name == "model":
         path = Path(str(params["path"]))
         return f"model {Path(path.parent.name) / path.name}" if path.parent.name else f"model {path.name}"

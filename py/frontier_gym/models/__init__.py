@@ -33,7 +33,11 @@ def path(name: str) -> Path:
 
 
 def resolve(spec: str) -> str:
-    """A shipped model's name → its ``policy.pt``; anything else (a file path) unchanged."""
-    if "/" in spec or "\\" in spec or Path(spec).suffix:
+    """A shipped model's name → its ``policy.pt``; a path (it exists, or has a folder or a
+    suffix) unchanged. A bare name means the shipped model even if a folder of that name exists
+    here (write ``./NAME`` for the folder)."""
+    if spec in available() and not Path(spec).is_file():
+        return str(path(spec))
+    if "/" in spec or "\\" in spec or Path(spec).suffix or Path(spec).exists():
         return spec
     return str(path(spec))
