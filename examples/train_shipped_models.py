@@ -8,7 +8,10 @@
 Each run writes what ``frontier-gym train`` writes (``policy.pt``, ``train.json``,
 ``model.zip``, ``monitor.monitor.csv``, ``learning_curve.png``) into ``--out``, plus
 ``card.json``: the model's track of the benchmark protocol, this command, its training wall
-time and the machine's core count. ``--install`` also copies ``policy.pt``, ``train.json``,
+time and the machine's core count. The shipped ``policy.pt`` is the checkpoint (every 40 k
+steps from half the run on, and the final model) that explores most on six validation
+episodes of the train split (seeds 10⁶ … 10⁶ + 5, the track's budget): PPO's return can collapse
+late in a run. ``--select-only`` redoes that choice on an existing run. ``--install`` also copies ``policy.pt``, ``train.json``,
 ``card.json`` and the learning curve into the package's ``models/NAME`` folder, where
 ``frontier-gym eval --model NAME`` and ``frontier-gym benchmark --model NAME`` find them. Then
 
@@ -80,6 +83,53 @@ RECIPES = {
 }
 
 
+#: Validation episodes for choosing the checkpoint to ship: seeds of the train split (below
+#: 2**63), never the protocol's test seeds.
+VALIDATION_SEEDS = [10**6 + k for k in range(6)]
+#: Checkpoints considered: every this many steps from half the run on, and the final model.
+SELECT_EVERY = 40_000
+
+
+def _steps(path: Path) -> int:
+    return int(path.stem.split("_")[-2])
+
+
+def select_checkpoint(name: str, out: Path) -> dict:
+    """PPO's return can collapse late in a run: keep the checkpoint that explores most on the
+    validation episodes (deterministic actions, the track's budget), and write it as
+    ``policy.pt`` + ``train.json`` (the final model stays in ``model.zip``)."""
+    import torch
+
+    from frontier_gym.benchmark import TRACKS
+    from frontier_gym.evaluate import run_episode
+    from frontier_gym.train import _algo_class
+
+    recipe = RECIPES[name]
+    track = TRACKS[recipe["track"]]
+    meta = json.loads((out / "train.json").read_text())
+    final_steps = int(meta["timesteps"])
+    candidates = [c for c in (out / "checkpoints").glob("*_steps.zip")
+                  if final_steps // 2 <= _steps(c) < final_steps and _steps(c) % SELECT_EVERY == 0]
+    candidates.append(out / "model.zip")
+    scores = {}
+    for path in sorted(candidates, key=lambda c: final_steps if c.name == "model.zip" else _steps(c)):
+        steps = final_steps if path.name == "model.zip" else _steps(path)
+        model = _algo_class(meta["algo"]).load(str(path), device="cpu")  # this run's own file
+        model.multi_agent = recipe.get("team", False)
+        runs = [run_episode(track.scenario, track.robots, f"model:{path}", seed, track.budget,
+                            loaded_model=(model, meta["overrides"]), **track.episode_overrides(track.budget))
+                for seed in VALIDATION_SEEDS]
+        scores[steps] = (sum(r["explored_fraction"] for r in runs) / len(runs), model)
+        print(f"  checkpoint {steps}: validation explored {scores[steps][0]:.3f}")
+    best = max(scores, key=lambda k: scores[k][0])
+    torch.save(scores[best][1].policy.state_dict(), out / "policy.pt")
+    meta["timesteps"] = best
+    meta["trained_timesteps"] = final_steps
+    (out / "train.json").write_text(json.dumps(meta, indent=2))
+    return {"selected_timesteps": best, "validation_seeds": VALIDATION_SEEDS,
+            "validation_explored": {str(k): round(v[0], 4) for k, v in scores.items()}}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("name", choices=list(RECIPES))
@@ -87,10 +137,18 @@ def main() -> int:
     parser.add_argument("--timesteps", type=int, default=None, help="override the recipe's timesteps (not the shipped model then)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--install", action="store_true", help="copy the result into frontier_gym/models/NAME")
+    parser.add_argument("--select-only", action="store_true",
+                        help="skip training: choose the checkpoint of an existing run in --out (its card.json is kept)")
     args = parser.parse_args()
     recipe = RECIPES[args.name]
     out = Path(args.out or f"runs/{args.name}")
     timesteps = args.timesteps or recipe["timesteps"]
+    if args.select_only:
+        card = json.loads((out / "card.json").read_text())
+        card.update(select_checkpoint(args.name, out))
+        (out / "card.json").write_text(json.dumps(card, indent=2) + "\n")
+        print(f"{args.name}: shipped checkpoint {card['selected_timesteps']}")
+        return _install(args, out)
     start = time.perf_counter()
     train(
         recipe["scenario"], timesteps=timesteps, envs=recipe["envs"], out=str(out), seed=args.seed,
@@ -110,8 +168,13 @@ def main() -> int:
         "training_wall_time_s": round(wall, 1),
         "cpu_cores": os.cpu_count(),
     }
+    card.update(select_checkpoint(args.name, out))
     (out / "card.json").write_text(json.dumps(card, indent=2) + "\n")
-    print(f"{args.name}: {timesteps} steps in {wall / 60:.1f} min; {out}")
+    print(f"{args.name}: {timesteps} steps in {wall / 60:.1f} min, shipped checkpoint {card['selected_timesteps']}; {out}")
+    return _install(args, out)
+
+
+def _install(args: argparse.Namespace, out: Path) -> int:
     if args.install:
         import frontier_gym.models
 

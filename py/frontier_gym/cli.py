@@ -156,6 +156,12 @@ def _model_file(text: str) -> str:
     return text
 
 
+def _model_arg(text: str) -> str:
+    """``--model``: checked as :func:`_model_file`, kept as given (a shipped name labels tables)."""
+    _model_file(text)
+    return text
+
+
 def _scenario(text: str) -> str:
     """A shipped scenario name or a TOML file (the core names the allowed scenarios)."""
     path = Path(text)
@@ -174,7 +180,7 @@ def _agent(text: str) -> str:
     except ValueError as e:
         raise argparse.ArgumentTypeError(f"got {text!r}: {e}") from None
     if name == "model":
-        return f"model:{_model_file(str(params['path']))}"
+        _model_file(str(params["path"]))  # a shipped name stays a name: it labels the tables
     return text
 
 
@@ -615,7 +621,7 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--agent", type=_agent, action="append",
                     help="utility[:n=N] | exponential[:lam=L] | nearest | random | model:FILE (repeatable; "
                     "default: utility:n=1, utility:n=2, nearest, random)")
-    ev.add_argument("--model", type=_model_file, action="append", metavar="FILE",
+    ev.add_argument("--model", type=_model_arg, action="append", metavar="NAME|FILE",
                     help="a model written by frontier-gym train (its model.zip or policy.pt, or with --engine rllib its checkpoint "
                     "folder; a multi-agent policy drives the whole team) to evaluate too")
     ev.add_argument("--trust-model", action="store_true",
@@ -648,7 +654,7 @@ def build_parser() -> argparse.ArgumentParser:
     bm.add_argument("--track", choices=list(TRACKS), action="append", help="track(s) to run (repeatable; default: all)")
     bm.add_argument("--agent", type=_agent, action="append",
                     help=f"agent spec as for eval (repeatable; default: {', '.join(BASELINES)})")
-    bm.add_argument("--model", type=_model_file, action="append", metavar="NAME|FILE",
+    bm.add_argument("--model", type=_model_arg, action="append", metavar="NAME|FILE",
                     help="a shipped model's name or a model written by frontier-gym train, added to the agents; it runs "
                     "on the tracks given with --track")
     bm.add_argument("--episodes", type=_int_in(1, 100_000), default=DEFAULT_EPISODES,
