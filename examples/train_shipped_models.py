@@ -70,6 +70,9 @@ RECIPES = {
         "of its own observation every step (frontier action mode, team reward)",
         "scenario": "hotel",
         "team": True,
+        # Its return still rose at the end, and a validation episode of two robots costs six of
+        # one: the final model is shipped.
+        "select": False,
         "timesteps": 300_000,
         "envs": 4,
         "overrides": {
@@ -168,7 +171,10 @@ def main() -> int:
         "training_wall_time_s": round(wall, 1),
         "cpu_cores": os.cpu_count(),
     }
-    card.update(select_checkpoint(args.name, out))
+    if recipe.get("select", True):
+        card.update(select_checkpoint(args.name, out))
+    else:
+        card["selected_timesteps"] = timesteps
     (out / "card.json").write_text(json.dumps(card, indent=2) + "\n")
     print(f"{args.name}: {timesteps} steps in {wall / 60:.1f} min, shipped checkpoint {card['selected_timesteps']}; {out}")
     return _install(args, out)
