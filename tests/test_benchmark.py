@@ -14,14 +14,14 @@ from frontier_gym.cli import main
 
 
 def test_test_seeds_are_outside_everything_training_draws() -> None:
-    seeds = bm.test_seeds(bm.DEFAULT_EPISODES)
+    seeds = bm.seeds_of_test_split(bm.DEFAULT_EPISODES)
     assert seeds == list(range(2**63, 2**63 + 20))
     assert all(bm.is_test_seed(s) for s in seeds)
     # frontier-gym train seeds worlds seed + i (seed < 2^32, i < 1024); autoresets draw below 2^63.
     assert not bm.is_test_seed(2**32 - 1 + 1023)
     assert not bm.is_test_seed(2**63 - 1)
     # Stable: more episodes extend the list, never reorder it.
-    assert bm.test_seeds(30)[:20] == seeds
+    assert bm.seeds_of_test_split(30)[:20] == seeds
 
 
 def test_the_vector_env_never_draws_a_test_seed() -> None:

@@ -13,7 +13,7 @@ pytest.importorskip("torch")
 pytest.importorskip("sb3_contrib")
 
 from frontier_gym import models  # noqa: E402
-from frontier_gym.benchmark import TRACKS, test_seeds  # noqa: E402
+from frontier_gym.benchmark import TRACKS, seeds_of_test_split  # noqa: E402
 from frontier_gym.cli import main  # noqa: E402
 from frontier_gym.evaluate import run_episode  # noqa: E402
 from frontier_gym.train import load_model  # noqa: E402
@@ -51,7 +51,7 @@ def test_a_shipped_model_loads_from_weights_and_replays_exactly(name: str) -> No
     runs = [
         run_episode(track.scenario, track.robots, f"model:{name}", seed, 60, loaded_model=loaded,
                     **track.episode_overrides(60))
-        for seed in test_seeds(2) * 2
+        for seed in seeds_of_test_split(2) * 2
     ]
     assert runs[0]["coverage"] == runs[2]["coverage"] and runs[1]["coverage"] == runs[3]["coverage"]
     assert runs[0]["coverage"][-1] > runs[0]["coverage"][0], "the model must explore something in 60 steps"
@@ -76,7 +76,7 @@ def test_the_frontier_model_explores_as_nearest_frontier_does() -> None:
     budget = 1000
     overrides = track.episode_overrides(budget)
     loaded = load_model(models.path("office-frontier"))
-    seeds = test_seeds(5)
+    seeds = seeds_of_test_split(5)
 
     def mean_explored(agent: str) -> float:
         runs = [run_episode("office", 1, agent, s, budget, loaded_model=loaded if agent.startswith("model:") else None,

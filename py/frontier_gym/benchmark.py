@@ -92,7 +92,7 @@ TRACKS: dict[str, Track] = {
 """The tracks of the protocol, by name."""
 
 
-def test_seeds(episodes: int) -> list[int]:
+def seeds_of_test_split(episodes: int) -> list[int]:
     """The episode seeds of a track's test split: ``TEST_SEED_BASE + k``."""
     return [TEST_SEED_BASE + k for k in range(episodes)]
 
@@ -258,7 +258,7 @@ def run_track(
                                              "test_fraction": DATASET_TEST_FRACTION}}
     for a in agents:
         parse_agent(a)  # refuse a bad spec before anything runs
-    work = [(track.scenario, track.robots, a, s, budget, overrides) for a in agents for s in test_seeds(episodes)]
+    work = [(track.scenario, track.robots, a, s, budget, overrides) for a in agents for s in seeds_of_test_split(episodes)]
     with tqdm(total=len(work), unit="episode", desc=f"benchmark {track.name}", disable=not progress) as bar:
         if jobs > 1:
             import multiprocessing
