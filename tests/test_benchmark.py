@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import csv
+import importlib.util
 import json
 import math
 
@@ -76,7 +77,8 @@ def test_benchmark_command_end_to_end(tmp_path, capsys) -> None:
     code = main(["benchmark", "--track", "office", "--track", "hotel", "--agent", "nearest", "--agent", "random",
                  "--episodes", "2", "--budget", "30", "--out", str(out), "--quiet"])
     assert code == 0
-    text = capsys.readouterr().out
+    captured = capsys.readouterr()
+    text = captured.out
     assert "| nearest frontier |" in text and "| random frontier |" in text
     result = json.loads((out / "benchmark.json").read_text())
     assert result["protocol"] is False, "a changed budget is not the protocol"
@@ -93,7 +95,12 @@ def test_benchmark_command_end_to_end(tmp_path, capsys) -> None:
         ("office", "nearest"), ("office", "random"), ("hotel", "nearest"), ("hotel", "random")]
     assert all(0.0 < float(s["explored_at_30_mean"]) <= 1.0 for s in summary)
     assert "### office" in (out / "results.md").read_text()
-    assert (out / "coverage_office.png").stat().st_size > 1000
+    # The plot needs the plot extra (CI's main environment has only the test extra).
+    if importlib.util.find_spec("matplotlib") is not None:
+        assert (out / "coverage_office.png").stat().st_size > 1000
+    else:
+        assert not (out / "coverage_office.png").exists()
+        assert "coverage plots not written: they need matplotlib" in captured.err
 
 
 def test_the_same_benchmark_twice_gives_the_same_episodes(tmp_path) -> None:
