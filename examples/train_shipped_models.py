@@ -32,57 +32,45 @@ import shlex
 import shutil
 import time
 from pathlib import Path
+from typing import Any
 
+from frontier_gym.benchmark import TRACKS
 from frontier_gym.train import train
 
-#: The benchmark track's episodes (2000-step budget, ended only by the budget or by no frontier
-#: left) with views of 32 pixels of 0.5 m: the same 16 m window as the default 64 × 0.25 m, at a
-#: quarter of the CNN cost.
-_OFFICE = {
-    "episode": {"max_steps": 2000, "explored_threshold": 1.0},
-    "observation": {"crop_size": 32, "global_size": 32, "crop_resolution": 0.5},
-}
+#: Views of 32 pixels of 0.5 m: the same 16 m window as the default 64 × 0.25 m, at a quarter of
+#: the CNN cost.
+_VIEWS = {"crop_size": 32, "global_size": 32, "crop_resolution": 0.5}
+#: PPO's settings for every recipe (the velocity mode drops the entropy bonus).
+_PPO = {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": 3e-4, "ent_coef": 0.01,
+        "gamma": 0.99, "gae_lambda": 0.95}
+
+
+def _recipe(track: str, what: str, mode: str, timesteps: int, envs: int, **extra: Any) -> dict[str, Any]:
+    """A recipe on a benchmark track: its episodes (the track's budget, ended only by it or by no
+    frontier left), the views above, ``mode`` actions."""
+    t = TRACKS[track]
+    overrides = {**t.episode_overrides(t.budget), "observation": dict(_VIEWS), "action": {"mode": mode}}
+    return {"track": track, "what": what, "scenario": t.scenario, "timesteps": timesteps, "envs": envs,
+            "overrides": overrides, "ppo_kwargs": dict(_PPO), **extra}
+
 
 RECIPES = {
-    "office-frontier": {
-        "track": "office",
-        "what": "MaskablePPO choosing a frontier row every step (frontier action mode) on the office track",
-        "scenario": "office",
-        "timesteps": 400_000,
-        "envs": 8,
-        "overrides": {**_OFFICE, "action": {"mode": "frontier"}},
-        "ppo_kwargs": {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": 3e-4, "ent_coef": 0.01,
-                       "gamma": 0.99, "gae_lambda": 0.95},
-    },
-    "office-velocity": {
-        "track": "office",
-        "what": "PPO commanding forward speed and turn rate (velocity action mode) on the office track",
-        "scenario": "office",
-        "timesteps": 300_000,
-        "envs": 8,
-        "overrides": {**_OFFICE, "action": {"mode": "velocity"}},
-        "ppo_kwargs": {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": 3e-4, "ent_coef": 0.0,
-                       "gamma": 0.99, "gae_lambda": 0.95},
-    },
-    "hotel-team-frontier": {
-        "track": "hotel",
-        "what": "one MaskablePPO policy shared by the two robots of the hotel track, each choosing a frontier row "
+    "office-frontier": _recipe(
+        "office", "MaskablePPO choosing a frontier row every step (frontier action mode) on the office track",
+        "frontier", 400_000, 8,
+    ),
+    "office-velocity": _recipe(
+        "office", "PPO commanding forward speed and turn rate (velocity action mode) on the office track",
+        "velocity", 300_000, 8, ppo_kwargs={**_PPO, "ent_coef": 0.0},
+    ),
+    "hotel-team-frontier": _recipe(
+        "hotel", "one MaskablePPO policy shared by the two robots of the hotel track, each choosing a frontier row "
         "of its own observation every step (frontier action mode, team reward)",
-        "scenario": "hotel",
-        "team": True,
+        "frontier", 300_000, 4, team=True,
         # Its return still rose at the end, and a validation episode of two robots costs six of
         # one: the final model is shipped.
-        "select": False,
-        "timesteps": 300_000,
-        "envs": 4,
-        "overrides": {
-            "episode": {"max_steps": 3000, "explored_threshold": 1.0},
-            "observation": {"crop_size": 32, "global_size": 32, "crop_resolution": 0.5},
-            "action": {"mode": "frontier"},
-        },
-        "ppo_kwargs": {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": 3e-4, "ent_coef": 0.01,
-                       "gamma": 0.99, "gae_lambda": 0.95},
-    },
+        select=False,
+    ),
 }
 
 
@@ -103,7 +91,6 @@ def select_checkpoint(name: str, out: Path) -> dict:
     ``policy.pt`` + ``train.json`` (the final model stays in ``model.zip``)."""
     import torch
 
-    from frontier_gym.benchmark import TRACKS
     from frontier_gym.evaluate import run_episode
     from frontier_gym.train import _algo_class
 

@@ -86,3 +86,33 @@ def test_the_frontier_model_explores_as_nearest_frontier_does() -> None:
     model, nearest, random = mean_explored("model:office-frontier"), mean_explored("nearest"), mean_explored("random")
     assert model >= 0.95 * nearest, f"model {model:.3f} vs nearest frontier {nearest:.3f} after {budget} steps"
     assert model > random + 0.1, f"model {model:.3f} vs random frontier {random:.3f} after {budget} steps"
+
+
+def test_a_bare_shipped_name_beats_a_folder_of_that_name(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "office-frontier").mkdir()
+    assert models.resolve("office-frontier") == str(models.path("office-frontier"))
+    assert models.resolve("./office-frontier") == "./office-frontier"
+
+
+def test_shipped_models_are_labelled_by_name() -> None:
+    from frontier_gym.evaluate import agent_label
+
+    assert agent_label("model:office-frontier") == "office-frontier (shipped)"
+    assert agent_label(f"model:{models.path('office-frontier')}").startswith("model office-frontier/")
+
+
+def test_the_benchmark_loads_each_model_once_per_track(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import frontier_gym.train
+    from frontier_gym.benchmark import benchmark
+
+    calls = []
+    real = frontier_gym.train.load_model
+
+    def counting(path, trust=False):  # type: ignore[no-untyped-def]
+        calls.append(path)
+        return real(path, trust)
+
+    monkeypatch.setattr(frontier_gym.train, "load_model", counting)
+    benchmark(["office"], agents=["model:office-frontier"], episodes=3, budget=5, out=tmp_path, progress=False)
+    assert len(calls) == 1, f"3 episodes loaded the model {len(calls)} times"

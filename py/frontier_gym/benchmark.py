@@ -70,6 +70,10 @@ class Track:
     overrides: dict[str, Any] = field(default_factory=dict)
     dataset: bool = False
 
+    def report_steps(self, budget: int) -> tuple[int, ...]:
+        """The reporting steps under ``budget``, then ``budget`` itself."""
+        return tuple(b for b in self.report_at if b < budget) + (budget,)
+
     def episode_overrides(self, budget: int) -> dict[str, Any]:
         """The scenario overrides of a test episode: the budget, no early end but "no frontier left"."""
         episode = {**self.overrides.get("episode", {}), "max_steps": budget, "explored_threshold": 1.0}
@@ -230,6 +234,7 @@ def _plot(rows: list[dict[str, Any]], runs: list[dict[str, Any]], track: Track, 
 
 
 def _run_one(job: tuple[str, int, str, int, int, dict[str, Any]]) -> dict[str, Any]:
+    """One episode in a worker process (each loads its models itself: they do not pickle)."""
     from frontier_gym.evaluate import run_episode
 
     scenario, robots, agent, seed, budget, overrides = job
@@ -249,31 +254,29 @@ def run_track(
     """Every agent on every test episode of ``track``: (episode rows, summary rows, raw runs)."""
     from tqdm import tqdm
 
-    from frontier_gym.evaluate import parse_agent
+    from frontier_gym.evaluate import load_agent_models, run_episode
 
     overrides = track.episode_overrides(budget)
     if track.dataset:
         folder = dataset_folder(out, maps, progress)
         overrides = {**overrides, "world": {"generator": "dataset", "map_dir": str(folder.resolve()), "split": "test",
                                              "test_fraction": DATASET_TEST_FRACTION}}
-    for a in agents:
-        parse_agent(a)  # refuse a bad spec before anything runs
+    models = load_agent_models(agents)  # refuses a bad spec before anything runs
     work = [(track.scenario, track.robots, a, s, budget, overrides) for a in agents for s in seeds_of_test_split(episodes)]
+    runs = []
     with tqdm(total=len(work), unit="episode", desc=f"benchmark {track.name}", disable=not progress) as bar:
         if jobs > 1:
             import multiprocessing
 
             with multiprocessing.get_context("spawn").Pool(jobs) as pool:
-                runs = []
                 for run in pool.imap(_run_one, work):
                     runs.append(run)
                     bar.update(1)
         else:
-            runs = []
-            for job in work:
-                runs.append(_run_one(job))
+            for scenario, robots, agent, seed, steps, extra in work:
+                runs.append(run_episode(scenario, robots, agent, seed, steps, loaded_model=models.get(agent), **extra))
                 bar.update(1)
-    report_at = tuple(b for b in track.report_at if b < budget) + (budget,)
+    report_at = track.report_steps(budget)
     rows = [episode_metrics(r, track, report_at) for r in runs]
     return rows, summarize(rows, report_at, track.robots), runs
 
@@ -317,7 +320,7 @@ def benchmark(
         track = TRACKS[name]
         b = track.budget if budget is None else int(budget)
         rows, summary, runs = run_track(track, agents, episodes, b, out_dir, maps=maps, jobs=jobs, progress=progress)
-        report_at = tuple(x for x in track.report_at if x < b) + (b,)
+        report_at = track.report_steps(b)
         table = markdown_table(summary, track, report_at, labels)
         heading = f"### {track.name}: {track.description}; {episodes} test episodes, {b}-step budget (mean ± standard error)"
         print(f"\n{heading}\n\n{table}")

@@ -150,17 +150,13 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
     return name, params
 
 
-def _shipped_models() -> dict[str, Any]:
-    from frontier_gym import models
-
-    return models.available()
-
-
 def agent_label(spec: str) -> str:
     """A readable name of an agent spec, for plots: ``"utility:n=2"`` → ``"utility, n = 2"``,
     ``"nearest"`` → ``"nearest frontier"``, ``"model:runs/ppo/model.zip"`` → ``"model ppo/model.zip"``."""
+    from frontier_gym import models
+
     name, params = parse_agent(spec)
-    if name == "model" and spec.partition(":")[2] in _shipped_models():
+    if name == "model" and spec.partition(":")[2] in models.available():
         return f"{spec.partition(':')[2]} (shipped)"
     if name == "model":
         path = Path(str(params["path"]))
@@ -312,6 +308,20 @@ def run_episode(
     }
 
 
+def load_agent_models(agents: list[str], trust_model: bool = False) -> dict[str, tuple[Any, dict[str, Any]]]:
+    """Every spec of ``agents`` checked (a bad one raises before anything runs), and each model
+    agent loaded once: spec → what :func:`frontier_gym.train.load_model` returns, for
+    :func:`run_episode`'s ``loaded_model``."""
+    models: dict[str, tuple[Any, dict[str, Any]]] = {}
+    for a in agents:
+        name, params = parse_agent(a)
+        if name == "model" and a not in models:
+            from frontier_gym.train import load_model
+
+            models[a] = load_model(str(params["path"]), trust=trust_model)
+    return models
+
+
 def evaluate(
     scenario: str,
     agents: list[str],
@@ -341,13 +351,7 @@ def evaluate(
 
     if robots is None:
         robots = scenario_robots(scenario)
-    models: dict[str, tuple[Any, dict[str, Any]]] = {}
-    for a in agents:
-        name, params = parse_agent(a)  # fail before running anything
-        if name == "model" and a not in models:
-            from frontier_gym.train import load_model
-
-            models[a] = load_model(str(params["path"]), trust=trust_model)
+    models = load_agent_models(agents, trust_model)
     if gif_every < 0:
         raise ValueError(f"gif_every must be at least 0 (0: automatic), got {gif_every}")
     if gif is not None:

@@ -190,7 +190,7 @@ def train(
                 f"{field} = {side} is too small for stable-baselines3's NatureCNN (MultiInputPolicy's "
                 f"image extractor): use at least {MIN_CNN_SIDE}"
             )
-    mode = venv.action_mode if team else venv._venv.action_mode
+    mode = venv.get_attr("action_mode", [0])[0]
     if algo == "auto":
         algo = "maskable_ppo" if mode == "frontier" else "ppo"
     if algo == "maskable_ppo" and mode != "frontier":

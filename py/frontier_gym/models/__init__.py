@@ -8,6 +8,7 @@ benchmark protocol, the exact command that trained it, its training wall time an
 
 from __future__ import annotations
 
+import functools
 import json
 from pathlib import Path
 from typing import Any
@@ -15,8 +16,10 @@ from typing import Any
 _HERE = Path(__file__).resolve().parent
 
 
+@functools.cache
 def available() -> dict[str, dict[str, Any]]:
-    """Every shipped model's card (``card.json``), by name, sorted by name."""
+    """Every shipped model's card (``card.json``), by name, sorted by name (read once: the
+    package's files do not change while it runs)."""
     cards = {}
     for folder in sorted(p for p in _HERE.iterdir() if p.is_dir() and (p / "card.json").is_file()):
         cards[folder.name] = json.loads((folder / "card.json").read_text())
