@@ -44,7 +44,7 @@ def test_a_multi_agent_run_writes_its_record_and_its_shared_policy_drives_the_te
 
 @pytest.mark.parametrize("argv, message", [
     (["train", "--address", "127.0.0.1:6379"], "--address needs --engine rllib"),
-    (["train", "--multi-agent"], "--multi-agent needs --engine rllib"),
+    (["train", "--envs-per-runner", "2"], "--envs-per-runner needs --engine rllib"),
     (["train", "--engine", "rllib", "--algo", "maskable_ppo"], "with --engine rllib the algorithm is PPO"),
     (["train", "--engine", "rllib", "--scenario", "hotel"], "has 2 robots: train it with --multi-agent"),
     (["train", "--engine", "rllib", "--env-runners", "-1"], "got '-1'; allowed: an integer in [0, 1024]"),
