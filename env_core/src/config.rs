@@ -261,6 +261,22 @@ impl DetectorKind {
     }
 }
 
+config_enum! {
+    /// `frontier.model`: which frontiers observations, frontier actions and the baselines see.
+    #[derive(Default)]
+    pub enum FrontierModel in "frontier.model" {
+        /// Unknown cells with a free edge-neighbour on the belief map; A(f) is the unknown area
+        /// within `frontier.gain_radius` of the goal.
+        #[default]
+        Standard = "standard",
+        /// Visser & Slamet's safe regions (their §1.2.1): a second grid built from the same
+        /// scans cut at `frontier.safe_range`; frontiers are the definition on that grid, and
+        /// A(f) is the free space of the belief map beyond the safe region reachable from the
+        /// frontier within `frontier.gain_radius` of its goal.
+        SafeRegion = "safe_region",
+    }
+}
+
 /// `[frontier]`
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, default)]
@@ -269,13 +285,25 @@ pub struct FrontierConfig {
     pub detector: DetectorKind,
     /// Clusters smaller than this many cells are ignored by observations and termination.
     pub min_cluster_cells: usize,
-    /// Radius in metres around a cluster's goal whose unknown area is its gain estimate A(f).
+    /// Radius in metres around a cluster's goal that bounds its gain estimate A(f) (0: the
+    /// lidar range).
     pub gain_radius: f64,
+    /// Which frontiers the policy sees (`standard` or `safe_region`); termination always reads
+    /// the standard definition.
+    pub model: FrontierModel,
+    /// The safety distance r_safe of the `safe_region` model, metres (at most the lidar range).
+    pub safe_range: f64,
 }
 
 impl Default for FrontierConfig {
     fn default() -> Self {
-        Self { detector: DetectorKind::Ffd, min_cluster_cells: 5, gain_radius: 0.0 }
+        Self {
+            detector: DetectorKind::Ffd,
+            min_cluster_cells: 5,
+            gain_radius: 0.0,
+            model: FrontierModel::Standard,
+            safe_range: 3.0,
+        }
     }
 }
 
@@ -558,6 +586,18 @@ impl Config {
         let f = &self.frontier;
         in_range("frontier.min_cluster_cells", f.min_cluster_cells, 1.., "")?;
         in_range("frontier.gain_radius", f.gain_radius, 0.0..=100.0, "")?;
+        in_range(
+            "frontier.safe_range",
+            f.safe_range,
+            above(0.0, l.max_range),
+            " metres (up to lidar.max_range)",
+        )?;
+        check(
+            "frontier.model",
+            !(f.model == FrontierModel::SafeRegion && m.sharing == MapSharing::CommRange),
+            "\"standard\" with map.sharing = \"comm_range\" (safe-region grids are not merged)",
+            "\"safe_region\"",
+        )?;
 
         in_range("reward.collision_penalty", self.reward.collision_penalty, 0.0..=1e6, "")?;
         in_range("reward.time_penalty", self.reward.time_penalty, 0.0..=1e6, "")?;

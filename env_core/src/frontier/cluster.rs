@@ -22,7 +22,8 @@ pub struct FrontierCluster {
     pub goal_cell: u32,
     /// Centre of `goal_cell`, metres.
     pub goal: [f64; 2],
-    /// Gain estimate A(f) in m²: unknown area within the gain radius of the goal.
+    /// Gain estimate A(f) in m²: unknown area within the gain radius of the goal (the
+    /// `safe_region` model: free space beyond the safe region, [`super::BeyondSafeGain`]).
     pub gain: f64,
 }
 
@@ -66,6 +67,14 @@ impl FrontierClusters {
     /// The clusters, ordered by their smallest cell index.
     pub fn as_slice(&self) -> &[FrontierCluster] {
         &self.clusters
+    }
+
+    /// Replace every cluster's gain estimate (another model of A(f) than the unknown area
+    /// within the gain radius: [`super::BeyondSafeGain`]).
+    pub fn set_gains(&mut self, mut gain: impl FnMut(&FrontierCluster) -> f64) {
+        for c in &mut self.clusters {
+            c.gain = gain(c);
+        }
     }
 
     /// Forget everything (new episode).

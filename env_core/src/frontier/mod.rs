@@ -17,7 +17,14 @@
 //! this definition can be observed from the free space next to it. Clusters stay 8-connected,
 //! so a diagonal run of frontier cells along a slanted free boundary is one frontier. ROS
 //! `explore_lite` uses the same pair (4-neighbour test, 8-connected frontiers).
+//!
+//! # Safe regions
+//!
+//! With `frontier.model = "safe_region"` the detectors run on a second grid, built from the
+//! same scans cut at `frontier.safe_range` (Visser & Slamet §1.2.1): its frontiers lie on the
+//! boundary of the safe region, and [`BeyondSafeGain`] measures A(f) on the belief map.
 
+mod beyond;
 mod cluster;
 mod ffd;
 mod local;
@@ -27,6 +34,7 @@ mod wfd;
 mod wfd_inc;
 mod wfd_ip;
 
+pub use beyond::{is_beyond, BeyondSafeGain};
 pub use cluster::{FrontierCluster, FrontierClusters};
 pub use ffd::{bresenham, polar_cmp, FfdDetector, FfdMode, FfdStats};
 pub use local::LocalDetector;

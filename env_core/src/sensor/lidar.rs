@@ -38,12 +38,82 @@ pub struct Scan {
 pub trait ScanTarget {
     /// One reading of cell `index`: `occupied` for a beam's wall end-point, else a miss.
     fn observe(&mut self, index: usize, occupied: bool);
+
+    /// One beam: `ray` holds the cells it crossed with their entry distances (increasing),
+    /// the first `misses` of them are misses, and with `hit` the next one holds the wall
+    /// end-point, `measured` metres from the sensor.
+    #[inline]
+    fn observe_beam(&mut self, ray: &[(u32, f32)], misses: usize, hit: bool, measured: f32) {
+        let _ = measured;
+        for &(index, _) in &ray[..misses] {
+            self.observe(index as usize, false);
+        }
+        if hit {
+            self.observe(ray[misses].0 as usize, true);
+        }
+    }
+}
+
+/// The cells of a beam within `range` of the sensor: of the `misses` cells, those the beam
+/// leaves within `range` (a cell's exit is the next cell's entry; the last missed cell of a beam
+/// that ends within `range` leaves it there too), and the hit if its end-point is within
+/// `range`. Visser & Slamet's safe region is the grid these cells build (`frontier.safe_range`).
+#[inline]
+pub fn within_range(
+    ray: &[(u32, f32)],
+    misses: usize,
+    hit: bool,
+    measured: f32,
+    range: f32,
+) -> (usize, bool) {
+    if measured <= range {
+        return (misses, hit);
+    }
+    let inside = ray.get(1..).map_or(0, |rest| rest.partition_point(|c| c.1 <= range));
+    (misses.min(inside), false)
+}
+
+/// A scan into a belief (or a [`TeamScan`]) and, cut at `range`, into the safe-region grid.
+#[derive(Debug)]
+pub struct SafeScan<'a, T: ScanTarget> {
+    /// Where the whole scan goes.
+    pub full: T,
+    /// The safe-region grid.
+    pub safe: &'a mut BeliefMap,
+    /// The safety distance r_safe, metres.
+    pub range: f32,
+}
+
+impl<T: ScanTarget> ScanTarget for SafeScan<'_, T> {
+    #[inline]
+    fn observe(&mut self, index: usize, occupied: bool) {
+        self.full.observe(index, occupied);
+    }
+
+    #[inline]
+    fn observe_beam(&mut self, ray: &[(u32, f32)], misses: usize, hit: bool, measured: f32) {
+        self.full.observe_beam(ray, misses, hit, measured);
+        let (misses, hit) = within_range(ray, misses, hit, measured, self.range);
+        self.safe.observe_beam(ray, misses, hit, measured);
+    }
 }
 
 impl ScanTarget for BeliefMap {
     #[inline]
     fn observe(&mut self, index: usize, occupied: bool) {
         BeliefMap::observe(self, index, occupied);
+    }
+}
+
+impl<T: ScanTarget + ?Sized> ScanTarget for &mut T {
+    #[inline]
+    fn observe(&mut self, index: usize, occupied: bool) {
+        (**self).observe(index, occupied);
+    }
+
+    #[inline]
+    fn observe_beam(&mut self, ray: &[(u32, f32)], misses: usize, hit: bool, measured: f32) {
+        (**self).observe_beam(ray, misses, hit, measured);
     }
 }
 
@@ -177,14 +247,15 @@ impl Lidar {
             } else {
                 cells
             };
-            for &(index, _) in &self.ray[..misses] {
-                belief.observe(index as usize, false);
-            }
-            if returned && wall_cell && misses < cells {
-                belief.observe(self.ray[misses].0 as usize, true);
-            }
             #[allow(clippy::cast_possible_truncation)] // metres, f32 is plenty
-            out.ranges.push(measured as f32);
+            let measured = measured as f32;
+            belief.observe_beam(
+                &self.ray,
+                misses,
+                returned && wall_cell && misses < cells,
+                measured,
+            );
+            out.ranges.push(measured);
             out.returned.push(returned);
         }
     }

@@ -21,15 +21,16 @@
 use rand_pcg::Pcg64;
 use rayon::prelude::*;
 
-use crate::config::{Config, DetectorKind, MapSharing};
+use crate::config::{Config, DetectorKind, FrontierModel, MapSharing};
 use crate::error::{CoreError, Result};
 use crate::frontier::{
-    make_detector, DetectorInput, FrontierClusters, FrontierDetector, FrontierSet, LocalDetector,
+    make_detector, BeyondSafeGain, DetectorInput, FrontierClusters, FrontierDetector, FrontierSet,
+    LocalDetector,
 };
 use crate::map::{
     entropy_difference_bits, BeliefMap, BlockLayout, BlockLevel, Observers, SensorModel, UNKNOWN,
 };
-use crate::sensor::{Lidar, Scan, TeamScan};
+use crate::sensor::{Lidar, SafeScan, Scan, ScanTarget, TeamScan};
 use crate::world::GroundTruth;
 
 use super::paint::{repaint, MAP_CHANNELS};
@@ -47,8 +48,41 @@ pub(crate) struct RobotMap {
     dirty_blocks: Vec<u32>,
     /// Cells whose log-odds changed, in order (kept only when maps are merged).
     pub log: Vec<u32>,
-    /// The definition's frontiers beside an inexact detector's (`ffd_paper`), for termination.
+    /// The definition's frontiers on the belief map beside an inexact detector's (`ffd_paper`)
+    /// or the safe-region model's, for termination.
     exact: Option<Box<ExactFrontiers>>,
+    /// The safe-region grid (`frontier.model = "safe_region"`): the detector runs on it.
+    safe: Option<Box<SafeRegion>>,
+}
+
+/// Visser & Slamet's safe region: a grid built from the same scans as the belief map, cut at
+/// the safety distance. The detector, and so `frontier` and `clusters`, work on this grid; A(f)
+/// is the free space of the belief map beyond it ([`BeyondSafeGain`]).
+#[derive(Debug)]
+pub(crate) struct SafeRegion {
+    pub belief: BeliefMap,
+    /// r_safe in metres.
+    range: f32,
+    /// This step's scans cut at `range` (what the detector sees).
+    scans: Vec<Scan>,
+    gain: BeyondSafeGain,
+}
+
+impl SafeRegion {
+    /// `scans` as a lidar of range `range` reports them: longer ranges become `range`, beams
+    /// that returned beyond it did not return.
+    fn cut(&mut self, scans: &[Scan]) {
+        self.scans.resize_with(scans.len(), Scan::default);
+        for (cut, s) in self.scans.iter_mut().zip(scans) {
+            cut.pose = s.pose;
+            cut.ranges.clear();
+            cut.returned.clear();
+            for (&r, &hit) in s.ranges.iter().zip(&s.returned) {
+                cut.ranges.push(r.min(self.range));
+                cut.returned.push(hit && r <= self.range);
+            }
+        }
+    }
 }
 
 /// The definition's frontier cells and clusters, kept by the local detector (O(changed cells))
@@ -95,22 +129,44 @@ pub(crate) type DetectTimes = (u64, u64);
 impl RobotMap {
     pub fn new(belief: BeliefMap, config: &Config) -> Self {
         let cells = belief.spec().len();
+        let safe_model = config.frontier.model == FrontierModel::SafeRegion;
         Self {
-            belief,
             detector: make_detector(config.frontier.detector),
             frontier: FrontierSet::new(cells),
             clusters: FrontierClusters::new(cells),
             global_image: Vec::new(),
             dirty_blocks: Vec::new(),
             log: Vec::new(),
-            exact: (!config.frontier.detector.is_exact()).then(|| {
+            exact: (!config.frontier.detector.is_exact() || safe_model).then(|| {
                 Box::new(ExactFrontiers {
                     detector: LocalDetector,
                     frontier: FrontierSet::new(cells),
                     clusters: FrontierClusters::new(cells),
                 })
             }),
+            safe: safe_model.then(|| {
+                let spec = *belief.spec();
+                let gain_cells = belief.blocks(BlockLevel::Gain).block_cells();
+                Box::new(SafeRegion {
+                    belief: belief.clone(),
+                    #[allow(clippy::cast_possible_truncation)] // metres, as the scans' ranges
+                    range: config.frontier.safe_range as f32,
+                    scans: Vec::new(),
+                    gain: BeyondSafeGain::new(&spec, gain_cells),
+                })
+            }),
+            belief,
         }
+    }
+
+    /// The safe-region grid, with `frontier.model = "safe_region"`.
+    pub fn safe_belief(&self) -> Option<&BeliefMap> {
+        self.safe.as_ref().map(|s| &s.belief)
+    }
+
+    /// Floods of A(f) the safe-region model ran in the last step (0 for the standard model).
+    pub fn safe_gain_floods(&self) -> usize {
+        self.safe.as_ref().map_or(0, |s| s.gain.floods())
     }
 
     /// The clusters of the definition's frontier cells: [`Self::clusters`] for an exact
@@ -136,6 +192,10 @@ impl RobotMap {
             e.frontier.clear();
             e.clusters.clear();
         }
+        if let Some(s) = &mut self.safe {
+            s.belief.reset();
+            s.gain.reset();
+        }
     }
 
     /// Frontier detection, clusters and the whole-map view, after this step's map updates.
@@ -149,7 +209,19 @@ impl RobotMap {
             max_range: p.max_range,
             changed: self.belief.changed(),
         };
-        self.detector.update(&input, &mut self.frontier);
+        if let Some(s) = &mut self.safe {
+            s.cut(scans);
+            let safe_input = DetectorInput {
+                map: &s.belief,
+                scans: &s.scans,
+                max_range: f64::from(s.range),
+                changed: s.belief.changed(),
+                ..input
+            };
+            self.detector.update(&safe_input, &mut self.frontier);
+        } else {
+            self.detector.update(&input, &mut self.frontier);
+        }
         if let Some(e) = &mut self.exact {
             e.frontier.begin_step();
             e.detector.update(&input, &mut e.frontier);
@@ -164,7 +236,12 @@ impl RobotMap {
         }
         let frontier = elapsed(t);
         let t = std::time::Instant::now();
-        update_clusters(&mut self.clusters, &self.frontier, &self.belief, p);
+        if let Some(s) = &mut self.safe {
+            update_clusters(&mut self.clusters, &self.frontier, &s.belief, p);
+            s.gain.refresh(&mut self.clusters, &self.belief, &s.belief, p.gain_radius);
+        } else {
+            update_clusters(&mut self.clusters, &self.frontier, &self.belief, p);
+        }
         if let Some(e) = &mut self.exact {
             update_clusters(&mut e.clusters, &e.frontier, &self.belief, p);
         }
@@ -307,6 +384,9 @@ impl MapSet {
     ) {
         for m in &mut self.maps {
             m.belief.begin_step();
+            if let Some(s) = &mut m.safe {
+                s.belief.begin_step();
+            }
         }
         let team = self.is_team();
         let map_before: Vec<u64> = self.maps.iter().map(|m| m.belief.entropy_fixed()).collect();
@@ -314,7 +394,8 @@ impl MapSet {
         let area = truth.spec().cell_area();
         for i in 0..poses.len() {
             let k = self.index_of(i);
-            let belief = &mut self.maps[k].belief;
+            let map = &mut self.maps[k];
+            let (belief, safe) = (&mut map.belief, map.safe.as_deref_mut());
             let before = belief.entropy_fixed();
             let discs: Vec<([f64; 2], f64)> = poses
                 .iter()
@@ -325,10 +406,10 @@ impl MapSet {
             // Robot ids fit u16 (at most 64 robots); scans of a single robot are not marked.
             match u16::try_from(i) {
                 Ok(robot) if self.observers.is_tracking() => {
-                    let mut target = TeamScan { belief, observers: &mut self.observers, robot };
-                    lidar.scan(truth, &mut target, poses[i], &discs, rng, &mut scans[i]);
+                    let target = TeamScan { belief, observers: &mut self.observers, robot };
+                    scan_into(lidar, truth, target, safe, poses[i], &discs, rng, &mut scans[i]);
                 }
-                _ => lidar.scan(truth, belief, poses[i], &discs, rng, &mut scans[i]),
+                _ => scan_into(lidar, truth, belief, safe, poses[i], &discs, rng, &mut scans[i]),
             }
             if team {
                 let after = self.maps[0].belief.entropy_fixed();
@@ -399,6 +480,27 @@ impl MapSet {
             self.maps.iter_mut().enumerate().map(|(k, m)| m.detect(&scans[k..=k], params)).collect()
         };
         times.iter().fold((0, 0), |(f, c), &(a, b)| (f + a, c + b))
+    }
+}
+
+/// One scan into `target`, and, cut at r_safe, into the safe-region grid if there is one.
+#[allow(clippy::too_many_arguments)]
+fn scan_into<T: ScanTarget>(
+    lidar: &mut Lidar,
+    truth: &GroundTruth,
+    mut target: T,
+    safe: Option<&mut SafeRegion>,
+    pose: [f64; 3],
+    discs: &[([f64; 2], f64)],
+    rng: &mut Pcg64,
+    out: &mut Scan,
+) {
+    match safe {
+        Some(s) => {
+            let mut both = SafeScan { full: target, safe: &mut s.belief, range: s.range };
+            lidar.scan(truth, &mut both, pose, discs, rng, out);
+        }
+        None => lidar.scan(truth, &mut target, pose, discs, rng, out),
     }
 }
 

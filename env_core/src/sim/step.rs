@@ -214,6 +214,15 @@ impl Sim {
     pub fn clusters_of(&self, robot: usize) -> &FrontierClusters {
         &self.maps.maps[self.map_index(robot)].clusters
     }
+    /// The safe-region grid of [`Sim::belief_of`] `robot` (`frontier.model = "safe_region"`:
+    /// the same scans cut at `frontier.safe_range`), on which its frontiers are detected.
+    pub fn safe_belief_of(&self, robot: usize) -> Option<&BeliefMap> {
+        self.maps.maps[self.map_index(robot)].safe_belief()
+    }
+    /// Floods of A(f) the safe-region model ran in the last step, over all maps.
+    pub fn safe_gain_floods(&self) -> usize {
+        self.maps.maps.iter().map(super::maps::RobotMap::safe_gain_floods).sum()
+    }
     /// Number of belief maps: 1 with a team map, else one per robot.
     pub fn map_count(&self) -> usize {
         self.maps.maps.len()

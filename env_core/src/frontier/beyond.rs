@@ -1,0 +1,212 @@
+//! A(f) of the safe-region model: the free space beyond the safe region a frontier opens onto.
+//!
+//! Visser & Slamet (§1.2.1, after Visser et al.'s safe regions) estimate the area behind a
+//! frontier "directly from the current map by measuring the amount of free space beyond the
+//! safe region". Here that is: the cells *beyond* the safe region are those free on the belief
+//! map and still unknown on the safe grid; A(f) is the area of those cells 4-connected (through
+//! such cells) to the frontier's own cells, counting only cells whose centre lies within
+//! `frontier.gain_radius` of the frontier's goal. A room seen through its door is free space
+//! beyond the door's frontier; unknown space behind a wall is not, so a frontier at a wall gains
+//! nothing from it.
+//!
+//! **Cost bound.** A flood visits only cells of its disc, at most π r²/res² of them (r = the
+//! gain radius), and a frontier's flood is re-run only when the frontier changed (its cells or
+//! goal) or a cell of either map changed state in a block overlapping its disc this step;
+//! otherwise last step's value is exact and reused. So a step floods the frontiers near the
+//! robots' scans, never the map.
+
+use crate::geometry::GridSpec;
+use crate::map::{BeliefMap, CellState};
+
+use super::{FrontierCluster, FrontierClusters};
+
+/// Keeps A(f) of the safe-region model for the clusters of the safe grid (module docs).
+#[derive(Debug, Clone)]
+pub struct BeyondSafeGain {
+    /// Per-cell stamp of the flood that visited it.
+    visited: Vec<u32>,
+    epoch: u32,
+    queue: Vec<u32>,
+    /// Blocks of `block_cells` cells: the step a cell in it last changed state in either map.
+    dirty: Vec<u32>,
+    blocks_x: usize,
+    blocks_y: usize,
+    block_cells: usize,
+    step: u32,
+    /// Last step's gains by cluster key (goal and cells), sorted by key.
+    cache: Vec<(u64, f64)>,
+    next: Vec<(u64, f64)>,
+    floods: usize,
+}
+
+impl BeyondSafeGain {
+    /// For a grid of `spec`, with change tracking in blocks of `block_cells` cells.
+    pub fn new(spec: &GridSpec, block_cells: usize) -> Self {
+        let block_cells = block_cells.max(1);
+        let blocks_x = spec.width().div_ceil(block_cells);
+        let blocks_y = spec.height().div_ceil(block_cells);
+        Self {
+            visited: vec![0; spec.len()],
+            epoch: 0,
+            queue: Vec::new(),
+            dirty: vec![0; blocks_x * blocks_y],
+            blocks_x,
+            blocks_y,
+            block_cells,
+            step: 0,
+            cache: Vec::new(),
+            next: Vec::new(),
+            floods: 0,
+        }
+    }
+
+    /// Forget the episode.
+    pub fn reset(&mut self) {
+        self.visited.fill(0);
+        self.epoch = 0;
+        self.dirty.fill(0);
+        self.step = 0;
+        self.cache.clear();
+        self.floods = 0;
+    }
+
+    /// Floods run by the last [`Self::refresh`] (the others reused last step's value).
+    pub fn floods(&self) -> usize {
+        self.floods
+    }
+
+    /// Set every cluster's gain to its free area beyond the safe region, after this step's
+    /// changes of `full` (the belief map) and `safe` (the safe grid).
+    pub fn refresh(
+        &mut self,
+        clusters: &mut FrontierClusters,
+        full: &BeliefMap,
+        safe: &BeliefMap,
+        radius: f64,
+    ) {
+        self.step = self.step.wrapping_add(1).max(1);
+        for map in [full, safe] {
+            let model = map.model();
+            for c in map.changed() {
+                let i = c.index as usize;
+                if model.state(c.before) != map.state(i) {
+                    let (ix, iy) = map.spec().cell(i);
+                    let b = (iy / self.block_cells) * self.blocks_x + ix / self.block_cells;
+                    self.dirty[b] = self.step;
+                }
+            }
+        }
+        self.floods = 0;
+        self.next.clear();
+        let spec = *full.spec();
+        clusters.set_gains(|c| {
+            let key = cluster_key(c);
+            let cached = self.cache.binary_search_by_key(&key, |e| e.0).ok();
+            let gain = match cached {
+                Some(k) if !self.disc_changed(&spec, c.goal, radius) => self.cache[k].1,
+                _ => {
+                    self.floods += 1;
+                    self.flood(c, full, safe, radius)
+                }
+            };
+            self.next.push((key, gain));
+            gain
+        });
+        self.next.sort_unstable_by(|a, b| a.0.cmp(&b.0));
+        std::mem::swap(&mut self.cache, &mut self.next);
+    }
+
+    /// Whether a block overlapping the disc's bounding box changed this step.
+    fn disc_changed(&self, spec: &GridSpec, center: [f64; 2], radius: f64) -> bool {
+        let (x0, y0, x1, y1) = disc_box(spec, center, radius);
+        let k = self.block_cells;
+        (y0 / k..=(y1 / k).min(self.blocks_y - 1)).any(|by| {
+            (x0 / k..=(x1 / k).min(self.blocks_x - 1))
+                .any(|bx| self.dirty[by * self.blocks_x + bx] == self.step)
+        })
+    }
+
+    fn flood(
+        &mut self,
+        cluster: &FrontierCluster,
+        full: &BeliefMap,
+        safe: &BeliefMap,
+        radius: f64,
+    ) -> f64 {
+        let spec = *full.spec();
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.visited.fill(0);
+            self.epoch = 1;
+        }
+        let epoch = self.epoch;
+        let r2 = radius * radius;
+        let goal = cluster.goal;
+        let admits = |i: usize| {
+            let (ix, iy) = spec.cell(i);
+            let p = spec.cell_center(ix, iy);
+            is_beyond(full, safe, i) && (p[0] - goal[0]).powi(2) + (p[1] - goal[1]).powi(2) <= r2
+        };
+        self.queue.clear();
+        for &c in &cluster.cells {
+            if admits(c as usize) {
+                self.visited[c as usize] = epoch;
+                self.queue.push(c);
+            }
+        }
+        let mut head = 0;
+        while head < self.queue.len() {
+            let (ix, iy) = spec.cell(self.queue[head] as usize);
+            head += 1;
+            for (nx, ny) in spec.neighbors4(ix, iy) {
+                let n = spec.index(nx, ny);
+                if self.visited[n] != epoch && admits(n) {
+                    self.visited[n] = epoch;
+                    #[allow(clippy::cast_possible_truncation)] // n < MAX_CELLS
+                    self.queue.push(n as u32);
+                }
+            }
+        }
+        #[allow(clippy::cast_precision_loss)] // ≤ 2²⁶ cells
+        let area = self.queue.len() as f64 * spec.cell_area();
+        area
+    }
+}
+
+/// Whether cell `i` lies beyond the safe region: free on the belief map, unknown on the safe
+/// grid.
+#[inline]
+pub fn is_beyond(full: &BeliefMap, safe: &BeliefMap, i: usize) -> bool {
+    full.state(i) == CellState::Free && safe.state(i) == CellState::Unknown
+}
+
+/// Cell bounds `(x0, y0, x1, y1)` (inclusive, clamped to the grid) of the disc's bounding box.
+fn disc_box(spec: &GridSpec, center: [f64; 2], radius: f64) -> (usize, usize, usize, usize) {
+    let o = spec.origin();
+    let res = spec.resolution();
+    let clamp = |v: f64, n: usize| -> usize {
+        #[allow(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            clippy::cast_precision_loss
+        )]
+        let c = v.floor().clamp(0.0, (n - 1) as f64) as usize;
+        c
+    };
+    (
+        clamp((center[0] - radius - o[0]) / res, spec.width()),
+        clamp((center[1] - radius - o[1]) / res, spec.height()),
+        clamp((center[0] + radius - o[0]) / res, spec.width()),
+        clamp((center[1] + radius - o[1]) / res, spec.height()),
+    )
+}
+
+/// A cluster's identity for the cache: its goal and its cells (FNV-1a).
+fn cluster_key(c: &FrontierCluster) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for v in std::iter::once(c.goal_cell).chain(c.cells.iter().copied()) {
+        h ^= u64::from(v);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
