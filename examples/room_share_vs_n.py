@@ -5,7 +5,10 @@ stay in the corridors", and that a larger n "can be used to direct the robots in
 This experiment repeats that comparison on the `hotel` scenario: two robots, the utility
 baseline of Algorithm 1 re-assigned on every step, n in {0.5, 1, 2, 3, 4}, several seeds (each
 seed is another hotel: rooms, doors and corridor lengths vary), from the paper's two starts:
-the lobby (the scenario's spawn) and the far north-east end of the corridors.
+the lobby (the scenario's spawn) and the far north-east end of the corridors; and with both
+frontier models: `standard` (A(f) = unknown area within the lidar range of the goal) and the
+paper's `safe_region` (frontiers on the boundary of the region seen within `frontier.safe_range`,
+A(f) = free space already seen beyond it).
 
 Measured: the share of the explored free area that lies in rooms after 200, 400 and 600 steps,
 and the explored fraction. Prints a table (mean ± standard error over seeds), and writes
@@ -60,8 +63,13 @@ def room_share(sim) -> float:
     return float(np.count_nonzero(free & (labels == ROOM)) / known) if known else 0.0
 
 
-def run(n: float, seed: int, spawn: list[list[float]] | None) -> dict[str, list[float]]:
-    overrides = {"robot": {"spawn": spawn}} if spawn else {}
+MODELS = ("standard", "safe_region")
+
+
+def run(n: float, seed: int, spawn: list[list[float]] | None, model: str = "standard") -> dict[str, list[float]]:
+    overrides: dict = {"frontier": {"model": model}}
+    if spawn:
+        overrides["robot"] = {"spawn": spawn}
     env = frontier_gym.parallel_env("hotel", max_cycles=max(CHECKPOINTS), **overrides)
     env.reset(seed=seed)
     policy = FrontierTeam(env, choice="utility", n=n)
@@ -78,27 +86,35 @@ def run(n: float, seed: int, spawn: list[list[float]] | None) -> dict[str, list[
     return {"room_share": shares, "explored": explored}
 
 
+def mean_se(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and standard error over the first axis (seeds)."""
+    se = values.std(axis=0, ddof=1) / np.sqrt(len(values)) if len(values) > 1 else 0 * values[0]
+    return values.mean(axis=0), se
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4, 5])
+    parser.add_argument("--models", nargs="+", choices=MODELS, default=list(MODELS))
     parser.add_argument("--out", default="runs/room_share")
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 
-    results: dict[str, dict[str, dict[str, list[list[float]]]]] = {}
-    for start in ("lobby", "north-east"):
-        spawns = {s: (north_east_spawn(s) if start == "north-east" else None) for s in args.seeds}
-        results[start] = {}
-        for n in EXPONENTS:
-            runs = [run(n, s, spawns[s]) for s in args.seeds]
-            results[start][str(n)] = {k: [r[k] for r in runs] for k in ("room_share", "explored")}
-            shares = np.array(results[start][str(n)]["room_share"])
-            explored = np.array(results[start][str(n)]["explored"])
-            se = shares.std(axis=0, ddof=1) / np.sqrt(len(args.seeds)) if len(args.seeds) > 1 else 0 * shares[0]
-            cells = "  ".join(f"{m:.3f} ± {e:.3f}" for m, e in zip(shares.mean(axis=0), se))
-            print(f"{start:>10}  n = {n:<4} room share at {CHECKPOINTS}: {cells}   explored at {CHECKPOINTS[-1]}: "
-                  f"{explored[:, -1].mean():.3f}", flush=True)
+    results: dict[str, dict[str, dict[str, dict[str, list[list[float]]]]]] = {}
+    for model in args.models:
+        results[model] = {}
+        for start in ("lobby", "north-east"):
+            spawns = {s: (north_east_spawn(s) if start == "north-east" else None) for s in args.seeds}
+            results[model][start] = {}
+            for n in EXPONENTS:
+                runs = [run(n, s, spawns[s], model) for s in args.seeds]
+                row = {k: [r[k] for r in runs] for k in ("room_share", "explored")}
+                results[model][start][str(n)] = row
+                shares, se = mean_se(np.array(row["room_share"]))
+                explored, explored_se = mean_se(np.array(row["explored"]))
+                cells = " | ".join(f"{m:.3f} ± {e:.3f}" for m, e in zip(shares, se))
+                print(f"| {model} | {start} | {n:g} | {cells} | {explored[-1]:.3f} ± {explored_se[-1]:.3f} |", flush=True)
     (out / "room_share_vs_n.json").write_text(
         json.dumps({"seeds": args.seeds, "checkpoints": CHECKPOINTS, "results": results}, indent=2)
     )
@@ -109,17 +125,17 @@ def main() -> None:
         import matplotlib.pyplot as plt
     except ImportError:
         return
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), sharey=True)
-    for ax, start in zip(axes, results):
+    panels = [(model, start) for model in results for start in results[model]]
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.5 * len(panels), 3.6), sharey=True, squeeze=False)
+    for ax, (model, start) in zip(axes[0], panels):
         for i, c in enumerate(CHECKPOINTS):
-            means = [np.mean(np.array(results[start][str(n)]["room_share"])[:, i]) for n in EXPONENTS]
-            errs = [np.std(np.array(results[start][str(n)]["room_share"])[:, i], ddof=1) / np.sqrt(len(args.seeds))
-                    if len(args.seeds) > 1 else 0.0 for n in EXPONENTS]
-            ax.errorbar(EXPONENTS, means, yerr=errs, marker="o", capsize=3, label=f"step {c}")
-        ax.set_title(f"start: {start}")
+            stats = [mean_se(np.array(results[model][start][str(n)]["room_share"])[:, i]) for n in EXPONENTS]
+            ax.errorbar(EXPONENTS, [m for m, _ in stats], yerr=[e for _, e in stats], marker="o", capsize=3,
+                        label=f"step {c}")
+        ax.set_title(f"{model}, start: {start}")
         ax.set_xlabel("n in U = A / dⁿ")
-    axes[0].set_ylabel("room share of explored free area")
-    axes[0].legend()
+    axes[0][0].set_ylabel("room share of explored free area")
+    axes[0][0].legend()
     fig.tight_layout()
     fig.savefig(out / "room_share_vs_n.png", dpi=120)
 

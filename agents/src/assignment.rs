@@ -16,13 +16,22 @@
 //! Sanitizing, the same in all three: a gain that is negative or not finite counts as 0; a
 //! path cost that is `None`, NaN or infinite means unreachable; a negative path cost counts
 //! as 0; every distance is raised to at least [`MIN_DISTANCE`] before it enters a utility, so
-//! a robot standing on a frontier (d = 0) gets a large but finite utility.
+//! a robot standing on a frontier (d = 0) gets a large but finite utility. Frontiers with zero
+//! gain (the safe-region model gives A(f) = 0 to a frontier with no free space seen beyond it)
+//! rank below every frontier with a gain, among themselves by distance alone
+//! ([`Utility::score`]).
 
 use rand::RngExt;
 
 /// Smallest distance, metres, used in a utility: distances below it (a robot on its frontier's
 /// goal, d = 0) are raised to it, so A/dⁿ stays finite. One millimetre: far below any cell.
 pub const MIN_DISTANCE: f64 = 1e-3;
+
+/// Where [`Utility::score`] puts frontiers of zero gain: below any score of a positive gain
+/// (ln A > −691 for any A ≥ 1e-300 m², and the distance terms n·ln d and λ·d stay far below
+/// 10⁸ for any exponent and map used here), so they come last, ordered by distance among
+/// themselves.
+const ZERO_GAIN_SCORE: f64 = -1e9;
 
 /// A frontier as the assignment sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -73,14 +82,16 @@ impl Utility {
         }
     }
 
-    /// ln of [`Utility::value`]: the same order without overflow (−∞ for a zero gain, also for
-    /// parameters that make the value undefined).
+    /// ln of [`Utility::value`]: the same order without overflow. A zero gain scores
+    /// [`ZERO_GAIN_SCORE`] minus the distance term (nearer first, after every positive gain);
+    /// parameters that make the value undefined score −∞.
     pub fn score(self, gain: f64, distance: f64) -> f64 {
         let a = sanitize_gain(gain);
         let d = sanitize_distance(distance);
+        let ln_a = if a > 0.0 { a.ln() } else { ZERO_GAIN_SCORE };
         let s = match self {
-            Utility::Power { n } => a.ln() - n * d.ln(),
-            Utility::Exponential { lambda } => a.ln() - lambda * d,
+            Utility::Power { n } => ln_a - n * d.ln(),
+            Utility::Exponential { lambda } => ln_a - lambda * d,
         };
         if s.is_nan() {
             f64::NEG_INFINITY
@@ -375,9 +386,11 @@ mod tests {
         let frontiers = [t(1.0, 0.0, 1.0), t(0.5, 0.0, 1.0)];
         let got = assign(&robots, &frontiers, N2, &mut |_, _| Some(1.0));
         assert_eq!(got, vec![Some(0)]);
-        // Same utilities with zero gains: still deterministic.
+        // Zero gains: the nearer frontier, and any frontier with a gain before them.
         let frontiers = [t(1.0, 0.0, 0.0), t(0.5, 0.0, 0.0)];
-        assert_eq!(assign_free(&robots, &frontiers, N2), vec![Some(0)]);
+        assert_eq!(assign_free(&robots, &frontiers, N2), vec![Some(1)]);
+        let frontiers = [t(0.5, 0.0, 0.0), t(40.0, 0.0, 1e-4)];
+        assert_eq!(assign_free(&robots, &frontiers, N2), vec![Some(1)]);
     }
 
     #[test]

@@ -291,7 +291,7 @@ pub struct FrontierConfig {
     /// Which frontiers the policy sees (`standard` or `safe_region`); termination always reads
     /// the standard definition.
     pub model: FrontierModel,
-    /// The safety distance r_safe of the `safe_region` model, metres (at most the lidar range).
+    /// The safety distance `r_safe` of the `safe_region` model, metres (at most the lidar range).
     pub safe_range: f64,
 }
 

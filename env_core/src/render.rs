@@ -1,5 +1,6 @@
-//! RGB images of an environment: belief map, frontiers, lidar end-points, robots with their
-//! paths and goals, in the colours of [`LEGEND`] and [`ROBOT_COLOURS`].
+//! RGB images of an environment: belief map (and the safe region of the `safe_region` frontier
+//! model), frontiers, lidar end-points, robots with their paths and goals, in the colours of
+//! [`LEGEND`] and [`ROBOT_COLOURS`].
 //!
 //! Rendering reads every pixel's cell, so it costs O(image); it runs only when asked, never
 //! inside the step. Images are row 0 = north (top), as image viewers expect.
@@ -47,6 +48,7 @@ const HIDDEN_WALL: [u8; 3] = [95, 95, 125];
 const FRONTIER: [u8; 3] = [255, 120, 0];
 const SCAN: [u8; 3] = [0, 190, 60];
 const HEADING: [u8; 3] = [255, 255, 255];
+const SAFE: [u8; 3] = [200, 212, 228];
 
 /// The colours of the map, as a legend names them (robots have [`ROBOT_COLOURS`]).
 pub const LEGEND: &[(&str, [u8; 3])] = &[
@@ -57,6 +59,7 @@ pub const LEGEND: &[(&str, [u8; 3])] = &[
     ("frontier", FRONTIER),
     ("lidar return", SCAN),
     ("unseen wall (truth)", HIDDEN_WALL),
+    ("safe region", SAFE),
 ];
 
 /// One colour per robot (robot `i` has colour `i mod 8`): distinct from each other and from
@@ -125,6 +128,8 @@ impl Sim {
         let mut img =
             Image { width: iw.max(1), height: ih.max(1), rgb: vec![0; iw.max(1) * ih.max(1) * 3] };
         let truth = self.truth().occupied();
+        // The safe-region model's grid, drawn solid as in Visser & Slamet's figures.
+        let safe = self.safe_belief_of(0);
         for py in 0..img.height {
             for px in 0..img.width {
                 let ix = (px * down / up).min(w - 1);
@@ -136,6 +141,9 @@ impl Sim {
                     match self.belief().state(i) {
                         CellState::Unknown if opts.show_truth && truth[i] => HIDDEN_WALL,
                         CellState::Unknown => UNKNOWN,
+                        CellState::Free if safe.is_some_and(|s| s.state(i) == CellState::Free) => {
+                            SAFE
+                        }
                         CellState::Free => FREE,
                         CellState::Occupied => OCCUPIED,
                         CellState::Uncertain => UNCERTAIN,

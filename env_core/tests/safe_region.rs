@@ -275,5 +275,5 @@ fn safe_regions_are_refused_with_merged_maps_and_beyond_the_lidar() {
     let err = Config::builtin("office", Some("[frontier]\nsafe_range = 9.0\n".parse().unwrap()))
         .unwrap_err()
         .to_string();
-    assert!(err.contains("frontier.safe_range") && err.contains("9"), "{err}");
+    assert!(err.contains("frontier.safe_range") && err.contains('9'), "{err}");
 }

@@ -242,6 +242,12 @@ class Simulator:
         3 uncertain.
         """
 
+    def safe_region_states(self, robot: int = 0) -> npt.NDArray[np.uint8] | None:
+        """Cell states of `robot`'s safe-region grid (`frontier.model = "safe_region"`: the scans
+        cut at `frontier.safe_range`, on which the frontiers are found), as `cell_states`; None
+        with the standard model.
+        """
+
     def ground_truth(self) -> npt.NDArray[np.bool_]:
         """Ground-truth occupancy, bool `(height, width)`."""
 

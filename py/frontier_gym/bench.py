@@ -52,18 +52,31 @@ def measure(config: str, steps: int, seed: int = 0, **overrides: Any) -> dict[st
 
 
 def run_step_benchmark(
-    scenarios: list[str], steps: int = 300, repeats: int = 5, json_path: str | None = None
+    scenarios: list[str],
+    steps: int = 300,
+    repeats: int = 5,
+    json_path: str | None = None,
+    safe_region: bool = False,
 ) -> list[dict[str, Any]]:
-    """Measure each scenario (and the office at 4× the area) and print one table."""
+    """Measure each scenario (and the office at 4× the area) and print one table. With
+    ``safe_region``, each scenario also with ``frontier.model = "safe_region"``, and the ratio
+    of its Rust step to the standard model's. Repeats are interleaved over the cases, so every
+    case sees the same machine load."""
     cases: list[tuple[str, str, dict[str, Any]]] = []
     for s in scenarios:
         cases.append((s, s, {}))
+        if safe_region:
+            cases.append((f"{s} safe", s, {"frontier": {"model": "safe_region"}}))
         if s == "office":
             cases.append(("office 4x", "office", {"world": {"width": 40.0, "height": 40.0}}))
+    all_runs: list[list[dict[str, Any]]] = [[] for _ in cases]
+    for r in range(repeats):
+        for k, (_, config, overrides) in enumerate(cases):
+            all_runs[k].append(measure(config, steps, seed=r, **overrides))
     results = []
-    for label, config, overrides in cases:
-        runs = [measure(config, steps, seed=r, **overrides) for r in range(repeats)]
+    for (label, _, overrides), runs in zip(cases, all_runs):
         row: dict[str, Any] = {"case": label, **{k: runs[0][k] for k in ("scenario", "cells", "resolution", "detector")}}
+        row["frontier_model"] = overrides.get("frontier", {}).get("model", "standard")
         for key in runs[0]:
             if key.startswith(("python_", "rust_")):
                 row[key] = statistics.median(r[key] for r in runs)
@@ -82,6 +95,11 @@ def run_step_benchmark(
             f"{1e3 * r['rust_total']:>11.3f}{r['python_overhead']:>9.1%}"
             + "".join(f"{1e3 * r['rust_' + s]:>10.3f}" for s in STAGES[:-1])
         )
+    by_case = {r["case"]: r for r in results}
+    for s in scenarios if safe_region else []:
+        ratio = by_case[f"{s} safe"]["rust_total"] / by_case[s]["rust_total"]
+        by_case[f"{s} safe"]["ratio_to_standard"] = ratio
+        print(f"{s}: the safe-region model's Rust step is {ratio:.2f} × the standard model's (same run)")
     if json_path:
         with open(json_path, "w") as f:
             json.dump(results, f, indent=2)

@@ -320,6 +320,7 @@ def _bench(args: argparse.Namespace) -> int:
             steps=args.steps,
             repeats=args.repeats,
             json_path=args.json,
+            safe_region=getattr(args, "safe_region", False),
         )
     return 0
 
@@ -551,6 +552,8 @@ def build_parser() -> argparse.ArgumentParser:
     step.add_argument("--scenario", type=_scenario, action="append", help="scenario(s) to measure (repeatable; default: office)")
     step.add_argument("--steps", type=_int_in(1, STEPS_MAX), default=300, help="steps per run (default: 300)")
     step.add_argument("--repeats", type=_int_in(1, 1000), default=5, help="runs; medians are reported (default: 5)")
+    step.add_argument("--safe-region", action="store_true",
+                      help="each scenario also with frontier.model = \"safe_region\", and its step's ratio to the standard one")
     _add_json(step)
 
     det = bsub.add_parser("detectors", help="every frontier detector on the same trajectories, by map size",
@@ -647,7 +650,7 @@ def build_parser() -> argparse.ArgumentParser:
     bm = sub.add_parser(
         "benchmark", help="the benchmark protocol: fixed tracks, test splits, budgets and metrics; tables, CSV/JSON, plots",
         description="Every agent on every test episode of each track (fixed seeds or test-split maps, fixed step "
-        "budgets): explored fraction at fixed steps, steps to 90/95/99 %%, path length, collisions, overlap, as mean "
+        "budgets): explored fraction at fixed steps, steps to 90/95/99 %, path length, collisions, overlap, as mean "
         "± standard error. Writes episodes.csv, summary.csv, benchmark.json, results.md and coverage_<track>.png "
         "into --out. Tracks: " + "; ".join(f"{t.name} ({t.description}, {t.budget} steps)" for t in TRACKS.values()),
     )

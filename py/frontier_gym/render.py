@@ -42,12 +42,16 @@ def title_of(sim: Simulator, info: Mapping[str, Any] | None = None) -> str:
     return " | ".join(parts)
 
 
-def legend_entries(robots: int, show_truth: bool = False, show_scan: bool = True) -> list[tuple[str, tuple[int, int, int]]]:
+def legend_entries(
+    robots: int, show_truth: bool = False, show_scan: bool = True, safe_region: bool = False
+) -> list[tuple[str, tuple[int, int, int]]]:
     """The legend of an image: the map colours it can contain, then one entry per robot."""
     entries = [
         (name, colour)
         for name, colour in LEGEND.items()
-        if (show_truth or name != "unseen wall (truth)") and (show_scan or name != "lidar return")
+        if (show_truth or name != "unseen wall (truth)")
+        and (show_scan or name != "lidar return")
+        and (safe_region or name != "safe region")
     ]
     entries += [(f"robot {i}", robot_colour(i)) for i in range(robots)]
     return entries
@@ -104,7 +108,8 @@ def annotated_frame(
 ) -> np.ndarray:
     """``sim.render(...)`` with its title and legend (see :func:`annotate`)."""
     image = sim.render(show_truth=show_truth, show_scan=show_scan, max_side=max_side)
-    return annotate(image, title_of(sim, info), legend_entries(sim.num_robots, show_truth, show_scan))
+    safe = sim.safe_region_states() is not None
+    return annotate(image, title_of(sim, info), legend_entries(sim.num_robots, show_truth, show_scan, safe))
 
 
 def display_problem() -> str | None:

@@ -260,6 +260,22 @@ impl PySim {
         Ok(grid(py, s.height(), s.width(), (0..s.len()).map(|i| b.state(i) as u8).collect()))
     }
 
+    /// Cell states of `robot`'s safe-region grid (`frontier.model = "safe_region"`: the scans
+    /// cut at `frontier.safe_range`, on which the frontiers are found), as `cell_states`; None
+    /// with the standard model.
+    #[pyo3(signature = (robot = 0))]
+    fn safe_region_states<'py>(
+        &self,
+        py: Python<'py>,
+        robot: i64,
+    ) -> PyResult<Option<Bound<'py, PyArray2<u8>>>> {
+        let robot = robot_index(robot, self.inner.config().robot.count)?;
+        Ok(self.inner.safe_belief_of(robot).map(|b| {
+            let s = b.spec();
+            grid(py, s.height(), s.width(), (0..s.len()).map(|i| b.state(i) as u8).collect())
+        }))
+    }
+
     /// Ground-truth occupancy, bool `(height, width)`.
     fn ground_truth<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
         let t = self.inner.truth();

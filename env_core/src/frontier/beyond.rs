@@ -112,7 +112,7 @@ impl BeyondSafeGain {
             self.next.push((key, gain));
             gain
         });
-        self.next.sort_unstable_by(|a, b| a.0.cmp(&b.0));
+        self.next.sort_unstable_by_key(|e| e.0);
         std::mem::swap(&mut self.cache, &mut self.next);
     }
 

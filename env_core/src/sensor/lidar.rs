@@ -80,7 +80,7 @@ pub struct SafeScan<'a, T: ScanTarget> {
     pub full: T,
     /// The safe-region grid.
     pub safe: &'a mut BeliefMap,
-    /// The safety distance r_safe, metres.
+    /// The safety distance `r_safe`, metres.
     pub range: f32,
 }
 

@@ -61,7 +61,7 @@ pub(crate) struct RobotMap {
 #[derive(Debug)]
 pub(crate) struct SafeRegion {
     pub belief: BeliefMap,
-    /// r_safe in metres.
+    /// `r_safe` in metres.
     range: f32,
     /// This step's scans cut at `range` (what the detector sees).
     scans: Vec<Scan>,
@@ -287,6 +287,9 @@ pub(crate) struct MapSet {
 /// 37.5 (wfd), 129.7 with four robots each keeping a map; rounded up.
 const BYTES_PER_CELL: u64 = 16;
 const BYTES_PER_MAP_CELL: u64 = 32;
+/// What the safe-region model adds per map cell: the safe grid (log-odds, stamps, counts) and
+/// the flood stamps of A(f).
+const BYTES_PER_SAFE_CELL: u64 = 12;
 
 /// Number of belief maps of `config`: the team's one, or one per robot.
 fn map_count(config: &Config) -> usize {
@@ -301,7 +304,9 @@ fn map_count(config: &Config) -> usize {
 /// back (nothing is touched, so this costs no memory), and a refusal names the size.
 pub(crate) fn check_memory(config: &Config, cells: usize) -> Result<()> {
     let maps = map_count(config);
-    let per_cell = BYTES_PER_CELL + BYTES_PER_MAP_CELL * u64::try_from(maps).unwrap_or(u64::MAX);
+    let per_map = BYTES_PER_MAP_CELL
+        + if config.frontier.model == FrontierModel::SafeRegion { BYTES_PER_SAFE_CELL } else { 0 };
+    let per_cell = BYTES_PER_CELL + per_map * u64::try_from(maps).unwrap_or(u64::MAX);
     let bytes = u64::try_from(cells).unwrap_or(u64::MAX).saturating_mul(per_cell);
     let fits = usize::try_from(bytes).is_ok_and(|b| Vec::<u8>::new().try_reserve_exact(b).is_ok());
     if fits {
@@ -483,7 +488,7 @@ impl MapSet {
     }
 }
 
-/// One scan into `target`, and, cut at r_safe, into the safe-region grid if there is one.
+/// One scan into `target`, and, cut at `r_safe`, into the safe-region grid if there is one.
 #[allow(clippy::too_many_arguments)]
 fn scan_into<T: ScanTarget>(
     lidar: &mut Lidar,
