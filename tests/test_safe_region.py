@@ -116,3 +116,33 @@ def test_renders_show_the_safe_region_with_its_legend() -> None:
 def test_bad_safe_region_settings_name_the_field(overrides: dict, field: str) -> None:
     with pytest.raises(frontier_gym.ConfigError, match=field.replace(".", r"\.")):
         frontier_gym.make("office", **overrides)
+
+
+def test_eval_runs_either_model_from_the_command_line(tmp_path, capsys) -> None:
+    import json
+
+    from frontier_gym import cli
+
+    explored = {}
+    for model in ("standard", "safe_region"):
+        out = tmp_path / model
+        extra = ["--safe-range", "2.5"] if model == "safe_region" else []
+        code = cli.main(["eval", "--scenario", "hotel", "--agent", "utility:n=2", "--seeds", "0", "--steps", "120",
+                         "--frontier-model", model, *extra, "--out", str(out), "--quiet"])
+        assert code == 0, capsys.readouterr().err
+        (run,) = json.loads((out / "runs.json").read_text())
+        explored[model] = run["explored_fraction"]
+    assert explored["standard"] != explored["safe_region"], explored
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--safe-range", "2"], "--safe-range needs --frontier-model safe_region"),
+    (["--frontier-model", "standard", "--safe-range", "2"], "--safe-range needs --frontier-model safe_region"),
+    (["--frontier-model", "safe_region", "--safe-range", "20"], "frontier.safe_range"),
+])
+def test_bad_frontier_flags_are_one_line_errors(argv: list[str], message: str, tmp_path, capsys) -> None:
+    from frontier_gym import cli
+
+    code = cli.main(["eval", "--agent", "nearest", "--seeds", "0", "--steps", "5", *argv, "--out", str(tmp_path), "--quiet"])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err

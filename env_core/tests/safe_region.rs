@@ -3,7 +3,7 @@
 //! frontier cells on it, A(f) equals a brute-force flood of the free space beyond the safe
 //! region, and termination still reads the belief map's own frontiers.
 
-use env_core::frontier::{is_beyond, reference_cells};
+use env_core::frontier::{disc_cells_squared, is_beyond, reference_cells};
 use env_core::map::{BeliefMap, BlockLayout, SensorModel};
 use env_core::sensor::{traverse, TraversalEnd};
 use env_core::sim::Action;
@@ -139,23 +139,26 @@ fn every_exact_backend_finds_the_definition_on_the_safe_grid() {
     }
 }
 
-/// The free area beyond the safe region 4-connected to `cells` through such cells within
-/// `radius` of `goal`: every component of those cells labelled over the whole map, then the
-/// components holding a frontier cell summed.
+/// The free area beyond the safe region 4-connected to `cells` through such cells whose centre
+/// lies within `radius` of the goal cell's: every component of those cells labelled over the
+/// whole map, then the components holding a frontier cell summed.
 fn brute_force_gain(
     full: &BeliefMap,
     safe: &BeliefMap,
     cells: &[u32],
-    goal: [f64; 2],
+    goal_cell: u32,
     radius: f64,
 ) -> f64 {
     let spec = *full.spec();
+    let (gx, gy) = spec.cell(goal_cell as usize);
+    let r2 = disc_cells_squared(&spec, radius);
     let admitted: Vec<bool> = (0..spec.len())
         .map(|i| {
             let (ix, iy) = spec.cell(i);
-            let p = spec.cell_center(ix, iy);
-            is_beyond(full, safe, i)
-                && (p[0] - goal[0]).powi(2) + (p[1] - goal[1]).powi(2) <= radius * radius
+            let (dx, dy) = (ix.abs_diff(gx), iy.abs_diff(gy));
+            #[allow(clippy::cast_precision_loss)]
+            let d2 = (dx * dx + dy * dy) as f64;
+            is_beyond(full, safe, i) && d2 <= r2
         })
         .collect();
     let mut label = vec![usize::MAX; spec.len()];
@@ -203,7 +206,7 @@ fn the_gain_is_the_free_space_beyond_the_safe_region_reachable_from_the_frontier
             sim.step(&[action(t, 0.07)]).unwrap();
             let (full, safe) = (sim.belief(), sim.safe_belief_of(0).unwrap());
             for c in sim.clusters().as_slice() {
-                let want = brute_force_gain(full, safe, &c.cells, c.goal, radius);
+                let want = brute_force_gain(full, safe, &c.cells, c.goal_cell, radius);
                 assert!(
                     (c.gain - want).abs() < 1e-9,
                     "floor plan {seed}, gain radius {radius}: cluster at {:?} has A(f) {} m², the flood {want} m² (step {t})",

@@ -345,6 +345,20 @@ def dataset_overrides(args: argparse.Namespace, default_split: str) -> dict[str,
     return {"world": world}
 
 
+def frontier_overrides(args: argparse.Namespace) -> dict[str, Any]:
+    """The ``[frontier]`` overrides of ``--frontier-model`` and ``--safe-range``."""
+    if args.frontier_model is None:
+        if args.safe_range is not None:
+            raise ValueError("--safe-range needs --frontier-model safe_region")
+        return {}
+    frontier: dict[str, Any] = {"model": args.frontier_model}
+    if args.safe_range is not None:
+        if args.frontier_model != "safe_region":
+            raise ValueError("--safe-range needs --frontier-model safe_region")
+        frontier["safe_range"] = float(args.safe_range)
+    return {"frontier": frontier}
+
+
 def _maps(args: argparse.Namespace) -> int:
     from frontier_gym.maps import generate_maps
 
@@ -359,6 +373,7 @@ def _train(args: argparse.Namespace) -> int:
 
     overrides: dict[str, Any] = {"action": {"mode": args.action_mode}} if args.action_mode else {}
     overrides.update(dataset_overrides(args, "train"))
+    overrides.update(frontier_overrides(args))
     # Models are compared on the test maps of a dataset (overrides win over train.json's).
     eval_overrides = {**overrides, **dataset_overrides(args, "test")}
     if args.engine == "rllib":
@@ -486,6 +501,7 @@ def _eval(args: argparse.Namespace) -> int:
             gif_every=args.gif_every,
             trust_model=args.trust_model,
             **dataset_overrides(args, "test"),
+            **frontier_overrides(args),
         )
     return 0
 
@@ -510,6 +526,13 @@ def _add_dataset_flags(p: argparse.ArgumentParser, default_split: str) -> None:
                    help="with --map-dir: share of file names in the test split, in [0, 1] (default: 0.2)")
     p.add_argument("--map-resolution", type=_float_in(0.0, lo_open=True), default=None, metavar="M",
                    help="with --map-dir: metres per pixel of bare PGM/PNG maps")
+
+
+def _add_frontier_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--frontier-model", choices=["standard", "safe_region"], default=None,
+                   help="frontiers the agents see: standard, or Visser & Slamet's safe regions (default: the scenario's)")
+    p.add_argument("--safe-range", type=_float_in(0.0, lo_open=True), default=None, metavar="M",
+                   help="with --frontier-model safe_region: r_safe in metres, at most the lidar range (default: 3)")
 
 
 def _add_json(p: argparse.ArgumentParser) -> None:
@@ -643,6 +666,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ev.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_dataset_flags(ev, "test")
+    _add_frontier_flags(ev)
     ev.set_defaults(func=_eval)
 
     from frontier_gym.benchmark import BASELINES, DEFAULT_EPISODES, TRACKS
@@ -703,6 +727,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="every robot of the scenario (hotel, warehouse) acts with one shared policy (sb3: TeamVecEnv slots; rllib: a multi-agent env)")
     tr.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_dataset_flags(tr, "train")
+    _add_frontier_flags(tr)
     tr.set_defaults(func=_train)
 
     mp = sub.add_parser("maps", help="write a dataset of procedural buildings as ROS maps (YAML + PGM) with a manifest",

@@ -5,14 +5,15 @@
 //! safe region". Here that is: the cells *beyond* the safe region are those free on the belief
 //! map and still unknown on the safe grid; A(f) is the area of those cells 4-connected (through
 //! such cells) to the frontier's own cells, counting only cells whose centre lies within
-//! `frontier.gain_radius` of the frontier's goal. A room seen through its door is free space
+//! `frontier.gain_radius` of the centre of the frontier's goal cell (`dx² + dy² ≤ (r/res)²` in
+//! cells, [`disc_cells_squared`]). A room seen through its door is free space
 //! beyond the door's frontier; unknown space behind a wall is not, so a frontier at a wall gains
 //! nothing from it.
 //!
 //! **Cost bound.** A flood visits only cells of its disc, at most π r²/res² of them (r = the
 //! gain radius), and a frontier's flood is re-run only when the frontier changed (its cells or
-//! goal) or a cell of either map changed state in a block overlapping its disc this step;
-//! otherwise last step's value is exact and reused. So a step floods the frontiers near the
+//! goal) or a cell entered or left the space beyond the safe region in a block overlapping its
+//! disc this step; otherwise last step's value is exact and reused. So a step floods the frontiers near the
 //! robots' scans, never the map.
 
 use crate::geometry::GridSpec;
@@ -23,11 +24,18 @@ use super::{FrontierCluster, FrontierClusters};
 /// Keeps A(f) of the safe-region model for the clusters of the safe grid (module docs).
 #[derive(Debug, Clone)]
 pub struct BeyondSafeGain {
+    /// Per cell: whether it lies beyond the safe region ([`is_beyond`]), kept from the changed
+    /// cells of both maps.
+    beyond: Vec<bool>,
+    /// Half-widths of the gain disc per row offset, cells (`spans[|dy|]`), for `span_radius`.
+    spans: Vec<usize>,
+    span_radius: f64,
     /// Per-cell stamp of the flood that visited it.
     visited: Vec<u32>,
     epoch: u32,
     queue: Vec<u32>,
-    /// Blocks of `block_cells` cells: the step a cell in it last changed state in either map.
+    /// Blocks of `block_cells` cells: the step a cell in it last entered or left the space
+    /// beyond the safe region.
     dirty: Vec<u32>,
     blocks_x: usize,
     blocks_y: usize,
@@ -46,6 +54,9 @@ impl BeyondSafeGain {
         let blocks_x = spec.width().div_ceil(block_cells);
         let blocks_y = spec.height().div_ceil(block_cells);
         Self {
+            beyond: vec![false; spec.len()],
+            spans: Vec::new(),
+            span_radius: f64::NAN,
             visited: vec![0; spec.len()],
             epoch: 0,
             queue: Vec::new(),
@@ -62,6 +73,7 @@ impl BeyondSafeGain {
 
     /// Forget the episode.
     pub fn reset(&mut self) {
+        self.beyond.fill(false);
         self.visited.fill(0);
         self.epoch = 0;
         self.dirty.fill(0);
@@ -85,17 +97,26 @@ impl BeyondSafeGain {
         radius: f64,
     ) {
         self.step = self.step.wrapping_add(1).max(1);
+        // A cell's place beyond the safe region changes only with its state on either map, and
+        // every state change is in that map's changed list.
         for map in [full, safe] {
             let model = map.model();
             for c in map.changed() {
                 let i = c.index as usize;
-                if model.state(c.before) != map.state(i) {
+                if model.state(c.before) == map.state(i) {
+                    continue;
+                }
+                let now = is_beyond(full, safe, i);
+                // A(f) depends on which cells of its disc lie beyond, nothing else of the maps.
+                if self.beyond[i] != now {
+                    self.beyond[i] = now;
                     let (ix, iy) = map.spec().cell(i);
                     let b = (iy / self.block_cells) * self.blocks_x + ix / self.block_cells;
                     self.dirty[b] = self.step;
                 }
             }
         }
+        self.set_spans(full.spec(), radius);
         self.floods = 0;
         self.next.clear();
         let spec = *full.spec();
@@ -106,7 +127,7 @@ impl BeyondSafeGain {
                 Some(k) if !self.disc_changed(&spec, c.goal, radius) => self.cache[k].1,
                 _ => {
                     self.floods += 1;
-                    self.flood(c, full, safe, radius)
+                    self.flood(c, &spec)
                 }
             };
             self.next.push((key, gain));
@@ -126,51 +147,84 @@ impl BeyondSafeGain {
         })
     }
 
-    fn flood(
-        &mut self,
-        cluster: &FrontierCluster,
-        full: &BeliefMap,
-        safe: &BeliefMap,
-        radius: f64,
-    ) -> f64 {
-        let spec = *full.spec();
+    /// `spans[k]`: the largest `dx` with `dx² + k² ≤ (radius / res)²` (module docs: a cell
+    /// counts when its centre lies within the radius of the goal cell's centre).
+    fn set_spans(&mut self, spec: &GridSpec, radius: f64) {
+        if self.span_radius.to_bits() == radius.to_bits() {
+            return;
+        }
+        self.span_radius = radius;
+        self.spans.clear();
+        let r2 = disc_cells_squared(spec, radius);
+        let mut k = 0u64;
+        #[allow(clippy::cast_precision_loss)] // small integers
+        while (k * k) as f64 <= r2 {
+            let mut dx = 0u64;
+            while ((dx + 1) * (dx + 1) + k * k) as f64 <= r2 {
+                dx += 1;
+            }
+            self.spans.push(usize::try_from(dx).unwrap_or(usize::MAX));
+            k += 1;
+        }
+    }
+
+    fn flood(&mut self, cluster: &FrontierCluster, spec: &GridSpec) -> f64 {
         self.epoch = self.epoch.wrapping_add(1);
         if self.epoch == 0 {
             self.visited.fill(0);
             self.epoch = 1;
         }
         let epoch = self.epoch;
-        let r2 = radius * radius;
-        let goal = cluster.goal;
-        let admits = |i: usize| {
-            let (ix, iy) = spec.cell(i);
-            let p = spec.cell_center(ix, iy);
-            is_beyond(full, safe, i) && (p[0] - goal[0]).powi(2) + (p[1] - goal[1]).powi(2) <= r2
+        let (w, h) = (spec.width(), spec.height());
+        let (gx, gy) = spec.cell(cluster.goal_cell as usize);
+        let spans = &self.spans;
+        let inside = |x: usize, y: usize| {
+            spans.get(y.abs_diff(gy)).is_some_and(|&half| x.abs_diff(gx) <= half)
         };
         self.queue.clear();
         for &c in &cluster.cells {
-            if admits(c as usize) {
+            let (x, y) = spec.cell(c as usize);
+            if self.beyond[c as usize] && inside(x, y) && self.visited[c as usize] != epoch {
                 self.visited[c as usize] = epoch;
                 self.queue.push(c);
             }
         }
         let mut head = 0;
         while head < self.queue.len() {
-            let (ix, iy) = spec.cell(self.queue[head] as usize);
+            let i = self.queue[head] as usize;
             head += 1;
-            for (nx, ny) in spec.neighbors4(ix, iy) {
-                let n = spec.index(nx, ny);
-                if self.visited[n] != epoch && admits(n) {
+            let (x, y) = (i % w, i / w);
+            let mut visit = |n: usize, nx: usize, ny: usize| {
+                if self.beyond[n] && self.visited[n] != epoch && inside(nx, ny) {
                     self.visited[n] = epoch;
                     #[allow(clippy::cast_possible_truncation)] // n < MAX_CELLS
                     self.queue.push(n as u32);
                 }
+            };
+            if x > 0 {
+                visit(i - 1, x - 1, y);
+            }
+            if x + 1 < w {
+                visit(i + 1, x + 1, y);
+            }
+            if y > 0 {
+                visit(i - w, x, y - 1);
+            }
+            if y + 1 < h {
+                visit(i + w, x, y + 1);
             }
         }
         #[allow(clippy::cast_precision_loss)] // ≤ 2²⁶ cells
         let area = self.queue.len() as f64 * spec.cell_area();
         area
     }
+}
+
+/// `(radius / res)²`: a cell `(dx, dy)` cells from the goal cell lies in the gain disc when
+/// `dx² + dy²` is at most this.
+pub fn disc_cells_squared(spec: &GridSpec, radius: f64) -> f64 {
+    let r = radius / spec.resolution();
+    r * r
 }
 
 /// Whether cell `i` lies beyond the safe region: free on the belief map, unknown on the safe

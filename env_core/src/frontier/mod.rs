@@ -34,7 +34,7 @@ mod wfd;
 mod wfd_inc;
 mod wfd_ip;
 
-pub use beyond::{is_beyond, BeyondSafeGain};
+pub use beyond::{disc_cells_squared, is_beyond, BeyondSafeGain};
 pub use cluster::{FrontierCluster, FrontierClusters};
 pub use ffd::{bresenham, polar_cmp, FfdDetector, FfdMode, FfdStats};
 pub use local::LocalDetector;
