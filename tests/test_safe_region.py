@@ -108,7 +108,7 @@ def test_renders_show_the_safe_region_with_its_legend() -> None:
 
 
 @pytest.mark.parametrize("overrides, field", [
-    ({"frontier": {"safe_range": 20.0}}, "frontier.safe_range"),
+    ({"frontier": {"model": "safe_region", "safe_range": 20.0}}, "frontier.safe_range"),
     ({"frontier": {"safe_range": 0.0}}, "frontier.safe_range"),
     ({"frontier": {"model": "safe"}}, "frontier.model"),
     ({"frontier": {"model": "safe_region"}, "robot": {"count": 2}, "map": {"sharing": "comm_range"}}, "frontier.model"),

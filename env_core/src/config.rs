@@ -586,11 +586,14 @@ impl Config {
         let f = &self.frontier;
         in_range("frontier.min_cluster_cells", f.min_cluster_cells, 1.., "")?;
         in_range("frontier.gain_radius", f.gain_radius, 0.0..=100.0, "")?;
+        // Up to the lidar range only where it is used: a short lidar with the standard model
+        // keeps the default 3 m.
+        let safe_max = if f.model == FrontierModel::SafeRegion { l.max_range } else { 100.0 };
         in_range(
             "frontier.safe_range",
             f.safe_range,
-            above(0.0, l.max_range),
-            " metres (up to lidar.max_range)",
+            above(0.0, safe_max),
+            " metres (up to lidar.max_range with the safe_region model)",
         )?;
         check(
             "frontier.model",

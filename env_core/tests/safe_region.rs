@@ -275,8 +275,10 @@ fn safe_regions_are_refused_with_merged_maps_and_beyond_the_lidar() {
     .unwrap_err()
     .to_string();
     assert!(err.contains("frontier.model") && err.contains("comm_range"), "{err}");
-    let err = Config::builtin("office", Some("[frontier]\nsafe_range = 9.0\n".parse().unwrap()))
-        .unwrap_err()
-        .to_string();
+    let safe = "[frontier]\nmodel = \"safe_region\"\nsafe_range = 9.0\n";
+    let err = Config::builtin("office", Some(safe.parse().unwrap())).unwrap_err().to_string();
     assert!(err.contains("frontier.safe_range") && err.contains('9'), "{err}");
+    // The standard model does not use it: a lidar shorter than the default 3 m is fine.
+    let short = "[lidar]\nmax_range = 2.0\n";
+    assert!(Config::builtin("office", Some(short.parse().unwrap())).is_ok());
 }
