@@ -82,8 +82,9 @@ impl Utility {
         }
     }
 
-    /// ln of [`Utility::value`]: the same order without overflow. A zero gain scores
-    /// [`ZERO_GAIN_SCORE`] minus the distance term (nearer first, after every positive gain);
+    /// ln of [`Utility::value`] for a positive gain: the same order without overflow. A zero
+    /// gain (where `value` is 0 at any distance) scores [`ZERO_GAIN_SCORE`] minus the distance
+    /// term instead, so zero-gain frontiers rank after every positive gain, nearer first;
     /// parameters that make the value undefined score −∞.
     pub fn score(self, gain: f64, distance: f64) -> f64 {
         let a = sanitize_gain(gain);

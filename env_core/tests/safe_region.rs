@@ -195,30 +195,42 @@ fn brute_force_gain(
 
 #[test]
 fn the_gain_is_the_free_space_beyond_the_safe_region_reachable_from_the_frontier() {
-    for (seed, gain_radius) in [(3, 0.0), (4, 2.5)] {
-        let mut cfg = config("ffd", 1.5, "");
+    // One robot without noise at two gain radii; a team of two on one map with a noisy lidar,
+    // over two episodes of one simulator (the gains kept from one step to the next must not
+    // outlive a reset).
+    let cases: [(&[u64], f64, usize, f64); 3] =
+        [(&[3], 0.0, 1, 0.0), (&[4], 2.5, 1, 0.0), (&[7, 8], 0.0, 2, 0.02)];
+    for (seeds, gain_radius, robots, noise) in cases {
+        let extra = format!("[robot]\ncount = {robots}\nspawn = {:?}\n", vec!["random"; robots]);
+        let mut cfg = config("ffd", 1.5, &extra);
         cfg.frontier.gain_radius = gain_radius;
+        cfg.lidar.noise_std = noise;
         let mut sim = Sim::new(cfg).unwrap();
-        sim.reset(seed).unwrap();
         let radius = sim.config().gain_radius();
-        let (mut positive, mut reused) = (0, 0);
-        for t in 0..120 {
-            sim.step(&[action(t, 0.07)]).unwrap();
-            let (full, safe) = (sim.belief(), sim.safe_belief_of(0).unwrap());
-            for c in sim.clusters().as_slice() {
-                let want = brute_force_gain(full, safe, &c.cells, c.goal_cell, radius);
-                assert!(
-                    (c.gain - want).abs() < 1e-9,
-                    "floor plan {seed}, gain radius {radius}: cluster at {:?} has A(f) {} m², the flood {want} m² (step {t})",
-                    c.goal,
-                    c.gain
-                );
-                positive += usize::from(want > 0.0);
+        for &seed in seeds {
+            sim.reset(seed).unwrap();
+            let (mut positive, mut reused) = (0, 0);
+            for t in 0..120 {
+                let actions: Vec<Action> =
+                    (0..robots).map(|k| action(t + 31 * u32::try_from(k).unwrap(), 0.07)).collect();
+                sim.step(&actions).unwrap();
+                let (full, safe) = (sim.belief(), sim.safe_belief_of(0).unwrap());
+                for c in sim.clusters().as_slice() {
+                    let want = brute_force_gain(full, safe, &c.cells, c.goal_cell, radius);
+                    assert!(
+                        (c.gain - want).abs() < 1e-9,
+                        "seed {seed}, {robots} robot(s), gain radius {radius}: cluster at {:?} has A(f) {} m², \
+                         the flood {want} m² (step {t})",
+                        c.goal,
+                        c.gain
+                    );
+                    positive += usize::from(want > 0.0);
+                }
+                reused += sim.clusters().as_slice().len().saturating_sub(sim.safe_gain_floods());
             }
-            reused += sim.clusters().as_slice().len() - sim.safe_gain_floods();
+            assert!(positive > 0, "seed {seed}: no frontier ever had free space beyond it");
+            assert!(reused > 0, "seed {seed}: no gain was ever reused from the step before");
         }
-        assert!(positive > 0, "floor plan {seed}: no frontier ever had free space beyond it");
-        assert!(reused > 0, "floor plan {seed}: no gain was ever reused from the step before");
     }
 }
 

@@ -41,9 +41,9 @@ pub struct BeyondSafeGain {
     blocks_y: usize,
     block_cells: usize,
     step: u32,
-    /// Last step's gains by cluster key (goal and cells), sorted by key.
-    cache: Vec<(u64, f64)>,
-    next: Vec<(u64, f64)>,
+    /// Last step's gains by cluster identity, sorted by key.
+    cache: Vec<CachedGain>,
+    next: Vec<CachedGain>,
     floods: usize,
 }
 
@@ -121,19 +121,23 @@ impl BeyondSafeGain {
         self.next.clear();
         let spec = *full.spec();
         clusters.set_gains(|c| {
-            let key = cluster_key(c);
-            let cached = self.cache.binary_search_by_key(&key, |e| e.0).ok();
+            let id = CachedGain::of(c);
+            let cached = self
+                .cache
+                .binary_search_by_key(&id.key, |e| e.key)
+                .ok()
+                .filter(|&k| self.cache[k].same_cluster(&id));
             let gain = match cached {
-                Some(k) if !self.disc_changed(&spec, c.goal, radius) => self.cache[k].1,
+                Some(k) if !self.disc_changed(&spec, c.goal, radius) => self.cache[k].gain,
                 _ => {
                     self.floods += 1;
                     self.flood(c, &spec)
                 }
             };
-            self.next.push((key, gain));
+            self.next.push(CachedGain { gain, ..id });
             gain
         });
-        self.next.sort_unstable_by_key(|e| e.0);
+        self.next.sort_unstable_by_key(|e| e.key);
         std::mem::swap(&mut self.cache, &mut self.next);
     }
 
@@ -153,18 +157,33 @@ impl BeyondSafeGain {
         if self.span_radius.to_bits() == radius.to_bits() {
             return;
         }
+        // Cached gains were flooded within the old disc.
+        self.cache.clear();
         self.span_radius = radius;
         self.spans.clear();
         let r2 = disc_cells_squared(spec, radius);
-        let mut k = 0u64;
-        #[allow(clippy::cast_precision_loss)] // small integers
-        while (k * k) as f64 <= r2 {
-            let mut dx = 0u64;
-            while ((dx + 1) * (dx + 1) + k * k) as f64 <= r2 {
-                dx += 1;
+        #[allow(clippy::cast_precision_loss)] // integers far below 2⁵³
+        let fits = |dx: u64, k: u64| (dx * dx + k * k) as f64 <= r2;
+        // Spans shrink as |dy| grows: one pass from the widest, O(radius + grid) in all. Rows
+        // beyond the grid are never asked for, and a span wider than the grid admits as much
+        // as the grid's width.
+        let (w, h) = (spec.width() as u64, spec.height() as u64);
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)] // ≥ 0, capped below
+        let mut dx = (r2.sqrt().floor() as u64).min(w);
+        while dx < w && fits(dx + 1, 0) {
+            dx += 1;
+        }
+        while dx > 0 && !fits(dx, 0) {
+            dx -= 1;
+        }
+        for k in 0..h {
+            if !fits(0, k) {
+                break;
+            }
+            while !fits(dx, k) {
+                dx -= 1;
             }
             self.spans.push(usize::try_from(dx).unwrap_or(usize::MAX));
-            k += 1;
         }
     }
 
@@ -255,12 +274,36 @@ fn disc_box(spec: &GridSpec, center: [f64; 2], radius: f64) -> (usize, usize, us
     )
 }
 
-/// A cluster's identity for the cache: its goal and its cells (FNV-1a).
-fn cluster_key(c: &FrontierCluster) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for v in std::iter::once(c.goal_cell).chain(c.cells.iter().copied()) {
-        h ^= u64::from(v);
-        h = h.wrapping_mul(0x0100_0000_01b3);
+/// A cluster's gain of the last step with what identifies the cluster: an FNV-1a hash of its
+/// goal and cells, checked against the goal, first cell and size (a hash collision alone never
+/// reuses another cluster's gain).
+#[derive(Debug, Clone, Copy)]
+struct CachedGain {
+    key: u64,
+    goal_cell: u32,
+    first_cell: u32,
+    cells: usize,
+    gain: f64,
+}
+
+impl CachedGain {
+    fn of(c: &FrontierCluster) -> Self {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for v in std::iter::once(c.goal_cell).chain(c.cells.iter().copied()) {
+            h ^= u64::from(v);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+        Self {
+            key: h,
+            goal_cell: c.goal_cell,
+            first_cell: c.cells.first().copied().unwrap_or(u32::MAX),
+            cells: c.cells.len(),
+            gain: 0.0,
+        }
     }
-    h
+
+    fn same_cluster(&self, other: &Self) -> bool {
+        (self.key, self.goal_cell, self.first_cell, self.cells)
+            == (other.key, other.goal_cell, other.first_cell, other.cells)
+    }
 }

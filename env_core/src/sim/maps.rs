@@ -287,9 +287,10 @@ pub(crate) struct MapSet {
 /// 37.5 (wfd), 129.7 with four robots each keeping a map; rounded up.
 const BYTES_PER_CELL: u64 = 16;
 const BYTES_PER_MAP_CELL: u64 = 32;
-/// What the safe-region model adds per map cell: the safe grid (log-odds, stamps, counts) and
-/// the flood stamps of A(f).
-const BYTES_PER_SAFE_CELL: u64 = 12;
+/// What the safe-region model adds per map cell: the safe grid (log-odds, stamps, counts), the
+/// flood stamps and beyond bitmap of A(f), and the belief map's own frontier set and clusters
+/// kept for termination.
+const BYTES_PER_SAFE_CELL: u64 = 24;
 
 /// Number of belief maps of `config`: the team's one, or one per robot.
 fn map_count(config: &Config) -> usize {
