@@ -20,6 +20,9 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 SKIP_MARKER = "# readme: not run"
 #: Seconds one block may take (the slowest here trains PPO for a few hundred steps).
 TIMEOUT = 240
+#: Seconds for a block with Ray: it starts a local cluster and env-runner processes before one
+#: PPO iteration, which on two busy cores took longer than TIMEOUT.
+RAY_TIMEOUT = 600
 
 
 def _blocks() -> list[tuple[int, str]]:
@@ -62,6 +65,11 @@ def test_readme_block_runs(line: int, code: str, tmp_path: Path) -> None:
     script = tmp_path / f"readme_line{line}.py"
     script.write_text(code, encoding="utf-8")
     result = subprocess.run(
-        [sys.executable, str(script)], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=TIMEOUT
+        [sys.executable, str(script)],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=RAY_TIMEOUT if _needs_ray(code) else TIMEOUT,
     )
     assert result.returncode == 0, f"README block at line {line} failed:\n{result.stderr[-3000:]}"
