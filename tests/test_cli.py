@@ -102,6 +102,24 @@ def test_bench_step_prints_the_stage_table(tmp_path: Path) -> None:
         assert 0 < r["rust_total"] <= r["python_step"]
 
 
+def test_bench_step_times_the_safe_region_model_beside_the_standard_one(tmp_path: Path) -> None:
+    out = tmp_path / "step.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "frontier_gym.cli", "bench", "step", "--scenario", "cave", "--safe-region",
+         "--steps", "20", "--repeats", "2", "--json", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    rows = {r["case"]: r for r in json.loads(out.read_text())}
+    assert list(rows) == ["cave", "cave safe"]
+    assert (rows["cave"]["frontier_model"], rows["cave safe"]["frontier_model"]) == ("standard", "safe_region")
+    ratio = rows["cave safe"]["ratio_to_standard"]
+    assert ratio == rows["cave safe"]["rust_total"] / rows["cave"]["rust_total"] > 0
+    assert f"cave: the safe-region model's Rust step is {ratio:.2f}" in proc.stdout
+
+
 def test_bench_detectors_rejects_unknown_backend() -> None:
     proc = subprocess.run(
         [sys.executable, "-m", "frontier_gym.cli", "bench", "detectors", "--detector", "magic", "--size", "64", "--steps", "2"],

@@ -38,6 +38,7 @@ def test_the_safe_region_is_free_space_seen_within_the_safe_range() -> None:
                       if 0 <= x < safe.shape[1] and 0 <= y < safe.shape[0]]
         assert 1 in neighbours, f"frontier cell ({ix}, {iy}) has no safe free edge-neighbour"
     assert _core.Simulator("office").safe_region_states() is None
+    assert (sim.frontier_model, _core.Simulator("office").frontier_model) == ("safe_region", "standard")
 
 
 def test_the_model_changes_what_the_policy_sees_not_the_map_or_the_reward() -> None:

@@ -339,6 +339,9 @@ class Simulator:
     def detector(self) -> str:
         """Frontier detector backend name (`frontier.detector`)."""
     @property
+    def frontier_model(self) -> str:
+        """Frontier model name (`frontier.model`: `standard` or `safe_region`)."""
+    @property
     def done(self) -> bool:
         """Whether the episode has ended."""
 

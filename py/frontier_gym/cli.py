@@ -320,7 +320,7 @@ def _bench(args: argparse.Namespace) -> int:
             steps=args.steps,
             repeats=args.repeats,
             json_path=args.json,
-            safe_region=getattr(args, "safe_region", False),
+            safe_region=args.safe_region,
         )
     return 0
 

@@ -108,7 +108,7 @@ def annotated_frame(
 ) -> np.ndarray:
     """``sim.render(...)`` with its title and legend (see :func:`annotate`)."""
     image = sim.render(show_truth=show_truth, show_scan=show_scan, max_side=max_side)
-    safe = sim.safe_region_states() is not None
+    safe = sim.frontier_model == "safe_region"
     return annotate(image, title_of(sim, info), legend_entries(sim.num_robots, show_truth, show_scan, safe))
 
 

@@ -531,6 +531,11 @@ impl PySim {
     fn detector(&self) -> &'static str {
         self.inner.config().frontier.detector.name()
     }
+    /// Frontier model name (`frontier.model`: `standard` or `safe_region`).
+    #[getter]
+    fn frontier_model(&self) -> &'static str {
+        self.inner.config().frontier.model.name()
+    }
     /// Whether the episode has ended.
     #[getter]
     fn done(&self) -> bool {

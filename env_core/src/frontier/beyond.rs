@@ -38,7 +38,6 @@ pub struct BeyondSafeGain {
     /// beyond the safe region.
     dirty: Vec<u32>,
     blocks_x: usize,
-    blocks_y: usize,
     block_cells: usize,
     step: u32,
     /// Last step's gains by cluster identity, sorted by key.
@@ -62,7 +61,6 @@ impl BeyondSafeGain {
             queue: Vec::new(),
             dirty: vec![0; blocks_x * blocks_y],
             blocks_x,
-            blocks_y,
             block_cells,
             step: 0,
             cache: Vec::new(),
@@ -128,7 +126,7 @@ impl BeyondSafeGain {
                 .ok()
                 .filter(|&k| self.cache[k].same_cluster(&id));
             let gain = match cached {
-                Some(k) if !self.disc_changed(&spec, c.goal, radius) => self.cache[k].gain,
+                Some(k) if !self.disc_changed(&spec, c.goal_cell) => self.cache[k].gain,
                 _ => {
                     self.floods += 1;
                     self.flood(c, &spec)
@@ -141,14 +139,16 @@ impl BeyondSafeGain {
         std::mem::swap(&mut self.cache, &mut self.next);
     }
 
-    /// Whether a block overlapping the disc's bounding box changed this step.
-    fn disc_changed(&self, spec: &GridSpec, center: [f64; 2], radius: f64) -> bool {
-        let (x0, y0, x1, y1) = disc_box(spec, center, radius);
+    /// Whether a block overlapping the bounding box of the gain disc of `goal_cell` changed
+    /// this step.
+    fn disc_changed(&self, spec: &GridSpec, goal_cell: u32) -> bool {
+        let (gx, gy) = spec.cell(goal_cell as usize);
+        // The widest span is the disc's half-width, the number of spans its half-height + 1.
+        let (rx, ry) = (self.spans[0], self.spans.len() - 1);
         let k = self.block_cells;
-        (y0 / k..=(y1 / k).min(self.blocks_y - 1)).any(|by| {
-            (x0 / k..=(x1 / k).min(self.blocks_x - 1))
-                .any(|bx| self.dirty[by * self.blocks_x + bx] == self.step)
-        })
+        let (bx0, bx1) = (gx.saturating_sub(rx) / k, (gx + rx).min(spec.width() - 1) / k);
+        let (by0, by1) = (gy.saturating_sub(ry) / k, (gy + ry).min(spec.height() - 1) / k);
+        (by0..=by1).any(|by| (bx0..=bx1).any(|bx| self.dirty[by * self.blocks_x + bx] == self.step))
     }
 
     /// `spans[k]`: the largest `dx` with `dx² + k² ≤ (radius / res)²` (module docs: a cell
@@ -251,27 +251,6 @@ pub fn disc_cells_squared(spec: &GridSpec, radius: f64) -> f64 {
 #[inline]
 pub fn is_beyond(full: &BeliefMap, safe: &BeliefMap, i: usize) -> bool {
     full.state(i) == CellState::Free && safe.state(i) == CellState::Unknown
-}
-
-/// Cell bounds `(x0, y0, x1, y1)` (inclusive, clamped to the grid) of the disc's bounding box.
-fn disc_box(spec: &GridSpec, center: [f64; 2], radius: f64) -> (usize, usize, usize, usize) {
-    let o = spec.origin();
-    let res = spec.resolution();
-    let clamp = |v: f64, n: usize| -> usize {
-        #[allow(
-            clippy::cast_possible_truncation,
-            clippy::cast_sign_loss,
-            clippy::cast_precision_loss
-        )]
-        let c = v.floor().clamp(0.0, (n - 1) as f64) as usize;
-        c
-    };
-    (
-        clamp((center[0] - radius - o[0]) / res, spec.width()),
-        clamp((center[1] - radius - o[1]) / res, spec.height()),
-        clamp((center[0] + radius - o[0]) / res, spec.width()),
-        clamp((center[1] + radius - o[1]) / res, spec.height()),
-    )
 }
 
 /// A cluster's gain of the last step with what identifies the cluster: an FNV-1a hash of its

@@ -99,15 +99,16 @@ impl FrontierClusters {
     }
 
     /// Bring the clusters up to date with this step's changes: `set` with its added and
-    /// removed cells, and the `changed` cells of the belief map. Cost: O(cells of the touched
-    /// clusters · log) plus the bounded gain refresh per cluster; never O(map).
+    /// removed cells, and the `changed` cells of the belief map. `gain`: the block counts and
+    /// radius of the unknown-area estimate of A(f), refreshed for every cluster; `None` leaves
+    /// gains to [`Self::set_gains`]. Cost: O(cells of the touched clusters · log) plus the
+    /// bounded gain refresh per cluster; never O(map).
     pub fn update(
         &mut self,
         set: &FrontierSet,
         map: &BeliefMap,
         changed: &[ChangedCell],
-        gain_blocks: &BlockCounts,
-        gain_radius: f64,
+        gain: Option<(&BlockCounts, f64)>,
         min_cells: usize,
     ) {
         let spec = *map.spec();
@@ -167,12 +168,14 @@ impl FrontierClusters {
                 for &cell in &cells {
                     self.label[cell as usize] = cells[0];
                 }
-                self.clusters.push(describe(cells, map, &spec, gain_blocks, gain_radius));
+                self.clusters.push(describe(cells, map, &spec, gain));
             }
         }
         self.seeds = seeds;
-        for c in &mut self.clusters {
-            c.gain = unknown_area_within(gain_blocks, &spec, c.goal, gain_radius);
+        if let Some((blocks, radius)) = gain {
+            for c in &mut self.clusters {
+                c.gain = unknown_area_within(blocks, &spec, c.goal, radius);
+            }
         }
         self.clusters.sort_unstable_by_key(|c| c.cells[0]);
     }
@@ -239,18 +242,19 @@ impl FrontierClusters {
                 for &cell in &cells {
                     self.label[cell as usize] = cells[0];
                 }
-                self.clusters.push(describe(cells, map, &spec, gain_blocks, gain_radius));
+                self.clusters.push(describe(cells, map, &spec, Some((gain_blocks, gain_radius))));
             }
         }
     }
 }
 
+/// A cluster of `cells` with its features; its gain is the unknown area within the radius of
+/// `gain`'s block counts, or 0 for the caller to set.
 fn describe(
     cells: Vec<u32>,
     map: &BeliefMap,
     spec: &GridSpec,
-    gain_blocks: &BlockCounts,
-    gain_radius: f64,
+    gain: Option<(&BlockCounts, f64)>,
 ) -> FrontierCluster {
     let mut sum = [0.0, 0.0];
     for &c in &cells {
@@ -290,7 +294,7 @@ fn describe(
         centroid,
         goal_cell,
         goal,
-        gain: unknown_area_within(gain_blocks, spec, goal, gain_radius),
+        gain: gain.map_or(0.0, |(blocks, radius)| unknown_area_within(blocks, spec, goal, radius)),
         cells,
     }
 }

@@ -59,7 +59,7 @@ pub trait ScanTarget {
 /// that ends within `range` leaves it there too), and the hit if its end-point is within
 /// `range`. Visser & Slamet's safe region is the grid these cells build (`frontier.safe_range`).
 #[inline]
-pub fn within_range(
+fn within_range(
     ray: &[(u32, f32)],
     misses: usize,
     hit: bool,
@@ -69,8 +69,14 @@ pub fn within_range(
     if measured <= range {
         return (misses, hit);
     }
-    let inside = ray.get(1..).map_or(0, |rest| rest.partition_point(|c| c.1 <= range));
-    (misses.min(inside), false)
+    (misses.min(cells_left_within(ray, range)), false)
+}
+
+/// How many leading cells of `ray` the beam leaves within `distance` of the sensor: a cell's
+/// exit is the next cell's entry (the entries increase, so a binary search finds the cut).
+#[inline]
+fn cells_left_within(ray: &[(u32, f32)], distance: f32) -> usize {
+    ray.get(1..).map_or(0, |rest| rest.partition_point(|c| c.1 <= distance))
 }
 
 /// A scan into a belief (or a [`TeamScan`]) and, cut at `range`, into the safe-region grid.
@@ -85,6 +91,8 @@ pub struct SafeScan<'a, T: ScanTarget> {
 }
 
 impl<T: ScanTarget> ScanTarget for SafeScan<'_, T> {
+    /// A reading without its beam carries no distance: it goes into the belief map only (the
+    /// lidar always replays whole beams, through `observe_beam`).
     #[inline]
     fn observe(&mut self, index: usize, occupied: bool) {
         self.full.observe(index, occupied);
@@ -236,19 +244,13 @@ impl Lidar {
             } else {
                 range
             };
-            // Walk 2: the belief. Cells that end before the measured end-point are misses (the
-            // entry distances increase: a binary search finds the cut); the cell holding the
-            // end-point is a hit when the beam ended on a wall. No return: all cells are misses.
+            // Walk 2: the belief. Cells that end before the measured end-point are misses; the
+            // cell holding the end-point is a hit when the beam ended on a wall. No return: all
+            // cells are misses.
             let cells = self.ray.len();
-            let misses = if returned {
-                #[allow(clippy::cast_possible_truncation)]
-                let m = measured as f32;
-                self.ray.get(1..).map_or(0, |rest| rest.partition_point(|c| c.1 <= m))
-            } else {
-                cells
-            };
             #[allow(clippy::cast_possible_truncation)] // metres, f32 is plenty
             let measured = measured as f32;
+            let misses = if returned { cells_left_within(&self.ray, measured) } else { cells };
             belief.observe_beam(
                 &self.ray,
                 misses,

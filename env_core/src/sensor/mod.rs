@@ -3,5 +3,5 @@
 mod lidar;
 mod traversal;
 
-pub use lidar::{within_range, Lidar, SafeScan, Scan, ScanTarget, TeamScan};
+pub use lidar::{Lidar, SafeScan, Scan, ScanTarget, TeamScan};
 pub use traversal::{ray_disc, traverse, TraversalEnd};

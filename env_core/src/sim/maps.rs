@@ -85,9 +85,10 @@ impl SafeRegion {
     }
 }
 
-/// The definition's frontier cells and clusters, kept by the local detector (O(changed cells))
-/// beside an inexact backend: termination ("no frontier left") reads these, so an inexact
-/// backend changes what a policy observes but never ends an episode while frontiers remain.
+/// The definition's frontier cells and clusters of the belief map, kept by the local detector
+/// (O(changed cells)) beside an inexact backend or the safe-region model: termination ("no
+/// frontier left") reads these (clusters without gains), so what a policy observes never ends
+/// an episode while frontiers remain.
 #[derive(Debug)]
 struct ExactFrontiers {
     detector: LocalDetector,
@@ -95,21 +96,18 @@ struct ExactFrontiers {
     clusters: FrontierClusters,
 }
 
-/// Brings `clusters` of `frontier` up to date with this step's changes of `belief`.
+/// Brings `clusters` of `frontier` up to date with this step's changes of `belief`, with the
+/// unknown-area gain of A(f), or (`unknown_area_gain` false) without gains: the safe-region
+/// model sets its own, and termination's shadow needs none.
 fn update_clusters(
     clusters: &mut FrontierClusters,
     frontier: &FrontierSet,
     belief: &BeliefMap,
     p: &DetectParams<'_>,
+    unknown_area_gain: bool,
 ) {
-    clusters.update(
-        frontier,
-        belief,
-        belief.changed(),
-        belief.blocks(BlockLevel::Gain),
-        p.gain_radius,
-        p.min_cluster_cells,
-    );
+    let gain = unknown_area_gain.then(|| (belief.blocks(BlockLevel::Gain), p.gain_radius));
+    clusters.update(frontier, belief, belief.changed(), gain, p.min_cluster_cells);
 }
 
 /// What the per-map detection stage needs besides the map.
@@ -237,13 +235,14 @@ impl RobotMap {
         let frontier = elapsed(t);
         let t = std::time::Instant::now();
         if let Some(s) = &mut self.safe {
-            update_clusters(&mut self.clusters, &self.frontier, &s.belief, p);
+            update_clusters(&mut self.clusters, &self.frontier, &s.belief, p, false);
             s.gain.refresh(&mut self.clusters, &self.belief, &s.belief, p.gain_radius);
         } else {
-            update_clusters(&mut self.clusters, &self.frontier, &self.belief, p);
+            update_clusters(&mut self.clusters, &self.frontier, &self.belief, p, true);
         }
         if let Some(e) = &mut self.exact {
-            update_clusters(&mut e.clusters, &e.frontier, &self.belief, p);
+            // Termination reads only whether clusters are left: no gains.
+            update_clusters(&mut e.clusters, &e.frontier, &self.belief, p, false);
         }
         let clusters = elapsed(t);
         self.belief.take_dirty_blocks(BlockLevel::Global, &mut self.dirty_blocks);
