@@ -43,6 +43,26 @@ def test_demo_is_deterministic(tmp_path: Path) -> None:
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
 
 
+def test_demo_draws_the_safe_region_of_the_safe_region_model(tmp_path: Path) -> None:
+    import numpy as np
+    from PIL import Image
+
+    from frontier_gym.render import LEGEND
+
+    colour = np.array(LEGEND["safe region"], dtype=np.uint8)
+    pixels = {}
+    for model in ("standard", "safe_region"):
+        out = tmp_path / f"{model}.png"
+        r = _run("demo", "--steps", "40", "--quiet", "--out", str(out), "--json", "--frontier-model", model)
+        assert r.returncode == 0, r.stderr
+        assert json.loads(r.stdout)["frontier_model"] == model
+        image = np.asarray(Image.open(out).convert("RGB"))
+        pixels[model] = int(np.all(image == colour, axis=-1).sum())
+    assert pixels["standard"] == 0 and pixels["safe_region"] > 100, pixels
+    r = _run("demo", "--steps", "5", "--quiet", "--out", str(tmp_path / "x.png"), "--safe-range", "2")
+    assert r.returncode == 2 and "--safe-range needs --frontier-model safe_region" in r.stderr, r.stderr
+
+
 def test_demo_unknown_scenario_exits_2(tmp_path: Path) -> None:
     r = _run("demo", "--scenario", "ofice", "--steps", "5", "--quiet", "--out", str(tmp_path / "x.png"))
     assert r.returncode == 2

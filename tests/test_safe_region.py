@@ -147,3 +147,20 @@ def test_bad_frontier_flags_are_one_line_errors(argv: list[str], message: str, t
     code = cli.main(["eval", "--agent", "nearest", "--seeds", "0", "--steps", "5", *argv, "--out", str(tmp_path), "--quiet"])
     err = capsys.readouterr().err
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_every_robot_keeps_its_own_safe_grid_with_individual_maps() -> None:
+    config = {**SAFE, "map": {"sharing": "individual"}, "robot": {"spawn": ["random", "random"]}}
+    sim = _core.Simulator("hotel", config)
+    sim.reset(3)
+    for t in range(60):
+        sim.step(np.array([[0.8, np.sin(0.1 * t)], [0.8, -np.sin(0.13 * t)]], dtype=np.float32))
+    for robot, other in ((0, 1), (1, 0)):
+        safe = sim.safe_region_states(robot)
+        assert safe is not None
+        # Each safe grid is cut from its own robot's scans: known there, not all known to the other.
+        assert not ((safe != 0) & (sim.cell_states(robot) == 0)).any(), f"robot {robot}: safe cells it never saw"
+        assert ((safe != 0) & (sim.cell_states(other) == 0)).any(), f"robot {robot}: its safe grid is the team's"
+        cells = sim.frontier_cells(robot)
+        assert len(cells) > 0 and (safe[cells[:, 1], cells[:, 0]] == 0).all(), f"robot {robot}"
+        assert all(c["gain"] >= 0.0 for c in sim.frontier_clusters(robot))

@@ -200,7 +200,8 @@ def _demo(args: argparse.Namespace) -> int:
     from frontier_gym._core import save_png
     from frontier_gym.agents import NearestFrontier
 
-    overrides = {"episode": {"max_steps": args.steps}} if args.steps else {}
+    overrides: dict[str, Any] = {"episode": {"max_steps": args.steps}} if args.steps else {}
+    overrides.update(frontier_overrides(args))
     env = frontier_gym.make(
         args.scenario, render_mode="rgb_array", show_truth=args.show_truth, info_timings=True, **overrides
     )
@@ -237,6 +238,7 @@ def _demo(args: argparse.Namespace) -> int:
         "collisions": info["total_collisions"],
         "frontier_clusters_left": info["frontier_clusters"],
         "detector": env.sim.detector,
+        "frontier_model": env.sim.frontier_model,
         "mean_detector_ms": round(1e3 * detector_time / max(steps, 1), 3),
         "steps_per_second": round(steps / wall, 1),
         "map_png": str(out),
@@ -561,6 +563,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", type=_out_file(".png"), default="frontier_gym_demo.png", metavar="FILE.png",
                       help="PNG of the final map (default: frontier_gym_demo.png)")
     demo.add_argument("--show-truth", action="store_true", help="draw unseen walls too")
+    _add_frontier_flags(demo)
     demo.add_argument("--json", action="store_true", help="print the summary as JSON")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(func=_demo)

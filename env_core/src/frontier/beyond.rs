@@ -10,11 +10,13 @@
 //! beyond the door's frontier; unknown space behind a wall is not, so a frontier at a wall gains
 //! nothing from it.
 //!
-//! **Cost bound.** A flood visits only cells of its disc, at most π r²/res² of them (r = the
-//! gain radius), and a frontier's flood is re-run only when the frontier changed (its cells or
-//! goal) or a cell entered or left the space beyond the safe region in a block overlapping its
-//! disc this step; otherwise last step's value is exact and reused. So a step floods the frontiers near the
-//! robots' scans, never the map.
+//! **Cost bound.** A flood stays within its disc, at most π r²/res² cells (r = the gain
+//! radius), and fills it a run of cells at a time (a scanline fill over bitsets, 64 cells a
+//! word): its cost is the runs it fills times the words they span, at most the disc's rows ×
+//! its words per row × the runs per row. A frontier's flood is re-run only when the frontier
+//! changed (its cells or goal) or a cell entered or left the space beyond the safe region in a
+//! block overlapping its disc this step; otherwise last step's value is exact and reused. So a
+//! step floods the frontiers near the robots' scans, never the map.
 
 use crate::geometry::GridSpec;
 use crate::map::{BeliefMap, CellState};
@@ -26,14 +28,15 @@ use super::{FrontierCluster, FrontierClusters};
 pub struct BeyondSafeGain {
     /// Per cell: whether it lies beyond the safe region ([`is_beyond`]), kept from the changed
     /// cells of both maps.
-    beyond: Vec<bool>,
+    beyond: CellBits,
     /// Half-widths of the gain disc per row offset, cells (`spans[|dy|]`), for `span_radius`.
     spans: Vec<usize>,
     span_radius: f64,
-    /// Per-cell stamp of the flood that visited it.
-    visited: Vec<u32>,
-    epoch: u32,
-    queue: Vec<u32>,
+    /// The cells of the current flood (cleared after each, from `filled`).
+    visited: CellBits,
+    /// Seed cells `(x, y)` of the flood and the runs `(y, x0, x1)` it filled.
+    stack: Vec<(u32, u32)>,
+    filled: Vec<(u32, u32, u32)>,
     /// Blocks of `block_cells` cells: the step a cell in it last entered or left the space
     /// beyond the safe region.
     dirty: Vec<u32>,
@@ -53,12 +56,12 @@ impl BeyondSafeGain {
         let blocks_x = spec.width().div_ceil(block_cells);
         let blocks_y = spec.height().div_ceil(block_cells);
         Self {
-            beyond: vec![false; spec.len()],
+            beyond: CellBits::new(spec.width(), spec.height()),
             spans: Vec::new(),
             span_radius: f64::NAN,
-            visited: vec![0; spec.len()],
-            epoch: 0,
-            queue: Vec::new(),
+            visited: CellBits::new(spec.width(), spec.height()),
+            stack: Vec::new(),
+            filled: Vec::new(),
             dirty: vec![0; blocks_x * blocks_y],
             blocks_x,
             block_cells,
@@ -71,9 +74,8 @@ impl BeyondSafeGain {
 
     /// Forget the episode.
     pub fn reset(&mut self) {
-        self.beyond.fill(false);
-        self.visited.fill(0);
-        self.epoch = 0;
+        self.beyond.clear();
+        self.visited.clear();
         self.dirty.fill(0);
         self.step = 0;
         self.cache.clear();
@@ -106,9 +108,9 @@ impl BeyondSafeGain {
                 }
                 let now = is_beyond(full, safe, i);
                 // A(f) depends on which cells of its disc lie beyond, nothing else of the maps.
-                if self.beyond[i] != now {
-                    self.beyond[i] = now;
-                    let (ix, iy) = map.spec().cell(i);
+                let (ix, iy) = map.spec().cell(i);
+                if self.beyond.get(ix, iy) != now {
+                    self.beyond.set(ix, iy, now);
                     let b = (iy / self.block_cells) * self.blocks_x + ix / self.block_cells;
                     self.dirty[b] = self.step;
                 }
@@ -188,55 +190,184 @@ impl BeyondSafeGain {
     }
 
     fn flood(&mut self, cluster: &FrontierCluster, spec: &GridSpec) -> f64 {
-        self.epoch = self.epoch.wrapping_add(1);
-        if self.epoch == 0 {
-            self.visited.fill(0);
-            self.epoch = 1;
-        }
-        let epoch = self.epoch;
-        let (w, h) = (spec.width(), spec.height());
-        let (gx, gy) = spec.cell(cluster.goal_cell as usize);
-        let spans = &self.spans;
-        let inside = |x: usize, y: usize| {
-            spans.get(y.abs_diff(gy)).is_some_and(|&half| x.abs_diff(gx) <= half)
+        let disc = Disc {
+            spans: &self.spans,
+            goal: spec.cell(cluster.goal_cell as usize),
+            width: spec.width(),
         };
-        self.queue.clear();
-        for &c in &cluster.cells {
+        self.stack.clear();
+        self.stack.extend(cluster.cells.iter().map(|&c| {
             let (x, y) = spec.cell(c as usize);
-            if self.beyond[c as usize] && inside(x, y) && self.visited[c as usize] != epoch {
-                self.visited[c as usize] = epoch;
-                self.queue.push(c);
-            }
-        }
-        let mut head = 0;
-        while head < self.queue.len() {
-            let i = self.queue[head] as usize;
-            head += 1;
-            let (x, y) = (i % w, i / w);
-            let mut visit = |n: usize, nx: usize, ny: usize| {
-                if self.beyond[n] && self.visited[n] != epoch && inside(nx, ny) {
-                    self.visited[n] = epoch;
-                    #[allow(clippy::cast_possible_truncation)] // n < MAX_CELLS
-                    self.queue.push(n as u32);
-                }
-            };
-            if x > 0 {
-                visit(i - 1, x - 1, y);
-            }
-            if x + 1 < w {
-                visit(i + 1, x + 1, y);
-            }
-            if y > 0 {
-                visit(i - w, x, y - 1);
-            }
-            if y + 1 < h {
-                visit(i + w, x, y + 1);
-            }
+            cell_u32(x, y)
+        }));
+        let cells =
+            span_fill(&self.beyond, &mut self.visited, &disc, &mut self.stack, &mut self.filled);
+        for &(y, x0, x1) in &self.filled {
+            self.visited.fill(y as usize, x0 as usize, x1 as usize, false);
         }
         #[allow(clippy::cast_precision_loss)] // ≤ 2²⁶ cells
-        let area = self.queue.len() as f64 * spec.cell_area();
+        let area = cells as f64 * spec.cell_area();
         area
     }
+}
+
+/// The gain disc about a goal cell: row `y` admits the cells `x` of [`Disc::row`].
+struct Disc<'a> {
+    /// Half-widths per row offset ([`BeyondSafeGain::set_spans`]).
+    spans: &'a [usize],
+    goal: (usize, usize),
+    width: usize,
+}
+
+impl Disc<'_> {
+    /// The first and last cell of row `y` within the disc and the grid, if any.
+    fn row(&self, y: usize) -> Option<(usize, usize)> {
+        let (gx, gy) = self.goal;
+        let half = *self.spans.get(y.abs_diff(gy))?;
+        Some((gx.saturating_sub(half), (gx + half).min(self.width - 1)))
+    }
+}
+
+/// A cell's coordinates as stored on the flood's stack.
+#[allow(clippy::cast_possible_truncation)] // grid sides ≤ MAX_CELLS < 2³²
+fn cell_u32(x: usize, y: usize) -> (u32, u32) {
+    (x as u32, y as u32)
+}
+
+/// One bit per cell, each row padded to whole 64-bit words, so a flood reads and marks runs of
+/// cells a word at a time.
+#[derive(Debug, Clone)]
+struct CellBits {
+    words: Vec<u64>,
+    /// Words per row.
+    stride: usize,
+}
+
+impl CellBits {
+    fn new(width: usize, height: usize) -> Self {
+        let stride = width.div_ceil(64).max(1);
+        Self { words: vec![0; stride * height], stride }
+    }
+
+    fn get(&self, x: usize, y: usize) -> bool {
+        self.words[y * self.stride + x / 64] >> (x % 64) & 1 == 1
+    }
+
+    fn set(&mut self, x: usize, y: usize, value: bool) {
+        let (w, bit) = (y * self.stride + x / 64, 1u64 << (x % 64));
+        if value {
+            self.words[w] |= bit;
+        } else {
+            self.words[w] &= !bit;
+        }
+    }
+
+    /// Word `k` of row `y`.
+    fn word(&self, y: usize, k: usize) -> u64 {
+        self.words[y * self.stride + k]
+    }
+
+    /// Set cells `x0..=x1` of row `y` to `value`.
+    fn fill(&mut self, y: usize, x0: usize, x1: usize, value: bool) {
+        for k in x0 / 64..=x1 / 64 {
+            let mask = span_mask(k, x0, x1);
+            let w = &mut self.words[y * self.stride + k];
+            if value {
+                *w |= mask;
+            } else {
+                *w &= !mask;
+            }
+        }
+    }
+
+    fn clear(&mut self) {
+        self.words.fill(0);
+    }
+}
+
+/// The bits of word `k` that hold cells `x0..=x1`.
+fn span_mask(k: usize, x0: usize, x1: usize) -> u64 {
+    let lo = x0.saturating_sub(64 * k).min(64);
+    let hi = (x1 + 1).saturating_sub(64 * k).min(64);
+    let below = |n: usize| if n >= 64 { u64::MAX } else { (1u64 << n) - 1 };
+    below(hi) & !below(lo)
+}
+
+/// Scanline flood: the cells of `open` (not yet in `visited`) 4-connected to the seeds on
+/// `stack` through such cells, all within `disc` (seeds outside it are dropped). Each seed is widened to the whole run of open
+/// cells of its row (a word at a time), the run marked in `visited` and kept in `filled`
+/// (`(y, x0, x1)`), and one seed pushed per open run of the rows above and below it over the
+/// run's columns. Returns the number of cells filled.
+fn span_fill(
+    open: &CellBits,
+    visited: &mut CellBits,
+    disc: &Disc<'_>,
+    stack: &mut Vec<(u32, u32)>,
+    filled: &mut Vec<(u32, u32, u32)>,
+) -> usize {
+    let free = |v: &CellBits, y: usize, k: usize| open.word(y, k) & !v.word(y, k);
+    filled.clear();
+    let mut cells = 0;
+    let height = open.words.len() / open.stride;
+    while let Some((x, y)) = stack.pop() {
+        let (x, y) = (x as usize, y as usize);
+        let Some((lo, hi)) = disc.row(y) else { continue };
+        if !(lo..=hi).contains(&x) || !open.get(x, y) || visited.get(x, y) {
+            continue;
+        }
+        // The run through x: the nearest closed cell on either side, clamped to the disc.
+        let (mut k, b) = (x / 64, x % 64);
+        let mut closed = !free(visited, y, k) & span_mask(0, 0, b);
+        let x0 = loop {
+            if closed != 0 {
+                break (k * 64 + 64 - closed.leading_zeros() as usize).max(lo);
+            }
+            if k * 64 <= lo {
+                break lo;
+            }
+            k -= 1;
+            closed = !free(visited, y, k);
+        };
+        k = x / 64;
+        closed = !free(visited, y, k) & !span_mask(0, 0, b);
+        let x1 = loop {
+            if closed != 0 {
+                break (k * 64 + closed.trailing_zeros() as usize - 1).min(hi);
+            }
+            if (k + 1) * 64 > hi {
+                break hi;
+            }
+            k += 1;
+            closed = !free(visited, y, k);
+        };
+        visited.fill(y, x0, x1, true);
+        let ((x0_32, y32), (x1_32, _)) = (cell_u32(x0, y), cell_u32(x1, y));
+        filled.push((y32, x0_32, x1_32));
+        cells += x1 - x0 + 1;
+        for ny in [y.wrapping_sub(1), y + 1] {
+            if ny >= height {
+                continue;
+            }
+            let Some((nlo, nhi)) = disc.row(ny) else { continue };
+            let (a, b) = (x0.max(nlo), x1.min(nhi));
+            if a > b {
+                continue;
+            }
+            // One seed per run of open cells in a..=b: its first cell.
+            let mut carry = 0;
+            for k in a / 64..=b / 64 {
+                let m = free(visited, ny, k) & span_mask(k, a, b);
+                let mut starts = m & !(m << 1 | carry);
+                carry = m >> 63;
+                while starts != 0 {
+                    let bit = starts.trailing_zeros() as usize;
+                    stack.push(cell_u32(k * 64 + bit, ny));
+                    starts &= starts - 1;
+                }
+            }
+        }
+    }
+    cells
 }
 
 /// `(radius / res)²`: a cell `(dx, dy)` cells from the goal cell lies in the gain disc when
@@ -284,5 +415,90 @@ impl CachedGain {
     fn same_cluster(&self, other: &Self) -> bool {
         (self.key, self.goal_cell, self.first_cell, self.cells)
             == (other.key, other.goal_cell, other.first_cell, other.cells)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The flood cell by cell: a breadth-first search over 4-neighbours.
+    fn cell_flood(open: &[bool], width: usize, disc: &Disc<'_>, seeds: &[(u32, u32)]) -> usize {
+        let height = open.len() / width;
+        let inside =
+            |x: usize, y: usize| disc.row(y).is_some_and(|(lo, hi)| (lo..=hi).contains(&x));
+        let mut seen = vec![false; open.len()];
+        let mut queue: Vec<(usize, usize)> = Vec::new();
+        for &(x, y) in seeds {
+            let (x, y) = (x as usize, y as usize);
+            if open[y * width + x] && inside(x, y) && !seen[y * width + x] {
+                seen[y * width + x] = true;
+                queue.push((x, y));
+            }
+        }
+        let mut head = 0;
+        while head < queue.len() {
+            let (x, y) = queue[head];
+            head += 1;
+            let near = [(x.wrapping_sub(1), y), (x + 1, y), (x, y.wrapping_sub(1)), (x, y + 1)];
+            for (nx, ny) in near.into_iter().filter(|&(nx, ny)| nx < width && ny < height) {
+                let i = ny * width + nx;
+                if open[i] && inside(nx, ny) && !seen[i] {
+                    seen[i] = true;
+                    queue.push((nx, ny));
+                }
+            }
+        }
+        queue.len()
+    }
+
+    proptest! {
+        /// Widths around the word size (a run ending on, or crossing, a word boundary) and
+        /// discs cut by the grid's edges.
+        #[test]
+        fn the_scanline_flood_fills_what_a_cell_by_cell_flood_does(
+            width in prop::sample::select(vec![1usize, 5, 63, 64, 65, 127, 128, 130, 200]),
+            height in 1usize..40,
+            density in 0.3f64..0.95,
+            bits in proptest::collection::vec(0.0f64..1.0, 200 * 40),
+            goal in (0.0f64..1.0, 0.0f64..1.0),
+            half in proptest::collection::vec(0usize..150, 1..40),
+            seeds in proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0), 1..6),
+        ) {
+            let open: Vec<bool> = bits[..width * height].iter().map(|&b| b < density).collect();
+            let mut grid = CellBits::new(width, height);
+            for (i, &o) in open.iter().enumerate() {
+                grid.set(i % width, i / width, o);
+            }
+            // Any non-increasing half-widths make a disc-like (convex in x per row) region.
+            let mut spans = half;
+            spans.sort_unstable_by(|a, b| b.cmp(a));
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss, clippy::cast_precision_loss)]
+            let at = |f: f64, n: usize| ((f * n as f64) as usize).min(n - 1);
+            let disc = Disc { spans: &spans, goal: (at(goal.0, width), at(goal.1, height)), width };
+            let seeds: Vec<(u32, u32)> =
+                seeds.iter().map(|&(x, y)| cell_u32(at(x, width), at(y, height))).collect();
+            let want = cell_flood(&open, width, &disc, &seeds);
+            let mut visited = CellBits::new(width, height);
+            let (mut stack, mut filled) = (seeds.clone(), Vec::new());
+            let got = span_fill(&grid, &mut visited, &disc, &mut stack, &mut filled);
+            prop_assert_eq!(got, want);
+            let marked: usize = visited.words.iter().map(|w| w.count_ones() as usize).sum();
+            prop_assert_eq!(marked, want, "visited marks exactly the filled cells");
+            for &(y, x0, x1) in &filled {
+                visited.fill(y as usize, x0 as usize, x1 as usize, false);
+            }
+            prop_assert!(visited.words.iter().all(|&w| w == 0), "clearing the runs clears the flood");
+        }
+    }
+
+    #[test]
+    fn span_masks_cover_exactly_the_cells_of_each_word() {
+        assert_eq!(span_mask(0, 0, 63), u64::MAX);
+        assert_eq!(span_mask(0, 3, 5), 0b111_000);
+        assert_eq!(span_mask(1, 60, 70), 0b111_1111);
+        assert_eq!(span_mask(0, 60, 70), 0xF << 60);
+        assert_eq!(span_mask(2, 60, 70), 0);
     }
 }

@@ -287,7 +287,7 @@ pub(crate) struct MapSet {
 const BYTES_PER_CELL: u64 = 16;
 const BYTES_PER_MAP_CELL: u64 = 32;
 /// What the safe-region model adds per map cell: the safe grid (log-odds, stamps, counts), the
-/// flood stamps and beyond bitmap of A(f), and the belief map's own frontier set and clusters
+/// beyond and flood bitsets of A(f) (a bit each), and the belief map's own frontier set and clusters
 /// kept for termination.
 const BYTES_PER_SAFE_CELL: u64 = 24;
 
