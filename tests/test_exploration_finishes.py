@@ -31,13 +31,11 @@ WORLDS: list[tuple[str, dict[str, Any] | None, list[int]]] = [
 ]
 SINGLE_POLICIES = ["nearest_frontier", "utility:1", "utility:2", "nearest"]
 TEAM_POLICIES = ["utility:1", "utility:2", "nearest"]
-# Known to miss the budget, not yet fixed: open_field seed 0 leaves frontiers in 0.4-0.5 m gaps
-# between boxes and the border wall, which the planner (radius + margin clearance) never enters
-# and whose goals it gives up; on floor plan 0 NearestFrontier cycles through given-up goals at
-# 0.9998 explored.
+# Known to miss the budget, not yet fixed: open_field seed 0 leaves a frontier on an obstacle's
+# face deep in a wedge between it and the border wall (narrowing from 0.5 m to nothing), which
+# the planner (radius + margin clearance) never enters and no scan from outside it observes.
 KNOWN: dict[tuple[str, int, str], str] = {
-    **{("open_field", 0, p): "frontiers in gaps narrower than the planner's clearance" for p in SINGLE_POLICIES},
-    ("floorplan", 0, "nearest_frontier"): "cycles through given-up goals at 0.9998 explored",
+    ("open_field", 0, p): "a frontier deep in a wedge narrower than the robot" for p in SINGLE_POLICIES
 }
 
 

@@ -4,134 +4,62 @@ use std::collections::HashMap;
 
 use env_core::config::ActionMode;
 use env_core::frontier::FrontierCluster;
-use env_core::sim::{Action, BeliefView};
+use env_core::sim::{Action, BeliefView, StepId};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
 use crate::assignment::{assign_with_bonus, nearest, random_choice, Target, Utility};
 use crate::blacklist::Blacklist;
-use crate::navigation::{
-    face, follow, CostMap, Planner, PlanningGrid, RobotDisc, Search, SyncedGrid, Traffic,
-};
+use crate::navigation::{face, follow, CostMap, Planner, PlanningGrid, RobotDisc, Search, Traffic};
 
-/// Yamauchi's nearest frontier: drive along the shortest planned path to the nearest
-/// frontier cluster goal, re-planned every step from the current belief map.
+/// Yamauchi's nearest frontier for one robot: drive along the shortest planned path to the
+/// nearest frontier cluster goal, re-planned every step from the current belief map.
 ///
-/// At a goal the robot turns to face the frontier's centroid. Goals are given up for the rest
-/// of the episode (see [`crate::blacklist`]) when the robot made no progress towards them, or
-/// stood at them without the frontier going away (a frontier seen through a gap too narrow to
-/// pass, say), for [`PROGRESS_TIMEOUT`](crate::blacklist::PROGRESS_TIMEOUT) steps. With several robots, one
-/// policy asked for every robot in robot order keeps to the team's [`Traffic`] rule (paths
-/// around teammates by priority, giving way); separate policies per robot still plan around
-/// the others and do not drive into them.
-#[derive(Debug, Clone, Default)]
+/// This is [`FrontierTeam`] with [`Choice::Nearest`] (the `nearest` agent of evaluation and
+/// the benchmark), asked for one robot's action: the same planning, goal blocks, give-up rule
+/// ([`crate::blacklist`]), traffic rule and facing of the frontier at its goal. The team's
+/// decision is made once per step and kept, so one policy asked for every robot in turn
+/// decides once; separate policies per robot each decide for the whole team and take their
+/// robot's action (nearest frontiers may be shared, so the decisions agree).
+#[derive(Debug, Clone)]
 pub struct NearestFrontier {
-    /// Path of the last decision (block centres), for display.
+    team: FrontierTeam,
+    /// The step the kept decision was made at, and its actions.
+    decided: Option<(StepId, Vec<Action>)>,
+    /// Path of the last decision for the robot last asked about (block centres), for display.
     pub last_path: Vec<[f64; 2]>,
-    /// Goals given up in this episode.
-    blacklist: Blacklist,
-    traffic: Traffic,
-    grid: SyncedGrid,
-    /// Scratch of the shortest-path search, reused every step.
-    search: Search,
+}
+
+impl Default for NearestFrontier {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 impl NearestFrontier {
     /// A new policy.
     pub fn new() -> Self {
-        Self::default()
+        Self { team: FrontierTeam::new(Choice::Nearest), decided: None, last_path: Vec::new() }
     }
 
     /// The action for `robot`, in the simulator's action mode. With no reachable frontier the
     /// robot turns in place, which scans around it and often reveals one.
+    ///
+    /// # Panics
+    /// If `robot` is not a robot of the view.
     pub fn act(&mut self, view: &BeliefView<'_>, robot: usize) -> Action {
-        let (command, cluster) = self.decide(view, robot);
-        to_action(view, robot, command, cluster, &self.last_path)
+        let id = view.id();
+        if self.decided.as_ref().is_none_or(|(at, _)| *at != id) {
+            self.decided = Some((id, self.team.act(view)));
+        }
+        self.last_path = self.team.last_paths.get(robot).cloned().unwrap_or_default();
+        self.decided.as_ref().map(|(_, actions)| actions[robot]).expect("decided above")
     }
 
-    /// Goals given up in this episode (unreachable, or reached without the frontier going
-    /// away).
+    /// Goals given up in this episode (no progress towards them, or the frontier not going
+    /// away at them, for a bounded number of steps).
     pub fn given_up(&self) -> usize {
-        self.blacklist.given_up()
-    }
-
-    /// The command and the cluster it heads for.
-    fn decide(&mut self, view: &BeliefView<'_>, robot: usize) -> ([f64; 2], Option<usize>) {
-        let (command, cluster) = self.plan(view, robot);
-        (Traffic::guard(view, robot, command), cluster)
-    }
-
-    fn plan(&mut self, view: &BeliefView<'_>, robot: usize) -> ([f64; 2], Option<usize>) {
-        self.blacklist.sync(view);
-        self.traffic.begin(view);
-        let pose = view.poses()[robot];
-        let grid = self.grid.get(view, robot);
-        if let Some(path) = self.traffic.give_way(view, robot, grid) {
-            self.blacklist.hold(robot);
-            self.traffic.record(robot, &path);
-            self.last_path = path;
-            let command =
-                if self.last_path.len() > 1 { follow(pose, &self.last_path) } else { [0.0; 2] };
-            return (command, None);
-        }
-        let reach = grid.reach_for(view.robot_radius());
-        let (bx, by) = grid.dims();
-        // Goal block → cluster it serves (the first cluster in canonical order wins a block).
-        // Once every goal is given up, a new round starts.
-        let clusters = view.clusters_of(robot).as_slice();
-        self.blacklist.start_over_if_all_given_up(clusters.iter().map(|c| c.goal));
-        let mut goals: HashMap<usize, usize> = HashMap::new();
-        for (j, c) in view.clusters_of(robot).as_slice().iter().enumerate() {
-            let skipped = self.blacklist.contains(c.goal);
-            let Some((gx, gy)) = grid.block_of(c.goal) else { continue };
-            if skipped {
-                continue;
-            }
-            for y in gy.saturating_sub(reach)..=(gy + reach).min(by - 1) {
-                for x in gx.saturating_sub(reach)..=(gx + reach).min(bx - 1) {
-                    if grid.is_traversable((x, y)) {
-                        goals.entry(y * bx + x).or_insert(j);
-                    }
-                }
-            }
-        }
-        let start = grid.block_of([pose[0], pose[1]]);
-        let mut scratch = std::mem::take(&mut self.search);
-        scratch.keep_clear_of(&Traffic::discs(view, robot));
-        let costs = start.map(|s| grid.costs_until(s, |b| goals.contains_key(&b), scratch));
-        let reached =
-            costs.as_ref().and_then(|c| Some((c.goal?, c.path_to(c.goal?)?, c.cost_to(c.goal?)?)));
-        if let Some(c) = costs {
-            self.search = c.into_scratch();
-        }
-        let Some((goal_block, path, cost)) = reached else {
-            // Wedged where no move leads out: first back out to the nearest traversable block.
-            if let Some(path) = grid.escape_path([pose[0], pose[1]], view.robot_radius()) {
-                self.last_path = path;
-                self.traffic.record(robot, &self.last_path);
-                return (follow(pose, &self.last_path), None);
-            }
-            self.last_path.clear();
-            self.traffic.record(robot, &[]);
-            return ([0.0, 1.0], None);
-        };
-        let cluster = goals.get(&goal_block).copied();
-        self.traffic.record(robot, &path);
-        self.last_path = path;
-        let goal = cluster.map(|j| view.clusters_of(robot).as_slice()[j].goal);
-        if self.last_path.len() > 1 {
-            if let Some(g) = goal {
-                self.blacklist.report(robot, view.step(), g, cost);
-            }
-            (follow(pose, &self.last_path), cluster)
-        } else if let (Some(g), Some(j)) = (goal, cluster) {
-            // At the goal: face the frontier to look at it (a frontier seen through a slit is
-            // observed along it). If it stays, the progress clock gives it up.
-            self.blacklist.report(robot, view.step(), g, cost);
-            (face(pose, view.clusters_of(robot).as_slice()[j].centroid), cluster)
-        } else {
-            ([0.0, 1.0], None)
-        }
+        self.team.given_up()
     }
 }
 

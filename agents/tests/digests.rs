@@ -1,8 +1,9 @@
 //! Episode digests: seeded episodes in every scenario, action mode, map-sharing mode and
 //! detector, hashed (observations, rewards, ends, info without wall times) and compared with
 //! recorded digests. A refactor of the step must leave every episode bit for bit as it was; a
-//! deliberate behaviour change updates the table and says why in its commit (last: frontier
-//! cells by edge-neighbours, FFD as the default detector, the team traffic rule).
+//! deliberate behaviour change updates the table and says why in its commit (last:
+//! `NearestFrontier` became `FrontierTeam`'s nearest choice; its velocity and frontier-mode
+//! episodes now agree, since the navigator of the frontier mode drives as the team does).
 //!
 //! `FRONTIER_GYM_PRINT_DIGESTS=1 cargo test -p agents --test digests -- --nocapture` prints
 //! the table.
@@ -369,7 +370,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         0x59a2f896cb43b681,
     ),
     ("warehouse team utility", "warehouse", "", Driver::Team, 1, 30, 0x95b91d36bb280d30),
-    ("office nearest", "office", "", Driver::Nearest, 9, 120, 0x5ff1976875faab9a),
+    ("office nearest", "office", "", Driver::Nearest, 9, 120, 0x86c14097cc56a672),
     (
         "office nearest frontier",
         "office",
@@ -377,7 +378,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Nearest,
         9,
         120,
-        0x9dc3ff6034624c11,
+        0x86c14097cc56a672,
     ),
     (
         "cave nearest waypoint",
@@ -386,7 +387,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Nearest,
         9,
         80,
-        0x71bf873b8441aefe,
+        0x9dea8ab653458be5,
     ),
     (
         "office penalties",
@@ -421,4 +422,23 @@ fn the_digest_sees_a_change_of_seed_and_of_action() {
     assert_eq!(a, digest("office", "", Driver::Scripted, 3, 20), "same seed, same digest");
     assert_ne!(a, digest("office", "", Driver::Scripted, 4, 20), "another seed");
     assert_ne!(a, digest("office", "action.mode = \"discrete\"", Driver::Scripted, 3, 20));
+}
+
+#[test]
+fn nearest_frontier_is_the_teams_nearest_choice_in_every_mode() {
+    // The navigator of the frontier mode drives as the policy does in the velocity mode.
+    let velocity = digest("office", "", Driver::Nearest, 5, 80);
+    let frontier = digest("office", "action.mode = \"frontier\"", Driver::Nearest, 5, 80);
+    assert_eq!(velocity, frontier, "NearestFrontier: velocity and frontier episodes differ");
+    // Per-robot policies on a team take their robot's part of the team's decision.
+    let mut sim = Sim::new(config("hotel", "")).unwrap();
+    sim.reset(2).unwrap();
+    let mut own: Vec<NearestFrontier> = (0..2).map(|_| NearestFrontier::new()).collect();
+    let mut team = FrontierTeam::new(Choice::Nearest);
+    for t in 0..60 {
+        let want = team.act(&sim.view());
+        let got: Vec<Action> = (0..2).map(|r| own[r].act(&sim.view(), r)).collect();
+        assert_eq!(got, want, "step {t}: per-robot NearestFrontier differs from the team's");
+        sim.step(&got).unwrap();
+    }
 }

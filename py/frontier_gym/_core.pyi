@@ -347,7 +347,7 @@ class Simulator:
 
 @final
 class NearestFrontierPolicy:
-    """The nearest-frontier baseline (Yamauchi): shortest planned path to the nearest frontier,
+    """The nearest-frontier baseline (Yamauchi) for one robot: the team policy's nearest choice,
     re-planned every step."""
 
     def __new__(cls) -> NearestFrontierPolicy: ...

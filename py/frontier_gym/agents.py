@@ -13,13 +13,14 @@ __all__ = ["FrontierTeam", "NearestFrontier"]
 
 
 class NearestFrontier:
-    """Yamauchi's nearest-frontier exploration, re-planned every step.
+    """Yamauchi's nearest-frontier exploration for one robot, re-planned every step.
 
-    Plans an 8-connected shortest path over a coarse grid of traversable blocks of the belief map
-    (free, no occupied cell within the robot radius) to the nearest frontier cluster goal and
-    follows it (pure pursuit). Works in every action mode: the decision becomes a velocity
-    command, its nearest motion primitive, the frontier table row of the chosen cluster, or a
-    waypoint on the path.
+    The same decision as ``FrontierTeam(env, choice="nearest")`` (the ``nearest`` agent of
+    ``frontier-gym eval`` and ``benchmark``): the frontier cluster nearest by path over the
+    planning grid of robot-sized blocks of the belief map, driven to along the fine planning
+    grid (pure pursuit), facing the frontier at its goal, goals without progress given up.
+    Works in every action mode: the decision becomes a velocity command, its nearest motion
+    primitive, the frontier table row of the chosen cluster, or a waypoint on the path.
     """
 
     def __init__(self, env: gym.Env) -> None:

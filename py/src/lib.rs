@@ -656,7 +656,7 @@ fn info_fields(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
     Ok(list)
 }
 
-/// The nearest-frontier baseline (Yamauchi): shortest planned path to the nearest frontier,
+/// The nearest-frontier baseline (Yamauchi) for one robot: the team policy's nearest choice,
 /// re-planned every step.
 #[pyclass(module = "frontier_gym._core", name = "NearestFrontierPolicy")]
 pub struct PyNearestFrontier {
