@@ -378,7 +378,10 @@ def _train(args: argparse.Namespace) -> int:
     overrides.update(frontier_overrides(args))
     # Models are compared on the test maps of a dataset (overrides win over train.json's).
     eval_overrides = {**overrides, **dataset_overrides(args, "test")}
+    pretrain = _pretrain_settings(args)
     if args.engine == "rllib":
+        if pretrain is not None:
+            raise ValueError("--pretrain-from is stable-baselines3's: not with --engine rllib")
         return _train_rllib(args, overrides, eval_overrides)
     for flag in ("address", "env_runners", "envs_per_runner"):
         if getattr(args, flag) not in (None, False):
@@ -393,6 +396,7 @@ def _train(args: argparse.Namespace) -> int:
         progress=not args.quiet,
         algo=args.algo,
         team=args.multi_agent,
+        pretrain=pretrain,
         **overrides,
     )
     seeds = list(range(1000, 1000 + args.eval_seeds))
@@ -406,6 +410,21 @@ def _train(args: argparse.Namespace) -> int:
     }
     print(json.dumps(summary, indent=2))
     return 0
+
+
+def _pretrain_settings(args: argparse.Namespace) -> dict[str, Any] | None:
+    """``train``'s ``pretrain`` from ``--pretrain-from``, ``--pretrain-episodes``, ``--pretrain-epochs``."""
+    if args.pretrain_from is None:
+        for flag in ("pretrain_episodes", "pretrain_epochs"):
+            if getattr(args, flag) is not None:
+                raise ValueError(f"--{flag.replace('_', '-')} needs --pretrain-from AGENT")
+        return None
+    settings: dict[str, Any] = {"expert": args.pretrain_from}
+    if args.pretrain_episodes is not None:
+        settings["episodes"] = args.pretrain_episodes
+    if args.pretrain_epochs is not None:
+        settings["epochs"] = args.pretrain_epochs
+    return settings
 
 
 def _train_rllib(args: argparse.Namespace, overrides: dict[str, Any], eval_overrides: dict[str, Any]) -> int:
@@ -728,6 +747,13 @@ def build_parser() -> argparse.ArgumentParser:
                     help="with --engine rllib: worlds per env runner, stepped as one native batch (default: --envs)")
     tr.add_argument("--multi-agent", action="store_true",
                     help="every robot of the scenario (hotel, warehouse) acts with one shared policy (sb3: TeamVecEnv slots; rllib: a multi-agent env)")
+    tr.add_argument("--pretrain-from", default=None, metavar="AGENT",
+                    help="behaviour cloning first: this baseline (an eval agent spec, e.g. utility:n=2) plays episodes "
+                    "and the policy is fitted to its choices before PPO (frontier or discrete mode, one robot)")
+    tr.add_argument("--pretrain-episodes", type=_int_in(1, 100_000), default=None, metavar="N",
+                    help="with --pretrain-from: demonstration episodes (default: 10)")
+    tr.add_argument("--pretrain-epochs", type=_int_in(1, 10_000), default=None, metavar="N",
+                    help="with --pretrain-from: passes over the demonstrations (default: 8)")
     tr.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_dataset_flags(tr, "train")
     _add_frontier_flags(tr)

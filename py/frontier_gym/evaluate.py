@@ -177,6 +177,22 @@ def agent_label(spec: str) -> str:
     return ", ".join([base, *parts])
 
 
+def baseline_agent(env: Any, name: str, params: dict[str, float], seed: int = 0) -> Any:
+    """The :class:`~frontier_gym.agents.FrontierTeam` of a parsed baseline spec (see
+    :func:`parse_agent`) on ``env``; ``seed`` seeds the random choice unless the spec does."""
+    from frontier_gym.agents import FrontierTeam
+
+    return FrontierTeam(
+        env,
+        choice=name,
+        n=params.get("n", 1.0),
+        lam=params.get("lam", 0.5),
+        seed=int(params.get("seed", seed)),
+        reassign="on_arrival" if params.get("on_arrival", 0.0) else "every_step",
+        hysteresis=params.get("hysteresis", 0.0),
+    )
+
+
 def run_episode(
     scenario: str,
     robots: int,
@@ -235,15 +251,7 @@ def run_episode(
 
     else:
         env = frontier_gym.parallel_env(scenario, robots=robots, render_mode=render_mode, episode=episode, **overrides)
-        policy = FrontierTeam(
-            env,
-            choice=name,
-            n=params.get("n", 1.0),
-            lam=params.get("lam", 0.5),
-            seed=int(params.get("seed", seed)),
-            reassign="on_arrival" if params.get("on_arrival", 0.0) else "every_step",
-            hysteresis=params.get("hysteresis", 0.0),
-        )
+        policy = baseline_agent(env, name, params, seed)
         obs, infos = env.reset(seed=seed)
         info = infos["robot_0"]
 

@@ -133,6 +133,7 @@ def train(
     algo: str = "auto",
     ppo_kwargs: dict[str, Any] | None = None,
     team: bool = False,
+    pretrain: dict[str, Any] | None = None,
     **overrides: Any,
 ) -> Path:
     """Train PPO (``MultiInputPolicy`` with :class:`~frontier_gym.extractor.ExplorationExtractor`
@@ -146,6 +147,13 @@ def train(
     ``team``: every robot of the scenario's team (``hotel``, ``warehouse``) acts with one shared
     policy from its own observation (:class:`~frontier_gym.sb3.TeamVecEnv`, ``envs`` worlds of
     ``robots`` slots each); ``train.json`` records it, and evaluation drives the whole team.
+
+    ``pretrain``: behaviour cloning before PPO (:mod:`frontier_gym.imitation`):
+    ``{"expert": "utility:n=2", "episodes": 10, "epochs": 8, "learning_rate": 1e-3}`` (the
+    defaults but the expert, a baseline agent spec): the expert plays ``episodes`` episodes of
+    the scenario (one robot, the ``frontier`` or ``discrete`` mode), the policy is fitted to its
+    actions, and the result is kept as checkpoint 0 before PPO goes on from it; ``train.json``
+    records the settings and the fit.
 
     Writes into ``out``: ``policy.pt`` (the final policy's weights: tensors only),
     ``train.json`` (scenario, algorithm, its JSON-representable hyperparameters, policy
@@ -165,6 +173,12 @@ def train(
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
     if int(timesteps) < 1:
         raise ValueError(f"timesteps must be at least 1, got {timesteps}")
+    if pretrain is not None:
+        from frontier_gym.imitation import pretrain_settings
+
+        pretrain = pretrain_settings(pretrain)
+        if team:
+            raise ValueError("pretraining records one robot's demonstrations: not with team=True (--multi-agent)")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     kwargs = {"n_steps": 128, "batch_size": 128, "learning_rate": 3e-4, "ent_coef": 0.01, **(ppo_kwargs or {})}
@@ -206,6 +220,9 @@ def train(
         tb = None
     algo_kwargs, policy_kwargs = _recordable_kwargs(kwargs)
     model = algo_class("MultiInputPolicy", venv, seed=seed, device="cpu", tensorboard_log=tb, verbose=0, **kwargs)
+    pretrained: dict[str, Any] | None = None
+    if pretrain is not None:
+        pretrained = _pretrain(model, scenario, pretrain, float(kwargs.get("gamma", 0.99)), out_dir, algo, overrides)
     callbacks = [CheckpointCallback(max(checkpoint_every // envs, 1), str(out_dir / "checkpoints"), name_prefix=algo)]
     if progress:
         callbacks.append(_progress_callback(timesteps))
@@ -233,6 +250,7 @@ def train(
                 "seed": seed,
                 "team": bool(team),
                 "overrides": overrides,
+                **({"pretrain": pretrained} if pretrained is not None else {}),
             },
             indent=2,
         )
@@ -240,6 +258,28 @@ def train(
     _plot_learning_curve(out_dir / "monitor.monitor.csv", out_dir / "learning_curve.png")
     venv.close()
     return path
+
+
+def _pretrain(
+    model: Any, scenario: str, settings: dict[str, Any], gamma: float, out_dir: Path, algo: str, overrides: dict[str, Any]
+) -> dict[str, Any]:
+    """Behaviour cloning of ``settings["expert"]`` into ``model`` (see :func:`train`); saves the
+    result as checkpoint 0 and returns what ``train.json`` records of it."""
+    from frontier_gym.imitation import collect, pretrain
+
+    mode = model.get_env().get_attr("action_mode", [0])[0]
+    if mode not in ("frontier", "discrete"):
+        raise ValueError(f"pretraining clones discrete choices: action mode frontier or discrete, not {mode!r}")
+    demos = collect(scenario, settings["expert"], settings["episodes"], gamma=gamma, **overrides)
+    fit = pretrain(model, demos, epochs=settings["epochs"], learning_rate=settings["learning_rate"], seed=int(model.seed or 0))
+    (out_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
+    model.save(out_dir / "checkpoints" / f"{algo}_0_steps")
+    return {
+        **settings,
+        "demonstration_steps": len(demos),
+        "expert_explored": [round(e, 4) for e in demos.explored],
+        "fit": [{k: round(v, 4) for k, v in epoch.items()} for epoch in fit],
+    }
 
 
 def _plot_learning_curve(monitor_csv: Path, png: Path) -> None:

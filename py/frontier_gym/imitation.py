@@ -1,0 +1,191 @@
+"""Behaviour cloning from a baseline: a warm start for PPO.
+
+PPO from random weights spends most of a CPU budget finding what a heuristic already knows (the
+shipped frontier-mode model needed 150 k steps to reach the nearest-frontier baseline). Here a
+baseline agent (any ``frontier-gym eval`` agent but a model) plays episodes of the training
+scenario; the policy is then fitted to its actions by maximum likelihood (masked in the
+``frontier`` mode, so only valid rows compete), and its value head to the discounted returns of
+those episodes, before PPO starts from there. :func:`frontier_gym.train.train` does this with
+``pretrain={"expert": "utility:n=2", ...}``; ``frontier-gym train --pretrain-from AGENT``.
+
+Demonstration episodes are seeded ``DEMO_SEED_BASE + k``: the train split of the benchmark
+protocol (below ``2**63``), apart from the validation seeds (``10**6 + k``) and the seeds
+training worlds start from.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+#: First episode seed of the demonstrations.
+DEMO_SEED_BASE = 10**7
+#: Action modes whose actions are cloned (a choice among finitely many).
+DISCRETE_MODES = ("frontier", "discrete")
+#: Keys of ``train(pretrain=...)`` and their defaults (``expert`` is required).
+PRETRAIN_DEFAULTS: dict[str, Any] = {"episodes": 10, "epochs": 8, "learning_rate": 1e-3}
+
+
+@dataclass
+class Demonstrations:
+    """What a baseline did: per step its observation, action, action mask and the discounted
+    return from there to the end of its episode."""
+
+    observations: dict[str, np.ndarray]
+    actions: np.ndarray
+    masks: np.ndarray | None
+    returns: np.ndarray
+    #: Explored fraction at the end of each episode.
+    explored: list[float]
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+
+def check_expert(expert: str) -> None:
+    """Refuse an agent spec that is not a baseline (models cannot be demonstrators here)."""
+    from frontier_gym.evaluate import parse_agent
+
+    name, _ = parse_agent(expert)
+    if name == "model":
+        raise ValueError(f"the expert to pretrain from must be a baseline (utility, exponential, nearest, random), got {expert!r}")
+
+
+def pretrain_settings(pretrain: dict[str, Any]) -> dict[str, Any]:
+    """``pretrain`` with its defaults, checked: ``expert`` a baseline spec, ``episodes`` and
+    ``epochs`` positive integers, ``learning_rate`` a positive number."""
+    unknown = set(pretrain) - {"expert", *PRETRAIN_DEFAULTS}
+    if unknown:
+        raise ValueError(f"unknown pretrain setting(s) {sorted(unknown)}; allowed: expert, {', '.join(PRETRAIN_DEFAULTS)}")
+    if "expert" not in pretrain:
+        raise ValueError("pretrain needs an expert: a baseline agent spec such as 'utility:n=2'")
+    settings = {**PRETRAIN_DEFAULTS, **pretrain}
+    check_expert(str(settings["expert"]))
+    for key in ("episodes", "epochs"):
+        value = settings[key]
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValueError(f"pretrain {key} must be an integer of at least 1, got {value!r}")
+    rate = settings["learning_rate"]
+    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (math.isfinite(rate) and rate > 0):
+        raise ValueError(f"pretrain learning_rate must be a positive number, got {rate!r}")
+    settings["learning_rate"] = float(rate)
+    return settings
+
+
+def collect(
+    scenario: str, expert: str, episodes: int, gamma: float = 0.99, seed_base: int = DEMO_SEED_BASE, **overrides: Any
+) -> Demonstrations:
+    """``episodes`` episodes of the baseline ``expert`` (an agent spec of ``eval``) on
+    ``scenario`` with ``overrides`` (one robot), recorded step by step."""
+    import frontier_gym
+    from frontier_gym.evaluate import baseline_agent, parse_agent
+
+    check_expert(expert)
+    if int(episodes) < 1:
+        raise ValueError(f"demonstration episodes must be at least 1, got {episodes}")
+    name, params = parse_agent(expert)
+    obs_lists: dict[str, list[np.ndarray]] = {}
+    actions: list[Any] = []
+    masks: list[np.ndarray] = []
+    returns: list[float] = []
+    explored: list[float] = []
+    for k in range(int(episodes)):
+        env = frontier_gym.make(scenario, **overrides)
+        base: Any = env.unwrapped
+        if base.sim.num_robots != 1:
+            env.close()
+            raise ValueError(f"pretraining records one robot; {scenario!r} has {base.sim.num_robots}")
+        mode = base.sim.action_mode
+        if mode not in DISCRETE_MODES:
+            env.close()
+            raise ValueError(f"pretraining clones discrete choices: action mode {' or '.join(DISCRETE_MODES)}, not {mode!r}")
+        frontier_mode = mode == "frontier"
+        obs, _ = env.reset(seed=seed_base + k)
+        agent = baseline_agent(env, name, params, seed_base + k)
+        rewards: list[float] = []
+        done = False
+        while not done:
+            action = agent.act()
+            for key, value in obs.items():
+                obs_lists.setdefault(key, []).append(np.asarray(value))
+            if frontier_mode:
+                masks.append(np.asarray(base.action_masks(), dtype=bool))
+            actions.append(action)
+            obs, reward, terminated, truncated, info = env.step(action)
+            rewards.append(float(reward))
+            done = terminated or truncated
+        explored.append(float(info["explored_fraction"]))
+        # Discounted returns of the episode, back to front (a truncated end bootstraps nothing).
+        g, back = 0.0, []
+        for r in reversed(rewards):
+            g = r + gamma * g
+            back.append(g)
+        returns.extend(reversed(back))
+        env.close()
+    return Demonstrations(
+        observations={k: np.stack(v) for k, v in obs_lists.items()},
+        actions=np.asarray(actions),
+        masks=np.stack(masks) if masks else None,
+        returns=np.asarray(returns, dtype=np.float32),
+        explored=explored,
+    )
+
+
+def pretrain(
+    model: Any,
+    demos: Demonstrations,
+    epochs: int = 8,
+    batch_size: int = 256,
+    learning_rate: float = 1e-3,
+    value_weight: float = 1e-3,
+    seed: int = 0,
+) -> list[dict[str, float]]:
+    """Fit ``model.policy`` (an SB3 PPO or MaskablePPO policy) to ``demos``: minimise the
+    negative log-likelihood of the expert's actions (under the action masks, if any) plus
+    ``value_weight`` × the squared error of the value head against the returns, with Adam.
+    Returns per epoch the mean negative log-likelihood and the share of states where the
+    policy's most likely action is the expert's."""
+    import torch
+    from stable_baselines3.common.utils import obs_as_tensor
+
+    if int(epochs) < 1 or int(batch_size) < 1:
+        raise ValueError(f"pretraining needs epochs and batch_size of at least 1, got {epochs} and {batch_size}")
+    if not (math.isfinite(learning_rate) and learning_rate > 0):
+        raise ValueError(f"pretraining learning_rate must be a positive number, got {learning_rate}")
+    policy = model.policy
+    policy.set_training_mode(True)
+    optimizer = torch.optim.Adam(policy.parameters(), lr=learning_rate)
+    rng = np.random.default_rng(seed)
+    torch.manual_seed(seed)
+    n = len(demos)
+    masks = demos.masks
+    log: list[dict[str, float]] = []
+    for _ in range(int(epochs)):
+        order = rng.permutation(n)
+        nll_sum, agree = 0.0, 0
+        for start in range(0, n, int(batch_size)):
+            idx = order[start : start + int(batch_size)]
+            obs = obs_as_tensor({k: v[idx] for k, v in demos.observations.items()}, policy.device)
+            actions = torch.as_tensor(demos.actions[idx], device=policy.device)
+            if masks is not None:
+                values, log_prob, _ = policy.evaluate_actions(obs, actions, action_masks=torch.as_tensor(masks[idx]))
+            else:
+                values, log_prob, _ = policy.evaluate_actions(obs, actions)
+            target = torch.as_tensor(demos.returns[idx], device=policy.device)
+            loss = -log_prob.mean() + value_weight * ((values.flatten() - target) ** 2).mean()
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            nll_sum -= float(log_prob.detach().sum())
+            with torch.no_grad():
+                if masks is not None:
+                    dist = policy.get_distribution(obs, action_masks=masks[idx])
+                else:
+                    dist = policy.get_distribution(obs)
+                agree += int((dist.mode() == actions).reshape(len(idx), -1).all(dim=1).sum())
+        log.append({"nll": nll_sum / n, "agreement": agree / n})
+    policy.set_training_mode(False)
+    return log

@@ -1,0 +1,97 @@
+"""Behaviour cloning before PPO (``frontier_gym.imitation``, ``train(pretrain=...)``,
+``frontier-gym train --pretrain-from``): demonstrations are the baseline's own episodes, the
+fitted policy takes the expert's choices, train.json records the fit, bad settings are refused
+by name before any work."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from frontier_gym.evaluate import run_episode
+
+pytest.importorskip("sb3_contrib")
+
+SMALL = {
+    "world": {"width": 10.0, "height": 10.0},
+    "episode": {"max_steps": 60},
+    "observation": {"crop_size": 16, "global_size": 16, "crop_resolution": 0.6, "max_frontiers": 8},
+    "action": {"mode": "frontier"},
+}
+
+
+def test_demonstrations_are_the_experts_own_episodes() -> None:
+    from frontier_gym.imitation import DEMO_SEED_BASE, collect
+
+    demos = collect("office", "utility:n=2", 2, **SMALL)
+    assert len(demos) == 120 and demos.masks is not None and demos.masks.shape == (120, 8)
+    assert all(demos.masks[np.arange(120), demos.actions]), "every demonstrated row was a valid action"
+    # The expert's episode, replayed by eval with the same seed, ends where the recording did.
+    again = run_episode("office", 1, "utility:n=2", DEMO_SEED_BASE, 60, **{k: v for k, v in SMALL.items() if k != "episode"})
+    assert again["explored_fraction"] == pytest.approx(demos.explored[0])
+    assert demos.returns[0] > demos.returns[59] > 0, "returns are discounted sums to the episode's end"
+
+
+def test_a_pretrained_policy_takes_the_experts_choices(tmp_path: Path) -> None:
+    from frontier_gym.train import load_model, train
+
+    path = train(
+        scenario="office", timesteps=64, envs=2, out=str(tmp_path / "run"), seed=0, progress=False,
+        ppo_kwargs={"n_steps": 32, "batch_size": 64},
+        pretrain={"expert": "utility:n=2", "episodes": 2, "epochs": 150}, **SMALL,
+    )
+    meta = json.loads((tmp_path / "run" / "train.json").read_text())
+    fit = meta["pretrain"]["fit"]
+    assert meta["pretrain"]["expert"] == "utility:n=2" and meta["pretrain"]["demonstration_steps"] == 120
+    assert fit[-1]["nll"] < fit[0]["nll"], fit
+    # The expert's choice is not a function of the observation alone (it plans on the map), so
+    # the bar is what the observation can explain: far above always taking its favourite row.
+    from frontier_gym.imitation import collect
+
+    rows = collect("office", "utility:n=2", 2, **SMALL).actions
+    favourite = np.bincount(rows).max() / len(rows)
+    agreement = fit[-1]["agreement"]
+    assert agreement >= 0.7 and agreement > favourite + 0.1, f"agreement {agreement:.0%}, favourite row {favourite:.0%}"
+    assert (tmp_path / "run" / "checkpoints" / "maskable_ppo_0_steps.zip").is_file(), "the pretrained policy is checkpoint 0"
+    model, _ = load_model(path)
+    assert type(model).__name__ == "MaskablePPO"
+
+
+@pytest.mark.parametrize(
+    ("pretrain", "message"),
+    [
+        ({"expert": "model:office-frontier"}, "must be a baseline"),
+        ({"expert": "utility:n=2", "epochs": 0}, "epochs must be an integer of at least 1"),
+        ({"expert": "utility:n=2", "learning_rate": -1.0}, "learning_rate must be a positive number"),
+        ({"expert": "utility:n=2", "steps": 5}, "unknown pretrain setting"),
+        ({"episodes": 3}, "needs an expert"),
+    ],
+)
+def test_bad_pretrain_settings_are_refused_before_training(tmp_path: Path, pretrain: dict, message: str) -> None:
+    from frontier_gym.train import train
+
+    with pytest.raises(ValueError, match=message):
+        train(scenario="office", timesteps=64, envs=1, out=str(tmp_path / "run"), progress=False, pretrain=pretrain, **SMALL)
+    assert not (tmp_path / "run" / "train.json").exists()
+
+
+def test_pretraining_needs_a_discrete_mode_and_one_robot(tmp_path: Path) -> None:
+    from frontier_gym.train import train
+
+    velocity = {**SMALL, "action": {"mode": "velocity"}}
+    with pytest.raises(ValueError, match="frontier or discrete"):
+        train(scenario="office", timesteps=64, envs=1, out=str(tmp_path / "v"), progress=False,
+              pretrain={"expert": "nearest"}, **velocity)
+    with pytest.raises(ValueError, match="not with team=True"):
+        train(scenario="hotel", timesteps=64, envs=1, out=str(tmp_path / "t"), progress=False, team=True,
+              pretrain={"expert": "nearest"}, action={"mode": "frontier"})
+
+
+def test_the_cli_flags_need_each_other() -> None:
+    from frontier_gym.cli import main
+
+    assert main(["train", "--pretrain-epochs", "3", "--timesteps", "10", "--quiet"]) == 2
+    assert main(["train", "--pretrain-from", "nearest", "--engine", "rllib", "--timesteps", "10", "--quiet"]) == 2
