@@ -1,0 +1,68 @@
+"""Behaviour cloning of a baseline, then MaskablePPO, on the office track; every checkpoint and
+two baselines scored on the validation episodes.
+
+    pip install 'frontier-gym[sb3]'
+    python examples/pretrain_frontier_policy.py --out runs/office-frontier-bc
+
+The settings of the shipped ``office-frontier`` recipe (32-pixel views of 0.5 m, the track's
+2000-step episodes, 8 worlds, ``n_steps`` and batch 256, 4 epochs), with demonstrations of
+``utility:n=2`` (30 episodes, 8 epochs of fitting) and PPO at a learning rate of 10⁻⁴ without
+an entropy bonus, so that it starts from the cloned policy rather than away from it. Checkpoint
+0 is the cloned policy before any PPO step. Validation episodes: seeds 10⁶ … 10⁶ + 5 of the
+train split (never the protocol's test seeds), deterministic actions, the track's budget.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from frontier_gym.benchmark import TRACKS
+from frontier_gym.evaluate import run_episode
+from frontier_gym.train import _algo_class, train
+
+VALIDATION_SEEDS = [10**6 + k for k in range(6)]
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", default="runs/office-frontier-bc")
+    parser.add_argument("--timesteps", type=int, default=100_000)
+    parser.add_argument("--expert", default="utility:n=2")
+    parser.add_argument("--episodes", type=int, default=30, help="demonstration episodes")
+    parser.add_argument("--learning-rate", type=float, default=1e-4, help="PPO's, after the cloning")
+    args = parser.parse_args()
+    track = TRACKS["office"]
+    views = {"crop_size": 32, "global_size": 32, "crop_resolution": 0.5}
+    overrides = {**track.episode_overrides(track.budget), "observation": views, "action": {"mode": "frontier"}}
+    out = Path(args.out)
+    start = time.perf_counter()
+    train(
+        scenario="office", timesteps=args.timesteps, envs=8, out=str(out), seed=0, checkpoint_every=20_000,
+        ppo_kwargs={"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": args.learning_rate,
+                    "ent_coef": 0.0, "gamma": 0.99, "gae_lambda": 0.95},
+        pretrain={"expert": args.expert, "episodes": args.episodes, "epochs": 8}, **overrides,
+    )
+    print(f"trained in {time.perf_counter() - start:.0f} s")
+    fit = json.loads((out / "train.json").read_text())["pretrain"]["fit"][-1]
+    print(f"cloning: agreement with {args.expert} {fit['agreement']:.3f} on its demonstrations")
+
+    def score(agent: str, **kw) -> float:
+        runs = [run_episode("office", 1, agent, s, track.budget, **kw, **track.episode_overrides(track.budget))
+                for s in VALIDATION_SEEDS]
+        return float(np.mean([r["explored_fraction"] for r in runs]))
+
+    for path in sorted((out / "checkpoints").glob("*_steps.zip"), key=lambda p: int(p.stem.split("_")[-2])):
+        model = _algo_class("maskable_ppo").load(str(path), device="cpu")  # this run's own file
+        print(f"{path.stem}: validation explored {score(f'model:{path}', loaded_model=(model, overrides)):.4f}")
+    for agent in ("nearest", args.expert):
+        print(f"{agent}: validation explored {score(agent, observation=views, action={'mode': 'frontier'}):.4f}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
