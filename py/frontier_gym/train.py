@@ -10,6 +10,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from frontier_gym.imitation import DISCRETE_MODES, pretrain_settings
+
 
 def _progress_callback(total: int) -> Any:
     from stable_baselines3.common.callbacks import BaseCallback
@@ -174,8 +176,6 @@ def train(
     if int(timesteps) < 1:
         raise ValueError(f"timesteps must be at least 1, got {timesteps}")
     if pretrain is not None:
-        from frontier_gym.imitation import pretrain_settings
-
         pretrain = pretrain_settings(pretrain)
         if team:
             raise ValueError("pretraining records one robot's demonstrations: not with team=True (--multi-agent)")
@@ -208,7 +208,11 @@ def train(
     if algo == "auto":
         algo = "maskable_ppo" if mode == "frontier" else "ppo"
     if algo == "maskable_ppo" and mode != "frontier":
+        venv.close()
         raise ValueError(f"maskable_ppo masks frontier actions: use action mode 'frontier', not {mode!r}")
+    if pretrain is not None and mode not in DISCRETE_MODES:
+        venv.close()
+        raise ValueError(f"pretraining clones discrete choices: action mode {' or '.join(DISCRETE_MODES)}, not {mode!r}")
     algo_class = _algo_class(algo)
     venv.seed(seed)
     venv = VecMonitor(venv, str(out_dir / "monitor"), info_keywords=("explored_fraction",))
@@ -267,9 +271,6 @@ def _pretrain(
     result as checkpoint 0 and returns what ``train.json`` records of it."""
     from frontier_gym.imitation import collect, pretrain
 
-    mode = model.get_env().get_attr("action_mode", [0])[0]
-    if mode not in ("frontier", "discrete"):
-        raise ValueError(f"pretraining clones discrete choices: action mode frontier or discrete, not {mode!r}")
     demos = collect(scenario, settings["expert"], settings["episodes"], gamma=gamma, **overrides)
     fit = pretrain(model, demos, epochs=settings["epochs"], learning_rate=settings["learning_rate"], seed=int(model.seed or 0))
     (out_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
