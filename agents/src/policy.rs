@@ -26,8 +26,8 @@ pub struct NearestFrontier {
     team: FrontierTeam,
     /// The step the kept decision was made at, and its actions.
     decided: Option<(StepId, Vec<Action>)>,
-    /// Path of the last decision for the robot last asked about (block centres), for display.
-    pub last_path: Vec<[f64; 2]>,
+    /// The robot last asked about.
+    robot: usize,
 }
 
 impl Default for NearestFrontier {
@@ -39,7 +39,7 @@ impl Default for NearestFrontier {
 impl NearestFrontier {
     /// A new policy.
     pub fn new() -> Self {
-        Self { team: FrontierTeam::new(Choice::Nearest), decided: None, last_path: Vec::new() }
+        Self { team: FrontierTeam::new(Choice::Nearest), decided: None, robot: 0 }
     }
 
     /// The action for `robot`, in the simulator's action mode. With no reachable frontier the
@@ -49,11 +49,18 @@ impl NearestFrontier {
     /// If `robot` is not a robot of the view.
     pub fn act(&mut self, view: &BeliefView<'_>, robot: usize) -> Action {
         let id = view.id();
-        if self.decided.as_ref().is_none_or(|(at, _)| *at != id) {
-            self.decided = Some((id, self.team.act(view)));
+        if self.decided.as_ref().is_some_and(|(at, _)| *at != id) {
+            self.decided = None;
         }
-        self.last_path = self.team.last_paths.get(robot).cloned().unwrap_or_default();
-        self.decided.as_ref().map(|(_, actions)| actions[robot]).expect("decided above")
+        self.robot = robot;
+        let (_, actions) = self.decided.get_or_insert_with(|| (id, self.team.act(view)));
+        actions[robot]
+    }
+
+    /// Path of the last decision for the robot last asked about (block centres), for display;
+    /// empty in the `frontier` mode, where the simulator's navigator plans.
+    pub fn last_path(&self) -> &[[f64; 2]] {
+        self.team.last_paths.get(self.robot).map_or(&[], Vec::as_slice)
     }
 
     /// Goals given up in this episode (no progress towards them, or the frontier not going

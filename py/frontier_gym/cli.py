@@ -419,12 +419,8 @@ def _pretrain_settings(args: argparse.Namespace) -> dict[str, Any] | None:
             if getattr(args, flag) is not None:
                 raise ValueError(f"--{flag.replace('_', '-')} needs --pretrain-from AGENT")
         return None
-    settings: dict[str, Any] = {"expert": args.pretrain_from}
-    if args.pretrain_episodes is not None:
-        settings["episodes"] = args.pretrain_episodes
-    if args.pretrain_epochs is not None:
-        settings["epochs"] = args.pretrain_epochs
-    return settings
+    given = {"expert": args.pretrain_from, "episodes": args.pretrain_episodes, "epochs": args.pretrain_epochs}
+    return {k: v for k, v in given.items() if v is not None}
 
 
 def _train_rllib(args: argparse.Namespace, overrides: dict[str, Any], eval_overrides: dict[str, Any]) -> int:

@@ -54,6 +54,11 @@ def check_expert(expert: str) -> None:
         raise ValueError(f"the expert to pretrain from must be a baseline (utility, exponential, nearest, random), got {expert!r}")
 
 
+def mode_error(mode: str) -> ValueError:
+    """The refusal of an action mode whose actions are not a choice among finitely many."""
+    return ValueError(f"pretraining clones discrete choices: action mode {' or '.join(DISCRETE_MODES)}, not {mode!r}")
+
+
 def pretrain_settings(pretrain: dict[str, Any]) -> dict[str, Any]:
     """``pretrain`` with its defaults, checked: ``expert`` a baseline spec, ``episodes`` and
     ``epochs`` positive integers, ``learning_rate`` a positive number."""
@@ -101,7 +106,7 @@ def collect(
         mode = base.sim.action_mode
         if mode not in DISCRETE_MODES:
             env.close()
-            raise ValueError(f"pretraining clones discrete choices: action mode {' or '.join(DISCRETE_MODES)}, not {mode!r}")
+            raise mode_error(mode)
         frontier_mode = mode == "frontier"
         obs, _ = env.reset(seed=seed_base + k)
         agent = baseline_agent(env, name, params, seed_base + k)

@@ -10,7 +10,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from frontier_gym.imitation import DISCRETE_MODES, pretrain_settings
+from frontier_gym.imitation import DISCRETE_MODES, mode_error, pretrain_settings
 
 
 def _progress_callback(total: int) -> Any:
@@ -212,7 +212,7 @@ def train(
         raise ValueError(f"maskable_ppo masks frontier actions: use action mode 'frontier', not {mode!r}")
     if pretrain is not None and mode not in DISCRETE_MODES:
         venv.close()
-        raise ValueError(f"pretraining clones discrete choices: action mode {' or '.join(DISCRETE_MODES)}, not {mode!r}")
+        raise mode_error(mode)
     algo_class = _algo_class(algo)
     venv.seed(seed)
     venv = VecMonitor(venv, str(out_dir / "monitor"), info_keywords=("explored_fraction",))

@@ -688,7 +688,7 @@ impl PyNearestFrontier {
 
     /// The path of the last decision, float64 `(n, 2)` block centres in metres.
     fn last_path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let p = &self.inner.last_path;
+        let p = self.inner.last_path();
         grid(py, p.len(), 2, p.iter().flatten().copied().collect())
     }
 
