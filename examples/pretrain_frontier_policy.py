@@ -34,7 +34,12 @@ def main() -> int:
     parser.add_argument("--timesteps", type=int, default=100_000)
     parser.add_argument("--expert", default="utility:n=2")
     parser.add_argument("--episodes", type=int, default=30, help="demonstration episodes")
+    parser.add_argument("--epochs", type=int, default=8, help="passes over the demonstrations per fit")
+    parser.add_argument("--dagger-rounds", type=int, default=0, help="DAgger rounds after the cloning")
+    parser.add_argument("--dagger-episodes", type=int, default=10, help="episodes the policy drives per round")
     parser.add_argument("--learning-rate", type=float, default=1e-4, help="PPO's, after the cloning")
+    parser.add_argument("--clip-range", type=float, default=0.2, help="PPO's")
+    parser.add_argument("--checkpoint-every", type=int, default=20_000)
     args = parser.parse_args()
     track = TRACKS["office"]
     views = {"crop_size": 32, "global_size": 32, "crop_resolution": 0.5}
@@ -42,14 +47,20 @@ def main() -> int:
     out = Path(args.out)
     start = time.perf_counter()
     train(
-        scenario="office", timesteps=args.timesteps, envs=8, out=str(out), seed=0, checkpoint_every=20_000,
+        scenario="office", timesteps=args.timesteps, envs=8, out=str(out), seed=0, checkpoint_every=args.checkpoint_every,
         ppo_kwargs={"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": args.learning_rate,
-                    "ent_coef": 0.0, "gamma": 0.99, "gae_lambda": 0.95},
-        pretrain={"expert": args.expert, "episodes": args.episodes, "epochs": 8}, **overrides,
+                    "clip_range": args.clip_range, "ent_coef": 0.0, "gamma": 0.99, "gae_lambda": 0.95},
+        pretrain={"expert": args.expert, "episodes": args.episodes, "epochs": args.epochs,
+                  "dagger_rounds": args.dagger_rounds, "dagger_episodes": args.dagger_episodes},
+        **overrides,
     )
     print(f"trained in {time.perf_counter() - start:.0f} s")
-    fit = json.loads((out / "train.json").read_text())["pretrain"]["fit"][-1]
-    print(f"cloning: agreement with {args.expert} {fit['agreement']:.3f} on its demonstrations")
+    record = json.loads((out / "train.json").read_text())["pretrain"]
+    print(f"cloning: agreement with {args.expert} {record['fit'][-1]['agreement']:.3f} on its demonstrations")
+    for r, done in enumerate(record.get("dagger", []), 1):
+        print(f"DAgger round {r}: the policy drove to {np.mean(done['policy_explored']):.4f} explored, "
+              f"chose as the expert in {done['agreement_on_policy']:.3f} of its states; "
+              f"agreement after the fit {done['fit'][-1]['agreement']:.3f}")
 
     def score(agent: str, **kw) -> float:
         runs = [run_episode("office", 1, agent, s, track.budget, **kw, **track.episode_overrides(track.budget))

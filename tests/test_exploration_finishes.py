@@ -31,12 +31,11 @@ WORLDS: list[tuple[str, dict[str, Any] | None, list[int]]] = [
 ]
 SINGLE_POLICIES = ["nearest_frontier", "utility:1", "utility:2", "nearest"]
 TEAM_POLICIES = ["utility:1", "utility:2", "nearest"]
-# Known to miss the budget, not yet fixed: open_field seed 0 leaves a frontier on an obstacle's
-# face deep in a wedge between it and the border wall (narrowing from 0.5 m to nothing), which
-# the planner (radius + margin clearance) never enters and no scan from outside it observes.
-KNOWN: dict[tuple[str, int, str], str] = {
-    ("open_field", 0, p): "a frontier deep in a wedge narrower than the robot" for p in SINGLE_POLICIES
-}
+# Known to miss the budget, not yet fixed: none. (open_field seed 0 left a frontier deep in a
+# wedge between a disc and the border wall, behind a 0.2 m slit into a pocket, which no robot
+# of 0.3 m radius enters and no scan from outside observes; the scenario now closes gaps
+# narrower than world.open_field.min_gap = 0.8 m.)
+KNOWN: dict[tuple[str, int, str], str] = {}
 
 
 def _cases() -> list[Any]:
@@ -98,8 +97,8 @@ def test_a_robot_wedged_beside_a_box_backs_out() -> None:
     """Regression: on ``open_field`` seed 0 the robot drove into the 0.4 m gap between a box and
     the east border wall, where no planning move led out, and turned in place against the walls,
     colliding on nearly every step (4674 collision steps in 8000 with this policy). It now heads for the nearest
-    traversable block first."""
-    overrides = {"episode": {"explored_threshold": 1.0, "max_steps": 5000}}
+    traversable block first. (The scenario now closes such gaps, ``min_gap``; this world keeps them.)"""
+    overrides = {"episode": {"explored_threshold": 1.0, "max_steps": 5000}, "world": {"open_field": {"min_gap": 0.0}}}
     env = frontier_gym.make("open_field", **overrides)
     env.reset(seed=0)
     agent = FrontierTeam(env, choice="utility", n=1.0)

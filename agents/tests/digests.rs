@@ -1,9 +1,9 @@
 //! Episode digests: seeded episodes in every scenario, action mode, map-sharing mode and
 //! detector, hashed (observations, rewards, ends, info without wall times) and compared with
 //! recorded digests. A refactor of the step must leave every episode bit for bit as it was; a
-//! deliberate behaviour change updates the table and says why in its commit (last:
-//! `NearestFrontier` became `FrontierTeam`'s nearest choice; its velocity and frontier-mode
-//! episodes now agree, since the navigator of the frontier mode drives as the team does).
+//! deliberate behaviour change updates the table and says why in its commit (last: the
+//! `open_field` scenario closes gaps narrower than `world.open_field.min_gap`, a new world for
+//! its three cases; before that `NearestFrontier` became `FrontierTeam`'s nearest choice).
 //!
 //! `FRONTIER_GYM_PRINT_DIGESTS=1 cargo test -p agents --test digests -- --nocapture` prints
 //! the table.
@@ -194,7 +194,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         60,
         0x93e4ee6ad09e6ce1,
     ),
-    ("open_field velocity", "open_field", "", Driver::Scripted, 2, 60, 0xb7414d585a5315af),
+    ("open_field velocity", "open_field", "", Driver::Scripted, 2, 60, 0x65b85ef36aba9650),
     (
         "open_field frontier",
         "open_field",
@@ -202,7 +202,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         2,
         60,
-        0x7ffaba8afe74371d,
+        0x0173f62624926d67,
     ),
     (
         "open_field waypoint",
@@ -211,7 +211,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         2,
         60,
-        0x77b5fb8f49c66394,
+        0xb3d635da1d876486,
     ),
     ("hotel velocity", "hotel", "", Driver::Scripted, 4, 40, 0x6fc8b6721314c7e1),
     (

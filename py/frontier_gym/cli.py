@@ -413,13 +413,16 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _pretrain_settings(args: argparse.Namespace) -> dict[str, Any] | None:
-    """``train``'s ``pretrain`` from ``--pretrain-from``, ``--pretrain-episodes``, ``--pretrain-epochs``."""
+    """``train``'s ``pretrain`` from ``--pretrain-from``, ``--pretrain-episodes``, ``--pretrain-epochs``,
+    ``--dagger-rounds``, ``--dagger-episodes``."""
+    flags = {"episodes": "pretrain_episodes", "epochs": "pretrain_epochs",
+             "dagger_rounds": "dagger_rounds", "dagger_episodes": "dagger_episodes"}
     if args.pretrain_from is None:
-        for flag in ("pretrain_episodes", "pretrain_epochs"):
+        for flag in flags.values():
             if getattr(args, flag) is not None:
                 raise ValueError(f"--{flag.replace('_', '-')} needs --pretrain-from AGENT")
         return None
-    given = {"expert": args.pretrain_from, "episodes": args.pretrain_episodes, "epochs": args.pretrain_epochs}
+    given = {"expert": args.pretrain_from, **{key: getattr(args, flag) for key, flag in flags.items()}}
     return {k: v for k, v in given.items() if v is not None}
 
 
@@ -750,6 +753,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="with --pretrain-from: demonstration episodes (default: 10)")
     tr.add_argument("--pretrain-epochs", type=_int_in(1, 10_000), default=None, metavar="N",
                     help="with --pretrain-from: passes over the demonstrations (default: 8)")
+    tr.add_argument("--dagger-rounds", type=_int_in(0, 1000), default=None, metavar="N",
+                    help="with --pretrain-from: DAgger rounds after the cloning, each the policy driving episodes the "
+                    "expert labels, then a fit to all labels so far (default: 0)")
+    tr.add_argument("--dagger-episodes", type=_int_in(1, 100_000), default=None, metavar="N",
+                    help="with --pretrain-from: episodes the policy drives per DAgger round (default: 10)")
     tr.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_dataset_flags(tr, "train")
     _add_frontier_flags(tr)

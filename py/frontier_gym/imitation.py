@@ -8,6 +8,12 @@ scenario; the policy is then fitted to its actions by maximum likelihood (masked
 those episodes, before PPO starts from there. :func:`frontier_gym.train.train` does this with
 ``pretrain={"expert": "utility:n=2", ...}``; ``frontier-gym train --pretrain-from AGENT``.
 
+A clone trained on the expert's episodes only meets states the expert never drives into (one
+wrong choice, and the robot stands where the expert would not): its errors compound. DAgger
+(Ross, Gordon & Bagnell, 2011) closes that gap: for ``dagger_rounds`` rounds the current policy
+drives ``dagger_episodes`` episodes, the expert labels every state it reaches with its own
+choice, the labelled states join the data set, and the policy is fitted again on all of it.
+
 Demonstration episodes are seeded ``DEMO_SEED_BASE + k``: the train split of the benchmark
 protocol (below ``2**63``), apart from the validation seeds (``10**6 + k``) and the seeds
 training worlds start from.
@@ -26,7 +32,9 @@ DEMO_SEED_BASE = 10**7
 #: Action modes whose actions are cloned (a choice among finitely many).
 DISCRETE_MODES = ("frontier", "discrete")
 #: Keys of ``train(pretrain=...)`` and their defaults (``expert`` is required).
-PRETRAIN_DEFAULTS: dict[str, Any] = {"episodes": 10, "epochs": 8, "learning_rate": 1e-3}
+PRETRAIN_DEFAULTS: dict[str, Any] = {
+    "episodes": 10, "epochs": 8, "learning_rate": 1e-3, "dagger_rounds": 0, "dagger_episodes": 10,
+}
 
 
 @dataclass
@@ -40,6 +48,8 @@ class Demonstrations:
     returns: np.ndarray
     #: Explored fraction at the end of each episode.
     explored: list[float]
+    #: The actions taken, where a learner drove (else None: the expert's own actions were).
+    taken: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.actions)
@@ -60,8 +70,9 @@ def mode_error(mode: str) -> ValueError:
 
 
 def pretrain_settings(pretrain: dict[str, Any]) -> dict[str, Any]:
-    """``pretrain`` with its defaults, checked: ``expert`` a baseline spec, ``episodes`` and
-    ``epochs`` positive integers, ``learning_rate`` a positive number."""
+    """``pretrain`` with its defaults, checked: ``expert`` a baseline spec, ``episodes``,
+    ``epochs`` and ``dagger_episodes`` positive integers, ``dagger_rounds`` an integer of at
+    least 0, ``learning_rate`` a positive number."""
     unknown = set(pretrain) - {"expert", *PRETRAIN_DEFAULTS}
     if unknown:
         raise ValueError(f"unknown pretrain setting(s) {sorted(unknown)}; allowed: expert, {', '.join(PRETRAIN_DEFAULTS)}")
@@ -69,10 +80,10 @@ def pretrain_settings(pretrain: dict[str, Any]) -> dict[str, Any]:
         raise ValueError("pretrain needs an expert: a baseline agent spec such as 'utility:n=2'")
     settings = {**PRETRAIN_DEFAULTS, **pretrain}
     check_expert(str(settings["expert"]))
-    for key in ("episodes", "epochs"):
+    for key, least in (("episodes", 1), ("epochs", 1), ("dagger_rounds", 0), ("dagger_episodes", 1)):
         value = settings[key]
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"pretrain {key} must be an integer of at least 1, got {value!r}")
+        if isinstance(value, bool) or not isinstance(value, int) or value < least:
+            raise ValueError(f"pretrain {key} must be an integer of at least {least}, got {value!r}")
     rate = settings["learning_rate"]
     if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (math.isfinite(rate) and rate > 0):
         raise ValueError(f"pretrain learning_rate must be a positive number, got {rate!r}")
@@ -81,10 +92,20 @@ def pretrain_settings(pretrain: dict[str, Any]) -> dict[str, Any]:
 
 
 def collect(
-    scenario: str, expert: str, episodes: int, gamma: float = 0.99, seed_base: int = DEMO_SEED_BASE, **overrides: Any
+    scenario: str,
+    expert: str,
+    episodes: int,
+    gamma: float = 0.99,
+    seed_base: int = DEMO_SEED_BASE,
+    learner: Any = None,
+    **overrides: Any,
 ) -> Demonstrations:
     """``episodes`` episodes of the baseline ``expert`` (an agent spec of ``eval``) on
-    ``scenario`` with ``overrides`` (one robot), recorded step by step."""
+    ``scenario`` with ``overrides`` (one robot), recorded step by step, seeded ``seed_base + k``.
+
+    With ``learner`` (an SB3 model), the learner's deterministic choice is the action taken and
+    the expert's choice in the same state only the label (DAgger's data); ``explored`` and the
+    returns are then the learner's."""
     import frontier_gym
     from frontier_gym.evaluate import baseline_agent, parse_agent
 
@@ -94,6 +115,7 @@ def collect(
     name, params = parse_agent(expert)
     obs_lists: dict[str, list[np.ndarray]] = {}
     actions: list[Any] = []
+    taken: list[Any] = []
     masks: list[np.ndarray] = []
     returns: list[float] = []
     explored: list[float] = []
@@ -113,12 +135,15 @@ def collect(
         rewards: list[float] = []
         done = False
         while not done:
-            action = agent.act()
+            label = agent.act()
             for key, value in obs.items():
                 obs_lists.setdefault(key, []).append(np.asarray(value))
-            if frontier_mode:
-                masks.append(np.asarray(base.action_masks(), dtype=bool))
-            actions.append(action)
+            mask = np.asarray(base.action_masks(), dtype=bool) if frontier_mode else None
+            if mask is not None:
+                masks.append(mask)
+            actions.append(label)
+            action = label if learner is None else _learner_action(learner, obs, mask)
+            taken.append(action)
             obs, reward, terminated, truncated, info = env.step(action)
             rewards.append(float(reward))
             done = terminated or truncated
@@ -136,7 +161,69 @@ def collect(
         masks=np.stack(masks) if masks else None,
         returns=np.asarray(returns, dtype=np.float32),
         explored=explored,
+        taken=np.asarray(taken) if learner is not None else None,
     )
+
+
+def _learner_action(learner: Any, obs: dict[str, Any], mask: np.ndarray | None) -> Any:
+    """The learner's deterministic choice in ``obs`` (under ``mask`` in the frontier mode)."""
+    if mask is not None:
+        action, _ = learner.predict(obs, deterministic=True, action_masks=mask)
+    else:
+        action, _ = learner.predict(obs, deterministic=True)
+    return int(np.asarray(action).reshape(-1)[0])
+
+
+def concatenate(parts: list[Demonstrations]) -> Demonstrations:
+    """One data set of several (the aggregate DAgger fits)."""
+    keys = parts[0].observations.keys()
+    masks = [p.masks for p in parts]
+    return Demonstrations(
+        observations={k: np.concatenate([p.observations[k] for p in parts]) for k in keys},
+        actions=np.concatenate([p.actions for p in parts]),
+        masks=None if any(m is None for m in masks) else np.concatenate(masks),  # type: ignore[arg-type]
+        returns=np.concatenate([p.returns for p in parts]),
+        explored=[e for p in parts for e in p.explored],
+        taken=None,
+    )
+
+
+def clone(model: Any, scenario: str, settings: dict[str, Any], gamma: float = 0.99, **overrides: Any) -> dict[str, Any]:
+    """Behaviour cloning of ``settings["expert"]`` into ``model`` (settings as checked by
+    :func:`pretrain_settings`), then ``dagger_rounds`` rounds of DAgger; returns what
+    ``train.json`` records: the settings, the data set's size, the expert's explored fractions
+    and per round the fit and (DAgger) the explored fractions of the episodes the policy drove
+    and the share of their states where it chose what the expert would have."""
+    seed = int(model.seed or 0)
+    fit_kwargs = {"epochs": settings["epochs"], "learning_rate": settings["learning_rate"], "seed": seed}
+    demos = collect(scenario, settings["expert"], settings["episodes"], gamma=gamma, **overrides)
+    parts = [demos]
+    record: dict[str, Any] = {
+        **settings,
+        "demonstration_steps": len(demos),
+        "expert_explored": [round(e, 4) for e in demos.explored],
+        "fit": _rounded(pretrain(model, demos, **fit_kwargs)),
+    }
+    rounds = []
+    for r in range(settings["dagger_rounds"]):
+        seed_base = DEMO_SEED_BASE + settings["episodes"] + r * settings["dagger_episodes"]
+        driven = collect(scenario, settings["expert"], settings["dagger_episodes"], gamma=gamma, seed_base=seed_base,
+                         learner=model, **overrides)
+        assert driven.taken is not None
+        parts.append(driven)
+        rounds.append({
+            "policy_explored": [round(e, 4) for e in driven.explored],
+            "agreement_on_policy": round(float(np.mean(driven.taken == driven.actions)), 4),
+            "fit": _rounded(pretrain(model, concatenate(parts), **fit_kwargs)),
+        })
+    if rounds:
+        record["dagger"] = rounds
+        record["demonstration_steps"] = sum(len(p) for p in parts)
+    return record
+
+
+def _rounded(fit: list[dict[str, float]]) -> list[dict[str, float]]:
+    return [{k: round(v, 4) for k, v in epoch.items()} for epoch in fit]
 
 
 def pretrain(

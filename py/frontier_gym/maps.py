@@ -53,7 +53,9 @@ def style_world(style: str, rng: np.random.Generator) -> dict[str, Any]:
             "width": _uniform(rng, 20.0, 40.0),
             "height": _uniform(rng, 20.0, 40.0),
             "resolution": 0.1,
-            "open_field": {"obstacles": int(rng.integers(10, 41))},
+            # Gaps narrower than the robot stay open, as in maps users bring (and the set stays
+            # as it was published before the scenario started closing them).
+            "open_field": {"obstacles": int(rng.integers(10, 41)), "min_gap": 0.0},
         }
     if style == "floorplan":
         return {

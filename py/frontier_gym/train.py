@@ -151,11 +151,13 @@ def train(
     ``robots`` slots each); ``train.json`` records it, and evaluation drives the whole team.
 
     ``pretrain``: behaviour cloning before PPO (:mod:`frontier_gym.imitation`):
-    ``{"expert": "utility:n=2", "episodes": 10, "epochs": 8, "learning_rate": 1e-3}`` (the
-    defaults but the expert, a baseline agent spec): the expert plays ``episodes`` episodes of
-    the scenario (one robot, the ``frontier`` or ``discrete`` mode), the policy is fitted to its
-    actions, and the result is kept as checkpoint 0 before PPO goes on from it; ``train.json``
-    records the settings and the fit.
+    ``{"expert": "utility:n=2", "episodes": 10, "epochs": 8, "learning_rate": 1e-3,
+    "dagger_rounds": 0, "dagger_episodes": 10}`` (the defaults but the expert, a baseline agent
+    spec): the expert plays ``episodes`` episodes of the scenario (one robot, the ``frontier``
+    or ``discrete`` mode), the policy is fitted to its actions, then for each DAgger round it
+    drives ``dagger_episodes`` episodes itself, the expert labels the states it reached and the
+    policy is fitted to all labels so far; the result is kept as checkpoint 0 before PPO goes
+    on from it; ``train.json`` records the settings and the fits.
 
     Writes into ``out``: ``policy.pt`` (the final policy's weights: tensors only),
     ``train.json`` (scenario, algorithm, its JSON-representable hyperparameters, policy
@@ -269,18 +271,12 @@ def _pretrain(
 ) -> dict[str, Any]:
     """Behaviour cloning of ``settings["expert"]`` into ``model`` (see :func:`train`); saves the
     result as checkpoint 0 and returns what ``train.json`` records of it."""
-    from frontier_gym.imitation import collect, pretrain
+    from frontier_gym.imitation import clone
 
-    demos = collect(scenario, settings["expert"], settings["episodes"], gamma=gamma, **overrides)
-    fit = pretrain(model, demos, epochs=settings["epochs"], learning_rate=settings["learning_rate"], seed=int(model.seed or 0))
+    record = clone(model, scenario, settings, gamma, **overrides)
     (out_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
     model.save(out_dir / "checkpoints" / f"{algo}_0_steps")
-    return {
-        **settings,
-        "demonstration_steps": len(demos),
-        "expert_explored": [round(e, 4) for e in demos.explored],
-        "fit": [{k: round(v, 4) for k, v in epoch.items()} for epoch in fit],
-    }
+    return record
 
 
 def _plot_learning_curve(monitor_csv: Path, png: Path) -> None:

@@ -391,12 +391,17 @@ pub struct OpenFieldParams {
     pub min_size: f64,
     /// Largest obstacle size in metres.
     pub max_size: f64,
+    /// Narrowest passage kept open, metres: free space a disc of this diameter cannot sweep
+    /// from the main region becomes wall, so no gap between obstacles (or an obstacle and the
+    /// border) is narrower than this, and no pocket is reachable only through one. 0: only
+    /// pockets cut off entirely are filled.
+    pub min_gap: f64,
 }
 
 impl Default for OpenFieldParams {
-    /// 20 obstacles of 0.3–1.5 m.
+    /// 20 obstacles of 0.3–1.5 m, no passage closed.
     fn default() -> Self {
-        Self { obstacles: 20, min_size: 0.3, max_size: 1.5 }
+        Self { obstacles: 20, min_size: 0.3, max_size: 1.5, min_gap: 0.0 }
     }
 }
 
@@ -415,7 +420,8 @@ impl Generator for OpenFieldParams {
             self.min_size..=MAX_METRES,
             " metres",
         )
-        .map_err(|e| with_note(e, &format!("(from min_size = {})", self.min_size)))
+        .map_err(|e| with_note(e, &format!("(from min_size = {})", self.min_size)))?;
+        in_range(&format!("{prefix}.min_gap"), self.min_gap, 0.0..=MAX_METRES, " metres")
     }
 }
 
@@ -432,7 +438,9 @@ fn centre_range(lo: f64, hi: f64, origin: f64, res: f64, n: usize) -> std::ops::
 
 /// An open field: a border, `obstacles` boxes and discs (half each, sizes uniform in
 /// `[min_size, max_size]`, centres uniform inside the border), then only the largest
-/// 4-connected free region is kept (pockets enclosed by obstacles become walls).
+/// 4-connected free region is kept (pockets enclosed by obstacles become walls), and with
+/// `min_gap` only the space a disc of that diameter sweeps from there
+/// ([`GroundTruth::keep_sweepable`]).
 pub fn open_field(spec: GridSpec, params: &OpenFieldParams, seed: u64) -> Result<GroundTruth> {
     params.validate("world.open_field")?;
     let (w, h) = (spec.width(), spec.height());
@@ -490,6 +498,16 @@ pub fn open_field(spec: GridSpec, params: &OpenFieldParams, seed: u64) -> Result
                 "{} obstacles of up to {} m cover the whole {} map; use fewer or smaller ones",
                 params.obstacles,
                 params.max_size,
+                extent(&spec)
+            ),
+        ));
+    }
+    if params.min_gap > 0.0 && gt.keep_sweepable(0.5 * params.min_gap) == 0 {
+        return Err(CoreError::config(
+            "world.open_field.min_gap",
+            format!(
+                "a disc of {} m fits nowhere in the {} field between its obstacles; use a smaller min_gap",
+                params.min_gap,
                 extent(&spec)
             ),
         ));
@@ -630,9 +648,51 @@ mod tests {
             let border_cells = 120 * 100 - 116 * 96;
             assert!(120 * 100 - gt.free_cell_count() > border_cells + 50, "no obstacles");
         }
-        let tiny = OpenFieldParams { obstacles: 50, min_size: 0.01, max_size: 0.02 };
+        let tiny = OpenFieldParams { obstacles: 50, min_size: 0.01, max_size: 0.02, min_gap: 0.0 };
         let gt = open_field(spec(120, 100, 0.1), &tiny, 1).unwrap();
         assert!(120 * 100 - 116 * 96 + 40 <= 120 * 100 - gt.free_cell_count());
+    }
+
+    #[test]
+    fn open_fields_with_a_min_gap_have_no_passage_narrower() {
+        // The shipped scenario's field (40 obstacles of 0.4–2.5 m; robot radius 0.3 m), smaller.
+        let p = OpenFieldParams { obstacles: 12, min_size: 0.4, max_size: 2.5, min_gap: 0.8 };
+        let open = OpenFieldParams { min_gap: 0.0, ..p.clone() };
+        for seed in 0..6 {
+            let s = spec(150, 120, 0.1);
+            let gt = open_field(s, &p, seed).unwrap();
+            let before = open_field(s, &open, seed).unwrap();
+            assert_connected(&gt, "open field");
+            assert_border(&gt, "open field");
+            // Walls only added, and every free cell lies under a 0.8 m disc that fits.
+            for iy in 0..120 {
+                for ix in 0..150 {
+                    assert!(
+                        gt.is_occupied(ix, iy) || !before.is_occupied(ix, iy),
+                        "seed {seed}: wall removed"
+                    );
+                    if gt.is_occupied(ix, iy) {
+                        continue;
+                    }
+                    let [x, y] = s.cell_center(ix, iy);
+                    let fits = (iy.saturating_sub(4)..=iy + 4).any(|cy| {
+                        (ix.saturating_sub(4)..=ix + 4).any(|cx| {
+                            let [px, py] = s.cell_center(cx, cy);
+                            (px - x).hypot(py - y) <= 0.4 + 1e-9 && gt.is_clear(px, py, 0.4)
+                        })
+                    });
+                    assert!(
+                        fits,
+                        "seed {seed}: cell ({ix}, {iy}) is free but no 0.8 m disc reaches it"
+                    );
+                }
+            }
+        }
+        let e = open_field(spec(150, 120, 0.1), &OpenFieldParams { min_gap: 30.0, ..p.clone() }, 0)
+            .unwrap_err();
+        assert_eq!(config_field(&e), "world.open_field.min_gap");
+        let e = OpenFieldParams { min_gap: -0.1, ..p }.validate("o").unwrap_err();
+        assert_eq!(config_field(&e), "o.min_gap");
     }
 
     #[test]
@@ -670,7 +730,7 @@ mod tests {
         let e = cave(s, &CaveParams { feature_size: 1.0, ..CaveParams::default() }, 0);
         assert_eq!(config_field(&e.unwrap_err()), "world.cave.feature_size");
         assert!(open_field(spec(3, 3, 0.1), &OpenFieldParams::default(), 0).is_err());
-        let full = OpenFieldParams { obstacles: 200, min_size: 5.0, max_size: 5.0 };
+        let full = OpenFieldParams { obstacles: 200, min_size: 5.0, max_size: 5.0, min_gap: 0.0 };
         let e = open_field(s, &full, 0).unwrap_err();
         assert_eq!(config_field(&e), "world.open_field.obstacles");
         // Nearly solid rock: either some cave or a clear error, never a panic or a hang.

@@ -28,7 +28,7 @@ pub use source::{Generator, GeneratorKind, WorldConfig, WorldSource, DEFAULT_TES
 pub use warehouse::{warehouse, WarehouseParams};
 
 use crate::error::{CoreError, Result};
-use crate::geometry::{GridSpec, MAX_CELLS};
+use crate::geometry::{GridSpec, MAX_CELLS, NEIGHBORS8};
 
 /// The true occupancy of every cell of a world (`true` = wall), row-major with `iy` up.
 ///
@@ -278,6 +278,71 @@ impl GroundTruth {
         }
     }
 
+    /// Keeps only the free space a disc of `radius` metres can sweep while its centre moves
+    /// through the largest 4-connected region of cells where it fits (as [`Self::is_clear`]:
+    /// every cell whose centre lies within `radius` of the centre cell's is on the map and
+    /// free); every other free cell becomes a wall. Closes gaps narrower than the disc and the
+    /// pockets behind them, and fills wedges where they narrow below it. Returns the free cells
+    /// kept (0: the disc fits nowhere, and nothing is changed). O(cells + boundary cells ×
+    /// disc cells).
+    pub fn keep_sweepable(&mut self, radius: f64) -> usize {
+        let (w, h) = (self.spec.width(), self.spec.height());
+        let disc = disc_offsets(radius / self.spec.resolution());
+        // Grid sides are at most MAX_CELLS, far inside isize.
+        #[allow(clippy::cast_possible_wrap)]
+        let (wi, hi) = (w as isize, h as isize);
+        #[allow(clippy::cast_sign_loss)]
+        let at = |x: isize, y: isize| -> Option<usize> {
+            (x >= 0 && y >= 0 && x < wi && y < hi).then(|| y as usize * w + x as usize)
+        };
+        // Centres where the disc fits: free cells no wall (or the map's edge) is within reach of.
+        let mut clear: Vec<bool> = self.occupied.iter().map(|&o| !o).collect();
+        let walled = |x: isize, y: isize| at(x, y).is_none_or(|j| self.occupied[j]);
+        for y in -1..=hi {
+            for x in -1..=wi {
+                let wall = walled(x, y);
+                let touches_free = wall
+                    && NEIGHBORS8
+                        .iter()
+                        .any(|&(dx, dy)| at(x + dx, y + dy).is_some_and(|j| !self.occupied[j]));
+                if touches_free {
+                    for &(dx, dy) in &disc {
+                        if let Some(j) = at(x + dx, y + dy) {
+                            clear[j] = false;
+                        }
+                    }
+                }
+            }
+        }
+        let centres =
+            GroundTruth { spec: self.spec, occupied: clear.iter().map(|&c| !c).collect() };
+        let Some((seed, _)) = centres.largest_free_region() else {
+            return 0;
+        };
+        let reached = centres.reachable_from(&[seed]);
+        // The disc's sweep: the reached centres, and around those at the region's edge the disc.
+        let mut swept = reached.clone();
+        for (i, _) in reached.iter().enumerate().filter(|&(_, &r)| r) {
+            #[allow(clippy::cast_possible_wrap)]
+            let (x, y) = ((i % w) as isize, (i / w) as isize);
+            let inner =
+                NEIGHBORS8.iter().all(|&(dx, dy)| at(x + dx, y + dy).is_some_and(|j| reached[j]));
+            if !inner {
+                for &(dx, dy) in &disc {
+                    if let Some(j) = at(x + dx, y + dy) {
+                        swept[j] = true;
+                    }
+                }
+            }
+        }
+        let mut kept = 0;
+        for (o, s) in self.occupied.iter_mut().zip(swept) {
+            *o = *o || !s;
+            kept += usize::from(!*o);
+        }
+        kept
+    }
+
     /// Iterative 4-connected flood fill over free cells from the (already marked) `stack`.
     fn flood(&self, seen: &mut [bool], stack: &mut Vec<usize>, mut visit: impl FnMut(usize)) {
         let (w, n) = (self.spec.width(), self.occupied.len());
@@ -338,6 +403,24 @@ impl GroundTruth {
         }
         Ok(GroundTruth { spec, occupied })
     }
+}
+
+/// Offsets of the cells whose centres lie within `radius` cells of a cell's centre.
+fn disc_offsets(radius: f64) -> Vec<(isize, isize)> {
+    // Radii come from world sizes over resolutions, bounded by MAX_CELLS.
+    #[allow(clippy::cast_possible_truncation)]
+    let r = radius.max(0.0).floor() as isize;
+    let mut out = Vec::new();
+    for dy in -r..=r {
+        for dx in -r..=r {
+            #[allow(clippy::cast_precision_loss)]
+            let d2 = (dx * dx + dy * dy) as f64;
+            if d2 <= radius * radius {
+                out.push((dx, dy));
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -433,6 +516,45 @@ mod tests {
         assert_eq!(kept.keep_largest_free_region(), 4);
         assert_eq!(kept.free_cell_count(), 4);
         assert_eq!(GroundTruth::filled(gt.spec(), true).largest_free_region(), None);
+    }
+
+    #[test]
+    fn keep_sweepable_closes_slits_and_the_pockets_behind_them() {
+        // A 14 × 12-cell hall (iy 1–12); above a wall (iy 13) with a 2-cell slit at x 5–6
+        // into a pocket (iy 14–16); a disc of radius 2 cells fits the hall, not the slit.
+        let mut rows = vec!["################"; 1];
+        rows.extend(["#....#########.#", "#..............#", "#..............#"]);
+        rows.push("#####..#########");
+        rows.extend(vec!["#..............#"; 12]);
+        rows.push("################");
+        let gt = from_rows(&rows, 1.0);
+        let mut swept = gt.clone();
+        let kept = swept.keep_sweepable(2.0);
+        assert_eq!(kept, swept.free_cell_count());
+        let pocket = (1..15).flat_map(|x| (14..17).map(move |y| (x, y)));
+        assert!(
+            pocket.filter(|&(x, y)| !gt.is_occupied(x, y)).all(|(x, y)| swept.is_occupied(x, y)),
+            "the pocket is walled"
+        );
+        // Kept exactly where some disc that fits covers the cell (the pocket has no room for one).
+        for iy in 0..gt.spec().height() {
+            for ix in 0..gt.spec().width() {
+                let [x, y] = gt.spec().cell_center(ix, iy);
+                let covered = (0..gt.spec().height()).any(|cy| {
+                    (0..gt.spec().width()).any(|cx| {
+                        let [px, py] = gt.spec().cell_center(cx, cy);
+                        (px - x).hypot(py - y) <= 2.0 && gt.is_clear(px, py, 2.0)
+                    })
+                });
+                assert_eq!(!swept.is_occupied(ix, iy), covered, "cell ({ix}, {iy})");
+            }
+        }
+        // The hall's corners are out of the disc's reach too (a wedge narrower than it).
+        assert!(swept.is_occupied(1, 1));
+        // A disc that fits nowhere changes nothing.
+        let mut none = gt.clone();
+        assert_eq!(none.keep_sweepable(10.0), 0);
+        assert_eq!(none, gt);
     }
 
     #[test]
