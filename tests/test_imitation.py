@@ -95,3 +95,66 @@ def test_the_cli_flags_need_each_other() -> None:
 
     assert main(["train", "--pretrain-epochs", "3", "--timesteps", "10", "--quiet"]) == 2
     assert main(["train", "--pretrain-from", "nearest", "--engine", "rllib", "--timesteps", "10", "--quiet"]) == 2
+
+
+def test_dagger_states_are_the_learners_and_their_labels_the_experts(tmp_path: Path) -> None:
+    from frontier_gym.imitation import DEMO_SEED_BASE, collect
+    from frontier_gym.train import load_model, train
+
+    path = train(
+        scenario="office", timesteps=64, envs=2, out=str(tmp_path / "run"), seed=0, progress=False,
+        ppo_kwargs={"n_steps": 32, "batch_size": 64},
+        pretrain={"expert": "nearest", "episodes": 1, "epochs": 3}, **SMALL,
+    )
+    model, trained_with = load_model(path)
+    seed = DEMO_SEED_BASE + 5
+    driven = collect("office", "utility:n=2", 1, seed_base=seed, learner=model, **SMALL)
+    expert = collect("office", "utility:n=2", 1, seed_base=seed, **SMALL)
+    assert driven.taken is not None and expert.taken is None and driven.masks is not None
+    for k in range(len(driven)):
+        obs = {key: v[k] for key, v in driven.observations.items()}
+        chosen, _ = model.predict(obs, deterministic=True, action_masks=driven.masks[k])
+        assert int(chosen) == driven.taken[k], f"step {k}: the action taken is not the learner's"
+    # The episode is the learner's own: eval of the same model on the same seed ends alike.
+    again = run_episode("office", 1, f"model:{path}", seed, 60, loaded_model=(model, trained_with))
+    assert again["explored_fraction"] == pytest.approx(driven.explored[0])
+    # The labels are the expert's: in its first state both recordings hold the same choice.
+    assert driven.actions[0] == expert.actions[0]
+    assert all(driven.masks[np.arange(len(driven)), driven.actions]), "every label is a valid row"
+
+
+def test_dagger_rounds_grow_the_data_and_are_recorded(tmp_path: Path) -> None:
+    from frontier_gym.train import train
+
+    train(
+        scenario="office", timesteps=64, envs=2, out=str(tmp_path / "run"), seed=0, progress=False,
+        ppo_kwargs={"n_steps": 32, "batch_size": 64},
+        pretrain={"expert": "utility:n=2", "episodes": 1, "epochs": 2, "dagger_rounds": 2, "dagger_episodes": 1}, **SMALL,
+    )
+    record = json.loads((tmp_path / "run" / "train.json").read_text())["pretrain"]
+    assert record["demonstration_steps"] == 3 * 60, "one expert episode and two driven by the policy"
+    assert len(record["dagger"]) == 2
+    for r in record["dagger"]:
+        assert len(r["policy_explored"]) == 1 and 0 < r["policy_explored"][0] <= 1
+        assert 0 <= r["agreement_on_policy"] <= 1 and len(r["fit"]) == 2
+
+
+@pytest.mark.parametrize(
+    ("pretrain", "message"),
+    [
+        ({"expert": "nearest", "dagger_rounds": -1}, "dagger_rounds must be an integer of at least 0"),
+        ({"expert": "nearest", "dagger_episodes": 0}, "dagger_episodes must be an integer of at least 1"),
+        ({"expert": "nearest", "dagger_rounds": 1.5}, "dagger_rounds must be an integer"),
+    ],
+)
+def test_bad_dagger_settings_are_refused(pretrain: dict, message: str) -> None:
+    from frontier_gym.imitation import pretrain_settings
+
+    with pytest.raises(ValueError, match=message):
+        pretrain_settings(pretrain)
+
+
+def test_the_dagger_flags_need_pretraining() -> None:
+    from frontier_gym.cli import main
+
+    assert main(["train", "--dagger-rounds", "2", "--timesteps", "10", "--quiet"]) == 2
