@@ -301,6 +301,9 @@ fn episode_config(
         spawn = vec!["\"random\""; robots].join(", "),
         crop = if res > 0.07 { 0.3 } else { 0.25 },
     );
+    // Narrow gaps and the pockets behind them are the detectors' hard cases: keep them.
+    let text =
+        if world == "open_field" { text + "[world.open_field]\nmin_gap = 0.0\n" } else { text };
     Config::builtin(world, Some(text.parse().unwrap())).unwrap()
 }
 

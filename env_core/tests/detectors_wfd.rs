@@ -31,6 +31,10 @@ struct Case {
 fn config(c: &Case, detector: &str) -> Config {
     let mut text = String::new();
     writeln!(text, "[world]\nwidth = 8.0\nheight = 8.0\nresolution = {}", c.resolution).unwrap();
+    if SCENARIOS[c.scenario] == "open_field" {
+        // Narrow gaps and the pockets behind them are the detectors' hard cases: keep them.
+        writeln!(text, "[world.open_field]\nmin_gap = 0.0").unwrap();
+    }
     writeln!(text, "[robot]\ncount = {}\nspawn_clearance = 0.05", c.robots).unwrap();
     writeln!(
         text,
