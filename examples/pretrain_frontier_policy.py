@@ -40,9 +40,11 @@ def main() -> int:
     parser.add_argument("--learning-rate", type=float, default=1e-4, help="PPO's, after the cloning")
     parser.add_argument("--clip-range", type=float, default=0.2, help="PPO's")
     parser.add_argument("--checkpoint-every", type=int, default=20_000)
+    parser.add_argument("--previous-goal", action="store_true",
+                        help="observation.previous_goal: the frontier table marks the row chosen last")
     args = parser.parse_args()
     track = TRACKS["office"]
-    views = {"crop_size": 32, "global_size": 32, "crop_resolution": 0.5}
+    views = {"crop_size": 32, "global_size": 32, "crop_resolution": 0.5, **({"previous_goal": True} if args.previous_goal else {})}
     overrides = {**track.episode_overrides(track.budget), "observation": views, "action": {"mode": "frontier"}}
     out = Path(args.out)
     start = time.perf_counter()

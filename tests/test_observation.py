@@ -172,6 +172,52 @@ def test_frontier_table(name: str) -> None:
             break
 
 
+def _row_goals(env) -> list[tuple[float, float]]:
+    """World goals of the frontier table's rows, nearest first (as the table orders them)."""
+    sim = env.sim
+    k = effective_config(env)["observation"]["max_frontiers"]
+    x, y, _ = sim.poses()[0]
+    clusters = sim.frontier_clusters()
+    order = sorted(range(len(clusters)), key=lambda i: (math.hypot(clusters[i]["goal"][0] - x, clusters[i]["goal"][1] - y), i))
+    return [tuple(clusters[i]["goal"]) for i in order[:k]]
+
+
+@pytest.mark.parametrize("name", ["office", "cave"])
+def test_the_previous_goal_column_marks_the_row_chosen_last(name: str) -> None:
+    env = small_env(name, "frontier", observation={"max_frontiers": 6, "previous_goal": True})
+    assert env.observation_space["frontiers"].shape == (6, 9)
+    obs, _ = env.reset(seed=3)
+    assert not obs["frontiers"][:, 8].any(), "no choice before the first step"
+    rng = np.random.default_rng(0)
+    marked_steps = 0
+    for t in range(60):
+        np.testing.assert_allclose(obs["frontiers"][:, :8], _expected_frontier_table(env), atol=1e-5)
+        valid = np.flatnonzero(env.action_masks())
+        # Mostly keep the row chosen last (as a policy that settled would), sometimes switch.
+        previous = np.flatnonzero(obs["frontiers"][:, 8])
+        row = int(previous[0]) if len(previous) and rng.random() < 0.8 else int(rng.choice(valid))
+        chosen = _row_goals(env)[row]
+        obs, _, terminated, truncated, _ = env.step(row)
+        if terminated or truncated:  # small worlds end soon: go on in the next one
+            obs, _ = env.reset(seed=100 + t)
+            assert not obs["frontiers"][:, 8].any(), f"{name} step {t}: a choice marked after reset"
+            continue
+        column = obs["frontiers"][:, 8]
+        near = [(math.hypot(g[0] - chosen[0], g[1] - chosen[1]), r) for r, g in enumerate(_row_goals(env))]
+        near = [(d, r) for d, r in near if d <= 1.0]
+        expected = np.zeros(6, np.float32)
+        if near:
+            expected[min(near)[1]] = 1.0
+        np.testing.assert_array_equal(column, expected, err_msg=f"{name} step {t}: row {row} was chosen")
+        marked_steps += int(column.any())
+    assert marked_steps >= 20, f"{name}: the chosen goal was marked on only {marked_steps} steps"
+
+
+def test_the_previous_goal_column_needs_the_frontier_mode() -> None:
+    with pytest.raises(frontier_gym.ConfigError, match="observation.previous_goal"):
+        frontier_gym.make("office", observation={"previous_goal": True})
+
+
 @pytest.mark.parametrize("mode", ["velocity", "discrete"])
 def test_state_vector(mode: str) -> None:
     env = small_env("office", mode, episode={"max_steps": 500})

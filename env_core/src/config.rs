@@ -355,11 +355,26 @@ pub struct ObservationConfig {
     pub global_size: usize,
     /// Rows of the frontier table (K).
     pub max_frontiers: usize,
+    /// A ninth column of the frontier table: 1 in the row whose goal is the one the robot's
+    /// last action drove to (within [`PREVIOUS_GOAL_TOLERANCE`]), 0 elsewhere (`frontier`
+    /// action mode). A policy choosing a row at every step sees what it chose before.
+    pub previous_goal: bool,
 }
+
+/// How near (metres) a row's goal must be to the last step's goal to be marked as it by
+/// `observation.previous_goal` (clusters re-form every step and their goals move; the
+/// baselines keep a cluster by the same rule).
+pub const PREVIOUS_GOAL_TOLERANCE: f64 = 1.0;
 
 impl Default for ObservationConfig {
     fn default() -> Self {
-        Self { crop_size: 64, crop_resolution: 0.25, global_size: 64, max_frontiers: 16 }
+        Self {
+            crop_size: 64,
+            crop_resolution: 0.25,
+            global_size: 64,
+            max_frontiers: 16,
+            previous_goal: false,
+        }
     }
 }
 
@@ -622,6 +637,12 @@ impl Config {
         )?;
         in_range("observation.global_size", o.global_size, 8..=1024, "")?;
         in_range("observation.max_frontiers", o.max_frontiers, 1..=256, "")?;
+        check(
+            "observation.previous_goal",
+            !o.previous_goal || self.action.mode == ActionMode::Frontier,
+            "true only with action.mode = \"frontier\" (it marks the row chosen last)",
+            o.previous_goal,
+        )?;
         Ok(())
     }
 

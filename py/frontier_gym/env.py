@@ -170,7 +170,9 @@ class ExploreEnv(gym.Env[ObsType, Any]):
     - ``global_map``: ``uint8 (5, G, G)``, the whole map downsampled, same channels.
     - ``frontiers``: ``float32 (K, 8)``, one row per frontier cluster, nearest first:
       ``valid, goal_dx, goal_dy, goal_distance, length, gain, centroid_dx, centroid_dy``
-      (robot frame, divided by the lidar range R; gain divided by πR²), zero rows after the last.
+      (robot frame, divided by the lidar range R; gain divided by πR²), zero rows after the last;
+      ``(K, 9)`` with ``observation.previous_goal`` (frontier mode): a last column ``previous``,
+      1 in the row of the goal the last action drove to (within 1 m).
     - ``state``: ``float32 (8,)``: ``cos θ, sin θ, v, ω, x, y, collided, elapsed``.
 
     ## Rewards

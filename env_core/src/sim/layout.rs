@@ -321,7 +321,7 @@ impl Sim {
             doc,
         };
         debug_assert_eq!(shape.map[0], MAP_CHANNELS);
-        debug_assert_eq!(shape.frontiers[1], FRONTIER_FEATURES);
+        debug_assert!(shape.frontiers[1] >= FRONTIER_FEATURES);
         debug_assert_eq!(shape.state, STATE_FEATURES);
         let observation = vec![
             array(
@@ -348,7 +348,9 @@ impl Sim {
                 f64::from(-FEATURE_LIMIT),
                 f64::from(FEATURE_LIMIT),
                 "One row per frontier cluster, nearest first: valid, goal_dx, goal_dy, \
-                 goal_distance, length, gain, centroid_dx, centroid_dy; zero rows after the last.",
+                 goal_distance, length, gain, centroid_dx, centroid_dy (with \
+                 observation.previous_goal, then previous: 1 in the row of the goal the last \
+                 action drove to); zero rows after the last.",
             ),
             array(
                 "state",

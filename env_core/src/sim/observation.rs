@@ -3,13 +3,14 @@
 //! Both map views read per-block counts that the belief map keeps up to date, so building an
 //! observation costs `C·S²` block reads, whatever the map size.
 
+use crate::config::PREVIOUS_GOAL_TOLERANCE;
 use crate::error::{CoreError, Result};
 use crate::map::{BlockCounts, BlockLevel};
 
 use super::paint::{paint, MAP_CHANNELS};
 use super::step::Sim;
 
-/// Columns of the frontier table.
+/// Columns of the frontier table (one more with `observation.previous_goal`).
 pub const FRONTIER_FEATURES: usize = 8;
 /// Entries of the robot state vector.
 pub const STATE_FEATURES: usize = 8;
@@ -62,7 +63,7 @@ impl Sim {
         ObservationShape {
             map: [MAP_CHANNELS, o.crop_size, o.crop_size],
             global_map: [MAP_CHANNELS, o.global_size, o.global_size],
-            frontiers: [o.max_frontiers, FRONTIER_FEATURES],
+            frontiers: [o.max_frontiers, FRONTIER_FEATURES + usize::from(o.previous_goal)],
             state: STATE_FEATURES,
         }
     }
@@ -165,7 +166,26 @@ impl Sim {
         };
         out.frontiers.fill(0.0);
         let area = std::f64::consts::PI * range * range;
-        for (row, i) in self.frontier_rows(robot).into_iter().enumerate() {
+        let columns = FRONTIER_FEATURES + usize::from(o.previous_goal);
+        let rows = self.frontier_rows(robot);
+        if o.previous_goal {
+            // The row whose goal is nearest the last step's, if within the tolerance.
+            let last = self.goals().get(robot).copied().flatten();
+            let marked = last.and_then(|g| {
+                rows.iter()
+                    .enumerate()
+                    .map(|(row, &i)| {
+                        let c = &own.clusters.as_slice()[i];
+                        (row, (c.goal[0] - g[0]).hypot(c.goal[1] - g[1]))
+                    })
+                    .filter(|&(_, d)| d <= PREVIOUS_GOAL_TOLERANCE)
+                    .min_by(|a, b| a.1.total_cmp(&b.1))
+            });
+            if let Some((row, _)) = marked {
+                out.frontiers[row * columns + FRONTIER_FEATURES] = 1.0;
+            }
+        }
+        for (row, i) in rows.into_iter().enumerate() {
             let c = &own.clusters.as_slice()[i];
             let d = (c.goal[0] - pose[0]).hypot(c.goal[1] - pose[1]);
             let g = to_robot(c.goal);
@@ -175,7 +195,7 @@ impl Sim {
             for (k, v) in features.into_iter().enumerate() {
                 #[allow(clippy::cast_possible_truncation)]
                 let v = (v as f32).clamp(-FEATURE_LIMIT, FEATURE_LIMIT);
-                out.frontiers[row * FRONTIER_FEATURES + k] = v;
+                out.frontiers[row * columns + k] = v;
             }
         }
 
