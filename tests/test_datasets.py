@@ -190,3 +190,24 @@ def test_the_cli_writes_a_dataset_and_evaluates_on_its_test_split(tmp_path: Path
     runs = json.loads((tmp_path / "eval" / "runs.json").read_text())
     assert len(runs) == 2
     assert main(["eval", "--split", "test", "--quiet"]) == 2, "--split needs --map-dir"
+
+
+def test_the_generated_open_fields_keep_their_narrow_gaps(maps: Path) -> None:
+    """The open_field scenario closes gaps narrower than world.open_field.min_gap; the set keeps
+    them (maps users bring have them, and the published set stays as it was): each open-field
+    map is its world with min_gap = 0, not the scenario's."""
+    from frontier_gym._core import Simulator
+
+    entries = [m for m in json.loads((maps / "manifest.json").read_text())["maps"] if m["style"] == "open_field"]
+    assert entries
+    for m in entries:
+        world = {**m["world"], "seed": m["world_seed"]}
+        env = frontier_gym.make("open_field", world={"generator": "file", "map_file": str(maps / m["file"]),
+                                                     "resolution": m["resolution"]})
+        env.reset(seed=0)
+        saved = env.unwrapped.ground_truth()
+        kept = Simulator("open_field", {"world": world}).ground_truth()
+        params = {k: v for k, v in world["open_field"].items() if k != "min_gap"}
+        closed = Simulator("open_field", {"world": {**world, "open_field": params}}).ground_truth()
+        np.testing.assert_array_equal(saved, kept, err_msg=f"{m['file']} is not its world with min_gap = 0")
+        assert (closed & ~saved).any(), f"{m['file']}: the scenario's min_gap would change nothing here"

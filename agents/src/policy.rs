@@ -2,7 +2,7 @@
 
 use std::collections::HashMap;
 
-use env_core::config::ActionMode;
+use env_core::config::{ActionMode, PREVIOUS_GOAL_TOLERANCE};
 use env_core::frontier::FrontierCluster;
 use env_core::sim::{Action, BeliefView, StepId};
 use rand::SeedableRng;
@@ -463,9 +463,9 @@ impl FrontierTeam {
         let robots: Vec<[f64; 2]> = poses.iter().map(|p| [p[0], p[1]]).collect();
         let targets: Vec<Target> = clusters.iter().map(Target::from_cluster).collect();
         let mut path_cost = |i: usize, j: usize| -> Option<f64> { oracle.cost(i, goal_blocks[j]?) };
-        // With `on_arrival`, a robot keeps the cluster whose goal is (within a metre) the one it
-        // was heading for, until it stands at it; only the others are assigned, among the
-        // clusters nobody keeps.
+        // With `on_arrival`, a robot keeps the cluster whose goal is (within a metre, the rule
+        // the observation's previous-goal column marks by) the one it was heading for, until
+        // it stands at it; only the others are assigned, among the clusters nobody keeps.
         // The cluster each robot headed for at the last decision, if it is still there.
         let previous: Vec<Option<usize>> = self
             .goals
@@ -476,7 +476,7 @@ impl FrontierTeam {
                     .iter()
                     .enumerate()
                     .map(|(j, c)| (j, (c.goal[0] - g[0]).hypot(c.goal[1] - g[1])))
-                    .filter(|&(_, d)| d < 1.0)
+                    .filter(|&(_, d)| d < PREVIOUS_GOAL_TOLERANCE)
                     .min_by(|a, b| a.1.total_cmp(&b.1))?;
                 Some(near.0)
             })

@@ -108,6 +108,7 @@ def collect(
     returns are then the learner's."""
     import frontier_gym
     from frontier_gym.evaluate import baseline_agent, parse_agent
+    from frontier_gym.train import model_policy
 
     check_expert(expert)
     if int(episodes) < 1:
@@ -132,18 +133,20 @@ def collect(
         frontier_mode = mode == "frontier"
         obs, _ = env.reset(seed=seed_base + k)
         agent = baseline_agent(env, name, params, seed_base + k)
+        decide = model_policy(learner, base) if learner is not None else None
         rewards: list[float] = []
         done = False
         while not done:
             label = agent.act()
             for key, value in obs.items():
                 obs_lists.setdefault(key, []).append(np.asarray(value))
-            mask = np.asarray(base.action_masks(), dtype=bool) if frontier_mode else None
-            if mask is not None:
-                masks.append(mask)
+            if frontier_mode:
+                masks.append(np.asarray(base.action_masks(), dtype=bool))
             actions.append(label)
-            action = label if learner is None else _learner_action(learner, obs, mask)
-            taken.append(action)
+            action = label
+            if decide is not None:
+                action = int(decide(obs))
+                taken.append(action)
             obs, reward, terminated, truncated, info = env.step(action)
             rewards.append(float(reward))
             done = terminated or truncated
@@ -165,23 +168,14 @@ def collect(
     )
 
 
-def _learner_action(learner: Any, obs: dict[str, Any], mask: np.ndarray | None) -> Any:
-    """The learner's deterministic choice in ``obs`` (under ``mask`` in the frontier mode)."""
-    if mask is not None:
-        action, _ = learner.predict(obs, deterministic=True, action_masks=mask)
-    else:
-        action, _ = learner.predict(obs, deterministic=True)
-    return int(np.asarray(action).reshape(-1)[0])
-
-
 def concatenate(parts: list[Demonstrations]) -> Demonstrations:
     """One data set of several (the aggregate DAgger fits)."""
     keys = parts[0].observations.keys()
-    masks = [p.masks for p in parts]
+    masks = [p.masks for p in parts if p.masks is not None]
     return Demonstrations(
         observations={k: np.concatenate([p.observations[k] for p in parts]) for k in keys},
         actions=np.concatenate([p.actions for p in parts]),
-        masks=None if any(m is None for m in masks) else np.concatenate(masks),  # type: ignore[arg-type]
+        masks=np.concatenate(masks) if len(masks) == len(parts) else None,
         returns=np.concatenate([p.returns for p in parts]),
         explored=[e for p in parts for e in p.explored],
         taken=None,
