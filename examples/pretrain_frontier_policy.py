@@ -42,6 +42,8 @@ def main() -> int:
     parser.add_argument("--checkpoint-every", type=int, default=20_000)
     parser.add_argument("--previous-goal", action="store_true",
                         help="observation.previous_goal: the frontier table marks the row chosen last")
+    parser.add_argument("--policy", choices=["MultiInputPolicy", "FrontierRowPolicy"], default="MultiInputPolicy",
+                        help="FrontierRowPolicy: one score per frontier row as the logits (frontier_gym.row_policy)")
     args = parser.parse_args()
     track = TRACKS["office"]
     views = {"crop_size": 32, "global_size": 32, "crop_resolution": 0.5, **({"previous_goal": True} if args.previous_goal else {})}
@@ -54,7 +56,7 @@ def main() -> int:
                     "clip_range": args.clip_range, "ent_coef": 0.0, "gamma": 0.99, "gae_lambda": 0.95},
         pretrain={"expert": args.expert, "episodes": args.episodes, "epochs": args.epochs,
                   "dagger_rounds": args.dagger_rounds, "dagger_episodes": args.dagger_episodes},
-        **overrides,
+        policy=args.policy, **overrides,
     )
     print(f"trained in {time.perf_counter() - start:.0f} s")
     record = json.loads((out / "train.json").read_text())["pretrain"]

@@ -142,7 +142,8 @@ def main() -> int:
     start = time.perf_counter()
     train(
         recipe["scenario"], timesteps=timesteps, envs=recipe["envs"], out=str(out), seed=args.seed,
-        ppo_kwargs=dict(recipe["ppo_kwargs"]), team=recipe.get("team", False), **recipe["overrides"],
+        ppo_kwargs=dict(recipe["ppo_kwargs"]), team=recipe.get("team", False),
+        policy=recipe.get("policy", "MultiInputPolicy"), pretrain=recipe.get("pretrain"), **recipe["overrides"],
     )
     wall = time.perf_counter() - start
     card = {

@@ -172,7 +172,8 @@ def test_bench_ppo_measures_training_on_each_vectorization(tmp_path: Path) -> No
     pytest.importorskip("stable_baselines3")  # PPO is SB3's
     out = tmp_path / "ppo.json"
     proc = subprocess.run(
-        [sys.executable, "-m", "frontier_gym.cli", "bench", "ppo", "--worlds", "2", "--steps", "256", "--repeats", "1", "--json", str(out)],
+        [sys.executable, "-m", "frontier_gym.cli", "bench", "ppo", "--worlds", "2", "--steps", "256", "--repeats", "1", "--frontier",
+         "--json", str(out)],
         capture_output=True,
         text=True,
         timeout=600,
@@ -184,7 +185,9 @@ def test_bench_ppo_measures_training_on_each_vectorization(tmp_path: Path) -> No
         assert row[key] > 0, key
     assert row["native_vs_dummy"] == row["native"] / row["dummy"]
     assert row["extractor_vs_nature_cnn"] == row["native"] / row["native_nature_cnn"]
-    assert "PPO training steps per second" in proc.stdout
+    assert row["frontier_nature_cnn"] > 0 and row["frontier_rows"] > 0
+    assert row["rows_vs_nature_cnn"] == row["frontier_rows"] / row["frontier_nature_cnn"]
+    assert "PPO training steps per second" in proc.stdout and "frontier action mode" in proc.stdout
 
 
 def test_eval_writes_runs_and_ranks_utility_above_random(tmp_path: Path) -> None:

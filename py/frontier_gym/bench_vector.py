@@ -88,13 +88,17 @@ def run_ppo_benchmark(
     timesteps: int = 4096,
     repeats: int = 3,
     json_path: str | None = None,
+    frontier: bool = False,
     **overrides: Any,
 ) -> list[dict[str, Any]]:
     """End-to-end PPO training steps per second (rollouts and updates), same PPO settings, same
     run, runs interleaved: on the native batch with SB3's default extractor (a NatureCNN per
     image) and with :class:`~frontier_gym.extractor.ExplorationExtractor` (the default of
     ``frontier-gym train``), and, with the latter, on SB3's ``DummyVecEnv`` and
-    ``SubprocVecEnv`` over the single env. Prints one table; medians of ``repeats`` runs."""
+    ``SubprocVecEnv`` over the single env. With ``frontier``, also MaskablePPO in the
+    ``frontier`` action mode on the native batch: ``MultiInputPolicy`` with NatureCNN against
+    :class:`~frontier_gym.row_policy.FrontierRowPolicy`. Prints one table; medians of
+    ``repeats`` runs."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.torch_layers import CombinedExtractor
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -102,14 +106,25 @@ def run_ppo_benchmark(
     from frontier_gym.env import ExploreEnv
     from frontier_gym.extractor import ExplorationExtractor, default_policy_kwargs
     from frontier_gym.sb3 import ExploreVecEnv
+    from frontier_gym.train import merged
 
-    def one_run(make: Callable[[], Any], extractor: type, seed: int) -> float:
+    def one_run(make: Callable[[], Any], extractor: type | None, seed: int) -> float:
         venv = make()
         venv.seed(seed)
+        algo: Any = PPO
+        policy: Any = "MultiInputPolicy"
         # Each extractor as its users get it: SB3's default, or frontier-gym train's.
         policy_kwargs = default_policy_kwargs() if extractor is ExplorationExtractor else {"features_extractor_class": extractor}
-        model = PPO(
-            "MultiInputPolicy", venv, n_steps=128, batch_size=256, n_epochs=2, seed=seed, device="cpu", verbose=0,
+        if venv.get_attr("action_mode", [0])[0] == "frontier":
+            from sb3_contrib import MaskablePPO
+
+            algo = MaskablePPO
+            if extractor is None:
+                from frontier_gym.row_policy import FrontierRowPolicy
+
+                policy, policy_kwargs = FrontierRowPolicy, {}
+        model = algo(
+            policy, venv, n_steps=128, batch_size=256, n_epochs=2, seed=seed, device="cpu", verbose=0,
             policy_kwargs=policy_kwargs,
         )
         start = time.perf_counter()
@@ -129,6 +144,10 @@ def run_ppo_benchmark(
             "dummy": (lambda: DummyVecEnv(single), ExplorationExtractor),
             "subproc": (lambda: SubprocVecEnv(single), ExplorationExtractor),
         }
+        if frontier:
+            framed = merged(overrides, {"action": {"mode": "frontier"}})
+            runs["frontier_nature_cnn"] = (lambda: ExploreVecEnv(n, config, threads=0, **framed), CombinedExtractor)
+            runs["frontier_rows"] = (lambda: ExploreVecEnv(n, config, threads=0, **framed), None)
         samples: dict[str, list[float]] = {k: [] for k in runs}
         for r in range(repeats):  # interleaved, so that load on the machine hits every column alike
             for key, (make, extractor) in runs.items():
@@ -138,6 +157,8 @@ def run_ppo_benchmark(
         row["extractor_vs_nature_cnn"] = row["native"] / row["native_nature_cnn"]
         row["native_vs_dummy"] = row["native"] / row["dummy"]
         row["native_vs_subproc"] = row["native"] / row["subproc"]
+        if frontier:
+            row["rows_vs_nature_cnn"] = row["frontier_rows"] / row["frontier_nature_cnn"]
         rows.append(row)
     print(f"PPO training steps per second ({config}; MultiInputPolicy, n_steps 128, batch 256, 2 epochs; "
           f"median of {repeats} interleaved runs of {timesteps} steps)")
@@ -145,6 +166,11 @@ def run_ppo_benchmark(
     for r in rows:
         print(f"{r['worlds']:>7}{r['native_nature_cnn']:>11.0f}{r['native']:>11.0f}{r['extractor_vs_nature_cnn']:>7.2f}"
               f"{r['dummy']:>9.0f}{r['subproc']:>9.0f}{r['native_vs_dummy']:>8.2f}{r['native_vs_subproc']:>10.2f}")
+    if frontier:
+        print("MaskablePPO, frontier action mode, native batch")
+        print(f"{'worlds':>7}{'NatureCNN':>11}{'row policy':>12}{'ratio':>7}")
+        for r in rows:
+            print(f"{r['worlds']:>7}{r['frontier_nature_cnn']:>11.0f}{r['frontier_rows']:>12.0f}{r['rows_vs_nature_cnn']:>7.2f}")
     if json_path:
         with open(json_path, "w") as f:
             json.dump(rows, f, indent=2)

@@ -272,6 +272,7 @@ def _bench(args: argparse.Namespace) -> int:
             timesteps=args.steps,
             repeats=args.repeats,
             json_path=args.json,
+            frontier=args.frontier,
         )
     elif args.what == "detectors":
         from frontier_gym.bench_detectors import DEFAULT_SIZES, run_detector_benchmark
@@ -370,6 +371,10 @@ def _maps(args: argparse.Namespace) -> int:
     return 0
 
 
+#: ``train --policy`` choices → the policy ``frontier_gym.train.train`` is given.
+_POLICY_NAMES = {"multi-input": "MultiInputPolicy", "frontier-rows": "FrontierRowPolicy"}
+
+
 def _train(args: argparse.Namespace) -> int:
     from frontier_gym.train import train
 
@@ -382,6 +387,8 @@ def _train(args: argparse.Namespace) -> int:
     if args.engine == "rllib":
         if pretrain is not None:
             raise ValueError("--pretrain-from is stable-baselines3's: not with --engine rllib")
+        if args.policy != "multi-input":
+            raise ValueError(f"--policy {args.policy} is a stable-baselines3 policy: not with --engine rllib")
         return _train_rllib(args, overrides, eval_overrides)
     for flag in ("address", "env_runners", "envs_per_runner"):
         if getattr(args, flag) not in (None, False):
@@ -397,6 +404,7 @@ def _train(args: argparse.Namespace) -> int:
         algo=args.algo,
         team=args.multi_agent,
         pretrain=pretrain,
+        policy=_POLICY_NAMES[args.policy],
         **overrides,
     )
     seeds = list(range(1000, 1000 + args.eval_seeds))
@@ -630,6 +638,8 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--steps", type=_int_in(1, 10**9), default=50 if p is vec else 4096, help=steps_help)
         p.add_argument("--repeats", type=_int_in(1, 1000), default=repeats, help=f"runs; medians are reported (default: {repeats})")
         _add_json(p)
+    ppo.add_argument("--frontier", action="store_true",
+                     help="also MaskablePPO in the frontier action mode: NatureCNN against the per-row scoring policy")
 
     from frontier_gym.bench_soak import CALLS, STEPS, THRESHOLD, WARMUP, WORLDS
 
@@ -733,6 +743,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="override the scenario's action.mode")
     tr.add_argument("--algo", choices=["auto", "ppo", "maskable_ppo"], default="auto",
                     help="auto: MaskablePPO (sb3-contrib) in the frontier mode, PPO otherwise")
+    tr.add_argument("--policy", choices=sorted(_POLICY_NAMES), default="multi-input",
+                    help="multi-input: SB3's MultiInputPolicy with frontier_gym's extractor (default); frontier-rows: "
+                    "one score per frontier row as the action logits (MaskablePPO, frontier mode)")
     tr.add_argument("--eval-seeds", type=_int_in(1, 10_000), default=5,
                     help="seeds of the comparison with random actions (1000, 1001, ...; default: 5)")
     tr.add_argument("--eval-steps", type=_int_in(1, STEPS_MAX), default=300, help="step budget of each comparison episode (default: 300)")

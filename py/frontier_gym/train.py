@@ -55,7 +55,10 @@ POLICY_KWARGS = (
     "features_extractor_class", "features_extractor_kwargs",
 )
 #: Features extractors a policy may name in ``train.json``: this package's, SB3's default.
-EXTRACTORS = ("ExplorationExtractor", "CombinedExtractor")
+EXTRACTORS = ("ExplorationExtractor", "FrontierRowExtractor", "CombinedExtractor")
+#: Policies ``train.json`` may name: SB3's for ``Dict`` observations (with a features extractor),
+#: and :class:`~frontier_gym.row_policy.FrontierRowPolicy` (MaskablePPO, the ``frontier`` mode).
+POLICIES = ("MultiInputPolicy", "FrontierRowPolicy")
 #: Activation functions a policy may name in ``train.json`` (``torch.nn`` classes).
 ACTIVATIONS = ("ReLU", "Tanh", "ELU", "LeakyReLU", "GELU", "SiLU", "Sigmoid")
 
@@ -104,11 +107,24 @@ def _extractor_class(name: str) -> Any:
         from frontier_gym.extractor import ExplorationExtractor
 
         return ExplorationExtractor
+    if name == "FrontierRowExtractor":
+        from frontier_gym.row_policy import FrontierRowExtractor
+
+        return FrontierRowExtractor
     if name == "CombinedExtractor":
         from stable_baselines3.common.torch_layers import CombinedExtractor
 
         return CombinedExtractor
     return None
+
+
+def _policy_class(name: str) -> Any:
+    """What SB3 is given for the policy ``train.json`` names (one of :data:`POLICIES`)."""
+    if name == "FrontierRowPolicy":
+        from frontier_gym.row_policy import FrontierRowPolicy
+
+        return FrontierRowPolicy
+    return name
 
 
 def _algo_class(algo: str) -> Any:
@@ -136,11 +152,16 @@ def train(
     ppo_kwargs: dict[str, Any] | None = None,
     team: bool = False,
     pretrain: dict[str, Any] | None = None,
+    policy: str = "MultiInputPolicy",
     **overrides: Any,
 ) -> Path:
     """Train PPO (``MultiInputPolicy`` with :class:`~frontier_gym.extractor.ExplorationExtractor`
     unless ``ppo_kwargs["policy_kwargs"]`` names another extractor) on ``envs`` native worlds;
     returns the model file.
+
+    ``policy``: ``"MultiInputPolicy"`` (SB3's, with the extractor above) or
+    ``"FrontierRowPolicy"`` (:class:`~frontier_gym.row_policy.FrontierRowPolicy`: one score per
+    frontier row as the logits; MaskablePPO in the ``frontier`` mode only).
 
     ``algo``: ``"ppo"``, ``"maskable_ppo"`` (sb3-contrib's MaskablePPO, reading the
     environment's ``action_masks``: the ``frontier`` action mode only) or ``"auto"``
@@ -177,6 +198,8 @@ def train(
         raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
     if int(timesteps) < 1:
         raise ValueError(f"timesteps must be at least 1, got {timesteps}")
+    if policy not in POLICIES:
+        raise ValueError(f"policy must be one of {', '.join(POLICIES)}, got {policy!r}")
     if pretrain is not None:
         pretrain = pretrain_settings(pretrain)
         if team:
@@ -184,14 +207,14 @@ def train(
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     kwargs = {"n_steps": 128, "batch_size": 128, "learning_rate": 3e-4, "ent_coef": 0.01, **(ppo_kwargs or {})}
-    # The extractor made for this observation, unless the caller chose one.
+    # The extractor made for this observation, unless the caller chose one (the row policy has its own).
     policy_kwargs_given = dict(kwargs.get("policy_kwargs") or {})
-    if "features_extractor_class" not in policy_kwargs_given:
+    if "features_extractor_class" not in policy_kwargs_given and policy == "MultiInputPolicy":
         from frontier_gym.extractor import default_policy_kwargs
 
         policy_kwargs_given = {**default_policy_kwargs(), **policy_kwargs_given}
     kwargs["policy_kwargs"] = policy_kwargs_given
-    nature_cnn = policy_kwargs_given["features_extractor_class"] is _extractor_class("CombinedExtractor")
+    nature_cnn = policy_kwargs_given.get("features_extractor_class") is _extractor_class("CombinedExtractor")
     if team:
         from frontier_gym.sb3 import TeamVecEnv
 
@@ -212,6 +235,12 @@ def train(
     if algo == "maskable_ppo" and mode != "frontier":
         venv.close()
         raise ValueError(f"maskable_ppo masks frontier actions: use action mode 'frontier', not {mode!r}")
+    if policy == "FrontierRowPolicy" and algo != "maskable_ppo":
+        venv.close()
+        raise ValueError(
+            f"FrontierRowPolicy scores frontier rows for MaskablePPO: use action mode 'frontier' and algo "
+            f"maskable_ppo or auto, not mode {mode!r} with algo {algo!r}"
+        )
     if pretrain is not None and mode not in DISCRETE_MODES:
         venv.close()
         raise mode_error(mode)
@@ -225,7 +254,7 @@ def train(
     except ImportError:
         tb = None
     algo_kwargs, policy_kwargs = _recordable_kwargs(kwargs)
-    model = algo_class("MultiInputPolicy", venv, seed=seed, device="cpu", tensorboard_log=tb, verbose=0, **kwargs)
+    model = algo_class(_policy_class(policy), venv, seed=seed, device="cpu", tensorboard_log=tb, verbose=0, **kwargs)
     pretrained: dict[str, Any] | None = None
     if pretrain is not None:
         pretrained = _pretrain(model, scenario, pretrain, float(kwargs.get("gamma", 0.99)), out_dir, algo, overrides)
@@ -246,7 +275,7 @@ def train(
                 "format": META_FORMAT,
                 "scenario": scenario,
                 "algo": algo,
-                "policy": "MultiInputPolicy",
+                "policy": policy,
                 "model_file": MODEL_FILE,
                 "policy_file": POLICY_FILE,
                 "algo_kwargs": algo_kwargs,
@@ -385,6 +414,11 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
         if extractor is None:
             raise ValueError(f"{source}: features_extractor_class must be one of {', '.join(EXTRACTORS)}")
         policy_kwargs["features_extractor_class"] = extractor
+    policy = meta.get("policy", "MultiInputPolicy")
+    if policy not in POLICIES:
+        raise ValueError(f"{source}: policy {policy!r} is not one of {', '.join(POLICIES)}")
+    if policy == "FrontierRowPolicy" and algo != "maskable_ppo":
+        raise ValueError(f"{source}: policy FrontierRowPolicy is MaskablePPO's, not {algo}'s")
     overrides = dict(_field(meta, "overrides", dict, source))
     team = meta.get("team", False)
     if not isinstance(team, bool):
@@ -395,7 +429,7 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # SB3's remarks on batch sizes concern training only
         model = _algo_class(algo)(
-            "MultiInputPolicy", env, device="cpu", verbose=0, policy_kwargs=policy_kwargs or None, **algo_kwargs
+            _policy_class(policy), env, device="cpu", verbose=0, policy_kwargs=policy_kwargs or None, **algo_kwargs
         )
     try:
         model.policy.load_state_dict(state)
