@@ -13,7 +13,7 @@ pytest.importorskip("torch")
 pytest.importorskip("sb3_contrib")
 
 from frontier_gym import models  # noqa: E402
-from frontier_gym.benchmark import TRACKS, seeds_of_test_split  # noqa: E402
+from frontier_gym.benchmark import TRACKS, explored_at, seeds_of_test_split  # noqa: E402
 from frontier_gym.cli import main  # noqa: E402
 from frontier_gym.evaluate import run_episode  # noqa: E402
 from frontier_gym.train import load_model  # noqa: E402
@@ -68,26 +68,25 @@ def test_eval_takes_a_shipped_model_by_name(tmp_path: Path, capsys: pytest.Captu
 
 
 @pytest.mark.slow
-def test_the_frontier_model_explores_as_nearest_frontier_does() -> None:
-    """Five test episodes of the office track at 1000 steps: the shipped frontier-mode policy
-    explores at least 85 % of what the nearest-frontier baseline does, and far more than a
-    random frontier. (It learned to take the nearest cluster. Over the track's 20 test episodes
-    it is level with nearest: 0.566 ± 0.022 vs 0.583 ± 0.023; on these five, deterministic,
-    0.516 vs 0.577. Beating that heuristic is open.)"""
+def test_the_frontier_model_explores_more_than_nearest_frontier() -> None:
+    """Five test episodes of the office track at 500 and 1000 steps: the shipped frontier-mode
+    policy (per-row scores, cloned from utility n = 2, then PPO) explores more than the
+    nearest-frontier baseline, and far more than a random frontier. Deterministic, so this
+    pins what the README reports; over the track's 20 test episodes it is ahead at 250, 500
+    and 1000 steps and behind at 2000 (see the README's Learned policies)."""
     track = TRACKS["office"]
-    budget = 1000
-    overrides = track.episode_overrides(budget)
     loaded = load_model(models.path("office-frontier"))
     seeds = seeds_of_test_split(5)
 
-    def mean_explored(agent: str) -> float:
-        runs = [run_episode("office", 1, agent, s, budget, loaded_model=loaded if agent.startswith("model:") else None,
-                            **overrides) for s in seeds]
-        return statistics.fmean(r["explored_fraction"] for r in runs)
+    def mean_explored(agent: str) -> dict[int, float]:
+        runs = [run_episode("office", 1, agent, s, 1000, loaded_model=loaded if agent.startswith("model:") else None,
+                            **track.episode_overrides(1000)) for s in seeds]
+        return {k: statistics.fmean(explored_at(r["coverage"], k) for r in runs) for k in (500, 1000)}
 
     model, nearest, random = mean_explored("model:office-frontier"), mean_explored("nearest"), mean_explored("random")
-    assert model >= 0.85 * nearest, f"model {model:.3f} vs nearest frontier {nearest:.3f} after {budget} steps"
-    assert model > random + 0.1, f"model {model:.3f} vs random frontier {random:.3f} after {budget} steps"
+    for k in (500, 1000):
+        assert model[k] > nearest[k], f"model {model[k]:.3f} vs nearest frontier {nearest[k]:.3f} after {k} steps"
+        assert model[k] > random[k] + 0.1, f"model {model[k]:.3f} vs random frontier {random[k]:.3f} after {k} steps"
 
 
 def test_a_bare_shipped_name_beats_a_folder_of_that_name(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
