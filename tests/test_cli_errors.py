@@ -155,6 +155,9 @@ USAGE_ERRORS: list[tuple[str, list[str], list[str]]] = [
     ("train_out_is_a_file", ["train", "--out", "{file}"], ["--out", "an existing file"]),
     ("train_action_mode_unknown", ["train", "--action-mode", "teleport"], ["--action-mode", "teleport", "frontier"]),
     ("train_algo_unknown", ["train", "--algo", "dqn"], ["--algo", "dqn", "ppo"]),
+    ("train_policy_unknown", ["train", "--policy", "rows"], ["--policy", "'rows'", "frontier-rows", "multi-input"]),
+    ("train_row_policy_velocity", ["train", "--policy", "frontier-rows", "--action-mode", "velocity", "--timesteps", "1",
+                                   "--out", "{root}/rp"], ["FrontierRowPolicy", "'frontier'", "velocity"]),
     ("train_scenario_folder", ["train", "--scenario", "{dir}"], ["--scenario", "a folder"]),
     # maps
     ("maps_without_out", ["maps"], ["--out"]),
