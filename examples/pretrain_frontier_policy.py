@@ -4,10 +4,15 @@ two baselines scored on the validation episodes.
     pip install 'frontier-gym[sb3]'
     python examples/pretrain_frontier_policy.py --out runs/office-frontier-bc
 
-The settings of the shipped ``office-frontier`` recipe (32-pixel views of 0.5 m, the track's
-2000-step episodes, 8 worlds, ``n_steps`` and batch 256, 4 epochs), with demonstrations of
-``utility:n=2`` (30 episodes, 8 epochs of fitting) and PPO at a learning rate of 10⁻⁴ without
-an entropy bonus, so that it starts from the cloned policy rather than away from it. Checkpoint
+The views, episodes and PPO batches of the shipped ``office-frontier`` recipe (32-pixel views
+of 0.5 m, the track's 2000-step episodes, 8 worlds, ``n_steps`` and batch 256, 4 epochs), with
+demonstrations of ``utility:n=2`` (30 episodes, 8 epochs of fitting) and PPO without an
+entropy bonus, so that it starts from the cloned policy rather than away from it (by default
+at a learning rate of 10⁻⁴). The shipped model itself is
+
+    python examples/pretrain_frontier_policy.py --policy FrontierRowPolicy --previous-goal --learning-rate 3e-5 --clip-range 0.1 --timesteps 300000
+
+(``examples/train_shipped_models.py office-frontier`` trains the same, bit for bit). Checkpoint
 0 is the cloned policy before any PPO step. Validation episodes: seeds 10⁶ … 10⁶ + 5 of the
 train split (never the protocol's test seeds), deterministic actions, the track's budget.
 """
@@ -23,7 +28,7 @@ import numpy as np
 
 from frontier_gym.benchmark import TRACKS
 from frontier_gym.evaluate import run_episode
-from frontier_gym.train import _algo_class, train
+from frontier_gym.train import POLICIES, _algo_class, train
 
 VALIDATION_SEEDS = [10**6 + k for k in range(6)]
 
@@ -42,7 +47,7 @@ def main() -> int:
     parser.add_argument("--checkpoint-every", type=int, default=20_000)
     parser.add_argument("--previous-goal", action="store_true",
                         help="observation.previous_goal: the frontier table marks the row chosen last")
-    parser.add_argument("--policy", choices=["MultiInputPolicy", "FrontierRowPolicy"], default="MultiInputPolicy",
+    parser.add_argument("--policy", choices=POLICIES, default="MultiInputPolicy",
                         help="FrontierRowPolicy: one score per frontier row as the logits (frontier_gym.row_policy)")
     args = parser.parse_args()
     track = TRACKS["office"]

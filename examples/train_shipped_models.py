@@ -8,10 +8,11 @@
 Each run writes what ``frontier-gym train`` writes (``policy.pt``, ``train.json``,
 ``model.zip``, ``monitor.monitor.csv``, ``learning_curve.png``) into ``--out``, plus
 ``card.json``: the model's track of the benchmark protocol, this command, its training wall
-time and the machine's core count. The shipped ``policy.pt`` is the checkpoint (every 40 k
-steps from half the run on, and the final model) that explores most on six validation
-episodes of the train split (seeds 10⁶ … 10⁶ + 5, the track's budget): PPO's return can collapse
-late in a run. ``--select-only`` redoes that choice on an existing run. ``--install`` also copies ``policy.pt``, ``train.json``,
+time and the machine's core count. Unless its recipe says ``select=False`` (it then ships its
+final model), the shipped ``policy.pt`` is the checkpoint (every 40 k steps from half the run
+on, and the final model) that explores most on six validation episodes of the train split
+(seeds 10⁶ … 10⁶ + 5, the track's budget): PPO's return can collapse late in a run.
+``--select-only`` redoes that choice on an existing run. ``--install`` also copies ``policy.pt``, ``train.json``,
 ``card.json`` and the learning curve into the package's ``models/NAME`` folder, where
 ``frontier-gym eval --model NAME`` and ``frontier-gym benchmark --model NAME`` find them. Then
 

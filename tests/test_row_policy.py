@@ -128,6 +128,25 @@ def test_other_action_modes_are_refused_by_name(overrides: dict, message: str) -
         FrontierRowPolicy(env.observation_space, env.action_space, lambda _: 1e-3)
 
 
+def test_arguments_it_would_ignore_are_refused_by_name() -> None:
+    import gymnasium
+
+    env = frontier_gym.make("office", **SMALL)
+    space, actions = env.observation_space, env.action_space
+    for kwargs, message in [
+        ({"net_arch": [32]}, "net_arch cannot be set"),
+        ({"activation_fn": torch.nn.Tanh}, "activation_fn cannot be set"),
+        ({"normalize_images": True}, "normalize_images must be False"),
+        ({"features_extractor_class": object}, "features extractor is FrontierRowExtractor"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            FrontierRowPolicy(space, actions, lambda _: 1e-3, **kwargs)
+    no_maps = gymnasium.spaces.Dict({k: v for k, v in space.spaces.items() if k != "global_map"})
+    with pytest.raises(ValueError, match=r"lacks \['global_map'\]"):
+        FrontierRowExtractor(no_maps)
+    FrontierRowExtractor(no_maps, value_maps=False)  # the table and the state suffice without the value's maps
+
+
 def test_train_refuses_the_row_policy_outside_maskable_ppo(tmp_path: Path) -> None:
     from frontier_gym.train import train
 
@@ -139,8 +158,10 @@ def test_train_refuses_the_row_policy_outside_maskable_ppo(tmp_path: Path) -> No
 
 
 def test_a_cloned_row_policy_takes_the_nearest_row_and_loads_back_weights_only(tmp_path: Path) -> None:
-    """The nearest frontier is "take the row of least distance", the same rule in every row:
-    what a per-row score expresses directly."""
+    """The nearest frontier is "take the cluster of the shortest path", one rule for every row:
+    what a per-row score expresses directly. The weights-only load acts as SB3's own file."""
+    from sb3_contrib import MaskablePPO
+
     from frontier_gym.train import load_model, model_policy, train
 
     out = tmp_path / "run"
@@ -154,18 +175,34 @@ def test_a_cloned_row_policy_takes_the_nearest_row_and_loads_back_weights_only(t
     assert meta["policy_kwargs"] == {}
     agreement = meta["pretrain"]["fit"][-1]["agreement"]
     assert agreement >= 0.9, f"the clone took the nearest frontier's row in only {agreement:.0%} of its states"
+    # SB3's own file of the trained model (its loader unpickles: this test's own file).
+    trained = MaskablePPO.load(str(out / "model.zip"), device="cpu")
     (out / "model.zip").unlink()  # nothing is unpickled: the weights and train.json suffice
     model, overrides = load_model(path.with_name("policy.pt"))
     assert isinstance(model.policy, FrontierRowPolicy) and overrides == SMALL
-    # The loaded model acts as the trained one, step for step, on a fresh episode.
+    saved, rebuilt = trained.policy.state_dict(), model.policy.state_dict()
+    assert saved.keys() == rebuilt.keys() and all(torch.equal(saved[k], rebuilt[k]) for k in saved)
+    # The rebuilt model acts as the trained one, step for step, on a fresh episode.
     env = frontier_gym.make("office", **SMALL)
     obs, _ = env.reset(seed=5)
-    again = load_model(path.with_name("policy.pt"))[0]
-    act, act_again = model_policy(model, env), model_policy(again, env)
+    act, act_trained = model_policy(model, env), model_policy(trained, env)
     for step in range(30):
         a = act(obs)
-        assert a == act_again(obs), f"step {step}: the two loads disagree"
+        assert a == act_trained(obs), f"step {step}: the weights-only model and SB3's file disagree"
         obs, *_ = env.step(a)
+
+
+def test_a_trusted_checkpoint_of_the_row_policy_loads_as_maskable_ppo(tmp_path: Path) -> None:
+    """Checkpoints are SB3 files without a train.json naming them: --trust-model loads them,
+    and a row policy is MaskablePPO's although its module is not sb3-contrib's."""
+    from frontier_gym.train import load_model, train
+
+    out = tmp_path / "run"
+    train("office", timesteps=64, envs=1, out=str(out), progress=False, policy="FrontierRowPolicy", checkpoint_every=32,
+          ppo_kwargs={"n_steps": 32, "batch_size": 32}, **SMALL)
+    checkpoint = sorted((out / "checkpoints").glob("*_steps.zip"))[0]
+    model, _ = load_model(checkpoint, trust=True)
+    assert type(model).__name__ == "MaskablePPO" and isinstance(model.policy, FrontierRowPolicy)
 
 
 def test_a_train_json_naming_an_unknown_policy_is_refused(tmp_path: Path) -> None:
@@ -182,11 +219,13 @@ def test_a_train_json_naming_an_unknown_policy_is_refused(tmp_path: Path) -> Non
             load_model(out / "policy.pt")
 
 
-def test_the_cli_trains_it_and_refuses_it_with_rllib(tmp_path: Path) -> None:
+def test_the_cli_trains_it_and_refuses_it_with_rllib(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from frontier_gym.cli import main
 
     out = tmp_path / "cli"
     code = main(["train", "--scenario", "office", "--timesteps", "32", "--envs", "1", "--action-mode", "frontier",
                  "--policy", "frontier-rows", "--out", str(out), "--eval-seeds", "1", "--eval-steps", "5", "--quiet"])
     assert code == 0 and json.loads((out / "train.json").read_text())["policy"] == "FrontierRowPolicy"
-    assert main(["train", "--policy", "frontier-rows", "--engine", "rllib", "--out", str(tmp_path / "r")]) != 0
+    capsys.readouterr()
+    assert main(["train", "--policy", "frontier-rows", "--engine", "rllib", "--out", str(tmp_path / "r")]) == 2
+    assert "--policy frontier-rows is a stable-baselines3 policy: not with --engine rllib" in capsys.readouterr().err

@@ -97,8 +97,8 @@ def run_ppo_benchmark(
     ``frontier-gym train``), and, with the latter, on SB3's ``DummyVecEnv`` and
     ``SubprocVecEnv`` over the single env. With ``frontier``, also MaskablePPO in the
     ``frontier`` action mode on the native batch: ``MultiInputPolicy`` with NatureCNN against
-    :class:`~frontier_gym.row_policy.FrontierRowPolicy`. Prints one table; medians of
-    ``repeats`` runs."""
+    :class:`~frontier_gym.row_policy.FrontierRowPolicy` (a second table). The base columns are
+    PPO's: use a scenario whose action mode is not ``frontier``. Medians of ``repeats`` runs."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.torch_layers import CombinedExtractor
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -138,7 +138,8 @@ def run_ppo_benchmark(
     rows = []
     for n in worlds:
         single = [lambda: ExploreEnv(config, **overrides) for _ in range(n)]
-        runs: dict[str, tuple[Callable[[], Any], type]] = {
+        # The extractor of each run; None: FrontierRowPolicy, which brings its own.
+        runs: dict[str, tuple[Callable[[], Any], type | None]] = {
             "native_nature_cnn": (lambda: ExploreVecEnv(n, config, threads=0, **overrides), CombinedExtractor),
             "native": (lambda: ExploreVecEnv(n, config, threads=0, **overrides), ExplorationExtractor),
             "dummy": (lambda: DummyVecEnv(single), ExplorationExtractor),

@@ -76,6 +76,18 @@ class MapEncoder(nn.Module):
         return self.net(pooled)
 
 
+def encode_rows(row: nn.Module, table: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    """The frontier table ``(batch, K, F)`` through the row MLP ``row`` (ReLU outputs): each
+    row's encoding (zero for rows whose column 0, ``valid``, is not set), the ``valid`` column
+    ``(batch, K, 1)``, and the mean and the max over the valid rows (zeros without any)."""
+    valid = (table[..., :1] > 0.5).to(table.dtype)
+    rows = row(table) * valid
+    mean = rows.sum(dim=1) / valid.sum(dim=1).clamp(min=1.0)
+    # Row encodings are ReLU outputs, >= 0: the zeroed invalid rows never raise the max, and a
+    # table without valid rows gives 0.
+    return rows, valid, mean, rows.amax(dim=1)
+
+
 class FrontierSetEncoder(nn.Module):
     """Deep Sets over the frontier table ``(batch, K, F)``: a shared row MLP, then the mean and
     the max over the rows whose column 0 (``valid``) is set (a table without valid rows gives
@@ -88,12 +100,8 @@ class FrontierSetEncoder(nn.Module):
         self.out_dim = 2 * hidden + rows * row_features
 
     def forward(self, table: torch.Tensor) -> torch.Tensor:
-        valid = (table[..., :1] > 0.5).to(table.dtype)  # (B, K, 1)
-        rows = self.row(table) * valid
-        mean = rows.sum(dim=1) / valid.sum(dim=1).clamp(min=1.0)
-        # Row encodings are ReLU outputs, >= 0: the zeroed invalid rows never raise the max,
-        # and a table without valid rows gives 0.
-        parts = [mean, rows.amax(dim=1)]
+        rows, valid, mean, top = encode_rows(self.row, table)
+        parts = [mean, top]
         if self.per_row is not None:
             parts.append((self.per_row(rows) * valid).flatten(start_dim=1))
         return torch.cat(parts, dim=1)

@@ -2,9 +2,9 @@
 
 In the ``frontier`` mode an action names a row of the frontier table. ``MultiInputPolicy``
 maps the features of the whole observation to the K logits through a linear layer, so "take
-the nearest row", "take the row chosen last" or "take the row of largest gain" must be learned
-once for every row position, from the states where that position happened to hold the row to
-take. :class:`FrontierRowPolicy` scores every row with the same weights instead, the way the
+the row marked as chosen last", "take the row of largest gain for its distance" or "take the
+row of the shortest path" must be learned once for every row position, from the states where
+that position happened to hold the row to take. :class:`FrontierRowPolicy` scores every row with the same weights instead, the way the
 baselines score clusters: row ``i``'s logit is an MLP of row ``i``'s encoding and a context
 shared by all rows (the mean and max of the valid rows' encodings and the robot's state). A
 cluster gets the same score in whichever row it sits, and what is learned about one row holds
@@ -28,7 +28,7 @@ from sb3_contrib.common.maskable.policies import MaskableMultiInputActorCriticPo
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
-from frontier_gym.extractor import MapEncoder
+from frontier_gym.extractor import MapEncoder, encode_rows
 
 __all__ = ["FrontierRowExtractor", "FrontierRowPolicy", "RowScoringHead"]
 
@@ -80,12 +80,8 @@ class FrontierRowExtractor(BaseFeaturesExtractor):
         )
 
     def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
-        table = observations["frontiers"].float()
-        valid = (table[..., :1] > 0.5).to(table.dtype)  # (B, K, 1)
-        rows = self.row(table) * valid
-        mean = rows.sum(dim=1) / valid.sum(dim=1).clamp(min=1.0)
-        # ReLU outputs are >= 0: zeroed invalid rows never raise the max; no valid row gives 0.
-        parts = [rows.flatten(start_dim=1), mean, rows.amax(dim=1), self.state(observations["state"].float())]
+        rows, _, mean, top = encode_rows(self.row, observations["frontiers"].float())
+        parts = [rows.flatten(start_dim=1), mean, top, self.state(observations["state"].float())]
         parts += [self.maps[key](observations[key].float()) for key in self.maps]
         return torch.cat(parts, dim=1)
 
@@ -122,8 +118,10 @@ class FrontierRowPolicy(MaskableMultiInputActorCriticPolicy):
 
     Takes MaskablePPO's policy arguments; ``features_extractor_kwargs`` go to
     :class:`FrontierRowExtractor` (``row_hidden``, ``map_features``, ``value_maps``,
-    ``image_scale``), ``net_arch`` is not used (the head is :class:`RowScoringHead`). The action
-    space must be ``Discrete(K)`` with K the rows of ``frontiers``: the ``frontier`` action mode."""
+    ``image_scale``, which scales the pixels: SB3's own division, ``normalize_images=True``, is
+    refused). The head is :class:`RowScoringHead` with ReLU layers, so ``net_arch`` and
+    ``activation_fn`` are refused rather than ignored. The action space must be ``Discrete(K)``
+    with K the rows of ``frontiers``: the ``frontier`` action mode."""
 
     def __init__(self, observation_space: gym.spaces.Dict, action_space: gym.spaces.Space, lr_schedule: Any,
                  **kwargs: Any) -> None:
@@ -137,8 +135,15 @@ class FrontierRowPolicy(MaskableMultiInputActorCriticPolicy):
         extractor = kwargs.pop("features_extractor_class", FrontierRowExtractor)
         if extractor is not FrontierRowExtractor:
             raise ValueError(f"FrontierRowPolicy's features extractor is FrontierRowExtractor, got {extractor!r}")
-        kwargs.setdefault("normalize_images", False)
-        kwargs.pop("net_arch", None)
+        given = sorted(k for k in ("net_arch", "activation_fn") if kwargs.get(k) is not None)
+        if given:
+            raise ValueError(f"FrontierRowPolicy has its own head (RowScoringHead, ReLU): {', '.join(given)} cannot be set")
+        if kwargs.get("normalize_images"):
+            raise ValueError(
+                "FrontierRowPolicy scales the pixels itself (features_extractor_kwargs image_scale, default 1/255): "
+                "normalize_images must be False"
+            )
+        kwargs["normalize_images"] = False
         super().__init__(observation_space, action_space, lr_schedule, features_extractor_class=extractor, **kwargs)
 
     def _build_mlp_extractor(self) -> None:
@@ -153,6 +158,7 @@ class FrontierRowPolicy(MaskableMultiInputActorCriticPolicy):
         # Near-equal scores at the start (as SB3's gain of 0.01 on action_net gives).
         head = self.mlp_extractor
         assert isinstance(head, RowScoringHead)
-        nn.init.orthogonal_(head.score_out.weight, gain=0.01)
-        nn.init.zeros_(head.score_out.bias)
+        if self.ortho_init:
+            nn.init.orthogonal_(head.score_out.weight, gain=0.01)
+            nn.init.zeros_(head.score_out.bias)
         self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)

@@ -253,8 +253,12 @@ def train(
         tb: str | None = str(out_dir / "tensorboard")
     except ImportError:
         tb = None
-    algo_kwargs, policy_kwargs = _recordable_kwargs(kwargs)
-    model = algo_class(_policy_class(policy), venv, seed=seed, device="cpu", tensorboard_log=tb, verbose=0, **kwargs)
+    try:
+        algo_kwargs, policy_kwargs = _recordable_kwargs(kwargs)
+        model = algo_class(_policy_class(policy), venv, seed=seed, device="cpu", tensorboard_log=tb, verbose=0, **kwargs)
+    except Exception:
+        venv.close()  # the worlds and the monitor file, before the error reaches the caller
+        raise
     pretrained: dict[str, Any] | None = None
     if pretrain is not None:
         pretrained = _pretrain(model, scenario, pretrain, float(kwargs.get("gamma", 0.99)), out_dir, algo, overrides)
@@ -426,11 +430,15 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
     # The spaces the weights were trained on: the training environment, rebuilt.
     scenario = _field(meta, "scenario", str, source)
     env: Any = _SpacesOf(frontier_gym.parallel_env(scenario, **overrides)) if team else frontier_gym.make(scenario, **overrides)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # SB3's remarks on batch sizes concern training only
-        model = _algo_class(algo)(
-            _policy_class(policy), env, device="cpu", verbose=0, policy_kwargs=policy_kwargs or None, **algo_kwargs
-        )
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # SB3's remarks on batch sizes concern training only
+            model = _algo_class(algo)(
+                _policy_class(policy), env, device="cpu", verbose=0, policy_kwargs=policy_kwargs or None, **algo_kwargs
+            )
+    except Exception:
+        env.close()
+        raise
     try:
         model.policy.load_state_dict(state)
     except RuntimeError as e:
@@ -496,7 +504,9 @@ def load_model(path: str | Path, trust: bool = False) -> tuple[Any, dict[str, An
         module = policy_class.get("__module__", "") if isinstance(policy_class, dict) else ""
     except (KeyError, ValueError, zipfile.BadZipFile) as e:
         raise ValueError(f"model {path}: not a stable-baselines3 model (no readable 'data' entry: {e})") from e
-    algo = (meta or {}).get("algo") or ("maskable_ppo" if module.startswith("sb3_contrib") else "ppo")
+    # sb3-contrib's policies and this package's row policy (a MaskablePPO policy) are MaskablePPO's.
+    maskable = module.startswith("sb3_contrib") or module == "frontier_gym.row_policy"
+    algo = (meta or {}).get("algo") or ("maskable_ppo" if maskable else "ppo")
     try:
         model = _algo_class(algo).load(str(path), device="cpu")
     except Exception as e:  # noqa: BLE001 - SB3 raises anything its unpickled contents raise
