@@ -80,9 +80,10 @@ RECIPES = {
         "velocity", 300_000, 8, ppo_kwargs={**_PPO, "ent_coef": 0.0},
     ),
     "hotel-team-frontier": _recipe(
-        "hotel", "one MaskablePPO policy shared by the two robots of the hotel track, each choosing a frontier row "
-        "of its own observation every step (frontier action mode, team reward)",
-        "frontier", 300_000, 4, team=True,
+        "hotel", "one MaskablePPO policy with per-row frontier scores (FrontierRowPolicy) shared by the two robots "
+        "of the hotel track, each choosing a frontier row of its own observation every step (frontier action mode, "
+        "team reward), trained from random weights",
+        "frontier", 300_000, 4, team=True, policy="FrontierRowPolicy",
         # Its return still rose at the end, and a validation episode of two robots costs six of
         # one: the final model is shipped.
         select=False,
