@@ -46,35 +46,31 @@ _PPO = {"n_steps": 256, "batch_size": 256, "n_epochs": 4, "learning_rate": 3e-4,
         "gamma": 0.99, "gae_lambda": 0.95}
 
 
-def _recipe(track: str, what: str, mode: str, timesteps: int, envs: int, **extra: Any) -> dict[str, Any]:
+def _recipe(track: str, what: str, mode: str, timesteps: int, envs: int, views: dict[str, Any] | None = None,
+            **extra: Any) -> dict[str, Any]:
     """A recipe on a benchmark track: its episodes (the track's budget, ended only by it or by no
-    frontier left), the views above, ``mode`` actions."""
+    frontier left), ``views`` (default: the views above), ``mode`` actions."""
     t = TRACKS[track]
-    overrides = {**t.episode_overrides(t.budget), "observation": dict(_VIEWS), "action": {"mode": mode}}
+    overrides = {**t.episode_overrides(t.budget), "observation": dict(views or _VIEWS), "action": {"mode": mode}}
     return {"track": track, "what": what, "scenario": t.scenario, "timesteps": timesteps, "envs": envs,
             "overrides": overrides, "ppo_kwargs": dict(_PPO), **extra}
 
 
-#: The office-frontier recipe's views: the frontier table also marks the row chosen last.
-_VIEWS_PREVIOUS_GOAL = {**_VIEWS, "previous_goal": True}
-
 RECIPES = {
-    "office-frontier": {
-        **_recipe(
-            "office", "MaskablePPO with per-row frontier scores (FrontierRowPolicy), cloned from utility n = 2 and "
-            "fine-tuned, choosing a frontier row every step (frontier action mode) on the office track",
-            "frontier", 300_000, 8,
-            policy="FrontierRowPolicy",
-            pretrain={"expert": "utility:n=2", "episodes": 30, "epochs": 8},
-            # Small steps from the clone, without an entropy bonus: PPO refines it, not replaces it.
-            ppo_kwargs={**_PPO, "learning_rate": 3e-5, "clip_range": 0.1, "ent_coef": 0.0},
-            # Six validation episodes cannot tell these checkpoints apart (their spread is the
-            # episodes' noise): the final model is shipped.
-            select=False,
-        ),
-        "overrides": {**TRACKS["office"].episode_overrides(TRACKS["office"].budget),
-                      "observation": dict(_VIEWS_PREVIOUS_GOAL), "action": {"mode": "frontier"}},
-    },
+    "office-frontier": _recipe(
+        "office", "MaskablePPO with per-row frontier scores (FrontierRowPolicy), cloned from utility n = 2 and "
+        "fine-tuned, choosing a frontier row every step (frontier action mode) on the office track",
+        "frontier", 300_000, 8,
+        # The frontier table also marks the row chosen last.
+        views={**_VIEWS, "previous_goal": True},
+        policy="FrontierRowPolicy",
+        pretrain={"expert": "utility:n=2", "episodes": 30, "epochs": 8},
+        # Small steps from the clone, without an entropy bonus: PPO refines it, not replaces it.
+        ppo_kwargs={**_PPO, "learning_rate": 3e-5, "clip_range": 0.1, "ent_coef": 0.0},
+        # Six validation episodes cannot tell these checkpoints apart (their spread is the
+        # episodes' noise): the final model is shipped.
+        select=False,
+    ),
     "office-velocity": _recipe(
         "office", "PPO commanding forward speed and turn rate (velocity action mode) on the office track",
         "velocity", 300_000, 8, ppo_kwargs={**_PPO, "ent_coef": 0.0},
