@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -144,7 +145,23 @@ def test_arguments_it_would_ignore_are_refused_by_name() -> None:
     no_maps = gymnasium.spaces.Dict({k: v for k, v in space.spaces.items() if k != "global_map"})
     with pytest.raises(ValueError, match=r"lacks \['global_map'\]"):
         FrontierRowExtractor(no_maps)
-    FrontierRowExtractor(no_maps, value_maps=False)  # the table and the state suffice without the value's maps
+    # The table and the state suffice without the value's maps.
+    assert len(FrontierRowExtractor(no_maps, value_maps=False).maps) == 0
+
+
+def test_ortho_init_false_keeps_pytorchs_initialisation_of_the_scores() -> None:
+    """With SB3's ``ortho_init`` (the default) the score layer starts near zero (gain 0.01), so
+    every row starts almost equally likely; ``ortho_init=False`` leaves PyTorch's own
+    initialisation, as it does in SB3's policies."""
+    env = frontier_gym.make("office", **SMALL)
+
+    def score_norm(**kwargs: Any) -> float:
+        torch.manual_seed(0)
+        policy = FrontierRowPolicy(env.observation_space, env.action_space, lambda _: 1e-3, **kwargs)
+        return float(policy.mlp_extractor.score_out.weight.norm())
+
+    ortho, default = score_norm(), score_norm(ortho_init=False)
+    assert ortho < 0.05 and default > 10 * ortho, f"score weights' norm: {ortho:.4f} orthogonal, {default:.4f} without"
 
 
 def test_train_refuses_the_row_policy_outside_maskable_ppo(tmp_path: Path) -> None:

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 from pathlib import Path
+from collections.abc import Iterator
 from typing import Any
 
 import gymnasium as gym
@@ -97,6 +99,17 @@ def _recordable_kwargs(kwargs: dict[str, Any]) -> tuple[dict[str, Any], dict[str
             )
         policy_kwargs[k] = v
     return algo_kwargs, policy_kwargs
+@contextlib.contextmanager
+def _closed_on_error(env: Any) -> Iterator[None]:
+    """Close ``env`` (its worlds, a monitor file) when the block raises, before the error
+    reaches the caller."""
+    try:
+        yield
+    except BaseException:
+        env.close()
+        raise
+
+
 #: Smallest image side SB3's NatureCNN accepts (its three convolutions need 36 pixels).
 MIN_CNN_SIDE = 36
 
@@ -253,12 +266,9 @@ def train(
         tb: str | None = str(out_dir / "tensorboard")
     except ImportError:
         tb = None
-    try:
+    with _closed_on_error(venv):
         algo_kwargs, policy_kwargs = _recordable_kwargs(kwargs)
         model = algo_class(_policy_class(policy), venv, seed=seed, device="cpu", tensorboard_log=tb, verbose=0, **kwargs)
-    except Exception:
-        venv.close()  # the worlds and the monitor file, before the error reaches the caller
-        raise
     pretrained: dict[str, Any] | None = None
     if pretrain is not None:
         pretrained = _pretrain(model, scenario, pretrain, float(kwargs.get("gamma", 0.99)), out_dir, algo, overrides)
@@ -430,15 +440,11 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
     # The spaces the weights were trained on: the training environment, rebuilt.
     scenario = _field(meta, "scenario", str, source)
     env: Any = _SpacesOf(frontier_gym.parallel_env(scenario, **overrides)) if team else frontier_gym.make(scenario, **overrides)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # SB3's remarks on batch sizes concern training only
-            model = _algo_class(algo)(
-                _policy_class(policy), env, device="cpu", verbose=0, policy_kwargs=policy_kwargs or None, **algo_kwargs
-            )
-    except Exception:
-        env.close()
-        raise
+    with _closed_on_error(env), warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # SB3's remarks on batch sizes concern training only
+        model = _algo_class(algo)(
+            _policy_class(policy), env, device="cpu", verbose=0, policy_kwargs=policy_kwargs or None, **algo_kwargs
+        )
     try:
         model.policy.load_state_dict(state)
     except RuntimeError as e:
