@@ -100,3 +100,87 @@ def test_train_uses_the_extractor_and_eval_loads_it(tmp_path) -> None:
     a1, _ = model.predict(obs, deterministic=True)
     a2, _ = load_model(out / "policy.pt")[0].predict(obs, deterministic=True)
     np.testing.assert_array_equal(a1, a2)
+
+
+@pytest.mark.parametrize("crop", [12, 16, 64])
+def test_the_patch_product_is_the_convolution(crop: int) -> None:
+    """MapEncoder computes its 4 × 4-patch convolution as one matrix product: the same function
+    as the Conv2d layer it keeps (and whose weights saved models hold)."""
+    from frontier_gym.extractor import MapEncoder
+
+    torch.manual_seed(0)
+    encoder = MapEncoder(5, crop, 32, scale=1.0 / 255.0)
+    images = torch.randint(0, 256, (4, 5, crop, crop)).float()
+    pooled = torch.matmul(encoder.pool.T, torch.matmul(images, encoder.pool))
+    torch.testing.assert_close(encoder(images), encoder.net(pooled), rtol=1e-5, atol=1e-6)
+
+
+@pytest.mark.parametrize("algo", ["ppo", "maskable_ppo"])
+def test_the_pooled_maps_buffer_gives_the_features_of_the_raw_maps(algo: str) -> None:
+    """frontier-gym train's rollout buffer stores 16 × 16 block means of the maps: the policy's
+    features (and so its update) from them equal those from the raw observation."""
+    from stable_baselines3 import PPO
+
+    from frontier_gym.extractor import default_policy_kwargs
+    from frontier_gym.sb3 import ExploreVecEnv
+    from frontier_gym.train import pooled_maps_kwargs
+
+    policy = "MultiInputPolicy"
+    algo_class, kwargs = PPO, {"policy_kwargs": default_policy_kwargs()}
+    overrides: dict = {"observation": {"crop_size": 48, "global_size": 40}}
+    if algo == "maskable_ppo":
+        from sb3_contrib import MaskablePPO
+
+        from frontier_gym.row_policy import FrontierRowPolicy
+
+        policy, algo_class, kwargs = "FrontierRowPolicy", MaskablePPO, {}
+        overrides["action"] = {"mode": "frontier"}
+    venv = ExploreVecEnv(2, "office", **overrides)
+    buffer = pooled_maps_kwargs(algo, policy, kwargs.get("policy_kwargs", {}))
+    assert buffer, "the extractor's pipeline has a pooled-maps buffer"
+    model = algo_class(
+        FrontierRowPolicy if algo == "maskable_ppo" else policy, venv, n_steps=16, batch_size=16, n_epochs=1,
+        seed=0, device="cpu", **kwargs, **buffer,
+    )
+    model.learn(total_timesteps=32)
+    stored = model.rollout_buffer.observations
+    # After the update: flattened to (steps × worlds, ...).
+    assert stored["map"].shape == (32, 5, 16, 16) and stored["map"].dtype == np.float32
+    assert stored["global_map"].shape == (32, 5, 16, 16)
+    raw = venv.reset()
+    pooled = {k: model.rollout_buffer._pools[k] for k in ("map", "global_map")}
+    from frontier_gym.extractor import pooled_maps
+
+    as_stored = {k: (pooled_maps(v, pooled[k]) if k in pooled else v) for k, v in raw.items()}
+    with torch.no_grad():
+        from_raw = model.policy.extract_features(model.policy.obs_to_tensor(raw)[0])
+        from_stored = model.policy.extract_features({k: torch.as_tensor(v) for k, v in as_stored.items()})
+    torch.testing.assert_close(from_stored, from_raw, rtol=1e-5, atol=1e-5)
+    venv.close()
+
+
+def test_one_thread_rollouts_restore_the_thread_count() -> None:
+    from stable_baselines3 import PPO
+
+    from frontier_gym.extractor import SingleThreadRollouts, default_policy_kwargs
+    from frontier_gym.sb3 import ExploreVecEnv
+
+    class Seen(SingleThreadRollouts):
+        counts: list[int] = []
+
+        def _on_step(self) -> bool:
+            self.counts.append(torch.get_num_threads())
+            return True
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        venv = ExploreVecEnv(2, "office", observation={"crop_size": 16, "global_size": 16})
+        model = PPO("MultiInputPolicy", venv, n_steps=8, batch_size=16, n_epochs=1, device="cpu", policy_kwargs=default_policy_kwargs())
+        callback = Seen()
+        model.learn(total_timesteps=32, callback=callback)
+        assert set(callback.counts) == {1}, "rollout steps run on one thread"
+        assert torch.get_num_threads() == 2, "the updates and the caller get their threads back"
+        venv.close()
+    finally:
+        torch.set_num_threads(threads)

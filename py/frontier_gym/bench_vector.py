@@ -104,31 +104,34 @@ def run_ppo_benchmark(
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     from frontier_gym.env import ExploreEnv
-    from frontier_gym.extractor import ExplorationExtractor, default_policy_kwargs
+    from frontier_gym.extractor import ExplorationExtractor, SingleThreadRollouts, default_policy_kwargs
     from frontier_gym.sb3 import ExploreVecEnv
-    from frontier_gym.train import merged
+    from frontier_gym.train import merged, pooled_maps_kwargs
 
-    def one_run(make: Callable[[], Any], extractor: type | None, seed: int) -> float:
+    def one_run(make: Callable[[], Any], extractor: type | None, seed: int, pipeline: bool) -> float:
         venv = make()
         venv.seed(seed)
         algo: Any = PPO
-        policy: Any = "MultiInputPolicy"
+        algo_name, policy_name = "ppo", "MultiInputPolicy"
+        policy: Any = policy_name
         # Each extractor as its users get it: SB3's default, or frontier-gym train's.
         policy_kwargs = default_policy_kwargs() if extractor is ExplorationExtractor else {"features_extractor_class": extractor}
         if venv.get_attr("action_mode", [0])[0] == "frontier":
             from sb3_contrib import MaskablePPO
 
-            algo = MaskablePPO
+            algo, algo_name = MaskablePPO, "maskable_ppo"
             if extractor is None:
                 from frontier_gym.row_policy import FrontierRowPolicy
 
-                policy, policy_kwargs = FrontierRowPolicy, {}
+                policy, policy_name, policy_kwargs = FrontierRowPolicy, "FrontierRowPolicy", {}
+        # frontier-gym train's pipeline: block means in the rollout buffer, one-thread rollouts.
+        buffer = pooled_maps_kwargs(algo_name, policy_name, policy_kwargs) if pipeline else {}
         model = algo(
             policy, venv, n_steps=128, batch_size=256, n_epochs=2, seed=seed, device="cpu", verbose=0,
-            policy_kwargs=policy_kwargs,
+            policy_kwargs=policy_kwargs, **buffer,
         )
         start = time.perf_counter()
-        model.learn(total_timesteps=timesteps)
+        model.learn(total_timesteps=timesteps, callback=SingleThreadRollouts() if pipeline else None)
         rate = model.num_timesteps / (time.perf_counter() - start)
         venv.close()
         return rate
@@ -138,24 +141,30 @@ def run_ppo_benchmark(
     rows = []
     for n in worlds:
         single = [lambda: ExploreEnv(config, **overrides) for _ in range(n)]
-        # The extractor of each run; None: FrontierRowPolicy, which brings its own.
-        runs: dict[str, tuple[Callable[[], Any], type | None]] = {
-            "native_nature_cnn": (lambda: ExploreVecEnv(n, config, threads=0, **overrides), CombinedExtractor),
-            "native": (lambda: ExploreVecEnv(n, config, threads=0, **overrides), ExplorationExtractor),
-            "dummy": (lambda: DummyVecEnv(single), ExplorationExtractor),
-            "subproc": (lambda: SubprocVecEnv(single), ExplorationExtractor),
+        def native() -> Any:
+            return ExploreVecEnv(n, config, threads=0, **overrides)
+
+        # The extractor of each run (None: FrontierRowPolicy, which brings its own) and whether
+        # it runs in frontier-gym train's pipeline (pooled-maps buffer, one-thread rollouts).
+        runs: dict[str, tuple[Callable[[], Any], type | None, bool]] = {
+            "native_nature_cnn": (native, CombinedExtractor, False),
+            "native": (native, ExplorationExtractor, True),
+            "native_extractor_only": (native, ExplorationExtractor, False),
+            "dummy": (lambda: DummyVecEnv(single), ExplorationExtractor, True),
+            "subproc": (lambda: SubprocVecEnv(single), ExplorationExtractor, True),
         }
         if frontier:
             framed = merged(overrides, {"action": {"mode": "frontier"}})
-            runs["frontier_nature_cnn"] = (lambda: ExploreVecEnv(n, config, threads=0, **framed), CombinedExtractor)
-            runs["frontier_rows"] = (lambda: ExploreVecEnv(n, config, threads=0, **framed), None)
+            runs["frontier_nature_cnn"] = (lambda: ExploreVecEnv(n, config, threads=0, **framed), CombinedExtractor, False)
+            runs["frontier_rows"] = (lambda: ExploreVecEnv(n, config, threads=0, **framed), None, True)
         samples: dict[str, list[float]] = {k: [] for k in runs}
         for r in range(repeats):  # interleaved, so that load on the machine hits every column alike
-            for key, (make, extractor) in runs.items():
-                samples[key].append(one_run(make, extractor, r))
+            for key, (make, extractor, pipeline) in runs.items():
+                samples[key].append(one_run(make, extractor, r, pipeline))
         row: dict[str, Any] = {"worlds": n, "config": config, "timesteps": timesteps, "torch_threads": torch.get_num_threads()}
         row.update({k: statistics.median(v) for k, v in samples.items()})
         row["extractor_vs_nature_cnn"] = row["native"] / row["native_nature_cnn"]
+        row["extractor_only_vs_nature_cnn"] = row["native_extractor_only"] / row["native_nature_cnn"]
         row["native_vs_dummy"] = row["native"] / row["dummy"]
         row["native_vs_subproc"] = row["native"] / row["subproc"]
         if frontier:
@@ -163,9 +172,13 @@ def run_ppo_benchmark(
         rows.append(row)
     print(f"PPO training steps per second ({config}; MultiInputPolicy, n_steps 128, batch 256, 2 epochs; "
           f"median of {repeats} interleaved runs of {timesteps} steps)")
-    print(f"{'worlds':>7}{'NatureCNN':>11}{'extractor':>11}{'ratio':>7}{'Dummy':>9}{'Subproc':>9}{'/Dummy':>8}{'/Subproc':>10}")
+    print("NatureCNN: SB3's default; train: frontier-gym train's (extractor, pooled-maps buffer, one-thread "
+          "rollouts); extractor: the extractor alone")
+    print(f"{'worlds':>7}{'NatureCNN':>11}{'train':>8}{'ratio':>7}{'extractor':>11}{'ratio':>7}"
+          f"{'Dummy':>9}{'Subproc':>9}{'/Dummy':>8}{'/Subproc':>10}")
     for r in rows:
-        print(f"{r['worlds']:>7}{r['native_nature_cnn']:>11.0f}{r['native']:>11.0f}{r['extractor_vs_nature_cnn']:>7.2f}"
+        print(f"{r['worlds']:>7}{r['native_nature_cnn']:>11.0f}{r['native']:>8.0f}{r['extractor_vs_nature_cnn']:>7.2f}"
+              f"{r['native_extractor_only']:>11.0f}{r['extractor_only_vs_nature_cnn']:>7.2f}"
               f"{r['dummy']:>9.0f}{r['subproc']:>9.0f}{r['native_vs_dummy']:>8.2f}{r['native_vs_subproc']:>10.2f}")
     if frontier:
         print("MaskablePPO, frontier action mode, native batch")

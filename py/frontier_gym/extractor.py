@@ -14,21 +14,26 @@ set. :class:`ExplorationExtractor` instead has
 - that MLP's encoding of each row, projected to ``row_features`` numbers, in row order (zeros
   for empty rows): in the ``frontier`` action mode an action names a row, and a policy can only
   score row ``i`` from features that still say which row is which (pooling alone forgets it);
-- a linear layer over ``state``.
+- a linear layer over ``state`` (or, with ``state_features=0``, the state itself).
 
-Use it with ``policy_kwargs=dict(features_extractor_class=ExplorationExtractor)``; ``frontier-gym
-train`` does by default.
+Use it with ``policy_kwargs=default_policy_kwargs()``; ``frontier-gym train`` does by default,
+with :class:`PooledMapsRolloutBuffer` (the maps stored as the block means the encoders read) and
+:class:`SingleThreadRollouts`.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
+import numpy as np
 import torch
+from stable_baselines3.common.buffers import DictRolloutBuffer
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
+from torch.nn import functional as F
 
 
 def pooling_matrix(side: int, cells: int) -> torch.Tensor:
@@ -55,16 +60,19 @@ class MapEncoder(nn.Module):
     batches of rollouts, low."""
 
     POOLED = 16
+    PATCH = POOLED // 4
 
     def __init__(self, channels: int, side: int, out: int, scale: float = 1.0) -> None:
         super().__init__()
         if side < 8:
             raise ValueError(f"map images must be at least 8 pixels wide for the extractor's CNN, got {side}")
+        self.scale = float(scale)
         # The pixel scale (1/255 for raw uint8 values) rides in the pooling matrix: free.
         self.register_buffer("pool", pooling_matrix(side, self.POOLED) * math.sqrt(scale), persistent=False)
-        patch = self.POOLED // 4
+        # The layers as a Sequential (their parameter names are those of saved weights); forward
+        # computes the convolution as a matrix product with the same weights.
         self.net = nn.Sequential(
-            nn.Conv2d(channels, 64, kernel_size=patch, stride=patch),
+            nn.Conv2d(channels, 64, kernel_size=self.PATCH, stride=self.PATCH),
             nn.ReLU(),
             nn.Flatten(),
             nn.Linear(64 * 4 * 4, out),
@@ -72,8 +80,20 @@ class MapEncoder(nn.Module):
         )
 
     def forward(self, image: torch.Tensor) -> torch.Tensor:
-        pooled = torch.matmul(self.pool.T, torch.matmul(image, self.pool))
-        return self.net(pooled)
+        conv, linear = cast(nn.Conv2d, self.net[0]), cast(nn.Linear, self.net[3])
+        weight = conv.weight.flatten(start_dim=1)
+        pool = cast(torch.Tensor, self.pool)
+        if image.shape[-1] == self.POOLED:
+            # Block means already (a PooledMapsRolloutBuffer's, or a 16-pixel crop): only the scale.
+            pooled, weight = image, weight * self.scale
+        else:
+            pooled = torch.matmul(pool.T, torch.matmul(image, pool))
+        b, c = pooled.shape[:2]
+        # The convolution (kernel = stride: disjoint patches) as one matrix product over the
+        # patches, cheaper than a convolution call on these small batches; same weights.
+        patches = pooled.reshape(b, c, 4, self.PATCH, 4, self.PATCH).permute(0, 2, 4, 1, 3, 5)
+        features = torch.relu(F.linear(patches.reshape(b, 16, -1), weight, conv.bias))
+        return torch.relu(linear(features.transpose(1, 2).reshape(b, -1)))
 
 
 def encode_rows(row: nn.Module, table: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
@@ -111,7 +131,8 @@ class ExplorationExtractor(BaseFeaturesExtractor):
     """Features of the ``Dict`` observation (``map``, ``global_map``, ``frontiers``, ``state``,
     channels first) for SB3 policies: small CNNs, a set encoder, a state layer (see the module
     docstring). ``map_features`` per image, ``row_features`` per frontier row in row order,
-    ``features_dim`` in total. ``image_scale`` multiplies the map pixels: 1 for images SB3 has
+    ``state_features`` for the state (0: the state itself), ``features_dim`` in total. Map
+    images may also come as their 16 × 16 block means (:class:`PooledMapsRolloutBuffer`). ``image_scale`` multiplies the map pixels: 1 for images SB3 has
     already divided by 255 (its default, ``normalize_images=True``), 1/255 with
     ``normalize_images=False``, which saves SB3's division of every batch (what
     :func:`default_policy_kwargs` gives)."""
@@ -123,6 +144,7 @@ class ExplorationExtractor(BaseFeaturesExtractor):
         features_dim: int = 256,
         row_features: int = 16,
         image_scale: float = 1.0,
+        state_features: int = 32,
     ) -> None:
         super().__init__(observation_space, features_dim)
         spaces = observation_space.spaces
@@ -141,8 +163,11 @@ class ExplorationExtractor(BaseFeaturesExtractor):
         k, columns = spaces["frontiers"].shape
         self.frontiers = FrontierSetEncoder(int(columns), int(k), row_features=row_features)
         state_dim = int(spaces["state"].shape[0])
-        self.state = nn.Sequential(nn.Linear(state_dim, 32), nn.ReLU())
-        total = 2 * map_features + self.frontiers.out_dim + 32
+        if int(state_features) < 0:
+            raise ValueError(f"state_features must be at least 0 (0: the state as it is), got {state_features}")
+        # state_features = 0: the few state numbers go to the head as they are.
+        self.state = nn.Sequential(nn.Linear(state_dim, state_features), nn.ReLU()) if state_features else nn.Identity()
+        total = 2 * map_features + self.frontiers.out_dim + (int(state_features) or state_dim)
         self.head = nn.Sequential(nn.Linear(total, features_dim), nn.ReLU())
 
     def forward(self, observations: dict[str, torch.Tensor]) -> torch.Tensor:
@@ -153,10 +178,83 @@ class ExplorationExtractor(BaseFeaturesExtractor):
 
 
 def default_policy_kwargs() -> dict[str, Any]:
-    """What ``frontier-gym train`` gives the policy: this extractor, scaling the raw pixels
-    itself (``normalize_images=False``, ``image_scale=1/255``)."""
+    """What ``frontier-gym train`` gives ``MultiInputPolicy``: this extractor with 64 features
+    per map, the state as it is and 256 features, scaling the raw pixels itself
+    (``normalize_images=False``, ``image_scale=1/255``), and the policy and value heads straight
+    on those features (``net_arch=[]``, SB3's default over its own image extractor)."""
     return {
         "features_extractor_class": ExplorationExtractor,
-        "features_extractor_kwargs": {"image_scale": 1.0 / 255.0},
+        "features_extractor_kwargs": {"image_scale": 1.0 / 255.0, "map_features": 64, "state_features": 0},
         "normalize_images": False,
+        "net_arch": [],
     }
+
+
+def pooled_maps(observation: np.ndarray, pool: np.ndarray) -> np.ndarray:
+    """Map images ``(..., S, S)`` → their block means ``(..., 16, 16)`` (``pool`` from
+    :func:`pooling_matrix`), float32, unscaled."""
+    images = torch.as_tensor(observation).float()
+    p = torch.as_tensor(pool)
+    return torch.matmul(p.T, torch.matmul(images, p)).numpy()
+
+
+class PooledMapsMixin:
+    """Rollout-buffer mixin: the ``map`` and ``global_map`` images are stored as their 16 × 16
+    block means, what :class:`MapEncoder` computes first and recomputes for every minibatch
+    otherwise (the pooling is fixed: no gradient flows through it). Each update then reads
+    1/16 of the pixels, as float32 block means, instead of converting the raw images."""
+
+    MAP_KEYS = ("map", "global_map")
+    observation_space: gym.spaces.Dict
+    buffer_size: int
+    n_envs: int
+    observations: dict[str, np.ndarray]
+
+    def reset(self) -> None:
+        super().reset()  # type: ignore[misc]
+        self._pools = {}
+        for key in self.MAP_KEYS:
+            space = self.observation_space.spaces.get(key)
+            if space is None or len(space.shape) != 3:
+                continue
+            self._pools[key] = pooling_matrix(int(space.shape[-1]), MapEncoder.POOLED).numpy()
+            channels = int(space.shape[0])
+            pooled = (self.buffer_size, self.n_envs, channels, MapEncoder.POOLED, MapEncoder.POOLED)
+            self.observations[key] = np.zeros(pooled, dtype=np.float32)
+
+    def add(self, obs: dict[str, np.ndarray], *args: Any, **kwargs: Any) -> None:
+        obs = dict(obs)
+        for key, pool in self._pools.items():
+            obs[key] = pooled_maps(obs[key], pool)
+        super().add(obs, *args, **kwargs)  # type: ignore[misc]
+
+
+class PooledMapsRolloutBuffer(PooledMapsMixin, DictRolloutBuffer):
+    """SB3's ``DictRolloutBuffer`` storing the map images as 16 × 16 block means (what
+    :class:`ExplorationExtractor` and :class:`~frontier_gym.row_policy.FrontierRowExtractor`
+    read from them); ``PPO(..., rollout_buffer_class=PooledMapsRolloutBuffer)``, which
+    ``frontier-gym train`` passes with these extractors."""
+
+
+class SingleThreadRollouts(BaseCallback):
+    """Runs the policy on one PyTorch thread while collecting rollouts, on the configured
+    number again for the updates. A rollout step is a batch of one observation per world:
+    small operations, each of which would otherwise wake the thread pool, just left idle by
+    the environment's own step; the minibatches of an update are large enough to share."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._threads = torch.get_num_threads()
+
+    def _on_rollout_start(self) -> None:
+        self._threads = torch.get_num_threads()
+        torch.set_num_threads(1)
+
+    def _on_rollout_end(self) -> None:
+        torch.set_num_threads(self._threads)
+
+    def _on_training_end(self) -> None:
+        torch.set_num_threads(self._threads)
+
+    def _on_step(self) -> bool:
+        return True

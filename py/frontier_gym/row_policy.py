@@ -24,13 +24,14 @@ from typing import Any
 
 import gymnasium as gym
 import torch
+from sb3_contrib.common.maskable.buffers import MaskableDictRolloutBuffer
 from sb3_contrib.common.maskable.policies import MaskableMultiInputActorCriticPolicy
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
-from frontier_gym.extractor import MapEncoder, encode_rows
+from frontier_gym.extractor import MapEncoder, PooledMapsMixin, encode_rows
 
-__all__ = ["FrontierRowExtractor", "FrontierRowPolicy", "RowScoringHead"]
+__all__ = ["FrontierRowExtractor", "FrontierRowPolicy", "MaskablePooledMapsRolloutBuffer", "RowScoringHead"]
 
 
 class FrontierRowExtractor(BaseFeaturesExtractor):
@@ -162,3 +163,8 @@ class FrontierRowPolicy(MaskableMultiInputActorCriticPolicy):
             nn.init.orthogonal_(head.score_out.weight, gain=0.01)
             nn.init.zeros_(head.score_out.bias)
         self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
+
+
+class MaskablePooledMapsRolloutBuffer(PooledMapsMixin, MaskableDictRolloutBuffer):
+    """sb3-contrib's ``MaskableDictRolloutBuffer`` storing the map images as 16 × 16 block
+    means (:class:`~frontier_gym.extractor.PooledMapsRolloutBuffer`), for MaskablePPO."""

@@ -140,6 +140,23 @@ def _policy_class(name: str) -> Any:
     return name
 
 
+def pooled_maps_kwargs(algo: str, policy: str, policy_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """``rollout_buffer_class`` storing the map images as the block means the policy's
+    :class:`~frontier_gym.extractor.MapEncoder` reads (``ExplorationExtractor``,
+    ``FrontierRowPolicy``), for ``algo`` (``"ppo"``, ``"maskable_ppo"``); ``{}`` for other
+    extractors, which read the images themselves."""
+    extractor = policy_kwargs.get("features_extractor_class")
+    if policy == "FrontierRowPolicy" or (extractor is not None and extractor is _extractor_class("ExplorationExtractor")):
+        if algo == "maskable_ppo":
+            from frontier_gym.row_policy import MaskablePooledMapsRolloutBuffer
+
+            return {"rollout_buffer_class": MaskablePooledMapsRolloutBuffer}
+        from frontier_gym.extractor import PooledMapsRolloutBuffer
+
+        return {"rollout_buffer_class": PooledMapsRolloutBuffer}
+    return {}
+
+
 def _algo_class(algo: str) -> Any:
     if algo == "maskable_ppo":
         try:
@@ -268,11 +285,17 @@ def train(
         tb = None
     with _closed_on_error(venv):
         algo_kwargs, policy_kwargs = _recordable_kwargs(kwargs)
+        kwargs = {**pooled_maps_kwargs(algo, policy, kwargs["policy_kwargs"]), **kwargs}
         model = algo_class(_policy_class(policy), venv, seed=seed, device="cpu", tensorboard_log=tb, verbose=0, **kwargs)
     pretrained: dict[str, Any] | None = None
     if pretrain is not None:
         pretrained = _pretrain(model, scenario, pretrain, float(kwargs.get("gamma", 0.99)), out_dir, algo, overrides)
-    callbacks = [CheckpointCallback(max(checkpoint_every // envs, 1), str(out_dir / "checkpoints"), name_prefix=algo)]
+    from frontier_gym.extractor import SingleThreadRollouts
+
+    callbacks = [
+        CheckpointCallback(max(checkpoint_every // envs, 1), str(out_dir / "checkpoints"), name_prefix=algo),
+        SingleThreadRollouts(),
+    ]
     if progress:
         callbacks.append(_progress_callback(timesteps))
     model.learn(total_timesteps=timesteps, callback=CallbackList(callbacks))
