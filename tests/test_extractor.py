@@ -117,15 +117,16 @@ def test_the_patch_product_is_the_convolution(crop: int) -> None:
 
 @pytest.mark.parametrize("algo", ["ppo", "maskable_ppo"])
 def test_the_pooled_maps_buffer_gives_the_features_of_the_raw_maps(algo: str) -> None:
-    """frontier-gym train's rollout buffer stores 16 × 16 block means of the maps: the policy's
-    features (and so its update) from them equal those from the raw observation."""
+    """frontier-gym train's rollout buffer hands the updates 16 × 16 block means of the maps:
+    the policy's features (and so its update) from them equal those from the raw observations
+    the rollout stored, sample by sample."""
     from stable_baselines3 import PPO
 
     from frontier_gym.extractor import default_policy_kwargs
     from frontier_gym.sb3 import ExploreVecEnv
     from frontier_gym.train import pooled_maps_kwargs
 
-    policy = "MultiInputPolicy"
+    policy: object = "MultiInputPolicy"
     algo_class, kwargs = PPO, {"policy_kwargs": default_policy_kwargs()}
     overrides: dict = {"observation": {"crop_size": 48, "global_size": 40}}
     if algo == "maskable_ppo":
@@ -133,29 +134,32 @@ def test_the_pooled_maps_buffer_gives_the_features_of_the_raw_maps(algo: str) ->
 
         from frontier_gym.row_policy import FrontierRowPolicy
 
-        policy, algo_class, kwargs = "FrontierRowPolicy", MaskablePPO, {}
+        policy, algo_class, kwargs = FrontierRowPolicy, MaskablePPO, {}
         overrides["action"] = {"mode": "frontier"}
-    venv = ExploreVecEnv(2, "office", **overrides)
-    buffer = pooled_maps_kwargs(algo, policy, kwargs.get("policy_kwargs", {}))
-    assert buffer, "the extractor's pipeline has a pooled-maps buffer"
-    model = algo_class(
-        FrontierRowPolicy if algo == "maskable_ppo" else policy, venv, n_steps=16, batch_size=16, n_epochs=1,
-        seed=0, device="cpu", **kwargs, **buffer,
-    )
-    model.learn(total_timesteps=32)
-    stored = model.rollout_buffer.observations
-    # After the update: flattened to (steps × worlds, ...).
-    assert stored["map"].shape == (32, 5, 16, 16) and stored["map"].dtype == np.float32
-    assert stored["global_map"].shape == (32, 5, 16, 16)
-    raw = venv.reset()
-    pooled = {k: model.rollout_buffer._pools[k] for k in ("map", "global_map")}
-    from frontier_gym.extractor import pooled_maps
-
-    as_stored = {k: (pooled_maps(v, pooled[k]) if k in pooled else v) for k, v in raw.items()}
+    name = "FrontierRowPolicy" if algo == "maskable_ppo" else "MultiInputPolicy"
+    buffer_class = pooled_maps_kwargs(algo, name, kwargs.get("policy_kwargs", {}))["rollout_buffer_class"]
+    steps, worlds = 5, 2
+    venv = ExploreVecEnv(worlds, "office", **overrides)
+    model = algo_class(policy, venv, n_steps=steps, batch_size=steps * worlds, seed=0, device="cpu", **kwargs)
+    buffer = buffer_class(steps, venv.observation_space, venv.action_space, device="cpu", n_envs=worlds)
+    venv.seed(0)
+    obs, raw = venv.reset(), []
+    for _ in range(steps):
+        actions = np.stack([venv.action_space.sample() for _ in range(worlds)])
+        raw.append({k: v.copy() for k, v in obs.items()})
+        buffer.add(obs, actions.reshape(worlds, -1), np.zeros(worlds), np.zeros(worlds), torch.zeros(worlds), torch.zeros(worlds))
+        obs, *_ = venv.step(actions)
+    samples = next(buffer.get(steps * worlds))
+    assert samples.observations["map"].shape == (steps * worlds, 5, 16, 16)
+    assert samples.observations["global_map"].shape == (steps * worlds, 5, 16, 16)
+    # The flattened order: world-major (index world · steps + step).
+    pooled = {k: torch.as_tensor(v) for k, v in buffer.observations.items()}
     with torch.no_grad():
-        from_raw = model.policy.extract_features(model.policy.obs_to_tensor(raw)[0])
-        from_stored = model.policy.extract_features({k: torch.as_tensor(v) for k, v in as_stored.items()})
-    torch.testing.assert_close(from_stored, from_raw, rtol=1e-5, atol=1e-5)
+        from_pooled = model.policy.extract_features(pooled)
+        for t in range(steps):
+            from_raw = model.policy.extract_features(model.policy.obs_to_tensor(raw[t])[0])
+            for w in range(worlds):
+                torch.testing.assert_close(from_pooled[w * steps + t], from_raw[w], rtol=1e-5, atol=1e-5)
     venv.close()
 
 
@@ -184,3 +188,30 @@ def test_one_thread_rollouts_restore_the_thread_count() -> None:
         venv.close()
     finally:
         torch.set_num_threads(threads)
+
+
+def test_distribution_checks_are_off_while_training_and_restored_after() -> None:
+    from stable_baselines3 import PPO
+
+    from frontier_gym.extractor import WithoutDistributionChecks, default_policy_kwargs
+    from frontier_gym.sb3 import ExploreVecEnv
+
+    class Seen(WithoutDistributionChecks):
+        during: list[bool] = []
+
+        def _on_step(self) -> bool:
+            self.during.append(torch.distributions.Distribution._validate_args)
+            return True
+
+    before = torch.distributions.Distribution._validate_args
+    torch.distributions.Distribution.set_default_validate_args(True)
+    try:
+        venv = ExploreVecEnv(2, "office", observation={"crop_size": 16, "global_size": 16})
+        model = PPO("MultiInputPolicy", venv, n_steps=8, batch_size=16, n_epochs=1, device="cpu", policy_kwargs=default_policy_kwargs())
+        callback = Seen()
+        model.learn(total_timesteps=16, callback=callback)
+        assert callback.during and not any(callback.during), "no distribution checks while training"
+        assert torch.distributions.Distribution._validate_args is True, "the setting is restored"
+        venv.close()
+    finally:
+        torch.distributions.Distribution.set_default_validate_args(before)

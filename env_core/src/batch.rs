@@ -3,8 +3,6 @@
 //! Every simulator owns its state and its random streams, so a batch gives the same results
 //! bit for bit whatever the number of threads: threads only decide who computes which slice.
 
-use rayon::prelude::*;
-
 use crate::config::Config;
 use crate::error::{CoreError, Result};
 use crate::sim::{
@@ -91,6 +89,8 @@ impl Row<'_> {
 #[derive(Debug)]
 pub struct SimBatch {
     sims: Vec<Sim>,
+    /// Threads a step runs on: the caller's and `threads - 1` of the pool's.
+    threads: usize,
     pool: rayon::ThreadPool,
     shape: ObservationShape,
 }
@@ -135,13 +135,19 @@ impl SimBatch {
                 ),
             ));
         }
+        let threads = if threads == 0 {
+            std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+        } else {
+            threads
+        };
+        // The calling thread steps worlds too: the pool has one thread fewer.
         let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
+            .num_threads((threads - 1).max(1))
             .build()
             .map_err(|e| CoreError::config("threads", e.to_string()))?;
         let sims = (0..n).map(|_| Sim::new(config.clone())).collect::<Result<Vec<_>>>()?;
         let shape = sims[0].observation_shape();
-        Ok(Self { sims, pool, shape })
+        Ok(Self { sims, threads, pool, shape })
     }
 
     /// Number of environments.
@@ -154,7 +160,7 @@ impl SimBatch {
     }
     /// Threads the batch steps on.
     pub fn threads(&self) -> usize {
-        self.pool.current_num_threads()
+        self.threads
     }
     /// The simulators.
     pub fn sims(&self) -> &[Sim] {
@@ -263,17 +269,37 @@ impl SimBatch {
                 next().ok_or_else(|| CoreError::State("batch buffers ran out of rows".into()))?;
             work.push(Row { sim, command, obs, info, reward, terminated, truncated });
         }
-        let rows = work;
-        let threads = self.pool.current_num_threads();
-        let results: Vec<Result<()>> = if threads == 1 || n == 1 {
+        let mut rows = work;
+        let threads = self.threads.min(n);
+        if threads <= 1 {
             // On the calling thread: no hand-over, and the worlds stay in this core's caches.
-            rows.into_iter().map(Row::run).collect()
-        } else {
-            // One contiguous chunk of worlds per thread: few, large tasks, little stealing.
-            let chunk = n.div_ceil(threads);
-            self.pool.install(|| rows.into_par_iter().with_min_len(chunk).map(Row::run).collect())
-        };
-        results.into_iter().collect()
+            // Every world steps, whatever another's result: then the first error, if any.
+            let results: Vec<Result<()>> = rows.into_iter().map(Row::run).collect();
+            return results.into_iter().collect();
+        }
+        // One contiguous chunk of worlds per thread, the first on the calling thread (which
+        // would otherwise wait idle while the pool works): `threads` busy threads, not one
+        // more, during the step, and one fewer idling afterwards beside the caller's next work
+        // (a learner's forward pass, say).
+        let chunk = n.div_ceil(threads);
+        let mut chunks: Vec<Vec<Row<'_>>> = Vec::with_capacity(threads);
+        while rows.len() > chunk {
+            let tail = rows.split_off(rows.len() - chunk);
+            chunks.push(tail);
+        }
+        chunks.push(rows);
+        chunks.reverse();
+        let mut results: Vec<Vec<Result<()>>> = (0..chunks.len()).map(|_| Vec::new()).collect();
+        let (first_results, rest_results) = results.split_at_mut(1);
+        let mut chunks = chunks.into_iter();
+        let first = chunks.next().unwrap_or_default();
+        self.pool.in_place_scope(|scope| {
+            for (rows, out) in chunks.zip(rest_results.iter_mut()) {
+                scope.spawn(move |_| *out = rows.into_iter().map(Row::run).collect());
+            }
+            first_results[0] = first.into_iter().map(Row::run).collect();
+        });
+        results.into_iter().flatten().collect()
     }
 }
 

@@ -104,7 +104,7 @@ def run_ppo_benchmark(
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     from frontier_gym.env import ExploreEnv
-    from frontier_gym.extractor import ExplorationExtractor, SingleThreadRollouts, default_policy_kwargs
+    from frontier_gym.extractor import ExplorationExtractor, default_policy_kwargs, training_callbacks
     from frontier_gym.sb3 import ExploreVecEnv
     from frontier_gym.train import merged, pooled_maps_kwargs
 
@@ -124,14 +124,14 @@ def run_ppo_benchmark(
                 from frontier_gym.row_policy import FrontierRowPolicy
 
                 policy, policy_name, policy_kwargs = FrontierRowPolicy, "FrontierRowPolicy", {}
-        # frontier-gym train's pipeline: block means in the rollout buffer, one-thread rollouts.
+        # frontier-gym train's pipeline: block means in the rollout buffer, its callbacks.
         buffer = pooled_maps_kwargs(algo_name, policy_name, policy_kwargs) if pipeline else {}
         model = algo(
             policy, venv, n_steps=128, batch_size=256, n_epochs=2, seed=seed, device="cpu", verbose=0,
             policy_kwargs=policy_kwargs, **buffer,
         )
         start = time.perf_counter()
-        model.learn(total_timesteps=timesteps, callback=SingleThreadRollouts() if pipeline else None)
+        model.learn(total_timesteps=timesteps, callback=training_callbacks() if pipeline else None)
         rate = model.num_timesteps / (time.perf_counter() - start)
         venv.close()
         return rate

@@ -46,6 +46,12 @@ def pooling_matrix(side: int, cells: int) -> torch.Tensor:
     return m
 
 
+def block_means(images: torch.Tensor, pool: torch.Tensor) -> torch.Tensor:
+    """Images ``(..., S, S)`` → their block means ``(..., cells, cells)`` by the two products with
+    ``pool`` (:func:`pooling_matrix`, ``(S, cells)``)."""
+    return torch.matmul(pool.T, torch.matmul(images, pool))
+
+
 class MapEncoder(nn.Module):
     """One map image ``(batch, C, S, S)``, times ``scale``, → ``out`` features: block means down to
     ``POOLED × POOLED`` cells, a convolution of 4 × 4-cell patches (64 channels, stride 4: a 4 × 4
@@ -87,7 +93,7 @@ class MapEncoder(nn.Module):
             # Block means already (a PooledMapsRolloutBuffer's, or a 16-pixel crop): only the scale.
             pooled, weight = image, weight * self.scale
         else:
-            pooled = torch.matmul(pool.T, torch.matmul(image, pool))
+            pooled = block_means(image, pool)
         b, c = pooled.shape[:2]
         # The convolution (kernel = stride: disjoint patches) as one matrix product over the
         # patches, cheaper than a convolution call on these small batches; same weights.
@@ -132,10 +138,10 @@ class ExplorationExtractor(BaseFeaturesExtractor):
     channels first) for SB3 policies: small CNNs, a set encoder, a state layer (see the module
     docstring). ``map_features`` per image, ``row_features`` per frontier row in row order,
     ``state_features`` for the state (0: the state itself), ``features_dim`` in total. Map
-    images may also come as their 16 × 16 block means (:class:`PooledMapsRolloutBuffer`). ``image_scale`` multiplies the map pixels: 1 for images SB3 has
-    already divided by 255 (its default, ``normalize_images=True``), 1/255 with
-    ``normalize_images=False``, which saves SB3's division of every batch (what
-    :func:`default_policy_kwargs` gives)."""
+    images may also come as their 16 × 16 block means (:class:`PooledMapsRolloutBuffer`).
+    ``image_scale`` multiplies the map pixels: 1 for images SB3 has already divided by 255 (its
+    default, ``normalize_images=True``), 1/255 with ``normalize_images=False``, which saves
+    SB3's division of every batch (what :func:`default_policy_kwargs` gives)."""
 
     def __init__(
         self,
@@ -190,43 +196,39 @@ def default_policy_kwargs() -> dict[str, Any]:
     }
 
 
-def pooled_maps(observation: np.ndarray, pool: np.ndarray) -> np.ndarray:
-    """Map images ``(..., S, S)`` → their block means ``(..., 16, 16)`` (``pool`` from
-    :func:`pooling_matrix`), float32, unscaled."""
-    images = torch.as_tensor(observation).float()
-    p = torch.as_tensor(pool)
-    return torch.matmul(p.T, torch.matmul(images, p)).numpy()
-
-
 class PooledMapsMixin:
-    """Rollout-buffer mixin: the ``map`` and ``global_map`` images are stored as their 16 × 16
-    block means, what :class:`MapEncoder` computes first and recomputes for every minibatch
-    otherwise (the pooling is fixed: no gradient flows through it). Each update then reads
-    1/16 of the pixels, as float32 block means, instead of converting the raw images."""
+    """Rollout-buffer mixin: the ``map`` and ``global_map`` images are handed to the updates as
+    their 16 × 16 block means, what :class:`MapEncoder` computes first and would otherwise
+    recompute for every minibatch of every epoch (the pooling is fixed: no gradient flows
+    through it). The rollout stores the raw images as SB3 does; once it is complete, they are
+    pooled in a few large batches (one pass, on all of PyTorch's threads), and each update
+    reads 1/16 of the pixels."""
 
     MAP_KEYS = ("map", "global_map")
+    #: Rollout steps pooled per batch (times the number of worlds).
+    POOL_STEPS = 16
     observation_space: gym.spaces.Dict
-    buffer_size: int
-    n_envs: int
     observations: dict[str, np.ndarray]
+    generator_ready: bool
 
     def reset(self) -> None:
         super().reset()  # type: ignore[misc]
-        self._pools = {}
-        for key in self.MAP_KEYS:
-            space = self.observation_space.spaces.get(key)
-            if space is None or len(space.shape) != 3:
-                continue
-            self._pools[key] = pooling_matrix(int(space.shape[-1]), MapEncoder.POOLED).numpy()
-            channels = int(space.shape[0])
-            pooled = (self.buffer_size, self.n_envs, channels, MapEncoder.POOLED, MapEncoder.POOLED)
-            self.observations[key] = np.zeros(pooled, dtype=np.float32)
+        self._pools = {
+            key: pooling_matrix(int(space.shape[-1]), MapEncoder.POOLED)
+            for key in self.MAP_KEYS
+            if (space := self.observation_space.spaces.get(key)) is not None and len(space.shape) == 3
+        }
 
-    def add(self, obs: dict[str, np.ndarray], *args: Any, **kwargs: Any) -> None:
-        obs = dict(obs)
-        for key, pool in self._pools.items():
-            obs[key] = pooled_maps(obs[key], pool)
-        super().add(obs, *args, **kwargs)  # type: ignore[misc]
+    def get(self, *args: Any, **kwargs: Any) -> Any:
+        if not self.generator_ready:
+            for key, pool in self._pools.items():
+                raw = self.observations[key]
+                pooled = np.empty((*raw.shape[:-2], MapEncoder.POOLED, MapEncoder.POOLED), dtype=np.float32)
+                for i in range(0, raw.shape[0], self.POOL_STEPS):
+                    images = torch.from_numpy(raw[i : i + self.POOL_STEPS]).float()
+                    pooled[i : i + self.POOL_STEPS] = block_means(images, pool).numpy()
+                self.observations[key] = pooled
+        yield from super().get(*args, **kwargs)  # type: ignore[misc]
 
 
 class PooledMapsRolloutBuffer(PooledMapsMixin, DictRolloutBuffer):
@@ -258,3 +260,29 @@ class SingleThreadRollouts(BaseCallback):
 
     def _on_step(self) -> bool:
         return True
+
+
+class WithoutDistributionChecks(BaseCallback):
+    """Turns off PyTorch's argument checks of probability distributions while training (SB3
+    builds one distribution per rollout step and per minibatch; the checks cost a few small
+    operations each), and restores the previous setting at the end."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._validate = True
+
+    def _on_training_start(self) -> None:
+        self._validate = torch.distributions.Distribution._validate_args
+        torch.distributions.Distribution.set_default_validate_args(False)
+
+    def _on_training_end(self) -> None:
+        torch.distributions.Distribution.set_default_validate_args(self._validate)
+
+    def _on_step(self) -> bool:
+        return True
+
+
+def training_callbacks() -> list[BaseCallback]:
+    """The callbacks of ``frontier-gym train``'s pipeline: :class:`SingleThreadRollouts` and
+    :class:`WithoutDistributionChecks`."""
+    return [SingleThreadRollouts(), WithoutDistributionChecks()]

@@ -290,11 +290,11 @@ def train(
     pretrained: dict[str, Any] | None = None
     if pretrain is not None:
         pretrained = _pretrain(model, scenario, pretrain, float(kwargs.get("gamma", 0.99)), out_dir, algo, overrides)
-    from frontier_gym.extractor import SingleThreadRollouts
+    from frontier_gym.extractor import training_callbacks
 
     callbacks = [
         CheckpointCallback(max(checkpoint_every // envs, 1), str(out_dir / "checkpoints"), name_prefix=algo),
-        SingleThreadRollouts(),
+        *training_callbacks(),
     ]
     if progress:
         callbacks.append(_progress_callback(timesteps))
