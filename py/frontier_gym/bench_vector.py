@@ -172,8 +172,8 @@ def run_ppo_benchmark(
         rows.append(row)
     print(f"PPO training steps per second ({config}; MultiInputPolicy, n_steps 128, batch 256, 2 epochs; "
           f"median of {repeats} interleaved runs of {timesteps} steps)")
-    print("NatureCNN: SB3's default; train: frontier-gym train's (extractor, pooled-maps buffer, one-thread "
-          "rollouts); extractor: the extractor alone")
+    print("NatureCNN: SB3's default; train: frontier-gym train's pipeline (extractor, pooled-maps buffer, "
+          "training_callbacks); extractor: the extractor alone")
     print(f"{'worlds':>7}{'NatureCNN':>11}{'train':>8}{'ratio':>7}{'extractor':>11}{'ratio':>7}"
           f"{'Dummy':>9}{'Subproc':>9}{'/Dummy':>8}{'/Subproc':>10}")
     for r in rows:
