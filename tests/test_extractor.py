@@ -215,3 +215,20 @@ def test_distribution_checks_are_off_while_training_and_restored_after() -> None
         venv.close()
     finally:
         torch.distributions.Distribution.set_default_validate_args(before)
+
+
+def test_the_default_extractor_takes_the_state_as_it_is() -> None:
+    """``state_features=0`` (frontier-gym train's default): no state layer, the state numbers
+    go to the head; a negative count is an error naming the argument."""
+    from frontier_gym.extractor import default_policy_kwargs
+
+    env = frontier_gym.make("office")
+    kwargs = default_policy_kwargs()["features_extractor_kwargs"]
+    extractor = ExplorationExtractor(env.observation_space, **kwargs)
+    assert isinstance(extractor.state, torch.nn.Identity)
+    state_dim = env.observation_space["state"].shape[0]
+    head_in = extractor.head[0].in_features
+    assert head_in == 2 * kwargs["map_features"] + extractor.frontiers.out_dim + state_dim
+    assert extractor(batch(env)).shape == (3, 256)
+    with pytest.raises(ValueError, match="state_features"):
+        ExplorationExtractor(env.observation_space, state_features=-1)

@@ -85,6 +85,13 @@ impl Row<'_> {
     }
 }
 
+/// Steps `rows`, writing each result into the slot of the same position in `out`.
+fn run_rows(rows: Vec<Row<'_>>, out: &mut [Option<Result<()>>]) {
+    for (row, slot) in rows.into_iter().zip(out) {
+        *slot = Some(row.run());
+    }
+}
+
 /// A batch of single-robot simulators sharing one shape.
 #[derive(Debug)]
 pub struct SimBatch {
@@ -140,7 +147,8 @@ impl SimBatch {
         } else {
             threads
         };
-        // The calling thread steps worlds too: the pool has one thread fewer.
+        // The calling thread steps worlds too: the pool has one thread fewer (and is not used
+        // with one thread; rayon reads 0 as "one per core", so it keeps a thread then).
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads((threads - 1).max(1))
             .build()
@@ -269,36 +277,30 @@ impl SimBatch {
                 next().ok_or_else(|| CoreError::State("batch buffers ran out of rows".into()))?;
             work.push(Row { sim, command, obs, info, reward, terminated, truncated });
         }
-        let mut rows = work;
         let threads = self.threads.min(n);
+        // Every world steps, whatever another's result; then the first error, if any.
+        let mut results: Vec<Option<Result<()>>> = (0..n).map(|_| None).collect();
         if threads <= 1 {
             // On the calling thread: no hand-over, and the worlds stay in this core's caches.
-            // Every world steps, whatever another's result: then the first error, if any.
-            let results: Vec<Result<()>> = rows.into_iter().map(Row::run).collect();
-            return results.into_iter().collect();
+            run_rows(work, &mut results);
+        } else {
+            // One contiguous chunk of worlds per thread, the first on the calling thread (which
+            // would otherwise wait idle while the pool works): `threads` busy threads during
+            // the step, not one more, and one fewer idling afterwards beside the caller's next
+            // work (a learner's forward pass, say).
+            let mut rows = work.into_iter();
+            let mut slots = results.chunks_mut(n.div_ceil(threads));
+            self.pool.in_place_scope(|scope| {
+                let own = slots.next().map(|out| (rows.by_ref().take(out.len()).collect(), out));
+                for out in slots {
+                    let chunk: Vec<Row<'_>> = rows.by_ref().take(out.len()).collect();
+                    scope.spawn(move |_| run_rows(chunk, out));
+                }
+                if let Some((chunk, out)) = own {
+                    run_rows(chunk, out);
+                }
+            });
         }
-        // One contiguous chunk of worlds per thread, the first on the calling thread (which
-        // would otherwise wait idle while the pool works): `threads` busy threads, not one
-        // more, during the step, and one fewer idling afterwards beside the caller's next work
-        // (a learner's forward pass, say).
-        let chunk = n.div_ceil(threads);
-        let mut chunks: Vec<Vec<Row<'_>>> = Vec::with_capacity(threads);
-        while rows.len() > chunk {
-            let tail = rows.split_off(rows.len() - chunk);
-            chunks.push(tail);
-        }
-        chunks.push(rows);
-        chunks.reverse();
-        let mut results: Vec<Vec<Result<()>>> = (0..chunks.len()).map(|_| Vec::new()).collect();
-        let (first_results, rest_results) = results.split_at_mut(1);
-        let mut chunks = chunks.into_iter();
-        let first = chunks.next().unwrap_or_default();
-        self.pool.in_place_scope(|scope| {
-            for (rows, out) in chunks.zip(rest_results.iter_mut()) {
-                scope.spawn(move |_| *out = rows.into_iter().map(Row::run).collect());
-            }
-            first_results[0] = first.into_iter().map(Row::run).collect();
-        });
         results.into_iter().flatten().collect()
     }
 }
@@ -409,6 +411,46 @@ mod tests {
             }
         }
         assert!(out.floats.iter().flatten().all(|v| v.is_finite()), "every info row written");
+    }
+
+    #[test]
+    fn uneven_chunks_on_more_threads_give_the_serial_batch_bit_for_bit() {
+        // 5 worlds on 3 threads: chunks of 2, 2 and 1, the first on the calling thread; and 8
+        // threads for 5 worlds (one world per thread).
+        let config = small();
+        let run = |threads: usize| {
+            let mut batch = SimBatch::new(&config, 5, threads).unwrap();
+            let mut out = Owned::new(&batch);
+            let resets: Vec<_> = (0..5).map(|i| Command::Reset(20 + i)).collect();
+            batch.step(&resets, &mut out.buffers()).unwrap();
+            let mut trace = Vec::new();
+            for t in 0..15 {
+                let w = if t % 2 == 0 { 0.5 } else { -0.4 };
+                let commands: Vec<_> = (0..5)
+                    .map(|i| Command::Step(Action::Velocity([0.9, w * f64::from(i)])))
+                    .collect();
+                batch.step(&commands, &mut out.buffers()).unwrap();
+                trace.push((
+                    out.map.clone(),
+                    out.reward.iter().map(|r| r.to_bits()).collect::<Vec<_>>(),
+                ));
+            }
+            trace
+        };
+        let serial = run(1);
+        for threads in [3, 8] {
+            for (t, (a, b)) in serial.iter().zip(&run(threads)).enumerate() {
+                assert!(a == b, "{threads} threads: step {t} differs from the serial batch");
+            }
+        }
+    }
+
+    #[test]
+    fn zero_threads_means_one_per_core() {
+        let batch = SimBatch::new(&small(), 2, 0).unwrap();
+        let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+        assert_eq!(batch.threads(), cores);
+        assert_eq!(SimBatch::new(&small(), 2, 3).unwrap().threads(), 3);
     }
 
     #[test]

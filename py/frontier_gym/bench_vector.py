@@ -145,7 +145,7 @@ def run_ppo_benchmark(
             return ExploreVecEnv(n, config, threads=0, **overrides)
 
         # The extractor of each run (None: FrontierRowPolicy, which brings its own) and whether
-        # it runs in frontier-gym train's pipeline (pooled-maps buffer, one-thread rollouts).
+        # it runs in frontier-gym train's pipeline (pooled-maps buffer, training_callbacks).
         runs: dict[str, tuple[Callable[[], Any], type | None, bool]] = {
             "native_nature_cnn": (native, CombinedExtractor, False),
             "native": (native, ExplorationExtractor, True),

@@ -166,5 +166,5 @@ class FrontierRowPolicy(MaskableMultiInputActorCriticPolicy):
 
 
 class MaskablePooledMapsRolloutBuffer(PooledMapsMixin, MaskableDictRolloutBuffer):
-    """sb3-contrib's ``MaskableDictRolloutBuffer`` storing the map images as 16 × 16 block
-    means (:class:`~frontier_gym.extractor.PooledMapsRolloutBuffer`), for MaskablePPO."""
+    """sb3-contrib's ``MaskableDictRolloutBuffer`` handing the updates the map images as
+    16 × 16 block means (:class:`~frontier_gym.extractor.PooledMapsMixin`), for MaskablePPO."""

@@ -141,12 +141,12 @@ def _policy_class(name: str) -> Any:
 
 
 def pooled_maps_kwargs(algo: str, policy: str, policy_kwargs: dict[str, Any]) -> dict[str, Any]:
-    """``rollout_buffer_class`` storing the map images as the block means the policy's
-    :class:`~frontier_gym.extractor.MapEncoder` reads (``ExplorationExtractor``,
+    """``rollout_buffer_class`` handing the updates the map images as the block means the
+    policy's :class:`~frontier_gym.extractor.MapEncoder` reads (``ExplorationExtractor``,
     ``FrontierRowPolicy``), for ``algo`` (``"ppo"``, ``"maskable_ppo"``); ``{}`` for other
     extractors, which read the images themselves."""
     extractor = policy_kwargs.get("features_extractor_class")
-    if policy == "FrontierRowPolicy" or (extractor is not None and extractor is _extractor_class("ExplorationExtractor")):
+    if policy == "FrontierRowPolicy" or extractor is _extractor_class("ExplorationExtractor"):
         if algo == "maskable_ppo":
             from frontier_gym.row_policy import MaskablePooledMapsRolloutBuffer
 
