@@ -1,7 +1,8 @@
-"""Exploration finishes (slow): the baselines end every test episode on every shipped scenario and
+"""Exploration finishes (slow): the baselines end every test episode on every shipped scenario,
 on generated floor plans (rotated rooms, thick slanted and staircase walls, slits, dead ends)
-with ``explored_threshold = 1.0`` within the step budget, knowing at least 99 % of the
-explorable area, with collisions in at most 3 % of the robot-steps.
+and on map files of a generated dataset (read back at 0.025, 0.05 and 0.1 m per cell) with
+``explored_threshold = 1.0`` within the step budget, knowing at least 99 % of the explorable
+area, with collisions in at most 3 % of the robot-steps.
 
 Regression of frontier cells no scan can observe (an unknown wall cell touching the seen space
 only at a corner) that kept episodes from ending and drew the agents to them.
@@ -9,6 +10,7 @@ only at a corner) that kept episodes from ending and drew the agents to them.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -16,6 +18,7 @@ import pytest
 
 import frontier_gym
 from frontier_gym.agents import FrontierTeam, NearestFrontier
+from frontier_gym.maps import generate_maps
 
 BUDGET = 6000
 FLOORPLAN = {"generator": "floorplan", "width": 24.0, "height": 18.0}
@@ -51,14 +54,16 @@ def _cases() -> list[Any]:
     return out
 
 
-def _run(scenario: str, world: dict[str, Any] | None, seed: int, policy: str) -> tuple[Any, dict[str, Any], int, bool]:
+def _run(
+    scenario: str, world: dict[str, Any] | None, seed: int, policy: str, options: dict[str, Any] | None = None
+) -> tuple[Any, dict[str, Any], int, bool]:
     overrides: dict[str, Any] = {"episode": {"explored_threshold": 1.0, "max_steps": BUDGET}}
     base = scenario
     if world is not None:
         base, overrides["world"] = "office", world
     team = base in ("hotel", "warehouse")
     env: Any = frontier_gym.parallel_env(base, **overrides) if team else frontier_gym.make(base, **overrides)
-    env.reset(seed=seed)
+    env.reset(seed=seed, options=options)
     if policy == "nearest_frontier":
         agent: Any = NearestFrontier(env)
     else:
@@ -81,15 +86,39 @@ def _run(scenario: str, world: dict[str, Any] | None, seed: int, policy: str) ->
     return sim, info, steps, terminated
 
 
-@pytest.mark.parametrize(("scenario", "world", "seed", "policy"), _cases())
-def test_exploration_finishes(scenario: str, world: dict[str, Any] | None, seed: int, policy: str) -> None:
-    sim, info, steps, terminated = _run(scenario, world, seed, policy)
-    where = f"{scenario} seed {seed} {policy}"
+def _check(where: str, sim: Any, info: dict[str, Any], steps: int, terminated: bool) -> None:
     assert terminated, f"{where}: not terminated in {BUDGET} steps (explored {info['explored_fraction']:.4f})"
     assert info["explored_fraction"] >= 0.99, f"{where}: ended at step {steps} with {info['explored_fraction']:.4f} known"
     assert np.sum(info["total_collisions"]) <= 0.03 * steps * sim.num_robots, (
         f"{where}: {int(np.sum(info['total_collisions']))} collision steps in {steps}"
     )
+
+
+@pytest.mark.parametrize(("scenario", "world", "seed", "policy"), _cases())
+def test_exploration_finishes(scenario: str, world: dict[str, Any] | None, seed: int, policy: str) -> None:
+    _check(f"{scenario} seed {seed} {policy}", *_run(scenario, world, seed, policy))
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The first 12 maps of ``frontier-gym maps --count 50 --seed 0`` (the set the README's table
+    of generated maps uses): ROS map files the episodes read back and resample."""
+    out = tmp_path_factory.mktemp("maps")
+    generate_maps(out, count=12, seed=0)
+    return out
+
+
+# An office at 0.025 m (resampled to 0.05 m), a floor plan with staircase walls and dead ends at
+# 0.05 m, an open field at 0.1 m (boxes and discs, gaps left open).
+DATASET_MAPS = ["000_office.yaml", "011_floorplan.yaml", "010_open_field.yaml"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("policy", SINGLE_POLICIES)
+@pytest.mark.parametrize("name", DATASET_MAPS)
+def test_exploration_finishes_on_map_files(dataset: Path, name: str, policy: str) -> None:
+    world = {"generator": "dataset", "map_dir": str(dataset)}
+    _check(f"{name} {policy}", *_run("office", world, 0, policy, {"map_file": str(dataset / name)}))
 
 
 @pytest.mark.slow
