@@ -94,3 +94,25 @@ def test_gif_without_pillow_is_a_clear_error(tmp_path: Path, monkeypatch: pytest
     assert not (tmp_path / "g").exists(), "nothing runs before the check"
     with pytest.raises(ValueError, match="gif_every"):
         ev.evaluate("hotel", ["random"], [0], steps=3, robots=2, progress=False, gif_every=-1)
+
+
+def test_the_console_table_keeps_wide_values_apart(capsys: pytest.CaptureFixture[str]) -> None:
+    """Regression: every column was 16 characters wide, so a value such as "1.23e+03 ± 4.6e+02
+    (2/2)" ran into its neighbour and the table could not be read back."""
+    run = {
+        "agent": "utility_team_n1", "explored_fraction": 0.99, "steps_to_90": 1234, "steps_to_95": 1734,
+        "path_length_m": 1234.5, "collisions": 987654, "given_up_goals": 12345, "overlap_fraction": 0.5,
+        "room_share": 0.25, f"room_share_at_{ev.ROOM_SHARE_STEP}": 0.25, "decision_ms": 0.1, "detector_ms": 0.05,
+        "explored_room_m2": 123.4, f"explored_room_m2_at_{ev.ROOM_SHARE_STEP}": 12.3,
+    }
+    other = {**run, "steps_to_90": 1690, "collisions": 8, "path_length_m": 9.87}
+    ev._print_table([run, other], "office", 1, 2000)
+    lines = capsys.readouterr().out.splitlines()
+    header, row = lines[1], lines[2]
+    cells = [c for c in row.split("  ") if c.strip()]
+    assert len(cells) == 11, f"columns ran together: {row!r}"
+    assert cells[2].strip() == "1.46e+03 ± 3.2e+02 (2/2)", cells
+    assert len(header) == len(row), "the header's columns end where the values' do"
+    region_header, region_row = lines[4], lines[5]
+    assert region_header.split() == ["agent", f"room@{ev.ROOM_SHARE_STEP}", "room"]
+    assert len([c for c in region_row.split("  ") if c.strip()]) == 3, region_row

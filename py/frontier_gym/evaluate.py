@@ -403,14 +403,26 @@ def _mean_std(values: list[float]) -> str:
     return f"{m:.3g} ± {s:.2g}"
 
 
+def _aligned(header: list[str], rows: list[list[str]]) -> list[str]:
+    """``header`` and ``rows`` as lines of right-aligned columns (the first left-aligned), each
+    column as wide as its widest cell, columns two spaces apart however wide the values."""
+    widths = [max(len(line[k]) for line in [header, *rows]) for k in range(len(header))]
+    return [
+        f"{line[0]:<{widths[0]}}" + "".join(f"  {c:>{w}}" for c, w in zip(line[1:], widths[1:], strict=True))
+        for line in [header, *rows]
+    ]
+
+
 def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: int) -> None:
     print(f"{scenario}, {robots} robot(s), {steps}-step budget; mean ± std over seeds")
     cols = ["explored", "to 90 %", "to 95 %", "path m", "collisions", "given up", "overlap %", f"rooms@{ROOM_SHARE_STEP}", "decide ms", "detect ms"]
-    print(f"{'agent':<22}" + "".join(f"{c:>16}" for c in cols))
-    for agent in dict.fromkeys(r["agent"] for r in runs):
+    agents = list(dict.fromkeys(r["agent"] for r in runs))
+    table = []
+    for agent in agents:
         rs = [r for r in runs if r["agent"] == agent]
         reached = lambda k: [float(r[k]) for r in rs if r[k] is not None]  # noqa: E731
-        cells = [
+        table.append([
+            agent,
             _mean_std([r["explored_fraction"] for r in rs]),
             _mean_std(reached("steps_to_90")) + f" ({len(reached('steps_to_90'))}/{len(rs)})",
             _mean_std(reached("steps_to_95")) + f" ({len(reached('steps_to_95'))}/{len(rs)})",
@@ -421,20 +433,22 @@ def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: 
             _mean_std([r[f"room_share_at_{ROOM_SHARE_STEP}"] for r in rs if r["room_share"] is not None]),
             _mean_std([r["decision_ms"] for r in rs]),
             _mean_std([r["detector_ms"] for r in rs]),
-        ]
-        print(f"{agent:<22}" + "".join(f"{c:>16}" for c in cells))
+        ])
+    print("\n".join(_aligned(["agent", *cols], table)))
     regions = [k[len("explored_") : -len("_m2")] for k in dict.fromkeys(k for r in runs for k in r) if _is_region_key(k)]
     if not regions:
         return
     print(f"explored area per region, m² (at step {ROOM_SHARE_STEP} / at the end)")
-    print(f"{'agent':<22}" + "".join(f"{f'{g}@{ROOM_SHARE_STEP}':>16}{g:>16}" for g in regions))
-    for agent in dict.fromkeys(r["agent"] for r in runs):
+    header = ["agent", *(name for g in regions for name in (f"{g}@{ROOM_SHARE_STEP}", g))]
+    table = []
+    for agent in agents:
         rs = [r for r in runs if r["agent"] == agent]
-        cells = []
+        cells = [agent]
         for g in regions:
             for key in (f"explored_{g}_m2_at_{ROOM_SHARE_STEP}", f"explored_{g}_m2"):
                 cells.append(_mean_std([float(r[key]) for r in rs if r.get(key) is not None]))
-        print(f"{agent:<22}" + "".join(f"{c:>16}" for c in cells))
+        table.append(cells)
+    print("\n".join(_aligned(header, table)))
 
 
 def _is_region_key(key: str) -> bool:
