@@ -532,7 +532,12 @@ impl FrontierTeam {
             let fine = self.planner.fine.get(view, map);
             let fine_reach = fine.reach_for(view.robot_radius());
             let fine_goals = goal_blocks_on(fine, clusters, &self.blacklist, fine_reach);
-            let mut fine_oracle = PathOracle::new(fine, &mut self.search, &mut self.spare, view, 0);
+            // A few goals left (the corners of the end of an episode, often far): A* to each
+            // costs a fraction of a Dijkstra over the whole fine grid; the costs are the same.
+            let candidates = fine_goals.iter().flatten().count();
+            let astar_queries = if candidates <= ASTAR_QUERIES { ASTAR_QUERIES } else { 0 };
+            let mut fine_oracle =
+                PathOracle::new(fine, &mut self.search, &mut self.spare, view, astar_queries);
             for i in unassigned {
                 let mut cost = |_: usize, j: usize| fine_oracle.cost(i, fine_goals[j]?);
                 assignment[i] = nearest(&[robots[i]], &targets, &mut cost)[0];
