@@ -20,10 +20,12 @@ from pathlib import Path
 from typing import Any
 
 import frontier_gym
-from frontier_gym.agents import FrontierTeam, NearestFrontier
+from frontier_gym.agents import NearestFrontier
+from frontier_gym.evaluate import baseline_agent, parse_agent
 
 BUDGET = 12000
-POLICIES = ("nearest_frontier", "utility:1", "utility:2", "nearest")
+# NearestFrontier, then FrontierTeam baselines as `frontier-gym eval` names them.
+POLICIES = ("nearest_frontier", "utility:n=1", "utility:n=2", "nearest")
 
 
 def main(root: Path) -> None:
@@ -37,11 +39,7 @@ def main(root: Path) -> None:
                 episode={"explored_threshold": 1.0, "max_steps": BUDGET},
             )
             env.reset(seed=0, options={"map_file": str(root / m["file"])})
-            if policy == "nearest_frontier":
-                agent: Any = NearestFrontier(env)
-            else:
-                choice, _, n = policy.partition(":")
-                agent = FrontierTeam(env, choice=choice, n=float(n or 1))
+            agent: Any = NearestFrontier(env) if policy == "nearest_frontier" else baseline_agent(env, *parse_agent(policy))
             start, steps, to_99 = time.perf_counter(), 0, None
             while True:
                 _, _, terminated, truncated, info = env.step(agent.act())

@@ -416,10 +416,11 @@ def _aligned(header: list[str], rows: list[list[str]]) -> list[str]:
 def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: int) -> None:
     print(f"{scenario}, {robots} robot(s), {steps}-step budget; mean ± std over seeds")
     cols = ["explored", "to 90 %", "to 95 %", "path m", "collisions", "given up", "overlap %", f"rooms@{ROOM_SHARE_STEP}", "decide ms", "detect ms"]
-    agents = list(dict.fromkeys(r["agent"] for r in runs))
+    by_agent: dict[str, list[dict[str, Any]]] = {}
+    for r in runs:
+        by_agent.setdefault(r["agent"], []).append(r)
     table = []
-    for agent in agents:
-        rs = [r for r in runs if r["agent"] == agent]
+    for agent, rs in by_agent.items():
         reached = lambda k: [float(r[k]) for r in rs if r[k] is not None]  # noqa: E731
         table.append([
             agent,
@@ -441,8 +442,7 @@ def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: 
     print(f"explored area per region, m² (at step {ROOM_SHARE_STEP} / at the end)")
     header = ["agent", *(name for g in regions for name in (f"{g}@{ROOM_SHARE_STEP}", g))]
     table = []
-    for agent in agents:
-        rs = [r for r in runs if r["agent"] == agent]
+    for agent, rs in by_agent.items():
         cells = [agent]
         for g in regions:
             for key in (f"explored_{g}_m2_at_{ROOM_SHARE_STEP}", f"explored_{g}_m2"):
