@@ -21,7 +21,7 @@ from typing import Any
 
 import frontier_gym
 from frontier_gym.agents import NearestFrontier
-from frontier_gym.evaluate import baseline_agent, parse_agent
+from frontier_gym.evaluation.evaluate import baseline_agent, parse_agent
 
 BUDGET = 12000
 # NearestFrontier, then FrontierTeam baselines as `frontier-gym eval` names them.

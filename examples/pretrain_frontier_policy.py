@@ -26,9 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
-from frontier_gym.benchmark import TRACKS
-from frontier_gym.evaluate import run_episode
-from frontier_gym.train import POLICIES, _algo_class, train
+from frontier_gym.evaluation.benchmark import TRACKS
+from frontier_gym.evaluation.evaluate import run_episode
+from frontier_gym.models.files import POLICIES, algo_class
+from frontier_gym.training.train import train
 
 VALIDATION_SEEDS = [10**6 + k for k in range(6)]
 
@@ -48,7 +49,7 @@ def main() -> int:
     parser.add_argument("--previous-goal", action="store_true",
                         help="observation.previous_goal: the frontier table marks the row chosen last")
     parser.add_argument("--policy", choices=POLICIES, default="MultiInputPolicy",
-                        help="FrontierRowPolicy: one score per frontier row as the logits (frontier_gym.row_policy)")
+                        help="FrontierRowPolicy: one score per frontier row as the logits (frontier_gym.training.row_policy)")
     args = parser.parse_args()
     track = TRACKS["office"]
     views = {"crop_size": 32, "global_size": 32, "crop_resolution": 0.5, **({"previous_goal": True} if args.previous_goal else {})}
@@ -77,7 +78,7 @@ def main() -> int:
         return float(np.mean([r["explored_fraction"] for r in runs]))
 
     for path in sorted((out / "checkpoints").glob("*_steps.zip"), key=lambda p: int(p.stem.split("_")[-2])):
-        model = _algo_class("maskable_ppo").load(str(path), device="cpu")  # this run's own file
+        model = algo_class("maskable_ppo").load(str(path), device="cpu")  # this run's own file
         print(f"{path.stem}: validation explored {score(f'model:{path}', loaded_model=(model, overrides)):.4f}")
     for agent in ("nearest", args.expert):
         print(f"{agent}: validation explored {score(agent, observation=views, action={'mode': 'frontier'}):.4f}")

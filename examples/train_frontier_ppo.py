@@ -19,7 +19,7 @@ import argparse
 import numpy as np
 
 import frontier_gym
-from frontier_gym.train import load_model, model_policy, train
+from frontier_gym.training.train import load_model, model_policy, train
 
 # A 10 m office, small views: big enough to need decisions, small enough to learn quickly.
 SCENARIO = "office"

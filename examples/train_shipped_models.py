@@ -35,8 +35,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from frontier_gym.benchmark import TRACKS
-from frontier_gym.train import train
+from frontier_gym.evaluation.benchmark import TRACKS
+from frontier_gym.training.train import train
 
 #: Views of 32 pixels of 0.5 m: the same 16 m window as the default 64 × 0.25 m, at a quarter of
 #: the CNN cost.
@@ -104,8 +104,8 @@ def select_checkpoint(name: str, out: Path) -> dict:
     ``policy.pt`` + ``train.json`` (the final model stays in ``model.zip``)."""
     import torch
 
-    from frontier_gym.evaluate import run_episode
-    from frontier_gym.train import _algo_class
+    from frontier_gym.evaluation.evaluate import run_episode
+    from frontier_gym.models.files import algo_class
 
     recipe = RECIPES[name]
     track = TRACKS[recipe["track"]]
@@ -117,7 +117,7 @@ def select_checkpoint(name: str, out: Path) -> dict:
     scores = {}
     for path in sorted(candidates, key=lambda c: final_steps if c.name == "model.zip" else _steps(c)):
         steps = final_steps if path.name == "model.zip" else _steps(path)
-        model = _algo_class(meta["algo"]).load(str(path), device="cpu")  # this run's own file
+        model = algo_class(meta["algo"]).load(str(path), device="cpu")  # this run's own file
         model.multi_agent = recipe.get("team", False)
         runs = [run_episode(track.scenario, track.robots, f"model:{path}", seed, track.budget,
                             loaded_model=(model, meta["overrides"]), **track.episode_overrides(track.budget))

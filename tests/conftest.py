@@ -19,7 +19,7 @@ import pytest
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
 import frontier_gym  # noqa: E402
-from frontier_gym.train import merged as merge_overrides  # noqa: E402
+from frontier_gym.core.spec import merged as merge_overrides  # noqa: E402
 
 # Single-robot scenarios (the Gymnasium Env's); multi-robot ones are tested in test_multi.py.
 SCENARIOS: list[str] = [s for s in frontier_gym.builtin_scenarios() if frontier_gym._core.scenario_robots(s) == 1]

@@ -6,7 +6,6 @@ from __future__ import annotations
 import dataclasses
 import pickle
 import warnings
-from typing import Any
 
 import gymnasium
 import numpy as np
@@ -14,9 +13,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
 
 import frontier_gym
-from frontier_gym.env import ExploreEnv
-
 from conftest import ACTION_MODES, SCENARIOS, mode_overrides, small_env
+from frontier_gym.envs.explore import ExploreEnv
 
 ALL_IDS = [*frontier_gym.SCENARIO_IDS.values(), "frontier_gym/Explore-v0"]
 

@@ -10,8 +10,8 @@ import math
 
 import pytest
 
-from frontier_gym import benchmark as bm
 from frontier_gym.cli import main
+from frontier_gym.evaluation import benchmark as bm
 
 
 def test_test_seeds_are_outside_everything_training_draws() -> None:
@@ -26,7 +26,7 @@ def test_test_seeds_are_outside_everything_training_draws() -> None:
 
 
 def test_the_vector_env_never_draws_a_test_seed() -> None:
-    from frontier_gym.vector import ExploreVectorEnv
+    from frontier_gym.envs.vector import ExploreVectorEnv
 
     venv = ExploreVectorEnv(2, "office", world={"width": 8.0, "height": 8.0}, episode={"max_steps": 1})
     venv.reset(seed=0)
@@ -37,7 +37,7 @@ def test_the_vector_env_never_draws_a_test_seed() -> None:
 
 def test_dataset_split_is_disjoint_and_stable(tmp_path) -> None:
     from frontier_gym._core import dataset_maps
-    from frontier_gym.maps import generate_maps
+    from frontier_gym.datasets import generate_maps
 
     generate_maps(tmp_path / "a", count=12, seed=0)
 
@@ -111,7 +111,7 @@ def test_the_same_benchmark_twice_gives_the_same_episodes(tmp_path) -> None:
 
 def test_the_buildings_track_plays_test_split_maps(tmp_path) -> None:
     from frontier_gym._core import dataset_maps
-    from frontier_gym.maps import generate_maps
+    from frontier_gym.datasets import generate_maps
 
     maps = tmp_path / "maps"
     generate_maps(maps, count=6, seed=0)

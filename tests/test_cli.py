@@ -47,7 +47,7 @@ def test_demo_draws_the_safe_region_of_the_safe_region_model(tmp_path: Path) -> 
     import numpy as np
     from PIL import Image
 
-    from frontier_gym.render import LEGEND
+    from frontier_gym.core.rendering import LEGEND
 
     colour = np.array(LEGEND["safe region"], dtype=np.uint8)
     pixels = {}
@@ -245,7 +245,7 @@ def test_eval_writes_one_gif_per_agent_of_the_first_seed(tmp_path: Path) -> None
 
 
 def test_eval_rejects_unknown_agents() -> None:
-    from frontier_gym.evaluate import parse_agent
+    from frontier_gym.evaluation.evaluate import parse_agent
 
     assert parse_agent("utility:n=2") == ("utility", {"n": 2.0})
     with pytest.raises(ValueError, match="allowed"):
@@ -320,7 +320,7 @@ def test_coverage_legend_names_policies_readably(tmp_path: Path, monkeypatch: py
     pytest.importorskip("matplotlib")
     import matplotlib.figure
 
-    from frontier_gym import evaluate as ev
+    from frontier_gym.evaluation import evaluate as ev
 
     assert ev.agent_label("utility:n=2") == "utility A/d^n, n = 2"
     assert ev.agent_label("utility") == "utility A/d^n, n = 1"

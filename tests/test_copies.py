@@ -14,9 +14,8 @@ import numpy as np
 import pytest
 
 import frontier_gym
-from frontier_gym import StateError, _core
-
 from conftest import ACTION_MODES
+from frontier_gym import StateError, _core
 
 
 def rollout(sim: _core.Simulator, actions: list, robots: int) -> list:
@@ -167,7 +166,7 @@ def test_a_copied_parallel_env_continues_exactly() -> None:
 
 
 def test_a_copied_vector_env_is_a_fresh_batch() -> None:
-    from frontier_gym.vector import ExploreVectorEnv
+    from frontier_gym.envs.vector import ExploreVectorEnv
 
     venv = ExploreVectorEnv(2, "office", lidar={"beams": 60})
     venv.reset(seed=5)
@@ -183,7 +182,7 @@ def test_a_copied_vector_env_is_a_fresh_batch() -> None:
 def test_a_copied_sb3_vec_env_steps() -> None:
     pytest.importorskip("stable_baselines3")
     cloudpickle = pytest.importorskip("cloudpickle")
-    from frontier_gym.sb3 import ExploreVecEnv
+    from frontier_gym.sb3.vec_env import ExploreVecEnv
 
     venv = ExploreVecEnv(2, "office", lidar={"beams": 60})
     clone = cloudpickle.loads(cloudpickle.dumps(venv))

@@ -12,8 +12,8 @@ import pytest
 import frontier_gym
 from frontier_gym import ConfigError
 from frontier_gym._core import dataset_maps
-from frontier_gym.maps import STYLES, generate_maps
-from frontier_gym.vector import ExploreVectorEnv
+from frontier_gym.datasets import STYLES, generate_maps
+from frontier_gym.envs.vector import ExploreVectorEnv
 
 
 @pytest.fixture(scope="module")

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 import frontier_gym
-
 from conftest import ACTION_MODES, SCENARIOS, small_env
 
 STEPS = 200

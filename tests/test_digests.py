@@ -21,9 +21,9 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 import frontier_gym
-from frontier_gym.env import ExploreEnv
-from frontier_gym.multi import ExploreParallelEnv
-from frontier_gym.vector import ExploreVectorEnv
+from frontier_gym.envs.explore import ExploreEnv
+from frontier_gym.envs.parallel import ExploreParallelEnv
+from frontier_gym.envs.vector import ExploreVectorEnv
 
 #: The info keys of a step, in hashing order (``robot_gains``, ``robot_rewards`` are per robot).
 INFO_KEYS = (
@@ -192,7 +192,7 @@ def test_parallel_env_episode() -> None:
 
 def test_sb3_vec_env_episodes() -> None:
     pytest.importorskip("stable_baselines3")
-    from frontier_gym.sb3 import ExploreVecEnv
+    from frontier_gym.sb3.vec_env import ExploreVecEnv
 
     n = 2
     venv = ExploreVecEnv(n, "office", action={"mode": "discrete"}, episode={"max_steps": 8})

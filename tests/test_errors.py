@@ -10,11 +10,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import frontier_gym
-from frontier_gym import ActionError, ConfigError, MapFileError, StateError
-from frontier_gym import _core
-
 from conftest import SCENARIOS, tomllib
-
+from frontier_gym import ActionError, ConfigError, MapFileError, StateError, _core
 
 # --- exception classes ---------------------------------------------------------------------
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import frontier_gym
-from frontier_gym import evaluate as ev
+from frontier_gym.evaluation import evaluate as ev
 
 
 def test_region_areas_count_explored_cells_per_label() -> None:

@@ -18,7 +18,7 @@ import pytest
 
 import frontier_gym
 from frontier_gym.agents import FrontierTeam, NearestFrontier
-from frontier_gym.maps import generate_maps
+from frontier_gym.datasets import generate_maps
 
 BUDGET = 6000
 FLOORPLAN = {"generator": "floorplan", "width": 24.0, "height": 18.0}
@@ -131,7 +131,7 @@ def test_a_robot_wedged_beside_a_box_backs_out() -> None:
     env = frontier_gym.make("open_field", **overrides)
     env.reset(seed=0)
     agent = FrontierTeam(env, choice="utility", n=1.0)
-    for step in range(5000):
+    for step in range(5000):  # noqa: B007 - read after the loop
         _, _, terminated, truncated, info = env.step(agent.act())
         if terminated or truncated:
             break

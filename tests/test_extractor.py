@@ -12,7 +12,7 @@ torch = pytest.importorskip("torch")
 pytest.importorskip("stable_baselines3")
 
 import frontier_gym  # noqa: E402
-from frontier_gym.extractor import ExplorationExtractor, FrontierSetEncoder  # noqa: E402
+from frontier_gym.training.extractor import ExplorationExtractor, FrontierSetEncoder  # noqa: E402
 
 
 def batch(env, n: int = 3, seed: int = 0) -> dict[str, torch.Tensor]:
@@ -83,7 +83,7 @@ def test_an_observation_without_the_tables_is_a_clear_error() -> None:
 
 
 def test_train_uses_the_extractor_and_eval_loads_it(tmp_path) -> None:
-    from frontier_gym.train import load_model, train
+    from frontier_gym.training.train import load_model, train
 
     out = tmp_path / "run"
     overrides = {"observation": {"crop_size": 24, "global_size": 24}, "episode": {"max_steps": 50}}
@@ -106,7 +106,7 @@ def test_train_uses_the_extractor_and_eval_loads_it(tmp_path) -> None:
 def test_the_patch_product_is_the_convolution(crop: int) -> None:
     """MapEncoder computes its 4 × 4-patch convolution as one matrix product: the same function
     as the Conv2d layer it keeps (and whose weights saved models hold)."""
-    from frontier_gym.extractor import MapEncoder
+    from frontier_gym.training.extractor import MapEncoder
 
     torch.manual_seed(0)
     encoder = MapEncoder(5, crop, 32, scale=1.0 / 255.0)
@@ -122,9 +122,9 @@ def test_the_pooled_maps_buffer_gives_the_features_of_the_raw_maps(algo: str) ->
     the rollout stored, sample by sample."""
     from stable_baselines3 import PPO
 
-    from frontier_gym.extractor import default_policy_kwargs
-    from frontier_gym.sb3 import ExploreVecEnv
-    from frontier_gym.train import pooled_maps_kwargs
+    from frontier_gym.sb3.vec_env import ExploreVecEnv
+    from frontier_gym.training.extractor import default_policy_kwargs
+    from frontier_gym.training.train import pooled_maps_kwargs
 
     policy: object = "MultiInputPolicy"
     algo_class, kwargs = PPO, {"policy_kwargs": default_policy_kwargs()}
@@ -132,7 +132,7 @@ def test_the_pooled_maps_buffer_gives_the_features_of_the_raw_maps(algo: str) ->
     if algo == "maskable_ppo":
         from sb3_contrib import MaskablePPO
 
-        from frontier_gym.row_policy import FrontierRowPolicy
+        from frontier_gym.training.row_policy import FrontierRowPolicy
 
         policy, algo_class, kwargs = FrontierRowPolicy, MaskablePPO, {}
         overrides["action"] = {"mode": "frontier"}
@@ -166,8 +166,8 @@ def test_the_pooled_maps_buffer_gives_the_features_of_the_raw_maps(algo: str) ->
 def test_one_thread_rollouts_restore_the_thread_count() -> None:
     from stable_baselines3 import PPO
 
-    from frontier_gym.extractor import SingleThreadRollouts, default_policy_kwargs
-    from frontier_gym.sb3 import ExploreVecEnv
+    from frontier_gym.sb3.vec_env import ExploreVecEnv
+    from frontier_gym.training.extractor import SingleThreadRollouts, default_policy_kwargs
 
     class Seen(SingleThreadRollouts):
         counts: list[int] = []
@@ -193,8 +193,8 @@ def test_one_thread_rollouts_restore_the_thread_count() -> None:
 def test_distribution_checks_are_off_while_training_and_restored_after() -> None:
     from stable_baselines3 import PPO
 
-    from frontier_gym.extractor import WithoutDistributionChecks, default_policy_kwargs
-    from frontier_gym.sb3 import ExploreVecEnv
+    from frontier_gym.sb3.vec_env import ExploreVecEnv
+    from frontier_gym.training.extractor import WithoutDistributionChecks, default_policy_kwargs
 
     class Seen(WithoutDistributionChecks):
         during: list[bool] = []
@@ -220,7 +220,7 @@ def test_distribution_checks_are_off_while_training_and_restored_after() -> None
 def test_the_default_extractor_takes_the_state_as_it_is() -> None:
     """``state_features=0`` (frontier-gym train's default): no state layer, the state numbers
     go to the head; a negative count is an error naming the argument."""
-    from frontier_gym.extractor import default_policy_kwargs
+    from frontier_gym.training.extractor import default_policy_kwargs
 
     env = frontier_gym.make("office")
     kwargs = default_policy_kwargs()["features_extractor_kwargs"]

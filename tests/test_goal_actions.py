@@ -10,9 +10,9 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 import frontier_gym
 from frontier_gym import ActionError
 from frontier_gym.agents import FrontierTeam, NearestFrontier
-from frontier_gym.env import ExploreEnv
-from frontier_gym.multi import ExploreParallelEnv
-from frontier_gym.vector import ExploreVectorEnv
+from frontier_gym.envs.explore import ExploreEnv
+from frontier_gym.envs.parallel import ExploreParallelEnv
+from frontier_gym.envs.vector import ExploreVectorEnv
 
 SMALL = {"world": {"width": 10.0, "height": 10.0}}
 
@@ -45,7 +45,7 @@ def test_nearest_row_explores_faster_than_random_rows() -> None:
         env = _env("frontier", episode={"max_steps": 800})
         env.reset(seed=seed)
         rng = np.random.default_rng(1)
-        for t in range(1, 801):
+        for t in range(1, 801):  # noqa: B007 - read after the loop
             _, _, terminated, truncated, info = env.step(choose(env.action_masks(), rng))
             if terminated or truncated:
                 break
@@ -139,7 +139,7 @@ def test_vector_env_matches_single_envs(mode: str) -> None:
 
 def test_maskable_ppo_trains_on_the_native_vector_env() -> None:
     contrib = pytest.importorskip("sb3_contrib")
-    from frontier_gym.sb3 import ExploreVecEnv
+    from frontier_gym.sb3.vec_env import ExploreVecEnv
 
     venv = ExploreVecEnv(2, "office", **SMALL, action={"mode": "frontier"}, observation={"crop_size": 36, "global_size": 36, "max_frontiers": 8})
     assert venv.has_attr("action_masks")

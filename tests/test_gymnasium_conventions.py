@@ -12,9 +12,11 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import frontier_gym
 from frontier_gym import ActionError, ConfigError, StateError
-from frontier_gym.env import CONFIG_TABLES, ExploreEnv, UnexpectedArgumentError
-from frontier_gym.formats import OBSERVATION_FORMATS
-from frontier_gym.vector import ExploreVectorEnv
+from frontier_gym.core.formats import OBSERVATION_FORMATS
+from frontier_gym.core.spec import CONFIG_TABLES
+from frontier_gym.envs.explore import ExploreEnv
+from frontier_gym.envs.vector import ExploreVectorEnv
+from frontier_gym.errors import UnexpectedArgumentError
 
 SMALL = {
     "world": {"width": 8.0, "height": 8.0},
@@ -38,7 +40,7 @@ def test_same_step_final_obs_and_final_info_are_built_as_sync_vector_env_builds_
     ref.reset(seed=3)
     vec.reset(seed=3)
     rng = np.random.default_rng(0)
-    for t in range(4):
+    for _ in range(4):
         actions = rng.uniform(-1, 1, size=(n, 2)).astype(np.float32)
         *_, ref_info = ref.step(actions)
         *_, info = vec.step(actions)
@@ -147,8 +149,8 @@ def test_spec_reports_where_episodes_are_truncated() -> None:
 
 
 def test_unknown_keywords_are_type_errors_naming_what_is_allowed() -> None:
-    from frontier_gym.multi import ExploreParallelEnv
-    from frontier_gym.sb3 import ExploreVecEnv
+    from frontier_gym.envs.parallel import ExploreParallelEnv
+    from frontier_gym.sb3.vec_env import ExploreVecEnv
 
     for make in (ExploreEnv, frontier_gym.make, lambda **k: ExploreVectorEnv(1, **k), ExploreParallelEnv,
                  lambda **k: ExploreVecEnv(1, **k)):
@@ -284,8 +286,8 @@ def test_a_rejected_vector_step_keeps_the_seed_of_a_world_waiting_to_reset() -> 
 
 
 def test_one_seed_range_everywhere() -> None:
-    from frontier_gym.multi import ExploreParallelEnv
-    from frontier_gym.sb3 import ExploreVecEnv
+    from frontier_gym.envs.parallel import ExploreParallelEnv
+    from frontier_gym.sb3.vec_env import ExploreVecEnv
 
     top = 2**64 - 1
     _single().reset(seed=top)

@@ -119,7 +119,7 @@ def test_internal_errors_are_exceptions() -> None:
 
 
 def test_thousands_of_threads_are_refused() -> None:
-    code = "from frontier_gym.vector import ExploreVectorEnv\nExploreVectorEnv(2, 'office', threads=10000)"
+    code = "from frontier_gym.envs.vector import ExploreVectorEnv\nExploreVectorEnv(2, 'office', threads=10000)"
     assert_raises(run_case(code, timeout=30), "ConfigError", "threads", "256")
 
 

@@ -4,10 +4,10 @@ from the lobby explore 95 % on every test seed, and random frontier choice does 
 from __future__ import annotations
 
 import pytest
-from conftest import effective_config
 
+from conftest import effective_config
 from frontier_gym._core import Simulator
-from frontier_gym.evaluate import run_episode
+from frontier_gym.evaluation.evaluate import run_episode
 
 SEEDS = [0, 1, 2]
 

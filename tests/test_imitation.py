@@ -1,4 +1,4 @@
-"""Behaviour cloning before PPO (``frontier_gym.imitation``, ``train(pretrain=...)``,
+"""Behaviour cloning before PPO (``frontier_gym.training.imitation``, ``train(pretrain=...)``,
 ``frontier-gym train --pretrain-from``): demonstrations are the baseline's own episodes, the
 fitted policy takes the expert's choices, train.json records the fit, bad settings are refused
 by name before any work."""
@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from frontier_gym.evaluate import run_episode
+from frontier_gym.evaluation.evaluate import run_episode
 
 pytest.importorskip("sb3_contrib")
 
@@ -24,7 +24,7 @@ SMALL = {
 
 
 def test_demonstrations_are_the_experts_own_episodes() -> None:
-    from frontier_gym.imitation import DEMO_SEED_BASE, collect
+    from frontier_gym.training.imitation import DEMO_SEED_BASE, collect
 
     demos = collect("office", "utility:n=2", 2, **SMALL)
     assert len(demos) == 120 and demos.masks is not None and demos.masks.shape == (120, 8)
@@ -36,7 +36,7 @@ def test_demonstrations_are_the_experts_own_episodes() -> None:
 
 
 def test_a_pretrained_policy_takes_the_experts_choices(tmp_path: Path) -> None:
-    from frontier_gym.train import load_model, train
+    from frontier_gym.training.train import load_model, train
 
     path = train(
         scenario="office", timesteps=64, envs=2, out=str(tmp_path / "run"), seed=0, progress=False,
@@ -49,7 +49,7 @@ def test_a_pretrained_policy_takes_the_experts_choices(tmp_path: Path) -> None:
     assert fit[-1]["nll"] < fit[0]["nll"], fit
     # The expert's choice is not a function of the observation alone (it plans on the map), so
     # the bar is what the observation can explain: far above always taking its favourite row.
-    from frontier_gym.imitation import collect
+    from frontier_gym.training.imitation import collect
 
     rows = collect("office", "utility:n=2", 2, **SMALL).actions
     favourite = np.bincount(rows).max() / len(rows)
@@ -71,7 +71,7 @@ def test_a_pretrained_policy_takes_the_experts_choices(tmp_path: Path) -> None:
     ],
 )
 def test_bad_pretrain_settings_are_refused_before_training(tmp_path: Path, pretrain: dict, message: str) -> None:
-    from frontier_gym.train import train
+    from frontier_gym.training.train import train
 
     with pytest.raises(ValueError, match=message):
         train(scenario="office", timesteps=64, envs=1, out=str(tmp_path / "run"), progress=False, pretrain=pretrain, **SMALL)
@@ -79,7 +79,7 @@ def test_bad_pretrain_settings_are_refused_before_training(tmp_path: Path, pretr
 
 
 def test_pretraining_needs_a_discrete_mode_and_one_robot(tmp_path: Path) -> None:
-    from frontier_gym.train import train
+    from frontier_gym.training.train import train
 
     velocity = {**SMALL, "action": {"mode": "velocity"}}
     with pytest.raises(ValueError, match="frontier or discrete"):
@@ -98,8 +98,8 @@ def test_the_cli_flags_need_each_other() -> None:
 
 
 def test_dagger_states_are_the_learners_and_their_labels_the_experts(tmp_path: Path) -> None:
-    from frontier_gym.imitation import DEMO_SEED_BASE, collect
-    from frontier_gym.train import load_model, train
+    from frontier_gym.training.imitation import DEMO_SEED_BASE, collect
+    from frontier_gym.training.train import load_model, train
 
     path = train(
         scenario="office", timesteps=64, envs=2, out=str(tmp_path / "run"), seed=0, progress=False,
@@ -124,7 +124,7 @@ def test_dagger_states_are_the_learners_and_their_labels_the_experts(tmp_path: P
 
 
 def test_dagger_rounds_grow_the_data_and_are_recorded(tmp_path: Path) -> None:
-    from frontier_gym.train import train
+    from frontier_gym.training.train import train
 
     train(
         scenario="office", timesteps=64, envs=2, out=str(tmp_path / "run"), seed=0, progress=False,
@@ -148,7 +148,7 @@ def test_dagger_rounds_grow_the_data_and_are_recorded(tmp_path: Path) -> None:
     ],
 )
 def test_bad_dagger_settings_are_refused(pretrain: dict, message: str) -> None:
-    from frontier_gym.imitation import pretrain_settings
+    from frontier_gym.training.imitation import pretrain_settings
 
     with pytest.raises(ValueError, match=message):
         pretrain_settings(pretrain)

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 import frontier_gym
-
 from conftest import DETECTORS, SCENARIOS, effective_config, rows_as_set, small_env
 
 STEPS = 300

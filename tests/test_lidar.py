@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 import frontier_gym
-
 from conftest import square_room, write_pgm, write_ros_yaml, write_scenario
 
 RES = 0.05

@@ -8,10 +8,9 @@ import numpy as np
 import pytest
 
 import frontier_gym
+from conftest import effective_config, write_pgm, write_ros_yaml, write_scenario
 from frontier_gym import MapFileError
 from frontier_gym._core import save_png
-
-from conftest import effective_config, write_pgm, write_ros_yaml, write_scenario
 
 
 def _office_like_image() -> np.ndarray:

@@ -13,10 +13,10 @@ pytest.importorskip("torch")
 pytest.importorskip("sb3_contrib")
 
 from frontier_gym import models  # noqa: E402
-from frontier_gym.benchmark import TRACKS, explored_at, seeds_of_test_split  # noqa: E402
 from frontier_gym.cli import main  # noqa: E402
-from frontier_gym.evaluate import run_episode  # noqa: E402
-from frontier_gym.train import load_model  # noqa: E402
+from frontier_gym.evaluation.benchmark import TRACKS, explored_at, seeds_of_test_split  # noqa: E402
+from frontier_gym.evaluation.evaluate import run_episode  # noqa: E402
+from frontier_gym.training.train import load_model  # noqa: E402
 
 SHIPPED = ("office-frontier", "office-velocity", "hotel-team-frontier")
 
@@ -98,23 +98,23 @@ def test_a_bare_shipped_name_beats_a_folder_of_that_name(tmp_path: Path, monkeyp
 
 
 def test_shipped_models_are_labelled_by_name() -> None:
-    from frontier_gym.evaluate import agent_label
+    from frontier_gym.evaluation.evaluate import agent_label
 
     assert agent_label("model:office-frontier") == "office-frontier (shipped)"
     assert agent_label(f"model:{models.path('office-frontier')}").startswith("model office-frontier/")
 
 
 def test_the_benchmark_loads_each_model_once_per_track(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    import frontier_gym.train
-    from frontier_gym.benchmark import benchmark
+    import frontier_gym.training.train
+    from frontier_gym.evaluation.benchmark import benchmark
 
     calls = []
-    real = frontier_gym.train.load_model
+    real = frontier_gym.training.train.load_model
 
     def counting(path, trust=False):  # type: ignore[no-untyped-def]
         calls.append(path)
         return real(path, trust)
 
-    monkeypatch.setattr(frontier_gym.train, "load_model", counting)
+    monkeypatch.setattr(frontier_gym.training.train, "load_model", counting)
     benchmark(["office"], agents=["model:office-frontier"], episodes=3, budget=5, out=tmp_path, progress=False)
     assert len(calls) == 1, f"3 episodes loaded the model {len(calls)} times"

@@ -10,10 +10,9 @@ import pytest
 from pettingzoo.test import max_cycles_test, parallel_api_test, parallel_seed_test, render_test
 
 import frontier_gym
-from frontier_gym import ActionError, ConfigError
-from frontier_gym.multi import ExploreParallelEnv
-
 from conftest import MULTI_SCENARIOS
+from frontier_gym import ActionError, ConfigError
+from frontier_gym.envs.parallel import ExploreParallelEnv
 
 SMALL = {"world": {"width": 10.0, "height": 10.0}, "episode": {"max_steps": 60}}
 
@@ -45,7 +44,7 @@ def test_parallel_seed() -> None:
 def test_max_cycles() -> None:
     mod = types.ModuleType("frontier_gym_multi_for_test")
     mod.parallel_env = lambda max_cycles: ExploreParallelEnv("office", robots=2, max_cycles=max_cycles, world=SMALL["world"])
-    mod.env = lambda max_cycles: frontier_gym.multi.env(config="office", robots=2, max_cycles=max_cycles, world=SMALL["world"])
+    mod.env = lambda max_cycles: frontier_gym.envs.parallel.env(config="office", robots=2, max_cycles=max_cycles, world=SMALL["world"])
     sys.modules[mod.__name__] = mod
     max_cycles_test(mod)
 
@@ -53,7 +52,7 @@ def test_max_cycles() -> None:
 def test_render() -> None:
     # render_test builds a "human" env first only to read the metadata; ours renders rgb_array.
     render_test(
-        lambda render_mode=None: frontier_gym.multi.env(
+        lambda render_mode=None: frontier_gym.envs.parallel.env(
             config="office", robots=2, render_mode=None if render_mode == "human" else render_mode, **SMALL
         )
     )
@@ -180,7 +179,7 @@ def test_warehouse_starts_four_robots_on_the_dock_among_racks() -> None:
 
 def test_team_baseline_and_eval_run_on_the_warehouse() -> None:
     from frontier_gym.agents import FrontierTeam
-    from frontier_gym.evaluate import run_episode
+    from frontier_gym.evaluation.evaluate import run_episode
 
     env = frontier_gym.parallel_env("warehouse", episode={"max_steps": 40})
     policy = FrontierTeam(env, choice="utility", n=1.0)

@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 import frontier_gym
-
 from conftest import SCENARIOS, effective_config, small_env
 
 

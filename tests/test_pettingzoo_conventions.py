@@ -12,7 +12,8 @@ from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test, see
 import frontier_gym
 from frontier_gym import ActionError, ConfigError, StateError
 from frontier_gym.envs import hotel_v0, warehouse_v0
-from frontier_gym.multi import ExploreParallelEnv, env as aec_env
+from frontier_gym.envs.parallel import ExploreParallelEnv
+from frontier_gym.envs.parallel import env as aec_env
 
 SMALL = {
     "lidar": {"beams": 90},

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 import frontier_gym
-
 from conftest import SCENARIOS, effective_config, rows_as_set
 
 UNKNOWN = -32768

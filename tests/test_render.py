@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from frontier_gym import _core
-from frontier_gym.render import (
+from frontier_gym.core.rendering import (
     LEGEND,
     ROBOT_COLOURS,
     annotate,
@@ -95,7 +95,7 @@ def test_a_narrow_image_wraps_its_legend() -> None:
 WINDOW = """
 import numpy as np
 from frontier_gym import _core
-from frontier_gym.render import HumanWindow, annotated_frame
+from frontier_gym.core.rendering import HumanWindow, annotated_frame
 sim = _core.Simulator("office")
 sim.reset(0)
 window = HumanWindow("frontier-gym", fps=1000)
@@ -144,11 +144,11 @@ def test_pettingzoo_render_test_in_every_mode(monkeypatch: pytest.MonkeyPatch) -
     pytest.importorskip("pygame")
     from pettingzoo.test import render_test
 
-    import frontier_gym.multi
+    import frontier_gym.envs.parallel
 
     monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")  # a window nobody sees
-    assert frontier_gym.multi.ExploreParallelEnv.metadata["render_modes"] == ["rgb_array", "human"]
-    render_test(lambda render_mode=None: frontier_gym.multi.env(config="hotel", render_mode=render_mode, lidar={"beams": 60}))
+    assert frontier_gym.envs.parallel.ExploreParallelEnv.metadata["render_modes"] == ["rgb_array", "human"]
+    render_test(lambda render_mode=None: frontier_gym.envs.parallel.env(config="hotel", render_mode=render_mode, lidar={"beams": 60}))
 
 
 def test_human_mode_without_a_display_fails_at_construction(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -1,4 +1,4 @@
-"""The per-row scoring policy of the ``frontier`` action mode (``frontier_gym.row_policy``):
+"""The per-row scoring policy of the ``frontier`` action mode (``frontier_gym.training.row_policy``):
 the scores follow the rows wherever a cluster sits, empty rows count for nothing, the value
 does not depend on the rows' order, and the policy trains, clones and loads back through
 ``frontier-gym train``'s path, weights only."""
@@ -16,7 +16,7 @@ torch = pytest.importorskip("torch")
 pytest.importorskip("sb3_contrib")
 
 import frontier_gym  # noqa: E402
-from frontier_gym.row_policy import FrontierRowExtractor, FrontierRowPolicy, RowScoringHead  # noqa: E402
+from frontier_gym.training.row_policy import FrontierRowExtractor, FrontierRowPolicy, RowScoringHead  # noqa: E402
 
 SMALL = {
     "world": {"width": 10.0, "height": 10.0},
@@ -165,7 +165,7 @@ def test_ortho_init_false_keeps_pytorchs_initialisation_of_the_scores() -> None:
 
 
 def test_train_refuses_the_row_policy_outside_maskable_ppo(tmp_path: Path) -> None:
-    from frontier_gym.train import train
+    from frontier_gym.training.train import train
 
     with pytest.raises(ValueError, match="FrontierRowPolicy scores frontier rows for MaskablePPO"):
         train("office", timesteps=32, envs=1, out=str(tmp_path / "r"), progress=False, algo="ppo",
@@ -179,7 +179,7 @@ def test_a_cloned_row_policy_takes_the_nearest_row_and_loads_back_weights_only(t
     what a per-row score expresses directly. The weights-only load acts as SB3's own file."""
     from sb3_contrib import MaskablePPO
 
-    from frontier_gym.train import load_model, model_policy, train
+    from frontier_gym.training.train import load_model, model_policy, train
 
     out = tmp_path / "run"
     path = train(
@@ -212,7 +212,7 @@ def test_a_cloned_row_policy_takes_the_nearest_row_and_loads_back_weights_only(t
 def test_a_trusted_checkpoint_of_the_row_policy_loads_as_maskable_ppo(tmp_path: Path) -> None:
     """Checkpoints are SB3 files without a train.json naming them: --trust-model loads them,
     and a row policy is MaskablePPO's although its module is not sb3-contrib's."""
-    from frontier_gym.train import load_model, train
+    from frontier_gym.training.train import load_model, train
 
     out = tmp_path / "run"
     train("office", timesteps=64, envs=1, out=str(out), progress=False, policy="FrontierRowPolicy", checkpoint_every=32,
@@ -223,7 +223,7 @@ def test_a_trusted_checkpoint_of_the_row_policy_loads_as_maskable_ppo(tmp_path: 
 
 
 def test_a_train_json_naming_an_unknown_policy_is_refused(tmp_path: Path) -> None:
-    from frontier_gym.train import load_model, train
+    from frontier_gym.training.train import load_model, train
 
     out = tmp_path / "run"
     train("office", timesteps=32, envs=1, out=str(out), progress=False, policy="FrontierRowPolicy",

@@ -9,8 +9,8 @@ import pytest
 
 import frontier_gym
 from frontier_gym import _core
-from frontier_gym.evaluate import run_episode
-from frontier_gym.render import LEGEND, annotated_frame
+from frontier_gym.core.rendering import LEGEND, annotated_frame
+from frontier_gym.evaluation.evaluate import run_episode
 
 SAFE = {"frontier": {"model": "safe_region", "safe_range": 2.0}}
 

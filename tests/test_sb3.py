@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from stable_baselines3 import PPO
 
-from frontier_gym.env import ExploreEnv
-from frontier_gym.sb3 import ExploreVecEnv
+from frontier_gym.envs.explore import ExploreEnv
+from frontier_gym.sb3.vec_env import ExploreVecEnv
 
 SMALL = {"world": {"width": 8.0, "height": 8.0}, "episode": {"max_steps": 10}}
 

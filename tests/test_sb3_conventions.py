@@ -9,7 +9,7 @@ import pytest
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize, VecVideoRecorder
 
-from frontier_gym.sb3 import ExploreVecEnv
+from frontier_gym.sb3.vec_env import ExploreVecEnv
 
 SMALL = {
     "world": {"width": 8.0, "height": 8.0},

@@ -8,7 +8,7 @@ from pettingzoo.test import parallel_api_test
 
 import frontier_gym
 from frontier_gym import ConfigError
-from frontier_gym.multi import ExploreParallelEnv
+from frontier_gym.envs.parallel import ExploreParallelEnv
 
 SMALL = {"world": {"width": 10.0, "height": 10.0}, "episode": {"max_steps": 60}}
 UNKNOWN = -32768
@@ -138,7 +138,7 @@ def test_eval_runs_a_scenario_file_with_merged_maps(tmp_path) -> None:
 
 @pytest.mark.parametrize("sharing", ["team", "individual", "comm_range"])
 def test_evaluation_counts_what_any_robot_knows(sharing: str) -> None:
-    from frontier_gym.evaluate import _regions
+    from frontier_gym.evaluation.evaluate import _regions
 
     env = _make(sharing, map={"comm_range": 3.0})
     env.reset(seed=6)

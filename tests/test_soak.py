@@ -5,12 +5,13 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import pytest
 
-from frontier_gym.bench_soak import THRESHOLD
+from frontier_gym.speed.soak import THRESHOLD
 
 
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads VmRSS from /proc")
@@ -38,7 +39,7 @@ def test_short_soak_keeps_rss_growth_below_the_threshold(tmp_path: Path) -> None
 
 def test_soak_growth_is_measured_after_the_warm_up(monkeypatch: pytest.MonkeyPatch) -> None:
     """A leak after the warm-up fails the soak; growth during the warm-up does not."""
-    from frontier_gym import bench_soak
+    from frontier_gym.speed import soak as bench_soak
 
     def run(rss_of_t: Callable[[int], int]) -> dict[str, Any]:
         t = {"now": 0}

@@ -172,7 +172,7 @@ def test_method_parameters_match_text_signatures(cls_name: str) -> None:
     assert new.args.args[0].arg == "cls"
     assert runtime.__text_signature__ is not None, f"{cls_name}: no constructor signature"
     assert _stub_parameters(new, skip_first=True) == _runtime_parameters(runtime), f"{cls_name}.__new__"
-    for name, attr in _runtime_members(runtime).items():
+    for name in _runtime_members(runtime):
         fn = members[name]
         if _is_property(fn):
             continue

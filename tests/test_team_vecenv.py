@@ -14,7 +14,7 @@ pytest.importorskip("sb3_contrib")
 pytest.importorskip("pettingzoo")
 
 import frontier_gym  # noqa: E402
-from frontier_gym.sb3 import TeamVecEnv  # noqa: E402
+from frontier_gym.sb3.vec_env import TeamVecEnv  # noqa: E402
 
 SMALL = {
     "observation": {"crop_size": 16, "global_size": 16, "crop_resolution": 1.0, "max_frontiers": 6},
@@ -93,8 +93,8 @@ def test_train_multi_agent_shares_one_policy_and_eval_drives_the_team(tmp_path) 
     assert code == 0
     meta = json.loads((out / "train.json").read_text())
     assert meta["team"] is True and meta["algo"] == "maskable_ppo"
-    from frontier_gym.evaluate import run_episode
-    from frontier_gym.train import load_model
+    from frontier_gym.evaluation.evaluate import run_episode
+    from frontier_gym.training.train import load_model
 
     loaded = load_model(out / "policy.pt")
     assert loaded[0].multi_agent is True

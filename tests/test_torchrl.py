@@ -13,7 +13,7 @@ from torchrl.envs import GymEnv, GymWrapper, PettingZooWrapper  # noqa: E402
 from torchrl.envs.utils import check_env_specs  # noqa: E402
 
 import frontier_gym  # noqa: E402
-from frontier_gym.vector import ExploreVectorEnv  # noqa: E402
+from frontier_gym.envs.vector import ExploreVectorEnv  # noqa: E402
 
 SMALL = {
     "world": {"width": 8.0, "height": 8.0},

@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from frontier_gym.train import evaluate, train
+from frontier_gym.evaluation.evaluate import evaluate_model as evaluate
+from frontier_gym.training.train import train
 
 # Small worlds and observations so that a CPU run of a few minutes learns something.
 SMALL = {
@@ -39,7 +40,7 @@ def test_ppo_explores_more_than_random(tmp_path: Path) -> None:
     assert np.mean(trained) > np.mean(random) + 0.05, f"trained {trained} vs random {random}"
 
     # The evaluation command takes the model file like any baseline, on the same seeds.
-    from frontier_gym.evaluate import run_episode
+    from frontier_gym.evaluation.evaluate import run_episode
 
     run = run_episode("office", 1, f"model:{path}", 900, 150, **SMALL)
     assert run["explored_fraction"] == pytest.approx(trained[0]), "eval replays the model deterministically"
@@ -54,8 +55,8 @@ def test_frontier_mode_trains_maskable_ppo_and_replays_with_masks(tmp_path: Path
 
     meta = json.loads((tmp_path / "run" / "train.json").read_text())
     assert meta["algo"] == "maskable_ppo" and meta["overrides"]["action"] == {"mode": "frontier"}
-    from frontier_gym.evaluate import run_episode
-    from frontier_gym.train import load_model
+    from frontier_gym.evaluation.evaluate import run_episode
+    from frontier_gym.training.train import load_model
 
     # Rebuilt from train.json and the weights-only policy.pt: SB3's pickle-bearing zip is not read.
     path.unlink()

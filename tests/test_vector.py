@@ -9,8 +9,8 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import frontier_gym
 from frontier_gym import ActionError, StateError
-from frontier_gym.env import ExploreEnv
-from frontier_gym.vector import ExploreVectorEnv
+from frontier_gym.envs.explore import ExploreEnv
+from frontier_gym.envs.vector import ExploreVectorEnv
 
 N = 3
 SMALL = {"world": {"width": 8.0, "height": 8.0}, "episode": {"max_steps": 12}}

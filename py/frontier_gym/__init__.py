@@ -17,7 +17,7 @@ from typing import Any
 
 import gymnasium
 
-from frontier_gym import _core
+from frontier_gym import _core, _moved
 from frontier_gym._core import (
     ActionError,
     ConfigError,
@@ -30,7 +30,8 @@ from frontier_gym._core import (
     scenario_text,
     validate_config,
 )
-from frontier_gym.env import ExploreEnv, UnexpectedArgumentError
+from frontier_gym.envs.explore import ExploreEnv
+from frontier_gym.errors import SeedError, UnexpectedArgumentError, UntrustedModelError
 
 __version__: str = _core.__version__
 
@@ -40,9 +41,11 @@ __all__ = [
     "ExploreEnv",
     "InternalError",
     "MapFileError",
+    "SeedError",
     "Simulator",
     "StateError",
     "UnexpectedArgumentError",
+    "UntrustedModelError",
     "builtin_scenarios",
     "frontier_detectors",
     "make",
@@ -66,9 +69,9 @@ def make(
 
     ``overrides`` are nested dicts named after the scenario's TOML tables, validated like the
     file: ``make("office", lidar={"beams": 180}, episode={"max_steps": 500})``; any other
-    keyword is a ``TypeError`` (:class:`~frontier_gym.env.UnexpectedArgumentError`).
+    keyword is a ``TypeError`` (:class:`~frontier_gym.errors.UnexpectedArgumentError`).
     ``observation_format``: ``"dict"``, ``"channels_last"``, ``"image"`` or ``"flat"`` (see
-    :mod:`frontier_gym.formats`).
+    :mod:`frontier_gym.core.formats`).
     """
     return ExploreEnv(
         config,
@@ -83,8 +86,8 @@ def make(
 
 def parallel_env(config: str = "office", **kwargs: Any):
     """A PettingZoo ``ParallelEnv`` of several robots in one world (needs ``pettingzoo``):
-    see :class:`frontier_gym.multi.ExploreParallelEnv`."""
-    from frontier_gym.multi import parallel_env as _parallel_env
+    see :class:`frontier_gym.envs.parallel.ExploreParallelEnv`."""
+    from frontier_gym.envs.parallel import parallel_env as _parallel_env
 
     return _parallel_env(config=config, **kwargs)
 
@@ -100,9 +103,11 @@ SCENARIO_IDS: dict[str, str] = {
 and ``warehouse``, are PettingZoo environments: ``frontier_gym.parallel_env("hotel")`` or
 ``frontier_gym.envs.hotel_v0.parallel_env()``)."""
 
-_VECTOR = "frontier_gym.vector:ExploreVectorEnv"
-gymnasium.register(id="frontier_gym/Explore-v0", entry_point="frontier_gym.env:ExploreEnv", vector_entry_point=_VECTOR)
+_moved.install()
+
+_VECTOR = "frontier_gym.envs.vector:ExploreVectorEnv"
+gymnasium.register(id="frontier_gym/Explore-v0", entry_point="frontier_gym.envs.explore:ExploreEnv", vector_entry_point=_VECTOR)
 for _name, _id in SCENARIO_IDS.items():
     gymnasium.register(
-        id=_id, entry_point="frontier_gym.env:ExploreEnv", vector_entry_point=_VECTOR, kwargs={"config": _name}
+        id=_id, entry_point="frontier_gym.envs.explore:ExploreEnv", vector_entry_point=_VECTOR, kwargs={"config": _name}
     )

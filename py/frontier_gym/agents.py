@@ -7,7 +7,7 @@ from typing import Any
 import gymnasium as gym
 
 from frontier_gym._core import NearestFrontierPolicy, TeamPolicy
-from frontier_gym.env import ExploreEnv
+from frontier_gym.envs.explore import ExploreEnv
 
 __all__ = ["FrontierTeam", "NearestFrontier"]
 
@@ -57,7 +57,7 @@ class FrontierTeam:
     ``reassign="on_arrival"`` is the classic comparison: a robot keeps its frontier until it
     reaches it or the frontier disappears.
     Works with :class:`ExploreEnv` (returns one action) and with the PettingZoo
-    :class:`~frontier_gym.multi.ExploreParallelEnv` (returns a dict of actions).
+    :class:`~frontier_gym.envs.parallel.ExploreParallelEnv` (returns a dict of actions).
     """
 
     def __init__(

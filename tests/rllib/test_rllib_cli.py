@@ -13,7 +13,7 @@ from pathlib import Path
 import torch
 
 from frontier_gym import cli
-from frontier_gym.train_rllib import load_policy
+from frontier_gym.rllib.train import load_policy
 
 
 def test_a_multi_agent_run_writes_its_record_and_its_shared_policy_drives_the_team_in_eval(local_ray, tmp_path: Path, capsys):

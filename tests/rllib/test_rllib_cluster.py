@@ -20,7 +20,6 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
-
 from frontier_gym import cli
 
 START_TIMEOUT = 120.0
@@ -91,7 +90,7 @@ def test_training_on_a_two_node_cluster_samples_on_both_and_its_checkpoint_resto
     import torch
     from ray.rllib.algorithms.algorithm import Algorithm
 
-    from frontier_gym.train_rllib import load_policy
+    from frontier_gym.rllib.train import load_policy
 
     out = tmp_path / "run"
     code = cli.main([

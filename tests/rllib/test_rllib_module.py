@@ -15,7 +15,7 @@ from ray.rllib.core.distribution.torch.torch_distribution import TorchCategorica
 
 import frontier_gym
 from frontier_gym import rllib
-from frontier_gym.vector import ExploreVectorEnv
+from frontier_gym.envs.vector import ExploreVectorEnv
 
 SMALL = {"world": {"width": 8.0, "height": 8.0}}
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from frontier_gym.multi import ExploreParallelEnv
-from frontier_gym.multi import env as _env
+from frontier_gym.envs.parallel import ExploreParallelEnv
+from frontier_gym.envs.parallel import env as _env
 
 __all__ = ["env", "parallel_env", "raw_env"]
 

@@ -27,7 +27,7 @@ def available() -> dict[str, dict[str, Any]]:
 
 
 def path(name: str) -> Path:
-    """The ``policy.pt`` of the shipped model ``name`` (what :func:`frontier_gym.train.load_model` takes)."""
+    """The ``policy.pt`` of the shipped model ``name`` (what :func:`frontier_gym.training.train.load_model` takes)."""
     models = available()
     if name not in models:
         allowed = ", ".join(models) or "none are installed"

@@ -8,10 +8,17 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
-from frontier_gym.env import ExploreEnv, check_seed, check_overrides
-from frontier_gym.vector import ExploreVectorEnv
+from frontier_gym.core.extras import missing_extra
+
+try:
+    from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
+except ImportError as e:
+    raise missing_extra("frontier_gym.sb3 (stable-baselines3 VecEnvs)", e) from e
+
+from frontier_gym.core.spec import check_overrides, check_seed
+from frontier_gym.envs.explore import ExploreEnv
+from frontier_gym.envs.vector import ExploreVectorEnv
 
 __all__ = ["ExploreVecEnv", "TeamVecEnv"]
 
@@ -61,8 +68,8 @@ class ExploreVecEnv(VecEnv):
         )
         spec = gym.envs.registration.EnvSpec(
             id="frontier_gym/Explore-v0",
-            entry_point="frontier_gym.env:ExploreEnv",
-            vector_entry_point="frontier_gym.vector:ExploreVectorEnv",
+            entry_point="frontier_gym.envs.explore:ExploreEnv",
+            vector_entry_point="frontier_gym.envs.vector:ExploreVectorEnv",
             kwargs={"config": str(config), "observation_format": observation_format, **overrides},
         )
         self._venv.spec = spec  # fills in max_episode_steps from the scenario
@@ -180,7 +187,7 @@ def _value(v: Any) -> Any:
 
 class TeamVecEnv(VecEnv):
     """Parameter sharing for stable-baselines3: every robot of ``worlds`` team worlds
-    (:class:`~frontier_gym.multi.ExploreParallelEnv`) is one slot of the ``VecEnv``, so one
+    (:class:`~frontier_gym.envs.parallel.ExploreParallelEnv`) is one slot of the ``VecEnv``, so one
     policy acts for every robot, each from its own ego-centric observation.
 
     Slot ``w * robots + i`` is robot ``i`` of world ``w``; ``num_envs = worlds * robots``.
@@ -197,7 +204,7 @@ class TeamVecEnv(VecEnv):
 
     def __init__(self, worlds: int = 1, config: str = "hotel", robots: int | None = None, reward: Any = "team",
                  **overrides: Any) -> None:
-        from frontier_gym.multi import ExploreParallelEnv
+        from frontier_gym.envs.parallel import ExploreParallelEnv
 
         check_overrides("TeamVecEnv", overrides, ("worlds", "config", "robots", "reward"))
         if int(worlds) < 1:

@@ -234,7 +234,7 @@ class PooledMapsMixin:
 class PooledMapsRolloutBuffer(PooledMapsMixin, DictRolloutBuffer):
     """SB3's ``DictRolloutBuffer`` handing the updates the map images as 16 × 16 block means
     (:class:`PooledMapsMixin`; what :class:`ExplorationExtractor` and
-    :class:`~frontier_gym.row_policy.FrontierRowExtractor` read from them); ``PPO(..., rollout_buffer_class=PooledMapsRolloutBuffer)``, which
+    :class:`~frontier_gym.training.row_policy.FrontierRowExtractor` read from them); ``PPO(..., rollout_buffer_class=PooledMapsRolloutBuffer)``, which
     ``frontier-gym train`` passes with these extractors."""
 
 

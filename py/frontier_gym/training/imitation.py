@@ -5,7 +5,7 @@ shipped frontier-mode model needed 150 k steps to reach the nearest-frontier bas
 baseline agent (any ``frontier-gym eval`` agent but a model) plays episodes of the training
 scenario; the policy is then fitted to its actions by maximum likelihood (masked in the
 ``frontier`` mode, so only valid rows compete), and its value head to the discounted returns of
-those episodes, before PPO starts from there. :func:`frontier_gym.train.train` does this with
+those episodes, before PPO starts from there. :func:`frontier_gym.training.train.train` does this with
 ``pretrain={"expert": "utility:n=2", ...}``; ``frontier-gym train --pretrain-from AGENT``.
 
 A clone trained on the expert's episodes only meets states the expert never drives into (one
@@ -57,7 +57,7 @@ class Demonstrations:
 
 def check_expert(expert: str) -> None:
     """Refuse an agent spec that is not a baseline (models cannot be demonstrators here)."""
-    from frontier_gym.evaluate import parse_agent
+    from frontier_gym.evaluation.evaluate import parse_agent
 
     name, _ = parse_agent(expert)
     if name == "model":
@@ -107,8 +107,8 @@ def collect(
     the expert's choice in the same state only the label (DAgger's data); ``explored`` and the
     returns are then the learner's."""
     import frontier_gym
-    from frontier_gym.evaluate import baseline_agent, parse_agent
-    from frontier_gym.train import model_policy
+    from frontier_gym.evaluation.evaluate import baseline_agent, parse_agent
+    from frontier_gym.models.files import model_policy
 
     check_expert(expert)
     if int(episodes) < 1:

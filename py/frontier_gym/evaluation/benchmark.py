@@ -111,7 +111,7 @@ def dataset_folder(out: Path, maps: str | Path | None, progress: bool) -> Path:
     (once: an existing, complete folder is reused)."""
     if maps is not None:
         return Path(maps)
-    from frontier_gym.maps import generate_maps
+    from frontier_gym.datasets import generate_maps
 
     folder = out / "maps"
     manifest = folder / "manifest.json"
@@ -134,7 +134,7 @@ def explored_at(coverage: list[float], step: int) -> float:
 
 
 def episode_metrics(run: dict[str, Any], track: Track, report_at: tuple[int, ...]) -> dict[str, Any]:
-    """The protocol's metrics of one episode from :func:`frontier_gym.evaluate.run_episode`'s result."""
+    """The protocol's metrics of one episode from :func:`frontier_gym.evaluation.evaluate.run_episode`'s result."""
     coverage = run["coverage"]
     row: dict[str, Any] = {"track": track.name, "agent": run["agent"], "seed": run["seed"], "steps": run["steps"]}
     row.update({f"explored_at_{s}": explored_at(coverage, s) for s in report_at})
@@ -235,7 +235,7 @@ def _plot(rows: list[dict[str, Any]], runs: list[dict[str, Any]], track: Track, 
 
 def _run_one(job: tuple[str, int, str, int, int, dict[str, Any]]) -> dict[str, Any]:
     """One episode in a worker process (each loads its models itself: they do not pickle)."""
-    from frontier_gym.evaluate import run_episode
+    from frontier_gym.evaluation.evaluate import run_episode
 
     scenario, robots, agent, seed, budget, overrides = job
     return run_episode(scenario, robots, agent, seed, budget, **overrides)
@@ -254,7 +254,7 @@ def run_track(
     """Every agent on every test episode of ``track``: (episode rows, summary rows, raw runs)."""
     from tqdm import tqdm
 
-    from frontier_gym.evaluate import load_agent_models, run_episode
+    from frontier_gym.evaluation.evaluate import load_agent_models, run_episode
 
     overrides = track.episode_overrides(budget)
     if track.dataset:
@@ -295,11 +295,11 @@ def benchmark(
     print each track's table and write the results into ``out``; returns what ``benchmark.json``
     holds.
 
-    ``agents`` are specs of :func:`frontier_gym.evaluate.parse_agent`; a model is
+    ``agents`` are specs of :func:`frontier_gym.evaluation.evaluate.parse_agent`; a model is
     ``model:NAME`` (a shipped model, :mod:`frontier_gym.models`) or ``model:PATH``. ``budget``
     replaces every track's step budget and ``episodes`` the number of test episodes: results
     with either changed are marked ``"protocol": false`` (quick checks, not the protocol)."""
-    from frontier_gym.evaluate import agent_label
+    from frontier_gym.evaluation.evaluate import agent_label
 
     names = list(tracks or TRACKS)
     unknown = [t for t in names if t not in TRACKS]

@@ -9,7 +9,7 @@ baselines score clusters: row ``i``'s logit is an MLP of row ``i``'s encoding an
 shared by all rows (the mean and max of the valid rows' encodings and the robot's state). A
 cluster gets the same score in whichever row it sits, and what is learned about one row holds
 for all of them. The value head reads the same context and, by default, a small CNN of each
-map (:class:`~frontier_gym.extractor.MapEncoder`): the return to come depends on what is still
+map (:class:`~frontier_gym.training.extractor.MapEncoder`): the return to come depends on what is still
 unknown, which the table alone does not show.
 
 Use it with ``MaskablePPO(FrontierRowPolicy, env)``, or ``frontier-gym train --policy
@@ -24,12 +24,18 @@ from typing import Any
 
 import gymnasium as gym
 import torch
-from sb3_contrib.common.maskable.buffers import MaskableDictRolloutBuffer
-from sb3_contrib.common.maskable.policies import MaskableMultiInputActorCriticPolicy
+
+from frontier_gym.core.extras import missing_extra
+
+try:
+    from sb3_contrib.common.maskable.buffers import MaskableDictRolloutBuffer
+    from sb3_contrib.common.maskable.policies import MaskableMultiInputActorCriticPolicy
+except ImportError as e:
+    raise missing_extra("FrontierRowPolicy (MaskablePPO)", e) from e
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
-from frontier_gym.extractor import MapEncoder, PooledMapsMixin, encode_rows
+from frontier_gym.training.extractor import MapEncoder, PooledMapsMixin, encode_rows
 
 __all__ = ["FrontierRowExtractor", "FrontierRowPolicy", "MaskablePooledMapsRolloutBuffer", "RowScoringHead"]
 
@@ -40,7 +46,7 @@ class FrontierRowExtractor(BaseFeaturesExtractor):
 
     Row encodings: one MLP on every row of ``frontiers``, zero for rows whose ``valid`` column
     is 0. Context: the mean and the max of the valid rows' encodings and a linear layer of
-    ``state``. Maps: with ``value_maps``, a :class:`~frontier_gym.extractor.MapEncoder` of
+    ``state``. Maps: with ``value_maps``, a :class:`~frontier_gym.training.extractor.MapEncoder` of
     ``map`` and of ``global_map`` (``map_features`` each), read by the value head only.
     ``image_scale`` multiplies the pixels (1/255 for the raw uint8 maps, with
     ``normalize_images=False``, what :class:`FrontierRowPolicy` sets)."""
@@ -167,4 +173,4 @@ class FrontierRowPolicy(MaskableMultiInputActorCriticPolicy):
 
 class MaskablePooledMapsRolloutBuffer(PooledMapsMixin, MaskableDictRolloutBuffer):
     """sb3-contrib's ``MaskableDictRolloutBuffer`` handing the updates the map images as
-    16 × 16 block means (:class:`~frontier_gym.extractor.PooledMapsMixin`), for MaskablePPO."""
+    16 × 16 block means (:class:`~frontier_gym.training.extractor.PooledMapsMixin`), for MaskablePPO."""

@@ -11,7 +11,8 @@ from __future__ import annotations
 import json
 import statistics
 import time
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -41,8 +42,8 @@ def run_vector_benchmark(
     """Steps per second of each vectorization per number of worlds; prints one table."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-    from frontier_gym.env import ExploreEnv
-    from frontier_gym.vector import ExploreVectorEnv
+    from frontier_gym.envs.explore import ExploreEnv
+    from frontier_gym.envs.vector import ExploreVectorEnv
 
     rows = []
     for n in worlds:
@@ -93,20 +94,21 @@ def run_ppo_benchmark(
 ) -> list[dict[str, Any]]:
     """End-to-end PPO training steps per second (rollouts and updates), same PPO settings, same
     run, runs interleaved: on the native batch with SB3's default extractor (a NatureCNN per
-    image) and with :class:`~frontier_gym.extractor.ExplorationExtractor` (the default of
+    image) and with :class:`~frontier_gym.training.extractor.ExplorationExtractor` (the default of
     ``frontier-gym train``), and, with the latter, on SB3's ``DummyVecEnv`` and
     ``SubprocVecEnv`` over the single env. With ``frontier``, also MaskablePPO in the
     ``frontier`` action mode on the native batch: ``MultiInputPolicy`` with NatureCNN against
-    :class:`~frontier_gym.row_policy.FrontierRowPolicy` (a second table). The base columns are
+    :class:`~frontier_gym.training.row_policy.FrontierRowPolicy` (a second table). The base columns are
     PPO's: use a scenario whose action mode is not ``frontier``. Medians of ``repeats`` runs."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.torch_layers import CombinedExtractor
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
-    from frontier_gym.env import ExploreEnv
-    from frontier_gym.extractor import ExplorationExtractor, default_policy_kwargs, training_callbacks
-    from frontier_gym.sb3 import ExploreVecEnv
-    from frontier_gym.train import merged, pooled_maps_kwargs
+    from frontier_gym.core.spec import merged
+    from frontier_gym.envs.explore import ExploreEnv
+    from frontier_gym.sb3.vec_env import ExploreVecEnv
+    from frontier_gym.training.extractor import ExplorationExtractor, default_policy_kwargs, training_callbacks
+    from frontier_gym.training.train import pooled_maps_kwargs
 
     def one_run(make: Callable[[], Any], extractor: type | None, seed: int, pipeline: bool) -> float:
         venv = make()
@@ -121,7 +123,7 @@ def run_ppo_benchmark(
 
             algo, algo_name = MaskablePPO, "maskable_ppo"
             if extractor is None:
-                from frontier_gym.row_policy import FrontierRowPolicy
+                from frontier_gym.training.row_policy import FrontierRowPolicy
 
                 policy, policy_name, policy_kwargs = FrontierRowPolicy, "FrontierRowPolicy", {}
         # frontier-gym train's pipeline: block means in the rollout buffer, its callbacks.

@@ -56,9 +56,9 @@ def run_rllib_benchmark(
     json_path: str | None = None,
 ) -> list[dict[str, Any]]:
     """One row per number of env runners; prints a table (and writes ``json_path``)."""
-    from frontier_gym import rllib  # first: without Ray, its error names the extra
-
     import ray
+
+    from frontier_gym import rllib  # first: without Ray, its error names the extra
 
     overrides = {"action": {"mode": action_mode}}
     ray.init(num_cpus=max(runners), include_dashboard=False, log_to_driver=False)

@@ -1,6 +1,6 @@
 """Soak test: does memory stay flat over a long run of steps and resets?
 
-Run as ``frontier-gym bench soak`` (or ``python -m frontier_gym.bench_soak``). It steps one
+Run as ``frontier-gym bench soak`` (or ``python -m frontier_gym.speed.soak``). It steps one
 :class:`ExploreEnv` ``steps`` times and one :class:`ExploreVectorEnv` of ``worlds`` worlds
 ``calls`` times with random actions, in episodes of :data:`EPISODE_STEPS` steps so that worlds
 are regenerated often (resets included), and reads the process's resident memory (RSS: ``VmRSS``
@@ -111,7 +111,7 @@ def soak_vector(config: str, calls: int, worlds: int, warmup: float, seed: int =
     """``calls`` calls of a vector env of ``worlds`` worlds with random actions (autoreset)."""
     import numpy as np
 
-    from frontier_gym.vector import ExploreVectorEnv
+    from frontier_gym.envs.vector import ExploreVectorEnv
 
     venv = ExploreVectorEnv(worlds, config, episode={"max_steps": EPISODE_STEPS})
     venv.action_space.seed(seed)
@@ -160,9 +160,3 @@ def run_soak(
     if json_path:
         Path(json_path).write_text(json.dumps(result, indent=2) + "\n")
     return result
-
-
-if __name__ == "__main__":
-    from frontier_gym.cli import main
-
-    sys.exit(main(["bench", "soak", *sys.argv[1:]]))

@@ -2,29 +2,34 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from gymnasium.utils import seeding
-from pettingzoo import ParallelEnv
-from pettingzoo.utils.conversions import parallel_to_aec
-
-from collections.abc import Mapping
-
 from gymnasium import spaces
+from gymnasium.utils import seeding
 
-from frontier_gym._core import ActionError, ConfigError, Simulator, StateError, scenario_robots
-from frontier_gym.actions import action_space_for, check_action_types
-from frontier_gym.env import (
+from frontier_gym.core.extras import missing_extra
+
+try:
+    from pettingzoo import ParallelEnv
+    from pettingzoo.utils.conversions import parallel_to_aec
+except ImportError as e:
+    raise missing_extra("frontier_gym.parallel_env (several robots, PettingZoo)", e) from e
+
+from frontier_gym._core import ActionError, ConfigError, Simulator, StateError
+from frontier_gym.core.actions import action_space_for, check_action_types
+from frontier_gym.core.formats import ObservationFormat
+from frontier_gym.core.rendering import render_env, window_for
+from frontier_gym.core.spec import (
     check_overrides,
     check_seed,
     observation_space_for,
     per_robot_arrays,
     reset_map_file,
     with_max_steps,
+    with_robots,
 )
-from frontier_gym.formats import ObservationFormat
-from frontier_gym.render import render_env, window_for
 
 __all__ = ["ExploreParallelEnv", "env", "parallel_env"]
 
@@ -122,11 +127,8 @@ class ExploreParallelEnv(ParallelEnv):
             )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        overrides = with_robots(str(config), robots, overrides)
         robot = dict(overrides.pop("robot", {}))
-        if robots is not None:
-            # A robot count other than the scenario's: random spawns unless given.
-            if int(robots) != scenario_robots(str(config)):
-                robot = {"count": int(robots), "spawn": ["random"], **robot}
         overrides = with_max_steps(overrides, max_cycles)
         episode = dict(overrides.pop("episode", {}))
         self._sim = Simulator(str(config), {"robot": robot, "episode": episode, **overrides})

@@ -2,131 +2,26 @@
 
 from __future__ import annotations
 
-import os
-import warnings
-from collections.abc import Mapping, Sequence
 from typing import Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
 from frontier_gym._core import ConfigError, Simulator, StateError, info_fields
-from frontier_gym.actions import action_space_for, check_action_types
-from frontier_gym.formats import ObservationFormat
-from frontier_gym.render import render_env, window_for
+from frontier_gym.core.actions import action_space_for, check_action_types
+from frontier_gym.core.formats import ObservationFormat
+from frontier_gym.core.rendering import render_env, window_for
+from frontier_gym.core.spec import (
+    check_overrides,
+    check_seed,
+    observation_space_for,
+    per_robot_arrays,
+    reset_map_file,
+    spec_with_max_steps,
+    with_max_steps,
+)
 
 ObsType = dict[str, np.ndarray]
-
-#: The tables (and the ``name`` key) of a scenario file: what ``**overrides`` may name.
-CONFIG_TABLES = ("name", "world", "robot", "lidar", "map", "frontier", "reward", "episode", "observation", "action")
-
-#: Every seed (``reset(seed=...)`` of each env, the vector env's ``s + i``, SB3's ``seed``) is
-#: an integer in [0, SEED_LIMIT).
-SEED_LIMIT = 2**64
-
-
-class UnexpectedArgumentError(ConfigError, TypeError):
-    """A keyword argument that is neither a parameter of the environment nor a scenario table.
-
-    Both a :class:`~frontier_gym.ConfigError` and a ``TypeError``, as Python raises for an
-    unexpected keyword argument (what libraries such as TorchRL probe for)."""
-
-
-def check_overrides(owner: str, overrides: Mapping[str, Any], parameters: Sequence[str]) -> None:
-    """Raise :class:`UnexpectedArgumentError` for a keyword that is no scenario table."""
-    unknown = [k for k in overrides if k not in CONFIG_TABLES]
-    if unknown:
-        raise UnexpectedArgumentError(
-            f"{owner}() got an unexpected keyword argument {unknown[0]!r}: allowed are the parameters "
-            f"{', '.join(parameters)} and the scenario tables {', '.join(CONFIG_TABLES)}"
-        )
-
-
-class SeedError(ValueError, gym.error.Error):
-    """A seed that is not an integer in [0, 2**64): a ``ValueError`` and, as Gymnasium's own
-    seeding raises for negative seeds, a ``gymnasium.error.Error``."""
-
-
-def check_seed(seed: Any, what: str = "seed") -> int:
-    """``seed`` as an int, or a :class:`SeedError` unless it is an integer in [0, 2**64)."""
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
-        raise SeedError(f"{what} must be an integer in [0, 2**64) or None, got {seed!r}")
-    if int(seed) < 0:
-        raise SeedError(f"{what} must be in [0, 2**64) (greater or equal to zero), got {seed}")
-    if int(seed) >= SEED_LIMIT:
-        raise SeedError(f"{what} must be in [0, 2**64), got {seed}")
-    return int(seed)
-
-
-def with_max_steps(overrides: dict[str, Any], max_episode_steps: int | None) -> dict[str, Any]:
-    """``overrides`` with ``episode.max_steps`` set from Gymnasium's ``max_episode_steps``."""
-    if max_episode_steps is None:
-        return overrides
-    episode = overrides.get("episode", {})
-    if not isinstance(episode, Mapping):
-        return overrides  # the simulator rejects it with the field's name
-    if isinstance(max_episode_steps, bool) or not isinstance(max_episode_steps, (int, np.integer)):
-        raise ConfigError(f"max_episode_steps must be a positive integer (episode.max_steps), got {max_episode_steps!r}")
-    return {**overrides, "episode": {**episode, "max_steps": int(max_episode_steps)}}
-
-
-def per_robot_arrays(info: dict[str, Any]) -> dict[str, Any]:
-    """``info`` with its per-robot fields (lists from the simulator) as float64 arrays, so that
-    a ``SyncVectorEnv`` stacks them into ``(num_envs, robots)`` as the native vector env does."""
-    for k, v in info.items():
-        if isinstance(v, list):
-            info[k] = np.asarray(v, dtype=np.float64)
-    return info
-
-
-def spec_with_max_steps(spec: Any, max_steps: int) -> Any:
-    """A Gymnasium ``EnvSpec`` whose ``max_episode_steps`` says where the episode is truncated
-    (the simulator's ``episode.max_steps``, when the registration left it unset)."""
-    if spec is not None and spec.max_episode_steps is None:
-        import dataclasses
-
-        spec = dataclasses.replace(spec, max_episode_steps=int(max_steps))
-    return spec
-
-
-RESET_OPTIONS = ("map_file",)
-
-
-def reset_map_file(
-    options: Mapping[str, Any] | None, allowed: Sequence[str] = RESET_OPTIONS, strict: bool = True
-) -> str | None:
-    """The ``map_file`` of ``reset(options=...)`` (None when absent), after checking that every
-    option is one of ``allowed``: an unknown option is a ``ValueError`` naming it (with
-    ``strict=False`` a ``UserWarning`` naming it, and it is ignored)."""
-    if options is None:
-        return None
-    if not isinstance(options, Mapping):
-        raise ValueError(f"reset options must be a dict, got {type(options).__name__}")
-    unknown = sorted(str(k) for k in options if k not in allowed)
-    if unknown:
-        message = f"unknown reset option(s) {', '.join(map(repr, unknown))}: allowed are {', '.join(map(repr, allowed))}"
-        if strict:
-            raise ValueError(message)
-        warnings.warn(message + "; ignored", UserWarning, stacklevel=3)
-    path = options.get("map_file")
-    if path is None:
-        return None
-    if not isinstance(path, (str, os.PathLike)):
-        raise ValueError(f"options['map_file'] must be a path (str or os.PathLike), got {type(path).__name__}")
-    return os.fspath(path)
-
-
-def observation_space_for(layout: Sequence[Mapping[str, Any]]) -> spaces.Dict:
-    """The ``Dict`` observation space of one robot, from the simulator's ``layout()``: each
-    observation key a ``Box`` of its dtype, shape and bounds."""
-    return spaces.Dict(
-        {
-            f["name"]: spaces.Box(f["low"], f["high"], tuple(f["shape"]), np.dtype(f["dtype"]))
-            for f in layout
-            if f["kind"] == "observation"
-        }
-    )
 
 
 class ExploreEnv(gym.Env[ObsType, Any]):
@@ -203,7 +98,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
     ``observation_format`` is ``"dict"`` (above), ``"channels_last"`` (the same ``Dict``, images
     ``(S, S, C)``), ``"image"`` (``Box`` uint8 ``(S, S, C)``: the crop alone) or ``"flat"``
     (``Box`` float32: ``gymnasium.spaces.flatten`` of the ``Dict``); see
-    :mod:`frontier_gym.formats`. ``max_episode_steps`` is ``episode.max_steps``; ``env.spec``
+    :mod:`frontier_gym.core.formats`. ``max_episode_steps`` is ``episode.max_steps``; ``env.spec``
     (after ``gymnasium.make``) reports it as ``max_episode_steps``. Seeds are integers in
     [0, 2**64).
     ``render_mode="rgb_array"`` renders the belief map, frontiers, lidar and robot with its
@@ -218,7 +113,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
 
     The info fields of ``Simulator.layout()`` (``kind == "info"``), listed below; per-robot
     fields are float64 arrays ``(1,)`` (a ``SyncVectorEnv`` stacks them to ``(num_envs, 1)``,
-    as :class:`~frontier_gym.vector.ExploreVectorEnv` reports them), ``robot_rewards`` only
+    as :class:`~frontier_gym.envs.vector.ExploreVectorEnv` reports them), ``robot_rewards`` only
     after a step. Timings stay out (see
     ``info_timings``).
     """
@@ -304,7 +199,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
 
     def render(self) -> np.ndarray | None:
         """``rgb_array``: the map with a title (scenario, seed, step, explored %) and a legend
-        (:func:`frontier_gym.render.annotated_frame`); ``human``: the same in a window."""
+        (:func:`frontier_gym.core.rendering.annotated_frame`); ``human``: the same in a window."""
         return render_env(self.render_mode, self._sim, self._window, self.show_truth)
 
     def close(self) -> None:

@@ -22,6 +22,12 @@ from typing import Any
 
 import numpy as np
 
+import frontier_gym
+from frontier_gym import models
+from frontier_gym._core import scenario_robots
+from frontier_gym.agents import FrontierTeam
+from frontier_gym.core.spec import merged, with_robots
+from frontier_gym.models.files import load_model, model_policy, random_policy
 
 ROOM_SHARE_STEP = 300
 """The step at which the room share and the explored area per region are also recorded (the
@@ -126,8 +132,6 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
     if name == "model":
         if not rest:
             raise ValueError("model agents need a file or a shipped model's name: model:PATH.zip, model:NAME")
-        from frontier_gym import models
-
         return name, {"path": models.resolve(rest)}  # type: ignore[dict-item]
     if name not in ("utility", "exponential", "nearest", "random"):
         raise ValueError(f"unknown agent {name!r}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, model:PATH")
@@ -153,8 +157,6 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
 def agent_label(spec: str) -> str:
     """A readable name of an agent spec, for plots: ``"utility:n=2"`` → ``"utility, n = 2"``,
     ``"nearest"`` → ``"nearest frontier"``, ``"model:runs/ppo/model.zip"`` → ``"model ppo/model.zip"``."""
-    from frontier_gym import models
-
     name, params = parse_agent(spec)
     if name == "model" and spec.partition(":")[2] in models.available():
         return f"{spec.partition(':')[2]} (shipped)"
@@ -180,8 +182,6 @@ def agent_label(spec: str) -> str:
 def baseline_agent(env: Any, name: str, params: dict[str, float], seed: int = 0) -> Any:
     """The :class:`~frontier_gym.agents.FrontierTeam` of a parsed baseline spec (see
     :func:`parse_agent`) on ``env``; ``seed`` seeds the random choice unless the spec does."""
-    from frontier_gym.agents import FrontierTeam
-
     return FrontierTeam(
         env,
         choice=name,
@@ -207,7 +207,7 @@ def run_episode(
 ) -> dict[str, Any]:
     """One episode of ``agent`` (a spec, see :func:`parse_agent`); returns its metrics.
 
-    A ``model:PATH`` agent is loaded by :func:`frontier_gym.train.load_model` (``trust_model``:
+    A ``model:PATH`` agent is loaded by :func:`frontier_gym.models.files.load_model` (``trust_model``:
     whether a file not written by ``frontier-gym train`` may be unpickled) unless
     ``loaded_model`` (what ``load_model`` returned) is given.
 
@@ -215,13 +215,8 @@ def run_episode(
     ``rgb_array`` render: the first frame after reset, then every ``gif_every``-th step (0: as
     many steps as keep the GIF within ``GIF_FRAMES`` frames of the step budget) and the last.
     """
-    import frontier_gym
-    from frontier_gym.agents import FrontierTeam
-
     name, params = parse_agent(agent)
     if name == "model":
-        from frontier_gym.train import load_model, merged, model_policy
-
         # The environment the model was trained in (train.json), then the given overrides.
         model, trained_with = loaded_model or load_model(str(params["path"]), trust=trust_model)
         overrides = merged(trained_with, overrides)
@@ -232,11 +227,20 @@ def run_episode(
     every = gif_every if gif_every > 0 else max(1, math.ceil(steps / (GIF_FRAMES - 1)))
     # A multi-agent model (RLlib, shared policy) drives every robot of the team.
     team_model = name == "model" and getattr(model, "multi_agent", False)
-    single = name == "model" and not team_model
+    # One robot plays the single-robot env (no PettingZoo needed); a team the parallel env.
+    single = not team_model and (name == "model" or robots == 1)
     if single:
+        overrides = with_robots(scenario, robots, overrides) if name != "model" else overrides
         env: Any = frontier_gym.make(scenario, render_mode=render_mode, info_timings=True, episode=episode, **overrides)
         obs, info = env.reset(seed=seed)
-        decide = model_policy(model, env)
+        if name == "model":
+            decide = model_policy(model, env)
+        else:
+            policy = baseline_agent(env, name, params, seed)
+
+            def decide(o: Any) -> Any:
+                return policy.act(o)
+
     elif team_model:
         env = frontier_gym.parallel_env(scenario, robots=robots, render_mode=render_mode, episode=episode, **overrides)
         obs, infos = env.reset(seed=seed)
@@ -318,14 +322,12 @@ def run_episode(
 
 def load_agent_models(agents: list[str], trust_model: bool = False) -> dict[str, tuple[Any, dict[str, Any]]]:
     """Every spec of ``agents`` checked (a bad one raises before anything runs), and each model
-    agent loaded once: spec → what :func:`frontier_gym.train.load_model` returns, for
+    agent loaded once: spec → what :func:`frontier_gym.models.files.load_model` returns, for
     :func:`run_episode`'s ``loaded_model``."""
     models: dict[str, tuple[Any, dict[str, Any]]] = {}
     for a in agents:
         name, params = parse_agent(a)
         if name == "model" and a not in models:
-            from frontier_gym.train import load_model
-
             models[a] = load_model(str(params["path"]), trust=trust_model)
     return models
 
@@ -346,7 +348,7 @@ def evaluate(
     """Every agent on every seed; prints the table, writes CSV/JSON/PNG into ``out``.
 
     Model agents (``model:PATH``) are loaded once, before anything runs; ``trust_model``: see
-    :func:`frontier_gym.train.load_model`.
+    :func:`frontier_gym.models.files.load_model`.
 
     With ``gif`` (a folder), each agent's episode on the first seed is also written there as
     ``<agent>.gif`` (see :func:`run_episode` for ``gif_every``); each run records its GIF's path
@@ -354,8 +356,6 @@ def evaluate(
     scenario's own robot count, with its configured spawn poses).
     """
     from tqdm import tqdm
-
-    from frontier_gym._core import scenario_robots
 
     if robots is None:
         robots = scenario_robots(scenario)
@@ -485,3 +485,30 @@ def _plot(runs: list[dict[str, Any]], path: Path, scenario: str) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def evaluate_model(
+    model_path: str | None, scenario: str, seeds: list[int], steps: int, trust_model: bool = False, **overrides: Any
+) -> list[dict[str, Any]]:
+    """Explored fraction and return of a saved model (or uniform random actions when
+    ``model_path`` is None) on fixed seeds, single env, deterministic actions. A model is run
+    with the overrides it was trained with, then ``overrides``; ``trust_model``: see
+    :func:`load_model`."""
+    model = None
+    overrides = dict(overrides)
+    if model_path is not None:
+        model, trained_with = load_model(model_path, trust=trust_model)
+        overrides = merged(trained_with, overrides)
+    results = []
+    episode = {**overrides.pop("episode", {}), "max_steps": steps}
+    for seed in seeds:
+        env = frontier_gym.make(scenario, episode=episode, **overrides)
+        obs, _ = env.reset(seed=seed)
+        act = random_policy(env, seed) if model is None else model_policy(model, env)
+        total, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(act(obs))
+            total += reward
+            done = terminated or truncated
+        results.append({"seed": seed, "return": total, "explored_fraction": info["explored_fraction"]})
+    return results
