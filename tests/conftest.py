@@ -7,19 +7,14 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 import functools
-import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 
-# Checkers that try every render mode (Gymnasium's check_env, PettingZoo's render_test) open
-# `render_mode="human"` windows: on CI machines without a display, windows nobody sees.
-os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
-
-import frontier_gym  # noqa: E402
-from frontier_gym.core.spec import merged as merge_overrides  # noqa: E402
+import frontier_gym
+from frontier_gym.core.spec import merged as merge_overrides
 
 # Single-robot scenarios (the Gymnasium Env's); multi-robot ones are tested in test_multi.py.
 SCENARIOS: list[str] = [s for s in frontier_gym.builtin_scenarios() if frontier_gym._core.scenario_robots(s) == 1]

@@ -119,13 +119,13 @@ def test_a_window_shows_frames_with_a_video_driver() -> None:
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="display detection is Linux's")
-def test_without_a_display_the_window_is_a_clear_error() -> None:
+def test_without_a_display_the_window_warns_once_and_shows_nothing() -> None:
     pytest.importorskip("pygame")
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER")}
-    proc = run_window(env)
-    assert proc.returncode != 0
-    last = proc.stderr.strip().splitlines()[-1]
-    assert last.startswith("RuntimeError: render_mode='human' needs a display"), last
+    proc = run_window({**env, "PYTHONWARNINGS": "always"})
+    assert proc.returncode == 0 and "shown" in proc.stdout, proc.stderr[-2000:]
+    warnings = [line for line in proc.stderr.splitlines() if "UserWarning" in line]
+    assert len(warnings) == 1 and "needs a display" in warnings[0] and "frames are not shown" in warnings[0], proc.stderr
 
 
 def test_env_frames_carry_the_title_and_legend() -> None:
@@ -140,29 +140,57 @@ def test_env_frames_carry_the_title_and_legend() -> None:
     assert frame.dtype == np.uint8 and frame.ndim == 3
 
 
-def test_pettingzoo_render_test_in_every_mode(monkeypatch: pytest.MonkeyPatch) -> None:
+HEADLESS = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER")}
+
+
+def _headless(code: str) -> subprocess.CompletedProcess[str]:
+    """``code`` in an interpreter with no display and no SDL video driver set (the test
+    suite's own conftest sets a dummy driver, which would hide the headless case)."""
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=HEADLESS)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="display detection is Linux's")
+def test_pettingzoo_render_test_in_every_mode_headless() -> None:
     pytest.importorskip("pygame")
-    from pettingzoo.test import render_test
+    proc = _headless(
+        "import warnings\n"
+        "warnings.simplefilter('ignore')\n"
+        "from pettingzoo.test import render_test\n"
+        "import frontier_gym.envs.parallel as p\n"
+        "assert p.ExploreParallelEnv.metadata['render_modes'] == ['rgb_array', 'human']\n"
+        "render_test(lambda render_mode=None: p.env(config='hotel', render_mode=render_mode, lidar={'beams': 60}))\n"
+        "print('passed')\n"
+    )
+    assert proc.returncode == 0 and "passed" in proc.stdout, proc.stderr[-2000:]
 
-    import frontier_gym.envs.parallel
 
-    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")  # a window nobody sees
-    assert frontier_gym.envs.parallel.ExploreParallelEnv.metadata["render_modes"] == ["rgb_array", "human"]
-    render_test(lambda render_mode=None: frontier_gym.envs.parallel.env(config="hotel", render_mode=render_mode, lidar={"beams": 60}))
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="display detection is Linux's")
+def test_gymnasium_check_env_of_a_registered_id_headless() -> None:
+    # check_env makes the env again in every render mode, human included, resets and renders it.
+    proc = _headless(
+        "import warnings\n"
+        "warnings.simplefilter('ignore')\n"
+        "import gymnasium\n"
+        "from gymnasium.utils.env_checker import check_env\n"
+        "import frontier_gym\n"
+        "env = gymnasium.make('frontier_gym/Office-v0', lidar={'beams': 60})\n"
+        "check_env(env.unwrapped)\n"
+        "check_env(env)\n"
+        "human = frontier_gym.make('office', render_mode='human', lidar={'beams': 60})\n"
+        "human.reset(seed=0)\n"
+        "assert human.render() is None\n"
+        "print('passed')\n"
+    )
+    assert proc.returncode == 0 and "passed" in proc.stdout, proc.stderr[-2000:]
 
 
-def test_human_mode_without_a_display_fails_at_construction(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_human_mode_draws_into_the_window_and_returns_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
     pytest.importorskip("pygame")
-    if not sys.platform.startswith("linux"):
-        pytest.skip("display detection is Linux's")
     import frontier_gym
 
-    for var in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER"):
-        monkeypatch.delenv(var, raising=False)
-    with pytest.raises(RuntimeError, match="needs a display"):
-        frontier_gym.make("office", render_mode="human")
-    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")  # a window nobody sees
     env = frontier_gym.make("office", render_mode="human")
     env.reset(seed=0)
     assert env.render() is None, "human mode draws into the window and returns nothing"
+    assert env.unwrapped._window._screen is not None, "the first frame opened the window"
     env.close()

@@ -29,7 +29,7 @@ def render(doc: str, indent: str) -> list[str]:
     lines = doc.split("\n")
     if len(lines) == 1:
         return [f'{indent}"""{lines[0]}"""\n']
-    body = [f'{indent}"""{lines[0]}\n'] + [f"{indent}{l}\n" if l else "\n" for l in lines[1:]]
+    body = [f'{indent}"""{lines[0]}\n'] + [f"{indent}{line}\n" if line else "\n" for line in lines[1:]]
     return body + [f'{indent}"""\n']
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -129,22 +130,34 @@ def display_problem() -> str | None:
 
 
 class HumanWindow:
-    """A pygame window that shows frames at ``fps`` frames per second at most."""
+    """A pygame window that shows frames at ``fps`` frames per second at most.
+
+    Nothing is opened, or imported, until the first frame: an env in ``render_mode="human"``
+    can be built, reset and checked (Gymnasium's ``check_env``, PettingZoo's ``render_test``)
+    on a machine without a display. There, or without pygame, the first frame warns once
+    (``UserWarning``, saying why) and frames are not shown."""
 
     def __init__(self, caption: str, fps: float) -> None:
-        problem = display_problem()
-        if problem is not None:
-            raise RuntimeError(problem)
-        import pygame
-
-        self._pygame = pygame
         self._caption = caption
         self._fps = fps
+        self._pygame: Any = None
         self._screen: Any = None
-        self._clock = pygame.time.Clock()
+        self._clock: Any = None
+        self._warned = False
 
     def show(self, frame: np.ndarray) -> None:
         """Draw ``frame`` (uint8 ``(h, w, 3)``); the window follows the frame's size."""
+        if self._pygame is None:
+            problem = display_problem()
+            if problem is not None:
+                if not self._warned:
+                    warnings.warn(f"{problem}; frames are not shown", UserWarning, stacklevel=4)
+                    self._warned = True
+                return
+            import pygame
+
+            self._pygame = pygame
+            self._clock = pygame.time.Clock()
         pg = self._pygame
         h, w = frame.shape[:2]
         if self._screen is None or self._screen.get_size() != (w, h):
@@ -164,8 +177,8 @@ class HumanWindow:
 
 
 def window_for(render_mode: str | None, sim: Simulator, fps: float) -> HumanWindow | None:
-    """The window of ``render_mode="human"`` (opened at its first frame; a missing display is an
-    error now, not then), or None for the other modes."""
+    """The window of ``render_mode="human"`` (opened at its first frame), or None for the other
+    modes."""
     return HumanWindow(f"frontier-gym: {sim.name}", fps) if render_mode == "human" else None
 
 

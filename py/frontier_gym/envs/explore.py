@@ -103,8 +103,9 @@ class ExploreEnv(gym.Env[ObsType, Any]):
     [0, 2**64).
     ``render_mode="rgb_array"`` renders the belief map, frontiers, lidar and robot with its
     path and goal, under a title bar (scenario, seed, step, explored %) and above a legend;
-    ``"human"`` shows the same in a pygame window (a ``RuntimeError`` at construction where
-    no display exists); ``show_truth`` also draws the walls not seen yet. ``info_timings=True`` adds
+    ``"human"`` shows the same in a pygame window, opened at the first ``render()`` (where no
+    display or no pygame exists, that call warns once and frames are not shown, so the env
+    builds and passes ``check_env`` headless); ``show_truth`` also draws the walls not seen yet. ``info_timings=True`` adds
     ``info["timings"]``, the wall-clock seconds of each stage of the step (physics, lidar,
     reward, frontier, clusters, total); it is off by default because wall-clock times differ
     between identical runs, and the rest of ``info`` replays bit for bit.
