@@ -336,3 +336,45 @@ def test_coverage_legend_names_policies_readably(tmp_path: Path, monkeypatch: py
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", capture)
     ev.evaluate("office", ["utility:n=2", "nearest"], [0], steps=3, out=str(tmp_path), progress=False)
     assert legends == [["utility A/d^n, n = 2", "nearest frontier"]]
+
+
+def test_no_progress_bar_when_stderr_is_not_a_terminal(tmp_path: Path) -> None:
+    # A log file or a pipe gets no redrawn bar (thousands of lines for one demo).
+    r = _run("demo", "--steps", "300", "--out", str(tmp_path / "m.png"), "--json")
+    assert r.returncode == 0, r.stderr
+    assert r.stderr == "", f"{len(r.stderr)} bytes on stderr: {r.stderr[:300]!r}"
+
+
+def test_a_notice_is_one_line_on_stderr_and_a_logging_record(tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    from frontier_gym.core.notices import pyplot
+
+    code = "import sys\nsys.modules['matplotlib'] = None\nfrom frontier_gym.cli import main\nsys.exit(main(sys.argv[1:]))"
+    r = subprocess.run(
+        [sys.executable, "-c", code, "eval", "--agent", "nearest", "--seeds", "0", "--steps", "20", "--out", str(tmp_path), "--quiet"],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.strip().splitlines() == [
+        "frontier-gym: note: coverage.png not written: the plot needs matplotlib (pip install 'frontier-gym[plot]')"
+    ]
+    assert (tmp_path / "runs.csv").is_file()
+    with caplog.at_level("WARNING", logger="frontier_gym"):
+        assert pyplot("x.png") is not None  # matplotlib is here: no notice
+    assert caplog.records == []
+
+
+def test_an_error_that_is_no_exception_still_exits_with_one_line(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    # A Rust panic reaches Python as pyo3's PanicException, a BaseException.
+    from frontier_gym import cli
+    from frontier_gym.cli import demo
+
+    class Panic(BaseException):
+        pass
+
+    def panics(args: object) -> int:
+        raise Panic("the core panicked")
+
+    monkeypatch.setattr(demo, "run", panics)
+    assert cli.main(["demo", "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert err == "frontier-gym: error: Panic: the core panicked\n", err

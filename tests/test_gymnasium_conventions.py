@@ -4,6 +4,9 @@ observation formats under Gymnasium's observation wrappers, action types, seeds.
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -307,3 +310,19 @@ def test_one_seed_range_everywhere() -> None:
                 reset(bad)
     with pytest.raises(ValueError, match="world i gets seed \\+ i"):
         ExploreVectorEnv(2, "office", **SMALL).reset(seed=top)
+
+
+def test_an_id_with_the_module_prefix_needs_no_import_and_register_envs_is_a_no_op() -> None:
+    # Gymnasium imports the module named before ':' (what SubprocVecEnv workers built by id
+    # need); `gymnasium.register_envs(frontier_gym)` keeps linters from removing the import.
+    code = (
+        "import gymnasium\n"
+        "env = gymnasium.make('frontier_gym:frontier_gym/Office-v0', episode={'max_steps': 5})\n"
+        "assert env.spec.max_episode_steps == 5\n"
+        "import frontier_gym\n"
+        "gymnasium.register_envs(frontier_gym)\n"
+        "print(sorted(i for i in gymnasium.registry if i.startswith('frontier_gym/')))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "frontier_gym/Office-v0" in proc.stdout and "frontier_gym/Explore-v0" in proc.stdout

@@ -134,3 +134,16 @@ def test_policy_arguments_train_json_cannot_hold_are_refused_before_training(tmp
     with pytest.raises(ValueError, match=r"policy_kwargs\['features_extractor_class'\]"):
         train(scenario="office", timesteps=64, envs=1, out=str(tmp_path / "p"), progress=False,
               ppo_kwargs={"policy_kwargs": {"features_extractor_class": torch.nn.Module}}, **SMALL)
+
+
+def test_no_learning_curve_without_a_finished_episode_is_a_notice(tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    from frontier_gym.training.train import _plot_learning_curve
+
+    monitor = tmp_path / "monitor.monitor.csv"
+    monitor.write_text('#{"t_start": 0}\nr,l,t,explored_fraction\n')  # SB3's header, no episode row
+    with caplog.at_level("WARNING", logger="frontier_gym"):
+        _plot_learning_curve(monitor, tmp_path / "learning_curve.png")
+    assert not (tmp_path / "learning_curve.png").exists()
+    assert [r.getMessage() for r in caplog.records] == [
+        "learning_curve.png not written: no episode finished during training (more timesteps, or a smaller episode.max_steps)"
+    ]

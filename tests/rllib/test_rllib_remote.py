@@ -23,3 +23,20 @@ def test_a_remote_env_runner_builds_the_native_batch_from_a_gymnasium_id(local_r
         assert found == ("ExploreVectorEnv", 3, "frontier", 1)
     finally:
         algo.stop()
+
+
+def test_a_gymnasium_id_takes_gymnasium_makes_keywords_as_env_config():
+    # What PPOConfig().environment("frontier_gym/Office-v0", env_config={...}) hands the creator.
+    from ray.tune.registry import ENV_CREATOR, _global_registry
+
+    creator = _global_registry.get(ENV_CREATOR, "frontier_gym/Office-v0")
+    env = creator({"episode": {"max_steps": 7}, "observation_format": "flat"})
+    assert type(env).__name__ == "ExploreEnv" and env.sim.max_steps == 7 and env.observation_space.shape is not None
+    batch = creator({"episode": {"max_steps": 7}, "num_envs": 2})
+    assert type(batch).__name__ == "ExploreVectorEnv" and batch.num_envs == 2
+    explore = _global_registry.get(ENV_CREATOR, "frontier_gym/Explore-v0")({"config": "cave", "lidar": {"beams": 30}})
+    assert explore.sim.name == "cave"
+    with pytest.raises(TypeError, match="unexpected keyword argument 'bogus'"):
+        creator({"bogus": 1})
+    # This module's own keys still read as before.
+    assert creator({"overrides": {"action": {"mode": "frontier"}}}).action_mode == "frontier"

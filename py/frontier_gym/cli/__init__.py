@@ -10,6 +10,7 @@ error). ``FRONTIER_GYM_TRACEBACK=1`` shows the traceback of an error as well.
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import sys
 
@@ -74,13 +75,27 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as e:  # usage errors, --help, --version: argparse has printed them
         return e.code if isinstance(e.code, int) else USAGE_ERROR
+    _notices_to_stderr()
     try:
         return int(args.func(args))
     except KeyboardInterrupt:
         print("frontier-gym: interrupted", file=sys.stderr)
         return 130
-    except Exception as e:  # noqa: BLE001 - nothing reaches the user as a traceback
+    except SystemExit:
+        raise
+    except BaseException as e:  # noqa: BLE001 - nothing reaches the user as a traceback, a Rust panic included
         return _error_exit(e)
+
+
+def _notices_to_stderr() -> None:
+    """The package's notices (``logging``) as ``frontier-gym: note: ...`` lines on stderr,
+    unless the caller configured the ``frontier_gym`` logger itself."""
+    logger = logging.getLogger("frontier_gym")
+    if not logger.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("frontier-gym: note: %(message)s"))
+        logger.addHandler(handler)
+        logger.propagate = False
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ from frontier_gym.cli.args import (
     out_file,
     scenario_arg,
 )
+from frontier_gym.core.notices import progress_bar
 
 
 def add_parser(sub: Any) -> None:
@@ -36,8 +37,6 @@ def add_parser(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
     import frontier_gym
     from frontier_gym._core import save_png
     from frontier_gym.agents import NearestFrontier
@@ -54,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     steps = 0
     detector_time = 0.0
     start = time.perf_counter()
-    with tqdm(total=env.sim.max_steps, unit="step", desc=f"{env.sim.name} seed {args.seed}", disable=args.quiet) as bar:
+    with progress_bar(env.sim.max_steps, unit="step", desc=f"{env.sim.name} seed {args.seed}", enabled=not args.quiet) as bar:
         terminated = truncated = False
         while not (terminated or truncated):
             obs, reward, terminated, truncated, info = env.step(policy.act(obs))

@@ -33,8 +33,8 @@ def add_parser(sub: Any) -> None:
                     help="utility[:n=N] | exponential[:lam=L] | nearest | random | model:FILE (repeatable; "
                     "default: utility:n=1, utility:n=2, nearest, random)")
     ev.add_argument("--model", type=model_arg, action="append", metavar="NAME|FILE",
-                    help="a model written by frontier-gym train (its model.zip or policy.pt, or with --engine rllib its checkpoint "
-                    "folder; a multi-agent policy drives the whole team) to evaluate too")
+                    help="a model written by frontier-gym train (its model.zip or policy.pt, or the checkpoint folder of a "
+                    "train --engine rllib run; a multi-agent policy drives the whole team) to evaluate too")
     ev.add_argument("--trust-model", action="store_true",
                     help="also load model files not written by frontier-gym train with stable-baselines3's loader, "
                     "which unpickles them: a crafted file runs arbitrary code, so only for files you trust")

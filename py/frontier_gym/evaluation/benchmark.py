@@ -31,12 +31,13 @@ import csv
 import json
 import math
 import statistics
-import sys
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from frontier_gym.core.notices import progress_bar, pyplot
 
 TEST_SEED_BASE = 2**63
 """First episode seed of the test split of every track (the train split is ``[0, 2**63)``)."""
@@ -205,12 +206,8 @@ def markdown_table(summary: list[dict[str, Any]], track: Track, report_at: tuple
 
 
 def _plot(rows: list[dict[str, Any]], runs: list[dict[str, Any]], track: Track, budget: int, path: Path, labels: dict[str, str]) -> bool:
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
+    plt = pyplot(path.name)
+    if plt is None:
         return False
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for agent in dict.fromkeys(r["agent"] for r in rows):
@@ -252,8 +249,6 @@ def run_track(
     progress: bool = True,
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]], list[dict[str, Any]]]:
     """Every agent on every test episode of ``track``: (episode rows, summary rows, raw runs)."""
-    from tqdm import tqdm
-
     from frontier_gym.evaluation.evaluate import load_agent_models, run_episode
 
     overrides = track.episode_overrides(budget)
@@ -264,7 +259,7 @@ def run_track(
     models = load_agent_models(agents)  # refuses a bad spec before anything runs
     work = [(track.scenario, track.robots, a, s, budget, overrides) for a in agents for s in seeds_of_test_split(episodes)]
     runs = []
-    with tqdm(total=len(work), unit="episode", desc=f"benchmark {track.name}", disable=not progress) as bar:
+    with progress_bar(len(work), unit="episode", desc=f"benchmark {track.name}", enabled=progress) as bar:
         if jobs > 1:
             import multiprocessing
 
@@ -325,10 +320,7 @@ def benchmark(
         heading = f"### {track.name}: {track.description}; {episodes} test episodes, {b}-step budget (mean ± standard error)"
         print(f"\n{heading}\n\n{table}")
         tables.append(f"{heading}\n\n{table}\n")
-        plotted = _plot(rows, runs, track, b, out_dir / f"coverage_{track.name}.png", labels)
-        if not plotted:
-            print("frontier-gym: note: coverage plots not written: they need matplotlib (pip install 'frontier-gym[plot]')",
-                  file=sys.stderr)
+        _plot(rows, runs, track, b, out_dir / f"coverage_{track.name}.png", labels)
         result["tracks"][name] = {
             **{k: v for k, v in asdict(track).items() if k != "report_at"},
             "budget": b,

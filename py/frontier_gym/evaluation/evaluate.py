@@ -15,7 +15,6 @@ import json
 import math
 import re
 import statistics
-import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -26,6 +25,7 @@ import frontier_gym
 from frontier_gym import models
 from frontier_gym._core import scenario_robots
 from frontier_gym.agents import FrontierTeam
+from frontier_gym.core.notices import aligned, progress_bar, pyplot
 from frontier_gym.core.spec import merged, with_robots
 from frontier_gym.models.files import load_model, model_policy, random_policy
 
@@ -355,8 +355,6 @@ def evaluate(
     under ``"gif"`` (None for the other seeds). ``robots``: the team size (default: the
     scenario's own robot count, with its configured spawn poses).
     """
-    from tqdm import tqdm
-
     if robots is None:
         robots = scenario_robots(scenario)
     models = load_agent_models(agents, trust_model)
@@ -367,7 +365,7 @@ def evaluate(
     taken: set[str] = set()
     gifs = {a: Path(gif) / _gif_name(a, taken) for a in agents} if gif is not None else {}
     runs = []
-    with tqdm(total=len(agents) * len(seeds), unit="run", desc="eval", disable=not progress) as bar:
+    with progress_bar(len(agents) * len(seeds), unit="run", desc="eval", enabled=progress) as bar:
         for agent in agents:
             for k, seed in enumerate(seeds):
                 path = gifs[agent] if gif is not None and k == 0 else None
@@ -403,16 +401,6 @@ def _mean_std(values: list[float]) -> str:
     return f"{m:.3g} ± {s:.2g}"
 
 
-def _aligned(header: list[str], rows: list[list[str]]) -> list[str]:
-    """``header`` and ``rows`` as lines of right-aligned columns (the first left-aligned), each
-    column as wide as its widest cell, columns two spaces apart however wide the values."""
-    widths = [max(len(line[k]) for line in [header, *rows]) for k in range(len(header))]
-    return [
-        f"{line[0]:<{widths[0]}}" + "".join(f"  {c:>{w}}" for c, w in zip(line[1:], widths[1:], strict=True))
-        for line in [header, *rows]
-    ]
-
-
 def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: int) -> None:
     print(f"{scenario}, {robots} robot(s), {steps}-step budget; mean ± std over seeds")
     cols = ["explored", "to 90 %", "to 95 %", "path m", "collisions", "given up", "overlap %", f"rooms@{ROOM_SHARE_STEP}", "decide ms", "detect ms"]
@@ -435,7 +423,7 @@ def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: 
             _mean_std([r["decision_ms"] for r in rs]),
             _mean_std([r["detector_ms"] for r in rs]),
         ])
-    print("\n".join(_aligned(["agent", *cols], table)))
+    print("\n".join(aligned(["agent", *cols], table)))
     regions = [k[len("explored_") : -len("_m2")] for k in dict.fromkeys(k for r in runs for k in r) if _is_region_key(k)]
     if not regions:
         return
@@ -448,7 +436,7 @@ def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: 
             for key in (f"explored_{g}_m2_at_{ROOM_SHARE_STEP}", f"explored_{g}_m2"):
                 cells.append(_mean_std([float(r[key]) for r in rs if r.get(key) is not None]))
         table.append(cells)
-    print("\n".join(_aligned(header, table)))
+    print("\n".join(aligned(header, table)))
 
 
 def _is_region_key(key: str) -> bool:
@@ -457,17 +445,8 @@ def _is_region_key(key: str) -> bool:
 
 
 def _plot(runs: list[dict[str, Any]], path: Path, scenario: str) -> None:
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        # The runs are written; only the plot is optional, and its absence must not go unseen.
-        print(
-            f"frontier-gym: note: {path.name} not written: the plot needs matplotlib (pip install 'frontier-gym[plot]')",
-            file=sys.stderr,
-        )
+    plt = pyplot(path.name)  # the runs are written; only the plot is optional
+    if plt is None:
         return
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for agent in dict.fromkeys(r["agent"] for r in runs):

@@ -95,8 +95,26 @@ def multi_agent_env_creator(config: Any = None) -> ExploreMultiAgentEnv:
 
 
 def scenario_env_creator(scenario: str, config: Any = None) -> Any:
-    """:func:`env_creator` with ``scenario`` unless ``config`` names another."""
-    return env_creator({"scenario": scenario, **dict(config or {})})
+    """The env of a Gymnasium id (``scenario`` is its scenario; ``None`` for
+    ``frontier_gym/Explore-v0``), built from ``env_config`` as ``gymnasium.make(id, **env_config)``
+    builds it: the keywords of :class:`ExploreEnv` (the scenario tables such as ``episode`` or
+    ``lidar``, ``observation_format``, ``max_episode_steps``, …; ``config`` for
+    ``Explore-v0``). With ``num_envs`` (RLlib's ``vector_entry_point`` mode) the same as a
+    native :class:`ExploreVectorEnv` on one thread, what the id's ``vector_entry_point`` is. An
+    ``env_config`` of this module's own keys (``scenario``, ``overrides``, ``threads``) is read
+    as :func:`env_creator` reads it."""
+    from frontier_gym.envs.explore import ExploreEnv
+    from frontier_gym.envs.vector import ExploreVectorEnv
+
+    kwargs = dict(config or {})
+    if set(kwargs) <= {*ENV_CONFIG_KEYS, *_RLLIB_KEYS} and set(kwargs) & set(ENV_CONFIG_KEYS):
+        return env_creator({"scenario": scenario or "office", **kwargs})
+    if scenario is not None:
+        kwargs.setdefault("config", scenario)  # the id's own keyword, which gymnasium.make lets one override
+    num_envs = kwargs.pop("num_envs", None)
+    if num_envs is not None:
+        return ExploreVectorEnv(int(num_envs), threads=1, **kwargs)
+    return ExploreEnv(**kwargs)
 
 
 def register_envs() -> None:
@@ -110,7 +128,7 @@ def register_envs() -> None:
     # remote env runners, which never import frontier_gym themselves.
     for name, gym_id in SCENARIO_IDS.items():
         register_env(gym_id, functools.partial(scenario_env_creator, name))
-    register_env("frontier_gym/Explore-v0", env_creator)
+    register_env("frontier_gym/Explore-v0", functools.partial(scenario_env_creator, None))
 
 
 register_envs()

@@ -13,14 +13,15 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import shutil
-import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from frontier_gym.core.notices import progress_bar, pyplot
 from frontier_gym.models.folder import META_FILE, META_FORMAT, POLICY_FILE
 from frontier_gym.rllib.policy import RLlibPolicy, is_checkpoint, load_policy
 
@@ -114,9 +115,7 @@ def save(algo: Any, folder: Path, record: dict[str, Any]) -> Path:
 
 
 def _progress(total: int, quiet: bool) -> Any:
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit="step", desc="train (rllib)", disable=quiet)
+    return progress_bar(total, unit="step", desc="train (rllib)", enabled=not quiet)
 
 
 def train(
@@ -196,7 +195,8 @@ def train(
                     "sampling_nodes": " ".join(sorted(rllib.node_steps(result))),
                 }
                 rows.append(row)
-                bar.set_postfix(ep_return=f"{row['episode_return_mean']:.1f}", it=row["iteration"])
+                ret = row["episode_return_mean"]  # NaN until an episode has finished
+                bar.set_postfix(ep_return="-" if math.isnan(ret) else f"{ret:.1f}", it=row["iteration"])
                 if row["iteration"] % int(checkpoint_every) == 0:
                     save(algo, out_dir / "checkpoints" / f"iter_{row['iteration']:04d}", record)
         final = out_dir / CHECKPOINT_DIR
@@ -217,13 +217,8 @@ def train(
 
 def plot_learning_curve(rows: list[dict[str, Any]], png: Path) -> None:
     """Mean episode return of each iteration against env steps (matplotlib; a note without it)."""
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        print(f"frontier-gym: note: {png.name} not written: the plot needs matplotlib", file=sys.stderr)
+    plt = pyplot(png.name)
+    if plt is None:
         return
     steps = [r["env_steps"] for r in rows]
     returns = [r["episode_return_mean"] for r in rows]

@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from frontier_gym.core.notices import aligned
+
 STAGES = ("navigation", "physics", "lidar", "coverage", "frontier", "clusters", "total")
 
 
@@ -84,17 +86,14 @@ def run_step_benchmark(
         row["python_overhead"] = (row["python_step"] - row["rust_total"]) / row["python_step"]
         results.append(row)
 
-    header = f"{'case':<12}{'cells':>9}{'detector':>9}{'env.step':>11}{'rust step':>11}{'py share':>9}" + "".join(
-        f"{s:>10}" for s in STAGES[:-1]
-    )
+    header = ["case", "cells", "detector", "env.step", "rust step", "py share", *STAGES[:-1]]
+    rows = [
+        [r["case"], str(r["cells"]), r["detector"], f"{1e3 * r['python_step']:.3f}", f"{1e3 * r['rust_total']:.3f}",
+         f"{r['python_overhead']:.1%}", *(f"{1e3 * r['rust_' + s]:.3f}" for s in STAGES[:-1])]
+        for r in results
+    ]
     print(f"median of {repeats} runs × {steps} steps; times in ms")
-    print(header)
-    for r in results:
-        print(
-            f"{r['case']:<12}{r['cells']:>9}{r['detector']:>9}{1e3 * r['python_step']:>11.3f}"
-            f"{1e3 * r['rust_total']:>11.3f}{r['python_overhead']:>9.1%}"
-            + "".join(f"{1e3 * r['rust_' + s]:>10.3f}" for s in STAGES[:-1])
-        )
+    print("\n".join(aligned(header, rows)))
     by_case = {r["case"]: r for r in results}
     for s in scenarios if safe_region else []:
         ratio = by_case[f"{s} safe"]["rust_total"] / by_case[s]["rust_total"]

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from frontier_gym.core.notices import notice, progress_bar, pyplot
 from frontier_gym.models.files import (
     ACTIVATIONS,
     ALGO_KWARGS,
@@ -32,13 +33,11 @@ __all__ = ["ALGOS", "POLICIES", "load_model", "model_policy", "pooled_maps_kwarg
 
 def _progress_callback(total: int) -> Any:
     from stable_baselines3.common.callbacks import BaseCallback
-    from tqdm import tqdm
-
     class Progress(BaseCallback):
         """A tqdm bar over timesteps, with the running mean episode return."""
 
         def _on_training_start(self) -> None:
-            self.bar = tqdm(total=total, unit="step", desc="train")
+            self.bar = progress_bar(total, unit="step", desc="train")
 
         def _on_step(self) -> bool:
             self.bar.update(self.training_env.num_envs)
@@ -280,16 +279,10 @@ def _plot_learning_curve(monitor_csv: Path, png: Path) -> None:
         lines = [line for line in f if not line.startswith("#")]
     rows = list(csv.DictReader(lines))
     if not rows:
+        notice(f"{png.name} not written: no episode finished during training (more timesteps, or a smaller episode.max_steps)")
         return
-    try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        import sys
-
-        print(f"frontier-gym: note: {png.name} not written: the plot needs matplotlib", file=sys.stderr)
+    plt = pyplot(png.name)
+    if plt is None:
         return
     steps = np.cumsum([int(r["l"]) for r in rows])
     returns = np.array([float(r["r"]) for r in rows])
