@@ -211,3 +211,33 @@ def test_the_generated_open_fields_keep_their_narrow_gaps(maps: Path) -> None:
         closed = Simulator("open_field", {"world": {**world, "open_field": params}}).ground_truth()
         np.testing.assert_array_equal(saved, kept, err_msg=f"{m['file']} is not its world with min_gap = 0")
         assert (closed & ~saved).any(), f"{m['file']}: the scenario's min_gap would change nothing here"
+
+
+def test_eval_on_a_folder_of_ones_own_maps_plays_them_all_and_names_each_runs_map(
+    tmp_path: Path, maps: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from frontier_gym.cli import main
+
+    own = tmp_path / "own"
+    own.mkdir()
+    for f in sorted(maps.glob("*.pgm"))[:4]:  # the maps without the manifest: a user's folder
+        shutil.copy(f, own / f.name)
+        shutil.copy(f.with_suffix(".yaml"), own / f.with_suffix(".yaml").name)
+    seeds = [str(s) for s in range(8)]
+    out = tmp_path / "eval"
+    code = main(["eval", "--map-dir", str(own), "--agent", "nearest", "--seeds", *seeds, "--steps", "15",
+                 "--explored-threshold", "0.5", "--out", str(out), "--quiet"])
+    assert code == 0
+    err = capsys.readouterr().err
+    assert "every map is played (no manifest.json" in err, err
+    runs = json.loads((out / "runs.json").read_text())
+    played = {r["map"] for r in runs}
+    assert played <= {f.name for f in own.glob("*.yaml")} and len(played) >= 2, played
+    with (out / "runs.csv").open() as f:
+        assert "map" in f.readline().split(","), "runs.csv names the map"
+    # A dataset of frontier-gym maps keeps its test split by default.
+    code = main(["eval", "--map-dir", str(maps), "--agent", "nearest", "--seeds", *seeds, "--steps", "5",
+                 "--out", str(tmp_path / "eval_test"), "--quiet"])
+    assert code == 0
+    test_maps = {Path(p).name for p in dataset_maps(str(maps), "test")}
+    assert {r["map"] for r in json.loads((tmp_path / "eval_test" / "runs.json").read_text())} <= test_maps

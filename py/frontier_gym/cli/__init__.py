@@ -92,10 +92,20 @@ def _notices_to_stderr() -> None:
     unless the caller configured the ``frontier_gym`` logger itself."""
     logger = logging.getLogger("frontier_gym")
     if not logger.handlers:
-        handler = logging.StreamHandler(sys.stderr)
+        handler = _Stderr()
         handler.setFormatter(logging.Formatter("frontier-gym: note: %(message)s"))
         logger.addHandler(handler)
-        logger.propagate = False
+
+
+class _Stderr(logging.Handler):
+    """Writes to whatever ``sys.stderr`` is when a record comes (a handler holding the stream
+    of its first call would write past a later redirection)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        try:
+            sys.stderr.write(self.format(record) + "\n")
+        except Exception:  # noqa: BLE001 - logging's own contract: report, never raise
+            self.handleError(record)
 
 
 if __name__ == "__main__":

@@ -167,9 +167,22 @@ def detector_arg(text: str) -> str:
     return text
 
 
+#: ``--split`` not given: ``test`` for a dataset written by ``frontier-gym maps`` (its
+#: ``manifest.json`` records the split), ``all`` for a folder of one's own maps.
+AUTO_SPLIT = "auto"
+
+
+def split_of_folder(map_dir: str, default_split: str) -> str:
+    """``default_split``, or for :data:`AUTO_SPLIT` the split a folder's maps are played in."""
+    if default_split != AUTO_SPLIT:
+        return default_split
+    return "test" if (Path(map_dir) / "manifest.json").is_file() else "all"
+
+
 def dataset_overrides(args: argparse.Namespace, default_split: str) -> dict[str, Any]:
     """The ``[world]`` overrides of ``--map-dir`` (absolute), ``--split`` (``default_split``
-    when not given), ``--test-fraction`` and ``--map-resolution``; none without ``--map-dir``."""
+    when not given, see :func:`split_of_folder`), ``--test-fraction`` and ``--map-resolution``;
+    none without ``--map-dir``."""
     if args.map_dir is None:
         for flag in ("split", "test_fraction", "map_resolution"):
             if getattr(args, flag) is not None:
@@ -178,7 +191,7 @@ def dataset_overrides(args: argparse.Namespace, default_split: str) -> dict[str,
     world: dict[str, Any] = {
         "generator": "dataset",
         "map_dir": os.path.abspath(args.map_dir),
-        "split": args.split or default_split,
+        "split": args.split or split_of_folder(args.map_dir, default_split),
     }
     if args.test_fraction is not None:
         world["test_fraction"] = float(args.test_fraction)
@@ -204,8 +217,12 @@ def frontier_overrides(args: argparse.Namespace) -> dict[str, Any]:
 def add_dataset_flags(p: argparse.ArgumentParser, default_split: str) -> None:
     p.add_argument("--map-dir", type=in_dir, default=None, metavar="DIR",
                    help="play on the maps of this folder (world.generator = \"dataset\")")
+    default = (
+        "the test split for a dataset written by frontier-gym maps (it has a manifest.json), every map of any other folder"
+        if default_split == AUTO_SPLIT else default_split
+    )
     p.add_argument("--split", choices=["all", "train", "test"], default=None,
-                   help=f"with --map-dir: which maps (default: {default_split})")
+                   help=f"with --map-dir: which maps, train/test split by file name (default: {default})")
     p.add_argument("--test-fraction", type=float_in(0.0, 1.0), default=None, metavar="F",
                    help="with --map-dir: share of file names in the test split, in [0, 1] (default: 0.2)")
     p.add_argument("--map-resolution", type=float_in(0.0, lo_open=True), default=None, metavar="M",

@@ -7,12 +7,14 @@ from pathlib import Path
 from typing import Any
 
 from frontier_gym.cli.args import (
+    AUTO_SPLIT,
     SEED_MAX,
     STEPS_MAX,
     add_dataset_flags,
     add_frontier_flags,
     agent_arg,
     dataset_overrides,
+    float_in,
     frontier_overrides,
     int_in,
     model_arg,
@@ -20,6 +22,7 @@ from frontier_gym.cli.args import (
     scenario_arg,
     scenario_folders,
 )
+from frontier_gym.core.notices import notice
 
 
 def add_parser(sub: Any) -> None:
@@ -50,7 +53,10 @@ def add_parser(sub: Any) -> None:
         help="GIF frame every K steps (default 0: enough steps per frame for at most 300 frames over --steps)",
     )
     ev.add_argument("--quiet", action="store_true", help="no progress bar")
-    add_dataset_flags(ev, "test")
+    add_dataset_flags(ev, AUTO_SPLIT)
+    ev.add_argument("--explored-threshold", type=float_in(0.01, 1.0), default=None, metavar="F",
+                    help="end an episode when this fraction of the explorable area is known, in [0.01, 1] "
+                    "(episode.explored_threshold; default: the scenario's)")
     add_frontier_flags(ev)
     ev.set_defaults(func=run)
 
@@ -61,6 +67,11 @@ def run(args: argparse.Namespace) -> int:
     agents = list(args.agent or ["utility:n=1", "utility:n=2", "nearest", "random"])
     agents += [f"model:{m}" for m in args.model or []]
     scenarios = list(args.scenario or ["office"])
+    world = dataset_overrides(args, AUTO_SPLIT)
+    if world and args.split is None and world["world"]["split"] == "all":
+        notice(f"--map-dir {args.map_dir}: every map is played (no manifest.json of frontier-gym maps, so no split was "
+               "recorded); --split test plays the test split by file name")
+    episode = {"explored_threshold": args.explored_threshold} if args.explored_threshold is not None else {}
     folders = scenario_folders(scenarios)
     for scenario, folder in zip(scenarios, folders):
         # Several scenarios: one sub-folder of --out (and of --gif) each.
@@ -76,7 +87,8 @@ def run(args: argparse.Namespace) -> int:
             gif=sub(args.gif) if args.gif else None,
             gif_every=args.gif_every,
             trust_model=args.trust_model,
-            **dataset_overrides(args, "test"),
+            **world,
             **frontier_overrides(args),
+            **({"episode": episode} if episode else {}),
         )
     return 0

@@ -303,6 +303,8 @@ def run_episode(
     return {
         "agent": agent,
         "seed": seed,
+        # The map file a dataset or file world played (its name), None for a generated world.
+        "map": Path(env.sim.map_file).name if env.sim.map_file is not None else None,
         "steps": len(coverage) - 1,
         "explored_fraction": coverage[-1],
         "steps_to_90": first(0.9),
