@@ -34,10 +34,30 @@ def test_observation_wrappers(fmt: str) -> None:
     typed = ss.dtype_v0(_parallel(fmt), np.float32)
     observations, _ = typed.reset(seed=0)
     assert observations["robot_1"].dtype == np.float32
-    padded = ss.black_death_v3(_parallel(fmt))
-    padded.reset(seed=0)
-    observations, rewards, *_ = padded.step({a: np.zeros(2, np.float32) for a in padded.agents})
-    assert set(observations) == {"robot_0", "robot_1"} and set(rewards) == set(observations)
+    # Several episodes through the wrappers, each to its end.
+    for wrapped in (stacked, typed):
+        for seed in range(3):
+            wrapped.reset(seed=seed)
+            steps = 0
+            while wrapped.agents:
+                wrapped.step({a: np.zeros(2, np.float32) for a in wrapped.agents})
+                steps += 1
+            assert steps == SMALL["episode"]["max_steps"], f"episode {seed} ended after {steps} steps"
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="SuperSuit's black_death_v3 ends an episode only when every agent is terminated AND truncated, "
+    "which an env whose robots end by one of the two never reports; the docs say not to use it here "
+    "(every robot ends at once, so there is no dead agent to pad)",
+)
+def test_black_death_closes_its_episodes() -> None:
+    padded = ss.black_death_v3(_parallel("flat"))
+    for seed in range(2):
+        padded.reset(seed=seed)
+        for _ in range(SMALL["episode"]["max_steps"]):
+            padded.step({a: np.zeros(2, np.float32) for a in padded.agents})
+        assert not padded.agents, "the episode is over: no live agents"
 
 
 def test_markov_vector_env_into_ppo() -> None:
