@@ -83,6 +83,8 @@ def out_file(suffix: str) -> Callable[[str], str]:
             raise argparse.ArgumentTypeError(f"got {text!r}; allowed: a file name ending in {suffix} (that format is written)")
         if path.is_dir():
             raise argparse.ArgumentTypeError(f"got {text!r}: a folder; allowed: a {suffix} file")
+        if path.exists() and not path.is_file():  # a pipe would block the command after all its work
+            raise argparse.ArgumentTypeError(f"got {text!r}: not a regular file (a pipe or a device); allowed: a {suffix} file")
         check_writable(path, text)
         return text
 
@@ -98,6 +100,12 @@ def out_dir(text: str) -> str:
         check_writable(path, text)
     elif not os.access(path, os.W_OK | os.X_OK):
         raise argparse.ArgumentTypeError(f"got {text!r}: the folder is not writable")
+    else:
+        # A pipe where a result file goes would block the command after all its work.
+        special = next((e.name for e in os.scandir(path) if not (e.is_file() or e.is_dir())), None)
+        if special is not None:
+            raise argparse.ArgumentTypeError(f"got {text!r}: it holds {special[:60]!r}, not a regular file (a pipe or a device); "
+                                             "allowed: a folder of regular files")
     return text
 
 
@@ -125,6 +133,8 @@ def model_file(text: str) -> str:
             f"got {text!r}: a folder; allowed: the model.zip or policy.pt written by frontier-gym train, its RLlib checkpoint (or a "
             "stable-baselines3 .zip with --trust-model)"
         )
+    if path.exists() and not path.is_file():
+        raise argparse.ArgumentTypeError(f"got {text!r}: not a regular file (a pipe or a device); allowed: a model file")
     if not path.is_file():
         raise argparse.ArgumentTypeError(f"got {text!r}: no such file; allowed: a model file")
     return text
@@ -138,11 +148,18 @@ def model_arg(text: str) -> str:
 
 def scenario_arg(text: str) -> str:
     """A shipped scenario name or a TOML file (the core names the allowed scenarios)."""
+    allowed = "allowed: a shipped scenario name or a .toml file"
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"got an empty name; {allowed}")
     path = Path(text)
     if path.is_dir():
-        raise argparse.ArgumentTypeError(f"got {text!r}: a folder; allowed: a scenario name or a .toml file")
-    if path.suffix.lower() == ".toml" and not path.is_file():
-        raise argparse.ArgumentTypeError(f"got {text!r}: no such file; allowed: a scenario name or a .toml file")
+        raise argparse.ArgumentTypeError(f"got {text!r}: a folder; {allowed}")
+    if path.exists() and not path.is_file():
+        raise argparse.ArgumentTypeError(f"got {text!r}: not a regular file (a pipe or a device); {allowed}")
+    if path.is_file() and path.suffix.lower() != ".toml":
+        raise argparse.ArgumentTypeError(f"got {text!r}: a file that is not a .toml scenario; {allowed}")
+    if path.suffix.lower() == ".toml" and not path.exists():
+        raise argparse.ArgumentTypeError(f"got {text!r}: no such file; {allowed}")
     return text
 
 

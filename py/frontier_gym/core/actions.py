@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
+from frontier_gym.core.spec import shown
+
 #: Modes whose action is one integer per robot; the others take two numbers in [-1, 1].
 INDEX_MODES = ("discrete", "frontier")
 MODES = ("velocity", "discrete", "frontier", "waypoint")
@@ -45,8 +47,9 @@ def check_action_types(actions: object, mode: str, max_index: int, per: str = ""
         raise ActionError(f"action is None: {allowed}")
     if isinstance(actions, np.ma.MaskedArray):
         raise ActionError(f"masked arrays are not accepted as actions: {allowed}")
-    if isinstance(actions, (str, bytes)):
-        raise ActionError(f"got the string {actions!r} as an action: {allowed}")
+    if isinstance(actions, (str, bytes, bytearray, memoryview)):
+        kind = "string" if isinstance(actions, str) else type(actions).__name__
+        raise ActionError(f"got the {kind} {shown(actions, 40)} as an action: {allowed}")
     try:
         array = np.asarray(actions)
     except (ValueError, TypeError):  # ragged or odd input: the simulator names the problem

@@ -25,13 +25,40 @@ SEED_LIMIT = 2**64
 
 
 def check_overrides(owner: str, overrides: Mapping[str, Any], parameters: Sequence[str]) -> None:
-    """Raise :class:`UnexpectedArgumentError` for a keyword that is no scenario table."""
+    """Raise :class:`UnexpectedArgumentError` for a keyword that is no scenario table, and
+    :class:`ConfigError` for a table that is no dict (a list of pairs is not taken as one)."""
     unknown = [k for k in overrides if k not in CONFIG_TABLES]
     if unknown:
         raise UnexpectedArgumentError(
             f"{owner}() got an unexpected keyword argument {unknown[0]!r}: allowed are the parameters "
             f"{', '.join(parameters)} and the scenario tables {', '.join(CONFIG_TABLES)}"
         )
+    for key, value in overrides.items():
+        if key == "name":
+            if not isinstance(value, str):
+                raise ConfigError(f"invalid config field `name`: must be a string, got {type(value).__name__} {shown(value)}")
+        elif not isinstance(value, Mapping):
+            raise ConfigError(
+                f"invalid config field `{key}`: must be a table (`[{key}]` in a scenario file, a dict in Python), "
+                f"got {type(value).__name__} {shown(value)}"
+            )
+
+
+def shown(value: Any, limit: int = 60) -> str:
+    """``repr(value)`` cut to ``limit`` characters, for messages that echo what was given."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def check_int(value: Any, name: str, lo: int, hi: int | None = None) -> int:
+    """``value`` as an int, or a ``ValueError`` naming ``name``, what was given and the allowed
+    range (no bool, no float however whole, no string: Python's ``int()`` would coerce them)."""
+    allowed = f"an integer >= {lo}" if hi is None else f"an integer in [{lo}, {hi}]"
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be {allowed}, got {type(value).__name__} {shown(value)}")
+    if value < lo or (hi is not None and value > hi):
+        raise ValueError(f"{name} must be {allowed}, got {shown(value)}")
+    return int(value)
 
 
 def check_seed(seed: Any, what: str = "seed") -> int:

@@ -13,7 +13,8 @@ from frontier_gym.core.extras import missing_extra
 
 try:
     from pettingzoo import ParallelEnv
-    from pettingzoo.utils.conversions import parallel_to_aec
+    from pettingzoo.utils.conversions import parallel_to_aec_wrapper
+    from pettingzoo.utils.wrappers import OrderEnforcingWrapper
 except ImportError as e:
     raise missing_extra("frontier_gym.parallel_env (several robots, PettingZoo)", e) from e
 
@@ -287,9 +288,26 @@ def parallel_env(**kwargs: Any) -> ExploreParallelEnv:
     return ExploreParallelEnv(**kwargs)
 
 
-def env(**kwargs: Any):
-    """The AEC form, through PettingZoo's converter."""
-    return parallel_to_aec(ExploreParallelEnv(**kwargs))
+class ExploreAECEnv(parallel_to_aec_wrapper):
+    """PettingZoo's AEC form of :class:`ExploreParallelEnv`, whose live agents' actions are
+    checked when each is given: ``None`` is only the action of an agent whose episode is over
+    (PettingZoo's converter would store it and fail at the last agent's turn, and at every turn
+    after it until ``reset()``)."""
+
+    def step(self, action: Any) -> None:
+        agent = self.agent_selection
+        if not (self.terminations[agent] or self.truncations[agent]):
+            n = int(getattr(self.action_space(agent), "n", 0))
+            try:
+                check_action_types(action, self.env.action_mode, n)
+            except ActionError as e:
+                raise ActionError(f"{agent}: {e}") from None
+        super().step(action)
+
+
+def env(**kwargs: Any) -> Any:
+    """The AEC form (:class:`ExploreAECEnv`, with PettingZoo's order enforcing)."""
+    return OrderEnforcingWrapper(ExploreAECEnv(ExploreParallelEnv(**kwargs)))
 
 
 raw_env = ExploreParallelEnv

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -14,14 +15,20 @@ from frontier_gym.core.actions import action_space_for, check_action_types
 from frontier_gym.core.formats import ObservationFormat
 from frontier_gym.core.spec import (
     SEED_LIMIT,
+    check_int,
     check_overrides,
     check_seed,
     observation_space_for,
+    shown,
     spec_with_max_steps,
     with_max_steps,
 )
 
 __all__ = ["ExploreVectorEnv"]
+
+#: Largest batch (worlds) and thread count the constructor takes.
+MAX_WORLDS = 4096
+MAX_THREADS = 1024
 
 
 class ExploreVectorEnv(VectorEnv):
@@ -102,10 +109,12 @@ class ExploreVectorEnv(VectorEnv):
             ) from None
         if render_mode is not None and render_mode != "rgb_array":
             raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
-        if int(num_envs) < 1:
-            raise ValueError(f"num_envs must be at least 1, got {num_envs}")
-        self._batch = VectorSimulator(str(config), int(num_envs), int(threads), overrides or None)
-        self.num_envs = int(num_envs)
+        num_envs = check_int(num_envs, "num_envs", 1, MAX_WORLDS)
+        threads = check_int(threads, "threads", 0, MAX_THREADS)
+        if not isinstance(copy, (bool, np.bool_)):
+            raise ValueError(f"copy must be True or False, got {type(copy).__name__} {shown(copy)}")
+        self._batch = VectorSimulator(str(config), num_envs, threads, overrides or None)
+        self.num_envs = num_envs
         self.autoreset_mode = mode
         self.metadata = {**self.metadata, "autoreset_mode": mode}
         self.render_mode = render_mode
@@ -216,7 +225,11 @@ class ExploreVectorEnv(VectorEnv):
                 raise ValueError(f"seed must be an integer in [0, 2**64), a list of them (one per world) or None, got {seed!r}") from None
             if len(seeds) != self.num_envs:
                 raise ValueError(f"expected {self.num_envs} seeds, got {len(seeds)}")
+            if isinstance(seed, (set, frozenset, dict)) or not isinstance(seed, (list, tuple, np.ndarray)):
+                raise ValueError(f"seed must be an integer in [0, 2**64), a list of them (one per world) or None, got {shown(seed)}")
             seeds = [None if s is None else check_seed(s, f"seed of world {i}") for i, s in enumerate(seeds)]
+        if options is not None and not isinstance(options, Mapping):
+            raise ValueError(f"reset options must be a dict, got {type(options).__name__} {shown(options)}")
         if options is not None:
             unknown = sorted(str(k) for k in options if k != "reset_mask")
             if unknown:

@@ -125,6 +125,16 @@ def _write_gif(path: Path, frames: list[Any]) -> None:
     frames[0].save(path, save_all=True, append_images=frames[1:], duration=50, loop=0, optimize=False)
 
 
+#: The parameters each baseline reads (``seed``: the random choice's; ``hysteresis``: the
+#: utility-based choices'; ``on_arrival=1``: re-assign on arrival instead of every step).
+AGENT_PARAMETERS: dict[str, tuple[str, ...]] = {
+    "utility": ("n", "hysteresis", "on_arrival"),
+    "exponential": ("lam", "hysteresis", "on_arrival"),
+    "nearest": ("on_arrival",),
+    "random": ("seed", "on_arrival"),
+}
+
+
 def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
     """``"utility:n=2"`` → ``("utility", {"n": 2.0})``; ``"model:path.zip"`` → a model file;
     ``"model:NAME"`` → the ``policy.pt`` of a shipped model (:mod:`frontier_gym.models`)."""
@@ -133,23 +143,29 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
         if not rest:
             raise ValueError("model agents need a file or a shipped model's name: model:PATH.zip, model:NAME")
         return name, {"path": models.resolve(rest)}  # type: ignore[dict-item]
-    if name not in ("utility", "exponential", "nearest", "random"):
+    if name not in AGENT_PARAMETERS:
         raise ValueError(f"unknown agent {name!r}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, model:PATH")
+    allowed = AGENT_PARAMETERS[name]
     params: dict[str, float] = {}
     for part in filter(None, rest.split(",")):
         key, _, value = part.partition("=")
-        if key not in ("n", "lam", "seed", "on_arrival", "hysteresis"):
-            raise ValueError(
-                f"unknown parameter {key!r} of agent {name!r}; allowed: n, lam, seed, on_arrival, hysteresis"
-            )
+        if key not in allowed:
+            raise ValueError(f"unknown parameter {key[:40]!r} of agent {name!r}; allowed: {', '.join(allowed)}")
+        if key in params:
+            raise ValueError(f"parameter {key} of agent {name!r} is given twice")
+        if key == "seed":  # an integer as written: a float would round it above 2**53
+            if not value.isdigit() or int(value) >= 2**64:
+                raise ValueError(f"parameter seed of agent {name!r} must be an integer in [0, 2^64), got {value[:40]!r}")
+            params[key] = int(value)
+            continue
         try:
             number = float(value)
         except ValueError:
             number = math.nan
         if not math.isfinite(number):
-            raise ValueError(f"parameter {key} of agent {spec!r} must be a finite number, got {value!r}")
-        if key == "seed" and not (number >= 0 and number.is_integer()):
-            raise ValueError(f"parameter seed of agent {spec!r} must be an integer >= 0, got {value!r}")
+            raise ValueError(f"parameter {key} of agent {name!r} must be a finite number, got {value[:40]!r}")
+        if key == "on_arrival" and number not in (0.0, 1.0):
+            raise ValueError(f"parameter on_arrival of agent {name!r} is 1 (re-assign on arrival) or 0 (every step), got {value[:40]!r}")
         params[key] = number
     return name, params
 

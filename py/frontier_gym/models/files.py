@@ -14,7 +14,7 @@ import numpy as np
 
 from frontier_gym.core.extras import missing_extra
 from frontier_gym.errors import UntrustedModelError
-from frontier_gym.models.folder import META_FILE, POLICY_FILE
+from frontier_gym.models.folder import MAX_META_BYTES, MAX_POLICY_BYTES, META_FILE, POLICY_FILE, check_regular_file
 
 #: Hyperparameters of (Maskable)PPO that ``train.json`` records when their value is a plain
 #: number, string, bool or None (a schedule, i.e. a callable, is not recorded).
@@ -105,10 +105,13 @@ def _meta_naming(path: Path) -> dict[str, Any] | None:
     meta_file = path.with_name(META_FILE)
     if not meta_file.is_file():
         return None
+    check_regular_file(meta_file, "record of the run", MAX_META_BYTES)
     try:
         meta = json.loads(meta_file.read_text())
     except (ValueError, UnicodeDecodeError) as e:
         raise ValueError(f"{meta_file}: not valid JSON ({e})") from e
+    except RecursionError:
+        raise ValueError(f"{meta_file}: nested too deeply to be the record of a run") from None
     if not isinstance(meta, dict) or path.name not in (meta.get("model_file"), meta.get("policy_file"), "model.zip"):
         return None
     return meta
@@ -141,9 +144,12 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # remarks on pickle protocols: the error says enough
             # weights_only: tensors and plain containers; anything else is refused, not run.
+            check_regular_file(policy_file, "policy weights", MAX_POLICY_BYTES)
             state = torch.load(policy_file, map_location="cpu", weights_only=True)
     except FileNotFoundError as e:
         raise FileNotFoundError(f"{policy_file}: the policy weights {source} names do not exist") from e
+    except ValueError:
+        raise
     except Exception as e:  # noqa: BLE001 - torch raises UnpicklingError, RuntimeError, EOFError...
         # torch's own advice (retry with weights_only=False) is the unsafe path: give its reason only.
         lines = [line.strip() for line in str(e).splitlines() if line.strip()]
@@ -179,9 +185,13 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
     env: Any = _SpacesOf(frontier_gym.parallel_env(scenario, **overrides)) if team else frontier_gym.make(scenario, **overrides)
     with closed_on_error(env), warnings.catch_warnings():
         warnings.simplefilter("ignore")  # SB3's remarks on batch sizes concern training only
-        model = algo_class(algo)(
-            policy_class(policy), env, device="cpu", verbose=0, policy_kwargs=policy_kwargs or None, **algo_kwargs
-        )
+        try:
+            model = algo_class(algo)(
+                policy_class(policy), env, device="cpu", verbose=0, policy_kwargs=policy_kwargs or None, **algo_kwargs
+            )
+        except (AssertionError, TypeError, ValueError) as e:  # SB3 checks its arguments with asserts
+            first = (str(e).strip().splitlines() or [type(e).__name__])[0][:200]
+            raise ValueError(f"{source}: the recorded algo_kwargs or policy_kwargs are refused by {algo} ({first})") from None
     try:
         model.policy.load_state_dict(state)
     except RuntimeError as e:

@@ -3,8 +3,30 @@ version of its record."""
 
 from __future__ import annotations
 
+import os
+import stat
+from pathlib import Path
+
 MODEL_FILE = "model.zip"
 POLICY_FILE = "policy.pt"
 META_FILE = "train.json"
 #: Version of ``train.json``'s layout; 1 is the first to name a weights-only policy file.
 META_FORMAT = 1
+
+#: Largest ``train.json`` read (a record of a few kB).
+MAX_META_BYTES = 1 << 20
+#: Largest ``policy.pt`` read (the shipped ones are under 1 MB).
+MAX_POLICY_BYTES = 1 << 30
+
+
+def check_regular_file(path: Path, what: str, max_bytes: int) -> None:
+    """Refuse, before it is opened, a ``path`` that is not a regular file (a pipe or a device
+    would block the read) or is larger than ``max_bytes``; a missing file is left to the reader."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return
+    if not stat.S_ISREG(st.st_mode):
+        raise ValueError(f"{path}: the {what} is not a regular file (a pipe or a device); allowed: a file written by frontier-gym train")
+    if st.st_size > max_bytes:
+        raise ValueError(f"{path}: the {what} has {st.st_size} bytes, more than the {max_bytes} allowed")

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from frontier_gym.models.folder import META_FILE, POLICY_FILE
+from frontier_gym.models.folder import MAX_META_BYTES, MAX_POLICY_BYTES, META_FILE, POLICY_FILE, check_regular_file
 
 
 class RLlibPolicy:
@@ -62,10 +62,13 @@ def load_policy(path: str | Path, meta: dict[str, Any] | None = None) -> tuple[R
         meta_file = folder / META_FILE
         if not meta_file.is_file():
             raise FileNotFoundError(f"{folder}: no {META_FILE}; allowed: a checkpoint or policy.pt written by frontier-gym train --engine rllib")
+        check_regular_file(meta_file, "record of the run", MAX_META_BYTES)
         try:
             meta = json.loads(meta_file.read_text())
         except (ValueError, UnicodeDecodeError) as e:
             raise ValueError(f"{meta_file}: not valid JSON ({e})") from e
+        except RecursionError:
+            raise ValueError(f"{meta_file}: nested too deeply to be the record of a run") from None
     if not isinstance(meta, dict) or meta.get("engine") != "rllib":
         raise ValueError(f"{folder / META_FILE}: not the record of an RLlib run (engine is not 'rllib')")
     scenario = meta.get("scenario")
@@ -77,7 +80,10 @@ def load_policy(path: str | Path, meta: dict[str, Any] | None = None) -> tuple[R
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
+            check_regular_file(policy_file, "policy weights", MAX_POLICY_BYTES)
             state = torch.load(policy_file, map_location="cpu", weights_only=True)
+    except ValueError:
+        raise
     except FileNotFoundError as e:
         raise FileNotFoundError(f"{policy_file}: the policy weights of this run do not exist") from e
     except Exception as e:  # noqa: BLE001 - torch raises UnpicklingError, RuntimeError, EOFError...

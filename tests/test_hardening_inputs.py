@@ -1,0 +1,163 @@
+"""Hostile and careless inputs of the Python layer, second round: each case once was coerced
+silently, hung, or failed with a builtin error naming nothing. One named regression test each,
+in its own interpreter (``run_case`` of test_hardening.py), asserting the exception type, that it
+is an ``Exception``, one line under 400 characters, and what the message names."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+from test_hardening import assert_raises, run_case
+
+SMALL = "lidar={'beams': 30}"
+
+
+@pytest.mark.parametrize(
+    ("robots", "shown"),
+    [("2.9", "2.9"), ("'3'", "'3'"), ("True", "True"), ("float('nan')", "nan"), ("[2]", "[2]"), ("-0.5", "-0.5"), ("0", "0")],
+)
+def test_parallel_env_robots_must_be_a_positive_integer(robots: str, shown: str) -> None:
+    outcome = run_case(f"fg.parallel_env('hotel', robots={robots}, {SMALL})")
+    assert_raises(outcome, "ConfigError", "robots must be a positive integer", shown)
+
+
+def test_parallel_env_robots_and_robot_count_must_agree() -> None:
+    outcome = run_case(f"fg.parallel_env('hotel', robots=3, robot={{'count': 2}}, {SMALL})")
+    assert_raises(outcome, "ConfigError", "robots=3", "robot.count=2", "disagree")
+
+
+@pytest.mark.parametrize(
+    ("table", "kind"), [("episode=[('max_steps', 7)]", "list"), ("robot=[1, 2]", "list"), ("episode='x'", "str"), ("name=3", "int")]
+)
+@pytest.mark.parametrize("env", ["fg.parallel_env('hotel', ", "fg.make('office', ", "fg.vector.ExploreVectorEnv(2, 'office', "])
+def test_a_table_that_is_not_a_dict_is_named(env: str, table: str, kind: str) -> None:
+    key = table.split("=")[0]
+    outcome = run_case(f"import frontier_gym.vector\n{env}{table})")
+    assert_raises(outcome, "ConfigError", f"`{key}`", kind)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "needles"),
+    [
+        ("num_envs=1.7", ["num_envs", "float", "1.7"]),
+        ("num_envs='2'", ["num_envs", "str"]),
+        ("num_envs=True", ["num_envs", "bool"]),
+        ("num_envs=None", ["num_envs", "NoneType"]),
+        ("num_envs=2**64", ["num_envs", "[1, 4096]"]),
+        ("num_envs=float('nan')", ["num_envs", "nan"]),
+        ("num_envs=2, threads=1.9", ["threads", "1.9"]),
+        ("num_envs=2, threads=-1", ["threads", "[0, 1024]"]),
+        ("num_envs=2, copy='no'", ["copy", "True or False", "'no'"]),
+    ],
+)
+def test_vector_env_arguments_are_checked_not_coerced(kwargs: str, needles: list[str]) -> None:
+    outcome = run_case(f"from frontier_gym.vector import ExploreVectorEnv\nExploreVectorEnv({kwargs}, {SMALL})")
+    assert_raises(outcome, "ValueError", *needles)
+
+
+@pytest.mark.parametrize(("call", "needles"), [("reset(seed={1, 2})", ["seed", "{1, 2}"]), ("reset(options=[1])", ["options", "list"])])
+def test_vector_reset_arguments_are_checked(call: str, needles: list[str]) -> None:
+    outcome = run_case(f"from frontier_gym.vector import ExploreVectorEnv\nExploreVectorEnv(2, {SMALL}).{call}")
+    assert_raises(outcome, "ValueError", *needles)
+
+
+@pytest.mark.parametrize("mode", ["velocity", "waypoint"])
+@pytest.mark.parametrize("action", ["bytearray(b'ab')", "memoryview(b'ab')"])
+def test_byte_buffers_are_not_actions(mode: str, action: str) -> None:
+    outcome = run_case(f"env = fg.make('office', action={{'mode': '{mode}'}}, {SMALL})\nenv.reset(seed=0)\nenv.step({action})")
+    assert_raises(outcome, "ActionError", type_name := action.split("(")[0], f"{mode} actions are two numbers")
+    assert type_name in outcome["message"]
+
+
+@pytest.mark.parametrize(
+    ("spec", "needles"),
+    [
+        ("random:seed=9007199254740993", None),
+        ("random:seed=1e23", ["seed", "integer"]),
+        ("utility:n=1,n=2", ["n", "twice"]),
+        ("nearest:n=5", ["'n'", "nearest", "allowed: on_arrival"]),
+        ("utility:on_arrival=2", ["on_arrival", "1", "0"]),
+        ("utility:seed=3", ["'seed'", "utility"]),
+    ],
+)
+def test_agent_specs_mean_what_they_say(spec: str, needles: list[str] | None) -> None:
+    outcome = run_case(f"from frontier_gym.evaluation.evaluate import parse_agent\nresult = parse_agent({spec!r})")
+    if needles is None:
+        assert outcome["type"] is None and outcome["result"] == ["random", {"seed": 9007199254740993}], outcome
+    else:
+        assert_raises(outcome, "ValueError", *needles)
+
+
+def test_the_aec_form_refuses_none_for_a_live_agent_and_goes_on() -> None:
+    outcome = run_case(
+        f"""
+        from frontier_gym.envs import hotel_v0
+        env = hotel_v0.env({SMALL})
+        env.reset(seed=0)
+        try:
+            env.step(None)
+        except fg.ActionError as e:
+            first = str(e)
+        env.step(np.zeros(2, np.float32))
+        env.step(np.zeros(2, np.float32))  # the last agent: the world steps
+        result = [first, env.agent_selection]
+        """
+    )
+    assert outcome["type"] is None, outcome
+    first, selection = outcome["result"]
+    assert first.startswith("robot_0: action is None") and selection == "robot_0", outcome
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="named pipes are POSIX's")
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["demo", "--out", "{fifo}.png"], "not a regular file"),
+        (["bench", "step", "--steps", "1", "--repeats", "1", "--json", "{fifo}.json"], "not a regular file"),
+        (["eval", "--agent", "nearest", "--steps", "1", "--seeds", "0", "--out", "{dir}"], "holds 'runs.csv'"),
+        (["eval", "--scenario", "{fifo}.toml"], "not a regular file"),
+        (["eval", "--model", "{dir}/policy.pt"], "not a regular file"),
+    ],
+    ids=["demo_out", "bench_json", "eval_out_dir", "scenario", "model"],
+)
+def test_pipes_are_refused_before_any_work(tmp_path: Path, args: list[str], needle: str) -> None:
+    import subprocess
+
+    out = tmp_path / "out"
+    out.mkdir()
+    fifo = tmp_path / "pipe"
+    for suffix in (".png", ".json", ".toml"):
+        os.mkfifo(f"{fifo}{suffix}")
+    os.mkfifo(out / "runs.csv")
+    os.mkfifo(out / "policy.pt")
+    argv = [a.format(fifo=fifo, dir=out) for a in args]
+    r = subprocess.run([sys.executable, "-m", "frontier_gym", *argv], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and needle in r.stderr and r.stderr.count("\n") == 1, r.stderr
+
+
+def test_a_model_record_nested_too_deeply_or_with_bad_hyperparameters_is_a_usage_error(tmp_path: Path) -> None:
+    import json
+    import subprocess
+
+    folder = tmp_path / "run"
+    folder.mkdir()
+    (folder / "policy.pt").write_bytes(b"")
+    (folder / "train.json").write_text("[" * 100_000 + "]" * 100_000)
+    r = subprocess.run([sys.executable, "-m", "frontier_gym", "eval", "--model", str(folder / "policy.pt"), "--steps", "1",
+                        "--seeds", "0", "--agent", "nearest", "--out", str(tmp_path / "e")], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "nested too deeply" in r.stderr, r.stderr[-500:]
+    pytest.importorskip("stable_baselines3")
+    from frontier_gym.models import path as shipped
+
+    shipped_run = Path(shipped("office-frontier")).parent
+    meta = json.loads((shipped_run / "train.json").read_text())
+    meta["algo_kwargs"]["n_steps"] = -5
+    (folder / "train.json").write_text(json.dumps(meta))
+    (folder / "policy.pt").write_bytes((shipped_run / "policy.pt").read_bytes())
+    r = subprocess.run([sys.executable, "-m", "frontier_gym", "eval", "--model", str(folder / "policy.pt"), "--steps", "1",
+                        "--seeds", "0", "--agent", "nearest", "--out", str(tmp_path / "e")], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and "algo_kwargs" in r.stderr and r.stderr.count("\n") == 1, r.stderr[-800:]
