@@ -1,5 +1,7 @@
-//! Python values to TOML values, for configuration overrides.
+//! Python values to TOML values, for configuration overrides; grids to numpy arrays.
 
+use numpy::ndarray::Array;
+use numpy::{IntoPyArray, PyArray2};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
@@ -90,4 +92,16 @@ fn to_value(v: &Bound<'_, PyAny>, field: &str, depth: usize) -> PyResult<toml::V
         "override `{field}` has type {}; allowed: bool, int, float, str, list, dict, path",
         v.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string())
     )))
+}
+
+/// `v` as an `(h, w)` array.
+pub fn grid<T: numpy::Element>(
+    py: Python<'_>,
+    h: usize,
+    w: usize,
+    v: Vec<T>,
+) -> Bound<'_, PyArray2<T>> {
+    // The vector is built with exactly h·w elements by every caller.
+    Array::from_shape_vec((h, w), v)
+        .map_or_else(|_| PyArray2::zeros(py, [h, w], false), |a| a.into_pyarray(py))
 }

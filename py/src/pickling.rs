@@ -1,0 +1,113 @@
+//! Pickling: a `Simulator` as its configuration and episode log (replayed on unpickling), a
+//! `VectorSimulator` as its configuration, number of worlds and threads.
+
+use env_core::batch::SimBatch;
+use env_core::config::ActionMode;
+use env_core::sim::{Action, EpisodeLog};
+use env_core::{Config, Sim};
+use numpy::ndarray::Array;
+use numpy::{IntoPyArray, PyArray2, PyArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::Error;
+
+/// `state[key]`, or a `ValueError` saying which pickled `class` state lacks it.
+fn item<'py>(state: &Bound<'py, PyDict>, class: &str, key: &str) -> PyResult<Bound<'py, PyAny>> {
+    state
+        .get_item(key)?
+        .ok_or_else(|| PyValueError::new_err(format!("a pickled {class} state lacks `{key}`")))
+}
+
+/// The state of a `Simulator`: `config` (TOML), `base_dir`, and once reset `seed`, `map_file`
+/// and `actions` (float64 `(steps, 2)`).
+pub fn sim_state<'py>(py: Python<'py>, sim: &Sim) -> PyResult<Bound<'py, PyDict>> {
+    let state = PyDict::new(py);
+    let config = sim.config();
+    state.set_item("config", config.to_toml_string().map_err(Error)?)?;
+    state.set_item("base_dir", config.base_dir.clone())?;
+    if let Some(log) = sim.episode_log() {
+        state.set_item("seed", log.seed)?;
+        state.set_item("map_file", log.map_file.clone())?;
+        let values: Vec<f64> = log.actions.iter().flat_map(|a| action_values(*a)).collect();
+        let n = log.actions.len();
+        let actions = Array::from_shape_vec((n, 2), values)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        state.set_item("actions", actions.into_pyarray(py))?;
+    }
+    Ok(state)
+}
+
+/// The configuration of a pickled `Simulator` state.
+pub fn sim_config(state: &Bound<'_, PyDict>) -> PyResult<Config> {
+    let text: String = item(state, "Simulator", "config")?.extract()?;
+    let base_dir: Option<std::path::PathBuf> = item(state, "Simulator", "base_dir")?.extract()?;
+    let mut config = Config::from_toml_str(&text, "a pickled Simulator", None).map_err(Error)?;
+    config.base_dir = base_dir;
+    Ok(config)
+}
+
+/// The episode log of a pickled `Simulator` state in action mode `mode`, or None when it was
+/// pickled before any reset.
+pub fn sim_episode_log(
+    state: &Bound<'_, PyDict>,
+    mode: ActionMode,
+) -> PyResult<Option<EpisodeLog>> {
+    let Some(seed) = state.get_item("seed")? else { return Ok(None) };
+    let actions = item(state, "Simulator", "actions")?;
+    let actions = actions.cast::<PyArray2<f64>>()?.readonly();
+    Ok(Some(EpisodeLog {
+        seed: seed.extract()?,
+        map_file: item(state, "Simulator", "map_file")?.extract()?,
+        actions: actions
+            .as_array()
+            .rows()
+            .into_iter()
+            .map(|r| action_from_values(mode, [r[0], r[1]]))
+            .collect(),
+    }))
+}
+
+/// The state of a `VectorSimulator`: `config` (TOML), `base_dir`, `num_envs`, `threads`.
+pub fn batch_state<'py>(py: Python<'py>, batch: &SimBatch) -> PyResult<Bound<'py, PyDict>> {
+    let config = batch.sims()[0].config();
+    let state = PyDict::new(py);
+    state.set_item("config", config.to_toml_string().map_err(Error)?)?;
+    state.set_item("base_dir", config.base_dir.clone())?;
+    state.set_item("num_envs", batch.len())?;
+    state.set_item("threads", batch.threads())?;
+    Ok(state)
+}
+
+/// The configuration, number of worlds and threads of a pickled `VectorSimulator` state.
+pub fn batch_parts(state: &Bound<'_, PyDict>) -> PyResult<(Config, usize, usize)> {
+    let item = |key: &str| item(state, "VectorSimulator", key);
+    let text: String = item("config")?.extract()?;
+    let mut config =
+        Config::from_toml_str(&text, "a pickled VectorSimulator", None).map_err(Error)?;
+    config.base_dir = item("base_dir")?.extract()?;
+    Ok((config, item("num_envs")?.extract()?, item("threads")?.extract()?))
+}
+
+/// An action as two numbers, as a pickled episode log stores it (indices exactly: they are
+/// validated to be small).
+fn action_values(action: Action) -> [f64; 2] {
+    match action {
+        Action::Velocity(v) | Action::Waypoint(v) => v,
+        #[allow(clippy::cast_precision_loss)] // |i| < 2^53: an index into a short table
+        Action::Discrete(i) | Action::Frontier(i) => [i as f64, 0.0],
+    }
+}
+
+/// The inverse of [`action_values`] for the action mode `mode`.
+fn action_from_values(mode: ActionMode, [a, b]: [f64; 2]) -> Action {
+    #[allow(clippy::cast_possible_truncation)] // written from an i64 index by action_values
+    let index = a as i64;
+    match mode {
+        ActionMode::Velocity => Action::Velocity([a, b]),
+        ActionMode::Waypoint => Action::Waypoint([a, b]),
+        ActionMode::Discrete => Action::Discrete(index),
+        ActionMode::Frontier => Action::Frontier(index),
+    }
+}

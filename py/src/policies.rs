@@ -1,0 +1,144 @@
+//! The baselines as Python classes: `NearestFrontierPolicy` (one robot) and `TeamPolicy`.
+
+use env_core::sim::Action;
+use numpy::{IntoPyArray, PyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::convert::grid;
+use crate::simulator::PySim;
+
+/// The nearest-frontier baseline (Yamauchi) for one robot: the team policy's nearest choice,
+/// re-planned every step.
+#[pyclass(module = "frontier_gym._core", name = "NearestFrontierPolicy")]
+pub struct PyNearestFrontier {
+    inner: agents::NearestFrontier,
+}
+
+#[pymethods]
+impl PyNearestFrontier {
+    #[new]
+    fn new() -> Self {
+        Self { inner: agents::NearestFrontier::new() }
+    }
+
+    /// The action for `robot` in `sim`'s action mode: float64 `(2,)` for velocity and
+    /// waypoint, an int for discrete and frontier.
+    #[pyo3(signature = (sim, robot = 0))]
+    fn act<'py>(
+        &mut self,
+        py: Python<'py>,
+        sim: &PySim,
+        robot: i64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let robot = sim.robot(robot)?;
+        match self.inner.act(&sim.inner.view(), robot) {
+            Action::Velocity(v) | Action::Waypoint(v) => Ok(v.to_vec().into_pyarray(py).into_any()),
+            Action::Discrete(i) | Action::Frontier(i) => Ok(i.into_pyobject(py)?.into_any()),
+        }
+    }
+
+    /// The path of the last decision, float64 `(n, 2)` block centres in metres.
+    fn last_path<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let p = self.inner.last_path();
+        grid(py, p.len(), 2, p.iter().flatten().copied().collect())
+    }
+
+    /// Goals given up in this episode: reached without the frontier going away, or no
+    /// progress towards them for a bounded number of steps.
+    fn given_up(&self) -> usize {
+        self.inner.given_up()
+    }
+}
+
+/// Team baselines: every step, frontier clusters assigned to robots and followed along planned
+/// paths. `choice`: `"utility"` (Visser & Slamet's Algorithm 1 with `A/d^n`), `"exponential"`
+/// (`A·e^(−λd)`), `"nearest"` (Yamauchi) or `"random"` (seeded); `reassign`: `"every_step"`
+/// (default) or `"on_arrival"` (a robot keeps its frontier until it reaches it or it vanishes);
+/// `hysteresis`: re-assigning every step, keep the current frontier unless another one's
+/// utility is more than this fraction higher.
+#[pyclass(module = "frontier_gym._core", name = "TeamPolicy")]
+pub struct PyTeamPolicy {
+    inner: agents::FrontierTeam,
+}
+
+#[pymethods]
+impl PyTeamPolicy {
+    #[new]
+    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = 0, reassign = "every_step", hysteresis = 0.0))]
+    fn new(
+        choice: &str,
+        n: f64,
+        lam: f64,
+        seed: u64,
+        reassign: &str,
+        hysteresis: f64,
+    ) -> PyResult<Self> {
+        let finite = |name: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(v)
+            } else {
+                Err(PyValueError::new_err(format!("{name} must be a finite number ≥ 0, got {v}")))
+            }
+        };
+        let choice = match choice {
+            "utility" => agents::Choice::Utility(agents::Utility::Power { n: finite("n", n)? }),
+            "exponential" => agents::Choice::Utility(agents::Utility::Exponential { lambda: finite("lam", lam)? }),
+            "nearest" => agents::Choice::Nearest,
+            "random" => agents::Choice::Random(seed),
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "choice must be one of 'utility', 'exponential', 'nearest', 'random', got {other:?}"
+                )))
+            }
+        };
+        let mut inner = agents::FrontierTeam::new(choice);
+        inner.hysteresis = finite("hysteresis", hysteresis)?;
+        inner.on_arrival = match reassign {
+            "every_step" => false,
+            "on_arrival" => true,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "reassign must be 'every_step' or 'on_arrival', got {other:?}"
+                )))
+            }
+        };
+        Ok(Self { inner })
+    }
+
+    /// One action per robot in `sim`'s action mode: float64 `(robots, 2)` for velocity and
+    /// waypoint, int64 `(robots,)` for discrete and frontier.
+    fn act<'py>(&mut self, py: Python<'py>, sim: &PySim) -> PyResult<Bound<'py, PyAny>> {
+        sim.robot(0)?;
+        let actions = self.inner.act(&sim.inner.view());
+        if matches!(actions.first(), Some(Action::Discrete(_) | Action::Frontier(_))) {
+            let v: Vec<i64> = actions
+                .iter()
+                .map(|a| match a {
+                    Action::Discrete(i) | Action::Frontier(i) => *i,
+                    Action::Velocity(_) | Action::Waypoint(_) => 0,
+                })
+                .collect();
+            return Ok(v.into_pyarray(py).into_any());
+        }
+        let v: Vec<f64> = actions
+            .iter()
+            .flat_map(|a| match a {
+                Action::Velocity(v) | Action::Waypoint(v) => *v,
+                Action::Discrete(_) | Action::Frontier(_) => [0.0; 2],
+            })
+            .collect();
+        Ok(grid(py, actions.len(), 2, v).into_any())
+    }
+
+    /// The cluster index (into `Simulator.frontier_clusters()`) of each robot at the last
+    /// decision, or None.
+    fn last_assignment(&self) -> Vec<Option<usize>> {
+        self.inner.last_assignment.clone()
+    }
+
+    /// Goals given up in this episode: no progress towards them for a bounded number of steps.
+    fn given_up(&self) -> usize {
+        self.inner.given_up()
+    }
+}

@@ -1,0 +1,521 @@
+//! `Simulator`: one environment's simulator, its episodes, observations and read access.
+
+use env_core::render::RenderOptions;
+use env_core::sim::{Observation, StepReport};
+use env_core::{Config, CoreError, Sim};
+use numpy::ndarray::Array;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
+use pyo3::exceptions::{PyIndexError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use agents::navigation::GridNavigator;
+
+use crate::convert::grid;
+use crate::errors::{guard, ActionError, Error};
+use crate::layout::{info_dict, layout_list};
+use crate::render::{image_array, MAX_RENDER_SIDE};
+use crate::{actions, pickling, scenarios};
+
+/// One environment's simulator: world, robots, belief map, frontiers.
+///
+/// Arrays of cells have shape `(height, width)`: axis 0 is `iy` (south → north), axis 1 is
+/// `ix` (west → east); images from `render` are flipped so that north is up.
+#[pyclass(module = "frontier_gym._core", name = "Simulator")]
+pub struct PySim {
+    pub(crate) inner: Sim,
+    obs: Observation,
+}
+
+#[pymethods]
+impl PySim {
+    /// `config`: a shipped scenario name or a path to a TOML file; `overrides`: nested dicts
+    /// named after the TOML tables.
+    #[new]
+    #[pyo3(signature = (config = "office", overrides = None))]
+    fn new(py: Python<'_>, config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let inner = build(py, scenarios::load_config(config, overrides)?)?;
+        Ok(Self { inner, obs: Observation::default() })
+    }
+
+    /// Start an episode from `seed`; on the map file `map_file` when given (ROS YAML, PGM or
+    /// PNG, resampled to `world.resolution`; relative to the working folder), else on the
+    /// scenario's world.
+    #[pyo3(signature = (seed, map_file = None))]
+    fn reset(
+        &mut self,
+        py: Python<'_>,
+        seed: u64,
+        map_file: Option<std::path::PathBuf>,
+    ) -> PyResult<()> {
+        let inner = &mut self.inner;
+        py.detach(|| guard(|| inner.reset_on_map(seed, map_file.as_deref())))
+    }
+
+    /// The seed of the current episode's reset, or None before the first reset.
+    #[getter]
+    fn episode_seed(&self) -> Option<u64> {
+        self.inner.episode_log().map(|log| log.seed)
+    }
+
+    /// The map file the current world was loaded from, or None for a generated world.
+    #[getter]
+    fn map_file(&self) -> Option<std::path::PathBuf> {
+        self.inner.map_file().map(std::path::Path::to_path_buf)
+    }
+
+    /// Write the current ground truth as a ROS `map_server` map: the YAML at `yaml_path` and
+    /// the PGM beside it (same name, `.pgm`), trinary, at the world's resolution and origin.
+    fn save_world(&self, py: Python<'_>, yaml_path: std::path::PathBuf) -> PyResult<()> {
+        let truth = self.inner.truth();
+        py.detach(|| guard(|| env_core::world::save_ros_map(truth, &yaml_path)))
+    }
+
+    /// Step with one action per robot in the action mode: `(robots, 2)` numbers in [-1, 1]
+    /// for `velocity` and `waypoint` (clipped), `(robots,)` integers for `discrete` and
+    /// `frontier`; with `one_robot` (one-robot scenarios only), robot 0's action alone:
+    /// `(2,)` or one integer. Returns `(reward, terminated, truncated, info)`.
+    #[pyo3(signature = (actions, one_robot = false))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+        one_robot: bool,
+    ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
+        let config = self.inner.config();
+        let robots = config.robot.count;
+        if one_robot && robots != 1 {
+            return Err(ActionError::new_err(format!(
+                "one_robot=True takes one robot's action, but this environment has {robots} \
+                 robots: pass one action per robot"
+            )));
+        }
+        let rows =
+            if one_robot { actions::Rows::One } else { actions::Rows::Each(robots, "robot") };
+        let acts = actions::actions_from(
+            actions,
+            config.action.mode,
+            rows,
+            config.observation.max_frontiers,
+        )?;
+        let inner = &mut self.inner;
+        let r = py.detach(|| {
+            guard(|| {
+                inner.step(&acts).map_err(|e| match e {
+                    // Name the robot whose action was rejected (only on the error path).
+                    CoreError::Action(m) if robots > 1 => {
+                        match acts.iter().position(|&a| inner.check_action(a).is_err()) {
+                            Some(i) => CoreError::Action(format!("robot {i}: {m}")),
+                            None => CoreError::Action(m),
+                        }
+                    }
+                    other => other,
+                })
+            })
+        })?;
+        let info =
+            info_dict(py, &StepReport { info: &r.info, robot_rewards: Some(&r.robot_rewards) })?;
+        Ok((r.reward, r.terminated, r.truncated, info))
+    }
+
+    /// The observation arrays and info fields of this configuration: a list of dicts with
+    /// `kind` (`"observation"` or `"info"`), `name`, `dtype` (numpy name), `shape`, `low`,
+    /// `high`, `per_robot`, `step_only` and `doc`.
+    fn layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        layout_list(py, &self.inner.layout())
+    }
+
+    /// Which `frontier` actions of `robot` select a cluster: bool `(K,)`, false for the empty
+    /// rows of its frontier table (what `MaskablePPO`'s `action_masks` wants).
+    #[pyo3(signature = (robot = 0))]
+    fn action_mask<'py>(
+        &self,
+        py: Python<'py>,
+        robot: i64,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        let robot = self.robot(robot)?;
+        Ok(self.inner.action_mask(robot).map_err(Error)?.into_pyarray(py))
+    }
+
+    /// Observation of `robot`: dict of fresh arrays `map`, `global_map`, `frontiers`, `state`.
+    #[pyo3(signature = (robot = 0))]
+    fn observe<'py>(&mut self, py: Python<'py>, robot: i64) -> PyResult<Bound<'py, PyDict>> {
+        let robot = self.robot(robot)?;
+        self.inner.observe(robot, &mut self.obs).map_err(Error)?;
+        let s = self.inner.observation_shape();
+        let d = PyDict::new(py);
+        let map = Array::from_shape_vec(s.map, std::mem::take(&mut self.obs.map))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let global = Array::from_shape_vec(s.global_map, std::mem::take(&mut self.obs.global_map))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let frontiers = Array::from_shape_vec(s.frontiers, std::mem::take(&mut self.obs.frontiers))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        d.set_item("map", map.into_pyarray(py))?;
+        d.set_item("global_map", global.into_pyarray(py))?;
+        d.set_item("frontiers", frontiers.into_pyarray(py))?;
+        d.set_item("state", std::mem::take(&mut self.obs.state).into_pyarray(py))?;
+        Ok(d)
+    }
+
+    /// Shapes of the observation arrays, as a dict of tuples.
+    fn observation_shape<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.inner.observation_shape();
+        let d = PyDict::new(py);
+        d.set_item("map", (s.map[0], s.map[1], s.map[2]))?;
+        d.set_item("global_map", (s.global_map[0], s.global_map[1], s.global_map[2]))?;
+        d.set_item("frontiers", (s.frontiers[0], s.frontiers[1]))?;
+        d.set_item("state", (s.state,))?;
+        Ok(d)
+    }
+
+    /// Info of the last reset or step (same keys as `step` returns).
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        info_dict(py, &StepReport { info: self.inner.info(), robot_rewards: None })
+    }
+
+    /// Wall-clock seconds of each stage of the last step: `navigation`, `physics`, `lidar`, `coverage`,
+    /// `frontier`, `clusters`, `total` (kept out of `info`, which replays bit for bit).
+    fn timings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let t = &self.inner.info().times;
+        let d = PyDict::new(py);
+        #[allow(clippy::cast_precision_loss)]
+        let s = |ns: u64| ns as f64 * 1e-9;
+        d.set_item("navigation", s(t.navigation))?;
+        d.set_item("physics", s(t.physics))?;
+        d.set_item("lidar", s(t.lidar))?;
+        d.set_item("coverage", s(t.coverage))?;
+        d.set_item("frontier", s(t.frontier))?;
+        d.set_item("clusters", s(t.clusters))?;
+        d.set_item("total", s(t.total))?;
+        Ok(d)
+    }
+
+    /// Log-odds per cell of `robot`'s map (the team's map when robots share one), int16
+    /// `(height, width)`, in units of 1/128 nat; -32768 = unknown.
+    #[pyo3(signature = (robot = 0))]
+    fn belief_logodds<'py>(
+        &self,
+        py: Python<'py>,
+        robot: i64,
+    ) -> PyResult<Bound<'py, PyArray2<i16>>> {
+        let b = self.belief_of(robot)?;
+        let s = b.spec();
+        Ok(grid(py, s.height(), s.width(), b.logodds().to_vec()))
+    }
+
+    /// Occupancy probability per cell of `robot`'s map, float32 `(height, width)`; 0.5 for
+    /// unknown cells.
+    #[pyo3(signature = (robot = 0))]
+    fn belief_probability<'py>(
+        &self,
+        py: Python<'py>,
+        robot: i64,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let b = self.belief_of(robot)?;
+        let s = b.spec();
+        #[allow(clippy::cast_possible_truncation)]
+        let v = b
+            .logodds()
+            .iter()
+            .map(|&l| env_core::map::SensorModel::probability(l) as f32)
+            .collect();
+        Ok(grid(py, s.height(), s.width(), v))
+    }
+
+    /// Cell states of `robot`'s map, uint8 `(height, width)`: 0 unknown, 1 free, 2 occupied,
+    /// 3 uncertain.
+    #[pyo3(signature = (robot = 0))]
+    fn cell_states<'py>(&self, py: Python<'py>, robot: i64) -> PyResult<Bound<'py, PyArray2<u8>>> {
+        let b = self.belief_of(robot)?;
+        let s = b.spec();
+        Ok(grid(py, s.height(), s.width(), (0..s.len()).map(|i| b.state(i) as u8).collect()))
+    }
+
+    /// Cell states of `robot`'s safe-region grid (`frontier.model = "safe_region"`: the scans
+    /// cut at `frontier.safe_range`, on which the frontiers are found), as `cell_states`; None
+    /// with the standard model.
+    #[pyo3(signature = (robot = 0))]
+    fn safe_region_states<'py>(
+        &self,
+        py: Python<'py>,
+        robot: i64,
+    ) -> PyResult<Option<Bound<'py, PyArray2<u8>>>> {
+        let robot = robot_index(robot, self.inner.config().robot.count)?;
+        Ok(self.inner.safe_belief_of(robot).map(|b| {
+            let s = b.spec();
+            grid(py, s.height(), s.width(), (0..s.len()).map(|i| b.state(i) as u8).collect())
+        }))
+    }
+
+    /// Ground-truth occupancy, bool `(height, width)`.
+    fn ground_truth<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
+        let t = self.inner.truth();
+        let s = t.spec();
+        grid(py, s.height(), s.width(), t.occupied().to_vec())
+    }
+
+    /// Region label per cell, uint8 `(height, width)`: 0 wall, 1 lobby, 2 corridor, 3 room; None
+    /// for worlds without labels (only the hotel and warehouse generators make them).
+    fn region_labels<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<u8>>> {
+        let s = self.inner.truth().spec();
+        self.inner.regions().map(|r| grid(py, s.height(), s.width(), r.to_vec()))
+    }
+
+    /// Explorable cells (free space reachable from the spawn), bool `(height, width)`.
+    fn explorable<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
+        let s = self.inner.truth().spec();
+        grid(py, s.height(), s.width(), self.inner.explorable().to_vec())
+    }
+
+    /// Frontier cells of `robot`'s map as int64 `(n, 2)` rows `[ix, iy]`, ascending by flat
+    /// index.
+    #[pyo3(signature = (robot = 0))]
+    fn frontier_cells<'py>(
+        &self,
+        py: Python<'py>,
+        robot: i64,
+    ) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        let spec = self.belief_of(robot)?.spec();
+        let robot = robot_index(robot, self.inner.config().robot.count)?;
+        let cells = self.inner.frontier_of(robot).sorted();
+        let n = cells.len();
+        Ok(grid(py, n, 2, cells_xy(spec, &cells)))
+    }
+
+    /// Frontier clusters of `robot`'s map, ordered by smallest cell index: list of dicts with
+    /// `cells` (n, 2), `length` (m), `centroid`, `goal` (x, y in m), `goal_cell` (ix, iy) and
+    /// `gain` (m²).
+    #[pyo3(signature = (robot = 0))]
+    fn frontier_clusters<'py>(&self, py: Python<'py>, robot: i64) -> PyResult<Bound<'py, PyList>> {
+        let spec = self.belief_of(robot)?.spec();
+        let robot = robot_index(robot, self.inner.config().robot.count)?;
+        let list = PyList::empty(py);
+        for c in self.inner.clusters_of(robot).as_slice() {
+            let d = PyDict::new(py);
+            d.set_item("cells", grid(py, c.cells.len(), 2, cells_xy(spec, &c.cells)))?;
+            d.set_item("length", c.length)?;
+            d.set_item("centroid", (c.centroid[0], c.centroid[1]))?;
+            d.set_item("goal", (c.goal[0], c.goal[1]))?;
+            d.set_item("goal_cell", spec.cell(c.goal_cell as usize))?;
+            d.set_item("gain", c.gain)?;
+            list.append(d)?;
+        }
+        Ok(list)
+    }
+
+    /// Robot poses, float64 `(robots, 3)`: x, y in metres, theta in radians.
+    fn poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let p = self.inner.poses();
+        grid(py, p.len(), 3, p.iter().flatten().copied().collect())
+    }
+
+    /// Last scan of `robot`: `(ranges float32, angles float64 relative to the heading,
+    /// returned bool)`.
+    #[pyo3(signature = (robot = 0))]
+    #[allow(clippy::type_complexity)]
+    fn scan<'py>(
+        &self,
+        py: Python<'py>,
+        robot: i64,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>)>
+    {
+        let robot = self.robot(robot)?;
+        let s = &self.inner.scans()[robot];
+        Ok((
+            s.ranges.clone().into_pyarray(py),
+            self.inner.lidar_offsets().into_pyarray(py),
+            s.returned.clone().into_pyarray(py),
+        ))
+    }
+
+    /// RGB image uint8 `(h, w, 3)`, north up (robot 0's map when each robot keeps one).
+    #[pyo3(signature = (show_truth = false, show_scan = true, max_side = 800))]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        show_truth: bool,
+        show_scan: bool,
+        max_side: usize,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        if !(16..=MAX_RENDER_SIDE).contains(&max_side) {
+            return Err(PyValueError::new_err(format!(
+                "max_side must be in [16, {MAX_RENDER_SIDE}] pixels, got {max_side}"
+            )));
+        }
+        image_array(py, self.inner.render(RenderOptions { show_truth, show_scan, max_side }))
+    }
+
+    /// Total entropy of `robot`'s map recomputed from every cell, in bits (O(map); for checks).
+    #[pyo3(signature = (robot = 0))]
+    fn recompute_entropy(&self, robot: i64) -> PyResult<f64> {
+        Ok(env_core::map::fixed_to_bits(self.belief_of(robot)?.recompute_entropy_fixed()))
+    }
+
+    /// Total entropy of `robot`'s map as maintained incrementally, in bits.
+    #[pyo3(signature = (robot = 0))]
+    fn map_entropy(&self, robot: i64) -> PyResult<f64> {
+        Ok(self.belief_of(robot)?.entropy_bits())
+    }
+
+    /// `"team"`, `"individual"` or `"comm_range"` (`map.sharing`; one robot always has one
+    /// map, reported as `"team"`).
+    #[getter]
+    fn map_sharing(&self) -> &'static str {
+        self.inner.sharing().name()
+    }
+
+    /// Entropy right after the last reset, in bits.
+    fn entropy_at_reset(&self) -> f64 {
+        env_core::map::fixed_to_bits(self.inner.entropy_at_reset_fixed())
+    }
+
+    /// Frontier cells of `robot`'s map by the definition, scanning the whole map: `(n, 2)` like
+    /// `frontier_cells` (O(map); the oracle for tests).
+    #[pyo3(signature = (robot = 0))]
+    fn reference_frontier_cells<'py>(
+        &self,
+        py: Python<'py>,
+        robot: i64,
+    ) -> PyResult<Bound<'py, PyArray2<i64>>> {
+        let b = self.belief_of(robot)?;
+        let cells = env_core::frontier::reference_cells(b);
+        Ok(grid(py, cells.len(), 2, cells_xy(b.spec(), &cells)))
+    }
+
+    /// Pickling: the configuration and the current episode's log (its reset and actions).
+    /// Unpickling builds a simulator of that configuration and replays the log, so a copy of a
+    /// running episode continues exactly as the original would (the simulator is
+    /// deterministic); a copy taken before any reset is a fresh simulator.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+        let state = pickling::sim_state(slf.py(), &slf.borrow().inner)?;
+        Ok((slf.getattr("_from_state")?, (state,)))
+    }
+
+    /// The simulator a pickled state describes (see `__reduce__`).
+    #[staticmethod]
+    fn _from_state(py: Python<'_>, state: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let config = pickling::sim_config(state)?;
+        let mode = config.action.mode;
+        let mut inner = build(py, config)?;
+        if let Some(log) = pickling::sim_episode_log(state, mode)? {
+            py.detach(|| guard(|| inner.replay(&log)))?;
+        }
+        Ok(Self { inner, obs: Observation::default() })
+    }
+
+    /// The effective configuration as TOML text.
+    #[getter]
+    fn config_toml(&self) -> PyResult<String> {
+        Ok(self.inner.config().to_toml_string().map_err(Error)?)
+    }
+    /// Scenario name.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.config().name.clone()
+    }
+    /// `"velocity"`, `"discrete"`, `"frontier"` or `"waypoint"`.
+    #[getter]
+    fn action_mode(&self) -> &'static str {
+        scenarios::action_mode(self.inner.config())
+    }
+    /// Rows K of the frontier table: the size of the `frontier` action space.
+    #[getter]
+    fn max_frontiers(&self) -> usize {
+        scenarios::max_frontiers(self.inner.config())
+    }
+    /// Names of the discrete actions, in index order.
+    #[getter]
+    #[allow(clippy::unused_self)] // a property of the environment, like the others
+    fn discrete_actions(&self) -> Vec<&'static str> {
+        scenarios::discrete_actions()
+    }
+    /// Number of robots.
+    #[getter]
+    fn num_robots(&self) -> usize {
+        self.inner.config().robot.count
+    }
+    /// `(height, width)` of the grid in cells.
+    #[getter]
+    fn shape(&self) -> (usize, usize) {
+        let s = self.inner.belief().spec();
+        (s.height(), s.width())
+    }
+    /// Cell side in metres.
+    #[getter]
+    fn resolution(&self) -> f64 {
+        self.inner.belief().spec().resolution()
+    }
+    /// World position `(x, y)` of the lower-left corner of cell (0, 0).
+    #[getter]
+    fn origin(&self) -> (f64, f64) {
+        let o = self.inner.belief().spec().origin();
+        (o[0], o[1])
+    }
+    /// `episode.max_steps`.
+    #[getter]
+    fn max_steps(&self) -> u32 {
+        self.inner.config().episode.max_steps
+    }
+    /// Frontier detector backend name (`frontier.detector`).
+    #[getter]
+    fn detector(&self) -> &'static str {
+        self.inner.config().frontier.detector.name()
+    }
+    /// Frontier model name (`frontier.model`: `standard` or `safe_region`).
+    #[getter]
+    fn frontier_model(&self) -> &'static str {
+        self.inner.config().frontier.model.name()
+    }
+    /// Whether the episode has ended.
+    #[getter]
+    fn done(&self) -> bool {
+        self.inner.is_done()
+    }
+}
+
+impl PySim {
+    /// `robot` as an index into the robots of the running episode.
+    pub(crate) fn robot(&self, robot: i64) -> PyResult<usize> {
+        let index = robot_index(robot, self.inner.config().robot.count)?;
+        self.inner.check_robot(index).map_err(Error)?;
+        Ok(index)
+    }
+
+    /// The map `robot` builds; readable before the first reset (all unknown).
+    fn belief_of(&self, robot: i64) -> PyResult<&env_core::map::BeliefMap> {
+        let robot = robot_index(robot, self.inner.config().robot.count)?;
+        Ok(self.inner.belief_of(robot))
+    }
+}
+
+/// A simulator of `config` with the baselines' navigator (for the `frontier` and `waypoint`
+/// actions).
+fn build(py: Python<'_>, config: Config) -> PyResult<Sim> {
+    let mut inner = py.detach(|| guard(|| Sim::new(config)))?;
+    inner.set_navigator(Box::new(GridNavigator::new()));
+    Ok(inner)
+}
+
+/// A robot index from Python, checked against the `n` robots: an `IndexError` naming the
+/// range otherwise (negative indices do not count from the end: a robot index is an id).
+fn robot_index(robot: i64, n: usize) -> PyResult<usize> {
+    usize::try_from(robot).ok().filter(|&r| r < n).ok_or_else(|| {
+        PyIndexError::new_err(format!(
+            "robot index {robot} out of range: this environment has {n} robot(s), indices \
+             0 to {}",
+            n - 1
+        ))
+    })
+}
+
+fn cells_xy(spec: &env_core::GridSpec, cells: &[u32]) -> Vec<i64> {
+    cells
+        .iter()
+        .flat_map(|&c| {
+            let (x, y) = spec.cell(c as usize);
+            [i64::try_from(x).unwrap_or(-1), i64::try_from(y).unwrap_or(-1)]
+        })
+        .collect()
+}
