@@ -54,9 +54,20 @@ def _is_property(fn: ast.FunctionDef) -> bool:
     return any(isinstance(d, ast.Name) and d.id == "property" for d in fn.decorator_list)
 
 
+def _is_dunder(name: str) -> bool:
+    return name.startswith("__") and name.endswith("__")
+
+
 def _runtime_members(cls: type) -> dict[str, Any]:
-    """The public members a compiled class defines itself (as stored: descriptors unresolved)."""
-    return {n: v for n, v in vars(cls).items() if not n.startswith("_")}
+    """The public members a compiled class defines itself (as stored: descriptors unresolved):
+    its methods and properties, and the protocol methods it implements (``__reduce__``), but
+    not the constructor (documented on the class), private helpers (``_from_state``) or
+    attributes such as ``__doc__``."""
+    return {
+        n: v
+        for n, v in vars(cls).items()
+        if (not n.startswith("_") or (_is_dunder(n) and callable(v))) and n != "__new__"
+    }
 
 
 def _is_staticmethod(fn: ast.FunctionDef) -> bool:
@@ -133,7 +144,7 @@ def test_class_members_match(cls_name: str) -> None:
     cls = _class(_tree(), cls_name)
     members = _members(cls)
     runtime = getattr(_core, cls_name)
-    assert {n for n in members if not n.startswith("_")} == set(_runtime_members(runtime)), cls_name
+    assert set(members) - {"__new__"} == set(_runtime_members(runtime)), cls_name
     assert set(members) - set(_runtime_members(runtime)) == {"__new__"}, cls_name
     assert "__new__" in vars(runtime)  # pyo3 classes are constructed by __new__
     for name, attr in _runtime_members(runtime).items():
@@ -193,6 +204,74 @@ def test_functions_match(name: str) -> None:
     assert runtime.__text_signature__ is not None, f"{name}: no text signature"
     assert _stub_parameters(fn, skip_first=False) == _runtime_parameters(runtime), name
     assert ast.get_docstring(fn) == _doc(runtime), f"{name}: docstring"
+
+
+def _compiled_docstrings() -> dict[str, str]:
+    """Every docstring of the compiled module's public API, by dotted name: functions,
+    exceptions, classes and the members ``_runtime_members`` lists."""
+    out: dict[str, str] = {}
+    for name in PUBLIC:
+        obj = getattr(_core, name)
+        if (doc := _doc(obj)) is not None:
+            out[name] = doc
+        if name in CLASSES:
+            for member, attr in _runtime_members(obj).items():
+                if (doc := _doc(attr.__func__ if isinstance(attr, staticmethod) else attr)) is not None:
+                    out[f"{name}.{member}"] = doc
+    return out
+
+
+def _stub_docstrings(tree: ast.Module) -> dict[str, str | None]:
+    """The docstring (None when absent) of every public function, class and class member the
+    stub declares, by dotted name (constructors left out: they have none)."""
+    out: dict[str, str | None] = {}
+    for name, node in _top_level_names(tree).items():
+        if name.startswith("_") or not isinstance(node, (ast.ClassDef, ast.FunctionDef)):
+            continue
+        out[name] = ast.get_docstring(node)
+        if isinstance(node, ast.ClassDef):
+            for member in _members(node):
+                if member != "__new__":
+                    out[f"{name}.{member}"] = ast.get_docstring(_members(node)[member])
+    return out
+
+
+def _runtime_names() -> set[str]:
+    """Dotted names of the compiled module's public API, documented or not."""
+    names = set(PUBLIC)
+    for cls in CLASSES:
+        names |= {f"{cls}.{m}" for m in _runtime_members(getattr(_core, cls))}
+    return names
+
+
+def test_every_compiled_docstring_is_in_the_stub_and_vice_versa() -> None:
+    """One inventory of the whole API, every difference listed at once: each public function,
+    class, exception, method and property is documented, declared in the stub with that
+    docstring word for word, and each stub entry names one of them."""
+    compiled, stub, names = _compiled_docstrings(), _stub_docstrings(_tree()), _runtime_names()
+    problems = {
+        "undocumented in the compiled module": sorted(names - compiled.keys()),
+        "missing from the stub": sorted(names - stub.keys()),
+        "not in the compiled module": sorted(stub.keys() - names),
+        "stub docstring differs or is missing": sorted(
+            n for n in compiled.keys() & stub.keys() if stub[n] != compiled[n]
+        ),
+    }
+    assert not any(problems.values()), (
+        f"{len(names)} public names: {problems} (python py/tools/sync_stub_docstrings.py copies "
+        "the compiled docstrings into the stub)"
+    )
+
+
+def test_stub_classes_declare_only_methods_and_properties() -> None:
+    """A compiled class's stub body is its docstring and ``def``s: an attribute declared some
+    other way (``name: str``) would escape the member checks above."""
+    tree = _tree()
+    for name in [*CLASSES, *EXCEPTIONS]:
+        cls = _class(tree, name)
+        body = cls.body[1:] if ast.get_docstring(cls) is not None else cls.body
+        others = [ast.unparse(n) for n in body if not isinstance(n, ast.FunctionDef)]
+        assert not others, f"{name}: {others}"
 
 
 def test_numpy_return_dtypes_are_declared() -> None:

@@ -1,4 +1,4 @@
-"""Type stubs of ``frontier_gym._core``, the compiled Rust extension (pyo3 bindings in py/src/lib.rs).
+"""Type stubs of ``frontier_gym._core``, the compiled Rust extension (pyo3 bindings in py/src/).
 
 Grid arrays have shape ``(height, width)``: axis 0 is ``iy`` (south → north), axis 1 is ``ix``
 (west → east). Images from :meth:`Simulator.render` are flipped so that north is up.
@@ -175,6 +175,13 @@ class Simulator:
 
     def __new__(cls, config: str = "office", overrides: dict[str, Any] | None = None) -> Simulator:
         ...
+
+    def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
+        """Pickling: the configuration and the current episode's log (its reset and actions).
+        Unpickling builds a simulator of that configuration and replays the log, so a copy of a
+        running episode continues exactly as the original would (the simulator is
+        deterministic); a copy taken before any reset is a fresh simulator.
+        """
 
     def reset(self, seed: int, map_file: str | os.PathLike[str] | None = None) -> None:
         """Start an episode from `seed`; on the map file `map_file` when given (ROS YAML, PGM or
@@ -423,6 +430,12 @@ class VectorSimulator:
         threads: int = 0,
         overrides: dict[str, Any] | None = None,
     ) -> VectorSimulator: ...
+    def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
+        """Pickling: the configuration, the number of worlds and threads. A copy is a fresh
+        `VectorSimulator` of the same worlds (reset it); unlike `Simulator`, running episodes are
+        not carried over.
+        """
+
     def buffers(self) -> _VectorBuffers:
         """The output arrays: `map`, `global_map`, `frontiers`, `state`, `reward`, `terminated`,
         `truncated`, and `info`, a dict of one array per info field of `layout()` (`(n,)`, or
