@@ -7,10 +7,11 @@ Grid arrays have shape ``(height, width)``: axis 0 is ``iy`` (south → north), 
 from __future__ import annotations
 
 import os
-from typing import Any, Final, NotRequired, TypedDict, final
+from typing import Any, Final, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import NotRequired
 
 __version__: Final[str]
 """Version of the compiled crate (``CARGO_PKG_VERSION``)."""

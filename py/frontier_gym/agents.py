@@ -70,7 +70,7 @@ class FrontierTeam:
         reassign: str = "every_step",
         hysteresis: float = 0.0,
     ) -> None:
-        self._env = env.unwrapped if isinstance(env, gym.Env) else env
+        self._env: Any = env.unwrapped if isinstance(env, gym.Env) else env  # ExploreEnv or ExploreParallelEnv
         self._policy = TeamPolicy(choice, n, lam, seed, reassign, hysteresis)
 
     def act(self, observation: Any = None) -> Any:

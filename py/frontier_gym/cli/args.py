@@ -26,7 +26,7 @@ def one_line(text: str) -> str:
 class Parser(argparse.ArgumentParser):
     """argparse with its errors on one line (no usage block), exit code 2."""
 
-    def error(self, message: str) -> Any:  # type: ignore[override]
+    def error(self, message: str) -> Any:
         self.exit(USAGE_ERROR, f"{self.prog}: error: {one_line(message)} (usage: {self.prog} --help)\n")
 
 

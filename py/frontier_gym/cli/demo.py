@@ -66,7 +66,9 @@ def run(args: argparse.Namespace) -> int:
     wall = time.perf_counter() - start
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    save_png(out, env.render())
+    frame = env.render()
+    assert frame is not None  # render_mode="rgb_array"
+    save_png(out, frame)
     cell_area = env.sim.resolution**2
     summary = {
         "scenario": env.sim.name,

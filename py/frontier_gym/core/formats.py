@@ -16,7 +16,8 @@ env) picks one:
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Mapping
+from typing import Any, cast
 
 import numpy as np
 from gymnasium import spaces
@@ -57,15 +58,16 @@ class ObservationFormat:
             self.space: spaces.Space = native
         elif self.name == "channels_last":
             self.space = spaces.Dict(
-                {k: _channels_last_box(s) if k in IMAGE_KEYS else s for k, s in native.spaces.items()}
+                {k: _channels_last_box(cast(spaces.Box, s)) if k in IMAGE_KEYS else s for k, s in native.spaces.items()}
             )
         elif self.name == "image":
-            self.space = _channels_last_box(native.spaces["map"])
+            self.space = _channels_last_box(cast(spaces.Box, native.spaces["map"]))
         else:
-            flat = spaces.flatten_space(native)
+            # A Dict of Boxes flattens to a Box.
+            flat = cast(spaces.Box, spaces.flatten_space(native))
             self.space = spaces.Box(flat.low.astype(np.float32), flat.high.astype(np.float32), dtype=np.float32)
 
-    def __call__(self, obs: dict[str, np.ndarray]) -> Any:
+    def __call__(self, obs: Mapping[str, Any]) -> Any:
         """The observation in this format; arrays may carry leading (batch) axes."""
         if self.name == "dict":
             return obs
@@ -74,7 +76,7 @@ class ObservationFormat:
         if self.name == "image":
             return np.ascontiguousarray(np.moveaxis(obs["map"], -3, -1))
         first = np.asarray(obs[self.keys[0]])
-        lead = first.shape[: first.ndim - len(self.native[self.keys[0]].shape)]
+        lead = first.shape[: first.ndim - len(cast(spaces.Box, self.native[self.keys[0]]).shape)]
         return np.concatenate(
             [np.asarray(obs[k], dtype=np.float32).reshape(*lead, -1) for k in self.keys], axis=-1
         )

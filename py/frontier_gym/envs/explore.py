@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, SupportsFloat
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -173,15 +173,15 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         self._sim.reset(episode_seed, reset_map_file(options))
         return self._format(self._sim.observe(0)), self._info()
 
-    def step(self, action: Any) -> tuple[ObsType, SupportsFloat, bool, bool, dict[str, Any]]:
+    def step(self, action: Any) -> tuple[ObsType, float, bool, bool, dict[str, Any]]:
         check_action_types(action, self.action_mode, int(getattr(self.action_space, "n", 0)))
-        reward, terminated, truncated, info = self._sim.step(action, one_robot=True)
-        info = per_robot_arrays(info)
+        reward, terminated, truncated, step_info = self._sim.step(action, one_robot=True)
+        info = per_robot_arrays(cast("dict[str, Any]", step_info))
         if self.info_timings:
             info["timings"] = self._sim.timings()
         return self._format(self._sim.observe(0)), float(reward), terminated, truncated, info
 
-    @property  # type: ignore[override]
+    @property
     def spec(self) -> Any:
         """The Gymnasium ``EnvSpec`` (set by ``gymnasium.make``); its ``max_episode_steps`` is
         the scenario's ``episode.max_steps`` unless the registration or ``make`` set one."""
@@ -192,7 +192,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         self._spec = spec_with_max_steps(value, self._sim.max_steps)
 
     def _info(self) -> dict[str, Any]:
-        info = per_robot_arrays(self._sim.info())
+        info = per_robot_arrays(cast("dict[str, Any]", self._sim.info()))
         if self.info_timings:
             info["timings"] = self._sim.timings()
         return info
@@ -203,8 +203,9 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         return render_env(self.render_mode, self._sim, self._window, self.show_truth)
 
     def close(self) -> None:
-        if getattr(self, "_window", None) is not None:
-            self._window.close()
+        window = getattr(self, "_window", None)
+        if window is not None:
+            window.close()
         super().close()
 
     def action_masks(self) -> np.ndarray:
@@ -248,7 +249,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
 
     def frontier_clusters(self) -> list[dict[str, Any]]:
         """Frontier clusters with ``cells``, ``length``, ``centroid``, ``goal``, ``gain``."""
-        return self._sim.frontier_clusters()
+        return cast("list[dict[str, Any]]", self._sim.frontier_clusters())  # plain dicts at runtime
 
     def robot_pose(self) -> np.ndarray:
         """float64 ``(3,)``: x, y (m), theta (rad)."""
@@ -273,7 +274,8 @@ class ExploreEnv(gym.Env[ObsType, Any]):
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         config, overrides = state["args"]
-        self.__init__(
+        type(self).__init__(
+            self,
             config,
             render_mode=state["render_mode"],
             show_truth=state["show_truth"],

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from gymnasium import spaces
@@ -30,6 +30,9 @@ from frontier_gym.core.spec import (
     with_max_steps,
     with_robots,
 )
+
+if TYPE_CHECKING:
+    from frontier_gym._core import _Observation
 
 __all__ = ["ExploreParallelEnv", "env", "parallel_env"]
 
@@ -92,7 +95,7 @@ class ExploreParallelEnv(ParallelEnv):
     Seeds are integers in [0, 2**64).
     """
 
-    metadata = {
+    metadata: dict[str, Any] = {
         "render_modes": ["rgb_array", "human"],
         "name": "frontier_gym_explore_v0",
         "is_parallelizable": True,
@@ -150,8 +153,8 @@ class ExploreParallelEnv(ParallelEnv):
             {
                 "global_map": native["global_map"],
                 "robots": spaces.Box(
-                    np.repeat(native["state"].low[None], len(self.possible_agents), axis=0),
-                    np.repeat(native["state"].high[None], len(self.possible_agents), axis=0),
+                    np.repeat(cast(spaces.Box, native["state"]).low[None], len(self.possible_agents), axis=0),
+                    np.repeat(cast(spaces.Box, native["state"]).high[None], len(self.possible_agents), axis=0),
                     dtype=np.float32,
                 ),
             }
@@ -159,7 +162,7 @@ class ExploreParallelEnv(ParallelEnv):
         self._state_format = ObservationFormat("flat", state_native)
         self.state_space = self._state_format.space
         self._np_random, _ = seeding.np_random(None)
-        self._last_obs: list[dict[str, np.ndarray]] = []
+        self._last_obs: list[_Observation] = []
         self._started = False
 
     def observation_space(self, agent: str):
@@ -211,8 +214,8 @@ class ExploreParallelEnv(ParallelEnv):
             except ActionError as e:
                 raise ActionError(f"{a}: {e}") from None
         # Row i is robot_i's action; the simulator checks them all (messages name "robot i").
-        reward, terminated, truncated, info = self._sim.step([actions[a] for a in self.agents])
-        info = self._info(info)
+        reward, terminated, truncated, step_info = self._sim.step([actions[a] for a in self.agents])
+        info = self._info(step_info)
         agents = self.agents
         if self.reward_mode == "team":
             rewards = {a: float(reward) for a in agents}
@@ -230,7 +233,7 @@ class ExploreParallelEnv(ParallelEnv):
         self._last_obs = [self._sim.observe(i) for i in range(len(self.possible_agents))]
         return {a: self._format(self._last_obs[i]) for i, a in enumerate(agents)}
 
-    def _info(self, info: dict[str, Any]) -> dict[str, Any]:
+    def _info(self, info: Mapping[str, Any]) -> dict[str, Any]:
         """Per-robot fields as float64 arrays; ``robot_rewards`` zeros at reset."""
         out = dict(info)
         out.setdefault("robot_rewards", [0.0] * len(self.possible_agents))
@@ -267,8 +270,9 @@ class ExploreParallelEnv(ParallelEnv):
         return render_env(self.render_mode, self._sim, self._window)
 
     def close(self) -> None:
-        if getattr(self, "_window", None) is not None:
-            self._window.close()
+        window = getattr(self, "_window", None)
+        if window is not None:
+            window.close()
 
     # -- pickling: a copy continues the episode exactly (the simulator replays its log) -----
 

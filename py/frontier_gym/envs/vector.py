@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Iterable, Mapping
+from typing import Any, cast
 
 import numpy as np
 from gymnasium.utils import seeding
@@ -139,11 +140,11 @@ class ExploreVectorEnv(VectorEnv):
         return {"args": self._init_args, "spec": getattr(self, "_spec", None)}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__init__(**state["args"])
+        type(self).__init__(self, **state["args"])
         if state.get("spec") is not None:
             self._spec = state["spec"]
 
-    @property  # type: ignore[override]
+    @property
     def spec(self) -> Any:
         """The Gymnasium ``EnvSpec`` (set by ``gymnasium.make_vec``); its ``max_episode_steps``
         is ``episode.max_steps`` unless the registration set one."""
@@ -159,7 +160,7 @@ class ExploreVectorEnv(VectorEnv):
 
     # -- helpers ---------------------------------------------------------------------------
 
-    def _draw_seed(self, i: int) -> int:
+    def _draw_seed(self, i: int | np.integer) -> int:
         rng = self._rngs[i]
         if rng is None:  # never seeded: like ExploreEnv, seed from fresh entropy once
             rng, _ = seeding.np_random(None)
@@ -173,12 +174,13 @@ class ExploreVectorEnv(VectorEnv):
         return seeds
 
     def _obs(self) -> Any:
-        obs = {k: self._buffers[k] for k in self._obs_keys}
+        buffers: Mapping[str, Any] = self._buffers
+        obs = {k: buffers[k] for k in self._obs_keys}
         if self.copy:
             obs = {k: v.copy() for k, v in obs.items()}
         return self._format(obs)
 
-    def _row(self, obs: Any, i: int) -> Any:
+    def _row(self, obs: Any, i: int | np.integer) -> Any:
         if isinstance(obs, dict):
             return {k: v[i].copy() for k, v in obs.items()}
         return obs[i].copy()
@@ -211,7 +213,7 @@ class ExploreVectorEnv(VectorEnv):
             seeds = [first + i for i in range(self.num_envs)]
         else:
             try:
-                seeds = list(seed)
+                seeds = list(cast("Iterable[int | None]", seed))  # a bool raises the TypeError
             except TypeError:
                 raise ValueError(f"seed must be an integer in [0, 2**64), a list of them (one per world) or None, got {seed!r}") from None
             if len(seeds) != self.num_envs:
@@ -231,9 +233,10 @@ class ExploreVectorEnv(VectorEnv):
                 raise ValueError(f"options['reset_mask'] must be a bool array of shape ({self.num_envs},)")
         chosen = np.zeros(self.num_envs, dtype=np.uint64)
         for i in np.flatnonzero(mask):
-            if seeds[i] is not None:
-                self._rngs[i], _ = seeding.np_random(int(seeds[i]))
-                chosen[i] = int(seeds[i])
+            world_seed = seeds[i]
+            if world_seed is not None:
+                self._rngs[i], _ = seeding.np_random(int(world_seed))
+                chosen[i] = int(world_seed)
             else:
                 chosen[i] = self._draw_seed(i)
         self._batch.reset(chosen, mask)
@@ -256,14 +259,14 @@ class ExploreVectorEnv(VectorEnv):
             )
         # NEXT_STEP: the worlds that ended last step reset instead of stepping.
         resets = self._needs_reset.copy()
-        saved = {i: self._rngs[i].bit_generator.state for i in np.flatnonzero(resets) if self._rngs[i] is not None}
+        saved = {i: cast(np.random.Generator, self._rngs[i]).bit_generator.state for i in np.flatnonzero(resets) if self._rngs[i] is not None}
         try:
             self._batch.step(actions, reset_seeds=self._draw_seeds(resets), reset_mask=resets)
         except BaseException:
             # A rejected step changes nothing: the worlds waiting to reset draw the same seeds next time.
             for i in np.flatnonzero(resets):
                 if i in saved:
-                    self._rngs[i].bit_generator.state = saved[i]
+                    cast(np.random.Generator, self._rngs[i]).bit_generator.state = saved[i]  # saved: not None
                 else:
                     self._rngs[i] = None
             raise

@@ -192,7 +192,7 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
     return model
 
 
-class _SpacesOf(gym.Env):  # type: ignore[misc]
+class _SpacesOf(gym.Env):
     """One agent's spaces of a parallel env: what a shared team policy is rebuilt on."""
 
     def __init__(self, parallel: Any) -> None:

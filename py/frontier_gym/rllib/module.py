@@ -3,7 +3,7 @@ MLP with masked logits in the ``frontier`` action mode, and the value head."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -61,19 +61,20 @@ class ExploreRLModule(TorchRLModule, ValueFunctionAPI):
         space = self.observation_space
         if not isinstance(space, gym.spaces.Dict) or any(k not in space.spaces for k in OBS_KEYS):
             raise ValueError(f"ExploreRLModule reads a Dict observation with keys {', '.join(OBS_KEYS)}, got {space}")
+        boxes = cast("dict[str, gym.spaces.Box]", space.spaces)  # the four keys are Boxes
         cfg = dict(self.model_config or {})
         self.action_mode = str(cfg.get("action_mode", "velocity"))
         hidden = int(cfg.get("hidden", 256))
         img = int(cfg.get("image_features", 128))
         row = int(cfg.get("frontier_features", 64))
         for key in ("map", "global_map"):
-            if min(space[key].shape[1:]) < 8:
+            if min(boxes[key].shape[1:]) < 8:
                 raise ValueError(f"observation {key!r} of shape {space[key].shape} is too small for the CNN: use a side of at least 8")
-        self.map_encoder = _conv_encoder(space["map"].shape[0], img)
-        self.global_encoder = _conv_encoder(space["global_map"].shape[0], img)
-        rows, columns = space["frontiers"].shape
+        self.map_encoder = _conv_encoder(boxes["map"].shape[0], img)
+        self.global_encoder = _conv_encoder(boxes["global_map"].shape[0], img)
+        rows, columns = boxes["frontiers"].shape
         self.frontier_encoder = _mlp([columns, row, row])
-        self.state_encoder = _mlp([space["state"].shape[0], 32])
+        self.state_encoder = _mlp([boxes["state"].shape[0], 32])
         self.trunk = _mlp([2 * img + 2 * row + 32, hidden, hidden])
         self.value_head = nn.Linear(hidden, 1)
         if self.action_mode == "frontier":

@@ -86,7 +86,7 @@ def load_policy(path: str | Path, meta: dict[str, Any] | None = None) -> tuple[R
         raise ValueError(f"{policy_file}: not a module state_dict (names to tensors)")
     # The spaces the weights were trained on: the training environment, rebuilt.
     if multi_agent:
-        env_config = {"scenario": scenario, "overrides": overrides}
+        env_config: dict[str, Any] = {"scenario": scenario, "overrides": overrides}
         if meta.get("robots") is not None:
             env_config["robots"] = int(meta["robots"])
         env: Any = rllib.ExploreMultiAgentEnv(env_config)

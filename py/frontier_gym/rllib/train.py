@@ -157,7 +157,7 @@ def train(
         raise ValueError(f"scenario {scenario!r} has {scenario_robots(scenario)} robots: train it with --multi-agent")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
-    algo_kwargs = {"rollout_length": int(rollout_length), "minibatch_size": int(minibatch_size), "epochs": int(epochs)}
+    algo_kwargs: dict[str, Any] = {"rollout_length": int(rollout_length), "minibatch_size": int(minibatch_size), "epochs": int(epochs)}
     config = rllib.ppo_config(
         scenario, overrides, env_runners=env_runners, envs_per_runner=envs_per_runner, multi_agent=multi_agent,
         seed=seed, model_config=model_config, callbacks=rllib.NodeSteps, robots=robots, **algo_kwargs,
@@ -186,7 +186,7 @@ def train(
                 new_steps = int(result.get("num_env_steps_sampled_lifetime", 0))
                 bar.update(min(new_steps, int(timesteps)) - min(steps, int(timesteps)))
                 steps = new_steps
-                row = {
+                row: dict[str, Any] = {
                     "iteration": int(result["training_iteration"]),
                     "env_steps": steps,
                     "episodes": int(runners.get("num_episodes_lifetime", 0)),

@@ -70,9 +70,9 @@ def run_step_benchmark(
         if s == "office":
             cases.append(("office 4x", "office", {"world": {"width": 40.0, "height": 40.0}}))
     all_runs: list[list[dict[str, Any]]] = [[] for _ in cases]
-    for r in range(repeats):
+    for rep in range(repeats):
         for k, (_, config, overrides) in enumerate(cases):
-            all_runs[k].append(measure(config, steps, seed=r, **overrides))
+            all_runs[k].append(measure(config, steps, seed=rep, **overrides))
     results = []
     for (label, _, overrides), runs in zip(cases, all_runs):
         row: dict[str, Any] = {"case": label, **{k: runs[0][k] for k in ("scenario", "cells", "resolution", "detector")}}

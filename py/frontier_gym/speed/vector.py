@@ -51,7 +51,7 @@ def run_vector_benchmark(
         for threads in (1, 2):
             venv = ExploreVectorEnv(n, config, threads=threads)
             venv.reset(seed=0)
-            row[f"native_{threads}t"] = _rate(lambda a, v=venv: v.step(a), n, calls, repeats)
+            row[f"native_{threads}t"] = _rate(lambda a: venv.step(a), n, calls, repeats)
         dummy = DummyVecEnv([lambda: ExploreEnv(config) for _ in range(n)])
         dummy.seed(0)
         dummy.reset()
@@ -71,10 +71,10 @@ def run_vector_benchmark(
     print(f"environment steps per second ({config}; median of {repeats} × {calls} calls, random actions)")
     print(f"{'worlds':>7}{'native 1t':>11}{'native 2t':>11}{'Dummy':>9}{'Subproc':>9}{'2t/1t':>7}{'2t/Subproc':>11}")
     for r in rows:
-        sub = f"{r['subproc']:.0f}" if r["subproc"] else "-"
+        subproc = f"{r['subproc']:.0f}" if r["subproc"] else "-"
         ratio = f"{r['native_vs_subproc']:.2f}" if r["native_vs_subproc"] else "-"
         print(
-            f"{r['worlds']:>7}{r['native_1t']:>11.0f}{r['native_2t']:>11.0f}{r['dummy']:>9.0f}{sub:>9}"
+            f"{r['worlds']:>7}{r['native_1t']:>11.0f}{r['native_2t']:>11.0f}{r['dummy']:>9.0f}{subproc:>9}"
             f"{r['threads_2_vs_1']:>7.2f}{ratio:>11}"
         )
     if json_path:
@@ -142,7 +142,7 @@ def run_ppo_benchmark(
 
     rows = []
     for n in worlds:
-        single = [lambda: ExploreEnv(config, **overrides) for _ in range(n)]
+        single: list[Callable[[], Any]] = [lambda: ExploreEnv(config, **overrides) for _ in range(n)]
         def native() -> Any:
             return ExploreVecEnv(n, config, threads=0, **overrides)
 
@@ -160,9 +160,9 @@ def run_ppo_benchmark(
             runs["frontier_nature_cnn"] = (lambda: ExploreVecEnv(n, config, threads=0, **framed), CombinedExtractor, False)
             runs["frontier_rows"] = (lambda: ExploreVecEnv(n, config, threads=0, **framed), None, True)
         samples: dict[str, list[float]] = {k: [] for k in runs}
-        for r in range(repeats):  # interleaved, so that load on the machine hits every column alike
+        for rep in range(repeats):  # interleaved, so that load on the machine hits every column alike
             for key, (make, extractor, pipeline) in runs.items():
-                samples[key].append(one_run(make, extractor, r, pipeline))
+                samples[key].append(one_run(make, extractor, rep, pipeline))
         row: dict[str, Any] = {"worlds": n, "config": config, "timesteps": timesteps, "torch_threads": torch.get_num_threads()}
         row.update({k: statistics.median(v) for k, v in samples.items()})
         row["extractor_vs_nature_cnn"] = row["native"] / row["native_nature_cnn"]

@@ -153,7 +153,7 @@ class ExplorationExtractor(BaseFeaturesExtractor):
         state_features: int = 32,
     ) -> None:
         super().__init__(observation_space, features_dim)
-        spaces = observation_space.spaces
+        spaces = cast("dict[str, gym.spaces.Box]", observation_space.spaces)  # the keys read are Boxes
         missing = {"map", "global_map", "frontiers", "state"} - set(spaces)
         if missing:
             raise ValueError(
@@ -216,7 +216,7 @@ class PooledMapsMixin:
         self._pools = {
             key: pooling_matrix(int(space.shape[-1]), MapEncoder.POOLED)
             for key in self.MAP_KEYS
-            if (space := self.observation_space.spaces.get(key)) is not None and len(space.shape) == 3
+            if (space := cast("gym.spaces.Box | None", self.observation_space.spaces.get(key))) is not None and len(space.shape) == 3
         }
 
     def get(self, *args: Any, **kwargs: Any) -> Any:
@@ -231,7 +231,7 @@ class PooledMapsMixin:
         yield from super().get(*args, **kwargs)  # type: ignore[misc]
 
 
-class PooledMapsRolloutBuffer(PooledMapsMixin, DictRolloutBuffer):
+class PooledMapsRolloutBuffer(PooledMapsMixin, DictRolloutBuffer):  # type: ignore[misc]  # SB3 narrows its buffers' attribute types
     """SB3's ``DictRolloutBuffer`` handing the updates the map images as 16 × 16 block means
     (:class:`PooledMapsMixin`; what :class:`ExplorationExtractor` and
     :class:`~frontier_gym.training.row_policy.FrontierRowExtractor` read from them); ``PPO(..., rollout_buffer_class=PooledMapsRolloutBuffer)``, which

@@ -20,7 +20,7 @@ more number per row, scored like the others.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import torch
@@ -59,7 +59,7 @@ class FrontierRowExtractor(BaseFeaturesExtractor):
         value_maps: bool = True,
         image_scale: float = 1.0 / 255.0,
     ) -> None:
-        spaces = observation_space.spaces
+        spaces = cast("dict[str, gym.spaces.Box]", observation_space.spaces)  # the keys read are Boxes
         needed = {"frontiers", "state"} | ({"map", "global_map"} if value_maps else set())
         missing = needed - set(spaces)
         if missing:
@@ -132,7 +132,7 @@ class FrontierRowPolicy(MaskableMultiInputActorCriticPolicy):
 
     def __init__(self, observation_space: gym.spaces.Dict, action_space: gym.spaces.Space, lr_schedule: Any,
                  **kwargs: Any) -> None:
-        table = observation_space.spaces.get("frontiers") if isinstance(observation_space, gym.spaces.Dict) else None
+        table = cast("gym.spaces.Box | None", observation_space.spaces.get("frontiers")) if isinstance(observation_space, gym.spaces.Dict) else None
         if table is None or not isinstance(action_space, gym.spaces.Discrete) or int(action_space.n) != table.shape[0]:
             raise ValueError(
                 "FrontierRowPolicy scores the rows of the frontier table: it needs a Dict observation with "
@@ -168,9 +168,10 @@ class FrontierRowPolicy(MaskableMultiInputActorCriticPolicy):
         if self.ortho_init:
             nn.init.orthogonal_(head.score_out.weight, gain=0.01)
             nn.init.zeros_(head.score_out.bias)
-        self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
+        # SB3 types optimizer_class as type[Optimizer], whose __init__ has no lr (the optimizers' have).
+        self.optimizer = self.optimizer_class(self.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)  # type: ignore[call-arg]
 
 
-class MaskablePooledMapsRolloutBuffer(PooledMapsMixin, MaskableDictRolloutBuffer):
+class MaskablePooledMapsRolloutBuffer(PooledMapsMixin, MaskableDictRolloutBuffer):  # type: ignore[misc]  # SB3 narrows its buffers' attribute types
     """sb3-contrib's ``MaskableDictRolloutBuffer`` handing the updates the map images as
     16 × 16 block means (:class:`~frontier_gym.training.extractor.PooledMapsMixin`), for MaskablePPO."""

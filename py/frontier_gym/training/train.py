@@ -5,7 +5,7 @@ from __future__ import annotations
 import csv
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -25,6 +25,10 @@ from frontier_gym.models.files import (
 )
 from frontier_gym.models.folder import META_FILE, META_FORMAT, MODEL_FILE, POLICY_FILE
 from frontier_gym.training.imitation import DISCRETE_MODES, mode_error, pretrain_settings
+
+if TYPE_CHECKING:
+    from gymnasium import spaces
+    from stable_baselines3.common.vec_env import VecEnv
 
 # Loading lives in `frontier_gym.models.files`; re-exported here, where training writes the files.
 __all__ = ["ALGOS", "POLICIES", "load_model", "model_policy", "pooled_maps_kwargs", "train"]
@@ -176,11 +180,11 @@ def train(
     if team:
         from frontier_gym.sb3.vec_env import TeamVecEnv
 
-        venv = TeamVecEnv(envs, scenario, **overrides)
+        venv: VecEnv = TeamVecEnv(envs, scenario, **overrides)
     else:
         venv = ExploreVecEnv(envs, scenario, threads=threads, **overrides)
     for key, field in (("map", "observation.crop_size"), ("global_map", "observation.global_size")):
-        side = venv.observation_space[key].shape[-1]
+        side = cast("spaces.Box", cast("spaces.Dict", venv.observation_space)[key]).shape[-1]
         if nature_cnn and side < MIN_CNN_SIDE:
             venv.close()
             raise ValueError(
