@@ -306,6 +306,9 @@ pub struct FrontierTeam {
     /// The traffic rule's state (this step's paths, who is waiting).
     pub traffic: Traffic,
     blacklist: Blacklist,
+    /// Gains replacing the clusters' A(f) at the next decisions, one per cluster of the team map
+    /// in its order (a learned gain, or a privileged teacher's); None: the clusters' own.
+    pub gains: Option<Vec<f64>>,
 }
 
 impl FrontierTeam {
@@ -328,6 +331,7 @@ impl FrontierTeam {
             spare: Vec::new(),
             traffic: Traffic::default(),
             blacklist: Blacklist::default(),
+            gains: None,
         }
     }
 
@@ -461,7 +465,12 @@ impl FrontierTeam {
         let mut oracle =
             PathOracle::new(grid, &mut self.search, &mut self.spare, view, astar_queries);
         let robots: Vec<[f64; 2]> = poses.iter().map(|p| [p[0], p[1]]).collect();
-        let targets: Vec<Target> = clusters.iter().map(Target::from_cluster).collect();
+        let mut targets: Vec<Target> = clusters.iter().map(Target::from_cluster).collect();
+        if let Some(gains) = self.gains.as_ref().filter(|g| g.len() == targets.len()) {
+            for (t, &g) in targets.iter_mut().zip(gains) {
+                t.gain = g;
+            }
+        }
         let mut path_cost = |i: usize, j: usize| -> Option<f64> { oracle.cost(i, goal_blocks[j]?) };
         // With `on_arrival`, a robot keeps the cluster whose goal is (within a metre, the rule
         // the observation's previous-goal column marks by) the one it was heading for, until

@@ -7,6 +7,7 @@ Grid arrays have shape ``(height, width)``: axis 0 is ``iy`` (south → north), 
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from typing import Any, Final, TypedDict, final
 
 import numpy as np
@@ -267,6 +268,13 @@ class Simulator:
     def explorable(self) -> npt.NDArray[np.bool_]:
         """Explorable cells (free space reachable from the spawn), bool `(height, width)`."""
 
+    def revealed_area(self, points: Sequence[tuple[float, float]] | npt.ArrayLike, robot: int = 0) -> npt.NDArray[np.float64]:
+        """Privileged: for each of `points` (`(x, y)` pairs in metres, e.g. the clusters' goals),
+        the area in m² of the cells unknown on `robot`'s map that a full turn of the lidar there
+        would observe in the ground truth (each beam up to its range and the first wall). Reads
+        the truth, so it is for teachers and analysis, never for what a policy observes.
+        """
+
     def frontier_cells(self, robot: int = 0) -> npt.NDArray[np.int64]:
         """Frontier cells of `robot`'s map as int64 `(n, 2)` rows `[ix, iy]`, ascending by flat
         index.
@@ -379,7 +387,9 @@ class TeamPolicy:
     (`A·e^(−λd)`), `"nearest"` (Yamauchi) or `"random"` (seeded); `reassign`: `"every_step"`
     (default) or `"on_arrival"` (a robot keeps its frontier until it reaches it or it vanishes);
     `hysteresis`: re-assigning every step, keep the current frontier unless another one's
-    utility is more than this fraction higher.
+    utility is more than this fraction higher; `gain`: `"estimate"` (each cluster's A(f),
+    default) or `"revealed"` (privileged: the area a visit to its goal would truly reveal,
+    `Simulator.revealed_area`, read from the ground truth; a teacher, not a baseline).
     """
 
     def __new__(
@@ -390,10 +400,15 @@ class TeamPolicy:
         seed: int = 0,
         reassign: str = "every_step",
         hysteresis: float = 0.0,
+        gain: str = "estimate",
     ) -> TeamPolicy: ...
-    def act(self, sim: Simulator) -> npt.NDArray[np.float64] | npt.NDArray[np.int64]:
+    def act(self, sim: Simulator, gains: Sequence[float] | None = None) -> npt.NDArray[np.float64] | npt.NDArray[np.int64]:
         """One action per robot in `sim`'s action mode: float64 `(robots, 2)` for velocity and
         waypoint, int64 `(robots,)` for discrete and frontier.
+
+        `gains`: one value per frontier cluster of the team map (`sim.frontier_clusters()`, in
+        its order), replacing each cluster's A(f) in the utility (a learned gain, or a
+        privileged teacher's `sim.revealed_area` of the goals); None: the clusters' own.
         """
 
     def last_assignment(self) -> list[int | None]:

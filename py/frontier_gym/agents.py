@@ -55,7 +55,9 @@ class FrontierTeam:
     ``hysteresis=h`` (re-assigning every step) keeps a robot's frontier unless another one's
     utility is more than ``h`` (a fraction) higher; 0, the default, is Algorithm 1 as published.
     ``reassign="on_arrival"`` is the classic comparison: a robot keeps its frontier until it
-    reaches it or the frontier disappears.
+    reaches it or the frontier disappears. ``gain="revealed"`` replaces each cluster's A(f) by
+    the area a visit to its goal would truly reveal (``sim.revealed_area``, read from the
+    ground truth): a privileged teacher for imitation, an upper reference, not a baseline.
     Works with :class:`ExploreEnv` (returns one action) and with the PettingZoo
     :class:`~frontier_gym.envs.parallel.ExploreParallelEnv` (returns a dict of actions).
     """
@@ -69,9 +71,10 @@ class FrontierTeam:
         seed: int = 0,
         reassign: str = "every_step",
         hysteresis: float = 0.0,
+        gain: str = "estimate",
     ) -> None:
         self._env: Any = env.unwrapped if isinstance(env, gym.Env) else env  # ExploreEnv or ExploreParallelEnv
-        self._policy = TeamPolicy(choice, n, lam, seed, reassign, hysteresis)
+        self._policy = TeamPolicy(choice, n, lam, seed, reassign, hysteresis, gain)
 
     def act(self, observation: Any = None) -> Any:
         actions = self._policy.act(self._env.sim)

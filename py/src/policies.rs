@@ -6,6 +6,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::convert::grid;
+use crate::errors::guard;
 use crate::simulator::PySim;
 
 /// The nearest-frontier baseline (Yamauchi) for one robot: the team policy's nearest choice,
@@ -56,16 +57,19 @@ impl PyNearestFrontier {
 /// (`A·e^(−λd)`), `"nearest"` (Yamauchi) or `"random"` (seeded); `reassign`: `"every_step"`
 /// (default) or `"on_arrival"` (a robot keeps its frontier until it reaches it or it vanishes);
 /// `hysteresis`: re-assigning every step, keep the current frontier unless another one's
-/// utility is more than this fraction higher.
+/// utility is more than this fraction higher; `gain`: `"estimate"` (each cluster's A(f),
+/// default) or `"revealed"` (privileged: the area a visit to its goal would truly reveal,
+/// `Simulator.revealed_area`, read from the ground truth; a teacher, not a baseline).
 #[pyclass(module = "frontier_gym._core", name = "TeamPolicy")]
 pub struct PyTeamPolicy {
     inner: agents::FrontierTeam,
+    revealed: bool,
 }
 
 #[pymethods]
 impl PyTeamPolicy {
     #[new]
-    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = 0, reassign = "every_step", hysteresis = 0.0))]
+    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = 0, reassign = "every_step", hysteresis = 0.0, gain = "estimate"))]
     fn new(
         choice: &str,
         n: f64,
@@ -73,6 +77,7 @@ impl PyTeamPolicy {
         seed: u64,
         reassign: &str,
         hysteresis: f64,
+        gain: &str,
     ) -> PyResult<Self> {
         let finite = |name: &str, v: f64| {
             if v.is_finite() && v >= 0.0 {
@@ -103,13 +108,68 @@ impl PyTeamPolicy {
                 )))
             }
         };
-        Ok(Self { inner })
+        let revealed = match gain {
+            "estimate" => false,
+            "revealed" => true,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "gain must be 'estimate' (the clusters' A(f)) or 'revealed' (the truth's), got {other:?}"
+                )))
+            }
+        };
+        Ok(Self { inner, revealed })
     }
 
     /// One action per robot in `sim`'s action mode: float64 `(robots, 2)` for velocity and
     /// waypoint, int64 `(robots,)` for discrete and frontier.
-    fn act<'py>(&mut self, py: Python<'py>, sim: &PySim) -> PyResult<Bound<'py, PyAny>> {
+    ///
+    /// `gains`: one value per frontier cluster of the team map (`sim.frontier_clusters()`, in
+    /// its order), replacing each cluster's A(f) in the utility (a learned gain, or a
+    /// privileged teacher's `sim.revealed_area` of the goals); None: the clusters' own.
+    #[pyo3(signature = (sim, gains = None))]
+    fn act<'py>(
+        &mut self,
+        py: Python<'py>,
+        sim: &PySim,
+        gains: Option<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         sim.robot(0)?;
+        if let Some(g) = &gains {
+            let view = sim.inner.view();
+            if view.map_count() != 1 {
+                return Err(PyValueError::new_err(
+                    "gains replace the clusters' A(f) of one team map: not with map.sharing = \"individual\" or \"comm_range\"",
+                ));
+            }
+            let clusters = view.clusters_of(0).as_slice().len();
+            if g.len() != clusters {
+                return Err(PyValueError::new_err(format!(
+                    "gains must hold one value per frontier cluster ({clusters}), got {}",
+                    g.len()
+                )));
+            }
+            if let Some(bad) = g.iter().find(|v| !v.is_finite() || **v < 0.0) {
+                return Err(PyValueError::new_err(format!(
+                    "gains must be finite areas ≥ 0 (m²), got {bad}"
+                )));
+            }
+        }
+        let gains = match gains {
+            Some(g) => Some(g),
+            None if self.revealed => {
+                let view = sim.inner.view();
+                if view.map_count() != 1 {
+                    return Err(PyValueError::new_err(
+                        "gain = 'revealed' scores the clusters of one team map: not with map.sharing = \"individual\" or \"comm_range\"",
+                    ));
+                }
+                let goals: Vec<[f64; 2]> =
+                    view.clusters_of(0).as_slice().iter().map(|c| c.goal).collect();
+                Some(guard(|| sim.inner.revealed_area(0, &goals))?)
+            }
+            None => None,
+        };
+        self.inner.gains = gains;
         let actions = self.inner.act(&sim.inner.view());
         if matches!(actions.first(), Some(Action::Discrete(_) | Action::Frontier(_))) {
             let v: Vec<i64> = actions

@@ -267,6 +267,23 @@ impl PySim {
         grid(py, s.height(), s.width(), self.inner.explorable().to_vec())
     }
 
+    /// Privileged: for each of `points` (`(x, y)` pairs in metres, e.g. the clusters' goals),
+    /// the area in m² of the cells unknown on `robot`'s map that a full turn of the lidar there
+    /// would observe in the ground truth (each beam up to its range and the first wall). Reads
+    /// the truth, so it is for teachers and analysis, never for what a policy observes.
+    #[pyo3(signature = (points, robot = 0))]
+    fn revealed_area<'py>(
+        &self,
+        py: Python<'py>,
+        points: Vec<[f64; 2]>,
+        robot: i64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let robot = self.robot(robot)?;
+        let sim = &self.inner;
+        let areas = py.detach(|| guard(|| sim.revealed_area(robot, &points)))?;
+        Ok(areas.into_pyarray(py))
+    }
+
     /// Frontier cells of `robot`'s map as int64 `(n, 2)` rows `[ix, iy]`, ascending by flat
     /// index.
     #[pyo3(signature = (robot = 0))]

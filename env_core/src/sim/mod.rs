@@ -8,6 +8,7 @@ mod maps;
 mod navigate;
 mod observation;
 mod paint;
+mod privileged;
 mod spawn;
 mod step;
 mod timing;

@@ -132,6 +132,8 @@ AGENT_PARAMETERS: dict[str, tuple[str, ...]] = {
     "exponential": ("lam", "hysteresis", "on_arrival"),
     "nearest": ("on_arrival",),
     "random": ("seed", "on_arrival"),
+    # Privileged: utility A/d^n with the area a visit would truly reveal as A (a teacher).
+    "oracle": ("n", "hysteresis", "on_arrival"),
 }
 
 
@@ -144,7 +146,7 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
             raise ValueError("model agents need a file or a shipped model's name: model:PATH.zip, model:NAME")
         return name, {"path": models.resolve(rest)}  # type: ignore[dict-item]
     if name not in AGENT_PARAMETERS:
-        raise ValueError(f"unknown agent {name!r}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, model:PATH")
+        raise ValueError(f"unknown agent {name!r}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, oracle[:n=N], model:PATH")
     allowed = AGENT_PARAMETERS[name]
     params: dict[str, float] = {}
     for part in filter(None, rest.split(",")):
@@ -179,10 +181,11 @@ def agent_label(spec: str) -> str:
     if name == "model":
         path = Path(str(params["path"]))
         return f"model {Path(path.parent.name) / path.name}" if path.parent.name else f"model {path.name}"
-    base = {"utility": "utility A/d^n", "exponential": "exponential", "nearest": "nearest frontier", "random": "random frontier"}[name]
+    base = {"utility": "utility A/d^n", "exponential": "exponential", "nearest": "nearest frontier", "random": "random frontier",
+            "oracle": "oracle (true gain) A/d^n"}[name]
     fmt = lambda v: f"{v:g}"  # noqa: E731
     parts = []
-    if name == "utility":
+    if name in ("utility", "oracle"):
         parts.append(f"n = {fmt(params.get('n', 1.0))}")
     if name == "exponential":
         parts.append(f"λ = {fmt(params.get('lam', 0.5))}")
@@ -200,7 +203,8 @@ def baseline_agent(env: Any, name: str, params: dict[str, float], seed: int = 0)
     :func:`parse_agent`) on ``env``; ``seed`` seeds the random choice unless the spec does."""
     return FrontierTeam(
         env,
-        choice=name,
+        choice="utility" if name == "oracle" else name,
+        gain="revealed" if name == "oracle" else "estimate",
         n=params.get("n", 1.0),
         lam=params.get("lam", 0.5),
         seed=int(params.get("seed", seed)),

@@ -94,7 +94,7 @@ def multi_agent_env_creator(config: Any = None) -> ExploreMultiAgentEnv:
     return ExploreMultiAgentEnv(config)
 
 
-def scenario_env_creator(scenario: str, config: Any = None) -> Any:
+def scenario_env_creator(scenario: str | None, config: Any = None) -> Any:
     """The env of a Gymnasium id (``scenario`` is its scenario; ``None`` for
     ``frontier_gym/Explore-v0``), built from ``env_config`` as ``gymnasium.make(id, **env_config)``
     builds it: the keywords of :class:`ExploreEnv` (the scenario tables such as ``episode`` or
