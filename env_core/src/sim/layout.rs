@@ -7,7 +7,7 @@
 
 use super::observation::{FEATURE_LIMIT, FRONTIER_FEATURES, STATE_FEATURES};
 use super::paint::MAP_CHANNELS;
-use super::step::{Sim, StepInfo};
+use super::state::{Sim, StepInfo};
 
 /// Element type of an array or info field, named as numpy names it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

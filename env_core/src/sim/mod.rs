@@ -2,6 +2,7 @@
 
 mod action;
 mod coverage;
+mod episode;
 mod fleet;
 mod layout;
 mod maps;
@@ -9,6 +10,7 @@ mod navigate;
 mod observation;
 mod paint;
 mod spawn;
+mod state;
 mod step;
 mod timing;
 mod view;
@@ -21,6 +23,6 @@ pub use observation::{
     Observation, ObservationMut, ObservationShape, FEATURE_LIMIT, FRONTIER_FEATURES, STATE_FEATURES,
 };
 pub use paint::MAP_CHANNELS;
-pub use step::{EpisodeLog, Sim, StepInfo, StepResult};
+pub use state::{EpisodeLog, Sim, StepInfo, StepResult};
 pub use timing::StageTimes;
 pub use view::{BeliefView, StepId};

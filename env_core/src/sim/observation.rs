@@ -8,7 +8,7 @@ use crate::error::{CoreError, Result};
 use crate::map::{BlockCounts, BlockLevel};
 
 use super::paint::{paint, MAP_CHANNELS};
-use super::step::Sim;
+use super::state::Sim;
 
 /// Columns of the frontier table (one more with `observation.previous_goal`).
 pub const FRONTIER_FEATURES: usize = 8;
