@@ -2,6 +2,7 @@
 
 mod action;
 mod coverage;
+mod episode;
 mod fleet;
 mod layout;
 mod maps;
@@ -10,6 +11,7 @@ mod observation;
 mod paint;
 mod privileged;
 mod spawn;
+mod state;
 mod step;
 mod timing;
 mod view;
@@ -22,6 +24,6 @@ pub use observation::{
     Observation, ObservationMut, ObservationShape, FEATURE_LIMIT, FRONTIER_FEATURES, STATE_FEATURES,
 };
 pub use paint::MAP_CHANNELS;
-pub use step::{EpisodeLog, Sim, StepInfo, StepResult};
+pub use state::{EpisodeLog, Sim, StepInfo, StepResult};
 pub use timing::StageTimes;
 pub use view::{BeliefView, StepId};
