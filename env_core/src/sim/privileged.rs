@@ -8,7 +8,7 @@ use crate::error::{CoreError, Result};
 use crate::map::UNKNOWN;
 use crate::sensor::traverse;
 
-use super::step::Sim;
+use super::Sim;
 
 impl Sim {
     /// For each of `points` (metres), the area in m² of the cells unknown on `robot`'s map that
