@@ -5,6 +5,12 @@
 //! loadable by name ([`Config::builtin`]); overrides are merged table by table before
 //! validation, so they obey the same rules as the file.
 //!
+//! Each table is declared once (`config_table!`): a key's doc, default, range and unit sit
+//! in one line, from which the struct, its `Default`, its range checks and its rows of
+//! [`config_schema`] are made, so the range validation applies is the range the schema
+//! prints. Rules across tables are checked by [`Config::validate`] and stated in words in
+//! the schema.
+//!
 //! `[world]` holds the chosen `generator` and only that generator's parameter table
 //! (`[world.rooms]`), or `map_file` for `generator = "file"` ([`WorldConfig`], in
 //! `world::source`); a table or key of a source not chosen is an error naming it.
@@ -14,7 +20,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CoreError, Result};
-use crate::schema::{above, check, config_enum, in_range};
+use crate::schema::{above, check, closed, config_enum, config_table, of, plain, range, Field};
 use crate::world::{read_bounded, WorldTable};
 pub use crate::world::{GeneratorKind, WorldConfig, WorldSource};
 
@@ -109,54 +115,48 @@ impl<'de> Deserialize<'de> for Spawn {
     }
 }
 
-/// `[robot]`
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RobotConfig {
-    /// Number of robots.
-    pub count: usize,
-    /// Disc radius in metres.
-    pub radius: f64,
-    /// Largest forward speed in m/s (action 1.0).
-    pub max_linear_speed: f64,
-    /// Largest turn rate in rad/s (action 1.0).
-    pub max_angular_speed: f64,
-    /// Start poses: `"random"` or a list of `[x, y, theta]`, one per robot.
-    pub spawn: Vec<Spawn>,
-    /// Free space required around a random spawn, in metres.
-    pub spawn_clearance: f64,
-}
-
-impl Default for RobotConfig {
-    fn default() -> Self {
-        Self {
-            count: 1,
-            radius: 0.2,
-            max_linear_speed: 0.6,
-            max_angular_speed: 1.5,
-            spawn: vec![Spawn::Keyword("random".into())],
-            spawn_clearance: 0.5,
-        }
+config_table! {
+    /// `[robot]`
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct RobotConfig(r, c: &Config) {
+        /// Number of robots.
+        count: usize = 1, range(1..=64);
+        /// Disc radius in metres.
+        radius: f64 = 0.2,
+            range(above(0.0, 5.0)).unit("m").also("at least world.resolution").then(check(
+                "robot.radius",
+                r.radius >= c.world.resolution,
+                "at least one cell (world.resolution)",
+                r.radius,
+            ));
+        /// Largest forward speed in m/s (action 1.0).
+        max_linear_speed: f64 = 0.6, range(above(0.0, 20.0)).unit("m/s");
+        /// Largest turn rate in rad/s (action 1.0).
+        max_angular_speed: f64 = 1.5, range(above(0.0, 20.0)).unit("rad/s");
+        /// Start poses: `"random"` or a list of `[x, y, theta]`, one per robot.
+        spawn: Vec<Spawn> = vec![Spawn::Keyword("random".into())],
+            plain().unit("m, m, rad").also(
+                "one entry for all robots or one per robot; poses at least 2 × radius apart",
+            );
+        /// Free space required around a random spawn, in metres.
+        spawn_clearance: f64 = 0.5, range(0.0..=20.0).unit("m");
     }
 }
 
-/// `[lidar]`
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct LidarConfig {
-    /// Number of beams.
-    pub beams: usize,
-    /// Field of view in degrees, centred on the heading.
-    pub fov_deg: f64,
-    /// Maximum range in metres.
-    pub max_range: f64,
-    /// Standard deviation of the Gaussian range noise in metres (0 = exact).
-    pub noise_std: f64,
-}
-
-impl Default for LidarConfig {
-    fn default() -> Self {
-        Self { beams: 360, fov_deg: 360.0, max_range: 8.0, noise_std: 0.01 }
+config_table! {
+    /// `[lidar]`
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct LidarConfig(l) {
+        /// Number of beams.
+        beams: usize = 360, range(1..=8192);
+        /// Field of view in degrees, centred on the heading.
+        fov_deg: f64 = 360.0, range(above(0.0, 360.0)).unit("deg");
+        /// Maximum range in metres.
+        max_range: f64 = 8.0, range(0.01..=100.0).unit("m").says(" metres");
+        /// Standard deviation of the Gaussian range noise in metres (0 = exact).
+        noise_std: f64 = 0.01, range(0.0..=1.0).unit("m");
     }
 }
 
@@ -171,30 +171,34 @@ config_enum! {
     }
 }
 
-/// `[map]`: inverse sensor model and cell-state thresholds, as probabilities of occupancy.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct MapConfig {
-    /// Occupancy probability a beam end-point reports.
-    pub p_hit: f64,
-    /// Occupancy probability a traversed cell reports.
-    pub p_miss: f64,
-    /// Clamp: lowest probability a cell can reach.
-    pub p_min: f64,
-    /// Clamp: highest probability a cell can reach.
-    pub p_max: f64,
-    /// Observed cells below this are free (open space).
-    pub free_threshold: f64,
-    /// Observed cells above this are occupied.
-    pub occupied_threshold: f64,
-    /// Entropy definition.
-    pub entropy: EntropyKind,
-    /// Who shares which belief map (one team map, one map per robot, or per-robot maps merged
-    /// when robots meet).
-    pub sharing: MapSharing,
-    /// With `sharing = "comm_range"`: robots at most this far apart (metres, centre to centre)
-    /// merge their maps at the end of a step.
-    pub comm_range: f64,
+config_table! {
+    /// `[map]`: inverse sensor model and cell-state thresholds, as probabilities of occupancy.
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct MapConfig(m) {
+        /// Occupancy probability a beam end-point reports.
+        p_hit: f64 = 0.7, range(0.5001..=0.999);
+        /// Occupancy probability a traversed cell reports.
+        p_miss: f64 = 0.3, range(0.001..=0.4999);
+        /// Clamp: lowest probability a cell can reach.
+        p_min: f64 = 0.03, range(closed(0.001, of("p_miss", m.p_miss)));
+        /// Clamp: highest probability a cell can reach.
+        p_max: f64 = 0.97, range(closed(of("p_hit", m.p_hit), 0.999));
+        /// Observed cells below this are free (open space).
+        free_threshold: f64 = 0.4,
+            range(closed(of("max(p_miss, p_min)", m.p_miss.max(m.p_min)), 0.5));
+        /// Observed cells above this are occupied.
+        occupied_threshold: f64 = 0.6,
+            range(closed(0.5, of("min(p_hit, p_max)", m.p_hit.min(m.p_max))));
+        /// Entropy definition.
+        entropy: EntropyKind = EntropyKind::Binary;
+        /// Who shares which belief map (one team map, one map per robot, or per-robot maps merged
+        /// when robots meet).
+        sharing: MapSharing = MapSharing::Team;
+        /// With `sharing = "comm_range"`: robots at most this far apart (metres, centre to centre)
+        /// merge their maps at the end of a step.
+        comm_range: f64 = 10.0, range(above(0.0, 10_000.0)).unit("m");
+    }
 }
 
 config_enum! {
@@ -209,22 +213,6 @@ config_enum! {
         /// One map per robot, and two robots within `map.comm_range` exchange what each
         /// learned since they last met (per cell the more confident log-odds; see `Sim`).
         CommRange = "comm_range",
-    }
-}
-
-impl Default for MapConfig {
-    fn default() -> Self {
-        Self {
-            p_hit: 0.7,
-            p_miss: 0.3,
-            p_min: 0.03,
-            p_max: 0.97,
-            free_threshold: 0.4,
-            occupied_threshold: 0.6,
-            entropy: EntropyKind::Binary,
-            sharing: MapSharing::Team,
-            comm_range: 10.0,
-        }
     }
 }
 
@@ -277,88 +265,92 @@ config_enum! {
     }
 }
 
-/// `[frontier]`
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct FrontierConfig {
-    /// Detector backend.
-    pub detector: DetectorKind,
-    /// Clusters smaller than this many cells are ignored by observations and termination.
-    pub min_cluster_cells: usize,
-    /// Radius in metres around a cluster's goal that bounds its gain estimate A(f) (0: the
-    /// lidar range).
-    pub gain_radius: f64,
-    /// Which frontiers the policy sees (`standard` or `safe_region`); termination always reads
-    /// the standard definition.
-    pub model: FrontierModel,
-    /// The safety distance `r_safe` of the `safe_region` model, metres (at most the lidar range).
-    pub safe_range: f64,
-}
-
-impl Default for FrontierConfig {
-    fn default() -> Self {
-        Self {
-            detector: DetectorKind::Ffd,
-            min_cluster_cells: 5,
-            gain_radius: 0.0,
-            model: FrontierModel::Standard,
-            safe_range: 3.0,
-        }
+config_table! {
+    /// `[frontier]`
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct FrontierConfig(f, c: &Config) {
+        /// Detector backend.
+        detector: DetectorKind = DetectorKind::Ffd;
+        /// Clusters smaller than this many cells are ignored by observations and termination.
+        min_cluster_cells: usize = 5, range(1..).unit("cells");
+        /// Radius in metres around a cluster's goal that bounds its gain estimate A(f) (0: the
+        /// lidar range).
+        gain_radius: f64 = 0.0, range(0.0..=100.0).unit("m");
+        /// Which frontiers the policy sees (`standard` or `safe_region`); termination always reads
+        /// the standard definition.
+        model: FrontierModel = FrontierModel::Standard,
+            plain().also("not \"safe_region\" with map.sharing = \"comm_range\"");
+        /// The safety distance `r_safe` of the `safe_region` model, metres (at most the lidar
+        /// range).
+        safe_range: f64 = 3.0,
+            // Up to the lidar range only where it is used: a short lidar with the standard model
+            // keeps the default 3 m.
+            range(above(
+                0.0,
+                if f.model == FrontierModel::SafeRegion {
+                    of("lidar.max_range", c.lidar.max_range)
+                } else {
+                    100.0.into()
+                },
+            ))
+            .unit("m")
+            .says(" metres (up to lidar.max_range with the safe_region model)")
+            .also("at most lidar.max_range with model = \"safe_region\"");
     }
 }
 
-/// `[reward]`: information gain in m², minus optional penalties.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RewardConfig {
-    /// Subtracted once per step in which the robot touches a wall or another robot.
-    pub collision_penalty: f64,
-    /// Subtracted every step.
-    pub time_penalty: f64,
-}
-
-impl Default for RewardConfig {
-    fn default() -> Self {
-        Self { collision_penalty: 0.0, time_penalty: 0.0 }
+config_table! {
+    /// `[reward]`: information gain in m², minus optional penalties.
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct RewardConfig(w) {
+        /// Subtracted once per step in which the robot touches a wall or another robot.
+        collision_penalty: f64 = 0.0, range(0.0..=1e6);
+        /// Subtracted every step.
+        time_penalty: f64 = 0.0, range(0.0..=1e6);
     }
 }
 
-/// `[episode]`
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct EpisodeConfig {
-    /// Truncate after this many steps.
-    pub max_steps: u32,
-    /// Terminate when this fraction of the explorable area is known.
-    pub explored_threshold: f64,
-    /// Control period in seconds (one step).
-    pub dt: f64,
-    /// Terminate when no frontier cluster is left.
-    pub end_without_frontiers: bool,
-}
-
-impl Default for EpisodeConfig {
-    fn default() -> Self {
-        Self { max_steps: 2000, explored_threshold: 0.95, dt: 0.1, end_without_frontiers: true }
+config_table! {
+    /// `[episode]`
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct EpisodeConfig(e) {
+        /// Truncate after this many steps.
+        max_steps: u32 = 2000, range(1..).unit("steps");
+        /// Terminate when this fraction of the explorable area is known.
+        explored_threshold: f64 = 0.95, range(0.01..=1.0);
+        /// Control period in seconds (one step).
+        dt: f64 = 0.1, range(0.001..=1.0).unit("s");
+        /// Terminate when no frontier cluster is left.
+        end_without_frontiers: bool = true;
     }
 }
 
-/// `[observation]`
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ObservationConfig {
-    /// Side of the ego-centric crop, in pixels.
-    pub crop_size: usize,
-    /// Metres per crop pixel (a whole multiple of the map resolution).
-    pub crop_resolution: f64,
-    /// Side of the downsampled whole-map view, in pixels.
-    pub global_size: usize,
-    /// Rows of the frontier table (K).
-    pub max_frontiers: usize,
-    /// A ninth column of the frontier table: 1 in the row whose goal is the one the robot's
-    /// last action drove to (within [`PREVIOUS_GOAL_TOLERANCE`]), 0 elsewhere (`frontier`
-    /// action mode). A policy choosing a row at every step sees what it chose before.
-    pub previous_goal: bool,
+config_table! {
+    /// `[observation]`
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct ObservationConfig(o, c: &Config) {
+        /// Side of the ego-centric crop, in pixels.
+        crop_size: usize = 64, range(8..=512).unit("px");
+        /// Metres per crop pixel (a whole multiple of the map resolution).
+        crop_resolution: f64 = 0.25,
+            range(above(0.0, 10.0))
+                .unit("m")
+                .also("a whole multiple of world.resolution")
+                .then(whole_cells(o.crop_resolution, c.world.resolution));
+        /// Side of the downsampled whole-map view, in pixels.
+        global_size: usize = 64, range(8..=1024).unit("px");
+        /// Rows of the frontier table (K).
+        max_frontiers: usize = 16, range(1..=256).unit("rows");
+        /// A ninth column of the frontier table: 1 in the row whose goal is the one the robot's
+        /// last action drove to (within [`PREVIOUS_GOAL_TOLERANCE`], 1 m), 0 elsewhere (`frontier`
+        /// action mode). A policy choosing a row at every step sees what it chose before.
+        previous_goal: bool = false,
+            plain().also("true only with action.mode = \"frontier\"");
+    }
 }
 
 /// How near (metres) a row's goal must be to the last step's goal to be marked as it by
@@ -366,16 +358,15 @@ pub struct ObservationConfig {
 /// baselines keep a cluster by the same rule).
 pub const PREVIOUS_GOAL_TOLERANCE: f64 = 1.0;
 
-impl Default for ObservationConfig {
-    fn default() -> Self {
-        Self {
-            crop_size: 64,
-            crop_resolution: 0.25,
-            global_size: 64,
-            max_frontiers: 16,
-            previous_goal: false,
-        }
-    }
+/// `observation.crop_resolution` is a whole number (at least one) of map cells.
+fn whole_cells(crop_resolution: f64, resolution: f64) -> Result<()> {
+    let ratio = crop_resolution / resolution;
+    check(
+        "observation.crop_resolution",
+        (ratio - ratio.round()).abs() < 1e-6 && ratio.round() >= 1.0,
+        &format!("a whole multiple of world.resolution ({resolution})"),
+        crop_resolution,
+    )
 }
 
 config_enum! {
@@ -405,17 +396,13 @@ impl ActionMode {
     }
 }
 
-/// `[action]`
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ActionConfig {
-    /// Action interpretation.
-    pub mode: ActionMode,
-}
-
-impl Default for ActionConfig {
-    fn default() -> Self {
-        Self { mode: ActionMode::Velocity }
+config_table! {
+    /// `[action]`
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct ActionConfig(a) {
+        /// Action interpretation.
+        mode: ActionMode = ActionMode::Velocity;
     }
 }
 
@@ -521,21 +508,10 @@ impl Config {
 
     /// Check every range; the first violation is returned, naming its field.
     pub fn validate(&self) -> Result<()> {
-        let w = &self.world;
-        w.validate()?;
+        self.world.validate()?;
 
         let r = &self.robot;
-        in_range("robot.count", r.count, 1..=64, "")?;
-        in_range("robot.radius", r.radius, above(0.0, 5.0), "")?;
-        check(
-            "robot.radius",
-            r.radius >= w.resolution,
-            "at least one cell (world.resolution)",
-            r.radius,
-        )?;
-        in_range("robot.max_linear_speed", r.max_linear_speed, above(0.0, 20.0), "")?;
-        in_range("robot.max_angular_speed", r.max_angular_speed, above(0.0, 20.0), "")?;
-        in_range("robot.spawn_clearance", r.spawn_clearance, 0.0..=20.0, "")?;
+        r.check_fields("robot", self)?;
         check(
             "robot.spawn",
             r.spawn.len() == 1 || r.spawn.len() == r.count,
@@ -583,67 +559,27 @@ impl Config {
             }
         }
 
-        let l = &self.lidar;
-        in_range("lidar.beams", l.beams, 1..=8192, "")?;
-        in_range("lidar.fov_deg", l.fov_deg, above(0.0, 360.0), "")?;
-        in_range("lidar.max_range", l.max_range, 0.01..=100.0, " metres")?;
-        in_range("lidar.noise_std", l.noise_std, 0.0..=1.0, "")?;
-
-        let m = &self.map;
-        in_range("map.p_hit", m.p_hit, 0.5001..=0.999, "")?;
-        in_range("map.p_miss", m.p_miss, 0.001..=0.4999, "")?;
-        in_range("map.p_min", m.p_min, 0.001..=m.p_miss, "")?;
-        in_range("map.p_max", m.p_max, m.p_hit..=0.999, "")?;
-        in_range("map.free_threshold", m.free_threshold, m.p_miss.max(m.p_min)..=0.5, "")?;
-        in_range("map.occupied_threshold", m.occupied_threshold, 0.5..=m.p_hit.min(m.p_max), "")?;
-        in_range("map.comm_range", m.comm_range, above(0.0, 10_000.0), "")?;
-
+        self.lidar.check_fields("lidar")?;
+        self.map.check_fields("map")?;
         let f = &self.frontier;
-        in_range("frontier.min_cluster_cells", f.min_cluster_cells, 1.., "")?;
-        in_range("frontier.gain_radius", f.gain_radius, 0.0..=100.0, "")?;
-        // Up to the lidar range only where it is used: a short lidar with the standard model
-        // keeps the default 3 m.
-        let safe_max = if f.model == FrontierModel::SafeRegion { l.max_range } else { 100.0 };
-        in_range(
-            "frontier.safe_range",
-            f.safe_range,
-            above(0.0, safe_max),
-            " metres (up to lidar.max_range with the safe_region model)",
-        )?;
+        f.check_fields("frontier", self)?;
         check(
             "frontier.model",
-            !(f.model == FrontierModel::SafeRegion && m.sharing == MapSharing::CommRange),
+            !(f.model == FrontierModel::SafeRegion && self.map.sharing == MapSharing::CommRange),
             "\"standard\" with map.sharing = \"comm_range\" (safe-region grids are not merged)",
             "\"safe_region\"",
         )?;
-
-        in_range("reward.collision_penalty", self.reward.collision_penalty, 0.0..=1e6, "")?;
-        in_range("reward.time_penalty", self.reward.time_penalty, 0.0..=1e6, "")?;
-
-        let e = &self.episode;
-        in_range("episode.max_steps", e.max_steps, 1.., "")?;
-        in_range("episode.explored_threshold", e.explored_threshold, 0.01..=1.0, "")?;
-        in_range("episode.dt", e.dt, 0.001..=1.0, "")?;
-
+        self.reward.check_fields("reward")?;
+        self.episode.check_fields("episode")?;
         let o = &self.observation;
-        in_range("observation.crop_size", o.crop_size, 8..=512, "")?;
-        in_range("observation.crop_resolution", o.crop_resolution, above(0.0, 10.0), "")?;
-        let ratio = o.crop_resolution / w.resolution;
-        check(
-            "observation.crop_resolution",
-            (ratio - ratio.round()).abs() < 1e-6 && ratio.round() >= 1.0,
-            &format!("a whole multiple of world.resolution ({})", w.resolution),
-            o.crop_resolution,
-        )?;
-        in_range("observation.global_size", o.global_size, 8..=1024, "")?;
-        in_range("observation.max_frontiers", o.max_frontiers, 1..=256, "")?;
+        o.check_fields("observation", self)?;
         check(
             "observation.previous_goal",
             !o.previous_goal || self.action.mode == ActionMode::Frontier,
             "true only with action.mode = \"frontier\" (it marks the row chosen last)",
             o.previous_goal,
         )?;
-        Ok(())
+        self.action.check_fields("action")
     }
 
     /// Crop pixel side in map cells.
@@ -666,6 +602,32 @@ impl Config {
     pub fn map_path(&self) -> Option<PathBuf> {
         self.world.map_path(self.base_dir.as_deref())
     }
+}
+
+/// Every key a scenario file accepts, by dotted path (`lidar.beams`,
+/// `world.rooms.door_width`), in file order: `name`, `[world]` (`world.generator`, the grid,
+/// the map files' keys, then every generator's table), `[robot]` … `[action]`. Each row's
+/// range is the one [`Config::validate`] checks, read from the same table; the default is the
+/// value the loader uses when the key is not given.
+pub fn config_schema() -> Vec<Field> {
+    let d = Config::default();
+    let mut rows = vec![plain().row(
+        "",
+        &[],
+        "name",
+        &["Human-readable name (defaults to the scenario name or file stem)."],
+        &d.name,
+    )];
+    rows.extend(WorldConfig::schema());
+    rows.extend(RobotConfig::schema_rows("robot", &d));
+    rows.extend(LidarConfig::schema_rows("lidar"));
+    rows.extend(MapConfig::schema_rows("map"));
+    rows.extend(FrontierConfig::schema_rows("frontier", &d));
+    rows.extend(RewardConfig::schema_rows("reward"));
+    rows.extend(EpisodeConfig::schema_rows("episode"));
+    rows.extend(ObservationConfig::schema_rows("observation", &d));
+    rows.extend(ActionConfig::schema_rows("action"));
+    rows
 }
 
 /// Deserializes `value`, the table at `prefix` (`""`: the document), naming the failing field
@@ -771,6 +733,7 @@ mod tests {
     use std::ops::Bound;
 
     use super::*;
+    use crate::schema::in_range;
 
     fn table(text: &str) -> toml::Table {
         text.parse().unwrap()

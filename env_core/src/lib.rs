@@ -15,6 +15,8 @@
 //! 9. [`batch`]: many simulators stepped in parallel into preallocated buffers (vector envs).
 //!
 //! Geometry conventions live in [`geometry`]; every fallible call returns [`CoreError`].
+//! [`config::config_schema`] lists every scenario key with its type, default, range and unit
+//! ([`schema::Field`]), read from the tables that validate them.
 #![warn(missing_docs)]
 
 pub mod batch;
@@ -25,7 +27,7 @@ pub mod geometry;
 pub mod map;
 pub mod physics;
 pub mod render;
-mod schema;
+pub mod schema;
 pub mod sensor;
 pub mod sim;
 pub mod world;

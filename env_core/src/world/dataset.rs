@@ -9,7 +9,7 @@ use std::sync::{Arc, Mutex, OnceLock, Weak};
 use super::mapfile::ros_image_path;
 use super::{load_map_file, GroundTruth};
 use crate::error::{CoreError, Result};
-use crate::schema::{config_enum, in_range};
+use crate::schema::{closed, config_enum, in_range, Interval};
 
 config_enum! {
     /// `world.split`: which maps of the folder a dataset world draws from.
@@ -21,6 +21,11 @@ config_enum! {
         /// The maps whose name hashes below `world.test_fraction` (see [`split_of`]).
         Test = "test",
     }
+}
+
+/// The range of `world.test_fraction`: `[0, 1]`.
+pub(crate) fn test_fraction_range() -> Interval<f64> {
+    closed(0.0, 1.0)
 }
 
 /// 64-bit FNV-1a of `bytes`: a fixed hash, the same on every platform and run.
@@ -98,7 +103,7 @@ pub fn map_names(dir: &Path) -> Result<Vec<String>> {
 /// The maps of `split` in `dir` (see [`map_names`], [`split_of`]), sorted; an error naming the
 /// folder when there are none, or `world.test_fraction` outside [0, 1].
 pub fn split_names(dir: &Path, split: MapSplit, test_fraction: f64) -> Result<Vec<String>> {
-    in_range("world.test_fraction", test_fraction, 0.0..=1.0, "")?;
+    in_range("world.test_fraction", test_fraction, test_fraction_range(), "")?;
     let all = map_names(dir)?;
     let total = all.len();
     let names: Vec<String> = all

@@ -15,79 +15,48 @@ use serde::{Deserialize, Serialize};
 use super::{Generator, GroundTruth};
 use crate::error::{CoreError, Result};
 use crate::geometry::GridSpec;
-use crate::schema::{above, in_range};
+use crate::schema::{above, closed, config_table, of, range};
 
 /// Outer wall thickness, metres.
 const BORDER_M: f64 = 0.2;
 /// Placement attempts per feature before it is left out.
 const TRIES: usize = 200;
 
-/// `[world.floorplan]`: how many features of each kind, and their sizes.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct FloorplanParams {
-    /// Rotated rooms, each with one door and perhaps a slit.
-    pub rooms: u32,
-    /// Free-standing thick walls at random angles.
-    pub walls: u32,
-    /// Staircase walls (alternating horizontal and vertical steps).
-    pub staircases: u32,
-    /// Dead-end corridors (two parallel walls closed at one end).
-    pub dead_ends: u32,
-    /// Smallest room side, metres.
-    pub room_min: f64,
-    /// Largest room side, metres.
-    pub room_max: f64,
-    /// Door width, metres (robots pass through it).
-    pub door_width: f64,
-    /// Thinnest wall, metres.
-    pub wall_min: f64,
-    /// Thickest wall, metres.
-    pub wall_max: f64,
-    /// Free space kept between features, metres (robots pass between them).
-    pub clearance: f64,
-    /// Probability that a room wall also has a one-cell slit (beams pass, robots do not).
-    pub slit_probability: f64,
-}
-
-impl Default for FloorplanParams {
-    /// Five rooms of 2.5–5 m, four thick walls, two staircases and two dead ends, walls
-    /// 0.1–0.3 m thick, 1 m doors, 1.2 m of clearance.
-    fn default() -> Self {
-        Self {
-            rooms: 5,
-            walls: 4,
-            staircases: 2,
-            dead_ends: 2,
-            room_min: 2.5,
-            room_max: 5.0,
-            door_width: 1.0,
-            wall_min: 0.1,
-            wall_max: 0.3,
-            clearance: 1.2,
-            slit_probability: 0.5,
-        }
+config_table! {
+    /// `[world.floorplan]`: how many features of each kind, and their sizes. The defaults: five
+    /// rooms of 2.5–5 m, four thick walls, two staircases and two dead ends, walls 0.1–0.3 m
+    /// thick, 1 m doors, 1.2 m of clearance.
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct FloorplanParams(p) {
+        /// Rotated rooms, each with one door and perhaps a slit.
+        rooms: u32 = 5, range(0..=1000);
+        /// Free-standing thick walls at random angles.
+        walls: u32 = 4, range(0..=1000);
+        /// Staircase walls (alternating horizontal and vertical steps).
+        staircases: u32 = 2, range(0..=1000);
+        /// Dead-end corridors (two parallel walls closed at one end).
+        dead_ends: u32 = 2, range(0..=1000);
+        /// Smallest room side, metres.
+        room_min: f64 = 2.5, range(1.0..=100.0).metres();
+        /// Largest room side, metres.
+        room_max: f64 = 5.0, range(closed(of("room_min", p.room_min), 100.0)).metres();
+        /// Door width, metres (robots pass through it).
+        door_width: f64 = 1.0, range(above(0.0, 10.0)).metres();
+        /// Thinnest wall, metres.
+        wall_min: f64 = 0.1, range(above(0.0, 2.0)).metres();
+        /// Thickest wall, metres.
+        wall_max: f64 = 0.3, range(closed(of("wall_min", p.wall_min), 2.0)).metres();
+        /// Free space kept between features, metres (robots pass between them).
+        clearance: f64 = 1.2, range(0.0..=10.0).metres();
+        /// Probability that a room wall also has a one-cell slit (beams pass, robots do not).
+        slit_probability: f64 = 0.5, range(0.0..=1.0);
     }
 }
 
 impl Generator for FloorplanParams {
     fn validate(&self, prefix: &str) -> Result<()> {
-        let f = |name: &str| format!("{prefix}.{name}");
-        for (name, v) in [
-            ("rooms", self.rooms),
-            ("walls", self.walls),
-            ("staircases", self.staircases),
-            ("dead_ends", self.dead_ends),
-        ] {
-            in_range(&f(name), v, 0..=1000, "")?;
-        }
-        in_range(&f("room_min"), self.room_min, 1.0..=100.0, " metres")?;
-        in_range(&f("room_max"), self.room_max, self.room_min..=100.0, " metres")?;
-        in_range(&f("door_width"), self.door_width, above(0.0, 10.0), " metres")?;
-        in_range(&f("wall_min"), self.wall_min, above(0.0, 2.0), " metres")?;
-        in_range(&f("wall_max"), self.wall_max, self.wall_min..=2.0, " metres")?;
-        in_range(&f("clearance"), self.clearance, 0.0..=10.0, " metres")?;
-        in_range(&f("slit_probability"), self.slit_probability, 0.0..=1.0, "")
+        self.check_fields(prefix)
     }
 
     fn generate(&self, spec: GridSpec, seed: u64) -> Result<(GroundTruth, Option<Vec<u8>>)> {

@@ -5,8 +5,6 @@
 //! Sizes are metres, converted to cells through the resolution (rounded, at least one cell).
 //! Every world has a solid border and a free space that is one 4-connected region.
 
-use std::ops::Bound;
-
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use serde::{Deserialize, Serialize};
@@ -14,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use super::{Generator, GroundTruth};
 use crate::error::{CoreError, Result};
 use crate::geometry::{GridSpec, MAX_CELLS};
-use crate::schema::{above, in_range};
+use crate::schema::{above, closed, config_table, of, open, range};
 
 /// Largest size accepted for any length parameter, in metres.
 const MAX_METRES: f64 = 1000.0;
@@ -45,33 +43,30 @@ fn too_small(field: &str, spec: &GridSpec, why: &str) -> CoreError {
 // ---------------------------------------------------------------------------------------------
 // Rooms
 
-/// Parameters of [`rooms`]: an office of rectangular rooms, some separated by corridors.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RoomsParams {
-    /// Smallest room side in metres; no split makes a room narrower than this.
-    pub room_min: f64,
-    /// Rooms with a side longer than this (metres) are split, while both halves can keep
-    /// `room_min`; a room may stay larger when it cannot be split.
-    pub room_max: f64,
-    /// Width of corridor strips in metres; 0 disables corridors.
-    pub corridor_width: f64,
-    /// Width of each door in metres (at most `room_min`).
-    pub door_width: f64,
-    /// Thickness of every wall, the outer border included, in metres.
-    pub wall_thickness: f64,
-}
-
-impl Default for RoomsParams {
-    /// A 20 × 20 m office: rooms of 3–6 m, 1.6 m corridors, 1 m doors, 0.15 m walls.
-    fn default() -> Self {
-        Self {
-            room_min: 3.0,
-            room_max: 6.0,
-            corridor_width: 1.6,
-            door_width: 1.0,
-            wall_thickness: 0.15,
-        }
+config_table! {
+    /// Parameters of [`rooms`]: an office of rectangular rooms, some separated by corridors.
+    /// The defaults make a 20 × 20 m office of rooms of 3–6 m, 1.6 m corridors, 1 m doors and
+    /// 0.15 m walls.
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct RoomsParams(p) {
+        /// Smallest room side in metres; no split makes a room narrower than this.
+        room_min: f64 = 3.0, range(above(0.0, MAX_METRES)).metres();
+        /// Rooms with a side longer than this (metres) are split, while both halves can keep
+        /// `room_min`; a room may stay larger when it cannot be split.
+        room_max: f64 = 6.0,
+            range(closed(of("room_min", p.room_min), MAX_METRES))
+                .metres()
+                .note(format!("(from room_min = {})", p.room_min));
+        /// Width of corridor strips in metres; 0 disables corridors.
+        corridor_width: f64 = 1.6, range(0.0..=MAX_METRES).metres();
+        /// Width of each door in metres (at most `room_min`).
+        door_width: f64 = 1.0,
+            range(above(0.0, of("room_min", p.room_min)))
+                .metres()
+                .note(format!("(at most room_min = {})", p.room_min));
+        /// Thickness of every wall, the outer border included, in metres.
+        wall_thickness: f64 = 0.15, range(above(0.0, 10.0)).metres();
     }
 }
 
@@ -82,24 +77,7 @@ impl Generator for RoomsParams {
 
     /// Checks every field; errors name `{prefix}.field`, the allowed range and the value.
     fn validate(&self, prefix: &str) -> Result<()> {
-        let f = |name: &str| format!("{prefix}.{name}");
-        in_range(&f("room_min"), self.room_min, above(0.0, MAX_METRES), " metres")?;
-        in_range(&f("room_max"), self.room_max, self.room_min..=MAX_METRES, " metres")
-            .map_err(|e| with_note(e, &format!("(from room_min = {})", self.room_min)))?;
-        in_range(&f("corridor_width"), self.corridor_width, 0.0..=MAX_METRES, " metres")?;
-        in_range(&f("door_width"), self.door_width, above(0.0, self.room_min), " metres")
-            .map_err(|e| with_note(e, &format!("(at most room_min = {})", self.room_min)))?;
-        in_range(&f("wall_thickness"), self.wall_thickness, above(0.0, 10.0), " metres")
-    }
-}
-
-/// Appends a note to a config error's message.
-fn with_note(e: CoreError, note: &str) -> CoreError {
-    match e {
-        CoreError::Config { field, message } => {
-            CoreError::Config { field, message: format!("{message} {note}") }
-        }
-        other => other,
+        self.check_fields(prefix)
     }
 }
 
@@ -253,24 +231,20 @@ fn rooms_layout(spec: GridSpec, params: &RoomsParams, seed: u64) -> Result<Groun
 // ---------------------------------------------------------------------------------------------
 // Cave
 
-/// Parameters of [`cave`]: a cellular-automaton cave.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct CaveParams {
-    /// Probability that an automaton cell starts as rock, in (0, 1).
-    pub fill: f64,
-    /// Iterations of the 4-5 rule (rock stays rock with ≥ 4 rock neighbours, open becomes rock
-    /// with ≥ 5).
-    pub smoothing: u32,
-    /// Side of one automaton cell in metres: the automaton runs on a grid of this size and is
-    /// upsampled, so a cave looks the same at any resolution.
-    pub feature_size: f64,
-}
-
-impl Default for CaveParams {
-    /// 45 % rock, 4 smoothing passes, 0.5 m features.
-    fn default() -> Self {
-        Self { fill: 0.45, smoothing: 4, feature_size: 0.5 }
+config_table! {
+    /// Parameters of [`cave`]: a cellular-automaton cave. The defaults: 45 % rock, 4 smoothing
+    /// passes, 0.5 m features.
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct CaveParams(p) {
+        /// Probability that an automaton cell starts as rock, in (0, 1).
+        fill: f64 = 0.45, range(open(0.0, 1.0));
+        /// Iterations of the 4-5 rule (rock stays rock with ≥ 4 rock neighbours, open becomes
+        /// rock with ≥ 5).
+        smoothing: u32 = 4, range(0..=50).unit("iterations").says(" iterations");
+        /// Side of one automaton cell in metres: the automaton runs on a grid of this size and is
+        /// upsampled, so a cave looks the same at any resolution.
+        feature_size: f64 = 0.5, range(above(0.0, 100.0)).metres();
     }
 }
 
@@ -281,10 +255,7 @@ impl Generator for CaveParams {
 
     /// Checks every field; errors name `{prefix}.field`, the allowed range and the value.
     fn validate(&self, prefix: &str) -> Result<()> {
-        let open = (Bound::Excluded(0.0), Bound::Excluded(1.0));
-        in_range(&format!("{prefix}.fill"), self.fill, open, "")?;
-        in_range(&format!("{prefix}.smoothing"), self.smoothing, 0..=50, " iterations")?;
-        in_range(&format!("{prefix}.feature_size"), self.feature_size, above(0.0, 100.0), " metres")
+        self.check_fields(prefix)
     }
 }
 
@@ -381,27 +352,26 @@ pub fn cave(spec: GridSpec, params: &CaveParams, seed: u64) -> Result<GroundTrut
 // ---------------------------------------------------------------------------------------------
 // Open field
 
-/// Parameters of [`open_field`]: an empty walled field with random boxes and discs.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct OpenFieldParams {
-    /// Number of obstacles.
-    pub obstacles: u32,
-    /// Smallest obstacle size (box side or disc diameter) in metres.
-    pub min_size: f64,
-    /// Largest obstacle size in metres.
-    pub max_size: f64,
-    /// Narrowest passage kept open, metres: free space a disc of this diameter cannot sweep
-    /// from the main region becomes wall, so no gap between obstacles (or an obstacle and the
-    /// border) is narrower than this, and no pocket is reachable only through one. 0: only
-    /// pockets cut off entirely are filled.
-    pub min_gap: f64,
-}
-
-impl Default for OpenFieldParams {
-    /// 20 obstacles of 0.3–1.5 m, no passage closed.
-    fn default() -> Self {
-        Self { obstacles: 20, min_size: 0.3, max_size: 1.5, min_gap: 0.0 }
+config_table! {
+    /// Parameters of [`open_field`]: an empty walled field with random boxes and discs. The
+    /// defaults: 20 obstacles of 0.3–1.5 m, no passage closed.
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct OpenFieldParams(p) {
+        /// Number of obstacles.
+        obstacles: u32 = 20, range(0..=10_000);
+        /// Smallest obstacle size (box side or disc diameter) in metres.
+        min_size: f64 = 0.3, range(above(0.0, MAX_METRES)).metres();
+        /// Largest obstacle size in metres.
+        max_size: f64 = 1.5,
+            range(closed(of("min_size", p.min_size), MAX_METRES))
+                .metres()
+                .note(format!("(from min_size = {})", p.min_size));
+        /// Narrowest passage kept open, metres: free space a disc of this diameter cannot sweep
+        /// from the main region becomes wall, so no gap between obstacles (or an obstacle and the
+        /// border) is narrower than this, and no pocket is reachable only through one. 0: only
+        /// pockets cut off entirely are filled.
+        min_gap: f64 = 0.0, range(0.0..=MAX_METRES).metres();
     }
 }
 
@@ -412,16 +382,7 @@ impl Generator for OpenFieldParams {
 
     /// Checks every field; errors name `{prefix}.field`, the allowed range and the value.
     fn validate(&self, prefix: &str) -> Result<()> {
-        in_range(&format!("{prefix}.obstacles"), self.obstacles, 0..=10_000, "")?;
-        in_range(&format!("{prefix}.min_size"), self.min_size, above(0.0, MAX_METRES), " metres")?;
-        in_range(
-            &format!("{prefix}.max_size"),
-            self.max_size,
-            self.min_size..=MAX_METRES,
-            " metres",
-        )
-        .map_err(|e| with_note(e, &format!("(from min_size = {})", self.min_size)))?;
-        in_range(&format!("{prefix}.min_gap"), self.min_gap, 0.0..=MAX_METRES, " metres")
+        self.check_fields(prefix)
     }
 }
 

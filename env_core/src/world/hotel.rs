@@ -7,45 +7,41 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{CoreError, Result};
 use crate::geometry::GridSpec;
-use crate::schema::in_range;
+use crate::schema::{closed, config_table, of, range};
 
 use super::layout::{Carver, Region};
 use super::{Generator, GroundTruth};
 
-/// `[world.hotel]`: dimensions in metres.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct HotelParams {
-    /// Depth of the lobby along the south wall.
-    pub lobby_depth: f64,
-    /// Width of the central corridor.
-    pub central_width: f64,
-    /// Width of the east and west corridors.
-    pub corridor_width: f64,
-    /// Depth of the rooms on each side of an east/west corridor.
-    pub room_depth: f64,
-    /// Narrowest room along its corridor.
-    pub room_width_min: f64,
-    /// Widest room along its corridor.
-    pub room_width_max: f64,
-    /// Width of each door.
-    pub door_width: f64,
-    /// Thickness of every wall.
-    pub wall_thickness: f64,
-}
-
-impl Default for HotelParams {
-    fn default() -> Self {
-        Self {
-            lobby_depth: 4.0,
-            central_width: 3.0,
-            corridor_width: 2.0,
-            room_depth: 3.6,
-            room_width_min: 3.0,
-            room_width_max: 4.5,
-            door_width: 1.0,
-            wall_thickness: 0.15,
-        }
+config_table! {
+    /// `[world.hotel]`: dimensions in metres.
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct HotelParams(p) {
+        /// Depth of the lobby along the south wall.
+        lobby_depth: f64 = 4.0, range(1.0..=50.0).metres();
+        /// Width of the central corridor.
+        central_width: f64 = 3.0, range(0.5..=20.0).metres();
+        /// Width of the east and west corridors.
+        corridor_width: f64 = 2.0, range(0.5..=20.0).metres();
+        /// Depth of the rooms on each side of an east/west corridor.
+        room_depth: f64 = 3.6, range(1.0..=50.0).metres();
+        /// Narrowest room along its corridor.
+        room_width_min: f64 = 3.0, range(1.0..=50.0).metres();
+        /// Widest room along its corridor.
+        room_width_max: f64 = 4.5,
+            range(closed(of("room_width_min", p.room_width_min), 50.0)).metres();
+        /// Width of each door.
+        door_width: f64 = 1.0,
+            range(closed(
+                0.3,
+                of(
+                    "min(room_width_min, 4 × corridor_width)",
+                    p.room_width_min.min(p.corridor_width * 4.0),
+                ),
+            ))
+            .metres();
+        /// Thickness of every wall.
+        wall_thickness: f64 = 0.15, range(0.01..=2.0).metres();
     }
 }
 
@@ -56,23 +52,7 @@ impl Generator for HotelParams {
 
     /// Checks every field; errors name `{prefix}.field` and the allowed range.
     fn validate(&self, prefix: &str) -> Result<()> {
-        let check = |name: &str, v: f64, lo: f64, hi: f64| {
-            in_range(&format!("{prefix}.{name}"), v, lo..=hi, " metres")
-        };
-        check("lobby_depth", self.lobby_depth, 1.0, 50.0)?;
-        check("central_width", self.central_width, 0.5, 20.0)?;
-        check("corridor_width", self.corridor_width, 0.5, 20.0)?;
-        check("room_depth", self.room_depth, 1.0, 50.0)?;
-        check("room_width_min", self.room_width_min, 1.0, 50.0)?;
-        check("room_width_max", self.room_width_max, self.room_width_min, 50.0)?;
-        check(
-            "door_width",
-            self.door_width,
-            0.3,
-            self.room_width_min.min(self.corridor_width * 4.0),
-        )?;
-        check("wall_thickness", self.wall_thickness, 0.01, 2.0)?;
-        Ok(())
+        self.check_fields(prefix)
     }
 }
 

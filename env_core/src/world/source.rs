@@ -9,14 +9,14 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::dataset::{load_resampled, MapSplit};
+use super::dataset::{load_resampled, test_fraction_range, MapSplit};
 use super::{
     CaveParams, FloorplanParams, GroundTruth, HotelParams, OpenFieldParams, RoomsParams,
     WarehouseParams,
 };
 use crate::error::{CoreError, Result};
 use crate::geometry::{GridSpec, MAX_CELLS};
-use crate::schema::{config_enum, in_range};
+use crate::schema::{config_enum, config_table, in_range, plain, range, Field};
 
 /// A generator's parameter table (`[world.<generator>]`): how it is checked and what it
 /// builds.
@@ -87,7 +87,7 @@ macro_rules! world_sources {
                     $( WorldSource::$variant(p) => p.validate(concat!("world.", stringify!($key))), )+
                     WorldSource::File { .. } => Ok(()),
                     WorldSource::Dataset { test_fraction, .. } => {
-                        in_range("world.test_fraction", *test_fraction, 0.0..=1.0, "")
+                        in_range("world.test_fraction", *test_fraction, test_fraction_range(), "")
                     }
                 }
             }
@@ -191,7 +191,7 @@ macro_rules! world_sources {
                                 "must be set when generator = \"dataset\", got none",
                             )
                         })?,
-                        split: t.split.unwrap_or(MapSplit::All),
+                        split: t.split.unwrap_or(DEFAULT_SPLIT),
                         test_fraction: t.test_fraction.unwrap_or(DEFAULT_TEST_FRACTION),
                     },
                 };
@@ -254,7 +254,66 @@ macro_rules! world_sources {
                 t
             }
         }
+
+        impl WorldConfig {
+            /// The schema rows of `[world]`: `world.generator`, the grid's keys, the map
+            /// files' keys and every generator's table (`world.rooms.…`), in that order.
+            pub(crate) fn schema() -> Vec<Field> {
+                let mut rows = vec![plain().row(
+                    "world",
+                    &[],
+                    "generator",
+                    &["Where the ground truth comes from: a generator (its parameters in the \
+                       table of the same name, `[world.rooms]`), a map file (`map_file`) or a \
+                       folder of map files (`map_dir`)."],
+                    &WorldConfig::default().generator(),
+                )];
+                rows.extend(WorldConfig::schema_rows("world"));
+                rows.extend(map_source_rows());
+                $( rows.extend(<$params>::schema_rows(concat!("world.", stringify!($key)))); )+
+                rows
+            }
+        }
     };
+}
+
+/// The schema rows of the map files' keys of `[world]` (`map_file`, `map_dir`, `split`,
+/// `test_fraction`), which [`WorldSource::File`] and [`WorldSource::Dataset`] hold.
+fn map_source_rows() -> Vec<Field> {
+    let none = None::<PathBuf>;
+    vec![
+        plain().also("required with generator = \"file\"").row(
+            "world",
+            &[],
+            "map_file",
+            &["A map file: ROS `map_server` YAML (with its PGM/PNG image) or a bare PGM/PNG \
+               image, relative to the scenario file's folder."],
+            &none,
+        ),
+        plain().also("required with generator = \"dataset\"").row(
+            "world",
+            &[],
+            "map_dir",
+            &["A folder of map files (YAML, PGM, PNG), relative to the scenario file's folder; \
+               each episode plays one map of the chosen split."],
+            &none,
+        ),
+        plain().also("with generator = \"dataset\"").row(
+            "world",
+            &[],
+            "split",
+            &["Which maps of `map_dir` the episodes draw from (split by the FNV-1a hash of the \
+               file name against `test_fraction`)."],
+            &DEFAULT_SPLIT,
+        ),
+        range(test_fraction_range()).also("with generator = \"dataset\"").row(
+            "world",
+            &[],
+            "test_fraction",
+            &["The share of the dataset's file names in the test split."],
+            &DEFAULT_TEST_FRACTION,
+        ),
+    ]
 }
 
 world_sources! {
@@ -293,48 +352,54 @@ fn not_generated() -> CoreError {
 /// `world.test_fraction` when not given.
 pub const DEFAULT_TEST_FRACTION: f64 = 0.2;
 
-/// `[world]`: the grid and where its ground truth comes from.
-///
-/// Written as `generator = "…"` beside `width`, `height`, `resolution` and `seed`, plus
-/// `map_file` (`generator = "file"`), `map_dir`, `split`, `test_fraction` (`generator =
-/// "dataset"`) and `map_resolution` (either), or the chosen generator's parameter table
-/// (`[world.rooms]` for `"rooms"`; defaults when absent). A key of another source is an
-/// error naming it.
-///
-/// Map files at any cell size play on the scenario's grid: they are resampled to
-/// `resolution` when loaded ([`GroundTruth::resample`]), so every map is seen at the same
-/// scale by the same observations.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(try_from = "WorldTable", into = "WorldTable")]
-pub struct WorldConfig {
-    /// The generator with its parameters, the map file or the map folder.
-    pub source: WorldSource,
-    /// Width in metres (generators).
-    pub width: f64,
-    /// Height in metres (generators).
-    pub height: f64,
-    /// Belief-map cell size in metres; ground truth uses the same grid (map files are
-    /// resampled to it).
-    pub resolution: f64,
-    /// Fixed world seed: the same world (or dataset map) every episode. Unset: each episode
-    /// seed makes (or picks) its world.
-    pub seed: Option<u64>,
-    /// Metres per pixel of bare PGM/PNG map files (`None`: `resolution`, one pixel per cell);
-    /// ROS YAML maps carry their own.
-    pub map_resolution: Option<f64>,
+/// `world.split` when not given.
+const DEFAULT_SPLIT: MapSplit = MapSplit::All;
+
+config_table! {
+    /// `[world]`: the grid and where its ground truth comes from.
+    ///
+    /// Written as `generator = "…"` beside `width`, `height`, `resolution` and `seed`, plus
+    /// `map_file` (`generator = "file"`), `map_dir`, `split`, `test_fraction` (`generator =
+    /// "dataset"`) and `map_resolution` (either), or the chosen generator's parameter table
+    /// (`[world.rooms]` for `"rooms"`; defaults when absent). A key of another source is an
+    /// error naming it.
+    ///
+    /// Map files at any cell size play on the scenario's grid: they are resampled to
+    /// `resolution` when loaded ([`GroundTruth::resample`]), so every map is seen at the same
+    /// scale by the same observations.
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(try_from = "WorldTable", into = "WorldTable")]
+    pub struct WorldConfig(w) {
+        extra {
+            /// The generator with its parameters, the map file or the map folder.
+            source: WorldSource = WorldSource::Rooms(RoomsParams::default());
+        }
+        /// Width in metres (generators).
+        width: f64 = 20.0,
+            range(2.0..=2000.0).unit("m").when(!w.source.is_map_file()).also(at_most_max_cells());
+        /// Height in metres (generators).
+        height: f64 = 20.0,
+            range(2.0..=2000.0).unit("m").when(!w.source.is_map_file()).also(at_most_max_cells());
+        /// Belief-map cell size in metres; ground truth uses the same grid (map files are
+        /// resampled to it).
+        resolution: f64 = 0.05, range(0.005..=1.0).unit("m");
+        /// Fixed world seed: the same world (or dataset map) every episode. Unset: each episode
+        /// seed makes (or picks) its world.
+        seed: Option<u64> = None;
+        /// Metres per pixel of bare PGM/PNG map files (`None`: `resolution`, one pixel per cell);
+        /// ROS YAML maps carry their own.
+        map_resolution: Option<f64> = None,
+            range(0.0001..=100.0)
+                .unit("m/px")
+                .says(" metres per pixel")
+                .also("with generator = \"file\" or \"dataset\", bare PGM/PNG images only");
+    }
+    check [resolution, map_resolution, width, height, seed]
 }
 
-impl Default for WorldConfig {
-    fn default() -> Self {
-        Self {
-            source: WorldSource::Rooms(RoomsParams::default()),
-            width: 20.0,
-            height: 20.0,
-            resolution: 0.05,
-            seed: None,
-            map_resolution: None,
-        }
-    }
+/// The rule on the grid's size that `WorldConfig::validate` checks, in words.
+fn at_most_max_cells() -> String {
+    format!("(width / resolution) × (height / resolution) at most {MAX_CELLS} cells")
 }
 
 /// Whether `path` names a ROS YAML map (by its extension).
@@ -353,10 +418,7 @@ impl WorldConfig {
     /// Checks the grid (size and cell count for generators) and the chosen generator's
     /// parameters; the first violation is returned, naming its field.
     pub fn validate(&self) -> Result<()> {
-        in_range("world.resolution", self.resolution, 0.005..=1.0, "")?;
-        if let Some(r) = self.map_resolution {
-            in_range("world.map_resolution", r, 0.0001..=100.0, " metres per pixel")?;
-        }
+        self.check_fields("world")?;
         if let WorldSource::File { map_file } = &self.source {
             if self.map_resolution.is_some() && is_yaml(map_file) {
                 return Err(CoreError::config(
@@ -367,8 +429,6 @@ impl WorldConfig {
             }
         }
         if !self.source.is_map_file() {
-            in_range("world.width", self.width, 2.0..=2000.0, "")?;
-            in_range("world.height", self.height, 2.0..=2000.0, "")?;
             let cells =
                 (self.width / self.resolution).ceil() * (self.height / self.resolution).ceil();
             #[allow(clippy::cast_precision_loss)] // a power of two, exact in f64

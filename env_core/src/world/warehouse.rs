@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{CoreError, Result};
 use crate::geometry::GridSpec;
-use crate::schema::in_range;
+use crate::schema::{closed, config_table, of, range};
 
 use super::layout::{Carver, Region};
 use super::{Generator, GroundTruth};
@@ -19,76 +19,76 @@ use super::{Generator, GroundTruth};
 /// so racks stay long thin obstacles rather than stubs.
 const MIN_RACK_PIECE_M: f64 = 2.0;
 
-/// `[world.warehouse]`: dimensions in metres, counts, and the chance of a gap.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct WarehouseParams {
-    /// Depth of the loading dock along the south wall (open floor, the robots' start).
-    pub dock_depth: f64,
-    /// Fewest rack rows; the seed draws the count from `racks_min..=racks_max`.
-    pub racks_min: u32,
-    /// Most rack rows; the floor must fit them with aisles of `aisle_width_min`.
-    pub racks_max: u32,
-    /// Thickness of a rack row (east–west).
-    pub rack_depth: f64,
-    /// Narrowest aisle between rack rows; the aisles share the width the racks leave equally.
-    pub aisle_width_min: f64,
-    /// Fewest cross aisles (east–west, through every rack row).
-    pub cross_aisles_min: u32,
-    /// Most cross aisles.
-    pub cross_aisles_max: u32,
-    /// Width of each cross aisle, and of the back aisle along the racks' north ends.
-    pub cross_aisle_width: f64,
-    /// Each rack row ends up to this much short of the back aisle (seeded per row).
-    pub length_variation: f64,
-    /// Chance that a piece of rack between cross aisles has a gap to pass through (pieces long
-    /// enough for the gap and 2 m of rack on either side).
-    pub gap_probability: f64,
-    /// Width of such a gap.
-    pub gap_width: f64,
-    /// Width (east–west) of the office block in the north-west corner.
-    pub office_width: f64,
-    /// Depth (north–south) of the office block.
-    pub office_depth: f64,
-    /// Width of the office's corridor, along the south of the block, between its entrance and
-    /// the rooms' doors.
-    pub office_corridor_width: f64,
-    /// Narrowest office room.
-    pub room_width_min: f64,
-    /// Widest office room.
-    pub room_width_max: f64,
-    /// Width of the office entrance and of each room's door.
-    pub door_width: f64,
-    /// Thickness of every wall, the outer walls included.
-    pub wall_thickness: f64,
-}
-
-impl Default for WarehouseParams {
-    /// For a 60 × 40 m floor: 10–13 rack rows 1.2 m deep (aisles of 3.1–4.3 m), one or two 3 m
+config_table! {
+    /// `[world.warehouse]`: dimensions in metres, counts, and the chance of a gap. The defaults,
+    /// for a 60 × 40 m floor: 10–13 rack rows 1.2 m deep (aisles of 3.1–4.3 m), one or two 3 m
     /// cross aisles, a 6 m dock, and a 14 × 8 m office of 3–4.5 m rooms with 1.2 m doors (wide
     /// enough for robots of warehouse size).
-    fn default() -> Self {
-        Self {
-            dock_depth: 6.0,
-            racks_min: 10,
-            racks_max: 13,
-            rack_depth: 1.2,
-            aisle_width_min: 2.5,
-            cross_aisles_min: 1,
-            cross_aisles_max: 2,
-            cross_aisle_width: 3.0,
-            length_variation: 4.0,
-            gap_probability: 0.3,
-            gap_width: 1.5,
-            office_width: 14.0,
-            office_depth: 8.0,
-            office_corridor_width: 2.0,
-            room_width_min: 3.0,
-            room_width_max: 4.5,
-            door_width: 1.2,
-            wall_thickness: 0.2,
-        }
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct WarehouseParams(p) {
+        /// Depth of the loading dock along the south wall (open floor, the robots' start).
+        dock_depth: f64 = 6.0, range(1.0..=100.0).metres();
+        /// Fewest rack rows; the seed draws the count from `racks_min..=racks_max`.
+        racks_min: u32 = 10, range(1..=500);
+        /// Most rack rows; the floor must fit them with aisles of `aisle_width_min`.
+        racks_max: u32 = 13, range(closed(of("racks_min", p.racks_min), 500));
+        /// Thickness of a rack row (east–west).
+        rack_depth: f64 = 1.2, range(0.1..=20.0).metres();
+        /// Narrowest aisle between rack rows; the aisles share the width the racks leave equally.
+        aisle_width_min: f64 = 2.5, range(0.5..=50.0).metres();
+        /// Fewest cross aisles (east–west, through every rack row).
+        cross_aisles_min: u32 = 1, range(0..=10);
+        /// Most cross aisles.
+        cross_aisles_max: u32 = 2, range(closed(of("cross_aisles_min", p.cross_aisles_min), 10));
+        /// Width of each cross aisle, and of the back aisle along the racks' north ends.
+        cross_aisle_width: f64 = 3.0, range(0.5..=20.0).metres();
+        /// Each rack row ends up to this much short of the back aisle (seeded per row).
+        length_variation: f64 = 4.0, range(0.0..=100.0).metres();
+        /// Chance that a piece of rack between cross aisles has a gap to pass through (pieces long
+        /// enough for the gap and 2 m of rack on either side).
+        gap_probability: f64 = 0.3, range(0.0..=1.0);
+        /// Width of such a gap.
+        gap_width: f64 = 1.5, range(0.3..=20.0).metres();
+        /// Width (east–west) of the office block in the north-west corner.
+        office_width: f64 = 14.0,
+            range(closed(of("room_width_min", p.room_width_min), 500.0)).metres();
+        /// Depth (north–south) of the office block.
+        office_depth: f64 = 8.0,
+            range(closed(
+                of("office_corridor_width + 1", p.office_corridor_width + 1.0),
+                100.0,
+            ))
+            .metres();
+        /// Width of the office's corridor, along the south of the block, between its entrance and
+        /// the rooms' doors.
+        office_corridor_width: f64 = 2.0, range(0.5..=20.0).metres();
+        /// Narrowest office room.
+        room_width_min: f64 = 3.0, range(1.0..=50.0).metres();
+        /// Widest office room.
+        room_width_max: f64 = 4.5,
+            range(closed(of("room_width_min", p.room_width_min), 50.0)).metres();
+        /// Width of the office entrance and of each room's door.
+        door_width: f64 = 1.2,
+            range(closed(
+                0.3,
+                of(
+                    "min(room_width_min, 4 × office_corridor_width)",
+                    p.room_width_min.min(p.office_corridor_width * 4.0),
+                ),
+            ))
+            .metres();
+        /// Thickness of every wall, the outer walls included.
+        wall_thickness: f64 = 0.2, range(0.01..=2.0).metres();
     }
+    // The order the checks ran in before the table was declared: the office's rooms before the
+    // office block, whose bounds depend on them.
+    check [
+        dock_depth, racks_min, racks_max, rack_depth, aisle_width_min, cross_aisles_min,
+        cross_aisles_max, cross_aisle_width, length_variation, gap_probability, gap_width,
+        room_width_min, room_width_max, office_width, office_corridor_width, office_depth,
+        door_width, wall_thickness,
+    ]
 }
 
 impl Generator for WarehouseParams {
@@ -99,36 +99,7 @@ impl Generator for WarehouseParams {
     /// Checks every field; errors name `{prefix}.field` and the allowed range. Whether the
     /// floor is large enough for them is checked when the world is generated.
     fn validate(&self, prefix: &str) -> Result<()> {
-        let metres = |name: &str, v: f64, lo: f64, hi: f64| {
-            in_range(&format!("{prefix}.{name}"), v, lo..=hi, " metres")
-        };
-        let count = |name: &str, v: u32, lo: u32, hi: u32| {
-            in_range(&format!("{prefix}.{name}"), v, lo..=hi, "")
-        };
-        metres("dock_depth", self.dock_depth, 1.0, 100.0)?;
-        count("racks_min", self.racks_min, 1, 500)?;
-        count("racks_max", self.racks_max, self.racks_min, 500)?;
-        metres("rack_depth", self.rack_depth, 0.1, 20.0)?;
-        metres("aisle_width_min", self.aisle_width_min, 0.5, 50.0)?;
-        count("cross_aisles_min", self.cross_aisles_min, 0, 10)?;
-        count("cross_aisles_max", self.cross_aisles_max, self.cross_aisles_min, 10)?;
-        metres("cross_aisle_width", self.cross_aisle_width, 0.5, 20.0)?;
-        metres("length_variation", self.length_variation, 0.0, 100.0)?;
-        in_range(&format!("{prefix}.gap_probability"), self.gap_probability, 0.0..=1.0, "")?;
-        metres("gap_width", self.gap_width, 0.3, 20.0)?;
-        metres("room_width_min", self.room_width_min, 1.0, 50.0)?;
-        metres("room_width_max", self.room_width_max, self.room_width_min, 50.0)?;
-        metres("office_width", self.office_width, self.room_width_min, 500.0)?;
-        metres("office_corridor_width", self.office_corridor_width, 0.5, 20.0)?;
-        metres("office_depth", self.office_depth, self.office_corridor_width + 1.0, 100.0)?;
-        metres(
-            "door_width",
-            self.door_width,
-            0.3,
-            self.room_width_min.min(self.office_corridor_width * 4.0),
-        )?;
-        metres("wall_thickness", self.wall_thickness, 0.01, 2.0)?;
-        Ok(())
+        self.check_fields(prefix)
     }
 }
 
