@@ -386,7 +386,7 @@ config_table! {
         /// Fixed world seed: the same world (or dataset map) every episode. Unset: each episode
         /// seed makes (or picks) its world.
         seed: Option<u64> = None;
-        /// Metres per pixel of bare PGM/PNG map files (`None`: `resolution`, one pixel per cell);
+        /// Metres per pixel of bare PGM/PNG map files (unset: `resolution`, one pixel per cell);
         /// ROS YAML maps carry their own.
         map_resolution: Option<f64> = None,
             range(0.0001..=100.0)
