@@ -29,6 +29,7 @@ __all__ = [
     "render_palette",
     "dataset_maps",
     "info_fields",
+    "config_schema",
     "ConfigError",
     "MapFileError",
     "ActionError",
@@ -497,6 +498,33 @@ def validate_config(config: str = "office", overrides: dict[str, Any] | None = N
 def info_fields() -> list[_FieldSpec]:
     """The info fields of every configuration, as `Simulator.layout()` lists them, with shape
     `()` for scalars and `(1,)` standing for "one per robot" (see `per_robot`).
+    """
+
+class _ConfigKey(TypedDict):
+    """One key of a scenario file, as :func:`config_schema` lists it."""
+
+    path: str
+    """Dotted path: ``"lidar.beams"``, ``"world.rooms.door_width"``."""
+    type: str
+    """``"integer"``, ``"float"``, ``"bool"``, ``"string"``, ``"path"``, ``"list"`` or ``"enum"``."""
+    default: Any
+    """The value used when the key is not given; None when it has none."""
+    range: str
+    """Allowed values in interval notation (``"[1, 8192]"``, ``"(0, 5]"``), then rules across keys."""
+    unit: str
+    doc: str
+    choices: NotRequired[list[str]]
+    """The allowed strings of an enum."""
+
+def config_schema() -> list[_ConfigKey]:
+    """Every key a scenario file accepts, one dict per key in file order (`name`, `[world]` and
+    every generator's table, `[robot]` … `[action]`): `path` (dotted, `"lidar.beams"`), `type`
+    (`"integer"`, `"float"`, `"bool"`, `"string"`, `"path"`, `"list"` or `"enum"`), `default`
+    (the value used when the key is not given; None when it has none), `range` (the allowed
+    values in interval notation, bounds that depend on other keys named by them, then rules
+    across keys in words; `""` when any value of the type is allowed), `unit` (`"m"`, `"m/s"`,
+    … or `""`), `doc` (one line) and, for enums, `choices` (the allowed strings). The ranges
+    are the ones `validate_config` checks.
     """
 
 def dataset_maps(map_dir: str | os.PathLike[str], split: str = "all", test_fraction: float = ...) -> list[str]:

@@ -8,6 +8,7 @@
 mod actions;
 mod convert;
 mod errors;
+mod schema;
 
 use env_core::batch::{BatchBuffers, Command, SimBatch};
 use env_core::render::{Image, RenderOptions};
@@ -1226,6 +1227,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render_palette, m)?)?;
     m.add_function(wrap_pyfunction!(dataset_maps, m)?)?;
     m.add_function(wrap_pyfunction!(info_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(schema::config_schema, m)?)?;
     let py = m.py();
     m.add("ConfigError", py.get_type::<ConfigError>())?;
     m.add("MapFileError", py.get_type::<MapFileError>())?;
