@@ -176,3 +176,19 @@ def test_every_numeric_key_with_a_range_has_a_constant_bound() -> None:
     numeric = {k["path"] for k in SCHEMA if k["type"] in ("integer", "float") and k["range"]}
     assert {b[0] for b in _constant_bounds()} == numeric
 
+
+def test_the_reference_page_has_a_section_per_table_and_a_row_per_key() -> None:
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "docs" / "gen_config_reference.py"
+    spec = importlib.util.spec_from_file_location("gen_config_reference", script)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    page = module.render()
+    assert isinstance(page, str) and page.startswith("# Configuration reference")
+    for table in {p.rpartition(".")[0] for p in BY_PATH} - {""}:
+        assert f"## `[{table}]`" in page, table
+    rows = [line for line in page.splitlines() if line.startswith("| `")]
+    assert [line.split("`")[1] for line in rows] == [k["path"] for k in SCHEMA]
