@@ -43,6 +43,9 @@ markdown_extensions:
       base_path: ["."]
       check_paths: true
 
+hooks:
+  - docs/hooks.py
+
 plugins:
   - search
   - mkdocstrings:
@@ -99,5 +102,5 @@ nav:
       - Generated maps: results/generated-maps.md
   - Reference:
       - Python API: reference/api.md
-      # - Configuration reference: reference/config.md
+      - Configuration reference: reference/config.md
   - Changelog: changelog.md

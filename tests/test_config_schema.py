@@ -10,9 +10,8 @@ from typing import Any
 import pytest
 
 import frontier_gym
-from frontier_gym import ConfigError, _core
-
 from conftest import tomllib
+from frontier_gym import ConfigError, _core
 
 SCHEMA = _core.config_schema()
 BY_PATH = {key["path"]: key for key in SCHEMA}

@@ -42,8 +42,9 @@ TIMEOUT = 240
 #: PPO iteration, which on two busy cores took longer than TIMEOUT.
 RAY_TIMEOUT = 600
 #: Pages under docs/ deliberately left out of mkdocs.yml's nav (path relative to docs/).
-#: reference/config.md is generated and joins the nav once its generator lands.
-NOT_IN_NAV = {"reference/config.md"}
+NOT_IN_NAV: set[str] = set()
+#: Pages the build generates (docs/hooks.py): in the nav, not on disk.
+GENERATED = {"reference/config.md"}
 
 #: Extras a page may declare: the user-facing ones of pyproject.toml (``test`` and ``docs`` are
 #: the project's own tooling, not something an example should need).
@@ -278,7 +279,8 @@ def _nav_pages() -> set[str]:
 def test_every_docs_page_is_in_the_nav() -> None:
     on_disk = {p.relative_to(DOCS).as_posix() for p in DOCS.rglob("*.md")}
     nav = _nav_pages()
-    assert not (nav - on_disk), f"mkdocs.yml names pages that do not exist: {sorted(nav - on_disk)}"
+    assert not (nav - on_disk - GENERATED), f"mkdocs.yml names pages that do not exist: {sorted(nav - on_disk - GENERATED)}"
+    assert GENERATED <= nav and not (GENERATED & on_disk), "generated pages are in the nav and not in docs/"
     missing = on_disk - nav - NOT_IN_NAV
     assert not missing, f"pages in docs/ but not in mkdocs.yml's nav (add them, or to NOT_IN_NAV): {sorted(missing)}"
 
