@@ -88,6 +88,7 @@ nav:
       - Safe-region frontiers: topics/safe-region.md
       - Team baselines and evaluation: topics/teams-and-evaluation.md
       - Training with SB3: topics/training-sb3.md
+      - A privileged teacher: topics/teacher.md
       - RLlib and clusters: topics/rllib.md
       - Benchmark protocol: topics/benchmark.md
       - Command line: topics/cli.md

@@ -38,7 +38,10 @@ def test_gymnasium_check_env(name: str, mode: str) -> None:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         gym_check_env(env)
-    assert [str(w.message) for w in caught] == []
+    # The checker renders the human mode too: on a machine without a display that frame is not
+    # shown, and the window says so once (test_render.py); any other warning is a failure.
+    messages = [str(w.message) for w in caught]
+    assert [m for m in messages if not m.endswith("frames are not shown")] == []
 
 
 @pytest.mark.parametrize("mode", ACTION_MODES)
