@@ -14,7 +14,7 @@ import numpy as np
 
 from frontier_gym.core.extras import missing_extra
 from frontier_gym.errors import UntrustedModelError
-from frontier_gym.models.folder import MAX_META_BYTES, MAX_POLICY_BYTES, META_FILE, POLICY_FILE, check_regular_file
+from frontier_gym.models.folder import MAX_POLICY_BYTES, META_FILE, POLICY_FILE, check_regular_file, read_record
 
 #: Hyperparameters of (Maskable)PPO that ``train.json`` records when their value is a plain
 #: number, string, bool or None (a schedule, i.e. a callable, is not recorded).
@@ -105,13 +105,7 @@ def _meta_naming(path: Path) -> dict[str, Any] | None:
     meta_file = path.with_name(META_FILE)
     if not meta_file.is_file():
         return None
-    check_regular_file(meta_file, "record of the run", MAX_META_BYTES)
-    try:
-        meta = json.loads(meta_file.read_text())
-    except (ValueError, UnicodeDecodeError) as e:
-        raise ValueError(f"{meta_file}: not valid JSON ({e})") from e
-    except RecursionError:
-        raise ValueError(f"{meta_file}: nested too deeply to be the record of a run") from None
+    meta = read_record(meta_file)
     if not isinstance(meta, dict) or path.name not in (meta.get("model_file"), meta.get("policy_file"), "model.zip"):
         return None
     return meta

@@ -3,9 +3,11 @@ version of its record."""
 
 from __future__ import annotations
 
+import json
 import os
 import stat
 from pathlib import Path
+from typing import Any
 
 MODEL_FILE = "model.zip"
 POLICY_FILE = "policy.pt"
@@ -30,3 +32,15 @@ def check_regular_file(path: Path, what: str, max_bytes: int) -> None:
         raise ValueError(f"{path}: the {what} is not a regular file (a pipe or a device); allowed: a file written by frontier-gym train")
     if st.st_size > max_bytes:
         raise ValueError(f"{path}: the {what} has {st.st_size} bytes, more than the {max_bytes} allowed")
+
+
+def read_record(meta_file: Path) -> Any:
+    """The JSON of a run's ``train.json`` (bounded, regular file), or a ``ValueError`` naming
+    the file and what is wrong with it."""
+    check_regular_file(meta_file, "record of the run", MAX_META_BYTES)
+    try:
+        return json.loads(meta_file.read_text())
+    except (ValueError, UnicodeDecodeError) as e:
+        raise ValueError(f"{meta_file}: not valid JSON ({e})") from e
+    except RecursionError:
+        raise ValueError(f"{meta_file}: nested too deeply to be the record of a run") from None

@@ -3,13 +3,12 @@ rebuilt from ``train.json``, its weights read tensors-only (nothing unpickled)."
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from frontier_gym.models.folder import MAX_META_BYTES, MAX_POLICY_BYTES, META_FILE, POLICY_FILE, check_regular_file
+from frontier_gym.models.folder import MAX_POLICY_BYTES, META_FILE, POLICY_FILE, check_regular_file, read_record
 
 
 class RLlibPolicy:
@@ -62,13 +61,7 @@ def load_policy(path: str | Path, meta: dict[str, Any] | None = None) -> tuple[R
         meta_file = folder / META_FILE
         if not meta_file.is_file():
             raise FileNotFoundError(f"{folder}: no {META_FILE}; allowed: a checkpoint or policy.pt written by frontier-gym train --engine rllib")
-        check_regular_file(meta_file, "record of the run", MAX_META_BYTES)
-        try:
-            meta = json.loads(meta_file.read_text())
-        except (ValueError, UnicodeDecodeError) as e:
-            raise ValueError(f"{meta_file}: not valid JSON ({e})") from e
-        except RecursionError:
-            raise ValueError(f"{meta_file}: nested too deeply to be the record of a run") from None
+        meta = read_record(meta_file)
     if not isinstance(meta, dict) or meta.get("engine") != "rllib":
         raise ValueError(f"{folder / META_FILE}: not the record of an RLlib run (engine is not 'rllib')")
     scenario = meta.get("scenario")
