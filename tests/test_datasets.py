@@ -234,7 +234,7 @@ def test_eval_on_a_folder_of_ones_own_maps_plays_them_all_and_names_each_runs_ma
     played = {r["map"] for r in runs}
     assert played <= {f.name for f in own.glob("*.yaml")} and len(played) >= 2, played
     with (out / "runs.csv").open() as f:
-        assert "map" in f.readline().split(","), "runs.csv names the map"
+        assert "map" in f.readline().strip().split(","), "runs.csv names the map"
     # A dataset of frontier-gym maps keeps its test split by default.
     code = main(["eval", "--map-dir", str(maps), "--agent", "nearest", "--seeds", *seeds, "--steps", "5",
                  "--out", str(tmp_path / "eval_test"), "--quiet"])
