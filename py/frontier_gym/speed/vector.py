@@ -16,6 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from frontier_gym.core.notices import progress_bar
+
 DEFAULT_WORLDS = (1, 2, 4, 8, 16, 32, 64)
 
 
@@ -160,9 +162,13 @@ def run_ppo_benchmark(
             runs["frontier_nature_cnn"] = (lambda: ExploreVecEnv(n, config, threads=0, **framed), CombinedExtractor, False)
             runs["frontier_rows"] = (lambda: ExploreVecEnv(n, config, threads=0, **framed), None, True)
         samples: dict[str, list[float]] = {k: [] for k in runs}
-        for rep in range(repeats):  # interleaved, so that load on the machine hits every column alike
-            for key, (make, extractor, pipeline) in runs.items():
-                samples[key].append(one_run(make, extractor, rep, pipeline))
+        # Minutes of training: a bar on a terminal, so the run is not silent.
+        with progress_bar(repeats * len(runs), unit="run", desc=f"bench ppo, {n} worlds") as bar:
+            for rep in range(repeats):  # interleaved, so that load on the machine hits every column alike
+                for key, (make, extractor, pipeline) in runs.items():
+                    bar.set_postfix_str(key)
+                    samples[key].append(one_run(make, extractor, rep, pipeline))
+                    bar.update(1)
         row: dict[str, Any] = {"worlds": n, "config": config, "timesteps": timesteps, "torch_threads": torch.get_num_threads()}
         row.update({k: statistics.median(v) for k, v in samples.items()})
         row["extractor_vs_nature_cnn"] = row["native"] / row["native_nature_cnn"]
