@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use super::GroundTruth;
 use crate::error::{CoreError, Result};
 use crate::geometry::{GridSpec, MAX_CELLS};
+use crate::schema::shown;
 
 /// Largest map file (YAML or image) accepted, in bytes: 64 MiB.
 pub const MAX_MAP_FILE_BYTES: u64 = 64 << 20;
@@ -74,10 +75,12 @@ pub(crate) fn read_bounded(
 /// RGB, RGBA, palette), recognised by their content. A pixel's value `v` on 0–255 is its grey,
 /// or the mean of R, G and B; 16-bit samples are scaled to 0–255.
 ///
-/// - `*.yaml` / `*.yml`: a ROS `map_server` map. Keys `image` (relative to the YAML's folder),
-///   `resolution`, `origin: [x, y, yaw]` (yaw must be 0), `negate` (0/1), `occupied_thresh`,
-///   `free_thresh` are required, `mode` (`trinary`, `scale`, `raw`) is optional (default
-///   `trinary`), other keys are ignored. As in `map_server`, `p = (255 − v) / 255`
+/// - `*.yaml` / `*.yml`: a ROS `map_server` map, read as YAML 1.2 (block or flow style,
+///   quoted or plain values, comments, `---` / `...`, a byte order mark, CRLF line ends; the
+///   first document of the file). Keys `image` (relative to the YAML's folder), `resolution`,
+///   `origin: [x, y, yaw]` (yaw must be 0), `negate` (0/1), `occupied_thresh`, `free_thresh`
+///   are required, `mode` (`trinary`, `scale`, `raw`) is optional (default `trinary`), other
+///   keys, nested or not, are ignored. As in `map_server`, `p = (255 − v) / 255`
 ///   (`p = v / 255` when negated); `p > occupied_thresh` is occupied, `p < free_thresh` free,
 ///   anything else unknown (in `scale` mode also every pixel that is not opaque). In `raw`
 ///   mode `p = v / 100` (after negation), values above 100 unknown. Only free pixels are free
@@ -132,122 +135,151 @@ fn finish(
 // ---------------------------------------------------------------------------------------------
 // ROS YAML
 
-/// A value of the flat YAML subset: a scalar or a flow list of scalars.
+/// Most nodes a map YAML may hold, every expansion of an alias (`*name`) counted again: a ROS
+/// map YAML has about fifteen. With [`MAX_MAP_FILE_BYTES`] this bounds the work of reading
+/// one: the scanner reads each byte once, and the parse stops at the first node past this cap,
+/// so an alias bomb (`a: &a [x, x]`, `b: &b [*a, *a]`, … doubling at each line) is refused
+/// after [`MAX_YAML_NODES`] nodes instead of growing without end.
+const MAX_YAML_NODES: usize = 10_000;
+
+/// Deepest nesting of lists and mappings in a map YAML (ROS maps nest one level); the
+/// parser's state is an explicit stack (it has its own limit on flow nesting, too), so deep
+/// input cannot overflow the call stack.
+const MAX_YAML_DEPTH: usize = 32;
+
+/// Longest excerpt of a value from a file that an error shows (in characters); see
+/// [`short`].
+const MAX_SHOWN_CHARS: usize = 60;
+
+/// A value given by a file, cut to [`MAX_SHOWN_CHARS`] characters with control characters
+/// escaped, for the few errors that must show one (the name of a missing image).
+fn short(value: &str) -> String {
+    let mut out: String =
+        value.chars().take(MAX_SHOWN_CHARS).flat_map(char::escape_default).collect();
+    if value.chars().nth(MAX_SHOWN_CHARS).is_some() {
+        out.push('…');
+    }
+    out
+}
+
+/// A node of a YAML document.
 #[derive(Debug, Clone, PartialEq)]
-enum YamlValue {
-    Scalar(String),
-    List(Vec<String>),
+enum Yaml {
+    /// A scalar; `plain` when written without quotes (only a plain scalar can be null).
+    Scalar {
+        text: String,
+        plain: bool,
+    },
+    Seq(Vec<Yaml>),
+    Map(Vec<(Yaml, Yaml)>),
 }
 
-/// Removes a trailing comment (`#` at the start or after whitespace, outside quotes).
-fn strip_comment(line: &str) -> &str {
-    let mut quote: Option<char> = None;
-    let mut prev_space = true;
-    for (i, c) in line.char_indices() {
-        match quote {
-            Some(q) if c == q => quote = None,
-            None if c == '\'' || c == '"' => quote = Some(c),
-            None if c == '#' && prev_space => return &line[..i],
-            Some(_) | None => {}
-        }
-        prev_space = c.is_whitespace();
-    }
-    line
-}
-
-/// A scalar, unquoted: `'…'` (with `''` for a quote) or `"…"` (with `\"` and `\\`).
-fn unquote(raw: &str) -> std::result::Result<String, String> {
-    let raw = raw.trim();
-    let mut chars = raw.chars();
-    match chars.next() {
-        Some(q @ ('\'' | '"')) => {
-            let mut out = String::new();
-            let mut it = raw[1..].chars().peekable();
-            while let Some(c) = it.next() {
-                if c == q {
-                    if q == '\'' && it.peek() == Some(&'\'') {
-                        it.next();
-                        out.push('\'');
-                        continue;
-                    }
-                    return if it.next().is_none() {
-                        Ok(out)
-                    } else {
-                        Err(format!("text after the closing quote in {raw}"))
-                    };
-                }
-                if q == '"' && c == '\\' {
-                    match it.next() {
-                        Some(e @ ('"' | '\\')) => out.push(e),
-                        _ => return Err(format!("unsupported escape in {raw}")),
-                    }
-                    continue;
-                }
-                out.push(c);
-            }
-            Err(format!("unterminated quote in {raw}"))
-        }
-        _ => Ok(raw.to_string()),
+impl Yaml {
+    /// Whether the node is YAML's null: an empty plain scalar, `~` or `null`.
+    fn is_null(&self) -> bool {
+        matches!(self, Yaml::Scalar { text, plain: true }
+            if matches!(text.as_str(), "" | "~" | "null" | "Null" | "NULL"))
     }
 }
 
-/// Parses the flat `key: value` YAML subset of ROS map files: one key per line, `#` comments,
-/// scalars (plain or quoted) and flow lists `[a, b]`; nesting is an error.
-fn parse_flat_yaml(text: &str) -> std::result::Result<HashMap<String, YamlValue>, String> {
-    let mut out = HashMap::new();
+/// A syntax error of the YAML parser, as its position and the parser's own description (which
+/// names the construct expected, never the text found; the one description that quotes a
+/// character is cut before it).
+fn yaml_syntax(e: &yaml_rust2::ScanError) -> String {
+    let info = e.info();
+    let info = if info.starts_with("unexpected character") { "unexpected character" } else { info };
+    let at = e.marker();
+    format!("YAML syntax error at line {}, column {}: {info}", at.line(), at.col() + 1)
+}
+
+/// A list or mapping being read.
+enum Open {
+    Seq { items: Vec<Yaml>, anchor: usize, first: usize },
+    Map { entries: Vec<(Yaml, Yaml)>, key: Option<Yaml>, anchor: usize, first: usize },
+}
+
+/// Parses the first document of a YAML stream (YAML 1.2, as `map_server` reads its maps:
+/// block and flow collections, quoting, comments, `---` / `...`, anchors and aliases, a byte
+/// order mark, CRLF line ends) into a tree of at most [`MAX_YAML_NODES`] nodes nested at most
+/// [`MAX_YAML_DEPTH`] deep. `None` for a stream without a document (only comments).
+fn parse_yaml(text: &str) -> std::result::Result<Option<Yaml>, String> {
+    use yaml_rust2::parser::{Event, Parser};
+    use yaml_rust2::scanner::TScalarStyle;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    for (n, line) in text.lines().enumerate() {
-        let n = n + 1;
-        let line = strip_comment(line).trim_end();
-        if line.trim().is_empty() || (n == 1 && line == "---") {
-            continue;
-        }
-        if line.starts_with(char::is_whitespace) {
-            return Err(format!("line {n}: indented (nested) values are not supported"));
-        }
-        let Some((key, value)) = line.split_once(':') else {
-            return Err(format!("line {n}: expected `key: value`, got `{line}`"));
-        };
-        let key = key.trim();
-        if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-            return Err(format!("line {n}: invalid key `{key}`"));
-        }
-        let value = value.trim();
-        if value.is_empty() {
-            return Err(format!(
-                "line {n}: key `{key}` has no value (nested maps are not supported)"
-            ));
-        }
-        let parsed = if let Some(inner) = value.strip_prefix('[') {
-            let Some(inner) = inner.strip_suffix(']') else {
-                return Err(format!("line {n}: flow list of `{key}` does not end with `]`"));
-            };
-            let items: Vec<String> = if inner.trim().is_empty() {
-                Vec::new()
-            } else {
-                inner
-                    .split(',')
-                    .map(|s| {
-                        let s = s.trim();
-                        if s.is_empty() {
-                            Err(format!("line {n}: empty item in the list of `{key}`"))
-                        } else {
-                            unquote(s).map_err(|e| format!("line {n}: {e}"))
-                        }
-                    })
-                    .collect::<std::result::Result<_, _>>()?
-            };
-            YamlValue::List(items)
-        } else if value.starts_with('{') {
-            return Err(format!("line {n}: flow maps are not supported (key `{key}`)"));
+    let mut parser = Parser::new_from_str(text);
+    let mut stack: Vec<Open> = Vec::new();
+    // Anchored nodes with their sizes in nodes, for aliases.
+    let mut anchors: HashMap<usize, (Yaml, usize)> = HashMap::new();
+    let mut nodes = 0usize;
+    // Counts `n` more nodes; the count so far.
+    let count = |nodes: &mut usize, n: usize| {
+        *nodes = nodes.saturating_add(n);
+        if *nodes > MAX_YAML_NODES {
+            Err(format!(
+                "more than {MAX_YAML_NODES} YAML nodes (aliases counted at each use): not a \
+                 map description"
+            ))
         } else {
-            YamlValue::Scalar(unquote(value).map_err(|e| format!("line {n}: {e}"))?)
+            Ok(*nodes)
+        }
+    };
+    let deeper = |stack: &Vec<Open>| {
+        if stack.len() >= MAX_YAML_DEPTH {
+            Err(format!("lists and mappings nested more than {MAX_YAML_DEPTH} deep"))
+        } else {
+            Ok(())
+        }
+    };
+    loop {
+        let (event, _) = parser.next_token().map_err(|e| yaml_syntax(&e))?;
+        let (node, anchor, size) = match event {
+            Event::StreamEnd | Event::DocumentEnd => return Ok(None),
+            Event::Scalar(text, style, anchor, _) => {
+                count(&mut nodes, 1)?;
+                (Yaml::Scalar { text, plain: style == TScalarStyle::Plain }, anchor, 1)
+            }
+            Event::SequenceStart(anchor, _) => {
+                deeper(&stack)?;
+                let first = count(&mut nodes, 1)?;
+                stack.push(Open::Seq { items: Vec::new(), anchor, first });
+                continue;
+            }
+            Event::MappingStart(anchor, _) => {
+                deeper(&stack)?;
+                let first = count(&mut nodes, 1)?;
+                stack.push(Open::Map { entries: Vec::new(), key: None, anchor, first });
+                continue;
+            }
+            Event::SequenceEnd | Event::MappingEnd => match stack.pop() {
+                Some(Open::Seq { items, anchor, first }) => {
+                    (Yaml::Seq(items), anchor, nodes + 1 - first)
+                }
+                Some(Open::Map { entries, anchor, first, .. }) => {
+                    (Yaml::Map(entries), anchor, nodes + 1 - first)
+                }
+                None => return Err("YAML syntax error: unbalanced list or mapping".to_owned()),
+            },
+            Event::Alias(id) => {
+                let (node, size) = anchors
+                    .get(&id)
+                    .ok_or_else(|| "YAML alias to an anchor not defined before it".to_owned())?;
+                count(&mut nodes, *size)?;
+                (node.clone(), 0, *size)
+            }
+            Event::Nothing | Event::StreamStart | Event::DocumentStart => continue,
         };
-        if out.insert(key.to_string(), parsed).is_some() {
-            return Err(format!("line {n}: duplicate key `{key}`"));
+        if anchor != 0 {
+            anchors.insert(anchor, (node.clone(), size));
+        }
+        match stack.last_mut() {
+            None => return Ok(Some(node)),
+            Some(Open::Seq { items, .. }) => items.push(node),
+            Some(Open::Map { entries, key, .. }) => match key.take() {
+                None => *key = Some(node),
+                Some(k) => entries.push((k, node)),
+            },
         }
     }
-    Ok(out)
 }
 
 /// How `map_server` turns a pixel into occupancy.
@@ -260,6 +292,8 @@ enum Mode {
 
 struct RosMap {
     image: PathBuf,
+    /// The `image` value as written, for errors (cut by [`short`] before it is shown).
+    image_key: String,
     resolution: f64,
     origin: [f64; 2],
     negate: bool,
@@ -267,86 +301,125 @@ struct RosMap {
     mode: Mode,
 }
 
+/// The keys of a ROS map YAML that are read; any other key is ignored, as `map_server` does.
+const ROS_KEYS: [&str; 7] =
+    ["image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"];
+
+/// Reads a ROS `map_server` YAML. Errors name the key and the problem and never quote the
+/// file's text (the YAML may be a link to a file that is not a map).
 fn parse_ros_yaml(path: &Path, text: &str) -> Result<RosMap> {
     let err = |m: String| map_err(path, m);
-    let doc = parse_flat_yaml(text).map_err(err)?;
-    let scalar = |key: &str| -> Result<&str> {
-        match doc.get(key) {
-            None => Err(err(format!("missing required key `{key}`"))),
-            Some(YamlValue::Scalar(s)) => Ok(s),
-            Some(YamlValue::List(_)) => Err(err(format!("key `{key}` must be a single value"))),
+    let root = parse_yaml(text).map_err(err)?;
+    let Some(Yaml::Map(entries)) = root else {
+        let what = match root {
+            None => "no YAML document",
+            Some(Yaml::Seq(_)) => "a YAML list",
+            Some(_) => "a single YAML value",
+        };
+        return Err(err(format!(
+            "holds {what}, not a mapping of keys (`image: …`, `resolution: …`, …)"
+        )));
+    };
+    let mut doc: HashMap<&str, &Yaml> = HashMap::new();
+    for (key, value) in &entries {
+        let Yaml::Scalar { text: key, .. } = key else { continue };
+        let Some(&known) = ROS_KEYS.iter().find(|k| **k == key.as_str()) else { continue };
+        if doc.insert(known, value).is_some() {
+            return Err(err(format!("key `{known}` is given twice")));
         }
+    }
+    // A key's single value; `None` when it is missing or null.
+    let scalar = |key: &str| -> Result<Option<&str>> {
+        match doc.get(key) {
+            None => Ok(None),
+            Some(v) if v.is_null() => Ok(None),
+            Some(Yaml::Scalar { text, .. }) => Ok(Some(text.as_str())),
+            Some(_) => {
+                Err(err(format!("key `{key}` must be a single value, not a list or mapping")))
+            }
+        }
+    };
+    let required = |key: &str| -> Result<&str> {
+        scalar(key)?.ok_or_else(|| err(format!("missing required key `{key}`")))
     };
     let number = |key: &str, s: &str| -> Result<f64> {
         s.trim()
             .parse::<f64>()
             .ok()
             .filter(|v| v.is_finite())
-            .ok_or_else(|| err(format!("key `{key}`: expected a number, got `{s}`")))
+            .ok_or_else(|| err(format!("key `{key}` must be a finite number")))
     };
-    let image = scalar("image")?;
-    if image.is_empty() {
+    let image_key = required("image")?;
+    if image_key.is_empty() {
         return Err(err("key `image` is empty".into()));
     }
-    let resolution = number("resolution", scalar("resolution")?)?;
+    let resolution = number("resolution", required("resolution")?)?;
     if resolution <= 0.0 {
         return Err(err(format!(
-            "`resolution` must be positive metres per pixel, got {resolution}"
+            "key `resolution` must be positive metres per pixel, got {}",
+            shown(resolution)
         )));
     }
     let origin = match doc.get("origin") {
         None => return Err(err("missing required key `origin`".into())),
-        Some(YamlValue::Scalar(s)) => {
-            return Err(err(format!("key `origin` must be a list [x, y, yaw], got `{s}`")))
-        }
-        Some(YamlValue::List(items)) => {
-            if !(2..=3).contains(&items.len()) {
-                return Err(err(format!(
-                    "key `origin` must be a list [x, y, yaw], got {} items",
-                    items.len()
-                )));
-            }
-            let v: Vec<f64> = items.iter().map(|s| number("origin", s)).collect::<Result<_>>()?;
+        Some(Yaml::Seq(items)) if (2..=3).contains(&items.len()) => {
+            let v: Vec<f64> = items
+                .iter()
+                .map(|item| match item {
+                    Yaml::Scalar { text, .. } => number("origin", text),
+                    _ => Err(err("key `origin` must be a list of numbers [x, y, yaw]".into())),
+                })
+                .collect::<Result<_>>()?;
             if v.len() == 3 && v[2].abs() > 1e-12 {
                 return Err(err(format!(
-                    "origin yaw {} is not supported: rotated maps must have yaw 0",
-                    v[2]
+                    "key `origin`: yaw {} is not supported: rotated maps must have yaw 0",
+                    shown(v[2])
                 )));
             }
             [v[0], v[1]]
         }
+        Some(Yaml::Seq(items)) => {
+            return Err(err(format!(
+                "key `origin` must be a list [x, y, yaw], got {} items",
+                items.len()
+            )))
+        }
+        Some(_) => return Err(err("key `origin` must be a list [x, y, yaw]".into())),
     };
-    let negate = match scalar("negate")?.to_ascii_lowercase().as_str() {
+    let negate = match required("negate")?.to_ascii_lowercase().as_str() {
         "0" | "false" => false,
         "1" | "true" => true,
-        other => return Err(err(format!("key `negate` must be 0 or 1, got `{other}`"))),
+        _ => return Err(err("key `negate` must be 0 or 1".into())),
     };
-    let occupied_thresh = number("occupied_thresh", scalar("occupied_thresh")?)?;
-    let free_thresh = number("free_thresh", scalar("free_thresh")?)?;
+    let occupied_thresh = number("occupied_thresh", required("occupied_thresh")?)?;
+    let free_thresh = number("free_thresh", required("free_thresh")?)?;
     if !(0.0..=1.0).contains(&free_thresh)
         || !(0.0..=1.0).contains(&occupied_thresh)
         || free_thresh > occupied_thresh
     {
         return Err(err(format!(
             "thresholds must satisfy 0 ≤ free_thresh ≤ occupied_thresh ≤ 1, got free_thresh = \
-             {free_thresh}, occupied_thresh = {occupied_thresh}"
+             {}, occupied_thresh = {}",
+            shown(free_thresh),
+            shown(occupied_thresh)
         )));
     }
-    let mode = match doc.get("mode") {
-        None => Mode::Trinary,
-        Some(YamlValue::Scalar(s)) => match s.as_str() {
-            "trinary" => Mode::Trinary,
-            "scale" => Mode::Scale,
-            "raw" => Mode::Raw,
-            other => {
-                return Err(err(format!("key `mode` must be trinary, scale or raw, got `{other}`")))
-            }
-        },
-        Some(YamlValue::List(_)) => return Err(err("key `mode` must be a single value".into())),
+    let mode = match scalar("mode")? {
+        None | Some("trinary") => Mode::Trinary,
+        Some("scale") => Mode::Scale,
+        Some("raw") => Mode::Raw,
+        Some(_) => return Err(err("key `mode` must be trinary, scale or raw".into())),
     };
-    let image = Path::new(image);
-    let image = contained_image_path(path, image).map_err(err)?;
-    Ok(RosMap { image, resolution, origin, negate, free_thresh, mode })
+    let image = contained_image_path(path, Path::new(image_key)).map_err(err)?;
+    Ok(RosMap {
+        image,
+        image_key: image_key.to_owned(),
+        resolution,
+        origin,
+        negate,
+        free_thresh,
+        mode,
+    })
 }
 
 /// The image a YAML names, which must lie in the YAML's folder or below it: a map file is data
@@ -355,18 +428,16 @@ fn parse_ros_yaml(path: &Path, text: &str) -> Result<RosMap> {
 /// followed before the check, so a link out of the folder is refused as well.
 fn contained_image_path(yaml: &Path, image: &Path) -> std::result::Result<PathBuf, String> {
     use std::path::Component;
-    let shown = image.display();
+    // The messages do not show the value: it is text of the file.
     if image.is_absolute() || image.components().any(|c| matches!(c, Component::Prefix(_))) {
-        return Err(format!(
-            "`image: {shown}` is an absolute path; it must be relative to the YAML's folder \
-             (copy the image next to the YAML)"
-        ));
+        return Err("key `image` is an absolute path; it must be relative to the YAML's folder \
+                    (copy the image next to the YAML)"
+            .to_owned());
     }
     if image.components().any(|c| c == Component::ParentDir) {
-        return Err(format!(
-            "`image: {shown}` leaves the YAML's folder (`..`); the image must be in that \
-             folder or below it"
-        ));
+        return Err("key `image` leaves the YAML's folder (`..`); the image must be in that \
+                    folder or below it"
+            .to_owned());
     }
     let folder = yaml.parent().unwrap_or(Path::new(""));
     let joined = folder.join(image);
@@ -376,10 +447,9 @@ fn contained_image_path(yaml: &Path, image: &Path) -> std::result::Result<PathBu
         std::fs::canonicalize(&joined),
     ) {
         if !real_image.starts_with(&real_folder) {
-            return Err(format!(
-                "`image: {shown}` is a link to a file outside the YAML's folder; the image \
-                 must be in that folder or below it"
-            ));
+            return Err("key `image` is a link to a file outside the YAML's folder; the image \
+                        must be in that folder or below it"
+                .to_owned());
         }
     }
     Ok(joined)
@@ -396,7 +466,16 @@ fn load_ros_map(path: &Path) -> Result<GroundTruth> {
     let bytes = read_limited(path)?;
     let text = std::str::from_utf8(&bytes).map_err(|_| map_err(path, "not UTF-8 text"))?;
     let map = parse_ros_yaml(path, text)?;
-    let image = read_limited(&map.image)?;
+    let image = read_limited(&map.image).map_err(|e| match e {
+        CoreError::NotFound { .. } => CoreError::NotFound {
+            what: format!(
+                "image `{}` named by key `image` of map file {}",
+                short(&map.image_key),
+                path.display()
+            ),
+        },
+        other => other,
+    })?;
     let RosMap { negate, free_thresh, mode, .. } = map;
     // Wall unless free: occupied and unknown (between the thresholds) are both walls, so
     // `occupied_thresh` changes nothing for a boolean ground truth. In `scale` mode a pixel
@@ -947,18 +1026,18 @@ mod tests {
         let cases = [
             (good.replace("resolution: 0.05\n", ""), "missing required key `resolution`"),
             (good.replace("negate: 0\n", ""), "missing required key `negate`"),
-            (good.replace("0.05", "fast"), "`resolution`: expected a number, got `fast`"),
+            (good.replace("0.05", "fast"), "key `resolution` must be a finite number"),
             (good.replace("0.05", "-1"), "must be positive"),
             (good.replace("[0, 0, 0]", "[0, 0, 0.5]"), "yaw 0.5 is not supported"),
-            (good.replace("[0, 0, 0]", "[0, 0"), "does not end with `]`"),
+            (good.replace("[0, 0, 0]", "[0, 0"), "YAML syntax error at line"),
             (good.replace("[0, 0, 0]", "[0]"), "got 1 items"),
+            (good.replace("[0, 0, 0]", "0"), "key `origin` must be a list [x, y, yaw]"),
             (good.replace("negate: 0", "negate: 2"), "`negate` must be 0 or 1"),
             (good.replace("0.196", "0.9"), "free_thresh ≤ occupied_thresh"),
             (format!("{good}mode: fancy\n"), "must be trinary, scale or raw"),
-            (format!("{good}  nested: 1\n"), "line 7: indented"),
-            (format!("{good}just text\n"), "line 7: expected `key: value`"),
-            (format!("{good}image: x.pgm\n"), "line 7: duplicate key `image`"),
-            (good.replace("m.pgm", "'m.pgm"), "unterminated quote"),
+            (format!("{good}just text\n"), "YAML syntax error at line"),
+            (format!("{good}image: x.pgm\n"), "key `image` is given twice"),
+            (good.replace("m.pgm", "'m.pgm"), "YAML syntax error"),
         ];
         for (i, (text, want)) in cases.iter().enumerate() {
             let got = load_err(&dir, &format!("e{i}.yaml"), text.as_bytes());
