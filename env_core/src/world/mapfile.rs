@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use super::GroundTruth;
 use crate::error::{CoreError, Result};
-use crate::geometry::{GridSpec, MAX_CELLS};
+use crate::geometry::{GridSpec, MAX_CELLS, MAX_ORIGIN};
 use crate::schema::shown;
 
 /// Largest map file (YAML or image) accepted, in bytes: 64 MiB.
@@ -146,6 +146,12 @@ const MAX_YAML_NODES: usize = 10_000;
 /// parser's state is an explicit stack (it has its own limit on flow nesting, too), so deep
 /// input cannot overflow the call stack.
 const MAX_YAML_DEPTH: usize = 32;
+
+/// Metres per pixel a ROS YAML's `resolution` may have: from 0.1 mm (finer than any mapping
+/// lidar resolves) to 100 m (a pixel the size of a city block); the range of
+/// `world.map_resolution` for bare images. Outside it a map is a mistake: `1e300` would be
+/// resampled to an absurd grid, `1e-300` to a single cell.
+const YAML_RESOLUTION: std::ops::RangeInclusive<f64> = 1e-4..=100.0;
 
 /// Longest excerpt of a value from a file that an error shows (in characters); see
 /// [`short`].
@@ -354,9 +360,11 @@ fn parse_ros_yaml(path: &Path, text: &str) -> Result<RosMap> {
         return Err(err("key `image` is empty".into()));
     }
     let resolution = number("resolution", required("resolution")?)?;
-    if resolution <= 0.0 {
+    if !YAML_RESOLUTION.contains(&resolution) {
         return Err(err(format!(
-            "key `resolution` must be positive metres per pixel, got {}",
+            "key `resolution` must be in [{}, {}] metres per pixel, got {}",
+            YAML_RESOLUTION.start(),
+            YAML_RESOLUTION.end(),
             shown(resolution)
         )));
     }
@@ -370,6 +378,13 @@ fn parse_ros_yaml(path: &Path, text: &str) -> Result<RosMap> {
                     _ => Err(err("key `origin` must be a list of numbers [x, y, yaw]".into())),
                 })
                 .collect::<Result<_>>()?;
+            if !v[..2].iter().all(|c| c.abs() <= MAX_ORIGIN) {
+                return Err(err(format!(
+                    "key `origin`: x and y must be at most {MAX_ORIGIN:e} m from 0, got [{}, {}]",
+                    shown(v[0]),
+                    shown(v[1])
+                )));
+            }
             if v.len() == 3 && v[2].abs() > 1e-12 {
                 return Err(err(format!(
                     "key `origin`: yaw {} is not supported: rotated maps must have yaw 0",
@@ -577,6 +592,15 @@ impl<'a> PgmHeader<'a> {
     }
 }
 
+/// Why a PGM token is not a number, without quoting it (the file may not be an image).
+fn not_a_number(tok: &[u8]) -> String {
+    if tok.iter().all(u8::is_ascii_digit) {
+        format!("a number of {} digits, too large", tok.len())
+    } else {
+        "not a decimal number".to_owned()
+    }
+}
+
 fn decode_pgm(
     path: &Path,
     bytes: &[u8],
@@ -591,9 +615,8 @@ fn decode_pgm(
         let tok = hdr
             .token()
             .ok_or_else(|| map_err(path, format!("PGM header ends before the {name}")))?;
-        let text = String::from_utf8_lossy(tok);
-        text.parse::<usize>().map_err(|_| {
-            map_err(path, format!("PGM header: {name} `{text}` is not a valid number"))
+        std::str::from_utf8(tok).ok().and_then(|t| t.parse::<usize>().ok()).ok_or_else(|| {
+            map_err(path, format!("PGM header: the {name} is {}", not_a_number(tok)))
         })
     };
     let w = field("width")?;
@@ -620,9 +643,9 @@ fn decode_pgm(
             if count == n {
                 break;
             }
-            let text = String::from_utf8_lossy(tok);
-            let v = text.parse::<u32>().map_err(|_| {
-                map_err(path, format!("non-numeric pixel value `{text}` (pixel {count})"))
+            let v = std::str::from_utf8(tok).ok().and_then(|t| t.parse::<u32>().ok());
+            let v = v.ok_or_else(|| {
+                map_err(path, format!("pixel {count} of the raster is {}", not_a_number(tok)))
             })?;
             put(count, v)?;
             count += 1;
@@ -1027,7 +1050,7 @@ mod tests {
             (good.replace("resolution: 0.05\n", ""), "missing required key `resolution`"),
             (good.replace("negate: 0\n", ""), "missing required key `negate`"),
             (good.replace("0.05", "fast"), "key `resolution` must be a finite number"),
-            (good.replace("0.05", "-1"), "must be positive"),
+            (good.replace("0.05", "-1"), "must be in [0.0001, 100] metres per pixel, got -1"),
             (good.replace("[0, 0, 0]", "[0, 0, 0.5]"), "yaw 0.5 is not supported"),
             (good.replace("[0, 0, 0]", "[0, 0"), "YAML syntax error at line"),
             (good.replace("[0, 0, 0]", "[0]"), "got 1 items"),
@@ -1069,13 +1092,13 @@ mod tests {
             ("p6.pgm", b"P6 1 1 255\n\0\0\0".to_vec(), "unsupported Netpbm type P6"),
             ("zero.pgm", b"P5 0 4 255\n".to_vec(), "zero-size image (0×4 pixels)"),
             ("huge.pgm", big, "exceeds the limit"),
-            ("overflow.pgm", b"P5 99999999999999999999999 2 255\n".to_vec(), "width `9999"),
-            ("word.pgm", b"P2 3 x 255\n".to_vec(), "height `x` is not a valid number"),
+            ("overflow.pgm", b"P5 99999999999999999999999 2 255\n".to_vec(), "23 digits"),
+            ("word.pgm", b"P2 3 x 255\n".to_vec(), "the height is not a decimal number"),
             ("short.pgm", b"P2 3 2\n".to_vec(), "ends before the maxval"),
             ("maxval.pgm", b"P5 1 1 70000\n\0".to_vec(), "maxval must be in 1..=65535"),
             ("trunc5.pgm", b"P5 3 2 255\n\0\0\0".to_vec(), "truncated pixel data: expected 6"),
             ("trunc2.pgm", b"P2 3 2 255\n1 2 3 4".to_vec(), "found 4"),
-            ("nan.pgm", b"P2 2 1 255\n1 zz".to_vec(), "non-numeric pixel value `zz`"),
+            ("nan.pgm", b"P2 2 1 255\n1 zz".to_vec(), "pixel 1 of the raster is not a decimal"),
             ("range.pgm", b"P2 2 1 100\n1 200".to_vec(), "pixel value 200 exceeds maxval 100"),
             ("walls.pgm", b"P2 2 1 255\n0 0".to_vec(), "no free cell"),
             ("bad.png", PNG_SIGNATURE.iter().copied().chain(*b"garbage").collect(), "PNG"),
