@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock, Weak};
 
-use super::mapfile::ros_image_path;
+use super::mapfile::{resolves_outside, ros_image_path};
 use super::{load_map_file, GroundTruth};
 use crate::error::{CoreError, Result};
 use crate::schema::{config_enum, in_range};
@@ -61,6 +61,13 @@ fn dir_err(dir: &Path, source: std::io::Error) -> CoreError {
 /// The maps in `dir`, file names sorted: every `*.yaml` / `*.yml` (a ROS `map_server` map),
 /// and every `*.pgm` / `*.png` that no YAML of the folder names as its `image` (extensions in
 /// any case). Sub-folders and hidden files (`.…`) are not read.
+///
+/// A map folder is data someone else may have written, so its maps must lie in it, as a ROS
+/// YAML's image must lie in the YAML's folder: an entry that is a symbolic link to a file
+/// outside the folder (`x.pgm -> /etc/passwd`) is a [`CoreError::MapFile`] naming the entry,
+/// and so is a YAML whose image links out. The whole listing is refused rather than the entry
+/// skipped, so that a folder never plays fewer maps than it seems to hold without saying so.
+/// Links between files of the folder are followed as usual.
 pub fn map_names(dir: &Path) -> Result<Vec<String>> {
     let meta = std::fs::metadata(dir).map_err(|e| dir_err(dir, e))?;
     if !meta.is_dir() {
@@ -77,6 +84,16 @@ pub fn map_names(dir: &Path) -> Result<Vec<String>> {
             entry.file_type().map_err(|e| dir_err(dir, e))?.is_file() || entry.path().is_file();
         let is_map = extension(&name).is_some_and(|e| MAP_EXTENSIONS.contains(&e.as_str()));
         if is_file && is_map && !name.starts_with('.') {
+            if resolves_outside(dir, &entry.path()) {
+                return Err(CoreError::MapFile {
+                    path: entry.path(),
+                    message: format!(
+                        "is a link to a file outside the map folder {}; a dataset's maps must \
+                         be in its folder (copy the file in)",
+                        dir.display()
+                    ),
+                });
+            }
             names.push(name);
         }
     }

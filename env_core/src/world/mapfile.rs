@@ -457,17 +457,24 @@ fn contained_image_path(yaml: &Path, image: &Path) -> std::result::Result<PathBu
     let folder = yaml.parent().unwrap_or(Path::new(""));
     let joined = folder.join(image);
     // A missing image is reported by the read that follows, as a missing file.
-    if let (Ok(real_folder), Ok(real_image)) = (
-        std::fs::canonicalize(if folder.as_os_str().is_empty() { Path::new(".") } else { folder }),
-        std::fs::canonicalize(&joined),
-    ) {
-        if !real_image.starts_with(&real_folder) {
-            return Err("key `image` is a link to a file outside the YAML's folder; the image \
-                        must be in that folder or below it"
-                .to_owned());
-        }
+    if resolves_outside(folder, &joined) {
+        return Err("key `image` is a link to a file outside the YAML's folder; the image must \
+                    be in that folder or below it"
+            .to_owned());
     }
     Ok(joined)
+}
+
+/// Whether `path`, its symbolic links followed, lies outside `folder` (its links followed
+/// too): the containment rule of map files, for a ROS YAML's image and a dataset folder's
+/// entries. `false` when either cannot be resolved (a missing file is reported by the read
+/// that follows). Hard links cannot be told from the file itself and are not detected.
+pub(crate) fn resolves_outside(folder: &Path, path: &Path) -> bool {
+    let folder = if folder.as_os_str().is_empty() { Path::new(".") } else { folder };
+    match (std::fs::canonicalize(folder), std::fs::canonicalize(path)) {
+        (Ok(real_folder), Ok(real_path)) => !real_path.starts_with(real_folder),
+        _ => false,
+    }
 }
 
 /// The image a ROS `map_server` YAML names, resolved against the YAML's folder.
