@@ -75,6 +75,14 @@ pub(crate) fn read_bounded(
 /// RGB, RGBA, palette), recognised by their content. A pixel's value `v` on 0–255 is its grey,
 /// or the mean of R, G and B; 16-bit samples are scaled to 0–255.
 ///
+/// What is checked: a PNG to its end, every chunk's CRC (ancillary chunks such as `tEXt`
+/// included), consecutive `IDAT` chunks whose zlib stream is whole (Adler-32 checksum
+/// included), ends with the `IDAT` data and inflates to exactly the bytes the image needs, and
+/// an empty `IEND` chunk with nothing after it. A PGM's header (magic, width, height, maxval,
+/// then exactly one whitespace byte before a binary raster), and every pixel of its raster;
+/// bytes after a binary raster or values after an ASCII one are not read (Netpbm allows
+/// further images there).
+///
 /// - `*.yaml` / `*.yml`: a ROS `map_server` map, read as YAML 1.2 (block or flow style,
 ///   quoted or plain values, comments, `---` / `...`, a byte order mark, CRLF line ends; the
 ///   first document of the file). Keys `image` (relative to the YAML's folder), `resolution`,
@@ -664,7 +672,16 @@ fn decode_pgm(
             ));
         }
     } else {
-        // Exactly one whitespace byte separates maxval from the raster.
+        // Exactly one whitespace byte separates maxval from the raster. A comment there
+        // (`255#x`) would leave the raster's start ambiguous (readers disagree), so it is
+        // refused rather than read as pixels.
+        if !bytes.get(hdr.pos).is_some_and(u8::is_ascii_whitespace) {
+            return Err(map_err(
+                path,
+                "PGM header: the maxval must be followed by one whitespace byte, then the raster \
+                 (no comment between them)",
+            ));
+        }
         let start = hdr.pos + 1;
         let bpp = if maxval > 255 { 2 } else { 1 };
         let need = n * bpp;
@@ -691,6 +708,153 @@ fn decode_pgm(
     Ok((w, h, occupied))
 }
 
+/// Bytes of the zlib-compressed pixel data a PNG needs: a filter byte and the packed samples
+/// of each row, of each Adam7 pass when interlaced (passes of no pixel have no rows).
+fn png_raw_bytes(info: &png::Info<'_>) -> u64 {
+    // Adam7: (first column, column step, first row, row step) of each pass.
+    const PASSES: [(u64, u64, u64, u64); 7] = [
+        (0, 8, 0, 8),
+        (4, 8, 0, 8),
+        (0, 4, 4, 8),
+        (2, 4, 0, 4),
+        (0, 2, 2, 4),
+        (1, 2, 0, 2),
+        (0, 1, 1, 2),
+    ];
+    let bits = u64::try_from(info.color_type.samples()).unwrap_or(u64::MAX)
+        * u64::from(info.bit_depth as u8);
+    let (w, h) = (u64::from(info.width), u64::from(info.height));
+    let rows =
+        // Saturating: the sizes are checked against MAX_CELLS afterwards.
+        |pw: u64, ph: u64| {
+            if pw == 0 || ph == 0 {
+                0
+            } else {
+                ph.saturating_mul(pw.saturating_mul(bits).div_ceil(8).saturating_add(1))
+            }
+        };
+    if !info.interlaced {
+        return rows(w, h);
+    }
+    PASSES
+        .iter()
+        .map(|&(x0, dx, y0, dy)| {
+            rows(w.saturating_sub(x0).div_ceil(dx), h.saturating_sub(y0).div_ceil(dy))
+        })
+        .sum()
+}
+
+/// Checks a PNG to its end, what the decoder does not: every chunk's CRC (the decoder skips
+/// ancillary chunks such as `tEXt` whose CRC is wrong), the chunk sequence up to an empty `IEND`
+/// chunk with nothing after it (the decoder stops reading at `IEND`), consecutive `IDAT`
+/// chunks, and their zlib stream: valid, Adler-32 checksum included (the decoder skips it by
+/// default), no data after its end, and exactly `raw_bytes` bytes once inflated (the decoder
+/// stops once it has the pixels it needs). The messages name chunk types, never data.
+fn check_png_structure(bytes: &[u8], raw_bytes: u64) -> std::result::Result<(), String> {
+    let mut pos = PNG_SIGNATURE.len();
+    let mut idat: Vec<&[u8]> = Vec::new();
+    let mut after_idat = false;
+    loop {
+        let Some(head) = bytes.get(pos..pos.saturating_add(8)) else {
+            return Err("the file ends before its IEND chunk (cut short?)".to_owned());
+        };
+        let len = u32::from_be_bytes([head[0], head[1], head[2], head[3]]);
+        let kind = [head[4], head[5], head[6], head[7]];
+        if !kind.iter().all(u8::is_ascii_alphabetic) {
+            return Err(format!("the chunk at byte {pos} has a type that is not four letters"));
+        }
+        // Four ASCII letters: valid UTF-8.
+        let name = std::str::from_utf8(&kind).unwrap_or("?");
+        if len > 0x7fff_ffff {
+            return Err(format!("{name} chunk length is over 2^31 - 1 bytes"));
+        }
+        let data_start = pos + 8;
+        let data_end = data_start.saturating_add(usize::try_from(len).unwrap_or(usize::MAX));
+        let (Some(data), Some(crc)) =
+            (bytes.get(data_start..data_end), bytes.get(data_end..data_end.saturating_add(4)))
+        else {
+            return Err(format!("the file ends inside its {name} chunk (cut short?)"));
+        };
+        if crc32fast::hash(&bytes[pos + 4..data_end])
+            != u32::from_be_bytes([crc[0], crc[1], crc[2], crc[3]])
+        {
+            return Err(format!("the CRC of its {name} chunk (at byte {pos}) is wrong"));
+        }
+        if &kind == b"IDAT" {
+            if after_idat {
+                return Err("its IDAT chunks are not consecutive".to_owned());
+            }
+            idat.push(data);
+        } else if !idat.is_empty() {
+            after_idat = true;
+        }
+        pos = data_end + 4;
+        if &kind == b"IEND" {
+            if len != 0 {
+                return Err("its IEND chunk is not empty".to_owned());
+            }
+            if pos != bytes.len() {
+                return Err(format!("{} bytes follow its IEND chunk", bytes.len() - pos));
+            }
+            break;
+        }
+    }
+    check_png_zlib(&idat, raw_bytes)
+}
+
+/// Inflates the `IDAT` data in a fixed window (nothing of the image's size is allocated) and
+/// checks it: a complete zlib stream with the right Adler-32, nothing after it, `raw_bytes`
+/// bytes. The work stops as soon as the output passes `raw_bytes`.
+fn check_png_zlib(parts: &[&[u8]], raw_bytes: u64) -> std::result::Result<(), String> {
+    // The deflate window is 32 KiB: the decompressor may refer back that far.
+    const WINDOW: usize = 32 << 10;
+    if parts.is_empty() {
+        return Err("it has no IDAT chunk".to_owned());
+    }
+    let mut inflate = fdeflate::Decompressor::new();
+    let mut out = vec![0u8; 4 * WINDOW];
+    let (mut at, mut total) = (0usize, 0u64);
+    for (i, part) in parts.iter().enumerate() {
+        let mut input = *part;
+        let last = i + 1 == parts.len();
+        loop {
+            if inflate.is_done() {
+                if !input.is_empty() || parts[i + 1..].iter().any(|p| !p.is_empty()) {
+                    return Err("its IDAT data goes on after the end of the zlib stream".to_owned());
+                }
+                break;
+            }
+            if at == out.len() {
+                out.copy_within(at - WINDOW.., 0);
+                at = WINDOW;
+            }
+            let (used, made) = inflate
+                .read(input, &mut out, at, last)
+                .map_err(|e| format!("its IDAT data is not a valid zlib stream ({e:?})"))?;
+            input = &input[used..];
+            at += made;
+            total = total.saturating_add(u64::try_from(made).unwrap_or(u64::MAX));
+            if total > raw_bytes {
+                return Err(format!(
+                    "its IDAT data inflates to more than the {raw_bytes} bytes the image needs"
+                ));
+            }
+            if input.is_empty() && made == 0 && !inflate.is_done() {
+                break;
+            }
+        }
+    }
+    if !inflate.is_done() {
+        return Err("the zlib stream of its IDAT data is cut short".to_owned());
+    }
+    if total != raw_bytes {
+        return Err(format!(
+            "its IDAT data inflates to {total} bytes, the image needs {raw_bytes}"
+        ));
+    }
+    Ok(())
+}
+
 fn decode_png(
     path: &Path,
     bytes: &[u8],
@@ -699,10 +863,14 @@ fn decode_png(
     let bad = |e: png::DecodingError| map_err(path, format!("invalid or truncated PNG: {e}"));
     let mut decoder = png::Decoder::new(Cursor::new(bytes));
     decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
-    let (w, h) = decoder.read_header_info().map_err(bad)?.size();
+    let header = decoder.read_header_info().map_err(bad)?;
+    let (w, h) = header.size();
+    let raw_bytes = png_raw_bytes(header);
     let w = usize::try_from(w).unwrap_or(usize::MAX);
     let h = usize::try_from(h).unwrap_or(usize::MAX);
     let n = check_size(path, w, h)?;
+    check_png_structure(bytes, raw_bytes)
+        .map_err(|m| map_err(path, format!("invalid PNG: {m}")))?;
     let mut reader = decoder.read_info().map_err(bad)?;
     let (color, depth) = reader.output_color_type();
     if depth != png::BitDepth::Eight {
