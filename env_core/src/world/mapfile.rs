@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 
 use super::GroundTruth;
 use crate::error::{CoreError, Result};
-use crate::geometry::{GridSpec, MAX_CELLS};
+use crate::geometry::{GridSpec, MAX_CELLS, MAX_ORIGIN};
+use crate::schema::shown;
 
 /// Largest map file (YAML or image) accepted, in bytes: 64 MiB.
 pub const MAX_MAP_FILE_BYTES: u64 = 64 << 20;
@@ -74,10 +75,20 @@ pub(crate) fn read_bounded(
 /// RGB, RGBA, palette), recognised by their content. A pixel's value `v` on 0–255 is its grey,
 /// or the mean of R, G and B; 16-bit samples are scaled to 0–255.
 ///
-/// - `*.yaml` / `*.yml`: a ROS `map_server` map. Keys `image` (relative to the YAML's folder),
-///   `resolution`, `origin: [x, y, yaw]` (yaw must be 0), `negate` (0/1), `occupied_thresh`,
-///   `free_thresh` are required, `mode` (`trinary`, `scale`, `raw`) is optional (default
-///   `trinary`), other keys are ignored. As in `map_server`, `p = (255 − v) / 255`
+/// What is checked: a PNG to its end, every chunk's CRC (ancillary chunks such as `tEXt`
+/// included), consecutive `IDAT` chunks whose zlib stream is whole (Adler-32 checksum
+/// included), ends with the `IDAT` data and inflates to exactly the bytes the image needs, and
+/// an empty `IEND` chunk with nothing after it. A PGM's header (magic, width, height, maxval,
+/// then exactly one whitespace byte before a binary raster), and every pixel of its raster;
+/// bytes after a binary raster or values after an ASCII one are not read (Netpbm allows
+/// further images there).
+///
+/// - `*.yaml` / `*.yml`: a ROS `map_server` map, read as YAML 1.2 (block or flow style,
+///   quoted or plain values, comments, `---` / `...`, a byte order mark, CRLF line ends; the
+///   first document of the file). Keys `image` (relative to the YAML's folder), `resolution`,
+///   `origin: [x, y, yaw]` (yaw must be 0), `negate` (0/1), `occupied_thresh`, `free_thresh`
+///   are required, `mode` (`trinary`, `scale`, `raw`) is optional (default `trinary`), other
+///   keys, nested or not, are ignored. As in `map_server`, `p = (255 − v) / 255`
 ///   (`p = v / 255` when negated); `p > occupied_thresh` is occupied, `p < free_thresh` free,
 ///   anything else unknown (in `scale` mode also every pixel that is not opaque). In `raw`
 ///   mode `p = v / 100` (after negation), values above 100 unknown. Only free pixels are free
@@ -132,122 +143,157 @@ fn finish(
 // ---------------------------------------------------------------------------------------------
 // ROS YAML
 
-/// A value of the flat YAML subset: a scalar or a flow list of scalars.
+/// Most nodes a map YAML may hold, every expansion of an alias (`*name`) counted again: a ROS
+/// map YAML has about fifteen. With [`MAX_MAP_FILE_BYTES`] this bounds the work of reading
+/// one: the scanner reads each byte once, and the parse stops at the first node past this cap,
+/// so an alias bomb (`a: &a [x, x]`, `b: &b [*a, *a]`, … doubling at each line) is refused
+/// after [`MAX_YAML_NODES`] nodes instead of growing without end.
+const MAX_YAML_NODES: usize = 10_000;
+
+/// Deepest nesting of lists and mappings in a map YAML (ROS maps nest one level); the
+/// parser's state is an explicit stack (it has its own limit on flow nesting, too), so deep
+/// input cannot overflow the call stack.
+const MAX_YAML_DEPTH: usize = 32;
+
+/// Metres per pixel a ROS YAML's `resolution` may have: from 0.1 mm (finer than any mapping
+/// lidar resolves) to 100 m (a pixel the size of a city block); the range of
+/// `world.map_resolution` for bare images. Outside it a map is a mistake: `1e300` would be
+/// resampled to an absurd grid, `1e-300` to a single cell.
+const YAML_RESOLUTION: std::ops::RangeInclusive<f64> = 1e-4..=100.0;
+
+/// Longest excerpt of a value from a file that an error shows (in characters); see
+/// [`short`].
+const MAX_SHOWN_CHARS: usize = 60;
+
+/// A value given by a file, cut to [`MAX_SHOWN_CHARS`] characters with control characters
+/// escaped, for the few errors that must show one (the name of a missing image).
+fn short(value: &str) -> String {
+    let mut out: String =
+        value.chars().take(MAX_SHOWN_CHARS).flat_map(char::escape_default).collect();
+    if value.chars().nth(MAX_SHOWN_CHARS).is_some() {
+        out.push('…');
+    }
+    out
+}
+
+/// A node of a YAML document.
 #[derive(Debug, Clone, PartialEq)]
-enum YamlValue {
-    Scalar(String),
-    List(Vec<String>),
+enum Yaml {
+    /// A scalar; `plain` when written without quotes (only a plain scalar can be null).
+    Scalar {
+        text: String,
+        plain: bool,
+    },
+    Seq(Vec<Yaml>),
+    Map(Vec<(Yaml, Yaml)>),
 }
 
-/// Removes a trailing comment (`#` at the start or after whitespace, outside quotes).
-fn strip_comment(line: &str) -> &str {
-    let mut quote: Option<char> = None;
-    let mut prev_space = true;
-    for (i, c) in line.char_indices() {
-        match quote {
-            Some(q) if c == q => quote = None,
-            None if c == '\'' || c == '"' => quote = Some(c),
-            None if c == '#' && prev_space => return &line[..i],
-            Some(_) | None => {}
-        }
-        prev_space = c.is_whitespace();
-    }
-    line
-}
-
-/// A scalar, unquoted: `'…'` (with `''` for a quote) or `"…"` (with `\"` and `\\`).
-fn unquote(raw: &str) -> std::result::Result<String, String> {
-    let raw = raw.trim();
-    let mut chars = raw.chars();
-    match chars.next() {
-        Some(q @ ('\'' | '"')) => {
-            let mut out = String::new();
-            let mut it = raw[1..].chars().peekable();
-            while let Some(c) = it.next() {
-                if c == q {
-                    if q == '\'' && it.peek() == Some(&'\'') {
-                        it.next();
-                        out.push('\'');
-                        continue;
-                    }
-                    return if it.next().is_none() {
-                        Ok(out)
-                    } else {
-                        Err(format!("text after the closing quote in {raw}"))
-                    };
-                }
-                if q == '"' && c == '\\' {
-                    match it.next() {
-                        Some(e @ ('"' | '\\')) => out.push(e),
-                        _ => return Err(format!("unsupported escape in {raw}")),
-                    }
-                    continue;
-                }
-                out.push(c);
-            }
-            Err(format!("unterminated quote in {raw}"))
-        }
-        _ => Ok(raw.to_string()),
+impl Yaml {
+    /// Whether the node is YAML's null: an empty plain scalar, `~` or `null`.
+    fn is_null(&self) -> bool {
+        matches!(self, Yaml::Scalar { text, plain: true }
+            if matches!(text.as_str(), "" | "~" | "null" | "Null" | "NULL"))
     }
 }
 
-/// Parses the flat `key: value` YAML subset of ROS map files: one key per line, `#` comments,
-/// scalars (plain or quoted) and flow lists `[a, b]`; nesting is an error.
-fn parse_flat_yaml(text: &str) -> std::result::Result<HashMap<String, YamlValue>, String> {
-    let mut out = HashMap::new();
+/// A syntax error of the YAML parser, as its position and the parser's own description (which
+/// names the construct expected, never the text found; the one description that quotes a
+/// character is cut before it).
+fn yaml_syntax(e: &yaml_rust2::ScanError) -> String {
+    let info = e.info();
+    let info = if info.starts_with("unexpected character") { "unexpected character" } else { info };
+    let at = e.marker();
+    format!("YAML syntax error at line {}, column {}: {info}", at.line(), at.col() + 1)
+}
+
+/// A list or mapping being read.
+enum Open {
+    Seq { items: Vec<Yaml>, anchor: usize, first: usize },
+    Map { entries: Vec<(Yaml, Yaml)>, key: Option<Yaml>, anchor: usize, first: usize },
+}
+
+/// Parses the first document of a YAML stream (YAML 1.2, as `map_server` reads its maps:
+/// block and flow collections, quoting, comments, `---` / `...`, anchors and aliases, a byte
+/// order mark, CRLF line ends) into a tree of at most [`MAX_YAML_NODES`] nodes nested at most
+/// [`MAX_YAML_DEPTH`] deep. `None` for a stream without a document (only comments).
+fn parse_yaml(text: &str) -> std::result::Result<Option<Yaml>, String> {
+    use yaml_rust2::parser::{Event, Parser};
+    use yaml_rust2::scanner::TScalarStyle;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    for (n, line) in text.lines().enumerate() {
-        let n = n + 1;
-        let line = strip_comment(line).trim_end();
-        if line.trim().is_empty() || (n == 1 && line == "---") {
-            continue;
-        }
-        if line.starts_with(char::is_whitespace) {
-            return Err(format!("line {n}: indented (nested) values are not supported"));
-        }
-        let Some((key, value)) = line.split_once(':') else {
-            return Err(format!("line {n}: expected `key: value`, got `{line}`"));
-        };
-        let key = key.trim();
-        if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
-            return Err(format!("line {n}: invalid key `{key}`"));
-        }
-        let value = value.trim();
-        if value.is_empty() {
-            return Err(format!(
-                "line {n}: key `{key}` has no value (nested maps are not supported)"
-            ));
-        }
-        let parsed = if let Some(inner) = value.strip_prefix('[') {
-            let Some(inner) = inner.strip_suffix(']') else {
-                return Err(format!("line {n}: flow list of `{key}` does not end with `]`"));
-            };
-            let items: Vec<String> = if inner.trim().is_empty() {
-                Vec::new()
-            } else {
-                inner
-                    .split(',')
-                    .map(|s| {
-                        let s = s.trim();
-                        if s.is_empty() {
-                            Err(format!("line {n}: empty item in the list of `{key}`"))
-                        } else {
-                            unquote(s).map_err(|e| format!("line {n}: {e}"))
-                        }
-                    })
-                    .collect::<std::result::Result<_, _>>()?
-            };
-            YamlValue::List(items)
-        } else if value.starts_with('{') {
-            return Err(format!("line {n}: flow maps are not supported (key `{key}`)"));
+    let mut parser = Parser::new_from_str(text);
+    let mut stack: Vec<Open> = Vec::new();
+    // Anchored nodes with their sizes in nodes, for aliases.
+    let mut anchors: HashMap<usize, (Yaml, usize)> = HashMap::new();
+    let mut nodes = 0usize;
+    // Counts `n` more nodes; the count so far.
+    let count = |nodes: &mut usize, n: usize| {
+        *nodes = nodes.saturating_add(n);
+        if *nodes > MAX_YAML_NODES {
+            Err(format!(
+                "more than {MAX_YAML_NODES} YAML nodes (aliases counted at each use): not a \
+                 map description"
+            ))
         } else {
-            YamlValue::Scalar(unquote(value).map_err(|e| format!("line {n}: {e}"))?)
+            Ok(*nodes)
+        }
+    };
+    let deeper = |stack: &Vec<Open>| {
+        if stack.len() >= MAX_YAML_DEPTH {
+            Err(format!("lists and mappings nested more than {MAX_YAML_DEPTH} deep"))
+        } else {
+            Ok(())
+        }
+    };
+    loop {
+        let (event, _) = parser.next_token().map_err(|e| yaml_syntax(&e))?;
+        let (node, anchor, size) = match event {
+            Event::StreamEnd | Event::DocumentEnd => return Ok(None),
+            Event::Scalar(text, style, anchor, _) => {
+                count(&mut nodes, 1)?;
+                (Yaml::Scalar { text, plain: style == TScalarStyle::Plain }, anchor, 1)
+            }
+            Event::SequenceStart(anchor, _) => {
+                deeper(&stack)?;
+                let first = count(&mut nodes, 1)?;
+                stack.push(Open::Seq { items: Vec::new(), anchor, first });
+                continue;
+            }
+            Event::MappingStart(anchor, _) => {
+                deeper(&stack)?;
+                let first = count(&mut nodes, 1)?;
+                stack.push(Open::Map { entries: Vec::new(), key: None, anchor, first });
+                continue;
+            }
+            Event::SequenceEnd | Event::MappingEnd => match stack.pop() {
+                Some(Open::Seq { items, anchor, first }) => {
+                    (Yaml::Seq(items), anchor, nodes + 1 - first)
+                }
+                Some(Open::Map { entries, anchor, first, .. }) => {
+                    (Yaml::Map(entries), anchor, nodes + 1 - first)
+                }
+                None => return Err("YAML syntax error: unbalanced list or mapping".to_owned()),
+            },
+            Event::Alias(id) => {
+                let (node, size) = anchors
+                    .get(&id)
+                    .ok_or_else(|| "YAML alias to an anchor not defined before it".to_owned())?;
+                count(&mut nodes, *size)?;
+                (node.clone(), 0, *size)
+            }
+            Event::Nothing | Event::StreamStart | Event::DocumentStart => continue,
         };
-        if out.insert(key.to_string(), parsed).is_some() {
-            return Err(format!("line {n}: duplicate key `{key}`"));
+        if anchor != 0 {
+            anchors.insert(anchor, (node.clone(), size));
+        }
+        match stack.last_mut() {
+            None => return Ok(Some(node)),
+            Some(Open::Seq { items, .. }) => items.push(node),
+            Some(Open::Map { entries, key, .. }) => match key.take() {
+                None => *key = Some(node),
+                Some(k) => entries.push((k, node)),
+            },
         }
     }
-    Ok(out)
 }
 
 /// How `map_server` turns a pixel into occupancy.
@@ -260,6 +306,8 @@ enum Mode {
 
 struct RosMap {
     image: PathBuf,
+    /// The `image` value as written, for errors (cut by [`short`] before it is shown).
+    image_key: String,
     resolution: f64,
     origin: [f64; 2],
     negate: bool,
@@ -267,86 +315,134 @@ struct RosMap {
     mode: Mode,
 }
 
+/// The keys of a ROS map YAML that are read; any other key is ignored, as `map_server` does.
+const ROS_KEYS: [&str; 7] =
+    ["image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode"];
+
+/// Reads a ROS `map_server` YAML. Errors name the key and the problem and never quote the
+/// file's text (the YAML may be a link to a file that is not a map).
 fn parse_ros_yaml(path: &Path, text: &str) -> Result<RosMap> {
     let err = |m: String| map_err(path, m);
-    let doc = parse_flat_yaml(text).map_err(err)?;
-    let scalar = |key: &str| -> Result<&str> {
-        match doc.get(key) {
-            None => Err(err(format!("missing required key `{key}`"))),
-            Some(YamlValue::Scalar(s)) => Ok(s),
-            Some(YamlValue::List(_)) => Err(err(format!("key `{key}` must be a single value"))),
+    let root = parse_yaml(text).map_err(err)?;
+    let Some(Yaml::Map(entries)) = root else {
+        let what = match root {
+            None => "no YAML document",
+            Some(Yaml::Seq(_)) => "a YAML list",
+            Some(_) => "a single YAML value",
+        };
+        return Err(err(format!(
+            "holds {what}, not a mapping of keys (`image: …`, `resolution: …`, …)"
+        )));
+    };
+    let mut doc: HashMap<&str, &Yaml> = HashMap::new();
+    for (key, value) in &entries {
+        let Yaml::Scalar { text: key, .. } = key else { continue };
+        let Some(&known) = ROS_KEYS.iter().find(|k| **k == key.as_str()) else { continue };
+        if doc.insert(known, value).is_some() {
+            return Err(err(format!("key `{known}` is given twice")));
         }
+    }
+    // A key's single value; `None` when it is missing or null.
+    let scalar = |key: &str| -> Result<Option<&str>> {
+        match doc.get(key) {
+            None => Ok(None),
+            Some(v) if v.is_null() => Ok(None),
+            Some(Yaml::Scalar { text, .. }) => Ok(Some(text.as_str())),
+            Some(_) => {
+                Err(err(format!("key `{key}` must be a single value, not a list or mapping")))
+            }
+        }
+    };
+    let required = |key: &str| -> Result<&str> {
+        scalar(key)?.ok_or_else(|| err(format!("missing required key `{key}`")))
     };
     let number = |key: &str, s: &str| -> Result<f64> {
         s.trim()
             .parse::<f64>()
             .ok()
             .filter(|v| v.is_finite())
-            .ok_or_else(|| err(format!("key `{key}`: expected a number, got `{s}`")))
+            .ok_or_else(|| err(format!("key `{key}` must be a finite number")))
     };
-    let image = scalar("image")?;
-    if image.is_empty() {
+    let image_key = required("image")?;
+    if image_key.is_empty() {
         return Err(err("key `image` is empty".into()));
     }
-    let resolution = number("resolution", scalar("resolution")?)?;
-    if resolution <= 0.0 {
+    let resolution = number("resolution", required("resolution")?)?;
+    if !YAML_RESOLUTION.contains(&resolution) {
         return Err(err(format!(
-            "`resolution` must be positive metres per pixel, got {resolution}"
+            "key `resolution` must be in [{}, {}] metres per pixel, got {}",
+            YAML_RESOLUTION.start(),
+            YAML_RESOLUTION.end(),
+            shown(resolution)
         )));
     }
     let origin = match doc.get("origin") {
         None => return Err(err("missing required key `origin`".into())),
-        Some(YamlValue::Scalar(s)) => {
-            return Err(err(format!("key `origin` must be a list [x, y, yaw], got `{s}`")))
-        }
-        Some(YamlValue::List(items)) => {
-            if !(2..=3).contains(&items.len()) {
+        Some(Yaml::Seq(items)) if (2..=3).contains(&items.len()) => {
+            let v: Vec<f64> = items
+                .iter()
+                .map(|item| match item {
+                    Yaml::Scalar { text, .. } => number("origin", text),
+                    _ => Err(err("key `origin` must be a list of numbers [x, y, yaw]".into())),
+                })
+                .collect::<Result<_>>()?;
+            if !v[..2].iter().all(|c| c.abs() <= MAX_ORIGIN) {
                 return Err(err(format!(
-                    "key `origin` must be a list [x, y, yaw], got {} items",
-                    items.len()
+                    "key `origin`: x and y must be at most {MAX_ORIGIN:e} m from 0, got [{}, {}]",
+                    shown(v[0]),
+                    shown(v[1])
                 )));
             }
-            let v: Vec<f64> = items.iter().map(|s| number("origin", s)).collect::<Result<_>>()?;
             if v.len() == 3 && v[2].abs() > 1e-12 {
                 return Err(err(format!(
-                    "origin yaw {} is not supported: rotated maps must have yaw 0",
-                    v[2]
+                    "key `origin`: yaw {} is not supported: rotated maps must have yaw 0",
+                    shown(v[2])
                 )));
             }
             [v[0], v[1]]
         }
+        Some(Yaml::Seq(items)) => {
+            return Err(err(format!(
+                "key `origin` must be a list [x, y, yaw], got {} items",
+                items.len()
+            )))
+        }
+        Some(_) => return Err(err("key `origin` must be a list [x, y, yaw]".into())),
     };
-    let negate = match scalar("negate")?.to_ascii_lowercase().as_str() {
+    let negate = match required("negate")?.to_ascii_lowercase().as_str() {
         "0" | "false" => false,
         "1" | "true" => true,
-        other => return Err(err(format!("key `negate` must be 0 or 1, got `{other}`"))),
+        _ => return Err(err("key `negate` must be 0 or 1".into())),
     };
-    let occupied_thresh = number("occupied_thresh", scalar("occupied_thresh")?)?;
-    let free_thresh = number("free_thresh", scalar("free_thresh")?)?;
+    let occupied_thresh = number("occupied_thresh", required("occupied_thresh")?)?;
+    let free_thresh = number("free_thresh", required("free_thresh")?)?;
     if !(0.0..=1.0).contains(&free_thresh)
         || !(0.0..=1.0).contains(&occupied_thresh)
         || free_thresh > occupied_thresh
     {
         return Err(err(format!(
             "thresholds must satisfy 0 ≤ free_thresh ≤ occupied_thresh ≤ 1, got free_thresh = \
-             {free_thresh}, occupied_thresh = {occupied_thresh}"
+             {}, occupied_thresh = {}",
+            shown(free_thresh),
+            shown(occupied_thresh)
         )));
     }
-    let mode = match doc.get("mode") {
-        None => Mode::Trinary,
-        Some(YamlValue::Scalar(s)) => match s.as_str() {
-            "trinary" => Mode::Trinary,
-            "scale" => Mode::Scale,
-            "raw" => Mode::Raw,
-            other => {
-                return Err(err(format!("key `mode` must be trinary, scale or raw, got `{other}`")))
-            }
-        },
-        Some(YamlValue::List(_)) => return Err(err("key `mode` must be a single value".into())),
+    let mode = match scalar("mode")? {
+        None | Some("trinary") => Mode::Trinary,
+        Some("scale") => Mode::Scale,
+        Some("raw") => Mode::Raw,
+        Some(_) => return Err(err("key `mode` must be trinary, scale or raw".into())),
     };
-    let image = Path::new(image);
-    let image = contained_image_path(path, image).map_err(err)?;
-    Ok(RosMap { image, resolution, origin, negate, free_thresh, mode })
+    let image = contained_image_path(path, Path::new(image_key)).map_err(err)?;
+    Ok(RosMap {
+        image,
+        image_key: image_key.to_owned(),
+        resolution,
+        origin,
+        negate,
+        free_thresh,
+        mode,
+    })
 }
 
 /// The image a YAML names, which must lie in the YAML's folder or below it: a map file is data
@@ -355,34 +451,38 @@ fn parse_ros_yaml(path: &Path, text: &str) -> Result<RosMap> {
 /// followed before the check, so a link out of the folder is refused as well.
 fn contained_image_path(yaml: &Path, image: &Path) -> std::result::Result<PathBuf, String> {
     use std::path::Component;
-    let shown = image.display();
+    // The messages do not show the value: it is text of the file.
     if image.is_absolute() || image.components().any(|c| matches!(c, Component::Prefix(_))) {
-        return Err(format!(
-            "`image: {shown}` is an absolute path; it must be relative to the YAML's folder \
-             (copy the image next to the YAML)"
-        ));
+        return Err("key `image` is an absolute path; it must be relative to the YAML's folder \
+                    (copy the image next to the YAML)"
+            .to_owned());
     }
     if image.components().any(|c| c == Component::ParentDir) {
-        return Err(format!(
-            "`image: {shown}` leaves the YAML's folder (`..`); the image must be in that \
-             folder or below it"
-        ));
+        return Err("key `image` leaves the YAML's folder (`..`); the image must be in that \
+                    folder or below it"
+            .to_owned());
     }
     let folder = yaml.parent().unwrap_or(Path::new(""));
     let joined = folder.join(image);
     // A missing image is reported by the read that follows, as a missing file.
-    if let (Ok(real_folder), Ok(real_image)) = (
-        std::fs::canonicalize(if folder.as_os_str().is_empty() { Path::new(".") } else { folder }),
-        std::fs::canonicalize(&joined),
-    ) {
-        if !real_image.starts_with(&real_folder) {
-            return Err(format!(
-                "`image: {shown}` is a link to a file outside the YAML's folder; the image \
-                 must be in that folder or below it"
-            ));
-        }
+    if resolves_outside(folder, &joined) {
+        return Err("key `image` is a link to a file outside the YAML's folder; the image must \
+                    be in that folder or below it"
+            .to_owned());
     }
     Ok(joined)
+}
+
+/// Whether `path`, its symbolic links followed, lies outside `folder` (its links followed
+/// too): the containment rule of map files, for a ROS YAML's image and a dataset folder's
+/// entries. `false` when either cannot be resolved (a missing file is reported by the read
+/// that follows). Hard links cannot be told from the file itself and are not detected.
+pub(crate) fn resolves_outside(folder: &Path, path: &Path) -> bool {
+    let folder = if folder.as_os_str().is_empty() { Path::new(".") } else { folder };
+    match (std::fs::canonicalize(folder), std::fs::canonicalize(path)) {
+        (Ok(real_folder), Ok(real_path)) => !real_path.starts_with(real_folder),
+        _ => false,
+    }
 }
 
 /// The image a ROS `map_server` YAML names, resolved against the YAML's folder.
@@ -396,7 +496,16 @@ fn load_ros_map(path: &Path) -> Result<GroundTruth> {
     let bytes = read_limited(path)?;
     let text = std::str::from_utf8(&bytes).map_err(|_| map_err(path, "not UTF-8 text"))?;
     let map = parse_ros_yaml(path, text)?;
-    let image = read_limited(&map.image)?;
+    let image = read_limited(&map.image).map_err(|e| match e {
+        CoreError::NotFound { .. } => CoreError::NotFound {
+            what: format!(
+                "image `{}` named by key `image` of map file {}",
+                short(&map.image_key),
+                path.display()
+            ),
+        },
+        other => other,
+    })?;
     let RosMap { negate, free_thresh, mode, .. } = map;
     // Wall unless free: occupied and unknown (between the thresholds) are both walls, so
     // `occupied_thresh` changes nothing for a boolean ground truth. In `scale` mode a pixel
@@ -498,6 +607,15 @@ impl<'a> PgmHeader<'a> {
     }
 }
 
+/// Why a PGM token is not a number, without quoting it (the file may not be an image).
+fn not_a_number(tok: &[u8]) -> String {
+    if tok.iter().all(u8::is_ascii_digit) {
+        format!("a number of {} digits, too large", tok.len())
+    } else {
+        "not a decimal number".to_owned()
+    }
+}
+
 fn decode_pgm(
     path: &Path,
     bytes: &[u8],
@@ -512,9 +630,8 @@ fn decode_pgm(
         let tok = hdr
             .token()
             .ok_or_else(|| map_err(path, format!("PGM header ends before the {name}")))?;
-        let text = String::from_utf8_lossy(tok);
-        text.parse::<usize>().map_err(|_| {
-            map_err(path, format!("PGM header: {name} `{text}` is not a valid number"))
+        std::str::from_utf8(tok).ok().and_then(|t| t.parse::<usize>().ok()).ok_or_else(|| {
+            map_err(path, format!("PGM header: the {name} is {}", not_a_number(tok)))
         })
     };
     let w = field("width")?;
@@ -541,9 +658,9 @@ fn decode_pgm(
             if count == n {
                 break;
             }
-            let text = String::from_utf8_lossy(tok);
-            let v = text.parse::<u32>().map_err(|_| {
-                map_err(path, format!("non-numeric pixel value `{text}` (pixel {count})"))
+            let v = std::str::from_utf8(tok).ok().and_then(|t| t.parse::<u32>().ok());
+            let v = v.ok_or_else(|| {
+                map_err(path, format!("pixel {count} of the raster is {}", not_a_number(tok)))
             })?;
             put(count, v)?;
             count += 1;
@@ -555,7 +672,16 @@ fn decode_pgm(
             ));
         }
     } else {
-        // Exactly one whitespace byte separates maxval from the raster.
+        // Exactly one whitespace byte separates maxval from the raster. A comment there
+        // (`255#x`) would leave the raster's start ambiguous (readers disagree), so it is
+        // refused rather than read as pixels.
+        if !bytes.get(hdr.pos).is_some_and(u8::is_ascii_whitespace) {
+            return Err(map_err(
+                path,
+                "PGM header: the maxval must be followed by one whitespace byte, then the raster \
+                 (no comment between them)",
+            ));
+        }
         let start = hdr.pos + 1;
         let bpp = if maxval > 255 { 2 } else { 1 };
         let need = n * bpp;
@@ -582,6 +708,153 @@ fn decode_pgm(
     Ok((w, h, occupied))
 }
 
+/// Bytes of the zlib-compressed pixel data a PNG needs: a filter byte and the packed samples
+/// of each row, of each Adam7 pass when interlaced (passes of no pixel have no rows).
+fn png_raw_bytes(info: &png::Info<'_>) -> u64 {
+    // Adam7: (first column, column step, first row, row step) of each pass.
+    const PASSES: [(u64, u64, u64, u64); 7] = [
+        (0, 8, 0, 8),
+        (4, 8, 0, 8),
+        (0, 4, 4, 8),
+        (2, 4, 0, 4),
+        (0, 2, 2, 4),
+        (1, 2, 0, 2),
+        (0, 1, 1, 2),
+    ];
+    let bits = u64::try_from(info.color_type.samples()).unwrap_or(u64::MAX)
+        * u64::from(info.bit_depth as u8);
+    let (w, h) = (u64::from(info.width), u64::from(info.height));
+    let rows =
+        // Saturating: the sizes are checked against MAX_CELLS afterwards.
+        |pw: u64, ph: u64| {
+            if pw == 0 || ph == 0 {
+                0
+            } else {
+                ph.saturating_mul(pw.saturating_mul(bits).div_ceil(8).saturating_add(1))
+            }
+        };
+    if !info.interlaced {
+        return rows(w, h);
+    }
+    PASSES
+        .iter()
+        .map(|&(x0, dx, y0, dy)| {
+            rows(w.saturating_sub(x0).div_ceil(dx), h.saturating_sub(y0).div_ceil(dy))
+        })
+        .sum()
+}
+
+/// Checks a PNG to its end, what the decoder does not: every chunk's CRC (the decoder skips
+/// ancillary chunks such as `tEXt` whose CRC is wrong), the chunk sequence up to an empty `IEND`
+/// chunk with nothing after it (the decoder stops reading at `IEND`), consecutive `IDAT`
+/// chunks, and their zlib stream: valid, Adler-32 checksum included (the decoder skips it by
+/// default), no data after its end, and exactly `raw_bytes` bytes once inflated (the decoder
+/// stops once it has the pixels it needs). The messages name chunk types, never data.
+fn check_png_structure(bytes: &[u8], raw_bytes: u64) -> std::result::Result<(), String> {
+    let mut pos = PNG_SIGNATURE.len();
+    let mut idat: Vec<&[u8]> = Vec::new();
+    let mut after_idat = false;
+    loop {
+        let Some(head) = bytes.get(pos..pos.saturating_add(8)) else {
+            return Err("the file ends before its IEND chunk (cut short?)".to_owned());
+        };
+        let len = u32::from_be_bytes([head[0], head[1], head[2], head[3]]);
+        let kind = [head[4], head[5], head[6], head[7]];
+        if !kind.iter().all(u8::is_ascii_alphabetic) {
+            return Err(format!("the chunk at byte {pos} has a type that is not four letters"));
+        }
+        // Four ASCII letters: valid UTF-8.
+        let name = std::str::from_utf8(&kind).unwrap_or("?");
+        if len > 0x7fff_ffff {
+            return Err(format!("{name} chunk length is over 2^31 - 1 bytes"));
+        }
+        let data_start = pos + 8;
+        let data_end = data_start.saturating_add(usize::try_from(len).unwrap_or(usize::MAX));
+        let (Some(data), Some(crc)) =
+            (bytes.get(data_start..data_end), bytes.get(data_end..data_end.saturating_add(4)))
+        else {
+            return Err(format!("the file ends inside its {name} chunk (cut short?)"));
+        };
+        if crc32fast::hash(&bytes[pos + 4..data_end])
+            != u32::from_be_bytes([crc[0], crc[1], crc[2], crc[3]])
+        {
+            return Err(format!("the CRC of its {name} chunk (at byte {pos}) is wrong"));
+        }
+        if &kind == b"IDAT" {
+            if after_idat {
+                return Err("its IDAT chunks are not consecutive".to_owned());
+            }
+            idat.push(data);
+        } else if !idat.is_empty() {
+            after_idat = true;
+        }
+        pos = data_end + 4;
+        if &kind == b"IEND" {
+            if len != 0 {
+                return Err("its IEND chunk is not empty".to_owned());
+            }
+            if pos != bytes.len() {
+                return Err(format!("{} bytes follow its IEND chunk", bytes.len() - pos));
+            }
+            break;
+        }
+    }
+    check_png_zlib(&idat, raw_bytes)
+}
+
+/// Inflates the `IDAT` data in a fixed window (nothing of the image's size is allocated) and
+/// checks it: a complete zlib stream with the right Adler-32, nothing after it, `raw_bytes`
+/// bytes. The work stops as soon as the output passes `raw_bytes`.
+fn check_png_zlib(parts: &[&[u8]], raw_bytes: u64) -> std::result::Result<(), String> {
+    // The deflate window is 32 KiB: the decompressor may refer back that far.
+    const WINDOW: usize = 32 << 10;
+    if parts.is_empty() {
+        return Err("it has no IDAT chunk".to_owned());
+    }
+    let mut inflate = fdeflate::Decompressor::new();
+    let mut out = vec![0u8; 4 * WINDOW];
+    let (mut at, mut total) = (0usize, 0u64);
+    for (i, part) in parts.iter().enumerate() {
+        let mut input = *part;
+        let last = i + 1 == parts.len();
+        loop {
+            if inflate.is_done() {
+                if !input.is_empty() || parts[i + 1..].iter().any(|p| !p.is_empty()) {
+                    return Err("its IDAT data goes on after the end of the zlib stream".to_owned());
+                }
+                break;
+            }
+            if at == out.len() {
+                out.copy_within(at - WINDOW.., 0);
+                at = WINDOW;
+            }
+            let (used, made) = inflate
+                .read(input, &mut out, at, last)
+                .map_err(|e| format!("its IDAT data is not a valid zlib stream ({e:?})"))?;
+            input = &input[used..];
+            at += made;
+            total = total.saturating_add(u64::try_from(made).unwrap_or(u64::MAX));
+            if total > raw_bytes {
+                return Err(format!(
+                    "its IDAT data inflates to more than the {raw_bytes} bytes the image needs"
+                ));
+            }
+            if input.is_empty() && made == 0 && !inflate.is_done() {
+                break;
+            }
+        }
+    }
+    if !inflate.is_done() {
+        return Err("the zlib stream of its IDAT data is cut short".to_owned());
+    }
+    if total != raw_bytes {
+        return Err(format!(
+            "its IDAT data inflates to {total} bytes, the image needs {raw_bytes}"
+        ));
+    }
+    Ok(())
+}
+
 fn decode_png(
     path: &Path,
     bytes: &[u8],
@@ -590,10 +863,14 @@ fn decode_png(
     let bad = |e: png::DecodingError| map_err(path, format!("invalid or truncated PNG: {e}"));
     let mut decoder = png::Decoder::new(Cursor::new(bytes));
     decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
-    let (w, h) = decoder.read_header_info().map_err(bad)?.size();
+    let header = decoder.read_header_info().map_err(bad)?;
+    let (w, h) = header.size();
+    let raw_bytes = png_raw_bytes(header);
     let w = usize::try_from(w).unwrap_or(usize::MAX);
     let h = usize::try_from(h).unwrap_or(usize::MAX);
     let n = check_size(path, w, h)?;
+    check_png_structure(bytes, raw_bytes)
+        .map_err(|m| map_err(path, format!("invalid PNG: {m}")))?;
     let mut reader = decoder.read_info().map_err(bad)?;
     let (color, depth) = reader.output_color_type();
     if depth != png::BitDepth::Eight {
@@ -947,18 +1224,18 @@ mod tests {
         let cases = [
             (good.replace("resolution: 0.05\n", ""), "missing required key `resolution`"),
             (good.replace("negate: 0\n", ""), "missing required key `negate`"),
-            (good.replace("0.05", "fast"), "`resolution`: expected a number, got `fast`"),
-            (good.replace("0.05", "-1"), "must be positive"),
+            (good.replace("0.05", "fast"), "key `resolution` must be a finite number"),
+            (good.replace("0.05", "-1"), "must be in [0.0001, 100] metres per pixel, got -1"),
             (good.replace("[0, 0, 0]", "[0, 0, 0.5]"), "yaw 0.5 is not supported"),
-            (good.replace("[0, 0, 0]", "[0, 0"), "does not end with `]`"),
+            (good.replace("[0, 0, 0]", "[0, 0"), "YAML syntax error at line"),
             (good.replace("[0, 0, 0]", "[0]"), "got 1 items"),
+            (good.replace("[0, 0, 0]", "0"), "key `origin` must be a list [x, y, yaw]"),
             (good.replace("negate: 0", "negate: 2"), "`negate` must be 0 or 1"),
             (good.replace("0.196", "0.9"), "free_thresh ≤ occupied_thresh"),
             (format!("{good}mode: fancy\n"), "must be trinary, scale or raw"),
-            (format!("{good}  nested: 1\n"), "line 7: indented"),
-            (format!("{good}just text\n"), "line 7: expected `key: value`"),
-            (format!("{good}image: x.pgm\n"), "line 7: duplicate key `image`"),
-            (good.replace("m.pgm", "'m.pgm"), "unterminated quote"),
+            (format!("{good}just text\n"), "YAML syntax error at line"),
+            (format!("{good}image: x.pgm\n"), "key `image` is given twice"),
+            (good.replace("m.pgm", "'m.pgm"), "YAML syntax error"),
         ];
         for (i, (text, want)) in cases.iter().enumerate() {
             let got = load_err(&dir, &format!("e{i}.yaml"), text.as_bytes());
@@ -990,13 +1267,13 @@ mod tests {
             ("p6.pgm", b"P6 1 1 255\n\0\0\0".to_vec(), "unsupported Netpbm type P6"),
             ("zero.pgm", b"P5 0 4 255\n".to_vec(), "zero-size image (0×4 pixels)"),
             ("huge.pgm", big, "exceeds the limit"),
-            ("overflow.pgm", b"P5 99999999999999999999999 2 255\n".to_vec(), "width `9999"),
-            ("word.pgm", b"P2 3 x 255\n".to_vec(), "height `x` is not a valid number"),
+            ("overflow.pgm", b"P5 99999999999999999999999 2 255\n".to_vec(), "23 digits"),
+            ("word.pgm", b"P2 3 x 255\n".to_vec(), "the height is not a decimal number"),
             ("short.pgm", b"P2 3 2\n".to_vec(), "ends before the maxval"),
             ("maxval.pgm", b"P5 1 1 70000\n\0".to_vec(), "maxval must be in 1..=65535"),
             ("trunc5.pgm", b"P5 3 2 255\n\0\0\0".to_vec(), "truncated pixel data: expected 6"),
             ("trunc2.pgm", b"P2 3 2 255\n1 2 3 4".to_vec(), "found 4"),
-            ("nan.pgm", b"P2 2 1 255\n1 zz".to_vec(), "non-numeric pixel value `zz`"),
+            ("nan.pgm", b"P2 2 1 255\n1 zz".to_vec(), "pixel 1 of the raster is not a decimal"),
             ("range.pgm", b"P2 2 1 100\n1 200".to_vec(), "pixel value 200 exceeds maxval 100"),
             ("walls.pgm", b"P2 2 1 255\n0 0".to_vec(), "no free cell"),
             ("bad.png", PNG_SIGNATURE.iter().copied().chain(*b"garbage").collect(), "PNG"),
