@@ -94,6 +94,12 @@ pub(crate) fn read_bounded(
 ///   mode `p = v / 100` (after negation), values above 100 unknown. Only free pixels are free
 ///   ground truth: occupied and unknown pixels (the grey 205 of `map_saver`) are walls, since
 ///   unknown space is not explorable. The grid gets the YAML's resolution and origin.
+/// - `*.json`: a `HouseExpo` floor plan (`verts`, the building's outline as a polygon of
+///   `[x, y]` points in metres; `bbox`, `room_num` and `room_category` are checked, not used;
+///   other keys are ignored), rasterized at `default_resolution` metres per cell: cells whose
+///   centre lies inside the outline are free, all others walls, with a border of wall cells
+///   around it; the grid's origin is placed so that cells keep the plan's coordinates. At most
+///   10 000 points, coordinates within 10⁶ m.
 /// - any other path: a bare image; pixels darker than 128 (of 255) are walls, alpha is
 ///   ignored. The grid has `default_resolution` metres per pixel and its origin at (0, 0).
 ///
@@ -110,6 +116,9 @@ pub fn load_map_file(path: &Path, default_resolution: f64) -> Result<GroundTruth
             "world.resolution",
             format!("must be a positive number of metres, got {default_resolution}"),
         ));
+    }
+    if ext.as_deref() == Some("json") {
+        return load_house_expo(path, default_resolution);
     }
     let bytes = read_limited(path)?;
     let (w, h, occupied) = decode_image(path, &bytes, &|v, _| v < 128.0)?;
@@ -920,6 +929,206 @@ fn decode_png(
     // short or damaged after its pixels is as broken as one damaged before them.
     reader.finish().map_err(bad)?;
     Ok((w, h, occupied))
+}
+
+// ---------------------------------------------------------------------------------------------
+// HouseExpo floor plans
+
+/// Most outline vertices a `HouseExpo` plan may have (the data set's plans have tens to a few
+/// hundred): with [`MAX_CELLS`], this bounds the rasterization (one pass over the edges per
+/// row of cells).
+const MAX_PLAN_VERTICES: usize = 10_000;
+
+/// Largest coordinate of a floor plan, in metres from 0.
+const MAX_PLAN_COORD: f64 = 1e6;
+
+/// Wall cells around a rasterized floor plan's outline box.
+const PLAN_BORDER_CELLS: usize = 2;
+
+/// A `HouseExpo` floor plan (`verts`, `bbox`, `room_num`, `room_category`; other keys ignored).
+#[derive(serde::Deserialize)]
+struct HouseExpoPlan {
+    verts: Vec<[f64; 2]>,
+    bbox: Option<PlanBox>,
+    room_num: Option<u32>,
+    room_category: Option<HashMap<String, Vec<[f64; 4]>>>,
+}
+
+#[derive(serde::Deserialize)]
+struct PlanBox {
+    min: [f64; 2],
+    max: [f64; 2],
+}
+
+/// The key path of a JSON error (`verts[3][0]`, `room_category.kitchen[0]`), cut by
+/// [`short`]; `the document` at the top.
+fn json_key(path: &serde_path_to_error::Path) -> String {
+    let p = path.to_string();
+    if p == "." || p.is_empty() {
+        "the document".to_owned()
+    } else {
+        format!("key `{}`", short(&p))
+    }
+}
+
+/// Reads a `HouseExpo` JSON floor plan; the errors name the key and the problem, never the
+/// file's text (serde's own messages quote the values they reject, so they are not shown).
+fn parse_house_expo(path: &Path, bytes: &[u8]) -> Result<HouseExpoPlan> {
+    let err = |m: String| map_err(path, m);
+    // serde would read a list as the plan's fields in order: only an object is a plan.
+    if bytes.iter().find(|b| !b.is_ascii_whitespace()) != Some(&b'{') {
+        return Err(err("the document must be a JSON object (`{\"verts\": …}`)".to_owned()));
+    }
+    let mut de = serde_json::Deserializer::from_slice(bytes);
+    let plan: HouseExpoPlan = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let at = json_key(e.path());
+        let inner = e.inner();
+        let text = inner.to_string();
+        // serde's message for a missing key names a key of the plan's own (not file text).
+        let missing = text
+            .strip_prefix("missing field `")
+            .and_then(|rest| rest.split('`').next())
+            .filter(|k| ["verts", "min", "max"].contains(k));
+        if let Some(k) = missing {
+            let within = if at == "the document" { String::new() } else { format!(" in {at}") };
+            return err(format!("missing required key `{k}`{within}"));
+        }
+        let what = match inner.classify() {
+            serde_json::error::Category::Io | serde_json::error::Category::Eof => {
+                "the JSON ends early".to_owned()
+            }
+            serde_json::error::Category::Syntax => {
+                format!("JSON syntax error at line {}, column {}", inner.line(), inner.column())
+            }
+            serde_json::error::Category::Data => format!(
+                "{at} is missing or of the wrong type (line {}, column {}): a HouseExpo plan has \
+                 `verts` [[x, y], …], `bbox` {{\"min\": [x, y], \"max\": [x, y]}}, `room_num` \
+                 and `room_category` {{name: [[xmin, ymin, xmax, ymax], …]}}",
+                inner.line(),
+                inner.column()
+            ),
+        };
+        err(what)
+    })?;
+    de.end().map_err(|_| err("text after the end of the JSON document".to_owned()))?;
+    if plan.verts.len() < 3 {
+        return Err(err(format!(
+            "key `verts` must be a polygon of at least 3 points, got {}",
+            plan.verts.len()
+        )));
+    }
+    if plan.verts.len() > MAX_PLAN_VERTICES {
+        return Err(err(format!(
+            "key `verts` has {} points, over the limit of {MAX_PLAN_VERTICES}",
+            plan.verts.len()
+        )));
+    }
+    let coord_ok = |v: &f64| v.is_finite() && v.abs() <= MAX_PLAN_COORD;
+    if let Some(i) = plan.verts.iter().position(|p| !p.iter().all(coord_ok)) {
+        return Err(err(format!(
+            "key `verts[{i}]`: coordinates must be finite and at most {MAX_PLAN_COORD:e} m from 0"
+        )));
+    }
+    if let Some(b) = &plan.bbox {
+        let ok = b.min.iter().chain(&b.max).all(coord_ok)
+            && b.min[0] <= b.max[0]
+            && b.min[1] <= b.max[1];
+        if !ok {
+            return Err(err("key `bbox` must have finite `min` ≤ `max`".to_owned()));
+        }
+    }
+    for (name, rooms) in plan.room_category.iter().flatten() {
+        for (i, r) in rooms.iter().enumerate() {
+            if !(r.iter().all(coord_ok) && r[0] <= r[2] && r[1] <= r[3]) {
+                return Err(err(format!(
+                    "key `room_category.{}[{i}]` must be [xmin, ymin, xmax, ymax] with finite \
+                     min ≤ max",
+                    short(name)
+                )));
+            }
+        }
+    }
+    let _ = plan.room_num;
+    Ok(plan)
+}
+
+/// Rasterizes a floor plan's outline at `resolution` metres per cell: cells whose centre lies
+/// inside the polygon (even-odd rule) are free, all others walls, with
+/// [`PLAN_BORDER_CELLS`] wall cells around the outline's bounding box. The grid's origin is the
+/// corner of that border, in the plan's coordinates.
+fn rasterize_plan(path: &Path, plan: &HouseExpoPlan, resolution: f64) -> Result<GroundTruth> {
+    let err = |m: String| map_err(path, m);
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in &plan.verts {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    if hi[0] - lo[0] < resolution || hi[1] - lo[1] < resolution {
+        return Err(err(format!(
+            "key `verts`: the outline is less than one cell ({} m) wide or high",
+            shown(resolution)
+        )));
+    }
+    // Cells along an axis: the outline's extent in cells, plus the border on both sides.
+    let cells = |extent: f64| -> Option<usize> {
+        let n = (extent / resolution).ceil();
+        // MAX_CELLS is far below 2^53: the comparison is exact, and the cast of a whole,
+        // non-negative number at most that large truncates nothing.
+        #[allow(
+            clippy::cast_precision_loss,
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss
+        )]
+        let n = (n <= MAX_CELLS as f64).then_some(n as usize)?;
+        n.checked_add(2 * PLAN_BORDER_CELLS)
+    };
+    let (Some(w), Some(h)) = (cells(hi[0] - lo[0]), cells(hi[1] - lo[1])) else {
+        return Err(err(format!(
+            "key `verts`: the outline exceeds the limit of {MAX_CELLS} cells"
+        )));
+    };
+    check_size(path, w, h)?;
+    #[allow(clippy::cast_precision_loss)] // a handful of cells, exact
+    let border = PLAN_BORDER_CELLS as f64 * resolution;
+    let origin = [lo[0] - border, lo[1] - border];
+    let mut occupied = vec![true; w * h];
+    let n = plan.verts.len();
+    let mut crossings: Vec<f64> = Vec::new();
+    for iy in 0..h {
+        #[allow(clippy::cast_precision_loss)] // iy < MAX_CELLS, exact in f64
+        let y = origin[1] + (iy as f64 + 0.5) * resolution;
+        crossings.clear();
+        for i in 0..n {
+            let (a, b) = (plan.verts[i], plan.verts[(i + 1) % n]);
+            // Half-open in y, so a vertex on the row is counted once.
+            if (a[1] <= y) != (b[1] <= y) {
+                crossings.push(a[0] + (y - a[1]) / (b[1] - a[1]) * (b[0] - a[0]));
+            }
+        }
+        crossings.sort_by(f64::total_cmp);
+        let row = &mut occupied[iy * w..(iy + 1) * w];
+        for span in crossings.chunks_exact(2) {
+            // Cells whose centre x lies in [span[0], span[1]).
+            let first = ((span[0] - origin[0]) / resolution - 0.5).ceil().max(0.0);
+            let end = ((span[1] - origin[0]) / resolution - 0.5).ceil().max(0.0);
+            // Both are whole numbers in [0, w + 1] (the outline lies inside the grid).
+            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            let (first, end) = ((first as usize).min(w), (end as usize).min(w));
+            for cell in row.iter_mut().take(end).skip(first) {
+                *cell = false;
+            }
+        }
+    }
+    finish(path, w, h, resolution, origin, occupied)
+}
+
+/// Loads a `HouseExpo` JSON floor plan at `resolution` metres per cell (see [`load_map_file`]).
+fn load_house_expo(path: &Path, resolution: f64) -> Result<GroundTruth> {
+    let bytes = read_limited(path)?;
+    let plan = parse_house_expo(path, &bytes)?;
+    rasterize_plan(path, &plan, resolution)
 }
 
 // ---------------------------------------------------------------------------------------------
