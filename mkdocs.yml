@@ -101,6 +101,7 @@ nav:
       - Learned policies: results/learned-policies.md
       - Speed: results/speed.md
       - Generated maps: results/generated-maps.md
+      - The privileged teacher: results/teacher.md
   - Reference:
       - Python API: reference/api.md
       - Configuration reference: reference/config.md
