@@ -50,13 +50,13 @@ def test_a_table_that_is_not_a_dict_is_named(env: str, table: str, kind: str) ->
         ("num_envs=2**64", ["num_envs", "[1, 4096]"]),
         ("num_envs=float('nan')", ["num_envs", "nan"]),
         ("num_envs=2, threads=1.9", ["threads", "1.9"]),
-        ("num_envs=2, threads=-1", ["threads", "[0, 1024]"]),
+        ("num_envs=2, threads=-1", ["threads", "[0, 256]"]),
         ("num_envs=2, copy='no'", ["copy", "True or False", "'no'"]),
     ],
 )
 def test_vector_env_arguments_are_checked_not_coerced(kwargs: str, needles: list[str]) -> None:
     outcome = run_case(f"from frontier_gym.vector import ExploreVectorEnv\nExploreVectorEnv({kwargs}, {SMALL})")
-    assert_raises(outcome, "ValueError", *needles)
+    assert_raises(outcome, "ConfigError", *needles)
 
 
 @pytest.mark.parametrize(("call", "needles"), [("reset(seed={1, 2})", ["seed", "{1, 2}"]), ("reset(options=[1])", ["options", "list"])])

@@ -51,13 +51,14 @@ def shown(value: Any, limit: int = 60) -> str:
 
 
 def check_int(value: Any, name: str, lo: int, hi: int | None = None) -> int:
-    """``value`` as an int, or a ``ValueError`` naming ``name``, what was given and the allowed
-    range (no bool, no float however whole, no string: Python's ``int()`` would coerce them)."""
+    """``value`` as an int, or a :class:`ConfigError` (a ``ValueError``) naming ``name``, what
+    was given and the allowed range (no bool, no float however whole, no string: Python's
+    ``int()`` would coerce them)."""
     allowed = f"an integer >= {lo}" if hi is None else f"an integer in [{lo}, {hi}]"
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise ValueError(f"{name} must be {allowed}, got {type(value).__name__} {shown(value)}")
+        raise ConfigError(f"{name} must be {allowed}, got {type(value).__name__} {shown(value)}")
     if value < lo or (hi is not None and value > hi):
-        raise ValueError(f"{name} must be {allowed}, got {shown(value)}")
+        raise ConfigError(f"{name} must be {allowed}, got {shown(value)}")
     return int(value)
 
 

@@ -10,7 +10,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from frontier_gym._core import StateError, VectorSimulator
+from frontier_gym._core import ConfigError, StateError, VectorSimulator
 from frontier_gym.core.actions import action_space_for, check_action_types
 from frontier_gym.core.formats import ObservationFormat
 from frontier_gym.core.spec import (
@@ -26,9 +26,9 @@ from frontier_gym.core.spec import (
 
 __all__ = ["ExploreVectorEnv"]
 
-#: Largest batch (worlds) and thread count the constructor takes.
+#: Largest batch (worlds) the constructor takes, and the core's largest thread count.
 MAX_WORLDS = 4096
-MAX_THREADS = 1024
+MAX_THREADS = 256
 
 
 class ExploreVectorEnv(VectorEnv):
@@ -112,7 +112,7 @@ class ExploreVectorEnv(VectorEnv):
         num_envs = check_int(num_envs, "num_envs", 1, MAX_WORLDS)
         threads = check_int(threads, "threads", 0, MAX_THREADS)
         if not isinstance(copy, (bool, np.bool_)):
-            raise ValueError(f"copy must be True or False, got {type(copy).__name__} {shown(copy)}")
+            raise ConfigError(f"copy must be True or False, got {type(copy).__name__} {shown(copy)}")
         self._batch = VectorSimulator(str(config), num_envs, threads, overrides or None)
         self.num_envs = num_envs
         self.autoreset_mode = mode
