@@ -105,16 +105,17 @@ def test_shipped_models_are_labelled_by_name() -> None:
 
 
 def test_the_benchmark_loads_each_model_once_per_track(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    import frontier_gym.training.train
+    import frontier_gym.evaluation.evaluate
     from frontier_gym.evaluation.benchmark import benchmark
 
     calls = []
-    real = frontier_gym.training.train.load_model
+    real = frontier_gym.evaluation.evaluate.load_model
 
     def counting(path, trust=False):  # type: ignore[no-untyped-def]
         calls.append(path)
         return real(path, trust)
 
-    monkeypatch.setattr(frontier_gym.training.train, "load_model", counting)
+    # Where the evaluation loop looks it up (it imports it from frontier_gym.models.files).
+    monkeypatch.setattr(frontier_gym.evaluation.evaluate, "load_model", counting)
     benchmark(["office"], agents=["model:office-frontier"], episodes=3, budget=5, out=tmp_path, progress=False)
     assert len(calls) == 1, f"3 episodes loaded the model {len(calls)} times"

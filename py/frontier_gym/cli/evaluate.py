@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from frontier_gym._core import dataset_maps
 from frontier_gym.cli.args import (
     AUTO_SPLIT,
     SEED_MAX,
@@ -69,6 +70,7 @@ def run(args: argparse.Namespace) -> int:
     scenarios = list(args.scenario or ["office"])
     world = dataset_overrides(args, AUTO_SPLIT)
     if world and args.split is None and world["world"]["split"] == "all":
+        dataset_maps(world["world"]["map_dir"])  # a folder without maps is an error, before any note
         notice(f"--map-dir {args.map_dir}: every map is played (no manifest.json of frontier-gym maps, so no split was "
                "recorded); --split test plays the test split by file name")
     episode = {"explored_threshold": args.explored_threshold} if args.explored_threshold is not None else {}
