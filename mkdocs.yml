@@ -86,6 +86,7 @@ nav:
       - Map datasets: topics/map-datasets.md
       - Frontier detectors: topics/frontier-detectors.md
       - Safe-region frontiers: topics/safe-region.md
+      - Pose noise: topics/pose-noise.md
       - Team baselines and evaluation: topics/teams-and-evaluation.md
       - Training with SB3: topics/training-sb3.md
       - A privileged teacher: topics/teacher.md

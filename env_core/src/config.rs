@@ -49,6 +49,8 @@ pub struct Config {
     pub robot: RobotConfig,
     /// The 2D range sensor.
     pub lidar: LidarConfig,
+    /// The error of the pose the belief map is built from (off by default).
+    pub pose_noise: PoseNoiseConfig,
     /// The belief map's sensor model and thresholds.
     pub map: MapConfig,
     /// Frontier detection.
@@ -157,6 +159,41 @@ config_table! {
         max_range: f64 = 8.0, range(0.01..=100.0).unit("m").says(" metres");
         /// Standard deviation of the Gaussian range noise in metres (0 = exact).
         noise_std: f64 = 0.01, range(0.0..=1.0).unit("m");
+    }
+}
+
+config_table! {
+    /// `[pose_noise]`: the error of the pose the belief map is built from (see
+    /// `sensor::pose_noise`): an odometry drift, a random walk whose variance grows with the
+    /// distance driven and the angle turned, plus a per-step jitter. The robots move and the
+    /// lidar measures in the true world either way. All zero (the default): the true pose.
+    #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+    #[serde(deny_unknown_fields, default)]
+    pub struct PoseNoiseConfig(p) {
+        /// Translation drift: standard deviation of the position error, per axis, accumulated
+        /// over one metre driven (its variance grows by `translation²` per metre).
+        translation: f64 = 0.0, range(0.0..=1.0).unit("m/√m");
+        /// Rotation drift: standard deviation of the heading error accumulated over one radian
+        /// turned (its variance grows by `rotation²` per radian).
+        rotation: f64 = 0.0, range(0.0..=1.0).unit("rad/√rad");
+        /// Heading drift while driving: standard deviation of the heading error accumulated over
+        /// one metre driven (its variance grows by `heading_drift²` per metre).
+        heading_drift: f64 = 0.0, range(0.0..=1.0).unit("rad/√m");
+        /// Jitter: standard deviation of an independent Gaussian on x and on y of each step's
+        /// estimate (not accumulated).
+        jitter_xy: f64 = 0.0, range(0.0..=1.0).unit("m");
+        /// Jitter: standard deviation of an independent Gaussian on the heading of each step's
+        /// estimate (not accumulated).
+        jitter_theta: f64 = 0.0, range(0.0..=0.5).unit("rad");
+    }
+}
+
+impl PoseNoiseConfig {
+    /// Whether any parameter is non-zero: the belief map is then built from estimated poses.
+    pub fn is_on(&self) -> bool {
+        [self.translation, self.rotation, self.heading_drift, self.jitter_xy, self.jitter_theta]
+            .iter()
+            .any(|&v| v != 0.0)
     }
 }
 
@@ -560,6 +597,7 @@ impl Config {
         }
 
         self.lidar.check_fields("lidar")?;
+        self.pose_noise.check_fields("pose_noise")?;
         self.map.check_fields("map")?;
         let f = &self.frontier;
         f.check_fields("frontier", self)?;
@@ -621,6 +659,7 @@ pub fn config_schema() -> Vec<Field> {
     rows.extend(WorldConfig::schema());
     rows.extend(RobotConfig::schema_rows("robot", &d));
     rows.extend(LidarConfig::schema_rows("lidar"));
+    rows.extend(PoseNoiseConfig::schema_rows("pose_noise"));
     rows.extend(MapConfig::schema_rows("map"));
     rows.extend(FrontierConfig::schema_rows("frontier", &d));
     rows.extend(RewardConfig::schema_rows("reward"));

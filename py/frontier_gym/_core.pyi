@@ -290,6 +290,11 @@ class Simulator:
     def poses(self) -> npt.NDArray[np.float64]:
         """Robot poses, float64 `(robots, 3)`: x, y in metres, theta in radians."""
 
+    def estimated_poses(self) -> npt.NDArray[np.float64]:
+        """The poses the robots' last scans were mapped from, float64 `(robots, 3)`: the true
+        poses plus the `pose_noise` error (equal to `poses()` when it is off).
+        """
+
     def scan(
         self, robot: int = 0
     ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float64], npt.NDArray[np.bool_]]:

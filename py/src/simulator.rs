@@ -326,6 +326,13 @@ impl PySim {
         grid(py, p.len(), 3, p.iter().flatten().copied().collect())
     }
 
+    /// The poses the robots' last scans were mapped from, float64 `(robots, 3)`: the true
+    /// poses plus the `pose_noise` error (equal to `poses()` when it is off).
+    fn estimated_poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let p = self.inner.estimated_poses();
+        grid(py, p.len(), 3, p.iter().flatten().copied().collect())
+    }
+
     /// Last scan of `robot`: `(ranges float32, angles float64 relative to the heading,
     /// returned bool)`.
     #[pyo3(signature = (robot = 0))]

@@ -207,7 +207,31 @@ impl Lidar {
         rng: &mut impl rand::Rng,
         out: &mut Scan,
     ) {
-        out.pose = pose;
+        self.scan_mapped(truth, belief, pose, None, discs, rng, out);
+    }
+
+    /// [`Lidar::scan`] measured from the true `pose` and, with `mapped_from`, folded into
+    /// `belief` as seen from that (estimated) pose: each beam's range comes from the walk of
+    /// the ground truth from `pose` (the same draws of range noise as without `mapped_from`),
+    /// and a second walk from `mapped_from`, along the beam's direction in that pose, marks
+    /// the cells it leaves before the measured range as misses and the cell holding the
+    /// end-point as a hit when the true beam ended on a wall (no return: every cell within
+    /// range a miss; an end-point off the map: no hit). Two walks per beam instead of one,
+    /// still beams × cells per beam. `out.pose` is the pose the belief was built from
+    /// (`mapped_from`, else `pose`): what the frontier detectors read with the belief.
+    /// Without `mapped_from`, one fused walk per beam, as [`Lidar::scan`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn scan_mapped(
+        &mut self,
+        truth: &GroundTruth,
+        belief: &mut impl ScanTarget,
+        pose: [f64; 3],
+        mapped_from: Option<[f64; 3]>,
+        discs: &[([f64; 2], f64)],
+        rng: &mut impl rand::Rng,
+        out: &mut Scan,
+    ) {
+        out.pose = mapped_from.unwrap_or(pose);
         out.ranges.clear();
         out.returned.clear();
         let spec = truth.spec();
@@ -224,6 +248,19 @@ impl Lidar {
                 .filter_map(|&(c, r)| ray_disc(origin, dir, c, r))
                 .fold(f64::INFINITY, f64::min);
             let length = self.max_range.min(t_robot);
+            if let Some(estimate) = mapped_from {
+                // Walk 1: the ground truth from the true pose, for the range only.
+                let end = traverse(&spec, origin, dir, length, |i, _| !occupied[i]);
+                let (range, wall_cell) = Self::range_of(end, length);
+                let returned = wall_cell || range < self.max_range;
+                let measured = self.measure(range, returned, rng);
+                // Walk 2: the belief, from the estimated pose.
+                self.replay(&spec, belief, estimate, [c, s], returned, wall_cell, measured, length);
+                #[allow(clippy::cast_possible_truncation)] // metres, f32 is plenty
+                out.ranges.push(measured as f32);
+                out.returned.push(returned);
+                continue;
+            }
             // Walk 1: the ground truth alone (the floor), recording cells and entry distances.
             self.ray.clear();
             let ray = &mut self.ray;
@@ -233,17 +270,9 @@ impl Lidar {
                 !occupied[i]
             });
             // (true range, whether it ends on a wall cell, whether the beam returned)
-            let (range, wall_cell) = match end {
-                TraversalEnd::Stopped(t) => (t, true),
-                TraversalEnd::OffMap(t) => (t.min(length), false),
-                TraversalEnd::Length => (length, false),
-            };
+            let (range, wall_cell) = Self::range_of(end, length);
             let returned = wall_cell || range < self.max_range;
-            let measured = if returned && self.noise_std > 0.0 {
-                (range + self.noise_std * self.standard_normal(rng)).clamp(0.0, self.max_range)
-            } else {
-                range
-            };
+            let measured = self.measure(range, returned, rng);
             // Walk 2: the belief. Cells that end before the measured end-point are misses; the
             // cell holding the end-point is a hit when the beam ended on a wall. No return: all
             // cells are misses.
@@ -260,6 +289,69 @@ impl Lidar {
             out.ranges.push(measured);
             out.returned.push(returned);
         }
+    }
+
+    /// The true range of a walk of the ground truth that ended at `end` (of a beam `length`
+    /// long), and whether it ended on a wall cell.
+    #[inline]
+    fn range_of(end: TraversalEnd, length: f64) -> (f64, bool) {
+        match end {
+            TraversalEnd::Stopped(t) => (t, true),
+            TraversalEnd::OffMap(t) => (t.min(length), false),
+            TraversalEnd::Length => (length, false),
+        }
+    }
+
+    /// The measured range of a beam of true range `range`: with noise and a return,
+    /// `range + N(0, σ²)` clamped to `[0, max_range]`.
+    #[inline]
+    fn measure(&mut self, range: f64, returned: bool, rng: &mut impl rand::Rng) -> f64 {
+        if returned && self.noise_std > 0.0 {
+            (range + self.noise_std * self.standard_normal(rng)).clamp(0.0, self.max_range)
+        } else {
+            range
+        }
+    }
+
+    /// The belief walk of one beam from the estimated pose `estimate`, along the beam's
+    /// direction `offset` (`(cos, sin)` relative to the heading): up to the measured range
+    /// when the beam returned, else its whole `length`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn replay(
+        &mut self,
+        spec: &crate::geometry::GridSpec,
+        belief: &mut impl ScanTarget,
+        estimate: [f64; 3],
+        offset: [f64; 2],
+        returned: bool,
+        wall_cell: bool,
+        measured: f64,
+        length: f64,
+    ) {
+        let (sin, cos) = estimate[2].sin_cos();
+        let [c, s] = offset;
+        let dir = [cos * c - sin * s, sin * c + cos * s];
+        self.ray.clear();
+        let ray = &mut self.ray;
+        let reach = if returned { measured } else { length };
+        let end = traverse(spec, [estimate[0], estimate[1]], dir, reach, |i, t| {
+            #[allow(clippy::cast_possible_truncation)] // index < 2²⁶; metres fit f32
+            ray.push((i as u32, t as f32));
+            true
+        });
+        let cells = self.ray.len();
+        #[allow(clippy::cast_possible_truncation)] // metres, f32 is plenty
+        let measured = measured as f32;
+        // An end-point beyond the map's edge is no wall cell of this map.
+        let end_on_map = !matches!(end, TraversalEnd::OffMap(t) if t <= reach);
+        let misses = if returned { cells_left_within(&self.ray, measured) } else { cells };
+        belief.observe_beam(
+            &self.ray,
+            misses,
+            returned && wall_cell && end_on_map && misses < cells,
+            measured,
+        );
     }
 }
 

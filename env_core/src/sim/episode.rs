@@ -6,7 +6,7 @@ use rand_pcg::Pcg64;
 
 use crate::config::Config;
 use crate::error::{CoreError, Result};
-use crate::sensor::{Lidar, Scan};
+use crate::sensor::{Lidar, PoseNoise, Scan};
 
 use super::coverage::Coverage;
 use super::fleet::Fleet;
@@ -37,6 +37,7 @@ impl Sim {
             coverage: Coverage::default(),
             scans: Vec::new(),
             rng: Pcg64::seed_from_u64(0),
+            pose_noise: PoseNoise::new(&config.pose_noise),
             phase: Phase::NeedsReset,
             steps: 0,
             episode_serial: 0,
@@ -74,6 +75,7 @@ impl Sim {
         let n = poses.len();
         self.coverage.reset(&self.world.truth, &poses, self.maps.is_team());
         let (dt, radius) = (self.config.episode.dt, self.config.robot.radius);
+        self.pose_noise.reset(seed, &poses);
         self.fleet.reset(&self.world.truth, dt, radius, poses);
         self.steps = 0;
         self.goals = vec![None; n];

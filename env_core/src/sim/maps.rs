@@ -375,12 +375,15 @@ impl MapSet {
     }
 
     /// The lidar stage: a scan from every robot (in robot order) into its map, then the
-    /// merges of maps in range. Fills `robot_gains` and `merged_cells`.
+    /// merges of maps in range. Fills `robot_gains` and `merged_cells`. Scans measure from the
+    /// true `poses`; with `estimates` (pose noise on) each is mapped from the robot's estimated
+    /// pose ([`Lidar::scan_mapped`]).
     #[allow(clippy::too_many_arguments)]
     pub fn sense(
         &mut self,
         truth: &GroundTruth,
         poses: &[[f64; 3]],
+        estimates: Option<&[[f64; 3]]>,
         radius: f64,
         comm_range: f64,
         lidar: &mut Lidar,
@@ -408,13 +411,14 @@ impl MapSet {
                 .filter(|&(j, _)| j != i)
                 .map(|(_, p)| ([p[0], p[1]], radius))
                 .collect();
+            let pose = Pose { truth: poses[i], mapped_from: estimates.map(|e| e[i]) };
             // Robot ids fit u16 (at most 64 robots); scans of a single robot are not marked.
             match u16::try_from(i) {
                 Ok(robot) if self.observers.is_tracking() => {
                     let target = TeamScan { belief, observers: &mut self.observers, robot };
-                    scan_into(lidar, truth, target, safe, poses[i], &discs, rng, &mut scans[i]);
+                    scan_into(lidar, truth, target, safe, pose, &discs, rng, &mut scans[i]);
                 }
-                _ => scan_into(lidar, truth, belief, safe, poses[i], &discs, rng, &mut scans[i]),
+                _ => scan_into(lidar, truth, belief, safe, pose, &discs, rng, &mut scans[i]),
             }
             if team {
                 let after = self.maps[0].belief.entropy_fixed();
@@ -488,6 +492,13 @@ impl MapSet {
     }
 }
 
+/// Where a scan is taken from (`truth`) and, with pose noise, mapped from.
+#[derive(Debug, Clone, Copy)]
+struct Pose {
+    truth: [f64; 3],
+    mapped_from: Option<[f64; 3]>,
+}
+
 /// One scan into `target`, and, cut at `r_safe`, into the safe-region grid if there is one.
 #[allow(clippy::too_many_arguments)]
 fn scan_into<T: ScanTarget>(
@@ -495,17 +506,18 @@ fn scan_into<T: ScanTarget>(
     truth: &GroundTruth,
     mut target: T,
     safe: Option<&mut SafeRegion>,
-    pose: [f64; 3],
+    pose: Pose,
     discs: &[([f64; 2], f64)],
     rng: &mut Pcg64,
     out: &mut Scan,
 ) {
+    let Pose { truth: at, mapped_from } = pose;
     match safe {
         Some(s) => {
             let mut both = SafeScan { full: target, safe: &mut s.belief, range: s.range };
-            lidar.scan(truth, &mut both, pose, discs, rng, out);
+            lidar.scan_mapped(truth, &mut both, at, mapped_from, discs, rng, out);
         }
-        None => lidar.scan(truth, &mut target, pose, discs, rng, out),
+        None => lidar.scan_mapped(truth, &mut target, at, mapped_from, discs, rng, out),
     }
 }
 

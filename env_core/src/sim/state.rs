@@ -13,7 +13,7 @@ use crate::config::{Config, MapSharing};
 use crate::error::{CoreError, Result};
 use crate::frontier::{FrontierClusters, FrontierSet};
 use crate::map::BeliefMap;
-use crate::sensor::{Lidar, Scan};
+use crate::sensor::{Lidar, PoseNoise, Scan};
 use crate::world::GroundTruth;
 
 use super::action::Action;
@@ -120,6 +120,8 @@ pub struct Sim {
     pub(super) lidar: Lidar,
     /// The sensor-noise stream of the episode (also drew the spawn).
     pub(super) rng: Pcg64,
+    /// The estimated poses the belief is built from (`[pose_noise]`; its own stream).
+    pub(super) pose_noise: PoseNoise,
     pub(crate) scans: Vec<Scan>,
     pub(crate) maps: MapSet,
     pub(super) coverage: Coverage,
@@ -201,6 +203,11 @@ impl Sim {
     /// Robot poses `[x, y, theta]`.
     pub fn poses(&self) -> &[[f64; 3]] {
         &self.fleet.poses
+    }
+    /// The poses `[x, y, theta]` the robots' scans were last mapped from: the true poses
+    /// plus the `[pose_noise]` error (the true poses themselves when it is off).
+    pub fn estimated_poses(&self) -> &[[f64; 3]] {
+        self.pose_noise.estimates().unwrap_or(&self.fleet.poses)
     }
     /// The map file the current world was loaded from (`None`: a generated world).
     pub fn map_file(&self) -> Option<&std::path::Path> {

@@ -26,8 +26,11 @@ impl Sim {
         let t0 = Instant::now();
         let mut times = StageTimes::default();
         let motion = timed(&mut times.navigation, || self.navigate(&checked));
-        let collisions =
-            timed(&mut times.physics, || self.fleet.drive(&motion, &self.config.robot));
+        let collisions = timed(&mut times.physics, || {
+            let collisions = self.fleet.drive(&motion, &self.config.robot);
+            self.pose_noise.advance(&self.fleet.poses);
+            collisions
+        });
         let entropy_before = self.maps.maps[0].belief.entropy_fixed();
         self.sense_and_detect(&mut times);
         self.steps += 1;
@@ -118,6 +121,7 @@ impl Sim {
             self.maps.sense(
                 &self.world.truth,
                 &self.fleet.poses,
+                self.pose_noise.estimates(),
                 self.config.robot.radius,
                 self.config.map.comm_range,
                 &mut self.lidar,

@@ -17,7 +17,7 @@ from frontier_gym._core import ConfigError, scenario_robots
 from frontier_gym.errors import SeedError, UnexpectedArgumentError
 
 #: The tables (and the ``name`` key) of a scenario file: what ``**overrides`` may name.
-CONFIG_TABLES = ("name", "world", "robot", "lidar", "map", "frontier", "reward", "episode", "observation", "action")
+CONFIG_TABLES = ("name", "world", "robot", "lidar", "pose_noise", "map", "frontier", "reward", "episode", "observation", "action")
 
 #: Every seed (``reset(seed=...)`` of each env, the vector env's ``s + i``, SB3's ``seed``) is
 #: an integer in [0, SEED_LIMIT).
