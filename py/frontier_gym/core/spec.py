@@ -13,11 +13,12 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from frontier_gym._core import ConfigError, scenario_robots
+from frontier_gym._core import ConfigError, config_schema, scenario_robots
 from frontier_gym.errors import SeedError, UnexpectedArgumentError
 
-#: The tables (and the ``name`` key) of a scenario file: what ``**overrides`` may name.
-CONFIG_TABLES = ("name", "world", "robot", "lidar", "pose_noise", "map", "frontier", "reward", "episode", "observation", "action")
+#: The tables (and the ``name`` key) of a scenario file: what ``**overrides`` may name, read
+#: from the core's schema (the first part of every key's dotted path), not copied.
+CONFIG_TABLES: tuple[str, ...] = tuple(dict.fromkeys(key["path"].split(".")[0] for key in config_schema()))
 
 #: Every seed (``reset(seed=...)`` of each env, the vector env's ``s + i``, SB3's ``seed``) is
 #: an integer in [0, SEED_LIMIT).
