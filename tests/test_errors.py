@@ -104,7 +104,7 @@ FLOAT_FIELDS = {
     ("lidar", "fov_deg"): (0.0, 360.0, "open_low"),
     ("robot", "max_linear_speed"): (0.0, 20.0, "open_low"),
     ("episode", "dt"): (0.001, 1.0, "closed"),
-    ("episode", "explored_threshold"): (0.01, 1.0, "closed"),
+    ("episode", "explored_threshold"): (0.0, 1.0, "closed"),  # 0 = off
     ("reward", "time_penalty"): (0.0, 1e6, "closed"),
     ("map", "p_hit"): (0.5001, 0.999, "closed"),
 }

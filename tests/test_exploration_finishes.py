@@ -1,8 +1,9 @@
 """Exploration finishes (slow): the baselines end every test episode on every shipped scenario,
 on generated floor plans (rotated rooms, thick slanted and staircase walls, slits, dead ends)
-and on map files of a generated dataset (read back at 0.025, 0.05 and 0.1 m per cell) with
-``explored_threshold = 1.0`` within the step budget, knowing at least 99 % of the explorable
-area, with collisions in at most 3 % of the robot-steps.
+and on map files of a generated dataset (read back at 0.025, 0.05 and 0.1 m per cell) with the
+explored threshold off (``explored_threshold = 0``) within the step budget, because no frontier
+is left (``info["end_reason"]``), knowing at least 99 % of the explorable area, with collisions
+in at most 3 % of the robot-steps.
 
 Regression of frontier cells no scan can observe (an unknown wall cell touching the seen space
 only at a corner) that kept episodes from ending and drew the agents to them.
@@ -57,7 +58,7 @@ def _cases() -> list[Any]:
 def _run(
     scenario: str, world: dict[str, Any] | None, seed: int, policy: str, options: dict[str, Any] | None = None
 ) -> tuple[Any, dict[str, Any], int, bool]:
-    overrides: dict[str, Any] = {"episode": {"explored_threshold": 1.0, "max_steps": BUDGET}}
+    overrides: dict[str, Any] = {"episode": {"explored_threshold": 0.0, "max_steps": BUDGET}}
     base = scenario
     if world is not None:
         base, overrides["world"] = "office", world
@@ -88,6 +89,8 @@ def _run(
 
 def _check(where: str, sim: Any, info: dict[str, Any], steps: int, terminated: bool) -> None:
     assert terminated, f"{where}: not terminated in {BUDGET} steps (explored {info['explored_fraction']:.4f})"
+    reason = frontier_gym.END_REASONS[info["end_reason"]]
+    assert reason == "no_frontier_left", f"{where}: ended by {reason} at step {steps}"
     assert info["explored_fraction"] >= 0.99, f"{where}: ended at step {steps} with {info['explored_fraction']:.4f} known"
     assert np.sum(info["total_collisions"]) <= 0.03 * steps * sim.num_robots, (
         f"{where}: {int(np.sum(info['total_collisions']))} collision steps in {steps}"

@@ -135,11 +135,13 @@ def test_invariants_over_random_episodes(name: str) -> None:
         state["reward_sum"] += reward
         rewarded += reward != 0.0
         _check_step_invariants(env, state)
-        if terminated:
-            assert (
-                info["frontier_clusters"] == 0
-                or info["explored_fraction"] >= effective_config(env)["episode"]["explored_threshold"]
-            )
+        reason = frontier_gym.END_REASONS[info["end_reason"]]
+        assert reason in {"no_frontier_left", "explored_threshold"} if terminated else reason in {"budget", "running"}
+        assert truncated == (reason == "budget")
+        if reason == "no_frontier_left":
+            assert info["frontier_clusters"] == 0
+        if reason == "explored_threshold":
+            assert info["explored_fraction"] >= effective_config(env)["episode"]["explored_threshold"]
         if terminated or truncated:
             assert env.sim.done
             episodes += 1
@@ -278,8 +280,11 @@ def test_terminates_when_no_frontier_is_left(tmp_path) -> None:
     _, info = env.reset(seed=0)
     assert info["frontier_clusters"] == 0  # the whole closed room is seen from its centre
     assert info["explored_fraction"] > 0.99
+    assert frontier_gym.END_REASONS[info["end_reason"]] == "running"
     _, _, terminated, truncated, info = env.step(np.zeros(2))
     assert terminated and not truncated
+    # The room may be all known too (explored_threshold = 1.0): no frontier left wins.
+    assert frontier_gym.END_REASONS[info["end_reason"]] == "no_frontier_left"
     with pytest.raises(frontier_gym.StateError):
         env.step(np.zeros(2))
 
@@ -288,8 +293,9 @@ def test_terminates_at_the_explored_threshold() -> None:
     env = small_env("office", episode={"explored_threshold": 0.01})
     _, info = env.reset(seed=0)
     assert info["explored_fraction"] > 0.01
-    _, _, terminated, truncated, _ = env.step(np.zeros(2))
+    _, _, terminated, truncated, info = env.step(np.zeros(2))
     assert terminated and not truncated
+    assert frontier_gym.END_REASONS[info["end_reason"]] == "explored_threshold"
 
 
 def test_truncates_at_max_steps_and_sets_done() -> None:
@@ -300,6 +306,7 @@ def test_truncates_at_max_steps_and_sets_done() -> None:
         assert info["step"] == t
         assert truncated == (t == 7) and not terminated
         assert env.sim.done == (t == 7)
+        assert frontier_gym.END_REASONS[info["end_reason"]] == ("budget" if t == 7 else "running")
 
 
 # --- several robots (Simulator level) ------------------------------------------------------

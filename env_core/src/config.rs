@@ -319,8 +319,9 @@ config_table! {
     pub struct EpisodeConfig(e) {
         /// Truncate after this many steps.
         max_steps: u32 = 2000, range(1..).unit("steps");
-        /// Terminate when this fraction of the explorable area is known.
-        explored_threshold: f64 = 0.95, range(0.01..=1.0);
+        /// Terminate when this fraction of the explorable area is known; 0 turns it off (only
+        /// no frontier left and `max_steps` end an episode).
+        explored_threshold: f64 = 0.95, range(0.0..=1.0).also("0 = off");
         /// Control period in seconds (one step).
         dt: f64 = 0.1, range(0.001..=1.0).unit("s");
         /// Terminate when no frontier cluster is left.

@@ -35,7 +35,15 @@ from frontier_gym.errors import SeedError, UnexpectedArgumentError, UntrustedMod
 
 __version__: str = _core.__version__
 
+END_REASONS: tuple[str, ...] = tuple(_core.end_reasons())
+"""The names of ``info["end_reason"]``, indexed by its code: ``"running"`` (0, also after a
+reset), ``"no_frontier_left"`` (1), ``"explored_threshold"`` (2), ``"budget"`` (3: the step
+budget, ``truncated``). When no frontier is left in the step that also reaches the explored
+threshold, the reason is ``"no_frontier_left"``; a termination in the last step of the budget
+is that termination."""
+
 __all__ = [
+    "END_REASONS",
     "ActionError",
     "ConfigError",
     "ExploreEnv",

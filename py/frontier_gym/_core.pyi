@@ -31,6 +31,7 @@ __all__ = [
     "render_palette",
     "dataset_maps",
     "info_fields",
+    "end_reasons",
     "config_schema",
     "ConfigError",
     "MapFileError",
@@ -112,6 +113,10 @@ class _StepInfo(TypedDict):
     """Cell values changed by merging robots' maps this step (``map.sharing = "comm_range"``)."""
     step: int
     """Steps since reset."""
+    end_reason: int
+    """Why the episode ended in this step: 0 running, 1 no frontier left, 2 explored threshold
+    reached, 3 step budget (truncated); names in :func:`end_reasons` (``frontier_gym.END_REASONS``).
+    No frontier left wins when both terminations hold in the same step."""
 
 class _Observation(TypedDict):
     """Fresh arrays of one robot's observation (shapes: :meth:`Simulator.observation_shape`)."""
@@ -527,6 +532,12 @@ def validate_config(config: str = "office", overrides: dict[str, Any] | None = N
 def info_fields() -> list[_FieldSpec]:
     """The info fields of every configuration, as `Simulator.layout()` lists them, with shape
     `()` for scalars and `(1,)` standing for "one per robot" (see `per_robot`).
+    """
+
+def end_reasons() -> list[str]:
+    """The names of the `end_reason` info field's codes, indexed by code: `"running"` (0),
+    `"no_frontier_left"` (1), `"explored_threshold"` (2), `"budget"` (3, truncated).
+    `frontier_gym.END_REASONS` holds them as a tuple.
     """
 
 class _ConfigKey(TypedDict):

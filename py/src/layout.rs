@@ -1,6 +1,6 @@
 //! The observation and info layout as Python values: info dicts and lists of field dicts.
 
-use env_core::sim::{FieldSpec, InfoValue, Layout, StepReport, INFO};
+use env_core::sim::{EndReason, FieldSpec, InfoValue, Layout, StepReport, INFO};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -55,4 +55,12 @@ pub fn info_fields(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
         list.append(field_dict(py, "info", &f.spec(1))?)?;
     }
     Ok(list)
+}
+
+/// The names of the `end_reason` info field's codes, indexed by code: `"running"` (0),
+/// `"no_frontier_left"` (1), `"explored_threshold"` (2), `"budget"` (3, truncated).
+/// `frontier_gym.END_REASONS` holds them as a tuple.
+#[pyfunction]
+pub fn end_reasons() -> Vec<&'static str> {
+    EndReason::NAMES.to_vec()
 }

@@ -10,7 +10,7 @@
 //! - `pickling.rs`: the pickled states of both simulator classes;
 //! - `scenarios.rs`: configurations from names, paths and overrides, and the functions on
 //!   shipped scenarios and map folders;
-//! - `layout.rs`: the observation and info layout as dicts (`info_fields`);
+//! - `layout.rs`: the observation and info layout as dicts (`info_fields`, `end_reasons`);
 //! - `schema.rs`: every scenario key with its type, default, range and unit (`config_schema`);
 //! - `render.rs`: images as arrays, the palette, PNG files;
 //! - `actions.rs`, `convert.rs`: Python values to actions and TOML; `errors.rs`: one mapping
@@ -55,6 +55,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render::render_palette, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios::dataset_maps, m)?)?;
     m.add_function(wrap_pyfunction!(layout::info_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(layout::end_reasons, m)?)?;
     m.add_function(wrap_pyfunction!(schema::config_schema, m)?)?;
     let py = m.py();
     m.add("ConfigError", py.get_type::<ConfigError>())?;

@@ -149,7 +149,7 @@ macro_rules! scalar {
 
 /// Every info field, in the order they are reported. Wall-clock stage timings stay out (see
 /// [`StepInfo::times`]): they differ between identical runs, and info replays bit for bit.
-pub const INFO: [InfoField; 15] = [
+pub const INFO: [InfoField; 16] = [
     scalar!(
         "explored_fraction",
         F64,
@@ -264,6 +264,16 @@ pub const INFO: [InfoField; 15] = [
         |i| count(i.merged_cells as u64)
     ),
     scalar!("step", I64, 0.0, INF, "Steps since reset.", |i| count(u64::from(i.step))),
+    scalar!(
+        "end_reason",
+        I64,
+        0.0,
+        3.0,
+        "Why the episode ended in this step: 0 running, 1 no frontier left, 2 explored \
+         threshold reached, 3 step budget (truncated); names in END_REASONS, by code. No \
+         frontier left wins when both terminations hold.",
+        |i| count(u64::from(i.end_reason.code()))
+    ),
 ];
 
 /// One world's share of a batch's info buffers: one slice per [`INFO`] field, `float64`

@@ -24,6 +24,6 @@ pub use observation::{
     Observation, ObservationMut, ObservationShape, FEATURE_LIMIT, FRONTIER_FEATURES, STATE_FEATURES,
 };
 pub use paint::MAP_CHANNELS;
-pub use state::{EpisodeLog, Sim, StepInfo, StepResult};
+pub use state::{EndReason, EpisodeLog, Sim, StepInfo, StepResult};
 pub use timing::StageTimes;
 pub use view::{BeliefView, StepId};

@@ -25,6 +25,49 @@ use super::timing::StageTimes;
 use super::view::{BeliefView, StepId};
 use super::world::World;
 
+/// Why the episode ended in a step, or that it goes on: the `end_reason` info field, whose
+/// value is the code ([`EndReason::code`]) and whose names are [`EndReason::NAMES`].
+///
+/// When both termination conditions hold in the same step, no frontier left wins (the map is
+/// done as far as the robots can tell, whatever the threshold); a termination in the step that
+/// reaches `episode.max_steps` is a termination, not the budget.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub enum EndReason {
+    /// 0: the episode goes on (and after a reset).
+    #[default]
+    Running,
+    /// 1: terminated: no frontier cluster is left (`episode.end_without_frontiers`).
+    NoFrontierLeft,
+    /// 2: terminated: the explored fraction reached `episode.explored_threshold`.
+    ExploredThreshold,
+    /// 3: truncated: the episode used its `episode.max_steps`.
+    Budget,
+}
+
+impl EndReason {
+    /// Every reason, by code.
+    pub const ALL: [EndReason; 4] =
+        [Self::Running, Self::NoFrontierLeft, Self::ExploredThreshold, Self::Budget];
+    /// The reasons' names, indexed by code.
+    pub const NAMES: [&'static str; 4] =
+        ["running", "no_frontier_left", "explored_threshold", "budget"];
+
+    /// The integer the `end_reason` info field reports.
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The reason's name (`"no_frontier_left"`, …).
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// Whether the reason is a termination (`terminated`), not the budget or running.
+    pub fn is_termination(self) -> bool {
+        matches!(self, Self::NoFrontierLeft | Self::ExploredThreshold)
+    }
+}
+
 /// Everything a step reports besides the observation.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct StepInfo {
@@ -63,6 +106,8 @@ pub struct StepInfo {
     pub merged_cells: usize,
     /// Steps since reset.
     pub step: u32,
+    /// Why the episode ended in this step ([`EndReason::Running`]: it did not).
+    pub end_reason: EndReason,
     /// Stage timings of the step.
     pub times: StageTimes,
 }
@@ -74,7 +119,8 @@ pub struct StepResult {
     pub reward: f64,
     /// Reward of each robot: its own gain minus its penalties (time, its own collision).
     pub robot_rewards: Vec<f64>,
-    /// The episode ended: no frontier left or the explored threshold reached.
+    /// The episode ended: no frontier left or the explored threshold reached (which one:
+    /// `info.end_reason`).
     pub terminated: bool,
     /// The episode hit `episode.max_steps`.
     pub truncated: bool,

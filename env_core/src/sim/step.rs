@@ -15,7 +15,7 @@ use crate::error::{CoreError, Result};
 use super::action::Action;
 use super::maps::DetectParams;
 use super::navigate::Goal;
-use super::state::{Phase, Sim, StepInfo, StepResult};
+use super::state::{EndReason, Phase, Sim, StepInfo, StepResult};
 use super::timing::{elapsed, timed, StageTimes};
 use super::view::BeliefView;
 
@@ -67,17 +67,29 @@ impl Sim {
     }
 
     /// The episode-end stage, after the step's info: `(terminated, truncated)`; either ends
-    /// the episode.
+    /// the episode, and `info.end_reason` says why (no frontier left before the explored
+    /// threshold, both before the budget; see [`EndReason`]). An `episode.explored_threshold`
+    /// of 0 is off.
     fn episode_end(&mut self) -> (bool, bool) {
         let e = &self.config.episode;
         let no_frontier = e.end_without_frontiers
             && self.maps.maps.iter().all(|m| m.exact_clusters().as_slice().is_empty());
-        let terminated = no_frontier || self.info.explored_fraction >= e.explored_threshold;
-        let truncated = !terminated && self.steps >= e.max_steps;
-        if terminated || truncated {
+        let threshold =
+            e.explored_threshold > 0.0 && self.info.explored_fraction >= e.explored_threshold;
+        let reason = if no_frontier {
+            EndReason::NoFrontierLeft
+        } else if threshold {
+            EndReason::ExploredThreshold
+        } else if self.steps >= e.max_steps {
+            EndReason::Budget
+        } else {
+            EndReason::Running
+        };
+        self.info.end_reason = reason;
+        if reason != EndReason::Running {
             self.phase = Phase::Done;
         }
-        (terminated, truncated)
+        (reason.is_termination(), reason == EndReason::Budget)
     }
 
     /// The navigation stage: normalized `(v, ω)` per robot; goal-directed actions go through
@@ -189,6 +201,7 @@ impl Sim {
             changed_cells: maps.iter().map(|m| m.belief.changed().len()).sum(),
             merged_cells: self.maps.merged_cells,
             step: self.steps,
+            end_reason: EndReason::Running,
             times,
         }
     }
