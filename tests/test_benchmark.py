@@ -90,10 +90,16 @@ def test_benchmark_command_end_to_end(tmp_path, capsys) -> None:
     assert hotel["robots"] == 2 and "overlap_fraction_mean" in hotel["summary"][0]
     rows = list(csv.DictReader((out / "episodes.csv").open()))
     assert len(rows) == 8 and {r["track"] for r in rows} == {"office", "hotel"}
+    # A 30-step budget: every episode ends by it (or, seldom, with no frontier left).
+    assert {r["end_reason"] for r in rows} <= {"budget", "no_frontier_left"}
+    assert all((r["end_reason"] == "budget") == (r["steps"] == "30") for r in rows)
     summary = list(csv.DictReader((out / "summary.csv").open()))
     assert [(s["track"], s["agent"]) for s in summary] == [
         ("office", "nearest"), ("office", "random"), ("hotel", "nearest"), ("hotel", "random")]
     assert all(0.0 < float(s["explored_at_30_mean"]) <= 1.0 for s in summary)
+    assert all(sum(int(s[f"ended_{k}"]) for k in ("no_frontier_left", "explored_threshold", "budget")) == 2
+               for s in summary)
+    assert "| ended frontier/threshold/budget |" in text and "| 0/0/2 |" in text
     assert "### office" in (out / "results.md").read_text()
     # The plot needs the plot extra (CI's main environment has only the test extra).
     if importlib.util.find_spec("matplotlib") is not None:

@@ -233,6 +233,13 @@ def test_eval_on_a_folder_of_ones_own_maps_plays_them_all_and_names_each_runs_ma
     runs = json.loads((out / "runs.json").read_text())
     played = {r["map"] for r in runs}
     assert played <= {f.name for f in own.glob("*.yaml")} and len(played) >= 2, played
+    # Each run says why it ended: the 15-step budget, or half of the map known.
+    for r in runs:
+        assert r["end_reason"] in ("budget", "explored_threshold", "no_frontier_left"), r
+        if r["end_reason"] == "budget":
+            assert r["steps"] == 15
+        if r["end_reason"] == "explored_threshold":
+            assert r["explored_fraction"] >= 0.5
     with (out / "runs.csv").open() as f:
         assert "map" in f.readline().split(","), "runs.csv names the map"
     # A dataset of frontier-gym maps keeps its test split by default.

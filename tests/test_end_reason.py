@@ -1,6 +1,6 @@
 """Why an episode ended: ``info["end_reason"]`` (names in ``frontier_gym.END_REASONS``) in the
 Gymnasium env, the vector env and the PettingZoo env; ``episode.explored_threshold = 0`` turns
-the threshold off."""
+the threshold off; eval and benchmark record the reason by name."""
 
 from __future__ import annotations
 
@@ -123,3 +123,18 @@ def test_the_parallel_env_gives_every_robot_the_reason() -> None:
     assert all(truncs.values()) and not any(terms.values())
     assert [i["end_reason"] for i in infos.values()] == [BUDGET, BUDGET]
 
+
+def test_eval_records_the_reason_by_name(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import csv
+    import json
+
+    from frontier_gym.evaluation import evaluate as ev
+
+    runs = ev.evaluate("office", ["nearest"], [0, 1], steps=12, out=str(tmp_path), progress=False,
+                       world={"width": 8.0, "height": 8.0})
+    assert [r["end_reason"] for r in runs] == ["budget", "budget"]
+    assert [r["end_reason"] for r in json.loads((tmp_path / "runs.json").read_text())] == ["budget", "budget"]
+    rows = list(csv.DictReader((tmp_path / "runs.csv").open()))
+    assert [r["end_reason"] for r in rows] == ["budget", "budget"]
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[1].split()[-1] == "frontier/threshold/budget" and lines[2].split()[-1] == "0/0/2", lines

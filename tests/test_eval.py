@@ -103,15 +103,17 @@ def test_the_console_table_keeps_wide_values_apart(capsys: pytest.CaptureFixture
         "agent": "utility_team_n1", "explored_fraction": 0.99, "steps_to_90": 1234, "steps_to_95": 1734,
         "path_length_m": 1234.5, "collisions": 987654, "given_up_goals": 12345, "overlap_fraction": 0.5,
         "room_share": 0.25, f"room_share_at_{ev.ROOM_SHARE_STEP}": 0.25, "decision_ms": 0.1, "detector_ms": 0.05,
-        "explored_room_m2": 123.4, f"explored_room_m2_at_{ev.ROOM_SHARE_STEP}": 12.3,
+        "explored_room_m2": 123.4, f"explored_room_m2_at_{ev.ROOM_SHARE_STEP}": 12.3, "end_reason": "budget",
     }
-    other = {**run, "steps_to_90": 1690, "collisions": 8, "path_length_m": 9.87}
+    other = {**run, "steps_to_90": 1690, "collisions": 8, "path_length_m": 9.87, "end_reason": "no_frontier_left"}
     ev._print_table([run, other], "office", 1, 2000)
     lines = capsys.readouterr().out.splitlines()
     header, row = lines[1], lines[2]
     cells = [c for c in row.split("  ") if c.strip()]
-    assert len(cells) == 11, f"columns ran together: {row!r}"
+    assert len(cells) == 12, f"columns ran together: {row!r}"
     assert cells[2].strip() == "1.46e+03 ± 3.2e+02 (2/2)", cells
+    # Episodes that ended with no frontier left / at the explored threshold / at the budget.
+    assert header.split()[-1] == "frontier/threshold/budget" and cells[-1].strip() == "1/0/1", (header, cells)
     assert len(header) == len(row), "the header's columns end where the values' do"
     region_header, region_row = lines[4], lines[5]
     assert region_header.split() == ["agent", f"room@{ev.ROOM_SHARE_STEP}", "room"]

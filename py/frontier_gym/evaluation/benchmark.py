@@ -17,9 +17,11 @@ episodes are fixed:
 
 Every agent runs every test episode of a track with the track's budget (``episode.max_steps``)
 and ``episode.explored_threshold = 1.0``, so an episode ends by its budget or when no frontier is
-left. Per episode: explored fraction at each reporting step, steps to 90 / 95 / 99 %, path
+left. Per episode: why it ended (``end_reason``: ``"no_frontier_left"``, ``"explored_threshold"``
+or ``"budget"``), explored fraction at each reporting step, steps to 90 / 95 / 99 %, path
 length, collisions and, for teams, the overlap of the robots' scans. Per agent: mean ± standard
-error over the episodes (steps to X %: over the episodes that reached X %, with their count).
+error over the episodes (steps to X %: over the episodes that reached X %, with their count)
+and the episodes that ended for each reason (``ended_<reason>``).
 Written into ``--out``: ``episodes.csv`` (one row per episode), ``summary.csv``,
 ``benchmark.json`` (protocol, episodes with their coverage curves, summary), ``results.md`` (the
 tables) and ``coverage_<track>.png``.
@@ -137,7 +139,8 @@ def explored_at(coverage: list[float], step: int) -> float:
 def episode_metrics(run: dict[str, Any], track: Track, report_at: tuple[int, ...]) -> dict[str, Any]:
     """The protocol's metrics of one episode from :func:`frontier_gym.evaluation.evaluate.run_episode`'s result."""
     coverage = run["coverage"]
-    row: dict[str, Any] = {"track": track.name, "agent": run["agent"], "seed": run["seed"], "steps": run["steps"]}
+    row: dict[str, Any] = {"track": track.name, "agent": run["agent"], "seed": run["seed"], "steps": run["steps"],
+                           "end_reason": run["end_reason"]}
     row.update({f"explored_at_{s}": explored_at(coverage, s) for s in report_at})
     row.update({f"steps_to_{round(100 * x)}": first_step(coverage, x) for x in THRESHOLDS})
     row["path_length_m"] = run["path_length_m"]
@@ -158,7 +161,10 @@ def mean_se(values: list[float]) -> tuple[float, float]:
 
 
 def summarize(rows: list[dict[str, Any]], report_at: tuple[int, ...], robots: int) -> list[dict[str, Any]]:
-    """Per agent (in first-seen order): mean and standard error of every metric."""
+    """Per agent (in first-seen order): mean and standard error of every metric, and how many
+    episodes ended for each reason (``ended_<reason>``)."""
+    from frontier_gym.evaluation.evaluate import ENDED_COLUMNS
+
     out = []
     for agent in dict.fromkeys(r["agent"] for r in rows):
         rs = [r for r in rows if r["agent"] == agent]
@@ -173,6 +179,8 @@ def summarize(rows: list[dict[str, Any]], report_at: tuple[int, ...], robots: in
             reached = [float(r[k]) for r in rs if r[k] is not None]
             s[f"{k}_mean"], s[f"{k}_se"] = mean_se(reached)
             s[f"{k}_reached"] = len(reached)
+        for reason in ENDED_COLUMNS:
+            s[f"ended_{reason}"] = sum(r["end_reason"] == reason for r in rs)
         out.append(s)
     return out
 
@@ -184,11 +192,15 @@ def _fmt(mean: float, se: float, digits: int) -> str:
 
 
 def markdown_table(summary: list[dict[str, Any]], track: Track, report_at: tuple[int, ...], labels: dict[str, str]) -> str:
-    """One track's summary as a Markdown table (mean ± standard error)."""
+    """One track's summary as a Markdown table (mean ± standard error; the last column counts
+    the episodes that ended with no frontier left / at the explored threshold / at the budget)."""
+    from frontier_gym.evaluation.evaluate import ENDED_COLUMNS
+
     head = ["agent"] + [f"explored @ {b}" for b in report_at]
     head += [f"steps to {round(100 * x)} %" for x in THRESHOLDS] + ["path (m)", "collisions"]
     if track.robots > 1:
         head.append("overlap")
+    head.append("ended " + "/".join(ENDED_COLUMNS.values()))
     lines = ["| " + " | ".join(head) + " |", "| " + " | ".join("---" for _ in head) + " |"]
     for s in summary:
         n = s["episodes"]
@@ -201,6 +213,7 @@ def markdown_table(summary: list[dict[str, Any]], track: Track, report_at: tuple
         cells.append(_fmt(s["collisions_mean"], s["collisions_se"], 1))
         if track.robots > 1:
             cells.append(_fmt(s["overlap_fraction_mean"], s["overlap_fraction_se"], 3))
+        cells.append("/".join(str(s[f"ended_{reason}"]) for reason in ENDED_COLUMNS))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 

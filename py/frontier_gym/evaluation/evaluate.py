@@ -1,7 +1,8 @@
 """Evaluation of baselines (and trained models) on the same worlds, seeds and metrics.
 
 Run as ``frontier-gym eval``. Every agent runs every seed of the scenario; per run it records
-the explored fraction after every step, the steps to 90 % and 95 %, the path length, the
+the explored fraction after every step, why the episode ended (``end_reason``:
+``"no_frontier_left"``, ``"explored_threshold"`` or ``"budget"``), the steps to 90 % and 95 %, the path length, the
 collisions, the goals the baseline gave up (``given_up_goals``), the overlap between the robots' scans, the explored area per region (worlds with
 region labels: rooms, corridors, lobby) and the room share, and the decision and detector time
 per step. Results: a table (mean ± std over seeds), per-run CSV and JSON, a PNG of the coverage
@@ -326,6 +327,8 @@ def run_episode(
         # The map file a dataset or file world played (its name), None for a generated world.
         "map": Path(env.sim.map_file).name if env.sim.map_file is not None else None,
         "steps": len(coverage) - 1,
+        # Why it ended: "no_frontier_left", "explored_threshold" or "budget" (frontier_gym.END_REASONS).
+        "end_reason": frontier_gym.END_REASONS[int(info["end_reason"])],
         "explored_fraction": coverage[-1],
         "steps_to_90": first(0.9),
         "steps_to_95": first(0.95),
@@ -423,9 +426,20 @@ def _mean_std(values: list[float]) -> str:
     return f"{m:.3g} ± {s:.2g}"
 
 
+ENDED_COLUMNS = {"no_frontier_left": "frontier", "explored_threshold": "threshold", "budget": "budget"}
+"""The end reasons of an episode (``frontier_gym.END_REASONS`` but ``"running"``), with their
+short names in the tables."""
+
+
+def end_reason_counts(runs: list[dict[str, Any]]) -> str:
+    """How many of ``runs`` ended for each reason of :data:`ENDED_COLUMNS`: ``"3/0/2"``."""
+    return "/".join(str(sum(r["end_reason"] == name for r in runs)) for name in ENDED_COLUMNS)
+
+
 def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: int) -> None:
     print(f"{scenario}, {robots} robot(s), {steps}-step budget; mean ± std over seeds")
-    cols = ["explored", "to 90 %", "to 95 %", "path m", "collisions", "given up", "overlap %", f"rooms@{ROOM_SHARE_STEP}", "decide ms", "detect ms"]
+    cols = ["explored", "to 90 %", "to 95 %", "path m", "collisions", "given up", "overlap %", f"rooms@{ROOM_SHARE_STEP}", "decide ms", "detect ms",
+            "ended " + "/".join(ENDED_COLUMNS.values())]
     by_agent: dict[str, list[dict[str, Any]]] = {}
     for r in runs:
         by_agent.setdefault(r["agent"], []).append(r)
@@ -444,6 +458,7 @@ def _print_table(runs: list[dict[str, Any]], scenario: str, robots: int, steps: 
             _mean_std([r[f"room_share_at_{ROOM_SHARE_STEP}"] for r in rs if r["room_share"] is not None]),
             _mean_std([r["decision_ms"] for r in rs]),
             _mean_std([r["detector_ms"] for r in rs]),
+            end_reason_counts(rs),
         ])
     print("\n".join(aligned(["agent", *cols], table)))
     regions = [k[len("explored_") : -len("_m2")] for k in dict.fromkeys(k for r in runs for k in r) if _is_region_key(k)]
