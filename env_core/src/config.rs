@@ -115,6 +115,17 @@ impl<'de> Deserialize<'de> for Spawn {
     }
 }
 
+config_enum! {
+    /// `robot.spawn_region`: where random spawns on map files are drawn.
+    pub enum SpawnRegion in "robot.spawn_region" {
+        /// In the largest region a robot of `robot.radius` can move in (the most cells where
+        /// it fits, 4-connected), every robot of a team in the same one. Default.
+        Largest = "largest",
+        /// Anywhere free, as generated worlds draw them.
+        Anywhere = "anywhere",
+    }
+}
+
 config_table! {
     /// `[robot]`
     #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
@@ -134,13 +145,22 @@ config_table! {
         max_linear_speed: f64 = 0.6, range(above(0.0, 20.0)).unit("m/s");
         /// Largest turn rate in rad/s (action 1.0).
         max_angular_speed: f64 = 1.5, range(above(0.0, 20.0)).unit("rad/s");
-        /// Start poses: `"random"` or a list of `[x, y, theta]`, one per robot.
+        /// Start poses: `"random"` or a list of `[x, y, theta]`, one per robot. A random pose
+        /// is drawn uniformly with `spawn_clearance` around it and two radii plus
+        /// `spawn_clearance` from the robots drawn before; on map files and map folders in the
+        /// largest region a robot can move in (`spawn_region`), on generated worlds anywhere
+        /// free.
         spawn: Vec<Spawn> = vec![Spawn::Keyword("random".into())],
             plain().unit("m, m, rad").also(
                 "one entry for all robots or one per robot; poses at least 2 × radius apart",
             );
         /// Free space required around a random spawn, in metres.
         spawn_clearance: f64 = 0.5, range(0.0..=20.0).unit("m");
+        /// Where random spawns on map files and map folders are drawn: `"largest"`, in the
+        /// largest 4-connected region of cells where a disc of `radius` fits (computed once
+        /// per map), every robot of a team in it; `"anywhere"` free. Generated worlds, whose
+        /// generators keep one region, draw anywhere free either way.
+        spawn_region: SpawnRegion = SpawnRegion::Largest;
     }
 }
 

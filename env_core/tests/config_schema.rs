@@ -331,5 +331,5 @@ fn every_enum_choice_is_accepted_and_a_made_up_one_refused() {
             other => panic!("{}: expected an error, got {other:?}", f.path),
         }
     }
-    assert_eq!(enums, 7, "generator, split, entropy, sharing, detector, model, mode");
+    assert_eq!(enums, 8, "generator, split, spawn_region, entropy, sharing, detector, model, mode");
 }

@@ -70,7 +70,9 @@ impl Sim {
             self.maps = MapSet::new(&self.config, &self.world.truth);
         }
         self.rng = Pcg64::seed_from_u64(seed);
-        let poses = spawn_poses(&self.world.truth, &self.config.robot, &mut self.rng)?;
+        let region = self.world.spawn_region(&self.config);
+        let poses =
+            spawn_poses(&self.world.truth, &self.config.robot, region.as_deref(), &mut self.rng)?;
         let n = poses.len();
         self.coverage.reset(&self.world.truth, &poses, self.maps.is_team());
         let (dt, radius) = (self.config.episode.dt, self.config.robot.radius);

@@ -1,12 +1,14 @@
 //! The ground truth of an episode: generated at each reset, or a map file (the scenario's, one
 //! of its dataset folder's, or one given to the reset), loaded once and kept.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use crate::config::Config;
+use crate::config::{Config, Spawn, SpawnRegion};
 use crate::error::Result;
 use crate::geometry::GridSpec;
-use crate::world::{pick, split_names, GroundTruth, MapCache, WorldSource};
+use crate::world::{pick, split_names, CellSet, GroundTruth, MapCache, WorldSource};
 
 /// The world the robots move in and scan; what they decide on never reads it.
 #[derive(Debug)]
@@ -21,6 +23,9 @@ pub(crate) struct World {
     dataset: Vec<PathBuf>,
     /// The map files played so far.
     cache: MapCache,
+    /// The largest region a robot fits in of each map file played, where random spawns are
+    /// drawn (see [`World::spawn_region`]).
+    spawn_regions: HashMap<PathBuf, Arc<CellSet>>,
 }
 
 impl World {
@@ -42,6 +47,7 @@ impl World {
             map_file: None,
             dataset,
             cache: MapCache::default(),
+            spawn_regions: HashMap::new(),
         };
         world.reset(config, config.world.seed.unwrap_or(0), None)?;
         Ok(world)
@@ -73,5 +79,24 @@ impl World {
             self.map_file = None;
         }
         Ok(())
+    }
+
+    /// Where the random spawns of the current world are drawn: on a map file, with
+    /// `robot.spawn_region = "largest"` and some `"random"` spawn, the largest region a robot
+    /// of `robot.radius` can move in ([`GroundTruth::largest_clear_region`], `O(cells)`),
+    /// computed at the first reset on the map and kept for later ones (a simulator's radius
+    /// and cells never change); `None` (anywhere free) otherwise, and for generated worlds.
+    pub fn spawn_region(&mut self, config: &Config) -> Option<Arc<CellSet>> {
+        let r = &config.robot;
+        let random = r.spawn.iter().any(|s| matches!(s, Spawn::Keyword(_)));
+        let path = self.map_file.as_ref()?;
+        if !random || r.spawn_region != SpawnRegion::Largest {
+            return None;
+        }
+        let region = self
+            .spawn_regions
+            .entry(path.clone())
+            .or_insert_with(|| Arc::new(self.truth.largest_clear_region(r.radius)));
+        Some(Arc::clone(region))
     }
 }

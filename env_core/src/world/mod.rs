@@ -3,6 +3,7 @@
 //! `source.rs`); map files are resampled to the scenario's cells (`resample.rs`), map folders
 //! split and drawn from (`dataset.rs`).
 
+mod clearance;
 mod dataset;
 mod floorplan;
 mod generate;
@@ -13,6 +14,7 @@ mod resample;
 mod source;
 mod warehouse;
 
+pub use clearance::CellSet;
 pub use dataset::{
     fnv1a, load_resampled, map_names, pick, split_names, split_of, MapCache, MapSplit,
     MAP_EXTENSIONS,

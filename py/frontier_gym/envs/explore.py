@@ -80,7 +80,9 @@ class ExploreEnv(gym.Env[ObsType, Any]):
     ## Starting State
 
     A pose drawn uniformly among free poses with ``robot.spawn_clearance`` (or the configured
-    pose); the first scan is taken at reset, so the first observation already shows a map.
+    pose); on map files and map folders in the largest region a robot of ``robot.radius`` can
+    move in (``robot.spawn_region``). The first scan is taken at reset, so the first observation
+    already shows a map.
 
     ## Episode End
 
