@@ -80,13 +80,18 @@ class ExploreEnv(gym.Env[ObsType, Any]):
     ## Starting State
 
     A pose drawn uniformly among free poses with ``robot.spawn_clearance`` (or the configured
-    pose); the first scan is taken at reset, so the first observation already shows a map.
+    pose); on map files and map folders in the largest region a robot of ``robot.radius`` can
+    move in (``robot.spawn_region``). The first scan is taken at reset, so the first observation
+    already shows a map.
 
     ## Episode End
 
     Terminated when no frontier cluster is left or the known fraction of the explorable area
-    (free space reachable from the spawn) reaches ``episode.explored_threshold``. Truncated after
-    ``episode.max_steps``. Stepping a finished episode raises :class:`StateError`.
+    (free space reachable from the spawn) reaches ``episode.explored_threshold`` (0 turns the
+    threshold off). Truncated after ``episode.max_steps``. ``info["end_reason"]`` says which: 0
+    running, 1 no frontier left, 2 explored threshold, 3 step budget (names:
+    ``frontier_gym.END_REASONS``); no frontier left wins when both terminations hold in the same
+    step. Stepping a finished episode raises :class:`StateError`.
 
     ## Arguments
 
