@@ -206,7 +206,7 @@ def test_eval_writes_runs_and_ranks_utility_above_random(tmp_path: Path) -> None
         assert all(b >= a for a, b in zip(r["coverage"], r["coverage"][1:])), "coverage never decreases"
     mean = lambda agent: sum(r["explored_fraction"] for r in runs if r["agent"] == agent) / 2  # noqa: E731
     assert mean("utility:n=1") > mean("random")
-    assert (tmp_path / "runs.csv").read_text().startswith("agent,seed,map,steps,end_reason,")
+    assert (tmp_path / "runs.csv").read_text().startswith("agent,seed,steps,end_reason,")
     assert "utility:n=1" in proc.stdout
 
 

@@ -339,8 +339,7 @@ def run_episode(
         **{f"{k}_at_{ROOM_SHARE_STEP}": v for k, v in early.items()},
         "decision_ms": 1e3 * statistics.median(decision) if decision else 0.0,
         "detector_ms": 1e3 * statistics.median(detector) if detector else 0.0,
-        # The map file a dataset or file world played (its name), None for a generated world;
-        # the last column, so that the earlier ones keep their places in runs.csv.
+        # The map file a dataset or file world played (its name), None for a generated world.
         "map": Path(env.sim.map_file).name if env.sim.map_file is not None else None,
         "coverage": coverage,
     }
