@@ -58,7 +58,11 @@ def test_a_missing_extra_is_one_line_naming_it(code: str, hidden: tuple[str, ...
     assert r.returncode == 0, r.stderr[-2000:]
     message = r.stdout.strip()
     assert f"pip install 'frontier-gym[{extra}]'" in message, f"{code!r} without {hidden}: {message!r}"
-    assert "\n" not in message and hidden[0] in message
+    # It names the missing package: the hidden one, or (in the base install, where the extra's
+    # other packages are missing too) another package of the same extra.
+    from frontier_gym.core.extras import EXTRA_OF
+
+    assert "\n" not in message and any(p in message for p, e in EXTRA_OF.items() if e == extra), message
 
 
 def test_the_cli_train_without_sb3_exits_1_with_the_extra(tmp_path: Path) -> None:
