@@ -248,3 +248,13 @@ def test_eval_on_a_folder_of_ones_own_maps_plays_them_all_and_names_each_runs_ma
     assert code == 0
     test_maps = {Path(p).name for p in dataset_maps(str(maps), "test")}
     assert {r["map"] for r in json.loads((tmp_path / "eval_test" / "runs.json").read_text())} <= test_maps
+
+
+def test_eval_explored_threshold_zero_is_off_and_the_episode_ends_by_its_budget(tmp_path: Path) -> None:
+    from frontier_gym.cli import main
+
+    out = tmp_path / "eval"
+    assert main(["eval", "--agent", "nearest", "--seeds", "0", "--steps", "25", "--explored-threshold", "0",
+                 "--out", str(out), "--quiet"]) == 0
+    (run,) = json.loads((out / "runs.json").read_text())
+    assert run["steps"] == 25 and run["end_reason"] == "budget", run

@@ -55,9 +55,9 @@ def add_parser(sub: Any) -> None:
     )
     ev.add_argument("--quiet", action="store_true", help="no progress bar")
     add_dataset_flags(ev, AUTO_SPLIT)
-    ev.add_argument("--explored-threshold", type=float_in(0.01, 1.0), default=None, metavar="F",
-                    help="end an episode when this fraction of the explorable area is known, in [0.01, 1] "
-                    "(episode.explored_threshold; default: the scenario's)")
+    ev.add_argument("--explored-threshold", type=float_in(0.0, 1.0), default=None, metavar="F",
+                    help="end an episode when this fraction of the explorable area is known, in [0, 1]; 0: off, "
+                    "only 'no frontier left' and --steps end it (episode.explored_threshold; default: the scenario's)")
     add_frontier_flags(ev)
     ev.set_defaults(func=run)
 
