@@ -3,23 +3,16 @@
 //! wall, a wall border around it), with the size limits of every map file and errors that name
 //! the key and never quote the file.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use env_core::world::{load_map_file, load_resampled, GroundTruth};
 use env_core::CoreError;
 
-fn folder(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("frontier-gym-houseexpo-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::write;
 
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
+fn folder(name: &str) -> PathBuf {
+    common::fresh_dir("houseexpo", name)
 }
 
 /// An L-shaped house as `HouseExpo` writes one: 6 × 6 m with the 3 × 3 m top-right quarter cut

@@ -11,21 +11,15 @@ use std::path::{Path, PathBuf};
 use env_core::world::{load_map_file, load_resampled};
 use env_core::CoreError;
 
+mod common;
+use common::write;
+
 const SECRET: &str = "SECRET-TOKEN-7f3a9c";
 
 fn folder(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("frontier-gym-noquote-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("m.pgm"), b"P2 2 1 255\n0 255\n").unwrap();
+    let dir = common::fresh_dir("noquote", name);
+    write(&dir, "m.pgm", b"P2 2 1 255\n0 255\n");
     dir
-}
-
-fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, bytes).unwrap();
-    p
 }
 
 const GOOD: &str = "image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n\

@@ -10,12 +10,10 @@ use std::path::PathBuf;
 use env_core::world::load_map_file;
 use env_core::CoreError;
 
+mod common;
+
 fn folder(name: &str) -> PathBuf {
-    let dir =
-        std::env::temp_dir().join(format!("frontier-gym-strict-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::fresh_dir("strict", name)
 }
 
 /// A PNG chunk with its length and a correct CRC.

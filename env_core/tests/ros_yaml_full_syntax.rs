@@ -5,24 +5,19 @@
 //! 1.2 parser, with the same keys and meaning, and a bounded tree (aliases included).
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use env_core::world::load_map_file;
 use env_core::CoreError;
 
+mod common;
+use common::write;
+
 /// A fresh folder holding `m.pgm`: 4 × 1 pixels, grey 0 (wall), 100, 220, 255 (free).
 fn folder(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("frontier-gym-yaml-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("m.pgm"), b"P2 4 1 255\n0 100 220 255\n").unwrap();
+    let dir = common::fresh_dir("yaml", name);
+    write(&dir, "m.pgm", b"P2 4 1 255\n0 100 220 255\n");
     dir
-}
-
-fn write(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, bytes).unwrap();
-    p
 }
 
 fn map_error(e: CoreError) -> String {

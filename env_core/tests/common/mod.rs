@@ -1,6 +1,10 @@
-//! Worlds with a known answer shared by the episode tests of several robots.
+//! Helpers shared by the integration tests: worlds with a known answer for the episode tests
+//! of several robots, and fresh folders of map files for the map-file tests.
 
-use std::path::PathBuf;
+// Each test crate uses part of this module.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
 
 use env_core::world::{save_pgm, GroundTruth};
 use env_core::{Config, GridSpec};
@@ -37,4 +41,21 @@ pub fn file_config(truth: &GroundTruth, name: &str, spawn: [[f64; 3]; 2], extra:
         path.to_str().unwrap()
     );
     Config::builtin("office", Some(text.parse().unwrap())).unwrap()
+}
+
+/// A fresh, empty folder `frontier-gym-{prefix}-{name}-{pid}` in the temporary directory (tests
+/// run in parallel, so each names its own).
+pub fn fresh_dir(prefix: &str, name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("frontier-gym-{prefix}-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Writes `bytes` to `dir/name` and returns the path.
+pub fn write(dir: &Path, name: &str, bytes: impl AsRef<[u8]>) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
 }
