@@ -40,6 +40,8 @@ from typing import Any
 import numpy as np
 
 from frontier_gym.core.notices import progress_bar, pyplot
+from frontier_gym.datasets import generate_maps
+from frontier_gym.evaluation.evaluate import ENDED_COLUMNS, agent_label, load_agent_models, run_episode
 
 TEST_SEED_BASE = 2**63
 """First episode seed of the test split of every track (the train split is ``[0, 2**63)``)."""
@@ -114,8 +116,6 @@ def dataset_folder(out: Path, maps: str | Path | None, progress: bool) -> Path:
     (once: an existing, complete folder is reused)."""
     if maps is not None:
         return Path(maps)
-    from frontier_gym.datasets import generate_maps
-
     folder = out / "maps"
     manifest = folder / "manifest.json"
     if manifest.is_file():
@@ -163,8 +163,6 @@ def mean_se(values: list[float]) -> tuple[float, float]:
 def summarize(rows: list[dict[str, Any]], report_at: tuple[int, ...], robots: int) -> list[dict[str, Any]]:
     """Per agent (in first-seen order): mean and standard error of every metric, and how many
     episodes ended for each reason (``ended_<reason>``)."""
-    from frontier_gym.evaluation.evaluate import ENDED_COLUMNS
-
     out = []
     for agent in dict.fromkeys(r["agent"] for r in rows):
         rs = [r for r in rows if r["agent"] == agent]
@@ -194,8 +192,6 @@ def _fmt(mean: float, se: float, digits: int) -> str:
 def markdown_table(summary: list[dict[str, Any]], track: Track, report_at: tuple[int, ...], labels: dict[str, str]) -> str:
     """One track's summary as a Markdown table (mean ± standard error; the last column counts
     the episodes that ended with no frontier left / at the explored threshold / at the budget)."""
-    from frontier_gym.evaluation.evaluate import ENDED_COLUMNS
-
     head = ["agent"] + [f"explored @ {b}" for b in report_at]
     head += [f"steps to {round(100 * x)} %" for x in THRESHOLDS] + ["path (m)", "collisions"]
     if track.robots > 1:
@@ -245,8 +241,6 @@ def _plot(rows: list[dict[str, Any]], runs: list[dict[str, Any]], track: Track, 
 
 def _run_one(job: tuple[str, int, str, int, int, dict[str, Any]]) -> dict[str, Any]:
     """One episode in a worker process (each loads its models itself: they do not pickle)."""
-    from frontier_gym.evaluation.evaluate import run_episode
-
     scenario, robots, agent, seed, budget, overrides = job
     return run_episode(scenario, robots, agent, seed, budget, **overrides)
 
@@ -262,8 +256,6 @@ def run_track(
     progress: bool = True,
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]], list[dict[str, Any]]]:
     """Every agent on every test episode of ``track``: (episode rows, summary rows, raw runs)."""
-    from frontier_gym.evaluation.evaluate import load_agent_models, run_episode
-
     overrides = track.episode_overrides(budget)
     if track.dataset:
         folder = dataset_folder(out, maps, progress)
@@ -307,8 +299,6 @@ def benchmark(
     ``model:NAME`` (a shipped model, :mod:`frontier_gym.models`) or ``model:PATH``. ``budget``
     replaces every track's step budget and ``episodes`` the number of test episodes: results
     with either changed are marked ``"protocol": false`` (quick checks, not the protocol)."""
-    from frontier_gym.evaluation.evaluate import agent_label
-
     names = list(tracks or TRACKS)
     unknown = [t for t in names if t not in TRACKS]
     if unknown:

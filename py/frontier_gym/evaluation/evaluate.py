@@ -116,7 +116,7 @@ def _require_pillow() -> Any:
     try:
         from PIL import Image
     except ImportError as e:
-        raise RuntimeError("writing GIFs needs Pillow: pip install pillow (it comes with matplotlib)") from e
+        raise RuntimeError("writing GIFs needs Pillow, a dependency of frontier-gym: pip install pillow") from e
     return Image
 
 
