@@ -101,12 +101,12 @@ def test_benchmark_command_end_to_end(tmp_path, capsys) -> None:
                for s in summary)
     assert "| ended frontier/threshold/budget |" in text and "| 0/0/2 |" in text
     assert "### office" in (out / "results.md").read_text()
-    # The plot needs the plot extra (CI's main environment has only the test extra).
+    # The plot needs the plot extra (the test extra has it; the base install does not).
     if importlib.util.find_spec("matplotlib") is not None:
         assert (out / "coverage_office.png").stat().st_size > 1000
     else:
         assert not (out / "coverage_office.png").exists()
-        assert "coverage plots not written: they need matplotlib" in captured.err
+        assert "coverage_office.png not written: the plot needs matplotlib" in captured.err
 
 
 def test_the_same_benchmark_twice_gives_the_same_episodes(tmp_path) -> None:
