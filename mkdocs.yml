@@ -85,6 +85,7 @@ nav:
       - Map files: topics/map-files.md
       - Map datasets: topics/map-datasets.md
       - Frontier detectors: topics/frontier-detectors.md
+      - Explorable area and episode ends: topics/episode-ends.md
       - Safe-region frontiers: topics/safe-region.md
       - Pose noise: topics/pose-noise.md
       - Team baselines and evaluation: topics/teams-and-evaluation.md

@@ -227,7 +227,7 @@ DIGESTS = {
     "office-velocity": "ab3c436b7d9c34268f60895b77de5d70034fc0386191eeeb48d5e2b25b6f9fba",
     "office-discrete": "38360a6a5b7181cbea8f13ae7bc71e80fcac5bc5008405930c4853bc0a274fe5",
     "office-frontier": "1e5e341b9d48d89fa085d777eb80854c72e7f53830ec467f424c59954d8cb3bf",
-    "office-waypoint": "515a0461eabc66bc50328370445a0bcb4dd5bcf59943a03aadc8342b7caf801c",
+    "office-waypoint": "06a65e3f5fa05baddfb3e7807caa38cd766de8a8ca0ac0496de54d2800fb3666",
     "hotel-frontier": "c117f15daf005500dac2d82b178136168757ccc5ed63c4f3ba2871d702297098",
     "vector-NextStep": "9d614956deed7a565bfa67beec9f1306410b0d14fb8d282e3b1bb9a66980ee3c",
     "vector-SameStep": "1d397568dc894cce341ec997b473d604486f43b2ac598ebd3595d77a21394af5",

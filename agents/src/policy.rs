@@ -10,7 +10,9 @@ use rand_pcg::Pcg64;
 
 use crate::assignment::{assign_with_bonus, nearest, random_choice, Target, Utility};
 use crate::blacklist::Blacklist;
-use crate::navigation::{face, follow, CostMap, Planner, PlanningGrid, RobotDisc, Search, Traffic};
+use crate::navigation::{
+    face, follow, view_distance, CostMap, Planner, PlanningGrid, RobotDisc, Search, Traffic,
+};
 
 /// Yamauchi's nearest frontier for one robot: drive along the shortest planned path to the
 /// nearest frontier cluster goal, re-planned every step from the current belief map.
@@ -71,21 +73,29 @@ impl NearestFrontier {
 }
 
 /// The block each cluster's goal is reached at on `grid`: the traversable block nearest the
-/// goal within `reach` blocks; none for a goal given up.
+/// goal within `reach` blocks, or when there is none the one nearest the block of the fine
+/// grid that sees the goal ([`PlanningGrid::view_block`]); none for a goal given up.
 fn goal_blocks_on(
     grid: &PlanningGrid,
+    fine: &PlanningGrid,
+    view: &BeliefView<'_>,
+    map: usize,
     clusters: &[FrontierCluster],
     blacklist: &Blacklist,
-    reach: usize,
 ) -> Vec<Option<usize>> {
+    let radius = view.robot_radius();
+    let reach = grid.reach_for(radius);
+    let belief = view.belief_of(map);
     clusters
         .iter()
         .map(|c| {
             if blacklist.contains(c.goal) {
-                None
-            } else {
-                grid.reachable_block_near(c.goal, reach)
+                return None;
             }
+            grid.reachable_block_near(c.goal, reach).or_else(|| {
+                let seen_from = fine.view_block(belief, c.goal, radius, view_distance(view))?;
+                grid.reachable_block_near(fine.center_of(seen_from), reach)
+            })
         })
         .collect()
 }
@@ -209,6 +219,17 @@ impl<'g> PathOracle<'g> {
         }
     }
 
+    /// Whether `robot` reaches block `b`, as far as the searches so far tell: true unless a
+    /// full Dijkstra of the robot missed it or a failed search bounded the robot's component
+    /// without it.
+    fn reaches(&self, robot: usize, b: usize) -> bool {
+        if let Some(costs) = &self.full[robot] {
+            return costs.cost_to(b).is_some();
+        }
+        let Some(start) = self.starts[robot] else { return false };
+        !self.components.iter().any(|(r, c)| *r == robot && c[start] && !c[b])
+    }
+
     fn cost(&mut self, robot: usize, goal: usize) -> Option<f64> {
         let start = self.starts[robot]?;
         if let Some(&c) = self.costs.get(&(robot, goal)) {
@@ -292,6 +313,10 @@ pub struct FrontierTeam {
     /// Re-assigning every step, a robot keeps its cluster unless another one's utility is
     /// more than this fraction higher (0: Algorithm 1 as published, every step from scratch).
     pub hysteresis: f64,
+    /// With the utility choice, robots left without a frontier (more robots than frontiers)
+    /// are assigned again among all of them, so that no robot idles while work is left (the
+    /// default); `false` leaves them idle, as Algorithm 1 is published.
+    pub share_frontiers: bool,
     /// Goal each robot is heading for (kept between steps with `on_arrival`).
     goals: Vec<Option<[f64; 2]>>,
     /// The cluster (index into `BeliefView::clusters_of` the robot) each robot was assigned at the
@@ -303,6 +328,12 @@ pub struct FrontierTeam {
     search: Search,
     /// Scratch of the full Dijkstra searches of a decision, kept for the next one.
     spare: Vec<Search>,
+    /// The same two for the fine grid's route costs (clusters the coarse grid does not reach).
+    fine_search: Search,
+    fine_spare: Vec<Search>,
+    /// Where each robot drives for its cluster at the last decision: the cluster's goal, or
+    /// the block that sees it when the robot reaches none near the goal.
+    approach: Vec<Option<[f64; 2]>>,
     /// The traffic rule's state (this step's paths, who is waiting).
     pub traffic: Traffic,
     blacklist: Blacklist,
@@ -323,12 +354,16 @@ impl FrontierTeam {
             rng: Pcg64::seed_from_u64(rng),
             on_arrival: false,
             hysteresis: 0.0,
+            share_frontiers: true,
             goals: Vec::new(),
             last_assignment: Vec::new(),
             last_paths: Vec::new(),
             planner: Planner::default(),
             search: Search::default(),
             spare: Vec::new(),
+            fine_search: Search::default(),
+            fine_spare: Vec::new(),
+            approach: Vec::new(),
             traffic: Traffic::default(),
             blacklist: Blacklist::default(),
             gains: None,
@@ -391,7 +426,7 @@ impl FrontierTeam {
             let from = [pose[0], pose[1]];
             let mut path = assignment[i]
                 .map(|j| {
-                    let goal = clusters[j].goal;
+                    let goal = self.approach.get(i).copied().flatten().unwrap_or(clusters[j].goal);
                     self.planner.path_among(view, i, from, goal, None, &discs)
                 })
                 .unwrap_or_default();
@@ -448,15 +483,16 @@ impl FrontierTeam {
         map: usize,
         only: Option<usize>,
     ) -> Vec<Option<usize>> {
+        let fine = self.planner.fine.get(view, map);
         let grid = self.planner.coarse.get(view, map);
-        let reach = grid.reach_for(view.robot_radius());
         let (bx, _) = grid.dims();
         let clusters = view.clusters_of(map).as_slice();
         // The block each cluster's goal is reached at: the traversable block nearest the goal
-        // within a robot radius of it (goals hug walls that inflation blocks).
-        // Given-up goals have none; once every goal is given up, a new round starts.
+        // within a robot radius of it (goals hug walls that inflation blocks), else one that
+        // sees it. Given-up goals have none; once every goal is given up, a new round starts.
         self.blacklist.start_over_if_all_given_up(clusters.iter().map(|c| c.goal));
-        let goal_blocks = goal_blocks_on(grid, clusters, &self.blacklist, reach);
+        let goal_blocks = goal_blocks_on(grid, fine, view, map, clusters, &self.blacklist);
+        let fine_goals = goal_blocks_on(fine, fine, view, map, clusters, &self.blacklist);
         let poses = view.poses();
         let astar_queries = match self.choice {
             Choice::Utility(_) => ASTAR_QUERIES,
@@ -464,6 +500,12 @@ impl FrontierTeam {
         };
         let mut oracle =
             PathOracle::new(grid, &mut self.search, &mut self.spare, view, astar_queries);
+        // Where the coarse grid reaches no goal (through an aisle or a door narrower than two
+        // robot diameters), the fine grid's route: A* for the few such pairs of a decision.
+        let mut fine_oracle =
+            PathOracle::new(fine, &mut self.fine_search, &mut self.fine_spare, view, ASTAR_QUERIES);
+        let belief = view.belief_of(map);
+        let sight = view_distance(view);
         let robots: Vec<[f64; 2]> = poses.iter().map(|p| [p[0], p[1]]).collect();
         let mut targets: Vec<Target> = clusters.iter().map(Target::from_cluster).collect();
         if let Some(gains) = self.gains.as_ref().filter(|g| g.len() == targets.len()) {
@@ -471,7 +513,26 @@ impl FrontierTeam {
                 t.gain = g;
             }
         }
-        let mut path_cost = |i: usize, j: usize| -> Option<f64> { oracle.cost(i, goal_blocks[j]?) };
+        let blacklist = &self.blacklist;
+        // The route of robot i to cluster j: its cost and where it ends. The coarse grid's to
+        // the goal's block, else the fine grid's; when neither reaches it, the fine grid's to
+        // the nearest block the robot does reach that sees the goal.
+        let mut route = |i: usize, j: usize| -> Option<(f64, [f64; 2])> {
+            let goal = clusters[j].goal;
+            if let Some(c) = goal_blocks[j].and_then(|b| oracle.cost(i, b)) {
+                return Some((c, goal));
+            }
+            if let Some(c) = fine_goals[j].and_then(|b| fine_oracle.cost(i, b)) {
+                return Some((c, goal));
+            }
+            if blacklist.contains(goal) {
+                return None;
+            }
+            let reached = |b: usize| fine_oracle.reaches(i, b);
+            let b = fine.sight_block(belief, goal, sight, &reached)?;
+            Some((fine_oracle.cost(i, b)?, fine.center_of(b)))
+        };
+        let mut path_cost = |i: usize, j: usize| route(i, j).map(|(c, _)| c);
         // With `on_arrival`, a robot keeps the cluster whose goal is (within a metre, the rule
         // the observation's previous-goal column marks by) the one it was heading for, until
         // it stands at it; only the others are assigned, among the clusters nobody keeps.
@@ -517,7 +578,31 @@ impl FrontierTeam {
         };
         let sub = match self.choice {
             Choice::Utility(u) => {
-                assign_with_bonus(&sub_robots, &sub_targets, u, &bonus, &mut sub_cost)
+                let mut sub =
+                    assign_with_bonus(&sub_robots, &sub_targets, u, &bonus, &mut sub_cost);
+                // Algorithm 1 leaves the robots beyond the number of frontiers idle; with
+                // `share_frontiers` they are assigned again, among every frontier, round by
+                // round, until each has one or none is reachable.
+                while self.share_frontiers && sub.iter().any(Option::is_none) {
+                    let idle: Vec<usize> = (0..sub.len()).filter(|&k| sub[k].is_none()).collect();
+                    let idle_robots: Vec<[f64; 2]> = idle.iter().map(|&k| sub_robots[k]).collect();
+                    let idle_bonus = |a: usize, j: usize| bonus(idle[a], j);
+                    let mut idle_cost = |a: usize, j: usize| sub_cost(idle[a], j);
+                    let again = assign_with_bonus(
+                        &idle_robots,
+                        &sub_targets,
+                        u,
+                        &idle_bonus,
+                        &mut idle_cost,
+                    );
+                    if again.iter().all(Option::is_none) {
+                        break;
+                    }
+                    for (a, &k) in idle.iter().enumerate() {
+                        sub[k] = again[a];
+                    }
+                }
+                sub
             }
             Choice::Nearest => nearest(&sub_robots, &sub_targets, &mut sub_cost),
             Choice::Random(_) => {
@@ -528,35 +613,20 @@ impl FrontierTeam {
         for (k, &i) in free_robots.iter().enumerate() {
             assignment[i] = sub[k].map(|j| free_targets[j]);
         }
-        // The planned distance of each assignment (known to the oracle: it was planned).
-        let mut distances: Vec<Option<f64>> = (0..robots.len())
-            .map(|i| assignment[i].and_then(|j| oracle.cost(i, goal_blocks[j]?)))
-            .collect();
-        // Its Dijkstra scratch back to the pool before the fine-grid oracle needs it.
+        // The planned distance and end of each assignment (known to the oracles: planned).
+        let planned: Vec<Option<(f64, [f64; 2])>> =
+            (0..robots.len()).map(|i| assignment[i].and_then(|j| route(i, j))).collect();
+        // The Dijkstra scratch back to the pools.
         drop(oracle);
-        // Robots without a coarse route to any cluster: their nearest cluster by the fine grid.
-        let unassigned: Vec<usize> =
-            (0..robots.len()).filter(|&i| assignment[i].is_none()).collect();
-        if !unassigned.is_empty() && !targets.is_empty() {
-            let fine = self.planner.fine.get(view, map);
-            let fine_reach = fine.reach_for(view.robot_radius());
-            let fine_goals = goal_blocks_on(fine, clusters, &self.blacklist, fine_reach);
-            // A few goals left (the corners of the end of an episode, often far): A* to each
-            // costs a fraction of a Dijkstra over the whole fine grid; the costs are the same.
-            let candidates = fine_goals.iter().flatten().count();
-            let astar_queries = if candidates <= ASTAR_QUERIES { ASTAR_QUERIES } else { 0 };
-            let mut fine_oracle =
-                PathOracle::new(fine, &mut self.search, &mut self.spare, view, astar_queries);
-            for i in unassigned {
-                let mut cost = |_: usize, j: usize| fine_oracle.cost(i, fine_goals[j]?);
-                assignment[i] = nearest(&[robots[i]], &targets, &mut cost)[0];
-                distances[i] = assignment[i].and_then(|j| fine_oracle.cost(i, fine_goals[j]?));
-            }
+        drop(fine_oracle);
+        if self.approach.len() != robots.len() {
+            self.approach = vec![None; robots.len()];
         }
         let track = !matches!(self.choice, Choice::Random(_));
         for (i, a) in assignment.iter_mut().enumerate() {
             if only.is_none_or(|r| r == i) {
-                if let (true, Some(j), Some(d)) = (track, *a, distances[i]) {
+                self.approach[i] = planned[i].map(|(_, p)| p);
+                if let (true, Some(j), Some((d, _))) = (track, *a, planned[i]) {
                     if self.blacklist.report(i, view.step(), clusters[j].goal, d) {
                         // Given up now: no goal this step, a new choice at the next.
                         *a = None;

@@ -2,8 +2,10 @@
 //! detector, hashed (observations, rewards, ends, info without wall times) and compared with
 //! recorded digests. A refactor of the step must leave every episode bit for bit as it was; a
 //! deliberate behaviour change updates the table and says why in its commit (last: the
-//! `open_field` scenario closes gaps narrower than `world.open_field.min_gap`, a new world for
-//! its three cases; before that `NearestFrontier` became `FrontierTeam`'s nearest choice).
+//! navigator's paths no longer enter blocks within a robot radius of a wall from open ground,
+//! look at goals no robot reaches from a block that sees them, and every command is checked
+//! one step ahead against the known walls: the three waypoint cases; before that the
+//! `open_field` scenario closed gaps narrower than `world.open_field.min_gap`).
 //!
 //! `FRONTIER_GYM_PRINT_DIGESTS=1 cargo test -p agents --test digests -- --nocapture` prints
 //! the table.
@@ -164,7 +166,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         3,
         60,
-        0x42d83eecc6887ea3,
+        0x0af15ac9bb7f4410,
     ),
     ("cave velocity", "cave", "", Driver::Scripted, 1, 60, 0x53577218bc50aed8),
     (
@@ -192,7 +194,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         1,
         60,
-        0x93e4ee6ad09e6ce1,
+        0x1cc08c26008d30e9,
     ),
     ("open_field velocity", "open_field", "", Driver::Scripted, 2, 60, 0x65b85ef36aba9650),
     (
@@ -387,7 +389,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Nearest,
         9,
         80,
-        0x9dea8ab653458be5,
+        0xbb51e3755fca8e22,
     ),
     (
         "office penalties",

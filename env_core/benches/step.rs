@@ -14,6 +14,9 @@
 //! - `robots/R`: `hotel` with R = 1, 2, 4, 8 robots at random spawns, same pattern out of
 //!   phase: the step should grow linearly in R (one scan per robot; planning is not part of
 //!   the step in the velocity mode).
+//! - `reset/office`, `reset/hotel`, `reset/warehouse`: `Sim::reset` with a new seed each time,
+//!   so a new generated world: the world, the spawn, the explorable area (the reachable poses
+//!   and the lines of sight from their edge), the first scan and frontiers.
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -134,5 +137,21 @@ fn bench_floor(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_step, bench_floor);
+fn bench_reset(c: &mut Criterion) {
+    let mut group = c.benchmark_group("reset");
+    group.sample_size(20).measurement_time(Duration::from_secs(8));
+    for scenario in ["office", "hotel", "warehouse"] {
+        let mut sim = Sim::new(Config::builtin(scenario, None).unwrap()).unwrap();
+        let mut seed = 0u64;
+        group.bench_function(scenario, |b| {
+            b.iter(|| {
+                seed += 1;
+                sim.reset(black_box(seed)).unwrap();
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_step, bench_floor, bench_reset);
 criterion_main!(benches);

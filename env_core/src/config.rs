@@ -329,7 +329,8 @@ config_table! {
     pub struct FrontierConfig(f, c: &Config) {
         /// Detector backend.
         detector: DetectorKind = DetectorKind::Ffd;
-        /// Clusters smaller than this many cells are ignored by observations and termination.
+        /// Clusters smaller than this many cells are ignored by observations and termination (an
+        /// episode may end with a few explorable cells unknown behind smaller ones; 1 counts all).
         min_cluster_cells: usize = 5, range(1..).unit("cells");
         /// Radius in metres around a cluster's goal that bounds its gain estimate A(f) (0: the
         /// lidar range).
@@ -381,7 +382,7 @@ config_table! {
         explored_threshold: f64 = 0.95, range(0.0..=1.0).also("0 = off");
         /// Control period in seconds (one step).
         dt: f64 = 0.1, range(0.001..=1.0).unit("s");
-        /// Terminate when no frontier cluster is left.
+        /// Terminate when no frontier cluster borders an unknown cell of the explorable area.
         end_without_frontiers: bool = true;
     }
 }

@@ -272,7 +272,8 @@ class Simulator:
         """
 
     def explorable(self) -> npt.NDArray[np.bool_]:
-        """Explorable cells (free space reachable from the spawn), bool `(height, width)`."""
+        """Explorable cells (the free cells the lidar observes from the poses a robot reaches from the
+        spawn), bool `(height, width)`."""
 
     def revealed_area(self, points: Sequence[tuple[float, float]] | npt.ArrayLike, robot: int = 0) -> npt.NDArray[np.float64]:
         """Privileged: for each of `points` (`(x, y)` pairs in metres, e.g. the clusters' goals),
@@ -400,7 +401,10 @@ class TeamPolicy:
     `hysteresis`: re-assigning every step, keep the current frontier unless another one's
     utility is more than this fraction higher; `gain`: `"estimate"` (each cluster's A(f),
     default) or `"revealed"` (privileged: the area a visit to its goal would truly reveal,
-    `Simulator.revealed_area`, read from the ground truth; a teacher, not a baseline).
+    `Simulator.revealed_area`, read from the ground truth; a teacher, not a baseline);
+    `share_frontiers`: with the utility choices, robots left without a frontier (more robots
+    than frontiers) are assigned again among all of them (default), not left idle as
+    Algorithm 1 is published.
     """
 
     def __new__(
@@ -412,6 +416,7 @@ class TeamPolicy:
         reassign: str = "every_step",
         hysteresis: float = 0.0,
         gain: str = "estimate",
+        share_frontiers: bool = True,
     ) -> TeamPolicy: ...
     def act(self, sim: Simulator, gains: Sequence[float] | None = None) -> npt.NDArray[np.float64] | npt.NDArray[np.int64]:
         """One action per robot in `sim`'s action mode: float64 `(robots, 2)` for velocity and

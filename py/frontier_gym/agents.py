@@ -58,6 +58,9 @@ class FrontierTeam:
     reaches it or the frontier disappears. ``gain="revealed"`` replaces each cluster's A(f) by
     the area a visit to its goal would truly reveal (``sim.revealed_area``, read from the
     ground truth): a privileged teacher for imitation, an upper reference, not a baseline.
+    ``share_frontiers=False`` leaves robots beyond the number of frontiers idle, as Algorithm 1
+    is published; by default they are assigned again among all frontiers, so that no robot of
+    a team stands still while work is left.
     Works with :class:`ExploreEnv` (returns one action) and with the PettingZoo
     :class:`~frontier_gym.envs.parallel.ExploreParallelEnv` (returns a dict of actions).
     """
@@ -72,9 +75,10 @@ class FrontierTeam:
         reassign: str = "every_step",
         hysteresis: float = 0.0,
         gain: str = "estimate",
+        share_frontiers: bool = True,
     ) -> None:
         self._env: Any = env.unwrapped if isinstance(env, gym.Env) else env  # ExploreEnv or ExploreParallelEnv
-        self._policy = TeamPolicy(choice, n, lam, seed, reassign, hysteresis, gain)
+        self._policy = TeamPolicy(choice, n, lam, seed, reassign, hysteresis, gain, share_frontiers)
 
     def act(self, observation: Any = None) -> Any:
         actions = self._policy.act(self._env.sim)

@@ -59,7 +59,10 @@ impl PyNearestFrontier {
 /// `hysteresis`: re-assigning every step, keep the current frontier unless another one's
 /// utility is more than this fraction higher; `gain`: `"estimate"` (each cluster's A(f),
 /// default) or `"revealed"` (privileged: the area a visit to its goal would truly reveal,
-/// `Simulator.revealed_area`, read from the ground truth; a teacher, not a baseline).
+/// `Simulator.revealed_area`, read from the ground truth; a teacher, not a baseline);
+/// `share_frontiers`: with the utility choices, robots left without a frontier (more robots
+/// than frontiers) are assigned again among all of them (default), not left idle as
+/// Algorithm 1 is published.
 #[pyclass(module = "frontier_gym._core", name = "TeamPolicy")]
 pub struct PyTeamPolicy {
     inner: agents::FrontierTeam,
@@ -69,7 +72,8 @@ pub struct PyTeamPolicy {
 #[pymethods]
 impl PyTeamPolicy {
     #[new]
-    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = 0, reassign = "every_step", hysteresis = 0.0, gain = "estimate"))]
+    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = 0, reassign = "every_step", hysteresis = 0.0, gain = "estimate", share_frontiers = true))]
+    #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python constructor
     fn new(
         choice: &str,
         n: f64,
@@ -78,6 +82,7 @@ impl PyTeamPolicy {
         reassign: &str,
         hysteresis: f64,
         gain: &str,
+        share_frontiers: bool,
     ) -> PyResult<Self> {
         let finite = |name: &str, v: f64| {
             if v.is_finite() && v >= 0.0 {
@@ -99,6 +104,7 @@ impl PyTeamPolicy {
         };
         let mut inner = agents::FrontierTeam::new(choice);
         inner.hysteresis = finite("hysteresis", hysteresis)?;
+        inner.share_frontiers = share_frontiers;
         inner.on_arrival = match reassign {
             "every_step" => false,
             "on_arrival" => true,

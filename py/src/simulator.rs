@@ -261,7 +261,8 @@ impl PySim {
         self.inner.regions().map(|r| grid(py, s.height(), s.width(), r.to_vec()))
     }
 
-    /// Explorable cells (free space reachable from the spawn), bool `(height, width)`.
+    /// Explorable cells (the free cells the lidar observes from the poses a robot reaches from the
+    /// spawn), bool `(height, width)`.
     fn explorable<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
         let s = self.inner.truth().spec();
         grid(py, s.height(), s.width(), self.inner.explorable().to_vec())

@@ -4,7 +4,8 @@
 //! a block whose wall status flipped. [`SyncedGrid`] follows one simulator's episode,
 //! rebuilding only on a new episode or a skipped step.
 
-use env_core::map::{BlockCounts, BlockLevel, CellCounts, ChangedCell};
+use env_core::map::{BeliefMap, BlockCounts, BlockLevel, CellCounts, CellState, ChangedCell};
+use env_core::sensor::traverse;
 use env_core::sim::{BeliefView, StepId};
 use env_core::GridSpec;
 
@@ -218,6 +219,75 @@ impl PlanningGrid {
         }
         let target = self.reachable_block_near(p, 2 * self.reach_for(radius))?;
         Some(vec![p, self.center_of(target)])
+    }
+
+    /// Where a robot of `radius` metres looks at a goal no robot reaches (deep in a wedge or
+    /// behind a slit): the traversable block nearest `goal`, within `max_distance` metres of
+    /// it, from whose centre a straight line to `goal` crosses no cell `belief` holds occupied
+    /// or uncertain (the goal's own cell aside; unknown cells on the way are what the robot
+    /// goes to look at): a pose that sees the goal. The goal itself when a
+    /// traversable block lies within reach of it ([`PlanningGrid::reachable_block_near`]);
+    /// `None` when no block within `max_distance` sees it.
+    /// `O(blocks within max_distance × cells per line)` when the goal is out of reach.
+    pub fn view_block(
+        &self,
+        belief: &BeliefMap,
+        goal: [f64; 2],
+        radius: f64,
+        max_distance: f64,
+    ) -> Option<usize> {
+        if let Some(b) = self.reachable_block_near(goal, self.reach_for(radius)) {
+            return Some(b);
+        }
+        self.sight_block(belief, goal, max_distance, &|_| true)
+    }
+
+    /// The traversable block nearest `goal` within `max_distance` metres, of those for which
+    /// `accept` holds (the blocks a robot reaches, say), that sees it as
+    /// [`PlanningGrid::view_block`] defines; ties to the lower index.
+    pub fn sight_block(
+        &self,
+        belief: &BeliefMap,
+        goal: [f64; 2],
+        max_distance: f64,
+        accept: &dyn Fn(usize) -> bool,
+    ) -> Option<usize> {
+        let (gx, gy) = self.block_of(goal)?;
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let r = (max_distance.max(0.0) / self.side).ceil() as usize;
+        let mut candidates: Vec<(f64, usize)> = Vec::new();
+        for y in gy.saturating_sub(r)..=(gy + r).min(self.by - 1) {
+            for x in gx.saturating_sub(r)..=(gx + r).min(self.bx - 1) {
+                let b = y * self.bx + x;
+                if self.is_traversable((x, y)) && accept(b) {
+                    let c = self.center((x, y));
+                    let d = (c[0] - goal[0]).hypot(c[1] - goal[1]);
+                    if d <= max_distance {
+                        candidates.push((d, b));
+                    }
+                }
+            }
+        }
+        candidates.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let spec = belief.spec();
+        let target = spec.world_to_cell(goal[0], goal[1]).map(|(x, y)| spec.index(x, y))?;
+        candidates.into_iter().map(|(_, b)| b).find(|&b| {
+            let from = self.center_of(b);
+            let (dx, dy) = (goal[0] - from[0], goal[1] - from[1]);
+            let length = dx.hypot(dy);
+            if length == 0.0 {
+                return true;
+            }
+            let mut clear = true;
+            traverse(spec, from, [dx / length, dy / length], length, |i, _| {
+                if i == target {
+                    return false;
+                }
+                clear = !matches!(belief.state(i), CellState::Occupied | CellState::Uncertain);
+                clear
+            });
+            clear
+        })
     }
 
     /// Blocks around a goal that still count as reaching it, for a robot of `radius` metres.

@@ -8,12 +8,13 @@ use std::collections::BinaryHeap;
 use env_core::map::BlockLevel;
 use env_core::sim::BeliefView;
 
-use super::grid::{flat, PlanningGrid, SyncedGrid};
+use super::grid::{flat, PlanningGrid, SyncedGrid, HARD_PENALTY};
 
 impl PlanningGrid {
     /// Neighbours of block `u` reachable in one move and the move's cost (straight 10,
     /// diagonal 14, plus the entered block's penalty); no corner cutting between two
-    /// impassable blocks.
+    /// impassable blocks, and no move from a traversable block into one within a robot
+    /// radius of a wall ([`HARD_PENALTY`]): a path leaves the walls, it does not squeeze past.
     fn moves<'s>(
         &'s self,
         u: usize,
@@ -25,6 +26,11 @@ impl PlanningGrid {
             let vx = ux.checked_add_signed(dx).filter(|&v| v < self.bx)?;
             let vy = uy.checked_add_signed(dy).filter(|&v| v < self.by)?;
             let mut extra = self.penalty[vy * self.bx + vx]?;
+            // Blocks within a robot radius of a wall are for leaving only: entered from
+            // another such block (a robot that stands near a wall), never from open ground.
+            if extra >= HARD_PENALTY && self.penalty[u].is_some_and(|p| p < HARD_PENALTY) {
+                return None;
+            }
             let diagonal = dx != 0 && dy != 0;
             if diagonal
                 && self.penalty[uy * self.bx + vx].is_none()
@@ -340,6 +346,16 @@ impl Default for Planner {
     }
 }
 
+/// How far from a goal no robot reaches [`PlanningGrid::view_block`] looks for a block that
+/// sees it: the lidar range, at most [`MAX_VIEW_DISTANCE`].
+pub fn view_distance(view: &BeliefView<'_>) -> f64 {
+    view.lidar_range().min(MAX_VIEW_DISTANCE)
+}
+
+/// Metres: a wedge or a slit's pocket is looked into from close by, and the search for a
+/// view block stays bounded (`O(blocks within it)` per goal out of reach).
+pub const MAX_VIEW_DISTANCE: f64 = 2.5;
+
 impl Planner {
     /// Both grids of `robot`'s map brought up to date with `view`.
     pub fn sync(&mut self, view: &BeliefView<'_>, robot: usize) {
@@ -348,7 +364,9 @@ impl Planner {
     }
 
     /// The fine path (block centres, start first) from `from` to the traversable block nearest
-    /// `goal` (goals hug walls that inflation blocks), or as near to it as the search gets.
+    /// `goal` (goals hug walls that inflation blocks), to the nearest block that sees it when
+    /// none is near or the robot reaches no near one ([`PlanningGrid::view_block`], within
+    /// [`view_distance`]), or as near to it as the search gets.
     /// `window_pad` (metres) bounds the search to the box around the two points, so an
     /// unreachable goal costs at most that box (`None`: the whole map). Empty if `from` is
     /// off the map. Planned on the map `robot` decides on (`BeliefView::belief_of`).
@@ -377,11 +395,21 @@ impl Planner {
         let radius = view.robot_radius();
         let fine = self.fine.get(view, robot);
         let Some((sx, sy)) = fine.block_of(from) else { return Vec::new() };
+        let belief = view.belief_of(robot);
+        let sight = view_distance(view);
         let g = fine
-            .reachable_block_near(goal, fine.reach_for(radius))
+            .view_block(belief, goal, radius, sight)
             .unwrap_or_else(|| flat(fine, fine.clamped_block_of(goal)));
         let window = window_pad.map(|p| fine.window(from, goal, p));
-        fine.astar(&mut self.fine_search, sy * fine.dims().0 + sx, g, window, true)
+        let start = sy * fine.dims().0 + sx;
+        if let Some(route) = fine.astar(&mut self.fine_search, start, g, window, false) {
+            return route.points;
+        }
+        // The failed search reached every block the robot can: the nearest of them that sees
+        // the goal, else as near the goal as the search got.
+        let search = &self.fine_search;
+        let target = fine.sight_block(belief, goal, sight, &|b| search.reached(b)).unwrap_or(g);
+        fine.astar(&mut self.fine_search, start, target, window, true)
             .map(|r| r.points)
             .unwrap_or_default()
     }

@@ -2,6 +2,7 @@
 
 use env_core::sim::{BeliefView, StepId};
 
+use super::clearance::keep_off_walls;
 use super::grid::PlanningGrid;
 use super::search::{RobotDisc, Search};
 
@@ -176,6 +177,11 @@ impl Traffic {
     /// `command` for `robot`, with the forward speed dropped when a robot stands in its lane
     /// less than [`KEEP_APART`] radii ahead.
     pub fn guard(view: &BeliefView<'_>, robot: usize, command: [f64; 2]) -> [f64; 2] {
+        keep_off_walls(view, robot, Self::keep_off_robots(view, robot, command))
+    }
+
+    /// [`Traffic::guard`]'s rule for the robots alone.
+    fn keep_off_robots(view: &BeliefView<'_>, robot: usize, command: [f64; 2]) -> [f64; 2] {
         if command[0] <= 0.0 {
             return command;
         }

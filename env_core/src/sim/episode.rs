@@ -75,7 +75,13 @@ impl Sim {
         let poses =
             spawn_poses(&self.world.truth, &self.config.robot, region.as_deref(), &mut self.rng)?;
         let n = poses.len();
-        self.coverage.reset(&self.world.truth, &poses, self.maps.is_team());
+        self.coverage.reset(
+            &self.world.truth,
+            &poses,
+            self.maps.is_team(),
+            self.config.robot.radius,
+            self.config.lidar.max_range,
+        );
         let (dt, radius) = (self.config.episode.dt, self.config.robot.radius);
         self.pose_noise.reset(seed, &poses);
         self.fleet.reset(&self.world.truth, dt, radius, poses);

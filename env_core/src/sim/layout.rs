@@ -155,7 +155,7 @@ pub const INFO: [InfoField; 16] = [
         F64,
         0.0,
         1.0,
-        "Known fraction of the explorable area (free space reachable from the spawn).",
+        "Known fraction of the explorable area (the free cells the lidar observes from the poses a robot reaches).",
         |i| InfoValue::Float(i.explored_fraction)
     ),
     scalar!(

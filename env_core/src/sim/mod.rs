@@ -3,6 +3,7 @@
 mod action;
 mod coverage;
 mod episode;
+mod explorable;
 mod fleet;
 mod layout;
 mod maps;

@@ -36,7 +36,8 @@ pub enum EndReason {
     /// 0: the episode goes on (and after a reset).
     #[default]
     Running,
-    /// 1: terminated: no frontier cluster is left (`episode.end_without_frontiers`).
+    /// 1: terminated: no frontier cluster borders an unknown explorable cell: none a robot can
+    /// still learn from is left (`episode.end_without_frontiers`).
     NoFrontierLeft,
     /// 2: terminated: the explored fraction reached `episode.explored_threshold`.
     ExploredThreshold,
@@ -71,7 +72,8 @@ impl EndReason {
 /// Everything a step reports besides the observation.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct StepInfo {
-    /// Known fraction of the explorable area (free space reachable from the spawn).
+    /// Known fraction of the explorable area (the free cells the lidar observes from the poses
+    /// a robot reaches, see `sim::explorable`).
     pub explored_fraction: f64,
     /// Total map entropy in bits (summed over the robots' maps when each keeps its own).
     pub entropy_bits: f64,
@@ -265,7 +267,7 @@ impl Sim {
     }
     /// Explorable mask of the current world (row-major).
     pub fn explorable(&self) -> &[bool] {
-        &self.coverage.explorable
+        self.coverage.explorable()
     }
     /// Info of the last reset or step.
     pub fn info(&self) -> &StepInfo {
@@ -294,6 +296,7 @@ impl Sim {
             id: self.step_id(),
             robot_radius: self.config.robot.radius,
             lidar_range: self.config.lidar.max_range,
+            step_length: self.config.robot.max_linear_speed * self.config.episode.dt,
             max_frontiers: self.config.observation.max_frontiers,
             action_mode: self.config.action.mode,
         }

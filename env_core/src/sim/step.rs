@@ -71,12 +71,15 @@ impl Sim {
 
     /// The episode-end stage, after the step's info: `(terminated, truncated)`; either ends
     /// the episode, and `info.end_reason` says why (no frontier left before the explored
-    /// threshold, both before the budget; see [`EndReason`]). An `episode.explored_threshold`
-    /// of 0 is off.
+    /// threshold, both before the budget; see [`EndReason`]). A frontier cluster whose unknown
+    /// neighbours are all outside the explorable area (no reachable pose observes them) is no
+    /// frontier left. An `episode.explored_threshold` of 0 is off.
     fn episode_end(&mut self) -> (bool, bool) {
         let e = &self.config.episode;
         let no_frontier = e.end_without_frontiers
-            && self.maps.maps.iter().all(|m| m.exact_clusters().as_slice().is_empty());
+            && !self.maps.maps.iter().any(|m| {
+                self.coverage.any_observable(m.exact_clusters().as_slice(), m.belief.logodds())
+            });
         let threshold =
             e.explored_threshold > 0.0 && self.info.explored_fraction >= e.explored_threshold;
         let reason = if no_frontier {

@@ -32,6 +32,7 @@ pub struct BeliefView<'a> {
     pub(crate) id: StepId,
     pub(crate) robot_radius: f64,
     pub(crate) lidar_range: f64,
+    pub(crate) step_length: f64,
     pub(crate) max_frontiers: usize,
     pub(crate) action_mode: ActionMode,
 }
@@ -60,6 +61,10 @@ impl<'a> BeliefView<'a> {
     /// Lidar range, metres (the scale of waypoint actions).
     pub fn lidar_range(&self) -> f64 {
         self.lidar_range
+    }
+    /// The farthest a robot drives in one step, metres (`max_linear_speed × dt`).
+    pub fn step_length(&self) -> f64 {
+        self.step_length
     }
     /// Rows K of the frontier table.
     pub fn max_frontiers(&self) -> usize {

@@ -86,9 +86,10 @@ class ExploreEnv(gym.Env[ObsType, Any]):
 
     ## Episode End
 
-    Terminated when no frontier cluster is left or the known fraction of the explorable area
-    (free space reachable from the spawn) reaches ``episode.explored_threshold`` (0 turns the
-    threshold off). Truncated after ``episode.max_steps``. ``info["end_reason"]`` says which: 0
+    Terminated when no frontier cluster a robot can still learn from is left (none borders an
+    unknown cell of the explorable area: the free cells the lidar observes from the poses a
+    robot of ``robot.radius`` reaches) or the known fraction of the explorable area reaches
+    ``episode.explored_threshold`` (0 turns the threshold off). Truncated after ``episode.max_steps``. ``info["end_reason"]`` says which: 0
     running, 1 no frontier left, 2 explored threshold, 3 step budget (names:
     ``frontier_gym.END_REASONS``); no frontier left wins when both terminations hold in the same
     step. Stepping a finished episode raises :class:`StateError`.
