@@ -22,7 +22,8 @@ pub struct FrontierCluster {
     pub goal_cell: u32,
     /// Centre of `goal_cell`, metres.
     pub goal: [f64; 2],
-    /// Gain estimate A(f) in m²: unknown area within the gain radius of the goal (the
+    /// Gain estimate A(f) in m²: unknown area of the gain blocks whose centre lies within the
+    /// gain radius of the goal, the disc's unknown area to a block (the
     /// `safe_region` model: free space beyond the safe region, [`super::BeyondSafeGain`]).
     pub gain: f64,
 }
