@@ -170,6 +170,7 @@ AGENTS = [
     (1, "utility:2", "standard"),
     (2, "utility:1", "standard"),
     (2, "nearest", "standard"),
+    (4, "utility:1", "standard"),
     (1, "utility:1", "safe_region"),
 ]
 

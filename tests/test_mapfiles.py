@@ -147,7 +147,10 @@ def test_a_ros_map_at_any_resolution_loads_with_the_default_scenario(tmp_path: P
     assert free_dst > 0.5 * free_src, (free_dst, free_src)
     assert not env.sim.explorable()[truth].any(), "walls and unknown pixels are not explorable"
     for _ in range(5):
-        env.step(env.action_space.sample())
+        # A map this small can be known to the explored threshold from a few scans.
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        if terminated or truncated:
+            break
 
 
 def test_a_one_bit_png_loads_with_the_default_scenario(tmp_path: Path) -> None:

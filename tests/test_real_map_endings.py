@@ -3,7 +3,7 @@
 The maps of ``tests/realistic_maps.py`` (a room with a thick slanted wall and boxes turned
 against the walls, a pocket behind a slit one or two cells wide, shelf rows with aisles 0.25 m
 wider than the robot, a SLAM-style building with ragged walls and unknown specks), read at
-0.025 to 0.1 m per cell, played by the baselines alone and in teams of two, with the standard
+0.025 to 0.1 m per cell, played by the baselines alone and in teams of two and four, with the standard
 and the safe-region frontiers and the explored threshold off: every episode ends because no
 frontier a robot can still learn from is left (``end_reason`` 1) within the budget, knowing at
 least 99 % of the explorable area, with collisions in at most 1 % of the robot-steps; in a team
@@ -23,13 +23,16 @@ import pytest
 
 import realistic_maps
 
-# Known to miss, not yet fixed: a robot of a team of two waits out the traffic rule (it gives
-# way while the robot of higher priority works within 1.6 m of it, then holds) for 11–12 % of
-# these short episodes (340–430 steps).
+# Known to miss, not yet fixed: a robot of the team waits out the traffic rule (it gives way
+# while a robot of higher priority works within 1.6 m of it, then holds) for 11–19 % of these
+# short episodes (82–431 steps).
 KNOWN = {
     ("wedges", 0.025, 2, "nearest"): "the lower-priority robot gives way for 37 of 338 steps",
     ("aisles", 0.03, 2, "utility:1"): "the lower-priority robot gives way for 53 of 431 steps",
     ("aisles", 0.03, 2, "nearest"): "the lower-priority robot gives way for 44 of 406 steps",
+    ("wedges", 0.025, 4, "utility:1"): "a robot gives way for 12 of 82 steps",
+    ("slits", 0.05, 4, "utility:1"): "a robot gives way for 30 of 160 steps",
+    ("slam", 0.05, 4, "utility:1"): "a robot gives way for 69 of 404 steps",
 }
 
 
