@@ -8,8 +8,10 @@
 use env_core::map::{BeliefMap, CellState};
 use env_core::sim::BeliefView;
 
-/// Clearance, metres, the guard keeps between the robot's disc and a known wall cell.
-pub const WALL_MARGIN: f64 = 0.01;
+/// Clearance, metres, the guard keeps between the robot's disc and a known wall cell: a little
+/// more than the physics' contact prediction distance (2 cm, rapier's default), within which
+/// a disc already counts as in contact.
+pub const WALL_MARGIN: f64 = 0.021;
 
 /// Speed (normalized) at which a robot closer than [`WALL_MARGIN`] to a wall backs away.
 const BACK_AWAY_SPEED: f64 = 0.4;
@@ -65,7 +67,8 @@ pub fn keep_off_walls(view: &BeliefView<'_>, robot: usize, command: [f64; 2]) ->
     };
     let safe = |c: [f64; 2]| {
         if c[0] == 0.0 {
-            return true;
+            // Turning in place keeps the gap: enough, unless the disc already touches.
+            return here >= WALL_MARGIN;
         }
         let there = clearance(end(c));
         there >= WALL_MARGIN || there > here
