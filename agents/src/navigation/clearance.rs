@@ -13,6 +13,9 @@ use env_core::sim::BeliefView;
 /// a disc already counts as in contact.
 pub const WALL_MARGIN: f64 = 0.021;
 
+/// Metres a step may close the gap to a wall inside the margin (sliding along it).
+const SLIDE: f64 = 0.002;
+
 /// Speed (normalized) at which a robot closer than [`WALL_MARGIN`] to a wall backs away.
 const BACK_AWAY_SPEED: f64 = 0.4;
 
@@ -71,7 +74,11 @@ pub fn keep_off_walls(view: &BeliefView<'_>, robot: usize, command: [f64; 2]) ->
             return here >= WALL_MARGIN;
         }
         let there = clearance(end(c));
-        there >= WALL_MARGIN || there > here
+        // Clear of the margin, opening the gap, or sliding along a wall at about the gap it
+        // has (a passage a little wider than the robot), never closer than half the margin.
+        there >= WALL_MARGIN
+            || there > here
+            || (there >= here - SLIDE && there >= WALL_MARGIN / 2.0)
     };
     let [v, w] = command;
     if safe(command) {
