@@ -27,13 +27,13 @@ import realistic_maps
 # while a robot of higher priority works within 1.6 m of it, then holds) for 10–19 % of these
 # short episodes (82–431 steps).
 KNOWN = {
-    ("wedges", 0.025, 2, "nearest"): "a robot gives way for 74 of 409 steps",
-    ("wedges", 0.03, 2, "nearest"): "a robot gives way for 33 of 321 steps",
+    ("wedges", 0.025, 2, "nearest"): "a robot gives way for 55 of 380 steps",
+    ("wedges", 0.03, 2, "nearest"): "a robot gives way for 33 of 323 steps",
     ("aisles", 0.03, 2, "utility:1"): "a robot gives way for 53 of 431 steps",
     ("slam", 0.1, 2, "nearest"): "a robot gives way for 39 of 369 steps",
     ("wedges", 0.025, 4, "utility:1"): "a robot gives way for 12 of 82 steps",
     ("slits", 0.05, 4, "utility:1"): "a robot gives way for 30 of 160 steps",
-    ("aisles", 0.03, 4, "utility:1"): "a robot gives way for 37 of 224 steps",
+    ("aisles", 0.03, 4, "utility:1"): "a robot gives way for 37 of 245 steps",
     ("slam", 0.05, 4, "utility:1"): "a robot gives way for 60 of 377 steps",
 }
 
