@@ -114,13 +114,12 @@ def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
 # An office at 0.025 m (resampled to 0.05 m), a floor plan with staircase walls and dead ends at
 # 0.05 m, an open field at 0.1 m (boxes and discs, gaps left open).
 DATASET_MAPS = ["000_office.yaml", "011_floorplan.yaml", "010_open_field.yaml"]
-# Known to miss the budget on map files, not yet fixed. Since random spawns on map files are
-# drawn in the largest region a robot fits in, seed 0 starts at (15.6, 32.1) m on the open
-# field instead of (4.8, 13.5) m, and utility:2 then leaves one cluster (0.6 m) on the east face
-# of a box in the 0.5 m gap between it and the border wall (the dataset keeps narrow gaps):
-# explored 0.99998 at 6000 steps; from the former spawn it ended with no frontier left at 4432.
+# Known to miss the budget on map files, not yet fixed: none. (utility:2 on the open field,
+# spawned at (15.6, 32.1) m in the largest region a robot fits in, left one cluster on the east
+# face of a box in the 0.5 m gap between it and the border wall, 0.99998 explored at 6000
+# steps; since the baselines look at goals no robot reaches from a block that sees them, and
+# "no frontier left" counts only frontiers bordering the explorable area, it ends.)
 KNOWN_MAPS: dict[tuple[str, str], str] = {
-    ("010_open_field.yaml", "utility:2"): "a frontier in a 0.5 m gap between a box and the border wall",
 }
 
 
