@@ -176,13 +176,9 @@ AGENTS = [
 
 
 def play(path: Path, res: float, robots: int, agent_name: str, model: str, seed: int = 0) -> dict[str, Any]:
-    """One episode on the map file ``path`` played at ``res`` metres per cell by a baseline
-    (``nearest_frontier``, ``utility:n``, ``nearest``), explored threshold off, ``BUDGET``
-    steps: how it ended, what it knew, how often robots touched walls or stood still (neither
-    moving nor turning)."""
-    import frontier_gym
-    from frontier_gym.agents import FrontierTeam, NearestFrontier
-
+    """One episode on the map file ``path`` played at ``res`` metres per cell by ``robots``
+    robots of the ``office`` scenario and a baseline, explored threshold off, ``BUDGET`` steps
+    (see :func:`play_scenario`)."""
     overrides: dict[str, Any] = {
         "episode": {"explored_threshold": 0.0, "max_steps": BUDGET},
         "world": {"generator": "file", "map_file": str(path), "resolution": res},
@@ -191,15 +187,28 @@ def play(path: Path, res: float, robots: int, agent_name: str, model: str, seed:
         # The crop's pixels must be whole cells: 0.25 m at 0.05, 0.24 m at 0.03 and so on.
         "observation": {"crop_resolution": round(round(0.25 / res) * res, 6)},
     }
-    team = robots > 1
-    env: Any = frontier_gym.parallel_env("office", **overrides) if team else frontier_gym.make("office", **overrides)
-    env.reset(seed=seed)
+    return play_scenario("office", overrides, agent_name, seed, team=robots > 1)
+
+
+def play_scenario(
+    scenario: str, overrides: dict[str, Any], agent_name: str, seed: int, team: bool, options: dict[str, Any] | None = None
+) -> dict[str, Any]:
+    """One episode of ``scenario`` with ``overrides`` (the PettingZoo env when ``team``) played
+    by a baseline (``nearest_frontier``, ``utility:n``, ``nearest``) from ``seed`` (reset with
+    ``options``) to its end: how it ended, what it knew, how often robots touched walls or
+    stood still (neither moving nor turning)."""
+    import frontier_gym
+    from frontier_gym.agents import FrontierTeam, NearestFrontier
+
+    env: Any = frontier_gym.parallel_env(scenario, **overrides) if team else frontier_gym.make(scenario, **overrides)
+    env.reset(seed=seed, options=options)
     sim = env.sim if team else env.unwrapped.sim
     if agent_name == "nearest_frontier":
         agent: Any = NearestFrontier(env)
     else:
         choice, n = agent_name.split(":") if ":" in agent_name else (agent_name, "1")
         agent = FrontierTeam(env, choice=choice, n=float(n))
+    robots = sim.num_robots
     last = np.asarray(sim.poses())
     idle = np.zeros(robots, dtype=np.int64)
     steps, terminated = 0, False

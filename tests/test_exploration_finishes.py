@@ -14,11 +14,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 
 import frontier_gym
-from frontier_gym.agents import FrontierTeam, NearestFrontier
+import realistic_maps
+from frontier_gym.agents import FrontierTeam
 from frontier_gym.datasets import generate_maps
 
 BUDGET = 6000
@@ -57,49 +57,26 @@ def _cases() -> list[Any]:
 
 def _run(
     scenario: str, world: dict[str, Any] | None, seed: int, policy: str, options: dict[str, Any] | None = None
-) -> tuple[Any, dict[str, Any], int, bool]:
+) -> dict[str, Any]:
     overrides: dict[str, Any] = {"episode": {"explored_threshold": 0.0, "max_steps": BUDGET}}
     base = scenario
     if world is not None:
         base, overrides["world"] = "office", world
     team = base in ("hotel", "warehouse")
-    env: Any = frontier_gym.parallel_env(base, **overrides) if team else frontier_gym.make(base, **overrides)
-    env.reset(seed=seed, options=options)
-    if policy == "nearest_frontier":
-        agent: Any = NearestFrontier(env)
-    else:
-        choice, n = policy.split(":") if ":" in policy else (policy, "1")
-        agent = FrontierTeam(env, choice=choice, n=float(n))
-    steps, terminated = 0, False
-    while True:
-        actions = agent.act()
-        if team:
-            _, _, terms, _, infos = env.step(actions)
-            info = infos[env.possible_agents[0]]
-            terminated, done = any(terms.values()), not env.agents
-        else:
-            _, _, terminated, truncated, info = env.step(actions)
-            done = terminated or truncated
-        steps += 1
-        if done:
-            break
-    sim = env.unwrapped.sim if hasattr(env, "unwrapped") else env.sim
-    return sim, info, steps, terminated
+    return realistic_maps.play_scenario(base, overrides, policy, seed, team, options)
 
 
-def _check(where: str, sim: Any, info: dict[str, Any], steps: int, terminated: bool) -> None:
-    assert terminated, f"{where}: not terminated in {BUDGET} steps (explored {info['explored_fraction']:.4f})"
-    reason = frontier_gym.END_REASONS[info["end_reason"]]
-    assert reason == "no_frontier_left", f"{where}: ended by {reason} at step {steps}"
-    assert info["explored_fraction"] >= 0.99, f"{where}: ended at step {steps} with {info['explored_fraction']:.4f} known"
-    assert np.sum(info["total_collisions"]) <= 0.03 * steps * sim.num_robots, (
-        f"{where}: {int(np.sum(info['total_collisions']))} collision steps in {steps}"
-    )
+def _check(where: str, r: dict[str, Any]) -> None:
+    steps = r["steps"]
+    assert r["terminated"], f"{where}: not terminated in {BUDGET} steps (explored {r['explored']:.4f})"
+    assert r["end_reason"] == "no_frontier_left", f"{where}: ended by {r['end_reason']} at step {steps}"
+    assert r["explored"] >= 0.99, f"{where}: ended at step {steps} with {r['explored']:.4f} known"
+    assert r["collision_steps"] <= 0.03 * steps * r["robots"], f"{where}: {r['collision_steps']} collision steps in {steps}"
 
 
 @pytest.mark.parametrize(("scenario", "world", "seed", "policy"), _cases())
 def test_exploration_finishes(scenario: str, world: dict[str, Any] | None, seed: int, policy: str) -> None:
-    _check(f"{scenario} seed {seed} {policy}", *_run(scenario, world, seed, policy))
+    _check(f"{scenario} seed {seed} {policy}", _run(scenario, world, seed, policy))
 
 
 @pytest.fixture(scope="module")
@@ -137,7 +114,7 @@ def _map_cases() -> list[Any]:
 @pytest.mark.parametrize(("name", "policy"), _map_cases())
 def test_exploration_finishes_on_map_files(dataset: Path, name: str, policy: str) -> None:
     world = {"generator": "dataset", "map_dir": str(dataset)}
-    _check(f"{name} {policy}", *_run("office", world, 0, policy, {"map_file": str(dataset / name)}))
+    _check(f"{name} {policy}", _run("office", world, 0, policy, {"map_file": str(dataset / name)}))
 
 
 @pytest.mark.slow

@@ -72,30 +72,47 @@ impl NearestFrontier {
     }
 }
 
-/// The block each cluster's goal is reached at on `grid`: the traversable block nearest the
-/// goal within `reach` blocks, or when there is none the one nearest the block of the fine
-/// grid that sees the goal ([`PlanningGrid::view_block`]); none for a goal given up.
-fn goal_blocks_on(
-    grid: &PlanningGrid,
+/// The block of the fine grid each cluster's goal is reached at: the traversable block nearest
+/// the goal within reach, or the nearest one that sees it ([`PlanningGrid::view_block`]); none
+/// for a goal given up.
+fn fine_goal_blocks(
     fine: &PlanningGrid,
     view: &BeliefView<'_>,
     map: usize,
     clusters: &[FrontierCluster],
     blacklist: &Blacklist,
 ) -> Vec<Option<usize>> {
-    let radius = view.robot_radius();
-    let reach = grid.reach_for(radius);
+    let (radius, sight) = (view.robot_radius(), view_distance(view));
     let belief = view.belief_of(map);
     clusters
         .iter()
         .map(|c| {
+            (!blacklist.contains(c.goal)).then(|| fine.view_block(belief, c.goal, radius, sight))?
+        })
+        .collect()
+}
+
+/// The block of the coarse grid `grid` each cluster's goal is reached at: the traversable block
+/// nearest the goal within reach, else the one nearest the fine grid's block of the goal
+/// (`fine_goals`, which sees it); none for a goal given up.
+fn coarse_goal_blocks(
+    grid: &PlanningGrid,
+    fine: &PlanningGrid,
+    fine_goals: &[Option<usize>],
+    view: &BeliefView<'_>,
+    clusters: &[FrontierCluster],
+    blacklist: &Blacklist,
+) -> Vec<Option<usize>> {
+    let reach = grid.reach_for(view.robot_radius());
+    clusters
+        .iter()
+        .zip(fine_goals)
+        .map(|(c, &f)| {
             if blacklist.contains(c.goal) {
                 return None;
             }
-            grid.reachable_block_near(c.goal, reach).or_else(|| {
-                let seen_from = fine.view_block(belief, c.goal, radius, view_distance(view))?;
-                grid.reachable_block_near(fine.center_of(seen_from), reach)
-            })
+            grid.reachable_block_near(c.goal, reach)
+                .or_else(|| grid.reachable_block_near(fine.center_of(f?), reach))
         })
         .collect()
 }
@@ -491,8 +508,9 @@ impl FrontierTeam {
         // within a robot radius of it (goals hug walls that inflation blocks), else one that
         // sees it. Given-up goals have none; once every goal is given up, a new round starts.
         self.blacklist.start_over_if_all_given_up(clusters.iter().map(|c| c.goal));
-        let goal_blocks = goal_blocks_on(grid, fine, view, map, clusters, &self.blacklist);
-        let fine_goals = goal_blocks_on(fine, fine, view, map, clusters, &self.blacklist);
+        let fine_goals = fine_goal_blocks(fine, view, map, clusters, &self.blacklist);
+        let goal_blocks =
+            coarse_goal_blocks(grid, fine, &fine_goals, view, clusters, &self.blacklist);
         let poses = view.poses();
         let astar_queries = match self.choice {
             Choice::Utility(_) => ASTAR_QUERIES,

@@ -65,44 +65,8 @@ fn fingerprint(flags: &[bool]) -> u64 {
     h
 }
 
-/// The cells robot centres of `radius` metres can reach from the `seeds` (cell indices):
-/// the seeds on free cells, and the cells whose centre is farther than `radius` from every wall
-/// cell's centre, 4-connected to them.
-pub(crate) fn reachable_cells(truth: &GroundTruth, seeds: &[usize], radius: f64) -> Vec<bool> {
-    let spec = truth.spec();
-    let r = radius / spec.resolution();
-    let clear: Vec<bool> =
-        truth.wall_distance_sq().into_iter().map(|d| f64::from(d) > r * r).collect();
-    let occupied = truth.occupied();
-    let (w, n) = (spec.width(), spec.len());
-    let mut reach = vec![false; n];
-    let mut stack: Vec<usize> = Vec::new();
-    for &s in seeds {
-        if s < n && !occupied[s] && !reach[s] {
-            reach[s] = true;
-            stack.push(s);
-        }
-    }
-    while let Some(i) = stack.pop() {
-        let ix = i % w;
-        let neighbours = [
-            (ix > 0).then(|| i - 1),
-            (ix + 1 < w).then(|| i + 1),
-            (i >= w).then(|| i - w),
-            (i + w < n).then(|| i + w),
-        ];
-        for j in neighbours.into_iter().flatten() {
-            if clear[j] && !reach[j] {
-                reach[j] = true;
-                stack.push(j);
-            }
-        }
-    }
-    reach
-}
-
 /// The explorable mask (see the module docs) of `truth`: the cells `reach` (from
-/// [`reachable_cells`]) and the free cells the lines of sight from its boundary cells reach
+/// [`GroundTruth::clear_reachable_from`]) and the free cells the lines of sight from its boundary cells reach
 /// within `range` metres.
 ///
 /// Each boundary cell casts [`BASE_RAYS`] rays, then one between every two neighbouring rays
@@ -187,7 +151,8 @@ impl ExplorableCache {
         range: f64,
     ) -> &[bool] {
         let spec = truth.spec();
-        let reach = reachable_cells(truth, seeds, radius);
+        let cells: Vec<(usize, usize)> = seeds.iter().map(|&i| spec.cell(i)).collect();
+        let reach = truth.clear_reachable_from(radius, &cells);
         let key = Key {
             spec,
             walls: fingerprint(truth.occupied()),
@@ -206,19 +171,6 @@ impl ExplorableCache {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A ground truth from text rows, top row first (`#` = wall, anything else free).
-    fn world(rows: &[&str], res: f64) -> GroundTruth {
-        let (w, h) = (rows[0].len(), rows.len());
-        let spec = GridSpec::new(w, h, res, [0.0, 0.0]).unwrap();
-        let mut occupied = vec![false; w * h];
-        for (r, line) in rows.iter().enumerate() {
-            for (ix, c) in line.bytes().enumerate() {
-                occupied[(h - 1 - r) * w + ix] = c == b'#';
-            }
-        }
-        GroundTruth::new(spec, occupied).unwrap()
-    }
 
     /// The oracle, by geometry: a free cell is seen when a straight segment from the centre
     /// of some reachable cell to one of nine points spread over the cell, within the range
@@ -286,7 +238,7 @@ mod tests {
             let radius_cells = rng.random_range(0.0..2.5);
             let range_cells = rng.random_range(3.0..14.0);
             let truth = GroundTruth::new(spec, occupied).unwrap();
-            let reach = reachable_cells(&truth, &[spec.index(12, 9)], radius_cells * 0.1);
+            let reach = truth.clear_reachable_from(radius_cells * 0.1, &[(12, 9)]);
             let ours = explorable_cells(&truth, &reach, range_cells * 0.1);
             let oracle = seen_from_every_pose(&truth, &reach, range_cells * 0.1);
             let count = |f: &dyn Fn(usize) -> bool| (0..spec.len()).filter(|&i| f(i)).count();
@@ -318,7 +270,7 @@ mod tests {
     fn an_open_room_is_explorable_everywhere() {
         let rows =
             ["##########", "#........#", "#........#", "#........#", "#........#", "##########"];
-        let gt = world(&rows, 0.1);
+        let gt = GroundTruth::from_rows(&rows, 0.1);
         let mut cache = ExplorableCache::default();
         let seeds = [index(&gt, 4, 2)];
         let mask = cache.get(&gt, &seeds, 0.12, 8.0).to_vec();
@@ -338,8 +290,8 @@ mod tests {
             "#.............#",
             "###############",
         ];
-        let gt = world(&rows, 0.1);
-        let reach = reachable_cells(&gt, &[index(&gt, 7, 5)], 0.15);
+        let gt = GroundTruth::from_rows(&rows, 0.1);
+        let reach = gt.clear_reachable_from(0.15, &[(7, 5)]);
         // The robot (0.15 m) does not pass the 0.1 m slit: nothing below the wall is reachable.
         let slit_row = 2; // from_rows puts the first row on top: row 4 of the text is iy 2
         assert!((0..15).all(|ix| !reach[index(&gt, ix, slit_row)]));
@@ -354,7 +306,7 @@ mod tests {
     #[test]
     fn the_cache_is_reused_only_for_the_same_map_and_reach() {
         let rows = ["######", "#....#", "#....#", "######"];
-        let gt = world(&rows, 0.1);
+        let gt = GroundTruth::from_rows(&rows, 0.1);
         let mut cache = ExplorableCache::default();
         let a = cache.get(&gt, &[index(&gt, 1, 1)], 0.05, 4.0).to_vec();
         let key = cache.key.clone();

@@ -161,6 +161,26 @@ impl GroundTruth {
         out
     }
 
+    /// Whether a disc of `radius` metres fits at each cell's centre: the centre lies farther than
+    /// `radius` from every wall cell's centre (the configuration space, cell by cell).
+    fn clear_cells(&self, radius: f64) -> Vec<bool> {
+        let r = radius / self.spec.resolution();
+        self.wall_distance_sq().into_iter().map(|d| f64::from(d) > r * r).collect()
+    }
+
+    /// The cells a disc of `radius` metres reaches from `seeds`: the seeds on free cells (a
+    /// configured spawn may stand closer to a wall than the radius), and the cells where the
+    /// disc fits ([`GroundTruth::largest_clear_region`]'s test) 4-connected to them.
+    pub fn clear_reachable_from(&self, radius: f64, seeds: &[(usize, usize)]) -> Vec<bool> {
+        let mut occupied: Vec<bool> = self.clear_cells(radius).into_iter().map(|c| !c).collect();
+        for &(ix, iy) in seeds {
+            if !self.is_occupied(ix, iy) {
+                occupied[self.spec.index(ix, iy)] = false;
+            }
+        }
+        GroundTruth { spec: self.spec, occupied }.reachable_from(seeds)
+    }
+
     /// The cells where a disc of `radius` metres fits (as [`GroundTruth::is_clear`] at the
     /// cell's centre: every cell whose centre lies within `radius` is on the grid and free)
     /// that form the largest 4-connected region of such cells: the largest part of the map a
@@ -170,10 +190,7 @@ impl GroundTruth {
         if !(radius.is_finite() && radius >= 0.0) {
             return CellSet::from_flags(&[]);
         }
-        let r = radius / self.spec.resolution();
-        let r2 = r * r;
-        let mut clear: Vec<bool> =
-            self.wall_distance_sq().into_iter().map(|d| f64::from(d) > r2).collect();
+        let mut clear = self.clear_cells(radius);
         let centres =
             GroundTruth { spec: self.spec, occupied: clear.iter().map(|&c| !c).collect() };
         match centres.largest_free_region() {
@@ -255,7 +272,7 @@ mod tests {
     #[test]
     fn the_largest_region_wins_and_narrow_gaps_split_regions() {
         // Two rooms joined by a one-cell slit: a disc of radius 1 cell passes no slit.
-        let gt = crate::world::tests::from_rows(
+        let gt = GroundTruth::from_rows(
             &[
                 "##############",
                 "#......#.....#",

@@ -426,11 +426,9 @@ fn disc_offsets(radius: f64) -> Vec<(isize, isize)> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use proptest::prelude::*;
-
-    /// A ground truth from text rows, top row first (`#` = wall, anything else free).
+impl GroundTruth {
+    /// A ground truth from text rows, top row first (`#` = wall, anything else free): for the
+    /// tests of every module.
     pub(crate) fn from_rows(rows: &[&str], res: f64) -> GroundTruth {
         let h = rows.len();
         let w = rows[0].len();
@@ -443,6 +441,12 @@ mod tests {
         }
         GroundTruth::new(spec, occupied).unwrap()
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
 
     #[test]
     fn new_checks_length() {
@@ -453,7 +457,7 @@ mod tests {
 
     #[test]
     fn queries_respect_iy_up_and_off_map() {
-        let gt = from_rows(&["#..", "..."], 1.0);
+        let gt = GroundTruth::from_rows(&["#..", "..."], 1.0);
         assert!(gt.is_occupied(0, 1), "top-left wall is row iy = 1");
         assert!(!gt.is_occupied(0, 0));
         assert!(gt.is_occupied(3, 0), "off the grid counts as a wall");
@@ -466,7 +470,7 @@ mod tests {
 
     #[test]
     fn is_clear_checks_walls_and_edges() {
-        let gt = from_rows(&["#.....", "......", "......", "......", "......"], 1.0);
+        let gt = GroundTruth::from_rows(&["#.....", "......", "......", "......", "......"], 1.0);
         assert!(gt.is_clear(3.0, 2.0, 1.0));
         assert!(gt.is_clear(3.5, 2.5, 1.4));
         assert!(gt.is_clear(3.5, 2.5, 2.5));
@@ -484,7 +488,7 @@ mod tests {
 
     #[test]
     fn rectangles_merge_rows() {
-        let gt = from_rows(&["######", "#....#", "#....#", "######"], 1.0);
+        let gt = GroundTruth::from_rows(&["######", "#....#", "#....#", "######"], 1.0);
         let rects = gt.wall_rectangles();
         assert_eq!(
             rects,
@@ -501,7 +505,7 @@ mod tests {
 
     #[test]
     fn flood_fill_is_four_connected() {
-        let gt = from_rows(&["..#..", "..#..", "##.##", "..#.."], 1.0);
+        let gt = GroundTruth::from_rows(&["..#..", "..#..", "##.##", "..#.."], 1.0);
         let reach = gt.reachable_from(&[(0, 3)]);
         let count = reach.iter().filter(|&&r| r).count();
         assert_eq!(count, 4, "diagonal contacts do not connect");
@@ -529,7 +533,7 @@ mod tests {
         rows.push("#####..#########");
         rows.extend(vec!["#..............#"; 12]);
         rows.push("################");
-        let gt = from_rows(&rows, 1.0);
+        let gt = GroundTruth::from_rows(&rows, 1.0);
         let mut swept = gt.clone();
         let kept = swept.keep_sweepable(2.0);
         assert_eq!(kept, swept.free_cell_count());
@@ -568,7 +572,7 @@ mod tests {
 
     #[test]
     fn upsample_replicates_cells() {
-        let gt = from_rows(&["#.", ".."], 0.2);
+        let gt = GroundTruth::from_rows(&["#.", ".."], 0.2);
         let up = gt.upsample(3).unwrap();
         assert_eq!((up.spec().width(), up.spec().height()), (6, 6));
         assert!((up.spec().resolution() - 0.2 / 3.0).abs() < 1e-15);
