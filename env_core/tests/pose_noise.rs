@@ -3,12 +3,14 @@
 //! on, episodes are deterministic per seed and differ between seeds, the true poses and the
 //! measured ranges are those of the noise-free episode while the belief differs, the error
 //! grows with the distance driven, a rotation-only model rotates the mapped walls about the
-//! robot, and mapping a scan from the true pose through the replay equals the fused walk.
+//! robot, mapping a scan from the true pose through the replay equals the fused walk, and
+//! what a policy or navigator reads (the observation, the belief view) places the robot at its
+//! estimate, not at its true pose.
 
 use env_core::config::PoseNoiseConfig;
 use env_core::map::{BeliefMap, BlockLayout, SensorModel, UNKNOWN};
 use env_core::sensor::{Lidar, PoseNoise, Scan};
-use env_core::sim::{Action, StepResult};
+use env_core::sim::{Action, Observation, StepResult};
 use env_core::world::{save_pgm, GroundTruth};
 use env_core::{Config, GridSpec, Sim};
 use rand::{RngExt, SeedableRng};
@@ -322,4 +324,39 @@ fn mapping_from_the_true_pose_through_the_replay_equals_the_fused_walk() {
         scans += 1;
     }
     assert_eq!(fused.logodds(), replayed.logodds());
+}
+
+#[test]
+fn observations_and_the_view_place_the_robot_at_its_estimate() {
+    let c = config(NOISY);
+    let mut sim = Sim::new(c.clone()).unwrap();
+    sim.reset(3).unwrap();
+    for t in 0..150 {
+        sim.step(&[action(t)]).unwrap();
+    }
+    let (truth, estimate) = (sim.poses()[0], sim.estimated_poses()[0]);
+    let error = (truth[0] - estimate[0]).hypot(truth[1] - estimate[1]);
+    assert!(error > 0.02, "after 150 steps the estimate should have drifted; error {error} m");
+    assert_eq!(
+        sim.view().poses(),
+        sim.estimated_poses(),
+        "the belief view must carry the estimates"
+    );
+
+    let mut obs = Observation::default();
+    sim.observe(0, &mut obs).unwrap();
+    let spec = sim.belief().spec();
+    let ([w, h], [ox, oy]) = (spec.extent(), spec.origin());
+    #[allow(clippy::cast_possible_truncation)]
+    let expected = [
+        estimate[2].cos() as f32,
+        estimate[2].sin() as f32,
+        ((estimate[0] - ox) / w * 2.0 - 1.0) as f32,
+        ((estimate[1] - oy) / h * 2.0 - 1.0) as f32,
+    ];
+    let seen = [obs.state[0], obs.state[1], obs.state[4], obs.state[5]];
+    assert_eq!(
+        seen, expected,
+        "heading and position features must be the estimate's (true pose {truth:?})"
+    );
 }

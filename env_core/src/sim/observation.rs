@@ -77,7 +77,8 @@ impl Sim {
     }
 
     /// The observation of robot `robot`, built from its belief map ([`Sim::belief_of`]) only,
-    /// never from ground truth.
+    /// never from ground truth, and placed at the robot's estimated pose
+    /// ([`Sim::estimated_poses`]; the true pose without `[pose_noise]`).
     ///
     /// - `map`: the `S × S` blocks centred on the robot's block. Channels: free fraction,
     ///   occupied (line strength), unknown fraction, frontier (line strength), robots (255 on
@@ -126,7 +127,9 @@ impl Sim {
                 )));
             }
         }
-        let pose = self.fleet.poses[robot];
+        // The robot knows where it is only through its estimate (the true pose without pose
+        // noise): the crop, the markers, the frontier table and the state are placed there.
+        let pose = self.estimated_poses()[robot];
         let o = &self.config.observation;
 
         let own = &self.maps.maps[self.map_index(robot)];
@@ -141,7 +144,7 @@ impl Sim {
 
         #[allow(clippy::cast_possible_wrap)]
         let (s, g) = (o.crop_size as i64, o.global_size as i64);
-        for p in &self.fleet.poses {
+        for p in self.estimated_poses() {
             let (bx, by) = self.block_of(crop, *p);
             let (col, row) = (bx - (cx - half), by - (cy - half));
             if (0..s).contains(&col) && (0..s).contains(&row) {

@@ -261,6 +261,11 @@ impl Sim {
     pub fn map_file(&self) -> Option<&std::path::Path> {
         self.world.map_file.as_deref()
     }
+    /// The dataset maps skipped because they did not load (`world.skip_bad_maps`), each with
+    /// its error, in the order they were met; empty otherwise.
+    pub fn skipped_maps(&self) -> &[(std::path::PathBuf, String)] {
+        self.world.skipped()
+    }
     /// Region label per cell (`world::Region` as u8, row-major), when the world has them.
     pub fn regions(&self) -> Option<&[u8]> {
         self.world.regions.as_deref()
