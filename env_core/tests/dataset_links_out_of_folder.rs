@@ -40,7 +40,7 @@ fn room() -> GroundTruth {
 
 /// The map-file error of listing `maps`, with the entry it names.
 fn refusal(maps: &Path) -> (PathBuf, String) {
-    match map_names(maps) {
+    match map_names(maps, false) {
         Err(CoreError::MapFile { path, message }) => (path, message),
         Err(other) => panic!("expected a map file error, got {other}"),
         Ok(names) => panic!("expected the folder refused, got the maps {names:?}"),
@@ -54,7 +54,7 @@ fn a_link_to_a_file_outside_the_folder_is_refused() {
     let (path, message) = refusal(&maps);
     assert_eq!(path, maps.join("x.pgm"), "expected the error to name the entry");
     assert!(message.contains("outside the map folder"), "expected the rule, got `{message}`");
-    let e = split_names(&maps, MapSplit::All, 0.2).unwrap_err();
+    let e = split_names(&maps, MapSplit::All, 0.2, false).unwrap_err();
     assert!(matches!(e, CoreError::MapFile { .. }), "the split is refused too: {e}");
     // The simulator of such a folder is not built: it would have played the outside file.
     let toml = format!(
@@ -107,12 +107,12 @@ fn links_between_files_of_the_folder_still_work() {
     symlink(maps.join("raw").join("r.pgm"), maps.join("r.pgm")).unwrap();
     symlink("a.yaml", maps.join("a_again.yaml")).unwrap();
     assert_eq!(
-        map_names(&maps).unwrap(),
+        map_names(&maps, false).unwrap(),
         ["a.yaml", "a_again.yaml", "r.pgm"],
         "links that stay inside the folder are maps as before"
     );
     // The folder itself may be a link.
     let alias = maps.with_file_name("maps_link");
     symlink(&maps, &alias).unwrap();
-    assert_eq!(map_names(&alias).unwrap().len(), 3, "a linked folder lists the same maps");
+    assert_eq!(map_names(&alias, false).unwrap().len(), 3, "a linked folder lists the same maps");
 }

@@ -7,6 +7,7 @@ Grid arrays have shape ``(height, width)``: axis 0 is ``iy`` (south → north), 
 from __future__ import annotations
 
 import os
+import pathlib
 from collections.abc import Sequence
 from typing import Any, Final, TypedDict, final
 
@@ -202,8 +203,14 @@ class Simulator:
         """The seed of the current episode's reset, or None before the first reset."""
 
     @property
-    def map_file(self) -> str | None:
+    def map_file(self) -> pathlib.Path | None:
         """The map file the current world was loaded from, or None for a generated world."""
+
+    def skipped_maps(self) -> list[tuple[pathlib.Path, str]]:
+        """The maps of the dataset folder skipped because they did not load
+        (`world.skip_bad_maps = true`; `--skip-bad-maps`): `(path, error)` pairs in the order
+        they were met, each map once; empty otherwise.
+        """
 
     def save_world(self, yaml_path: str | os.PathLike[str]) -> None:
         """Write the current ground truth as a ROS `map_server` map: the YAML at `yaml_path` and
@@ -477,6 +484,12 @@ class VectorSimulator:
     def layout(self) -> list[_FieldSpec]:
         """The observation arrays and info fields of one world (see `Simulator.layout`)."""
 
+    def skipped_maps(self) -> list[tuple[pathlib.Path, str]]:
+        """The maps of the dataset folder any world skipped because they did not load
+        (`world.skip_bad_maps`): `(path, error)` pairs, each map once, by world then in the
+        order met (see `Simulator.skipped_maps`).
+        """
+
     @property
     def num_envs(self) -> int:
         """Number of worlds."""
@@ -577,10 +590,11 @@ def config_schema() -> list[_ConfigKey]:
     are the ones `validate_config` checks.
     """
 
-def dataset_maps(map_dir: str | os.PathLike[str], split: str = "all", test_fraction: float = ...) -> list[str]:
+def dataset_maps(map_dir: str | os.PathLike[str], split: str = "all", test_fraction: float = ..., skip_bad_maps: bool = False) -> list[str]:
     """The map files of `split` (`"all"`, `"train"`, `"test"`) in the dataset folder `map_dir`,
     file names sorted, as `world.generator = "dataset"` draws from them (split by the FNV-1a
-    hash of the file name against `test_fraction`).
+    hash of the file name against `test_fraction`). `skip_bad_maps`: a YAML whose image cannot
+    be read is listed (to be skipped when played) instead of an error.
     """
 
 def render_palette() -> _Palette:

@@ -72,14 +72,17 @@ pub fn validate_config(config: &str, overrides: Option<&Bound<'_, PyDict>>) -> P
 
 /// The map files of `split` (`"all"`, `"train"`, `"test"`) in the dataset folder `map_dir`,
 /// file names sorted, as `world.generator = "dataset"` draws from them (split by the FNV-1a
-/// hash of the file name against `test_fraction`).
+/// hash of the file name against `test_fraction`). `skip_bad_maps`: a YAML whose image cannot
+/// be read is listed (to be skipped when played) instead of an error.
 #[pyfunction]
-#[pyo3(signature = (map_dir, split = "all", test_fraction = env_core::world::DEFAULT_TEST_FRACTION))]
+#[pyo3(signature = (map_dir, split = "all", test_fraction = env_core::world::DEFAULT_TEST_FRACTION, skip_bad_maps = false))]
 pub fn dataset_maps(
     map_dir: std::path::PathBuf,
     split: &str,
     test_fraction: f64,
+    skip_bad_maps: bool,
 ) -> PyResult<Vec<String>> {
     let split: env_core::world::MapSplit = split.parse().map_err(Error)?;
-    Ok(env_core::world::split_names(&map_dir, split, test_fraction).map_err(Error)?)
+    Ok(env_core::world::split_names(&map_dir, split, test_fraction, skip_bad_maps)
+        .map_err(Error)?)
 }

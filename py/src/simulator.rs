@@ -64,6 +64,13 @@ impl PySim {
         self.inner.map_file().map(std::path::Path::to_path_buf)
     }
 
+    /// The maps of the dataset folder skipped because they did not load
+    /// (`world.skip_bad_maps = true`; `--skip-bad-maps`): `(path, error)` pairs in the order
+    /// they were met, each map once; empty otherwise.
+    fn skipped_maps(&self) -> Vec<(std::path::PathBuf, String)> {
+        self.inner.skipped_maps().to_vec()
+    }
+
     /// Write the current ground truth as a ROS `map_server` map: the YAML at `yaml_path` and
     /// the PGM beside it (same name, `.pgm`), trinary, at the world's resolution and origin.
     fn save_world(&self, py: Python<'_>, yaml_path: std::path::PathBuf) -> PyResult<()> {

@@ -110,6 +110,19 @@ impl PyVecSim {
         layout_list(py, &self.first().layout())
     }
 
+    /// The maps of the dataset folder any world skipped because they did not load
+    /// (`world.skip_bad_maps`): `(path, error)` pairs, each map once, by world then in the
+    /// order met (see `Simulator.skipped_maps`).
+    fn skipped_maps(&self) -> Vec<(std::path::PathBuf, String)> {
+        let mut all: Vec<(std::path::PathBuf, String)> = Vec::new();
+        for (path, error) in self.inner.sims().iter().flat_map(env_core::Sim::skipped_maps) {
+            if !all.iter().any(|(p, _)| p == path) {
+                all.push((path.clone(), error.clone()));
+            }
+        }
+        all
+    }
+
     /// Number of worlds.
     #[getter]
     fn num_envs(&self) -> usize {

@@ -293,11 +293,12 @@ impl Sim {
     }
 
     /// What a navigator or policy may read: the belief side of the simulator, never the
-    /// ground truth.
+    /// ground truth. Its poses are the estimates the maps were built from
+    /// ([`Sim::estimated_poses`]): a robot plans where it believes it is.
     pub fn view(&self) -> BeliefView<'_> {
         BeliefView {
             maps: &self.maps.maps,
-            poses: &self.fleet.poses,
+            poses: self.estimated_poses(),
             id: self.step_id(),
             robot_radius: self.config.robot.radius,
             lidar_range: self.config.lidar.max_range,

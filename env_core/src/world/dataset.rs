@@ -48,8 +48,13 @@ pub fn split_of(name: &str, test_fraction: f64) -> MapSplit {
     }
 }
 
-/// The file extensions a map in a dataset folder may have.
-pub const MAP_EXTENSIONS: &[&str] = &["yaml", "yml", "pgm", "png"];
+/// The file extensions a map in a dataset folder may have (`json`: `HouseExpo` floor plans;
+/// [`MANIFEST`] is not one).
+pub const MAP_EXTENSIONS: &[&str] = &["yaml", "yml", "pgm", "png", "json"];
+
+/// The file `frontier-gym maps` writes beside the maps it generates (their styles and split):
+/// never a map itself, though it ends in `.json`.
+pub const MANIFEST: &str = "manifest.json";
 
 fn extension(name: &str) -> Option<String> {
     Path::new(name).extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase)
@@ -64,8 +69,10 @@ fn dir_err(dir: &Path, source: std::io::Error) -> CoreError {
 }
 
 /// The maps in `dir`, file names sorted: every `*.yaml` / `*.yml` (a ROS `map_server` map),
-/// and every `*.pgm` / `*.png` that no YAML of the folder names as its `image` (extensions in
-/// any case). Sub-folders and hidden files (`.…`) are not read.
+/// every `*.json` but [`MANIFEST`] (a `HouseExpo` floor plan), and every `*.pgm` / `*.png` that
+/// no YAML of the folder names as its `image` (extensions in any case). Sub-folders and hidden
+/// files (`.…`) are not read. A YAML whose image cannot be read from it is an error naming it,
+/// unless `lenient` (`world.skip_bad_maps`): it is then listed, and skipped when played.
 ///
 /// A map folder is data someone else may have written, so its maps must lie in it, as a ROS
 /// YAML's image must lie in the YAML's folder: an entry that is a symbolic link to a file
@@ -73,7 +80,7 @@ fn dir_err(dir: &Path, source: std::io::Error) -> CoreError {
 /// and so is a YAML whose image links out. The whole listing is refused rather than the entry
 /// skipped, so that a folder never plays fewer maps than it seems to hold without saying so.
 /// Links between files of the folder are followed as usual.
-pub fn map_names(dir: &Path) -> Result<Vec<String>> {
+pub fn map_names(dir: &Path, lenient: bool) -> Result<Vec<String>> {
     let meta = std::fs::metadata(dir).map_err(|e| dir_err(dir, e))?;
     if !meta.is_dir() {
         return Err(CoreError::config(
@@ -88,7 +95,8 @@ pub fn map_names(dir: &Path) -> Result<Vec<String>> {
         let is_file =
             entry.file_type().map_err(|e| dir_err(dir, e))?.is_file() || entry.path().is_file();
         let is_map = extension(&name).is_some_and(|e| MAP_EXTENSIONS.contains(&e.as_str()));
-        if is_file && is_map && !name.starts_with('.') {
+        let manifest = name.eq_ignore_ascii_case(MANIFEST);
+        if is_file && is_map && !manifest && !name.starts_with('.') {
             if resolves_outside(dir, &entry.path()) {
                 return Err(CoreError::MapFile {
                     path: entry.path(),
@@ -106,7 +114,11 @@ pub fn map_names(dir: &Path) -> Result<Vec<String>> {
     let mut images = Vec::new();
     for name in &names {
         if matches!(extension(name).as_deref(), Some("yaml" | "yml")) {
-            images.push(canonical(&ros_image_path(&dir.join(name))?));
+            match ros_image_path(&dir.join(name)) {
+                Ok(image) => images.push(canonical(&image)),
+                Err(_) if lenient => {}
+                Err(e) => return Err(e),
+            }
         }
     }
     names.retain(|name| {
@@ -117,11 +129,16 @@ pub fn map_names(dir: &Path) -> Result<Vec<String>> {
     Ok(names)
 }
 
-/// The maps of `split` in `dir` (see [`map_names`], [`split_of`]), sorted; an error naming the
-/// folder when there are none, or `world.test_fraction` outside [0, 1].
-pub fn split_names(dir: &Path, split: MapSplit, test_fraction: f64) -> Result<Vec<String>> {
+/// The maps of `split` in `dir` (see [`map_names`], `lenient` as there, [`split_of`]), sorted;
+/// an error naming the folder when there are none, or `world.test_fraction` outside [0, 1].
+pub fn split_names(
+    dir: &Path,
+    split: MapSplit,
+    test_fraction: f64,
+    lenient: bool,
+) -> Result<Vec<String>> {
     in_range("world.test_fraction", test_fraction, test_fraction_range(), "")?;
-    let all = map_names(dir)?;
+    let all = map_names(dir, lenient)?;
     let total = all.len();
     let names: Vec<String> = all
         .into_iter()
@@ -281,15 +298,15 @@ mod tests {
         for i in 0..20 {
             save_ros_map(&small_map(i), &dir.join(format!("m{i:02}.yaml"))).unwrap();
         }
-        let before_test = split_names(&dir, MapSplit::Test, 0.3).unwrap();
-        let before_train = split_names(&dir, MapSplit::Train, 0.3).unwrap();
+        let before_test = split_names(&dir, MapSplit::Test, 0.3, false).unwrap();
+        let before_train = split_names(&dir, MapSplit::Train, 0.3, false).unwrap();
         assert_eq!(before_test.len() + before_train.len(), 20);
         assert!(before_test.iter().all(|n| !before_train.contains(n)), "disjoint");
         for i in 20..40 {
             save_ros_map(&small_map(i), &dir.join(format!("m{i:02}.yaml"))).unwrap();
         }
-        let after_test = split_names(&dir, MapSplit::Test, 0.3).unwrap();
-        let after_train = split_names(&dir, MapSplit::Train, 0.3).unwrap();
+        let after_test = split_names(&dir, MapSplit::Test, 0.3, false).unwrap();
+        let after_train = split_names(&dir, MapSplit::Train, 0.3, false).unwrap();
         assert!(before_test.iter().all(|n| after_test.contains(n)));
         assert!(before_train.iter().all(|n| after_train.contains(n)));
         assert_eq!(after_test.len() + after_train.len(), 40);
@@ -304,27 +321,27 @@ mod tests {
         std::fs::write(dir.join("notes.txt"), "not a map").unwrap();
         std::fs::write(dir.join(".hidden.pgm"), "skipped").unwrap();
         std::fs::create_dir(dir.join("sub.yaml")).unwrap();
-        assert_eq!(map_names(&dir).unwrap(), ["a.yaml", "b.PGM"]);
+        assert_eq!(map_names(&dir, false).unwrap(), ["a.yaml", "b.PGM"]);
         let _ = std::fs::remove_dir_all(dir);
     }
 
     #[test]
     fn empty_folders_and_splits_are_errors_naming_the_folder() {
         let dir = tmp("empty");
-        let e = split_names(&dir, MapSplit::All, 0.2).unwrap_err().to_string();
+        let e = split_names(&dir, MapSplit::All, 0.2, false).unwrap_err().to_string();
         assert!(e.contains("world.map_dir") && e.contains(&dir.display().to_string()), "{e}");
         assert!(
             e.contains("holds no map file") && e.contains("*.yaml, *.yml, *.pgm, *.png"),
             "{e}"
         );
         save_ros_map(&small_map(1), &dir.join("a.yaml")).unwrap();
-        let e = split_names(&dir, MapSplit::Test, 0.0).unwrap_err().to_string();
+        let e = split_names(&dir, MapSplit::Test, 0.0, false).unwrap_err().to_string();
         assert!(e.contains("none of the 1 maps") && e.contains("test split"), "{e}");
         assert!(matches!(
-            split_names(&dir.join("absent"), MapSplit::All, 0.2),
+            split_names(&dir.join("absent"), MapSplit::All, 0.2, false),
             Err(CoreError::NotFound { .. })
         ));
-        let e = map_names(&dir.join("a.yaml")).unwrap_err().to_string();
+        let e = map_names(&dir.join("a.yaml"), false).unwrap_err().to_string();
         assert!(e.contains("is not a folder"), "{e}");
         let _ = std::fs::remove_dir_all(dir);
     }

@@ -16,7 +16,7 @@ mod warehouse;
 
 pub use clearance::CellSet;
 pub use dataset::{
-    fnv1a, load_resampled, map_names, pick, split_names, split_of, MapCache, MapSplit,
+    fnv1a, load_resampled, map_names, pick, split_names, split_of, MapCache, MapSplit, MANIFEST,
     MAP_EXTENSIONS,
 };
 pub use floorplan::{floorplan, FloorplanParams};

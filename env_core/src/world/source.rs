@@ -54,6 +54,9 @@ macro_rules! world_sources {
                 split: MapSplit,
                 /// `world.test_fraction`: the share of file names in the test split.
                 test_fraction: f64,
+                /// `world.skip_bad_maps`: a map that does not load is skipped (the next map
+                /// of the split plays) instead of failing the reset.
+                skip_bad_maps: bool,
             },
         }
 
@@ -131,6 +134,8 @@ macro_rules! world_sources {
             #[serde(skip_serializing_if = "Option::is_none")]
             test_fraction: Option<f64>,
             #[serde(skip_serializing_if = "Option::is_none")]
+            skip_bad_maps: Option<bool>,
+            #[serde(skip_serializing_if = "Option::is_none")]
             map_resolution: Option<f64>,
             $(
                 #[serde(skip_serializing_if = "Option::is_none")]
@@ -158,6 +163,7 @@ macro_rules! world_sources {
                     ("world.map_dir", t.map_dir.is_some()),
                     ("world.split", t.split.is_some()),
                     ("world.test_fraction", t.test_fraction.is_some()),
+                    ("world.skip_bad_maps", t.skip_bad_maps.is_some()),
                 ] {
                     if set && !dataset {
                         return Err(unread(key, GeneratorKind::Dataset, generator));
@@ -193,6 +199,7 @@ macro_rules! world_sources {
                         })?,
                         split: t.split.unwrap_or(DEFAULT_SPLIT),
                         test_fraction: t.test_fraction.unwrap_or(DEFAULT_TEST_FRACTION),
+                        skip_bad_maps: t.skip_bad_maps.unwrap_or(false),
                     },
                 };
                 Ok(WorldConfig {
@@ -221,6 +228,7 @@ macro_rules! world_sources {
                     map_dir: None,
                     split: None,
                     test_fraction: None,
+                    skip_bad_maps: None,
                     map_resolution: None,
                     $( $key: None, )+
                 }
@@ -239,16 +247,18 @@ macro_rules! world_sources {
                     map_dir: None,
                     split: None,
                     test_fraction: None,
+                    skip_bad_maps: None,
                     map_resolution: w.map_resolution,
                     $( $key: None, )+
                 };
                 match w.source {
                     $( WorldSource::$variant(p) => t.$key = Some(p), )+
                     WorldSource::File { map_file } => t.map_file = Some(map_file),
-                    WorldSource::Dataset { map_dir, split, test_fraction } => {
+                    WorldSource::Dataset { map_dir, split, test_fraction, skip_bad_maps } => {
                         t.map_dir = Some(map_dir);
                         t.split = Some(split);
                         t.test_fraction = Some(test_fraction);
+                        t.skip_bad_maps = Some(skip_bad_maps);
                     }
                 }
                 t
@@ -278,7 +288,7 @@ macro_rules! world_sources {
 }
 
 /// The schema rows of the map files' keys of `[world]` (`map_file`, `map_dir`, `split`,
-/// `test_fraction`), which [`WorldSource::File`] and [`WorldSource::Dataset`] hold.
+/// `test_fraction`, `skip_bad_maps`), which [`WorldSource::File`] and [`WorldSource::Dataset`] hold.
 fn map_source_rows() -> Vec<Field> {
     let none = None::<PathBuf>;
     vec![
@@ -312,6 +322,15 @@ fn map_source_rows() -> Vec<Field> {
             "test_fraction",
             &["The share of the dataset's file names in the test split."],
             &DEFAULT_TEST_FRACTION,
+        ),
+        plain().also("with generator = \"dataset\"").row(
+            "world",
+            &[],
+            "skip_bad_maps",
+            &["A map of `map_dir` that does not load is skipped, the next map of the split \
+               playing instead (listed by `Simulator.skipped_maps()`), rather than failing \
+               the reset."],
+            &false,
         ),
     ]
 }
@@ -636,7 +655,8 @@ mod tests {
             WorldSource::Dataset {
                 map_dir: "maps".into(),
                 split: MapSplit::All,
-                test_fraction: 0.2
+                test_fraction: 0.2,
+                skip_bad_maps: false,
             }
         );
         assert_eq!(w.map_dir(Some(Path::new("s"))), Some(PathBuf::from("s/maps")));
@@ -645,6 +665,10 @@ mod tests {
             "generator = \"dataset\"\nmap_dir = \"m\"\nsplit = \"test\"\ntest_fraction = 0.5\n",
         );
         assert!(matches!(w.unwrap().source, WorldSource::Dataset { split: MapSplit::Test, .. }));
+        let w = read("generator = \"dataset\"\nmap_dir = \"m\"\nskip_bad_maps = true\n");
+        assert!(matches!(w.unwrap().source, WorldSource::Dataset { skip_bad_maps: true, .. }));
+        let e = read("generator = \"rooms\"\nskip_bad_maps = true\n").unwrap_err();
+        assert_eq!(config_field(&e), "world.skip_bad_maps");
         let e = read("generator = \"dataset\"\n").unwrap_err();
         assert_eq!(config_field(&e), "world.map_dir");
         let e = read("generator = \"rooms\"\nsplit = \"test\"\n").unwrap_err();

@@ -198,12 +198,14 @@ def split_of_folder(map_dir: str, default_split: str) -> str:
 
 def dataset_overrides(args: argparse.Namespace, default_split: str) -> dict[str, Any]:
     """The ``[world]`` overrides of ``--map-dir`` (absolute), ``--split`` (``default_split``
-    when not given, see :func:`split_of_folder`), ``--test-fraction`` and ``--map-resolution``;
-    none without ``--map-dir``."""
+    when not given, see :func:`split_of_folder`), ``--test-fraction``, ``--map-resolution`` and
+    ``--skip-bad-maps``; none without ``--map-dir``."""
     if args.map_dir is None:
         for flag in ("split", "test_fraction", "map_resolution"):
             if getattr(args, flag) is not None:
                 raise ValueError(f"--{flag.replace('_', '-')} needs --map-dir")
+        if getattr(args, "skip_bad_maps", False):
+            raise ValueError("--skip-bad-maps needs --map-dir")
         return {}
     world: dict[str, Any] = {
         "generator": "dataset",
@@ -214,6 +216,8 @@ def dataset_overrides(args: argparse.Namespace, default_split: str) -> dict[str,
         world["test_fraction"] = float(args.test_fraction)
     if args.map_resolution is not None:
         world["map_resolution"] = float(args.map_resolution)
+    if getattr(args, "skip_bad_maps", False):
+        world["skip_bad_maps"] = True
     return {"world": world}
 
 
@@ -244,6 +248,9 @@ def add_dataset_flags(p: argparse.ArgumentParser, default_split: str) -> None:
                    help="with --map-dir: share of file names in the test split, in [0, 1] (default: 0.2)")
     p.add_argument("--map-resolution", type=float_in(0.0, lo_open=True), default=None, metavar="M",
                    help="with --map-dir: metres per pixel of bare PGM/PNG maps")
+    p.add_argument("--skip-bad-maps", action="store_true",
+                   help="with --map-dir: a map that does not load is skipped with a one-line warning (the next map of the "
+                        "split plays; the results count the skipped maps) instead of stopping the run")
 
 
 def add_frontier_flags(p: argparse.ArgumentParser) -> None:

@@ -34,7 +34,7 @@ def add_parser(sub: Any) -> None:
     ev.add_argument("--scenario", type=scenario_arg, action="append", help="scenario name or TOML path (repeatable; default: office)")
     ev.add_argument("--robots", type=int_in(1), default=None, help="team size (default: the scenario's robot count)")
     ev.add_argument("--agent", type=agent_arg, action="append",
-                    help="utility[:n=N] | exponential[:lam=L] | nearest | random | oracle[:n=N] (privileged: the true gain) | model:FILE (repeatable; "
+                    help="utility[:n=N] | exponential[:lam=L] | nearest | random | oracle[:n=N] (privileged: the true gain) | lookahead[:n=N,candidates=K,horizon=H] (privileged: rollouts in the true world; one robot) | model:FILE (repeatable; "
                     "default: utility:n=1, utility:n=2, nearest, random)")
     ev.add_argument("--model", type=model_arg, action="append", metavar="NAME|FILE",
                     help="a model written by frontier-gym train (its model.zip or policy.pt, or the checkpoint folder of a "
@@ -70,7 +70,8 @@ def run(args: argparse.Namespace) -> int:
     scenarios = list(args.scenario or ["office"])
     world = dataset_overrides(args, AUTO_SPLIT)
     if world and args.split is None and world["world"]["split"] == "all":
-        dataset_maps(world["world"]["map_dir"])  # a folder without maps is an error, before any note
+        # A folder without maps is an error, before any note.
+        dataset_maps(world["world"]["map_dir"], skip_bad_maps=bool(world["world"].get("skip_bad_maps")))
         notice(f"--map-dir {args.map_dir}: every map is played (no manifest.json of frontier-gym maps, so no split was "
                "recorded); --split test plays the test split by file name")
     episode = {"explored_threshold": args.explored_threshold} if args.explored_threshold is not None else {}

@@ -17,6 +17,20 @@ def notice(message: str) -> None:
     LOGGER.warning(message)
 
 
+#: The skipped dataset maps already reported by this process.
+_SKIPPED_TOLD: set[str] = set()
+
+
+def report_skipped_maps(skipped: list[tuple[str, str]]) -> None:
+    """One warning line per map of ``skipped`` (``Simulator.skipped_maps()``: path and error,
+    ``world.skip_bad_maps``), once per process however many environments meet it."""
+    for path, error in skipped:
+        if str(path) not in _SKIPPED_TOLD:
+            _SKIPPED_TOLD.add(str(path))
+            # Map-file errors name the file already.
+            notice(f"skipped a map that does not load: {error}" if str(path) in error else f"skipped map {path}: {error}")
+
+
 def progress_bar(total: int | None, *, unit: str, desc: str, enabled: bool = True, **kwargs: Any) -> tqdm:
     """A tqdm bar when ``enabled`` and stderr is a terminal (none when it is a log file or a
     pipe: a redrawn bar there is thousands of lines)."""

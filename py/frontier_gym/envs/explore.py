@@ -10,6 +10,7 @@ import numpy as np
 from frontier_gym._core import ConfigError, Simulator, StateError, info_fields
 from frontier_gym.core.actions import action_space_for, check_action_types
 from frontier_gym.core.formats import ObservationFormat
+from frontier_gym.core.notices import report_skipped_maps
 from frontier_gym.core.rendering import render_env, window_for
 from frontier_gym.core.spec import (
     check_overrides,
@@ -178,6 +179,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         else:
             episode_seed = int(self.np_random.integers(0, 2**63))
         self._sim.reset(episode_seed, reset_map_file(options))
+        report_skipped_maps(self._sim.skipped_maps())
         return self._format(self._sim.observe(0)), self._info()
 
     def step(self, action: Any) -> tuple[ObsType, float, bool, bool, dict[str, Any]]:

@@ -21,6 +21,7 @@ except ImportError as e:
 from frontier_gym._core import ActionError, ConfigError, Simulator, StateError
 from frontier_gym.core.actions import action_space_for, check_action_types
 from frontier_gym.core.formats import ObservationFormat
+from frontier_gym.core.notices import report_skipped_maps
 from frontier_gym.core.rendering import render_env, window_for
 from frontier_gym.core.spec import (
     check_overrides,
@@ -188,6 +189,7 @@ class ExploreParallelEnv(ParallelEnv):
         else:
             episode_seed = int(self._np_random.integers(0, 2**63))
         self._sim.reset(episode_seed, reset_map_file(options, strict=False))
+        report_skipped_maps(self._sim.skipped_maps())
         self._started = True
         self.agents = self.possible_agents[:]
         info = self._info(self._sim.info())

@@ -13,6 +13,7 @@ from gymnasium.vector.utils import batch_space
 from frontier_gym._core import ConfigError, StateError, VectorSimulator
 from frontier_gym.core.actions import action_space_for, check_action_types
 from frontier_gym.core.formats import ObservationFormat
+from frontier_gym.core.notices import report_skipped_maps
 from frontier_gym.core.spec import (
     SEED_LIMIT,
     check_int,
@@ -252,6 +253,7 @@ class ExploreVectorEnv(VectorEnv):
             else:
                 chosen[i] = self._draw_seed(i)
         self._batch.reset(chosen, mask)
+        report_skipped_maps(self._batch.skipped_maps())
         self._needs_reset[mask] = False
         self._ended[mask] = False
         self._started = True
@@ -308,6 +310,7 @@ class ExploreVectorEnv(VectorEnv):
                     final_info[k] = np.where(rows, v, np.zeros_like(v))
                     final_info["_" + k] = ended.copy()
             self._batch.reset(self._draw_seeds(ended), ended)
+            report_skipped_maps(self._batch.skipped_maps())
             fresh = self._infos(all_envs)
             for k in fresh:
                 if not k.startswith("_"):

@@ -403,6 +403,9 @@ def evaluate(
                 runs.append(run)
                 bar.update(1)
     _print_table(runs, scenario, robots, steps)
+    skipped = skipped_map_names(runs)
+    if skipped:
+        print(f"skipped {len(skipped)} map(s) that did not load: {', '.join(skipped)}")
     if out:
         out_dir = Path(out)
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -412,10 +415,15 @@ def evaluate(
             w = csv.DictWriter(f, fieldnames=fields, restval="")
             w.writeheader()
             for r in runs:
-                w.writerow({k: r[k] for k in fields if k in r})
+                w.writerow({k: ";".join(r[k]) if isinstance(r[k], list) else r[k] for k in fields if k in r})
         (out_dir / "runs.json").write_text(json.dumps(runs, indent=2))
         _plot(runs, out_dir / "coverage.png", scenario)
     return runs
+
+
+def skipped_map_names(runs: list[dict[str, Any]]) -> list[str]:
+    """The dataset maps any of ``runs`` skipped (``world.skip_bad_maps``), each once, sorted."""
+    return sorted({name for r in runs for name in r.get("skipped_maps", [])})
 
 
 def _mean_std(values: list[float]) -> str:
