@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import pickle
 from typing import Any
 
 import gymnasium as gym
@@ -9,7 +11,7 @@ import gymnasium as gym
 from frontier_gym._core import NearestFrontierPolicy, TeamPolicy
 from frontier_gym.envs.explore import ExploreEnv
 
-__all__ = ["FrontierTeam", "NearestFrontier"]
+__all__ = ["FrontierTeam", "LookaheadTeacher", "NearestFrontier"]
 
 
 class NearestFrontier:
@@ -96,3 +98,124 @@ class FrontierTeam:
         """Goals the team gave up in this episode: no progress towards them for a bounded
         number of steps (as ROS explore_lite's ``progress_timeout``); reset with the episode."""
         return int(self._policy.given_up())
+
+
+class LookaheadTeacher:
+    """A privileged teacher that looks one goal ahead in the true world (one robot).
+
+    Visser & Slamet's utility ``A/dⁿ`` decides where each step drives, but at every decision
+    point (no goal yet, or the goal's frontier gone) the teacher tries its ``candidates`` best
+    clusters (the utility's own choice and the next ones by ``A/dⁿ`` with straight-line
+    distances) in copies of the simulator: in each copy it drives to that cluster, then lets
+    the utility choose for the rest of ``horizon`` steps, and it scores the copy by the area
+    under its explored-fraction curve. It commits to the best (ties to the utility's choice)
+    until that frontier goes away. A rollout of the base policy (Bertsekas' rollout
+    algorithm): the simulator is deterministic, so the chosen candidate explores at least as
+    much over the horizon as the utility alone would from the same state.
+
+    The copies step the ground truth, so this reads what no observation holds: a teacher for
+    imitation and a reference on the benchmark (the ``lookahead`` agent), never a baseline.
+    Each decision costs ``candidates`` copies (a copy replays the episode so far) and
+    ``candidates × horizon`` steps.
+    """
+
+    def __init__(self, env: gym.Env, n: float = 2.0, candidates: int = 4, horizon: int = 200, commit_radius: float = 1.0) -> None:
+        base = env.unwrapped
+        if not isinstance(base, ExploreEnv):
+            raise TypeError(f"LookaheadTeacher needs a frontier_gym ExploreEnv (one robot), got {type(base).__name__}")
+        for name, value, low in (("candidates", candidates, 1), ("horizon", horizon, 1)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise ValueError(f"{name} must be an integer ≥ {low}, got {value!r}")
+        if not (math.isfinite(n) and n >= 0):
+            raise ValueError(f"n must be a finite number ≥ 0, got {n!r}")
+        if not (math.isfinite(commit_radius) and commit_radius > 0):
+            raise ValueError(f"commit_radius must be a finite number > 0 (m), got {commit_radius!r}")
+        self._env = base
+        self.n, self.candidates, self.horizon, self.commit_radius = float(n), candidates, horizon, float(commit_radius)
+        self._policy = TeamPolicy("utility", self.n)
+        self._goal: tuple[float, float] | None = None
+        self._episode: tuple[int, int] | None = None
+        #: Decisions taken in this episode (rollouts run), and how many differed from the utility's.
+        self.decisions = 0
+        self.overruled = 0
+
+    def act(self, observation: Any = None) -> Any:
+        """The next action in the env's action mode (the observation is not needed)."""
+        sim = self._env.sim
+        episode = (sim.episode_seed, id(self._env))
+        if sim.info()["step"] == 0 or episode != self._episode:
+            self._policy, self._goal, self._episode = TeamPolicy("utility", self.n), None, episode
+            self.decisions = self.overruled = 0
+        clusters = sim.frontier_clusters()
+        if not clusters:
+            self._goal = None
+            return self._policy.act(sim)[0]
+        j = _cluster_near(clusters, self._goal, self.commit_radius)
+        if j is None:
+            j = self._decide(sim, clusters)
+        self._goal = tuple(clusters[j]["goal"])
+        return self._policy.act(sim, gains=_forced(clusters, j))[0]
+
+    def given_up(self) -> int:
+        """Goals the utility it follows gave up in this episode (no progress towards them)."""
+        return int(self._policy.given_up())
+
+    def _decide(self, sim: Any, clusters: list[Any]) -> int:
+        probe = TeamPolicy("utility", self.n)
+        probe.act(sim)
+        own = probe.last_assignment()[0]
+        pose = sim.poses()[0]
+        ranked = sorted(range(len(clusters)), key=lambda j: -_utility(clusters[j], pose, self.n))
+        order = ([own] if own is not None else []) + [j for j in ranked if j != own]
+        best, best_score = order[0], -math.inf
+        for j in order[: self.candidates]:
+            score = self._rollout(sim, clusters[j]["goal"])
+            if score > best_score:
+                best, best_score = j, score
+        self.decisions += 1
+        self.overruled += int(best != order[0])
+        return best
+
+    def _rollout(self, sim: Any, goal: Any) -> float:
+        copy = pickle.loads(pickle.dumps(sim))
+        policy = TeamPolicy("utility", self.n)
+        target: tuple[float, float] | None = tuple(goal)
+        area = 0.0
+        for t in range(self.horizon):
+            gains = None
+            if target is not None:
+                clusters = copy.frontier_clusters()
+                k = _cluster_near(clusters, target, self.commit_radius)
+                if k is None:
+                    target = None
+                else:
+                    target, gains = tuple(clusters[k]["goal"]), _forced(clusters, k)
+            _, terminated, truncated, info = copy.step(policy.act(copy, gains=gains))
+            area += info["explored_fraction"]
+            if terminated or truncated:  # the fraction stays where it ended
+                area += info["explored_fraction"] * (self.horizon - 1 - t)
+                break
+        return area
+
+
+def _utility(cluster: Any, pose: Any, n: float) -> float:
+    d = math.hypot(cluster["goal"][0] - pose[0], cluster["goal"][1] - pose[1])
+    return float(cluster["gain"]) / max(d, 1e-3) ** n
+
+
+def _cluster_near(clusters: list[Any], goal: tuple[float, float] | None, radius: float) -> int | None:
+    """The cluster whose goal is nearest ``goal`` within ``radius`` (clusters move as they shrink)."""
+    if goal is None:
+        return None
+    best, best_d = None, radius
+    for j, c in enumerate(clusters):
+        d = math.hypot(c["goal"][0] - goal[0], c["goal"][1] - goal[1])
+        if d <= best_d:
+            best, best_d = j, d
+    return best
+
+
+def _forced(clusters: list[Any], j: int) -> list[float]:
+    """Gains that make the utility choose cluster ``j`` wherever it is reachable, the others
+    keeping their order if it is not."""
+    return [1e9 if k == j else 1e-9 * float(c["gain"]) for k, c in enumerate(clusters)]

@@ -25,9 +25,10 @@ import numpy as np
 import frontier_gym
 from frontier_gym import models
 from frontier_gym._core import scenario_robots
-from frontier_gym.agents import FrontierTeam
+from frontier_gym.agents import FrontierTeam, LookaheadTeacher
 from frontier_gym.core.notices import aligned, progress_bar, pyplot
 from frontier_gym.core.spec import merged, with_robots
+from frontier_gym.envs.explore import ExploreEnv
 from frontier_gym.models.files import load_model, model_policy, random_policy
 
 ROOM_SHARE_STEP = 300
@@ -135,6 +136,8 @@ AGENT_PARAMETERS: dict[str, tuple[str, ...]] = {
     "random": ("seed", "on_arrival"),
     # Privileged: utility A/d^n with the area a visit would truly reveal as A (a teacher).
     "oracle": ("n", "hysteresis", "on_arrival"),
+    # Privileged: utility A/d^n whose decisions are checked by rollouts in the true world.
+    "lookahead": ("n", "candidates", "horizon"),
 }
 
 
@@ -147,7 +150,7 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
             raise ValueError("model agents need a file or a shipped model's name: model:PATH.zip, model:NAME")
         return name, {"path": models.resolve(rest)}  # type: ignore[dict-item]
     if name not in AGENT_PARAMETERS:
-        raise ValueError(f"unknown agent {name!r}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, oracle[:n=N], model:PATH")
+        raise ValueError(f"unknown agent {name!r}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, oracle[:n=N], lookahead[:n=N,candidates=K,horizon=H], model:PATH")
     allowed = AGENT_PARAMETERS[name]
     params: dict[str, float] = {}
     for part in filter(None, rest.split(",")):
@@ -167,6 +170,8 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
             number = math.nan
         if not math.isfinite(number):
             raise ValueError(f"parameter {key} of agent {name!r} must be a finite number, got {value[:40]!r}")
+        if key in ("candidates", "horizon") and not (number.is_integer() and 1 <= number <= 10_000):
+            raise ValueError(f"parameter {key} of agent {name!r} must be an integer in [1, 10000], got {value[:40]!r}")
         if key == "on_arrival" and number not in (0.0, 1.0):
             raise ValueError(f"parameter on_arrival of agent {name!r} is 1 (re-assign on arrival) or 0 (every step), got {value[:40]!r}")
         params[key] = number
@@ -183,11 +188,14 @@ def agent_label(spec: str) -> str:
         path = Path(str(params["path"]))
         return f"model {Path(path.parent.name) / path.name}" if path.parent.name else f"model {path.name}"
     base = {"utility": "utility A/d^n", "exponential": "exponential", "nearest": "nearest frontier", "random": "random frontier",
-            "oracle": "oracle (true gain) A/d^n"}[name]
+            "oracle": "oracle (true gain) A/d^n", "lookahead": "lookahead teacher A/d^n"}[name]
     fmt = lambda v: f"{v:g}"  # noqa: E731
     parts = []
     if name in ("utility", "oracle"):
         parts.append(f"n = {fmt(params.get('n', 1.0))}")
+    if name == "lookahead":
+        parts.append(f"n = {fmt(params.get('n', 2.0))}")
+        parts.extend(f"{key} {fmt(params[key])}" for key in ("candidates", "horizon") if key in params)
     if name == "exponential":
         parts.append(f"λ = {fmt(params.get('lam', 0.5))}")
     if params.get("hysteresis"):
@@ -201,7 +209,13 @@ def agent_label(spec: str) -> str:
 
 def baseline_agent(env: Any, name: str, params: dict[str, float], seed: int = 0) -> Any:
     """The :class:`~frontier_gym.agents.FrontierTeam` of a parsed baseline spec (see
-    :func:`parse_agent`) on ``env``; ``seed`` seeds the random choice unless the spec does."""
+    :func:`parse_agent`) on ``env``; ``seed`` seeds the random choice unless the spec does.
+    ``lookahead`` is the :class:`~frontier_gym.agents.LookaheadTeacher` (one robot)."""
+    if name == "lookahead":
+        if not isinstance(getattr(env, "unwrapped", None), ExploreEnv):
+            raise ValueError("the lookahead teacher drives one robot: --robots 1")
+        return LookaheadTeacher(env, n=params.get("n", 2.0), candidates=int(params.get("candidates", 4)),
+                                horizon=int(params.get("horizon", 200)))
     return FrontierTeam(
         env,
         choice="utility" if name == "oracle" else name,
@@ -341,6 +355,8 @@ def run_episode(
         "detector_ms": 1e3 * statistics.median(detector) if detector else 0.0,
         # The map file a dataset or file world played (its name), None for a generated world.
         "map": Path(env.sim.map_file).name if env.sim.map_file is not None else None,
+        # Maps of the dataset folder skipped because they did not load (world.skip_bad_maps).
+        "skipped_maps": [Path(p).name for p, _ in env.sim.skipped_maps()],
         "coverage": coverage,
     }
 

@@ -31,9 +31,13 @@ import numpy as np
 DEMO_SEED_BASE = 10**7
 #: Action modes whose actions are cloned (a choice among finitely many).
 DISCRETE_MODES = ("frontier", "discrete")
-#: Keys of ``train(pretrain=...)`` and their defaults (``expert`` is required).
+#: Keys of ``train(pretrain=...)`` and their defaults (``expert`` is required). ``steps``: the
+#: steps recorded of each episode (None: to its end; the episode keeps its budget, so the
+#: observed elapsed time is the training episodes'); ``jobs``: processes that play the
+#: expert's own episodes (a slow teacher's).
 PRETRAIN_DEFAULTS: dict[str, Any] = {
     "episodes": 10, "epochs": 8, "learning_rate": 1e-3, "dagger_rounds": 0, "dagger_episodes": 10,
+    "steps": None, "jobs": 1,
 }
 
 
@@ -61,7 +65,8 @@ def check_expert(expert: str) -> None:
 
     name, _ = parse_agent(expert)
     if name == "model":
-        raise ValueError(f"the expert to pretrain from must be a baseline (utility, exponential, nearest, random), got {expert!r}")
+        raise ValueError("the expert to pretrain from must be a baseline (utility, exponential, nearest, random) or a "
+                         f"privileged teacher (oracle, lookahead), got {expert!r}")
 
 
 def mode_error(mode: str) -> ValueError:
@@ -71,8 +76,8 @@ def mode_error(mode: str) -> ValueError:
 
 def pretrain_settings(pretrain: dict[str, Any]) -> dict[str, Any]:
     """``pretrain`` with its defaults, checked: ``expert`` a baseline spec, ``episodes``,
-    ``epochs`` and ``dagger_episodes`` positive integers, ``dagger_rounds`` an integer of at
-    least 0, ``learning_rate`` a positive number."""
+    ``epochs``, ``dagger_episodes`` and ``jobs`` positive integers, ``steps`` one or None,
+    ``dagger_rounds`` an integer of at least 0, ``learning_rate`` a positive number."""
     unknown = set(pretrain) - {"expert", *PRETRAIN_DEFAULTS}
     if unknown:
         raise ValueError(f"unknown pretrain setting(s) {sorted(unknown)}; allowed: expert, {', '.join(PRETRAIN_DEFAULTS)}")
@@ -80,8 +85,11 @@ def pretrain_settings(pretrain: dict[str, Any]) -> dict[str, Any]:
         raise ValueError("pretrain needs an expert: a baseline agent spec such as 'utility:n=2'")
     settings = {**PRETRAIN_DEFAULTS, **pretrain}
     check_expert(str(settings["expert"]))
-    for key, least in (("episodes", 1), ("epochs", 1), ("dagger_rounds", 0), ("dagger_episodes", 1)):
+    for key, least in (("episodes", 1), ("epochs", 1), ("dagger_rounds", 0), ("dagger_episodes", 1), ("jobs", 1),
+                       ("steps", 1)):
         value = settings[key]
+        if key == "steps" and value is None:
+            continue
         if isinstance(value, bool) or not isinstance(value, int) or value < least:
             raise ValueError(f"pretrain {key} must be an integer of at least {least}, got {value!r}")
     rate = settings["learning_rate"]
@@ -98,14 +106,24 @@ def collect(
     gamma: float = 0.99,
     seed_base: int = DEMO_SEED_BASE,
     learner: Any = None,
+    steps: int | None = None,
+    jobs: int = 1,
     **overrides: Any,
 ) -> Demonstrations:
     """``episodes`` episodes of the baseline ``expert`` (an agent spec of ``eval``) on
-    ``scenario`` with ``overrides`` (one robot), recorded step by step, seeded ``seed_base + k``.
+    ``scenario`` with ``overrides`` (one robot), recorded step by step, seeded ``seed_base + k``;
+    with ``steps``, only the first ``steps`` steps of each (``explored``: where they got).
 
     With ``learner`` (an SB3 model), the learner's deterministic choice is the action taken and
     the expert's choice in the same state only the label (DAgger's data); ``explored`` and the
-    returns are then the learner's."""
+    returns are then the learner's. Without one, ``jobs`` processes play the episodes (the
+    data set is the same, in the same order)."""
+    if learner is None and jobs > 1 and episodes > 1:
+        import multiprocessing
+
+        work = [(scenario, expert, gamma, seed_base + k, steps, overrides) for k in range(int(episodes))]
+        with multiprocessing.get_context("spawn").Pool(min(int(jobs), int(episodes))) as pool:
+            return concatenate(pool.map(_collect_one, work))
     import frontier_gym
     from frontier_gym.evaluation.evaluate import baseline_agent, parse_agent
     from frontier_gym.models.files import model_policy
@@ -136,7 +154,9 @@ def collect(
         decide = model_policy(learner, base) if learner is not None else None
         rewards: list[float] = []
         done = False
-        while not done:
+        recorded = 0
+        while not done and (steps is None or recorded < steps):
+            recorded += 1
             label = agent.act()
             for key, value in obs.items():
                 obs_lists.setdefault(key, []).append(np.asarray(value))
@@ -168,6 +188,12 @@ def collect(
     )
 
 
+def _collect_one(job: tuple[str, str, float, int, int | None, dict[str, Any]]) -> Demonstrations:
+    """One expert episode in a worker process (see :func:`collect`'s ``jobs``)."""
+    scenario, expert, gamma, seed, steps, overrides = job
+    return collect(scenario, expert, 1, gamma=gamma, seed_base=seed, steps=steps, **overrides)
+
+
 def concatenate(parts: list[Demonstrations]) -> Demonstrations:
     """One data set of several (the aggregate DAgger fits)."""
     keys = parts[0].observations.keys()
@@ -190,7 +216,8 @@ def clone(model: Any, scenario: str, settings: dict[str, Any], gamma: float = 0.
     and the share of their states where it chose what the expert would have."""
     seed = int(model.seed or 0)
     fit_kwargs = {"epochs": settings["epochs"], "learning_rate": settings["learning_rate"], "seed": seed}
-    demos = collect(scenario, settings["expert"], settings["episodes"], gamma=gamma, **overrides)
+    demos = collect(scenario, settings["expert"], settings["episodes"], gamma=gamma, steps=settings["steps"],
+                    jobs=settings["jobs"], **overrides)
     parts = [demos]
     record: dict[str, Any] = {
         **settings,
@@ -202,7 +229,7 @@ def clone(model: Any, scenario: str, settings: dict[str, Any], gamma: float = 0.
     for r in range(settings["dagger_rounds"]):
         seed_base = DEMO_SEED_BASE + settings["episodes"] + r * settings["dagger_episodes"]
         driven = collect(scenario, settings["expert"], settings["dagger_episodes"], gamma=gamma, seed_base=seed_base,
-                         learner=model, **overrides)
+                         learner=model, steps=settings["steps"], **overrides)
         assert driven.taken is not None
         parts.append(driven)
         rounds.append({
