@@ -51,7 +51,7 @@ fn world_of(generator: &str) -> String {
 fn base_for(path: &str) -> String {
     let generator = match path.split('.').collect::<Vec<_>>()[..] {
         ["world", "map_file" | "map_resolution"] => "file",
-        ["world", "map_dir" | "split" | "test_fraction"] => "dataset",
+        ["world", "map_dir" | "split" | "test_fraction" | "skip_bad_maps"] => "dataset",
         ["world", table, _] => table,
         _ => "rooms",
     };
