@@ -554,21 +554,7 @@ impl FrontierTeam {
         // With `on_arrival`, a robot keeps the cluster whose goal is (within a metre, the rule
         // the observation's previous-goal column marks by) the one it was heading for, until
         // it stands at it; only the others are assigned, among the clusters nobody keeps.
-        // The cluster each robot headed for at the last decision, if it is still there.
-        let previous: Vec<Option<usize>> = self
-            .goals
-            .iter()
-            .map(|g| {
-                let g = (*g)?;
-                let near = clusters
-                    .iter()
-                    .enumerate()
-                    .map(|(j, c)| (j, (c.goal[0] - g[0]).hypot(c.goal[1] - g[1])))
-                    .filter(|&(_, d)| d < PREVIOUS_GOAL_TOLERANCE)
-                    .min_by(|a, b| a.1.total_cmp(&b.1))?;
-                Some(near.0)
-            })
-            .collect();
+        let previous = previous_clusters(&self.goals, clusters);
         let kept: Vec<Option<usize>> = (0..robots.len())
             .map(|i| {
                 if !self.on_arrival {
@@ -594,39 +580,15 @@ impl FrontierTeam {
                 0.0
             }
         };
-        let sub = match self.choice {
-            Choice::Utility(u) => {
-                let mut sub =
-                    assign_with_bonus(&sub_robots, &sub_targets, u, &bonus, &mut sub_cost);
-                // Algorithm 1 leaves the robots beyond the number of frontiers idle; with
-                // `share_frontiers` they are assigned again, among every frontier, round by
-                // round, until each has one or none is reachable.
-                while self.share_frontiers && sub.iter().any(Option::is_none) {
-                    let idle: Vec<usize> = (0..sub.len()).filter(|&k| sub[k].is_none()).collect();
-                    let idle_robots: Vec<[f64; 2]> = idle.iter().map(|&k| sub_robots[k]).collect();
-                    let idle_bonus = |a: usize, j: usize| bonus(idle[a], j);
-                    let mut idle_cost = |a: usize, j: usize| sub_cost(idle[a], j);
-                    let again = assign_with_bonus(
-                        &idle_robots,
-                        &sub_targets,
-                        u,
-                        &idle_bonus,
-                        &mut idle_cost,
-                    );
-                    if again.iter().all(Option::is_none) {
-                        break;
-                    }
-                    for (a, &k) in idle.iter().enumerate() {
-                        sub[k] = again[a];
-                    }
-                }
-                sub
-            }
-            Choice::Nearest => nearest(&sub_robots, &sub_targets, &mut sub_cost),
-            Choice::Random(_) => {
-                random_choice(&mut self.rng, &sub_robots, &sub_targets, &mut sub_cost)
-            }
-        };
+        let sub = choose(
+            self.choice,
+            self.share_frontiers,
+            &mut self.rng,
+            &sub_robots,
+            &sub_targets,
+            &bonus,
+            &mut sub_cost,
+        );
         let mut assignment = kept;
         for (k, &i) in free_robots.iter().enumerate() {
             assignment[i] = sub[k].map(|j| free_targets[j]);
@@ -637,8 +599,23 @@ impl FrontierTeam {
         // The Dijkstra scratch back to the pools.
         drop(oracle);
         drop(fine_oracle);
-        if self.approach.len() != robots.len() {
-            self.approach = vec![None; robots.len()];
+        self.record(view, clusters, only, &planned, &mut assignment);
+        assignment
+    }
+
+    /// Keeps each decided robot's goal and where its route ends (`approach`), and reports its
+    /// progress to the blacklist, which may give the goal up now (no goal this step, a new
+    /// choice at the next). `only`: as [`FrontierTeam::assign`].
+    fn record(
+        &mut self,
+        view: &BeliefView<'_>,
+        clusters: &[FrontierCluster],
+        only: Option<usize>,
+        planned: &[Option<(f64, [f64; 2])>],
+        assignment: &mut [Option<usize>],
+    ) {
+        if self.approach.len() != assignment.len() {
+            self.approach = vec![None; assignment.len()];
         }
         let track = !matches!(self.choice, Choice::Random(_));
         for (i, a) in assignment.iter_mut().enumerate() {
@@ -646,13 +623,71 @@ impl FrontierTeam {
                 self.approach[i] = planned[i].map(|(_, p)| p);
                 if let (true, Some(j), Some((d, _))) = (track, *a, planned[i]) {
                     if self.blacklist.report(i, view.step(), clusters[j].goal, d) {
-                        // Given up now: no goal this step, a new choice at the next.
                         *a = None;
                     }
                 }
                 self.goals[i] = a.map(|j| clusters[j].goal);
             }
         }
-        assignment
+    }
+}
+
+/// The cluster each robot headed for at the last decision (`goals`), if it is still there: the
+/// one whose goal lies nearest the old goal within [`PREVIOUS_GOAL_TOLERANCE`] (clusters move as
+/// they shrink).
+fn previous_clusters(
+    goals: &[Option<[f64; 2]>],
+    clusters: &[FrontierCluster],
+) -> Vec<Option<usize>> {
+    goals
+        .iter()
+        .map(|g| {
+            let g = (*g)?;
+            let near = clusters
+                .iter()
+                .enumerate()
+                .map(|(j, c)| (j, (c.goal[0] - g[0]).hypot(c.goal[1] - g[1])))
+                .filter(|&(_, d)| d < PREVIOUS_GOAL_TOLERANCE)
+                .min_by(|a, b| a.1.total_cmp(&b.1))?;
+            Some(near.0)
+        })
+        .collect()
+}
+
+/// The choice of `choice` among `targets` for `robots` (`bonus`: the hysteresis term of the
+/// utility; `cost`: the planned path cost, None when unreachable).
+fn choose(
+    choice: Choice,
+    share_frontiers: bool,
+    rng: &mut Pcg64,
+    robots: &[[f64; 2]],
+    targets: &[Target],
+    bonus: &dyn Fn(usize, usize) -> f64,
+    cost: &mut dyn FnMut(usize, usize) -> Option<f64>,
+) -> Vec<Option<usize>> {
+    match choice {
+        Choice::Utility(u) => {
+            let mut sub = assign_with_bonus(robots, targets, u, bonus, cost);
+            // Algorithm 1 leaves the robots beyond the number of frontiers idle; with
+            // `share_frontiers` they are assigned again, among every frontier, round by
+            // round, until each has one or none is reachable.
+            while share_frontiers && sub.iter().any(Option::is_none) {
+                let idle: Vec<usize> = (0..sub.len()).filter(|&k| sub[k].is_none()).collect();
+                let idle_robots: Vec<[f64; 2]> = idle.iter().map(|&k| robots[k]).collect();
+                let idle_bonus = |a: usize, j: usize| bonus(idle[a], j);
+                let mut idle_cost = |a: usize, j: usize| cost(idle[a], j);
+                let again =
+                    assign_with_bonus(&idle_robots, targets, u, &idle_bonus, &mut idle_cost);
+                if again.iter().all(Option::is_none) {
+                    break;
+                }
+                for (a, &k) in idle.iter().enumerate() {
+                    sub[k] = again[a];
+                }
+            }
+            sub
+        }
+        Choice::Nearest => nearest(robots, targets, cost),
+        Choice::Random(_) => random_choice(rng, robots, targets, cost),
     }
 }

@@ -106,11 +106,11 @@ fn digest(scenario: &str, overrides: &str, driver: Driver, seed: u64, steps: u32
         }
         h.bytes(&[u8::from(r.terminated), u8::from(r.truncated)]);
         let i = &r.info;
-        for v in [i.explored_fraction, i.entropy_bits, i.information_gain, i.overlap_area] {
+        for v in [i.explored_fraction, i.entropy, i.information_gain, i.overlap_area] {
             h.f64(v);
         }
         h.f64(i.overlap_fraction);
-        for &v in i.robot_gains.iter().chain(&i.path_length) {
+        for &v in i.robot_gains.iter().chain(&i.robot_path_lengths) {
             h.f64(v);
         }
         for v in [

@@ -354,7 +354,8 @@ fn observations_and_the_view_place_the_robot_at_its_estimate() {
         ((estimate[0] - ox) / w * 2.0 - 1.0) as f32,
         ((estimate[1] - oy) / h * 2.0 - 1.0) as f32,
     ];
-    let seen = [obs.state[0], obs.state[1], obs.state[4], obs.state[5]];
+    let seen = [obs.state[0], obs.state[1], obs.state[4], obs.state[5]].map(f32::to_bits);
+    let expected = expected.map(f32::to_bits);
     assert_eq!(
         seen, expected,
         "heading and position features must be the estimate's (true pose {truth:?})"

@@ -17,7 +17,7 @@ pub(crate) struct Fleet {
     /// Whether each robot touched a wall or a robot in the last step.
     pub collided: Vec<bool>,
     /// Distance travelled per robot since reset, metres.
-    pub path_length: Vec<f64>,
+    pub path_lengths: Vec<f64>,
     /// Robot-steps in contact since reset.
     pub total_collisions: u64,
     /// Positions `[x, y]` of each robot since reset, one per step (for pictures).
@@ -32,7 +32,7 @@ impl Fleet {
             poses: Vec::new(),
             last_command: Vec::new(),
             collided: Vec::new(),
-            path_length: Vec::new(),
+            path_lengths: Vec::new(),
             total_collisions: 0,
             trails: Vec::new(),
         }
@@ -49,7 +49,7 @@ impl Fleet {
         self.poses = poses;
         self.last_command = vec![[0.0; 2]; n];
         self.collided = vec![false; n];
-        self.path_length = vec![0.0; n];
+        self.path_lengths = vec![0.0; n];
         self.total_collisions = 0;
     }
 
@@ -62,7 +62,7 @@ impl Fleet {
         let mut collisions = 0;
         for i in 0..self.poses.len() {
             let p = self.physics.pose(i);
-            self.path_length[i] += (p[0] - self.poses[i][0]).hypot(p[1] - self.poses[i][1]);
+            self.path_lengths[i] += (p[0] - self.poses[i][0]).hypot(p[1] - self.poses[i][1]);
             self.poses[i] = p;
             self.trails[i].push([p[0], p[1]]);
             self.collided[i] = self.physics.contacts(i) > 0;

@@ -164,7 +164,7 @@ pub const INFO: [InfoField; 16] = [
         0.0,
         INF,
         "Total map entropy in bits (summed over the robots' maps when each keeps its own).",
-        |i| InfoValue::Float(i.entropy_bits)
+        |i| InfoValue::Float(i.entropy)
     ),
     scalar!(
         "information_gain",
@@ -212,7 +212,7 @@ pub const INFO: [InfoField; 16] = [
         0.0,
         INF,
         "Distance travelled since reset in metres, summed over robots.",
-        |i| InfoValue::Float(i.path_length.iter().sum())
+        |i| InfoValue::Float(i.robot_path_lengths.iter().sum())
     ),
     scalar!(
         "overlap_area",
@@ -446,7 +446,7 @@ mod tests {
         let step =
             layout.info.iter().filter(|f| f.dtype == Dtype::I64).position(|f| f.name == "step");
         assert_eq!(ints[step.unwrap()], vec![1]);
-        assert_eq!(floats[at("entropy").unwrap()], vec![r.info.entropy_bits]);
+        assert_eq!(floats[at("entropy").unwrap()], vec![r.info.entropy]);
         assert_eq!(floats[at("robot_rewards").unwrap()], r.robot_rewards);
         assert!(floats.iter().flatten().all(|v| v.is_finite()));
         for f in &layout.info {

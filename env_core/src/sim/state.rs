@@ -75,8 +75,9 @@ pub struct StepInfo {
     /// Known fraction of the explorable area (the free cells the lidar observes from the poses
     /// a robot reaches, see `sim::explorable`).
     pub explored_fraction: f64,
-    /// Total map entropy in bits (summed over the robots' maps when each keeps its own).
-    pub entropy_bits: f64,
+    /// Total map entropy in bits (summed over the robots' maps when each keeps its own); the
+    /// info's `entropy`.
+    pub entropy: f64,
     /// Information gain of the step in m² (the reward before penalties).
     pub information_gain: f64,
     /// The gain each robot's own scan made, m²: with a team map scans are applied in robot
@@ -88,8 +89,9 @@ pub struct StepInfo {
     pub collisions: u32,
     /// Collisions summed over the episode.
     pub total_collisions: u64,
-    /// Distance travelled per robot since reset, metres.
-    pub path_length: Vec<f64>,
+    /// Distance travelled per robot since reset, metres (the info's `path_length` is their
+    /// sum).
+    pub robot_path_lengths: Vec<f64>,
     /// Area observed by the scans of two or more distinct robots since reset, m² (0 for one
     /// robot). A scan observes the cells its replay into the belief touches.
     pub overlap_area: f64,

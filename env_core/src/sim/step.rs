@@ -191,7 +191,7 @@ impl Sim {
         let maps = &self.maps.maps;
         StepInfo {
             explored_fraction: self.coverage.explored_fraction(),
-            entropy_bits: maps.iter().map(|m| m.belief.entropy_bits()).sum(),
+            entropy: maps.iter().map(|m| m.belief.entropy_bits()).sum(),
             information_gain: gain,
             robot_gains: if self.steps == 0 {
                 vec![0.0; self.fleet.poses.len()]
@@ -200,7 +200,7 @@ impl Sim {
             },
             collisions,
             total_collisions: self.fleet.total_collisions,
-            path_length: self.fleet.path_length.clone(),
+            robot_path_lengths: self.fleet.path_lengths.clone(),
             overlap_area,
             overlap_fraction,
             frontier_cells: maps.iter().map(|m| m.frontier.len()).sum(),

@@ -94,16 +94,14 @@ impl World {
                 ),
             ));
         }
-        match map_file
+        let path = map_file
             .map(Path::to_path_buf)
-            .or_else(|| config.world.map_path(config.base_dir.as_deref()))
-        {
-            Some(path) => self.load(config, path)?,
-            None => {
-                (self.truth, self.regions) = config.world.generate(seed)?;
-                self.map_file = None;
-            }
+            .or_else(|| config.world.map_path(config.base_dir.as_deref()));
+        if let Some(path) = path {
+            return self.load(config, path);
         }
+        (self.truth, self.regions) = config.world.generate(seed)?;
+        self.map_file = None;
         Ok(())
     }
 

@@ -9,7 +9,7 @@ use crate::error::{CoreError, Result};
 use crate::geometry::GridSpec;
 use crate::schema::{closed, config_table, of, range};
 
-use super::layout::{Carver, Region};
+use super::regions::{Carver, Region};
 use super::{Generator, GroundTruth};
 
 config_table! {
