@@ -147,3 +147,26 @@ def test_no_learning_curve_without_a_finished_episode_is_a_notice(tmp_path: Path
     assert [r.getMessage() for r in caplog.records] == [
         "learning_curve.png not written: no episode finished during training (more timesteps, or a smaller episode.max_steps)"
     ]
+
+
+def test_random_actions_is_an_agent_of_the_one_episode_runner() -> None:
+    """``evaluate_model(None, ...)`` (train's floor) is the ``random_actions`` agent of
+    ``run_episode``: the same episode, its return the sum of the step rewards."""
+    import frontier_gym
+    from frontier_gym.evaluation.evaluate import parse_agent, run_episode
+    from frontier_gym.models.files import random_policy
+
+    assert parse_agent("random_actions:seed=4") == ("random_actions", {"seed": 4})
+    run = run_episode("office", 1, "random_actions", 7, 40, **SMALL)
+    env = frontier_gym.make("office", episode={"max_steps": 40}, world=SMALL["world"], observation=SMALL["observation"])
+    obs, _ = env.reset(seed=7)
+    act, total, done = random_policy(env, 7), 0.0, False
+    while not done:
+        obs, reward, terminated, truncated, info = env.step(act(obs))
+        total += float(reward)
+        done = terminated or truncated
+    assert run["return"] == total and run["explored_fraction"] == info["explored_fraction"]
+    assert run["given_up_goals"] is None
+    assert evaluate(None, "office", [7], 40, **SMALL) == [{"seed": 7, "return": total, "explored_fraction": run["explored_fraction"]}]
+    with pytest.raises(ValueError, match="random_actions drives one robot"):
+        run_episode("hotel", 2, "random_actions", 0, 5)

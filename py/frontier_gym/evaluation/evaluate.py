@@ -138,6 +138,9 @@ AGENT_PARAMETERS: dict[str, tuple[str, ...]] = {
     "oracle": ("n", "hysteresis", "on_arrival"),
     # Privileged: utility A/d^n whose decisions are checked by rollouts in the true world.
     "lookahead": ("n", "candidates", "horizon"),
+    # Uniform random actions of the action space (valid rows in the frontier mode), one
+    # robot: the floor a trained policy must beat.
+    "random_actions": ("seed",),
 }
 
 
@@ -150,7 +153,7 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
             raise ValueError("model agents need a file or a shipped model's name: model:PATH.zip, model:NAME")
         return name, {"path": models.resolve(rest)}  # type: ignore[dict-item]
     if name not in AGENT_PARAMETERS:
-        raise ValueError(f"unknown agent {name!r}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, oracle[:n=N], lookahead[:n=N,candidates=K,horizon=H], model:PATH")
+        raise ValueError(f"unknown agent {name!r}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, oracle[:n=N], lookahead[:n=N,candidates=K,horizon=H], random_actions, model:PATH")
     allowed = AGENT_PARAMETERS[name]
     params: dict[str, float] = {}
     for part in filter(None, rest.split(",")):
@@ -188,7 +191,8 @@ def agent_label(spec: str) -> str:
         path = Path(str(params["path"]))
         return f"model {Path(path.parent.name) / path.name}" if path.parent.name else f"model {path.name}"
     base = {"utility": "utility A/d^n", "exponential": "exponential", "nearest": "nearest frontier", "random": "random frontier",
-            "oracle": "oracle (true gain) A/d^n", "lookahead": "lookahead teacher A/d^n"}[name]
+            "oracle": "oracle (true gain) A/d^n", "lookahead": "lookahead teacher A/d^n",
+            "random_actions": "random actions"}[name]
     fmt = lambda v: f"{v:g}"  # noqa: E731
     parts = []
     if name in ("utility", "oracle"):
@@ -264,12 +268,16 @@ def run_episode(
     team_model = name == "model" and getattr(model, "multi_agent", False)
     # One robot plays the single-robot env (no PettingZoo needed); a team the parallel env.
     single = not team_model and (name == "model" or robots == 1)
+    if name == "random_actions" and not single:
+        raise ValueError("random_actions drives one robot: --robots 1")
     if single:
         overrides = with_robots(scenario, robots, overrides) if name != "model" else overrides
         env: Any = frontier_gym.make(scenario, render_mode=render_mode, info_timings=True, episode=episode, **overrides)
         obs, info = env.reset(seed=seed)
         if name == "model":
             decide = model_policy(model, env)
+        elif name == "random_actions":
+            decide = random_policy(env, int(params.get("seed", seed)))
         else:
             policy = baseline_agent(env, name, params, seed)
 
@@ -307,13 +315,15 @@ def run_episode(
         capture()
     coverage = [info["explored_fraction"]]
     decision, detector = [], []
+    total = 0.0
     done = False
     while not done:
         start = time.perf_counter()
         action = decide(obs)
         decision.append(time.perf_counter() - start)
         if single:
-            obs, _, terminated, truncated, info = env.step(action)
+            obs, reward, terminated, truncated, info = env.step(action)
+            total += float(reward)
             detector.append(info["timings"]["frontier"])
         else:
             obs, _, terms, truncs, infos = env.step(action)
@@ -342,11 +352,13 @@ def run_episode(
         # Why it ended: "no_frontier_left", "explored_threshold" or "budget" (frontier_gym.END_REASONS).
         "end_reason": frontier_gym.END_REASONS[int(info["end_reason"])],
         "explored_fraction": coverage[-1],
+        # The sum of the rewards (one robot; None for a team).
+        "return": total if single else None,
         "steps_to_90": first(0.9),
         "steps_to_95": first(0.95),
         "path_length_m": info["path_length"],
         "collisions": info["total_collisions"],
-        "given_up_goals": None if name == "model" else policy.given_up(),
+        "given_up_goals": None if name in ("model", "random_actions") else policy.given_up(),
         "overlap_m2": info["overlap_area"],
         "overlap_fraction": info["overlap_fraction"],
         **final,
@@ -531,24 +543,10 @@ def evaluate_model(
     model_path: str | None, scenario: str, seeds: list[int], steps: int, trust_model: bool = False, **overrides: Any
 ) -> list[dict[str, Any]]:
     """Explored fraction and return of a saved model (or uniform random actions when
-    ``model_path`` is None) on fixed seeds, single env, deterministic actions. A model is run
-    with the overrides it was trained with, then ``overrides``; ``trust_model``: see
-    :func:`load_model`."""
-    model = None
-    overrides = dict(overrides)
-    if model_path is not None:
-        model, trained_with = load_model(model_path, trust=trust_model)
-        overrides = merged(trained_with, overrides)
-    results = []
-    episode = {**overrides.pop("episode", {}), "max_steps": steps}
-    for seed in seeds:
-        env = frontier_gym.make(scenario, episode=episode, **overrides)
-        obs, _ = env.reset(seed=seed)
-        act = random_policy(env, seed) if model is None else model_policy(model, env)
-        total, done = 0.0, False
-        while not done:
-            obs, reward, terminated, truncated, info = env.step(act(obs))
-            total += reward
-            done = terminated or truncated
-        results.append({"seed": seed, "return": total, "explored_fraction": info["explored_fraction"]})
-    return results
+    ``model_path`` is None) on fixed seeds, single env, deterministic actions: the episodes of
+    :func:`run_episode` (``model:PATH`` or ``random_actions``). A model is run with the
+    overrides it was trained with, then ``overrides``; ``trust_model``: see :func:`load_model`."""
+    agent = "random_actions" if model_path is None else f"model:{model_path}"
+    loaded = None if model_path is None else load_model(model_path, trust=trust_model)
+    runs = [run_episode(scenario, 1, agent, seed, steps, loaded_model=loaded, **dict(overrides)) for seed in seeds]
+    return [{"seed": r["seed"], "return": r["return"], "explored_fraction": r["explored_fraction"]} for r in runs]
