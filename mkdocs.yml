@@ -90,7 +90,7 @@ nav:
       - Pose noise: topics/pose-noise.md
       - Team baselines and evaluation: topics/teams-and-evaluation.md
       - Training with SB3: topics/training-sb3.md
-      - A privileged teacher: topics/teacher.md
+      - Privileged teachers: topics/teacher.md
       - RLlib and clusters: topics/rllib.md
       - Benchmark protocol: topics/benchmark.md
       - Command line: topics/cli.md
@@ -103,7 +103,7 @@ nav:
       - Learned policies: results/learned-policies.md
       - Speed: results/speed.md
       - Generated maps: results/generated-maps.md
-      - The privileged teacher: results/teacher.md
+      - The privileged teachers: results/teacher.md
   - Reference:
       - Python API: reference/api.md
       - Configuration reference: reference/config.md
