@@ -49,7 +49,7 @@ def _base(path: str) -> dict[str, Any]:
     parts = path.split(".")
     if parts[:2] in (["world", "map_file"], ["world", "map_resolution"]):
         return _world("file")
-    if parts[:2] in (["world", "map_dir"], ["world", "split"], ["world", "test_fraction"]):
+    if parts[:2] in (["world", "map_dir"], ["world", "split"], ["world", "test_fraction"], ["world", "skip_bad_maps"]):
         return _world("dataset")
     if len(parts) == 3 and parts[0] == "world":
         return _world(parts[1])

@@ -161,3 +161,36 @@ def test_a_model_record_nested_too_deeply_or_with_bad_hyperparameters_is_a_usage
     r = subprocess.run([sys.executable, "-m", "frontier_gym", "eval", "--model", str(folder / "policy.pt"), "--steps", "1",
                         "--seeds", "0", "--agent", "nearest", "--out", str(tmp_path / "e")], capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and "algo_kwargs" in r.stderr and r.stderr.count("\n") == 1, r.stderr[-800:]
+
+
+@pytest.mark.parametrize(
+    ("call", "kind", "needles"),
+    [
+        ("sim.render(max_side=-1)", "ValueError", ["max_side", "[16, 8192]", "-1"]),
+        ("sim.render(max_side=2**70)", "ValueError", ["max_side", "[16, 8192]", str(2**70)]),
+        ("sim.cell_states(2**63)", "IndexError", ["robot index 9223372036854775808", "1 robot(s)"]),
+        ("sim.cell_states(-2**200)", "IndexError", ["robot index an integer below -2^127"]),
+        ("sim.frontier_clusters(-1)", "IndexError", ["robot index -1"]),
+        ("sim.cell_states('a')", "TypeError", ["an integer is required", "'a'"]),
+        ("_core.TeamPolicy(seed=-1)", "ValueError", ["seed", "[0, 18446744073709551615]", "-1"]),
+        ("_core.VectorSimulator('office', 2, -1)", "ValueError", ["threads", "-1"]),
+        ("_core.VectorSimulator('office', 2**70, 0)", "ValueError", ["num_envs", str(2**70)]),
+    ],
+)
+def test_the_bindings_name_an_integer_argument_out_of_range(call: str, kind: str, needles: list[str]) -> None:
+    outcome = run_case(f"from frontier_gym import _core\nsim = _core.Simulator('office')\nsim.reset(0)\n{call}")
+    assert_raises(outcome, kind, *needles)
+
+
+def test_a_broadcast_image_too_large_to_save_is_refused_before_it_is_copied(tmp_path: Path) -> None:
+    image = "np.broadcast_to(np.zeros((1, 1, 3), np.uint8), (100_000, 100_000, 3))"
+    outcome = run_case(f"import numpy as np\nfrom frontier_gym import _core\n_core.save_png({str(tmp_path / 'x.png')!r}, {image})")
+    assert_raises(outcome, "ValueError", "at most 8192 × 8192", "[100000, 100000, 3]")
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_a_kernel_file_as_map_file_is_refused_without_blocking() -> None:
+    if not (os.path.isfile("/proc/kmsg") and os.path.getsize("/proc/kmsg") == 0):
+        pytest.skip("no /proc/kmsg of 0 bytes here")
+    outcome = run_case(f"env = fg.make('office', {SMALL})\nenv.reset(seed=0, options={{'map_file': '/proc/kmsg'}})")
+    assert_raises(outcome, "MapFileError", "/proc/kmsg", "empty")

@@ -105,3 +105,65 @@ pub fn grid<T: numpy::Element>(
     Array::from_shape_vec((h, w), v)
         .map_or_else(|_| PyArray2::zeros(py, [h, w], false), |a| a.into_pyarray(py))
 }
+
+/// An integer argument of any size: what Python passed, saturated to `i128` (a value beyond
+/// ±2¹²⁷ is one there too), so that a method can check its range and name the argument
+/// instead of failing in the conversion with a bare `OverflowError`. Anything but an `int`
+/// is a `TypeError` naming the argument (pyo3 adds the name).
+#[derive(Debug, Clone, Copy)]
+pub struct Int(pub i128);
+
+impl<'py> FromPyObject<'_, 'py> for Int {
+    type Error = PyErr;
+
+    fn extract(ob: Borrowed<'_, 'py, PyAny>) -> PyResult<Self> {
+        let int = ob.cast::<PyInt>().map_err(|_| {
+            PyTypeError::new_err(format!("an integer is required, got {}", short_repr(&ob)))
+        })?;
+        match int.extract::<i128>() {
+            Ok(v) => Ok(Int(v)),
+            Err(_) if int.lt(0)? => Ok(Int(i128::MIN)),
+            Err(_) => Ok(Int(i128::MAX)),
+        }
+    }
+}
+
+impl Int {
+    /// The value as `T` when it lies in `[lo, hi]`, else a `ValueError` naming `name`, the
+    /// range and the value given.
+    pub fn within<T>(self, name: &str, lo: T, hi: T) -> PyResult<T>
+    where
+        T: TryFrom<i128> + Into<i128> + Copy + std::fmt::Display,
+    {
+        let Int(v) = self;
+        if v >= lo.into() && v <= hi.into() {
+            if let Ok(t) = T::try_from(v) {
+                return Ok(t);
+            }
+        }
+        Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "{name} must be an integer in [{lo}, {hi}], got {}",
+            self.shown()
+        )))
+    }
+
+    /// The value as `usize` when it is at least 0 (and fits), else a `ValueError` naming
+    /// `name`; upper bounds are the callee's to check.
+    pub fn non_negative(self, name: &str) -> PyResult<usize> {
+        usize::try_from(self.0).map_err(|_| {
+            pyo3::exceptions::PyValueError::new_err(format!(
+                "{name} must be an integer in [0, 2^64), got {}",
+                self.shown()
+            ))
+        })
+    }
+
+    /// The value as written, or "beyond ±2^127" when it was saturated.
+    pub fn shown(self) -> String {
+        match self.0 {
+            i128::MAX => "an integer above 2^127".to_owned(),
+            i128::MIN => "an integer below -2^127".to_owned(),
+            v => v.to_string(),
+        }
+    }
+}

@@ -5,7 +5,7 @@ use numpy::{IntoPyArray, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::convert::grid;
+use crate::convert::{grid, Int};
 use crate::errors::guard;
 use crate::simulator::PySim;
 
@@ -25,12 +25,12 @@ impl PyNearestFrontier {
 
     /// The action for `robot` in `sim`'s action mode: float64 `(2,)` for velocity and
     /// waypoint, an int for discrete and frontier.
-    #[pyo3(signature = (sim, robot = 0))]
+    #[pyo3(signature = (sim, robot = Int(0)), text_signature = "($self, sim, robot = 0)")]
     fn act<'py>(
         &mut self,
         py: Python<'py>,
         sim: &PySim,
-        robot: i64,
+        robot: Int,
     ) -> PyResult<Bound<'py, PyAny>> {
         let robot = sim.robot(robot)?;
         match self.inner.act(&sim.inner.view(), robot) {
@@ -72,13 +72,13 @@ pub struct PyTeamPolicy {
 #[pymethods]
 impl PyTeamPolicy {
     #[new]
-    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = 0, reassign = "every_step", hysteresis = 0.0, gain = "estimate", share_frontiers = true))]
+    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = Int(0), reassign = "every_step", hysteresis = 0.0, gain = "estimate", share_frontiers = true), text_signature = "(choice = \"utility\", n = 1.0, lam = 0.5, seed = 0, reassign = \"every_step\", hysteresis = 0.0, gain = \"estimate\", share_frontiers = True)")]
     #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python constructor
     fn new(
         choice: &str,
         n: f64,
         lam: f64,
-        seed: u64,
+        seed: Int,
         reassign: &str,
         hysteresis: f64,
         gain: &str,
@@ -91,6 +91,7 @@ impl PyTeamPolicy {
                 Err(PyValueError::new_err(format!("{name} must be a finite number ≥ 0, got {v}")))
             }
         };
+        let seed = seed.within("seed", 0, u64::MAX)?;
         let choice = match choice {
             "utility" => agents::Choice::Utility(agents::Utility::Power { n: finite("n", n)? }),
             "exponential" => agents::Choice::Utility(agents::Utility::Exponential { lambda: finite("lam", lam)? }),
@@ -139,7 +140,7 @@ impl PyTeamPolicy {
         sim: &PySim,
         gains: Option<Vec<f64>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        sim.robot(0)?;
+        sim.robot(Int(0))?;
         if let Some(g) = &gains {
             let view = sim.inner.view();
             if view.map_count() != 1 {

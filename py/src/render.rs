@@ -46,6 +46,12 @@ pub fn save_png(
             "image must have shape (h, w, 3) with h, w > 0, got {shape:?}"
         )));
     }
+    // A broadcast array holds a huge image in a few bytes: bound what is copied out of it.
+    if shape[0] > MAX_RENDER_SIDE || shape[1] > MAX_RENDER_SIDE {
+        return Err(PyValueError::new_err(format!(
+            "image must be at most {MAX_RENDER_SIDE} × {MAX_RENDER_SIDE} pixels (h, w), got {shape:?}"
+        )));
+    }
     let rgb: Vec<u8> = image.as_array().iter().copied().collect();
     let img = Image { width: shape[1], height: shape[0], rgb };
     py.detach(|| guard(|| img.write_png(&path)))

@@ -11,7 +11,7 @@ use pyo3::types::{PyDict, PyList};
 
 use agents::navigation::GridNavigator;
 
-use crate::convert::grid;
+use crate::convert::{grid, Int};
 use crate::errors::{guard, ActionError, Error};
 use crate::layout::{info_dict, layout_list};
 use crate::render::{image_array, MAX_RENDER_SIDE};
@@ -134,19 +134,19 @@ impl PySim {
 
     /// Which `frontier` actions of `robot` select a cluster: bool `(K,)`, false for the empty
     /// rows of its frontier table (what `MaskablePPO`'s `action_masks` wants).
-    #[pyo3(signature = (robot = 0))]
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
     fn action_mask<'py>(
         &self,
         py: Python<'py>,
-        robot: i64,
+        robot: Int,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
         let robot = self.robot(robot)?;
         Ok(self.inner.action_mask(robot).map_err(Error)?.into_pyarray(py))
     }
 
     /// Observation of `robot`: dict of fresh arrays `map`, `global_map`, `frontiers`, `state`.
-    #[pyo3(signature = (robot = 0))]
-    fn observe<'py>(&mut self, py: Python<'py>, robot: i64) -> PyResult<Bound<'py, PyDict>> {
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
+    fn observe<'py>(&mut self, py: Python<'py>, robot: Int) -> PyResult<Bound<'py, PyDict>> {
         let robot = self.robot(robot)?;
         self.inner.observe(robot, &mut self.obs).map_err(Error)?;
         let s = self.inner.observation_shape();
@@ -199,11 +199,11 @@ impl PySim {
 
     /// Log-odds per cell of `robot`'s map (the team's map when robots share one), int16
     /// `(height, width)`, in units of 1/128 nat; -32768 = unknown.
-    #[pyo3(signature = (robot = 0))]
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
     fn belief_logodds<'py>(
         &self,
         py: Python<'py>,
-        robot: i64,
+        robot: Int,
     ) -> PyResult<Bound<'py, PyArray2<i16>>> {
         let b = self.belief_of(robot)?;
         let s = b.spec();
@@ -212,11 +212,11 @@ impl PySim {
 
     /// Occupancy probability per cell of `robot`'s map, float32 `(height, width)`; 0.5 for
     /// unknown cells.
-    #[pyo3(signature = (robot = 0))]
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
     fn belief_probability<'py>(
         &self,
         py: Python<'py>,
-        robot: i64,
+        robot: Int,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let b = self.belief_of(robot)?;
         let s = b.spec();
@@ -231,8 +231,8 @@ impl PySim {
 
     /// Cell states of `robot`'s map, uint8 `(height, width)`: 0 unknown, 1 free, 2 occupied,
     /// 3 uncertain.
-    #[pyo3(signature = (robot = 0))]
-    fn cell_states<'py>(&self, py: Python<'py>, robot: i64) -> PyResult<Bound<'py, PyArray2<u8>>> {
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
+    fn cell_states<'py>(&self, py: Python<'py>, robot: Int) -> PyResult<Bound<'py, PyArray2<u8>>> {
         let b = self.belief_of(robot)?;
         let s = b.spec();
         Ok(grid(py, s.height(), s.width(), (0..s.len()).map(|i| b.state(i) as u8).collect()))
@@ -241,11 +241,11 @@ impl PySim {
     /// Cell states of `robot`'s safe-region grid (`frontier.model = "safe_region"`: the scans
     /// cut at `frontier.safe_range`, on which the frontiers are found), as `cell_states`; None
     /// with the standard model.
-    #[pyo3(signature = (robot = 0))]
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
     fn safe_region_states<'py>(
         &self,
         py: Python<'py>,
-        robot: i64,
+        robot: Int,
     ) -> PyResult<Option<Bound<'py, PyArray2<u8>>>> {
         let robot = robot_index(robot, self.inner.config().robot.count)?;
         Ok(self.inner.safe_belief_of(robot).map(|b| {
@@ -279,12 +279,12 @@ impl PySim {
     /// the area in m² of the cells unknown on `robot`'s map that a full turn of the lidar there
     /// would observe in the ground truth (each beam up to its range and the first wall). Reads
     /// the truth, so it is for teachers and analysis, never for what a policy observes.
-    #[pyo3(signature = (points, robot = 0))]
+    #[pyo3(signature = (points, robot = Int(0)), text_signature = "($self, points, robot = 0)")]
     fn revealed_area<'py>(
         &self,
         py: Python<'py>,
         points: Vec<[f64; 2]>,
-        robot: i64,
+        robot: Int,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let robot = self.robot(robot)?;
         let sim = &self.inner;
@@ -294,11 +294,11 @@ impl PySim {
 
     /// Frontier cells of `robot`'s map as int64 `(n, 2)` rows `[ix, iy]`, ascending by flat
     /// index.
-    #[pyo3(signature = (robot = 0))]
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
     fn frontier_cells<'py>(
         &self,
         py: Python<'py>,
-        robot: i64,
+        robot: Int,
     ) -> PyResult<Bound<'py, PyArray2<i64>>> {
         let spec = self.belief_of(robot)?.spec();
         let robot = robot_index(robot, self.inner.config().robot.count)?;
@@ -310,8 +310,8 @@ impl PySim {
     /// Frontier clusters of `robot`'s map, ordered by smallest cell index: list of dicts with
     /// `cells` (n, 2), `length` (m), `centroid`, `goal` (x, y in m), `goal_cell` (ix, iy) and
     /// `gain` (m²).
-    #[pyo3(signature = (robot = 0))]
-    fn frontier_clusters<'py>(&self, py: Python<'py>, robot: i64) -> PyResult<Bound<'py, PyList>> {
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
+    fn frontier_clusters<'py>(&self, py: Python<'py>, robot: Int) -> PyResult<Bound<'py, PyList>> {
         let spec = self.belief_of(robot)?.spec();
         let robot = robot_index(robot, self.inner.config().robot.count)?;
         let list = PyList::empty(py);
@@ -343,12 +343,12 @@ impl PySim {
 
     /// Last scan of `robot`: `(ranges float32, angles float64 relative to the heading,
     /// returned bool)`.
-    #[pyo3(signature = (robot = 0))]
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
     #[allow(clippy::type_complexity)]
     fn scan<'py>(
         &self,
         py: Python<'py>,
-        robot: i64,
+        robot: Int,
     ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>)>
     {
         let robot = self.robot(robot)?;
@@ -361,31 +361,35 @@ impl PySim {
     }
 
     /// RGB image uint8 `(h, w, 3)`, north up (robot 0's map when each robot keeps one).
-    #[pyo3(signature = (show_truth = false, show_scan = true, max_side = 800))]
+    #[pyo3(signature = (show_truth = false, show_scan = true, max_side = Int(800)), text_signature = "($self, show_truth = False, show_scan = True, max_side = 800)")]
     fn render<'py>(
         &self,
         py: Python<'py>,
         show_truth: bool,
         show_scan: bool,
-        max_side: usize,
+        max_side: Int,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        if !(16..=MAX_RENDER_SIDE).contains(&max_side) {
-            return Err(PyValueError::new_err(format!(
-                "max_side must be in [16, {MAX_RENDER_SIDE}] pixels, got {max_side}"
-            )));
-        }
+        let max_side = usize::try_from(max_side.0)
+            .ok()
+            .filter(|side| (16..=MAX_RENDER_SIDE).contains(side))
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "max_side must be in [16, {MAX_RENDER_SIDE}] pixels, got {}",
+                    max_side.shown()
+                ))
+            })?;
         image_array(py, self.inner.render(RenderOptions { show_truth, show_scan, max_side }))
     }
 
     /// Total entropy of `robot`'s map recomputed from every cell, in bits (O(map); for checks).
-    #[pyo3(signature = (robot = 0))]
-    fn recompute_entropy(&self, robot: i64) -> PyResult<f64> {
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
+    fn recompute_entropy(&self, robot: Int) -> PyResult<f64> {
         Ok(env_core::map::fixed_to_bits(self.belief_of(robot)?.recompute_entropy_fixed()))
     }
 
     /// Total entropy of `robot`'s map as maintained incrementally, in bits.
-    #[pyo3(signature = (robot = 0))]
-    fn map_entropy(&self, robot: i64) -> PyResult<f64> {
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
+    fn map_entropy(&self, robot: Int) -> PyResult<f64> {
         Ok(self.belief_of(robot)?.entropy_bits())
     }
 
@@ -403,11 +407,11 @@ impl PySim {
 
     /// Frontier cells of `robot`'s map by the definition, scanning the whole map: `(n, 2)` like
     /// `frontier_cells` (O(map); the oracle for tests).
-    #[pyo3(signature = (robot = 0))]
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
     fn reference_frontier_cells<'py>(
         &self,
         py: Python<'py>,
-        robot: i64,
+        robot: Int,
     ) -> PyResult<Bound<'py, PyArray2<i64>>> {
         let b = self.belief_of(robot)?;
         let cells = env_core::frontier::reference_cells(b);
@@ -509,14 +513,14 @@ impl PySim {
 
 impl PySim {
     /// `robot` as an index into the robots of the running episode.
-    pub(crate) fn robot(&self, robot: i64) -> PyResult<usize> {
+    pub(crate) fn robot(&self, robot: Int) -> PyResult<usize> {
         let index = robot_index(robot, self.inner.config().robot.count)?;
         self.inner.check_robot(index).map_err(Error)?;
         Ok(index)
     }
 
     /// The map `robot` builds; readable before the first reset (all unknown).
-    fn belief_of(&self, robot: i64) -> PyResult<&env_core::map::BeliefMap> {
+    fn belief_of(&self, robot: Int) -> PyResult<&env_core::map::BeliefMap> {
         let robot = robot_index(robot, self.inner.config().robot.count)?;
         Ok(self.inner.belief_of(robot))
     }
@@ -532,11 +536,12 @@ fn build(py: Python<'_>, config: Config) -> PyResult<Sim> {
 
 /// A robot index from Python, checked against the `n` robots: an `IndexError` naming the
 /// range otherwise (negative indices do not count from the end: a robot index is an id).
-fn robot_index(robot: i64, n: usize) -> PyResult<usize> {
-    usize::try_from(robot).ok().filter(|&r| r < n).ok_or_else(|| {
+fn robot_index(robot: Int, n: usize) -> PyResult<usize> {
+    usize::try_from(robot.0).ok().filter(|&r| r < n).ok_or_else(|| {
         PyIndexError::new_err(format!(
-            "robot index {robot} out of range: this environment has {n} robot(s), indices \
+            "robot index {} out of range: this environment has {n} robot(s), indices \
              0 to {}",
+            robot.shown(),
             n - 1
         ))
     })

@@ -14,7 +14,7 @@ use pyo3::types::{PyDict, PyList};
 
 use agents::navigation::GridNavigator;
 
-use crate::convert::grid;
+use crate::convert::{grid, Int};
 use crate::errors::guard;
 use crate::layout::layout_list;
 use crate::render::image_array;
@@ -48,14 +48,16 @@ impl PyVecSim {
     /// `num_envs` worlds of one scenario (name or path, with overrides), stepped on `threads`
     /// threads (0: one per core).
     #[new]
-    #[pyo3(signature = (config = "office", num_envs = 1, threads = 0, overrides = None))]
+    #[pyo3(signature = (config = "office", num_envs = Int(1), threads = Int(0), overrides = None), text_signature = "(config = \"office\", num_envs = 1, threads = 0, overrides = None)")]
     fn new(
         py: Python<'_>,
         config: &str,
-        num_envs: usize,
-        threads: usize,
+        num_envs: Int,
+        threads: Int,
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
+        let (num_envs, threads) =
+            (num_envs.non_negative("num_envs")?, threads.non_negative("threads")?);
         Self::build(py, &scenarios::load_config(config, overrides)?, num_envs, threads)
     }
 

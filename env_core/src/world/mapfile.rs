@@ -28,7 +28,8 @@ fn read_limited(path: &Path) -> Result<Vec<u8>> {
 /// Reads a whole file of at most `limit` bytes. Missing files are `NotFound` (naming the
 /// `what` and the path); what is not a
 /// regular file (a folder, a FIFO that would block, a device such as `/dev/zero` that never
-/// ends), empty or larger than `limit` becomes `bad(reason)`. The reasons name no content of
+/// ends), empty (or says so: `/proc/kmsg`, a regular file of 0 bytes whose read blocks) or
+/// larger than `limit` becomes `bad(reason)`. The reasons name no content of
 /// the file.
 pub(crate) fn read_bounded(
     path: &Path,
@@ -54,6 +55,11 @@ pub(crate) fn read_bounded(
             "file is {} bytes, over the limit of {limit} bytes ({mib} MiB)",
             meta.len()
         )));
+    }
+    // Refused before it is opened: an empty file, and a kernel file such as `/proc/kmsg`,
+    // which reports 0 bytes and whose read may block forever.
+    if meta.len() == 0 {
+        return Err(bad("file is empty (0 bytes)".to_owned()));
     }
     let file = std::fs::File::open(path).map_err(io_err)?;
     let mut bytes = Vec::new();
