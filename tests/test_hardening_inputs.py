@@ -194,3 +194,25 @@ def test_a_kernel_file_as_map_file_is_refused_without_blocking() -> None:
         pytest.skip("no /proc/kmsg of 0 bytes here")
     outcome = run_case(f"env = fg.make('office', {SMALL})\nenv.reset(seed=0, options={{'map_file': '/proc/kmsg'}})")
     assert_raises(outcome, "MapFileError", "/proc/kmsg", "empty")
+
+
+@pytest.mark.parametrize(
+    ("mode", "actions", "needles"),
+    [
+        ("velocity", "np.zeros((3, 1))", ["shape (steps, 2)", "(3, 1)"]),
+        ("velocity", "np.zeros((3, 0))", ["shape (steps, 2)", "(3, 0)"]),
+        ("velocity", "np.zeros((3, 2), np.float32)", ["float64 array of shape (steps, 2)"]),
+        ("discrete", "np.array([[1.0, 0.0], [2.7, 0.0]])", ["step 1", "not a discrete index"]),
+        ("discrete", "np.array([[float('nan'), 0.0]])", ["step 0", "not a discrete index"]),
+        ("frontier", "np.array([[1.0, 5.0]])", ["step 0", "not a frontier index"]),
+        ("velocity", "np.zeros((50, 2))", ["50 steps", "episode.max_steps = 40"]),
+    ],
+)
+def test_a_crafted_pickled_episode_log_is_refused_not_replayed(mode: str, actions: str, needles: list[str]) -> None:
+    code = (
+        "import numpy as np\nfrom frontier_gym import _core\n"
+        f"sim = _core.Simulator('office', {{'action': {{'mode': {mode!r}}}, 'episode': {{'max_steps': 40}}}})\n"
+        "sim.reset(0)\nstate = sim.__reduce__()[1][0]\n"
+        f"state['actions'] = {actions}\n_core.Simulator._from_state(state)"
+    )
+    assert_raises(run_case(code), "ValueError", *needles)

@@ -49,23 +49,55 @@ pub fn sim_config(state: &Bound<'_, PyDict>) -> PyResult<Config> {
 }
 
 /// The episode log of a pickled `Simulator` state in action mode `mode`, or None when it was
-/// pickled before any reset.
+/// pickled before any reset. A crafted state is checked as a step would check its actions:
+/// float64 `(steps, 2)` with at most `max_steps` rows (an episode never runs longer, so the
+/// replay is bounded), and in the `discrete` and `frontier` modes whole-number indices with a
+/// second column of 0, as pickling writes them; the replay then checks their range.
 pub fn sim_episode_log(
     state: &Bound<'_, PyDict>,
     mode: ActionMode,
+    max_steps: u32,
 ) -> PyResult<Option<EpisodeLog>> {
     let Some(seed) = state.get_item("seed")? else { return Ok(None) };
     let actions = item(state, "Simulator", "actions")?;
-    let actions = actions.cast::<PyArray2<f64>>()?.readonly();
+    let actions = actions
+        .cast::<PyArray2<f64>>()
+        .map_err(|_| {
+            PyValueError::new_err(
+                "a pickled Simulator state's `actions` must be a float64 array of shape (steps, 2)",
+            )
+        })?
+        .readonly();
+    let rows = actions.as_array();
+    let (steps, columns) = rows.dim();
+    if columns != 2 {
+        return Err(PyValueError::new_err(format!(
+            "a pickled Simulator state's `actions` must have shape (steps, 2), got ({steps}, {columns})"
+        )));
+    }
+    if u64::try_from(steps).unwrap_or(u64::MAX) > u64::from(max_steps) {
+        return Err(PyValueError::new_err(format!(
+            "a pickled Simulator state's log holds {steps} steps, more than the episode's \
+             episode.max_steps = {max_steps}"
+        )));
+    }
+    let mut log = Vec::with_capacity(steps);
+    for (step, r) in rows.rows().into_iter().enumerate() {
+        let values = [r[0], r[1]];
+        if matches!(mode, ActionMode::Discrete | ActionMode::Frontier)
+            && !(values[0].fract() == 0.0 && values[0].abs() < 2f64.powi(53) && values[1] == 0.0)
+        {
+            return Err(PyValueError::new_err(format!(
+                "a pickled Simulator state's action at step {step} is not a {mode} index: \
+                 {values:?} (a whole number and 0)"
+            )));
+        }
+        log.push(action_from_values(mode, values));
+    }
     Ok(Some(EpisodeLog {
         seed: seed.extract()?,
         map_file: item(state, "Simulator", "map_file")?.extract()?,
-        actions: actions
-            .as_array()
-            .rows()
-            .into_iter()
-            .map(|r| action_from_values(mode, [r[0], r[1]]))
-            .collect(),
+        actions: log,
     }))
 }
 
