@@ -25,7 +25,7 @@ pub(crate) struct World {
     skip_bad_maps: bool,
     /// The dataset maps skipped so far, with why, in the order they were met.
     skipped: Vec<(PathBuf, String)>,
-    /// The map files played so far.
+    /// The map files played last.
     cache: MapCache,
     /// The largest region a robot fits in of each map file played, where random spawns are
     /// drawn (see [`World::spawn_region`]).
@@ -105,11 +105,18 @@ impl World {
         Ok(())
     }
 
-    /// The map file at `path` as the current world (read once, then kept).
+    /// The map file at `path` as the current world (read once, then kept while it is among
+    /// the maps played last and its file is unchanged: [`MapCache`]).
     fn load(&mut self, config: &Config, path: PathBuf) -> Result<()> {
-        if self.map_file.as_deref() != Some(path.as_path()) {
-            let w = &config.world;
-            let map = self.cache.get(&path, w.resolution, w.image_resolution())?;
+        let w = &config.world;
+        let (map, loaded) = self.cache.get(&path, w.resolution, w.image_resolution())?;
+        if loaded {
+            // A new or changed file: its spawn region is the new map's to compute.
+            self.spawn_regions.remove(&path);
+            let cache = &self.cache;
+            self.spawn_regions.retain(|p, _| cache.holds(p));
+        }
+        if loaded || self.map_file.as_deref() != Some(path.as_path()) {
             self.truth = GroundTruth::clone(&map);
             self.regions = None;
             self.map_file = Some(path);

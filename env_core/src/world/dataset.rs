@@ -220,27 +220,69 @@ pub fn load_resampled(
     Ok(map)
 }
 
-/// A simulator's own maps: the ones it has played, by path (what makes a repeated map cost no
-/// more than a generated world), on top of the process-wide sharing of [`load_resampled`].
+/// How many maps a simulator keeps loaded ([`MapCache`]): the most recently played ones.
+pub const MAP_CACHE_MAPS: usize = 16;
+
+/// A loaded map as a simulator keeps it: the map, the file's size and modification time when it
+/// was read, and when it was last played.
+#[derive(Debug)]
+struct Cached {
+    map: Arc<GroundTruth>,
+    stamp: (u64, Option<std::time::SystemTime>),
+    used: u64,
+}
+
+/// The size and modification time of `path` (zeros when it cannot be read: the load then
+/// fails with the reason).
+fn stamp_of(path: &Path) -> (u64, Option<std::time::SystemTime>) {
+    let meta = std::fs::metadata(path).ok();
+    (meta.as_ref().map_or(0, std::fs::Metadata::len), meta.and_then(|m| m.modified().ok()))
+}
+
+/// A simulator's own maps: the [`MAP_CACHE_MAPS`] it played most recently, by path (what makes
+/// a repeated map cost no more than a generated world), on top of the process-wide sharing of
+/// [`load_resampled`]. A map whose file changed on disk (size or modification time) since it was
+/// read is read again; the least recently played map makes room for a new one, so a dataset of
+/// thousands of maps keeps a bounded few in memory.
 #[derive(Debug, Default)]
 pub struct MapCache {
-    maps: HashMap<PathBuf, Arc<GroundTruth>>,
+    maps: HashMap<PathBuf, Cached>,
+    clock: u64,
 }
 
 impl MapCache {
-    /// The map at `path` (see [`load_resampled`]), loaded on first use.
+    /// The map at `path` (see [`load_resampled`]), loaded on first use or when its file
+    /// changed; the flag says whether it was loaded now (not held, or changed).
     pub fn get(
         &mut self,
         path: &Path,
         resolution: f64,
         image_resolution: f64,
-    ) -> Result<Arc<GroundTruth>> {
-        if let Some(m) = self.maps.get(path) {
-            return Ok(Arc::clone(m));
+    ) -> Result<(Arc<GroundTruth>, bool)> {
+        self.clock += 1;
+        let stamp = stamp_of(path);
+        if let Some(c) = self.maps.get_mut(path) {
+            if c.stamp == stamp {
+                c.used = self.clock;
+                return Ok((Arc::clone(&c.map), false));
+            }
         }
-        let m = load_resampled(path, resolution, image_resolution)?;
-        self.maps.insert(path.to_path_buf(), Arc::clone(&m));
-        Ok(m)
+        let map = load_resampled(path, resolution, image_resolution)?;
+        if !self.maps.contains_key(path) && self.maps.len() >= MAP_CACHE_MAPS {
+            if let Some(oldest) =
+                self.maps.iter().min_by_key(|(_, c)| c.used).map(|(p, _)| p.clone())
+            {
+                self.maps.remove(&oldest);
+            }
+        }
+        let cached = Cached { map: Arc::clone(&map), stamp, used: self.clock };
+        self.maps.insert(path.to_path_buf(), cached);
+        Ok((map, true))
+    }
+
+    /// Whether the map at `path` is held.
+    pub fn holds(&self, path: &Path) -> bool {
+        self.maps.contains_key(path)
     }
 
     /// Number of maps held.
@@ -369,9 +411,39 @@ mod tests {
         let c = load_resampled(&yaml, 0.1, 0.05).unwrap();
         assert!(!Arc::ptr_eq(&a, &c), "another resolution is another map");
         let mut cache = MapCache::default();
-        let d = cache.get(&yaml, 0.05, 0.05).unwrap();
-        assert!(Arc::ptr_eq(&a, &d));
+        let (d, loaded) = cache.get(&yaml, 0.05, 0.05).unwrap();
+        assert!(Arc::ptr_eq(&a, &d) && loaded);
+        assert!(!cache.get(&yaml, 0.05, 0.05).unwrap().1, "held: not loaded again");
         assert_eq!(cache.len(), 1);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
+    #[test]
+    fn the_cache_keeps_the_maps_played_last_and_reads_a_changed_file_again() {
+        let dir = tmp("lru");
+        let paths: Vec<PathBuf> = (0..=MAP_CACHE_MAPS)
+            .map(|k| {
+                let p = dir.join(format!("m{k:02}.yaml"));
+                save_ros_map(&small_map(k), &p).unwrap();
+                p
+            })
+            .collect();
+        let mut cache = MapCache::default();
+        for p in &paths[..MAP_CACHE_MAPS] {
+            cache.get(p, 0.1, 0.1).unwrap();
+        }
+        cache.get(&paths[0], 0.1, 0.1).unwrap(); // played again: now the most recent
+        cache.get(&paths[MAP_CACHE_MAPS], 0.1, 0.1).unwrap();
+        assert_eq!(cache.len(), MAP_CACHE_MAPS, "bounded");
+        assert!(cache.holds(&paths[0]), "the map played last is kept");
+        assert!(!cache.holds(&paths[1]), "the least recently played map made room");
+
+        // The file of a held map changes on disk: the next get reads the new map.
+        let before = cache.get(&paths[0], 0.1, 0.1).unwrap().0;
+        let bigger = GroundTruth::filled(GridSpec::new(20, 20, 0.1, [0.0, 0.0]).unwrap(), false);
+        save_ros_map(&bigger, &paths[0]).unwrap();
+        let (after, loaded) = cache.get(&paths[0], 0.1, 0.1).unwrap();
+        assert!(loaded && *after == bigger && *before != bigger, "a changed file is read again");
         let _ = std::fs::remove_dir_all(dir);
     }
 }

@@ -17,7 +17,7 @@ mod warehouse;
 pub use clearance::CellSet;
 pub use dataset::{
     fnv1a, load_resampled, map_names, pick, split_names, split_of, MapCache, MapSplit, MANIFEST,
-    MAP_EXTENSIONS,
+    MAP_CACHE_MAPS, MAP_EXTENSIONS,
 };
 pub use floorplan::{floorplan, FloorplanParams};
 pub use generate::{cave, open_field, rooms, CaveParams, OpenFieldParams, RoomsParams};
