@@ -216,3 +216,20 @@ def test_a_crafted_pickled_episode_log_is_refused_not_replayed(mode: str, action
         f"state['actions'] = {actions}\n_core.Simulator._from_state(state)"
     )
     assert_raises(run_case(code), "ValueError", *needles)
+
+
+def test_vector_buffers_that_cannot_be_allocated_are_a_memory_error() -> None:
+    # 64 worlds with a 1024-pixel whole-map view: 320 MiB of buffers under an address-space
+    # limit 250 MiB above what the process holds (once a PanicException "PyObject pointer is
+    # null").
+    if not os.path.exists("/proc/self/status"):
+        pytest.skip("needs /proc to size the limit")
+    code = """
+    import resource
+    from frontier_gym import _core
+    kb = int(next(l for l in open('/proc/self/status') if l.startswith('VmSize')).split()[1])
+    limit = (kb << 10) + (250 << 20)
+    resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    _core.VectorSimulator('office', 64, 1, {'observation': {'global_size': 1024}, 'world': {'width': 6.0, 'height': 6.0}})
+    """
+    assert_raises(run_case(code), "MemoryError", "(64, 5, 1024, 1024)")

@@ -4,13 +4,14 @@ use env_core::batch::{BatchBuffers, Command, SimBatch};
 use env_core::render::RenderOptions;
 use env_core::sim::{Dtype, FieldSpec, INFO};
 use env_core::Config;
+use numpy::ndarray::Dimension;
 use numpy::{
-    PyArray1, PyArray2, PyArray3, PyArray4, PyArrayDyn, PyArrayMethods, PyReadonlyArray1,
-    PyUntypedArrayMethods,
+    Element, PyArray, PyArray1, PyArray2, PyArray3, PyArray4, PyArrayDyn, PyArrayMethods,
+    PyReadonlyArray1, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use agents::navigation::GridNavigator;
 
@@ -272,24 +273,20 @@ impl PyVecSim {
         for f in &layout.info {
             let shape = info_shape(n, f);
             if f.dtype == Dtype::I64 {
-                info_ints.push((f.name, PyArrayDyn::zeros(py, shape, false).unbind()));
+                info_ints.push((f.name, zeros::<i64, _>(py, &shape)?.unbind()));
             } else {
-                info_floats.push((f.name, PyArrayDyn::zeros(py, shape, false).unbind()));
+                info_floats.push((f.name, zeros::<f64, _>(py, &shape)?.unbind()));
             }
         }
         Ok(Self {
-            map: PyArray4::zeros(py, [n, s.map[0], s.map[1], s.map[2]], false).unbind(),
-            global_map: PyArray4::zeros(
-                py,
-                [n, s.global_map[0], s.global_map[1], s.global_map[2]],
-                false,
-            )
-            .unbind(),
-            frontiers: PyArray3::zeros(py, [n, s.frontiers[0], s.frontiers[1]], false).unbind(),
-            state: PyArray2::zeros(py, [n, s.state], false).unbind(),
-            reward: PyArray1::zeros(py, [n], false).unbind(),
-            terminated: PyArray1::from_vec(py, vec![false; n]).unbind(),
-            truncated: PyArray1::from_vec(py, vec![false; n]).unbind(),
+            map: zeros(py, &[n, s.map[0], s.map[1], s.map[2]])?.unbind(),
+            global_map: zeros(py, &[n, s.global_map[0], s.global_map[1], s.global_map[2]])?
+                .unbind(),
+            frontiers: zeros(py, &[n, s.frontiers[0], s.frontiers[1]])?.unbind(),
+            state: zeros(py, &[n, s.state])?.unbind(),
+            reward: zeros(py, &[n])?.unbind(),
+            terminated: zeros(py, &[n])?.unbind(),
+            truncated: zeros(py, &[n])?.unbind(),
             info_floats,
             info_ints,
             inner,
@@ -357,4 +354,15 @@ impl PyVecSim {
         let inner = &mut self.inner;
         py.detach(|| guard(|| inner.step(commands, &mut out)))
     }
+}
+
+/// A zero-filled array of `shape` made by `numpy.zeros`, so that an allocation that fails is
+/// numpy's `MemoryError` (numpy's C allocation from Rust would end in a panic).
+fn zeros<'py, T: Element, D: Dimension>(
+    py: Python<'py>,
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyArray<T, D>>> {
+    let numpy = py.import("numpy")?;
+    let array = numpy.call_method1("zeros", (PyTuple::new(py, shape)?, numpy::dtype::<T>(py)))?;
+    Ok(array.cast_into::<PyArray<T, D>>()?)
 }
