@@ -75,95 +75,19 @@ impl GroundTruth {
     /// edge); 0 on walls. Exact, in `O(cells)` whatever the distances (Meijster, Roerdink &
     /// Hesselink's two passes: along columns, then the lower envelope of parabolas along rows).
     pub fn wall_distance_sq(&self) -> Vec<u32> {
-        let (w, h) = (self.spec.width(), self.spec.height());
-        // Pass 1: per column, the distance to the nearest wall in the column (the rows -1 and
-        // h off the grid are walls). At most h + 1 ≤ MAX_CELLS: fits u32.
-        // Row by row (cache order): from below, then from above.
-        let mut g = vec![0u32; w * h];
-        let mut below = vec![0u32; w];
-        for y in 0..h {
-            let (occ, row) = (&self.occupied[y * w..(y + 1) * w], &mut g[y * w..(y + 1) * w]);
-            for ((d, &o), b) in row.iter_mut().zip(occ).zip(&mut below) {
-                *b = if o { 0 } else { *b + 1 };
-                *d = *b;
-            }
-        }
-        let mut above = vec![0u32; w];
-        for y in (0..h).rev() {
-            let (occ, row) = (&self.occupied[y * w..(y + 1) * w], &mut g[y * w..(y + 1) * w]);
-            for ((d, &o), a) in row.iter_mut().zip(occ).zip(&mut above) {
-                *a = if o { 0 } else { *a + 1 };
-                *d = (*d).min(*a);
-            }
-        }
-        // Pass 2: per row, over the columns -1..=w (the two off the grid walls, g = 0).
-        let n = w + 2;
-        let column = |row: &[u32], u: usize| -> i64 {
-            if u == 0 || u == n - 1 {
-                0
-            } else {
-                i64::from(row[u - 1])
-            }
-        };
-        // Grid sides are at most MAX_CELLS = 2²⁶: the arithmetic in i64 is exact.
-        #[allow(clippy::cast_possible_wrap)]
-        let f = |row: &[u32], x: usize, i: usize| -> i64 {
-            let (d, gi) = (x.abs_diff(i) as i64, column(row, i));
-            d * d + gi * gi
-        };
-        // The first column from which parabola u lies below parabola i (i < u), minus one.
-        #[allow(clippy::cast_possible_wrap)]
-        let sep = |row: &[u32], i: usize, u: usize| -> i64 {
-            let (gi, gu) = (column(row, i), column(row, u));
-            let (i, u) = (i as i64, u as i64);
-            (u * u - i * i + gu * gu - gi * gi).div_euclid(2 * (u - i))
-        };
-        let mut out = vec![0u32; w * h];
-        // The envelope: parabolas s[..=q] (q = -1: none), s[k] lowest from column t[k] on.
-        let (mut s, mut t) = (vec![0usize; n], vec![0usize; n]);
-        for y in 0..h {
-            let row = &g[y * w..(y + 1) * w];
-            let mut q: isize = 0;
-            s[0] = 0;
-            t[0] = 0;
-            #[allow(clippy::cast_sign_loss)] // q ≥ 0 where it indexes
-            for u in 1..n {
-                while q >= 0 && f(row, t[q as usize], s[q as usize]) > f(row, t[q as usize], u) {
-                    q -= 1;
-                }
-                if q < 0 {
-                    q = 0;
-                    s[0] = u;
-                } else {
-                    let at = 1 + sep(row, s[q as usize], u);
-                    #[allow(clippy::cast_possible_wrap, clippy::cast_possible_truncation)]
-                    if at < n as i64 {
-                        q += 1;
-                        s[q as usize] = u;
-                        t[q as usize] = at as usize;
-                    }
-                }
-            }
-            #[allow(clippy::cast_sign_loss)] // q ≥ 0 until after column 0
-            for u in (0..n).rev() {
-                if (1..n - 1).contains(&u) {
-                    // Every cell is within half the grid's short side (+1) of a wall or the
-                    // edge, and sides are at most MAX_CELLS: far below 2³².
-                    #[allow(clippy::cast_possible_truncation)]
-                    let d = f(row, u, s[q as usize]) as u32;
-                    out[y * w + u - 1] = d;
-                }
-                if u == t[q as usize] {
-                    q -= 1;
-                }
-            }
-        }
-        out
+        distance_sq(self.spec.width(), self.spec.height(), &self.occupied, true)
+    }
+
+    /// The squared distance, in cells², from every cell's centre to the centre of the nearest
+    /// cell of `set` (same layout as the grid), in `O(cells)`; the grid's edge counts for
+    /// nothing, so with `set` empty every distance is [`FAR`].
+    pub fn set_distance_sq(&self, set: &[bool]) -> Vec<u32> {
+        distance_sq(self.spec.width(), self.spec.height(), set, false)
     }
 
     /// Whether a disc of `radius` metres fits at each cell's centre: the centre lies farther than
     /// `radius` from every wall cell's centre (the configuration space, cell by cell).
-    fn clear_cells(&self, radius: f64) -> Vec<bool> {
+    pub(crate) fn clear_cells(&self, radius: f64) -> Vec<bool> {
         let r = radius / self.spec.resolution();
         self.wall_distance_sq().into_iter().map(|d| f64::from(d) > r * r).collect()
     }
@@ -201,6 +125,102 @@ impl GroundTruth {
             None => CellSet::from_flags(&[]),
         }
     }
+}
+
+/// No cell of the set within the grid, or one farther than 2¹⁶ cells: the distance
+/// [`GroundTruth::set_distance_sq`] gives then (cells²).
+pub const FAR: u32 = u32::MAX;
+
+/// The squared distance transform of `occupied` on a `w × h` grid (see
+/// [`GroundTruth::wall_distance_sq`]); `edge`: the rows and columns just off the grid count
+/// as occupied.
+fn distance_sq(w: usize, h: usize, occupied: &[bool], edge: bool) -> Vec<u32> {
+    // Without the edge, "none in this column" is a distance beyond any real one; the
+    // arithmetic below stays exact in i64 ((2³⁰ + 2²⁶)² + (2²⁶)² < 2⁶³).
+    let start: u32 = if edge { 0 } else { 1 << 30 };
+
+    // Pass 1: per column, the distance to the nearest set cell in the column (with `edge`,
+    // the rows -1 and h off the grid are set). At most 2³⁰ + h: fits u32.
+    // Row by row (cache order): from below, then from above.
+    let mut g = vec![0u32; w * h];
+    let mut below = vec![start; w];
+    for y in 0..h {
+        let (occ, row) = (&occupied[y * w..(y + 1) * w], &mut g[y * w..(y + 1) * w]);
+        for ((d, &o), b) in row.iter_mut().zip(occ).zip(&mut below) {
+            *b = if o { 0 } else { *b + 1 };
+            *d = *b;
+        }
+    }
+    let mut above = vec![start; w];
+    for y in (0..h).rev() {
+        let (occ, row) = (&occupied[y * w..(y + 1) * w], &mut g[y * w..(y + 1) * w]);
+        for ((d, &o), a) in row.iter_mut().zip(occ).zip(&mut above) {
+            *a = if o { 0 } else { *a + 1 };
+            *d = (*d).min(*a);
+        }
+    }
+    // Pass 2: per row, over the columns -1..=w (the two off the grid: g = 0 with `edge`).
+    let n = w + 2;
+    let column = |row: &[u32], u: usize| -> i64 {
+        if u == 0 || u == n - 1 {
+            i64::from(start)
+        } else {
+            i64::from(row[u - 1])
+        }
+    };
+    // Grid sides are at most MAX_CELLS = 2²⁶: the arithmetic in i64 is exact.
+    #[allow(clippy::cast_possible_wrap)]
+    let f = |row: &[u32], x: usize, i: usize| -> i64 {
+        let (d, gi) = (x.abs_diff(i) as i64, column(row, i));
+        d * d + gi * gi
+    };
+    // The first column from which parabola u lies below parabola i (i < u), minus one.
+    #[allow(clippy::cast_possible_wrap)]
+    let sep = |row: &[u32], i: usize, u: usize| -> i64 {
+        let (gi, gu) = (column(row, i), column(row, u));
+        let (i, u) = (i as i64, u as i64);
+        (u * u - i * i + gu * gu - gi * gi).div_euclid(2 * (u - i))
+    };
+    let mut out = vec![0u32; w * h];
+    // The envelope: parabolas s[..=q] (q = -1: none), s[k] lowest from column t[k] on.
+    let (mut s, mut t) = (vec![0usize; n], vec![0usize; n]);
+    for y in 0..h {
+        let row = &g[y * w..(y + 1) * w];
+        let mut q: isize = 0;
+        s[0] = 0;
+        t[0] = 0;
+        #[allow(clippy::cast_sign_loss)] // q ≥ 0 where it indexes
+        for u in 1..n {
+            while q >= 0 && f(row, t[q as usize], s[q as usize]) > f(row, t[q as usize], u) {
+                q -= 1;
+            }
+            if q < 0 {
+                q = 0;
+                s[0] = u;
+            } else {
+                let at = 1 + sep(row, s[q as usize], u);
+                #[allow(clippy::cast_possible_wrap, clippy::cast_possible_truncation)]
+                if at < n as i64 {
+                    q += 1;
+                    s[q as usize] = u;
+                    t[q as usize] = at as usize;
+                }
+            }
+        }
+        #[allow(clippy::cast_sign_loss)] // q ≥ 0 until after column 0
+        for u in (0..n).rev() {
+            if (1..n - 1).contains(&u) {
+                // With the edge every cell is within half the grid's short side (+1) of a wall,
+                // sides at most MAX_CELLS: far below 2³². Without it, beyond is FAR.
+                let d = u32::try_from(f(row, u, s[q as usize])).unwrap_or(FAR);
+                out[y * w + u - 1] = d;
+            }
+            if u == t[q as usize] {
+                q -= 1;
+            }
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -243,6 +263,30 @@ mod tests {
             let occupied = bits[..w * h].iter().map(|&b| b == 0).collect();
             let gt = GroundTruth::new(spec, occupied).unwrap();
             prop_assert_eq!(gt.wall_distance_sq(), brute(&gt));
+        }
+
+        #[test]
+        fn the_set_distance_transform_is_exact_and_ignores_the_edge(
+            w in 1usize..20, h in 1usize..20, bits in proptest::collection::vec(0u8..12, 400)
+        ) {
+            let spec = GridSpec::new(w, h, 1.0, [0.0, 0.0]).unwrap();
+            let gt = GroundTruth::filled(spec, false);
+            let set: Vec<bool> = bits[..w * h].iter().map(|&b| b == 0).collect();
+            let cells: Vec<(i64, i64)> = (0..w * h)
+                .filter(|&i| set[i])
+                .map(|i| (i64::try_from(i % w).unwrap(), i64::try_from(i / w).unwrap()))
+                .collect();
+            let expected: Vec<u32> = (0..w * h)
+                .map(|i| {
+                    let (x, y) = (i64::try_from(i % w).unwrap(), i64::try_from(i / w).unwrap());
+                    cells
+                        .iter()
+                        .map(|&(a, b)| u32::try_from((a - x).pow(2) + (b - y).pow(2)).unwrap())
+                        .min()
+                        .unwrap_or(FAR)
+                })
+                .collect();
+            prop_assert_eq!(gt.set_distance_sq(&set), expected);
         }
 
         #[test]

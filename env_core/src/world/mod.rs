@@ -30,7 +30,7 @@ pub use source::{Generator, GeneratorKind, WorldConfig, WorldSource, DEFAULT_TES
 pub use warehouse::{warehouse, WarehouseParams};
 
 use crate::error::{CoreError, Result};
-use crate::geometry::{GridSpec, MAX_CELLS, NEIGHBORS8};
+use crate::geometry::{GridSpec, MAX_CELLS};
 
 /// The true occupancy of every cell of a world (`true` = wall), row-major with `iy` up.
 ///
@@ -285,61 +285,25 @@ impl GroundTruth {
     /// every cell whose centre lies within `radius` of the centre cell's is on the map and
     /// free); every other free cell becomes a wall. Closes gaps narrower than the disc and the
     /// pockets behind them, and fills wedges where they narrow below it. Returns the free cells
-    /// kept (0: the disc fits nowhere, and nothing is changed). O(cells + boundary cells ×
-    /// disc cells).
+    /// kept (0: the disc fits nowhere, and nothing is changed). O(cells) whatever the radius:
+    /// two exact distance transforms and a flood.
     pub fn keep_sweepable(&mut self, radius: f64) -> usize {
-        let (w, h) = (self.spec.width(), self.spec.height());
-        let disc = disc_offsets(radius / self.spec.resolution());
-        // Grid sides are at most MAX_CELLS, far inside isize.
-        #[allow(clippy::cast_possible_wrap)]
-        let (wi, hi) = (w as isize, h as isize);
-        #[allow(clippy::cast_sign_loss)]
-        let at = |x: isize, y: isize| -> Option<usize> {
-            (x >= 0 && y >= 0 && x < wi && y < hi).then(|| y as usize * w + x as usize)
-        };
-        // Centres where the disc fits: free cells no wall (or the map's edge) is within reach of.
-        let mut clear: Vec<bool> = self.occupied.iter().map(|&o| !o).collect();
-        let walled = |x: isize, y: isize| at(x, y).is_none_or(|j| self.occupied[j]);
-        for y in -1..=hi {
-            for x in -1..=wi {
-                let wall = walled(x, y);
-                let touches_free = wall
-                    && NEIGHBORS8
-                        .iter()
-                        .any(|&(dx, dy)| at(x + dx, y + dy).is_some_and(|j| !self.occupied[j]));
-                if touches_free {
-                    for &(dx, dy) in &disc {
-                        if let Some(j) = at(x + dx, y + dy) {
-                            clear[j] = false;
-                        }
-                    }
-                }
-            }
-        }
+        // Centres where the disc fits: farther than `radius` from every wall cell's centre and
+        // from the edge (one distance transform, O(cells) whatever the radius).
+        let clear = self.clear_cells(radius);
         let centres =
             GroundTruth { spec: self.spec, occupied: clear.iter().map(|&c| !c).collect() };
         let Some((seed, _)) = centres.largest_free_region() else {
             return 0;
         };
         let reached = centres.reachable_from(&[seed]);
-        // The disc's sweep: the reached centres, and around those at the region's edge the disc.
-        let mut swept = reached.clone();
-        for (i, _) in reached.iter().enumerate().filter(|&(_, &r)| r) {
-            #[allow(clippy::cast_possible_wrap)]
-            let (x, y) = ((i % w) as isize, (i / w) as isize);
-            let inner =
-                NEIGHBORS8.iter().all(|&(dx, dy)| at(x + dx, y + dy).is_some_and(|j| reached[j]));
-            if !inner {
-                for &(dx, dy) in &disc {
-                    if let Some(j) = at(x + dx, y + dy) {
-                        swept[j] = true;
-                    }
-                }
-            }
-        }
+        // The disc's sweep: every cell within `radius` of a reached centre (a second
+        // transform, from the reached centres).
+        let r = radius / self.spec.resolution();
+        let near = self.set_distance_sq(&reached);
         let mut kept = 0;
-        for (o, s) in self.occupied.iter_mut().zip(swept) {
-            *o = *o || !s;
+        for (o, d) in self.occupied.iter_mut().zip(near) {
+            *o = *o || f64::from(d) > r * r;
             kept += usize::from(!*o);
         }
         kept
@@ -405,24 +369,6 @@ impl GroundTruth {
         }
         Ok(GroundTruth { spec, occupied })
     }
-}
-
-/// Offsets of the cells whose centres lie within `radius` cells of a cell's centre.
-fn disc_offsets(radius: f64) -> Vec<(isize, isize)> {
-    // Radii come from world sizes over resolutions, bounded by MAX_CELLS.
-    #[allow(clippy::cast_possible_truncation)]
-    let r = radius.max(0.0).floor() as isize;
-    let mut out = Vec::new();
-    for dy in -r..=r {
-        for dx in -r..=r {
-            #[allow(clippy::cast_precision_loss)]
-            let d2 = (dx * dx + dy * dy) as f64;
-            if d2 <= radius * radius {
-                out.push((dx, dy));
-            }
-        }
-    }
-    out
 }
 
 #[cfg(test)]
