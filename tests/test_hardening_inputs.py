@@ -233,3 +233,17 @@ def test_vector_buffers_that_cannot_be_allocated_are_a_memory_error() -> None:
     _core.VectorSimulator('office', 64, 1, {'observation': {'global_size': 1024}, 'world': {'width': 6.0, 'height': 6.0}})
     """
     assert_raises(run_case(code), "MemoryError", "(64, 5, 1024, 1024)")
+
+
+@pytest.mark.parametrize(("robots", "sharing"), [(1, "team"), (4, "individual")])
+def test_a_coarse_world_beyond_the_memory_limit_is_a_memory_error(robots: int, sharing: str) -> None:
+    # 2000 m × 2000 m at 0.25 m with a robot of one cell radius: every block level is a cell or two
+    # wide, about 110 B a cell (370 B with four maps) where the old estimate reserved 48, so the
+    # build aborted under a 4 GiB limit instead of raising.
+    code = f"""
+    import resource
+    resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
+    fg.parallel_env("hotel", robots={robots}, world={{"generator": "rooms", "width": 2000.0, "height": 2000.0,
+                    "resolution": 0.25}}, robot={{"radius": 0.25}}, map={{"sharing": {sharing!r}}})
+    """
+    assert_raises(run_case(code, timeout=120), "MemoryError", "64000000 cells", f"{robots} belief map")

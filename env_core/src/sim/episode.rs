@@ -25,10 +25,10 @@ impl Sim {
         config.validate()?;
         crate::map::SensorModel::check_reachable(&config.map)?;
         if !config.world.source.is_map_file() {
-            check_memory(&config, config.world.grid_spec()?.len())?;
+            check_memory(&config, &config.world.grid_spec()?)?;
         }
         let world = World::new(&config)?;
-        check_memory(&config, world.truth.spec().len())?;
+        check_memory(&config, &world.truth.spec())?;
         let truth = &world.truth;
         Ok(Self {
             fleet: Fleet::new(truth, config.episode.dt),
@@ -67,7 +67,7 @@ impl Sim {
         self.log = None;
         self.world.reset(&self.config, seed, map_file)?;
         if self.world.truth.spec() != *self.maps.maps[0].belief.spec() {
-            check_memory(&self.config, self.world.truth.spec().len())?;
+            check_memory(&self.config, &self.world.truth.spec())?;
             self.maps = MapSet::new(&self.config, &self.world.truth);
         }
         self.rng = Pcg64::seed_from_u64(seed);

@@ -27,6 +27,7 @@ use crate::frontier::{
     make_detector, BeyondSafeGain, DetectorInput, FrontierClusters, FrontierDetector, FrontierSet,
     LocalDetector,
 };
+use crate::geometry::GridSpec;
 use crate::map::{
     entropy_difference_bits, BeliefMap, BlockLayout, BlockLevel, Observers, SensorModel, UNKNOWN,
 };
@@ -299,15 +300,41 @@ fn map_count(config: &Config) -> usize {
     }
 }
 
-/// A `MemoryError` before the allocations of a world of `cells` cells rather than an abort in
-/// the middle of them: the address space the simulator will need is reserved once and given
-/// back (nothing is touched, so this costs no memory), and a refusal names the size.
-pub(crate) fn check_memory(config: &Config, cells: usize) -> Result<()> {
+/// Bytes of one block of a block level per belief map: its cell counts (16), dirty flag and
+/// dirty-list entry, and for the planning levels the navigator's grid cell; rounded up.
+const BYTES_PER_BLOCK: u64 = 40;
+
+/// A `MemoryError` before the allocations of a world on `spec` rather than an abort in the
+/// middle of them: the address space the simulator will need is reserved once and given back
+/// (nothing is touched, so this costs no memory), and a refusal names the size. An upper
+/// bound at every resolution: besides the per-cell costs, each map's block levels cost
+/// [`BYTES_PER_BLOCK`] per block, which is per cell at a coarse resolution where blocks are a
+/// cell wide, counted twice (a reset builds new counts while the old live).
+pub(crate) fn check_memory(config: &Config, spec: &GridSpec) -> Result<()> {
+    let cells = spec.len();
     let maps = map_count(config);
-    let per_map = BYTES_PER_MAP_CELL
-        + if config.frontier.model == FrontierModel::SafeRegion { BYTES_PER_SAFE_CELL } else { 0 };
-    let per_cell = BYTES_PER_CELL + per_map * u64::try_from(maps).unwrap_or(u64::MAX);
-    let bytes = u64::try_from(cells).unwrap_or(u64::MAX).saturating_mul(per_cell);
+    let layout = BlockLayout::for_scenario(config, spec);
+    let cells_u = u64::try_from(cells).unwrap_or(u64::MAX);
+    let blocks: u64 = BlockLevel::ALL
+        .iter()
+        .map(|&level| {
+            let k = u64::try_from(layout.cells(level)).unwrap_or(u64::MAX).max(1);
+            cells_u.div_ceil(k.saturating_mul(k))
+        })
+        .fold(0, u64::saturating_add);
+    let per_map = cells_u
+        .saturating_mul(
+            BYTES_PER_MAP_CELL
+                + if config.frontier.model == FrontierModel::SafeRegion {
+                    BYTES_PER_SAFE_CELL
+                } else {
+                    0
+                },
+        )
+        .saturating_add(blocks.saturating_mul(2 * BYTES_PER_BLOCK));
+    let bytes = cells_u
+        .saturating_mul(BYTES_PER_CELL)
+        .saturating_add(per_map.saturating_mul(u64::try_from(maps).unwrap_or(u64::MAX)));
     let fits = usize::try_from(bytes).is_ok_and(|b| Vec::<u8>::new().try_reserve_exact(b).is_ok());
     if fits {
         Ok(())
