@@ -66,7 +66,7 @@ def test_a_pretrained_policy_takes_the_experts_choices(tmp_path: Path) -> None:
         ({"expert": "model:office-frontier"}, "must be a baseline"),
         ({"expert": "utility:n=2", "epochs": 0}, "epochs must be an integer of at least 1"),
         ({"expert": "utility:n=2", "learning_rate": -1.0}, "learning_rate must be a positive number"),
-        ({"expert": "utility:n=2", "steps": 5}, "unknown pretrain setting"),
+        ({"expert": "utility:n=2", "rounds": 5}, "unknown pretrain setting"),
         ({"episodes": 3}, "needs an expert"),
     ],
 )
