@@ -134,7 +134,7 @@ class LookaheadTeacher:
         self.n, self.candidates, self.horizon, self.commit_radius = float(n), candidates, horizon, float(commit_radius)
         self._policy = TeamPolicy("utility", self.n)
         self._goal: tuple[float, float] | None = None
-        self._episode: tuple[int, int] | None = None
+        self._episode: tuple[int | None, int] | None = None
         #: Decisions taken in this episode (rollouts run), and how many differed from the utility's.
         self.decisions = 0
         self.overruled = 0
@@ -153,7 +153,7 @@ class LookaheadTeacher:
         j = _cluster_near(clusters, self._goal, self.commit_radius)
         if j is None:
             j = self._decide(sim, clusters)
-        self._goal = tuple(clusters[j]["goal"])
+        self._goal = _point(clusters[j]["goal"])
         return self._policy.act(sim, gains=_forced(clusters, j))[0]
 
     def given_up(self) -> int:
@@ -179,7 +179,7 @@ class LookaheadTeacher:
     def _rollout(self, sim: Any, goal: Any) -> float:
         copy = pickle.loads(pickle.dumps(sim))
         policy = TeamPolicy("utility", self.n)
-        target: tuple[float, float] | None = tuple(goal)
+        target: tuple[float, float] | None = _point(goal)
         area = 0.0
         for t in range(self.horizon):
             gains = None
@@ -189,13 +189,17 @@ class LookaheadTeacher:
                 if k is None:
                     target = None
                 else:
-                    target, gains = tuple(clusters[k]["goal"]), _forced(clusters, k)
+                    target, gains = _point(clusters[k]["goal"]), _forced(clusters, k)
             _, terminated, truncated, info = copy.step(policy.act(copy, gains=gains))
             area += info["explored_fraction"]
             if terminated or truncated:  # the fraction stays where it ended
                 area += info["explored_fraction"] * (self.horizon - 1 - t)
                 break
         return area
+
+
+def _point(p: Any) -> tuple[float, float]:
+    return (float(p[0]), float(p[1]))
 
 
 def _utility(cluster: Any, pose: Any, n: float) -> float:

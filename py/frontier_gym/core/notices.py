@@ -5,6 +5,8 @@ which users silence or redirect as any other (``logging.getLogger("frontier_gym"
 from __future__ import annotations
 
 import logging
+import os
+from collections.abc import Sequence
 from typing import Any
 
 from tqdm import tqdm
@@ -21,7 +23,7 @@ def notice(message: str) -> None:
 _SKIPPED_TOLD: set[str] = set()
 
 
-def report_skipped_maps(skipped: list[tuple[str, str]]) -> None:
+def report_skipped_maps(skipped: Sequence[tuple[str | os.PathLike[str], str]]) -> None:
     """One warning line per map of ``skipped`` (``Simulator.skipped_maps()``: path and error,
     ``world.skip_bad_maps``), once per process however many environments meet it."""
     for path, error in skipped:

@@ -153,7 +153,8 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
             raise ValueError("model agents need a file or a shipped model's name: model:PATH.zip, model:NAME")
         return name, {"path": models.resolve(rest)}  # type: ignore[dict-item]
     if name not in AGENT_PARAMETERS:
-        raise ValueError(f"unknown agent {name!r}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, oracle[:n=N], lookahead[:n=N,candidates=K,horizon=H], random_actions, model:PATH")
+        raise ValueError(f"unknown agent {name!r}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, oracle[:n=N], "
+                         "lookahead[:n=N,candidates=K,horizon=H], random_actions, model:PATH")
     allowed = AGENT_PARAMETERS[name]
     params: dict[str, float] = {}
     for part in filter(None, rest.split(",")):
