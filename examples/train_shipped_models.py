@@ -58,13 +58,18 @@ def _recipe(track: str, what: str, mode: str, timesteps: int, envs: int, views: 
 
 RECIPES = {
     "office-frontier": _recipe(
-        "office", "MaskablePPO with per-row frontier scores (FrontierRowPolicy), cloned from utility n = 2 and "
-        "fine-tuned, choosing a frontier row every step (frontier action mode) on the office track",
+        "office", "MaskablePPO with per-row frontier scores (FrontierRowPolicy), taught by the lookahead teacher "
+        "(behaviour cloning and DAgger on the first 1000 steps of each episode) and fine-tuned, choosing a frontier "
+        "row every step (frontier action mode) on the office track",
         "frontier", 300_000, 8,
         # The frontier table also marks the row chosen last.
         views={**_VIEWS, "previous_goal": True},
         policy="FrontierRowPolicy",
-        pretrain={"expert": "utility:n=2", "episodes": 30, "epochs": 8},
+        # The privileged teacher (rollouts in the true world) explores more than every
+        # heuristic; its episodes are slow, so two processes play them, and only the first
+        # 1000 steps (the report the learner is judged at) are recorded.
+        pretrain={"expert": "lookahead:n=2", "episodes": 24, "steps": 1000, "jobs": 2, "epochs": 8,
+                  "dagger_rounds": 2, "dagger_episodes": 8},
         # Small steps from the clone, without an entropy bonus: PPO refines it, not replaces it.
         ppo_kwargs={**_PPO, "learning_rate": 3e-5, "clip_range": 0.1, "ent_coef": 0.0},
         # Six validation episodes cannot tell these checkpoints apart (their spread is the

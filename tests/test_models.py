@@ -70,11 +70,11 @@ def test_eval_takes_a_shipped_model_by_name(tmp_path: Path, capsys: pytest.Captu
 @pytest.mark.slow
 def test_the_frontier_model_explores_more_than_nearest_frontier() -> None:
     """Five test episodes of the office track at 500 and 1000 steps: the shipped frontier-mode
-    policy (per-row scores, cloned from utility n = 2, then PPO) explores more than the
+    policy (per-row scores, taught by the lookahead teacher, then PPO) explores more than the
     nearest-frontier baseline, and far more than a random frontier. Deterministic, so this
     pins the model's behaviour on these five; over the track's 20 test episodes it is ahead in
-    the mean at 250, 500 and 1000 steps (by about two standard errors at 500 only) and behind
-    at 2000 (see the README's Learned policies)."""
+    the mean at 250, 500, 1000 and 2000 steps (by about three standard errors at 500 only; see
+    the docs' Learned policies)."""
     track = TRACKS["office"]
     loaded = load_model(models.path("office-frontier"))
     seeds = seeds_of_test_split(5)
