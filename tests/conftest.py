@@ -7,6 +7,7 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 import functools
+import os
 from pathlib import Path
 from typing import Any
 
@@ -102,6 +103,14 @@ def square_room(side_px: int = 120, wall_px: int = 4) -> np.ndarray:
     img[:, :wall_px] = 0
     img[:, -wall_px:] = 0
     return img
+
+
+@pytest.fixture(scope="session", autouse=True)
+def sb3_logs_in_a_temporary_folder(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """SB3 writes its logger's folder (``SB3-<date>``, empty without tensorboard) into the
+    system's temporary directory at every ``learn()``: the suite's go into its own, and
+    subprocesses inherit the setting."""
+    os.environ["SB3_LOGDIR"] = str(tmp_path_factory.mktemp("sb3-logs"))
 
 
 @pytest.fixture
