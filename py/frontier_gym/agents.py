@@ -110,8 +110,9 @@ class LookaheadTeacher:
     the utility choose for the rest of ``horizon`` steps, and it scores the copy by the area
     under its explored-fraction curve. It commits to the best (ties to the utility's choice)
     until that frontier goes away. A rollout of the base policy (Bertsekas' rollout
-    algorithm): the simulator is deterministic, so the chosen candidate explores at least as
-    much over the horizon as the utility alone would from the same state.
+    algorithm): the simulator is deterministic, so the rollout of the chosen goal explores at
+    least as much over the horizon as the rollout of the utility's own choice (the episode then
+    goes on with the teacher deciding again, not as either rollout did).
 
     The copies step the ground truth, so this reads what no observation holds: a teacher for
     imitation and a reference on the benchmark (the ``lookahead`` agent), never a baseline.
