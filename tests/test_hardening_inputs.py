@@ -205,7 +205,7 @@ def test_a_kernel_file_as_map_file_is_refused_without_blocking() -> None:
         ("discrete", "np.array([[1.0, 0.0], [2.7, 0.0]])", ["step 1", "not a discrete index"]),
         ("discrete", "np.array([[float('nan'), 0.0]])", ["step 0", "not a discrete index"]),
         ("frontier", "np.array([[1.0, 5.0]])", ["step 0", "not a frontier index"]),
-        ("velocity", "np.zeros((50, 2))", ["50 steps", "episode.max_steps = 40"]),
+        ("velocity", "np.zeros((50, 2))", ["50 actions", "episode.max_steps = 40 steps of 1 robot(s)"]),
     ],
 )
 def test_a_crafted_pickled_episode_log_is_refused_not_replayed(mode: str, actions: str, needles: list[str]) -> None:
@@ -247,3 +247,30 @@ def test_a_coarse_world_beyond_the_memory_limit_is_a_memory_error(robots: int, s
                     "resolution": 0.25}}, robot={{"radius": 0.25}}, map={{"sharing": {sharing!r}}})
     """
     assert_raises(run_case(code, timeout=120), "MemoryError", "64000000 cells", f"{robots} belief map")
+
+
+def test_a_team_episode_log_of_the_full_budget_is_not_taken_for_a_crafted_one() -> None:
+    # One row per robot and step: two robots make twice as many rows as steps.
+    code = (
+        "import pickle\nimport numpy as np\nfrom frontier_gym import _core\n"
+        "sim = _core.Simulator('hotel', {'robot': {'count': 2}, 'episode': {'max_steps': 10}})\n"
+        "sim.reset(0)\nfor _ in range(8):\n    sim.step(np.zeros((2, 2)))\n"
+        "copy = pickle.loads(pickle.dumps(sim))\nassert copy.info()['step'] == 8, copy.info()['step']\n"
+        "state = sim.__reduce__()[1][0]\nstate['actions'] = np.zeros((21, 2))\n_core.Simulator._from_state(state)"
+    )
+    assert_raises(run_case(code), "ValueError", "21 actions", "episode.max_steps = 10 steps of 2 robot(s)")
+
+
+def test_numpy_integers_are_integer_arguments() -> None:
+    import numpy as np
+
+    from frontier_gym import _core
+
+    sim = _core.Simulator("office")
+    sim.reset(0)
+    assert sim.cell_states(np.int64(0)).shape == sim.cell_states(0).shape
+    assert sim.render(max_side=np.uint16(64)).shape[0] <= 64
+    _core.TeamPolicy(seed=np.uint64(2**63))
+    assert _core.VectorSimulator("office", np.int32(2), np.int8(1)).num_envs == 2
+    with pytest.raises(TypeError, match="an integer is required, got 1.5"):
+        sim.cell_states(1.5)

@@ -127,3 +127,16 @@ fn houseexpo_plans_are_maps_of_a_folder_and_the_manifest_is_not() {
     }
     assert!(sim.skipped_maps().is_empty());
 }
+
+#[test]
+fn the_image_of_a_yaml_that_cannot_be_read_is_not_a_map_of_its_own() {
+    // With the option the broken YAML is listed (to be skipped when played); its PGM, which it
+    // would have named, must not become a bare map at the wrong scale and origin.
+    let dir = fresh_dir("skip", "stem");
+    save_ros_map(&room(), &dir.join("a_good.yaml")).unwrap();
+    save_ros_map(&room(), &dir.join("b_broken.yaml")).unwrap();
+    write(&dir, "b_broken.yaml", "image: [unclosed");
+    write(&dir, "c_bare.pgm", std::fs::read(dir.join("a_good.pgm")).unwrap());
+    assert_eq!(map_names(&dir, true).unwrap(), ["a_good.yaml", "b_broken.yaml", "c_bare.pgm"]);
+    assert!(map_names(&dir, false).is_err(), "without the option the listing names the YAML");
+}

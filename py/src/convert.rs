@@ -117,9 +117,12 @@ impl<'py> FromPyObject<'_, 'py> for Int {
     type Error = PyErr;
 
     fn extract(ob: Borrowed<'_, 'py, PyAny>) -> PyResult<Self> {
-        let int = ob.cast::<PyInt>().map_err(|_| {
-            PyTypeError::new_err(format!("an integer is required, got {}", short_repr(&ob)))
-        })?;
+        // `operator.index`: a Python int, or what says it is one (numpy's integers).
+        let refused =
+            || PyTypeError::new_err(format!("an integer is required, got {}", short_repr(&ob)));
+        let index = ob.py().import("operator")?.getattr("index")?;
+        let int = index.call1((&*ob,)).map_err(|_| refused())?;
+        let int = int.cast::<PyInt>().map_err(|_| refused())?;
         match int.extract::<i128>() {
             Ok(v) => Ok(Int(v)),
             Err(_) if int.lt(0)? => Ok(Int(i128::MIN)),

@@ -50,13 +50,15 @@ pub fn sim_config(state: &Bound<'_, PyDict>) -> PyResult<Config> {
 
 /// The episode log of a pickled `Simulator` state in action mode `mode`, or None when it was
 /// pickled before any reset. A crafted state is checked as a step would check its actions:
-/// float64 `(steps, 2)` with at most `max_steps` rows (an episode never runs longer, so the
-/// replay is bounded), and in the `discrete` and `frontier` modes whole-number indices with a
-/// second column of 0, as pickling writes them; the replay then checks their range.
+/// float64 `(rows, 2)`, one row per robot and step, with at most `max_steps × robots` rows (an
+/// episode never runs longer, so the replay is bounded), and in the `discrete` and `frontier`
+/// modes whole-number indices with a second column of 0, as pickling writes them; the replay
+/// then checks their range.
 pub fn sim_episode_log(
     state: &Bound<'_, PyDict>,
     mode: ActionMode,
     max_steps: u32,
+    robots: usize,
 ) -> PyResult<Option<EpisodeLog>> {
     let Some(seed) = state.get_item("seed")? else { return Ok(None) };
     let actions = item(state, "Simulator", "actions")?;
@@ -75,14 +77,16 @@ pub fn sim_episode_log(
             "a pickled Simulator state's `actions` must have shape (steps, 2), got ({steps}, {columns})"
         )));
     }
-    if u64::try_from(steps).unwrap_or(u64::MAX) > u64::from(max_steps) {
+    let most = u64::from(max_steps).saturating_mul(u64::try_from(robots).unwrap_or(u64::MAX));
+    if u64::try_from(steps).unwrap_or(u64::MAX) > most {
         return Err(PyValueError::new_err(format!(
-            "a pickled Simulator state's log holds {steps} steps, more than the episode's \
-             episode.max_steps = {max_steps}"
+            "a pickled Simulator state's log holds {steps} actions, more than the episode's \
+             episode.max_steps = {max_steps} steps of {robots} robot(s) allow"
         )));
     }
     let mut log = Vec::with_capacity(steps);
-    for (step, r) in rows.rows().into_iter().enumerate() {
+    for (row, r) in rows.rows().into_iter().enumerate() {
+        let step = row / robots.max(1);
         let values = [r[0], r[1]];
         if matches!(mode, ActionMode::Discrete | ActionMode::Frontier)
             && !(values[0].fract() == 0.0 && values[0].abs() < 2f64.powi(53) && values[1] == 0.0)

@@ -433,9 +433,10 @@ impl PySim {
     #[staticmethod]
     fn _from_state(py: Python<'_>, state: &Bound<'_, PyDict>) -> PyResult<Self> {
         let config = pickling::sim_config(state)?;
-        let (mode, max_steps) = (config.action.mode, config.episode.max_steps);
+        let (mode, max_steps, robots) =
+            (config.action.mode, config.episode.max_steps, config.robot.count);
         let mut inner = build(py, config)?;
-        if let Some(log) = pickling::sim_episode_log(state, mode, max_steps)? {
+        if let Some(log) = pickling::sim_episode_log(state, mode, max_steps, robots)? {
             py.detach(|| guard(|| inner.replay(&log)))?;
         }
         Ok(Self { inner, obs: Observation::default() })

@@ -315,11 +315,12 @@ pub(crate) fn check_memory(config: &Config, spec: &GridSpec) -> Result<()> {
     let maps = map_count(config);
     let layout = BlockLayout::for_scenario(config, spec);
     let cells_u = u64::try_from(cells).unwrap_or(u64::MAX);
+    let side = |n: usize| u64::try_from(n).unwrap_or(u64::MAX);
     let blocks: u64 = BlockLevel::ALL
         .iter()
         .map(|&level| {
-            let k = u64::try_from(layout.cells(level)).unwrap_or(u64::MAX).max(1);
-            cells_u.div_ceil(k.saturating_mul(k))
+            let k = side(layout.cells(level)).max(1);
+            side(spec.width()).div_ceil(k).saturating_mul(side(spec.height()).div_ceil(k))
         })
         .fold(0, u64::saturating_add);
     let per_map = cells_u

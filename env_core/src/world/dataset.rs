@@ -112,18 +112,22 @@ pub fn map_names(dir: &Path, lenient: bool) -> Result<Vec<String>> {
     }
     let canonical = |p: &Path| std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
     let mut images = Vec::new();
+    // With `lenient`, the stems of YAMLs whose image could not be read: an image of the same
+    // stem is most likely theirs, and is not a bare map of its own.
+    let mut unread = Vec::new();
+    let stem = |name: &str| Path::new(name).file_stem().map(std::ffi::OsStr::to_os_string);
     for name in &names {
         if matches!(extension(name).as_deref(), Some("yaml" | "yml")) {
             match ros_image_path(&dir.join(name)) {
                 Ok(image) => images.push(canonical(&image)),
-                Err(_) if lenient => {}
+                Err(_) if lenient => unread.push(stem(name)),
                 Err(e) => return Err(e),
             }
         }
     }
-    names.retain(|name| {
-        matches!(extension(name).as_deref(), Some("yaml" | "yml"))
-            || !images.contains(&canonical(&dir.join(name)))
+    names.retain(|name| match extension(name).as_deref() {
+        Some("yaml" | "yml" | "json") => true,
+        _ => !images.contains(&canonical(&dir.join(name))) && !unread.contains(&stem(name)),
     });
     names.sort();
     Ok(names)
