@@ -151,11 +151,11 @@ class LookaheadTeacher:
         if not clusters:
             self._goal = None
             return self._policy.act(sim)[0]
-        j = _cluster_near(clusters, self._goal, self.commit_radius)
-        if j is None:
+        gains, self._goal = _follow(clusters, self._goal, self.commit_radius)
+        if gains is None:
             j = self._decide(sim, clusters)
-        self._goal = _point(clusters[j]["goal"])
-        return self._policy.act(sim, gains=_forced(clusters, j))[0]
+            gains, self._goal = _forced(clusters, j), _point(clusters[j]["goal"])
+        return self._policy.act(sim, gains=gains)[0]
 
     def given_up(self) -> int:
         """Goals the utility it follows gave up in this episode (no progress towards them)."""
@@ -185,12 +185,7 @@ class LookaheadTeacher:
         for t in range(self.horizon):
             gains = None
             if target is not None:
-                clusters = copy.frontier_clusters()
-                k = _cluster_near(clusters, target, self.commit_radius)
-                if k is None:
-                    target = None
-                else:
-                    target, gains = _point(clusters[k]["goal"]), _forced(clusters, k)
+                gains, target = _follow(copy.frontier_clusters(), target, self.commit_radius)
             _, terminated, truncated, info = copy.step(policy.act(copy, gains=gains))
             area += info["explored_fraction"]
             if terminated or truncated:  # the fraction stays where it ended
@@ -218,6 +213,17 @@ def _cluster_near(clusters: list[Any], goal: tuple[float, float] | None, radius:
         if d <= best_d:
             best, best_d = j, d
     return best
+
+
+def _follow(
+    clusters: list[Any], goal: tuple[float, float] | None, radius: float
+) -> tuple[list[float] | None, tuple[float, float] | None]:
+    """The gains that keep the utility on the cluster of ``goal`` (the one nearest it within
+    ``radius``) and that cluster's goal now; ``(None, None)`` when it is gone."""
+    k = _cluster_near(clusters, goal, radius)
+    if k is None:
+        return None, None
+    return _forced(clusters, k), _point(clusters[k]["goal"])
 
 
 def _forced(clusters: list[Any], j: int) -> list[float]:

@@ -117,12 +117,16 @@ impl<'py> FromPyObject<'_, 'py> for Int {
     type Error = PyErr;
 
     fn extract(ob: Borrowed<'_, 'py, PyAny>) -> PyResult<Self> {
-        // `operator.index`: a Python int, or what says it is one (numpy's integers).
+        // A Python int, or what says it is one through `operator.index` (numpy's integers).
         let refused =
             || PyTypeError::new_err(format!("an integer is required, got {}", short_repr(&ob)));
-        let index = ob.py().import("operator")?.getattr("index")?;
-        let int = index.call1((&*ob,)).map_err(|_| refused())?;
-        let int = int.cast::<PyInt>().map_err(|_| refused())?;
+        let int = if let Ok(int) = ob.cast::<PyInt>() {
+            int.to_owned()
+        } else {
+            let index = ob.py().import("operator")?.getattr("index")?;
+            let int = index.call1((&*ob,)).map_err(|_| refused())?;
+            int.cast_into::<PyInt>().map_err(|_| refused())?
+        };
         match int.extract::<i128>() {
             Ok(v) => Ok(Int(v)),
             Err(_) if int.lt(0)? => Ok(Int(i128::MIN)),
