@@ -24,6 +24,7 @@ mod actions;
 mod convert;
 mod errors;
 mod layout;
+mod lending;
 mod pickling;
 mod policies;
 mod render;

@@ -33,7 +33,7 @@ impl PyNearestFrontier {
         robot: Int,
     ) -> PyResult<Bound<'py, PyAny>> {
         let robot = sim.robot(robot)?;
-        match self.inner.act(&sim.inner.view(), robot) {
+        match self.inner.act(&sim.sim()?.view(), robot) {
             Action::Velocity(v) | Action::Waypoint(v) => Ok(v.to_vec().into_pyarray(py).into_any()),
             Action::Discrete(i) | Action::Frontier(i) => Ok(i.into_pyobject(py)?.into_any()),
         }
@@ -142,7 +142,7 @@ impl PyTeamPolicy {
     ) -> PyResult<Bound<'py, PyAny>> {
         sim.robot(Int(0))?;
         if let Some(g) = &gains {
-            let view = sim.inner.view();
+            let view = sim.sim()?.view();
             if view.map_count() != 1 {
                 return Err(PyValueError::new_err(
                     "gains replace the clusters' A(f) of one team map: not with map.sharing = \"individual\" or \"comm_range\"",
@@ -164,7 +164,7 @@ impl PyTeamPolicy {
         let gains = match gains {
             Some(g) => Some(g),
             None if self.revealed => {
-                let view = sim.inner.view();
+                let view = sim.sim()?.view();
                 if view.map_count() != 1 {
                     return Err(PyValueError::new_err(
                         "gain = 'revealed' scores the clusters of one team map: not with map.sharing = \"individual\" or \"comm_range\"",
@@ -172,12 +172,13 @@ impl PyTeamPolicy {
                 }
                 let goals: Vec<[f64; 2]> =
                     view.clusters_of(0).as_slice().iter().map(|c| c.goal).collect();
-                Some(guard(|| sim.inner.revealed_area(0, &goals))?)
+                let sim = sim.sim()?;
+                Some(guard(|| sim.revealed_area(0, &goals))?)
             }
             None => None,
         };
         self.inner.gains = gains;
-        let actions = self.inner.act(&sim.inner.view());
+        let actions = self.inner.act(&sim.sim()?.view());
         if matches!(actions.first(), Some(Action::Discrete(_) | Action::Frontier(_))) {
             let v: Vec<i64> = actions
                 .iter()

@@ -14,6 +14,7 @@ use agents::navigation::GridNavigator;
 use crate::convert::{grid, Int};
 use crate::errors::{guard, ActionError, Error};
 use crate::layout::{info_dict, layout_list};
+use crate::lending::{self, detached, Held};
 use crate::render::{image_array, MAX_RENDER_SIDE};
 use crate::{actions, pickling, scenarios};
 
@@ -23,7 +24,7 @@ use crate::{actions, pickling, scenarios};
 /// `ix` (west → east); images from `render` are flipped so that north is up.
 #[pyclass(module = "frontier_gym._core", name = "Simulator")]
 pub struct PySim {
-    pub(crate) inner: Sim,
+    pub(crate) inner: Held<Sim>,
     obs: Observation,
 }
 
@@ -35,7 +36,7 @@ impl PySim {
     #[pyo3(signature = (config = "office", overrides = None))]
     fn new(py: Python<'_>, config: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let inner = build(py, scenarios::load_config(config, overrides)?)?;
-        Ok(Self { inner, obs: Observation::default() })
+        Ok(Self::holding(inner))
     }
 
     /// Start an episode from `seed`; on the map file `map_file` when given (ROS YAML, PGM or
@@ -43,39 +44,36 @@ impl PySim {
     /// scenario's world.
     #[pyo3(signature = (seed, map_file = None))]
     fn reset(
-        &mut self,
-        py: Python<'_>,
+        slf: &Bound<'_, Self>,
         seed: u64,
         map_file: Option<std::path::PathBuf>,
     ) -> PyResult<()> {
-        let inner = &mut self.inner;
-        py.detach(|| guard(|| inner.reset_on_map(seed, map_file.as_deref())))
+        detached(slf, held, |sim| sim.reset_on_map(seed, map_file.as_deref()))
     }
 
     /// The seed of the current episode's reset, or None before the first reset.
     #[getter]
-    fn episode_seed(&self) -> Option<u64> {
-        self.inner.episode_log().map(|log| log.seed)
+    fn episode_seed(&self) -> PyResult<Option<u64>> {
+        Ok(self.sim()?.episode_log().map(|log| log.seed))
     }
 
     /// The map file the current world was loaded from, or None for a generated world.
     #[getter]
-    fn map_file(&self) -> Option<std::path::PathBuf> {
-        self.inner.map_file().map(std::path::Path::to_path_buf)
+    fn map_file(&self) -> PyResult<Option<std::path::PathBuf>> {
+        Ok(self.sim()?.map_file().map(std::path::Path::to_path_buf))
     }
 
     /// The maps of the dataset folder skipped because they did not load
     /// (`world.skip_bad_maps = true`; `--skip-bad-maps`): `(path, error)` pairs in the order
     /// they were met, each map once; empty otherwise.
-    fn skipped_maps(&self) -> Vec<(std::path::PathBuf, String)> {
-        self.inner.skipped_maps().to_vec()
+    fn skipped_maps(&self) -> PyResult<Vec<(std::path::PathBuf, String)>> {
+        Ok(self.sim()?.skipped_maps().to_vec())
     }
 
     /// Write the current ground truth as a ROS `map_server` map: the YAML at `yaml_path` and
     /// the PGM beside it (same name, `.pgm`), trinary, at the world's resolution and origin.
-    fn save_world(&self, py: Python<'_>, yaml_path: std::path::PathBuf) -> PyResult<()> {
-        let truth = self.inner.truth();
-        py.detach(|| guard(|| env_core::world::save_ros_map(truth, &yaml_path)))
+    fn save_world(slf: &Bound<'_, Self>, yaml_path: std::path::PathBuf) -> PyResult<()> {
+        detached(slf, held, |sim| env_core::world::save_ros_map(sim.truth(), &yaml_path))
     }
 
     /// Step with one action per robot in the action mode: `(robots, 2)` numbers in [-1, 1]
@@ -84,13 +82,18 @@ impl PySim {
     /// `(2,)` or one integer. Returns `(reward, terminated, truncated, info)`.
     #[pyo3(signature = (actions, one_robot = false))]
     fn step<'py>(
-        &mut self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         actions: &Bound<'py, PyAny>,
         one_robot: bool,
     ) -> PyResult<(f64, bool, bool, Bound<'py, PyDict>)> {
-        let config = self.inner.config();
-        let robots = config.robot.count;
+        let py = slf.py();
+        // No borrow is held while the actions are read: reading them may run Python code,
+        // and so other threads.
+        let (mode, robots, max_frontiers) = {
+            let this = lending::borrow(slf)?;
+            let config = this.sim()?.config();
+            (config.action.mode, config.robot.count, config.observation.max_frontiers)
+        };
         if one_robot && robots != 1 {
             return Err(ActionError::new_err(format!(
                 "one_robot=True takes one robot's action, but this environment has {robots} \
@@ -99,25 +102,17 @@ impl PySim {
         }
         let rows =
             if one_robot { actions::Rows::One } else { actions::Rows::Each(robots, "robot") };
-        let acts = actions::actions_from(
-            actions,
-            config.action.mode,
-            rows,
-            config.observation.max_frontiers,
-        )?;
-        let inner = &mut self.inner;
-        let r = py.detach(|| {
-            guard(|| {
-                inner.step(&acts).map_err(|e| match e {
-                    // Name the robot whose action was rejected (only on the error path).
-                    CoreError::Action(m) if robots > 1 => {
-                        match acts.iter().position(|&a| inner.check_action(a).is_err()) {
-                            Some(i) => CoreError::Action(format!("robot {i}: {m}")),
-                            None => CoreError::Action(m),
-                        }
+        let acts = actions::actions_from(actions, mode, rows, max_frontiers)?;
+        let r = detached(slf, held, |sim| {
+            sim.step(&acts).map_err(|e| match e {
+                // Name the robot whose action was rejected (only on the error path).
+                CoreError::Action(m) if acts.len() > 1 => {
+                    match acts.iter().position(|&a| sim.check_action(a).is_err()) {
+                        Some(i) => CoreError::Action(format!("robot {i}: {m}")),
+                        None => CoreError::Action(m),
                     }
-                    other => other,
-                })
+                }
+                other => other,
             })
         })?;
         let info =
@@ -129,7 +124,7 @@ impl PySim {
     /// `kind` (`"observation"` or `"info"`), `name`, `dtype` (numpy name), `shape`, `low`,
     /// `high`, `per_robot`, `step_only` and `doc`.
     fn layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        layout_list(py, &self.inner.layout())
+        layout_list(py, &self.sim()?.layout())
     }
 
     /// Which `frontier` actions of `robot` select a cluster: bool `(K,)`, false for the empty
@@ -141,15 +136,15 @@ impl PySim {
         robot: Int,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
         let robot = self.robot(robot)?;
-        Ok(self.inner.action_mask(robot).map_err(Error)?.into_pyarray(py))
+        Ok(self.sim()?.action_mask(robot).map_err(Error)?.into_pyarray(py))
     }
 
     /// Observation of `robot`: dict of fresh arrays `map`, `global_map`, `frontiers`, `state`.
     #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
     fn observe<'py>(&mut self, py: Python<'py>, robot: Int) -> PyResult<Bound<'py, PyDict>> {
         let robot = self.robot(robot)?;
-        self.inner.observe(robot, &mut self.obs).map_err(Error)?;
-        let s = self.inner.observation_shape();
+        self.inner.get()?.observe(robot, &mut self.obs).map_err(Error)?;
+        let s = self.sim()?.observation_shape();
         let d = PyDict::new(py);
         let map = Array::from_shape_vec(s.map, std::mem::take(&mut self.obs.map))
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
@@ -166,7 +161,7 @@ impl PySim {
 
     /// Shapes of the observation arrays, as a dict of tuples.
     fn observation_shape<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.inner.observation_shape();
+        let s = self.sim()?.observation_shape();
         let d = PyDict::new(py);
         d.set_item("map", (s.map[0], s.map[1], s.map[2]))?;
         d.set_item("global_map", (s.global_map[0], s.global_map[1], s.global_map[2]))?;
@@ -177,13 +172,13 @@ impl PySim {
 
     /// Info of the last reset or step (same keys as `step` returns).
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        info_dict(py, &StepReport { info: self.inner.info(), robot_rewards: None })
+        info_dict(py, &StepReport { info: self.sim()?.info(), robot_rewards: None })
     }
 
     /// Wall-clock seconds of each stage of the last step: `navigation`, `physics`, `lidar`, `coverage`,
     /// `frontier`, `clusters`, `total` (kept out of `info`, which replays bit for bit).
     fn timings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let t = &self.inner.info().times;
+        let t = &self.sim()?.info().times;
         let d = PyDict::new(py);
         #[allow(clippy::cast_precision_loss)]
         let s = |ns: u64| ns as f64 * 1e-9;
@@ -247,32 +242,32 @@ impl PySim {
         py: Python<'py>,
         robot: Int,
     ) -> PyResult<Option<Bound<'py, PyArray2<u8>>>> {
-        let robot = robot_index(robot, self.inner.config().robot.count)?;
-        Ok(self.inner.safe_belief_of(robot).map(|b| {
+        let robot = robot_index(robot, self.sim()?.config().robot.count)?;
+        Ok(self.sim()?.safe_belief_of(robot).map(|b| {
             let s = b.spec();
             grid(py, s.height(), s.width(), (0..s.len()).map(|i| b.state(i) as u8).collect())
         }))
     }
 
     /// Ground-truth occupancy, bool `(height, width)`.
-    fn ground_truth<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
-        let t = self.inner.truth();
+    fn ground_truth<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
+        let t = self.sim()?.truth();
         let s = t.spec();
-        grid(py, s.height(), s.width(), t.occupied().to_vec())
+        Ok(grid(py, s.height(), s.width(), t.occupied().to_vec()))
     }
 
     /// Region label per cell, uint8 `(height, width)`: 0 wall, 1 lobby, 2 corridor, 3 room; None
     /// for worlds without labels (only the hotel and warehouse generators make them).
-    fn region_labels<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<u8>>> {
-        let s = self.inner.truth().spec();
-        self.inner.regions().map(|r| grid(py, s.height(), s.width(), r.to_vec()))
+    fn region_labels<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<u8>>>> {
+        let s = self.sim()?.truth().spec();
+        Ok(self.sim()?.regions().map(|r| grid(py, s.height(), s.width(), r.to_vec())))
     }
 
     /// Explorable cells (the free cells the lidar observes from the poses a robot reaches from the
     /// spawn), bool `(height, width)`.
-    fn explorable<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
-        let s = self.inner.truth().spec();
-        grid(py, s.height(), s.width(), self.inner.explorable().to_vec())
+    fn explorable<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
+        let s = self.sim()?.truth().spec();
+        Ok(grid(py, s.height(), s.width(), self.sim()?.explorable().to_vec()))
     }
 
     /// Privileged: for each of `points` (`(x, y)` pairs in metres, e.g. the clusters' goals),
@@ -281,15 +276,13 @@ impl PySim {
     /// the truth, so it is for teachers and analysis, never for what a policy observes.
     #[pyo3(signature = (points, robot = Int(0)), text_signature = "($self, points, robot = 0)")]
     fn revealed_area<'py>(
-        &self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         points: Vec<[f64; 2]>,
         robot: Int,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let robot = self.robot(robot)?;
-        let sim = &self.inner;
-        let areas = py.detach(|| guard(|| sim.revealed_area(robot, &points)))?;
-        Ok(areas.into_pyarray(py))
+        let robot = lending::borrow(slf)?.robot(robot)?;
+        let areas = detached(slf, held, |sim| sim.revealed_area(robot, &points))?;
+        Ok(areas.into_pyarray(slf.py()))
     }
 
     /// Frontier cells of `robot`'s map as int64 `(n, 2)` rows `[ix, iy]`, ascending by flat
@@ -301,8 +294,8 @@ impl PySim {
         robot: Int,
     ) -> PyResult<Bound<'py, PyArray2<i64>>> {
         let spec = self.belief_of(robot)?.spec();
-        let robot = robot_index(robot, self.inner.config().robot.count)?;
-        let cells = self.inner.frontier_of(robot).sorted();
+        let robot = robot_index(robot, self.sim()?.config().robot.count)?;
+        let cells = self.sim()?.frontier_of(robot).sorted();
         let n = cells.len();
         Ok(grid(py, n, 2, cells_xy(spec, &cells)))
     }
@@ -313,9 +306,9 @@ impl PySim {
     #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
     fn frontier_clusters<'py>(&self, py: Python<'py>, robot: Int) -> PyResult<Bound<'py, PyList>> {
         let spec = self.belief_of(robot)?.spec();
-        let robot = robot_index(robot, self.inner.config().robot.count)?;
+        let robot = robot_index(robot, self.sim()?.config().robot.count)?;
         let list = PyList::empty(py);
-        for c in self.inner.clusters_of(robot).as_slice() {
+        for c in self.sim()?.clusters_of(robot).as_slice() {
             let d = PyDict::new(py);
             d.set_item("cells", grid(py, c.cells.len(), 2, cells_xy(spec, &c.cells)))?;
             d.set_item("length", c.length)?;
@@ -329,16 +322,16 @@ impl PySim {
     }
 
     /// Robot poses, float64 `(robots, 3)`: x, y in metres, theta in radians.
-    fn poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let p = self.inner.poses();
-        grid(py, p.len(), 3, p.iter().flatten().copied().collect())
+    fn poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let p = self.sim()?.poses();
+        Ok(grid(py, p.len(), 3, p.iter().flatten().copied().collect()))
     }
 
     /// The poses the robots' last scans were mapped from, float64 `(robots, 3)`: the true
     /// poses plus the `pose_noise` error (equal to `poses()` when it is off).
-    fn estimated_poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let p = self.inner.estimated_poses();
-        grid(py, p.len(), 3, p.iter().flatten().copied().collect())
+    fn estimated_poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let p = self.sim()?.estimated_poses();
+        Ok(grid(py, p.len(), 3, p.iter().flatten().copied().collect()))
     }
 
     /// Last scan of `robot`: `(ranges float32, angles float64 relative to the heading,
@@ -352,10 +345,10 @@ impl PySim {
     ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>)>
     {
         let robot = self.robot(robot)?;
-        let s = &self.inner.scans()[robot];
+        let s = &self.sim()?.scans()[robot];
         Ok((
             s.ranges.clone().into_pyarray(py),
-            self.inner.lidar_offsets().into_pyarray(py),
+            self.sim()?.lidar_offsets().into_pyarray(py),
             s.returned.clone().into_pyarray(py),
         ))
     }
@@ -378,7 +371,7 @@ impl PySim {
                     max_side.shown()
                 ))
             })?;
-        image_array(py, self.inner.render(RenderOptions { show_truth, show_scan, max_side }))
+        image_array(py, self.sim()?.render(RenderOptions { show_truth, show_scan, max_side }))
     }
 
     /// Total entropy of `robot`'s map recomputed from every cell, in bits (O(map); for checks).
@@ -396,13 +389,13 @@ impl PySim {
     /// `"team"`, `"individual"` or `"comm_range"` (`map.sharing`; one robot always has one
     /// map, reported as `"team"`).
     #[getter]
-    fn map_sharing(&self) -> &'static str {
-        self.inner.sharing().name()
+    fn map_sharing(&self) -> PyResult<&'static str> {
+        Ok(self.sim()?.sharing().name())
     }
 
     /// Entropy right after the last reset, in bits.
-    fn entropy_at_reset(&self) -> f64 {
-        env_core::map::fixed_to_bits(self.inner.entropy_at_reset_fixed())
+    fn entropy_at_reset(&self) -> PyResult<f64> {
+        Ok(env_core::map::fixed_to_bits(self.sim()?.entropy_at_reset_fixed()))
     }
 
     /// Frontier cells of `robot`'s map by the definition, scanning the whole map: `(n, 2)` like
@@ -425,7 +418,8 @@ impl PySim {
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
     ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
-        let state = pickling::sim_state(slf.py(), &slf.borrow().inner)?;
+        let this = lending::borrow(slf)?;
+        let state = pickling::sim_state(slf.py(), this.sim()?)?;
         Ok((slf.getattr("_from_state")?, (state,)))
     }
 
@@ -439,28 +433,28 @@ impl PySim {
         if let Some(log) = pickling::sim_episode_log(state, mode, max_steps, robots)? {
             py.detach(|| guard(|| inner.replay(&log)))?;
         }
-        Ok(Self { inner, obs: Observation::default() })
+        Ok(Self::holding(inner))
     }
 
     /// The effective configuration as TOML text.
     #[getter]
     fn config_toml(&self) -> PyResult<String> {
-        Ok(self.inner.config().to_toml_string().map_err(Error)?)
+        Ok(self.sim()?.config().to_toml_string().map_err(Error)?)
     }
     /// Scenario name.
     #[getter]
-    fn name(&self) -> String {
-        self.inner.config().name.clone()
+    fn name(&self) -> PyResult<String> {
+        Ok(self.sim()?.config().name.clone())
     }
     /// `"velocity"`, `"discrete"`, `"frontier"` or `"waypoint"`.
     #[getter]
-    fn action_mode(&self) -> &'static str {
-        scenarios::action_mode(self.inner.config())
+    fn action_mode(&self) -> PyResult<&'static str> {
+        Ok(scenarios::action_mode(self.sim()?.config()))
     }
     /// Rows K of the frontier table: the size of the `frontier` action space.
     #[getter]
-    fn max_frontiers(&self) -> usize {
-        scenarios::max_frontiers(self.inner.config())
+    fn max_frontiers(&self) -> PyResult<usize> {
+        Ok(scenarios::max_frontiers(self.sim()?.config()))
     }
     /// Names of the discrete actions, in index order.
     #[getter]
@@ -470,60 +464,74 @@ impl PySim {
     }
     /// Number of robots.
     #[getter]
-    fn num_robots(&self) -> usize {
-        self.inner.config().robot.count
+    fn num_robots(&self) -> PyResult<usize> {
+        Ok(self.sim()?.config().robot.count)
     }
     /// `(height, width)` of the grid in cells.
     #[getter]
-    fn shape(&self) -> (usize, usize) {
-        let s = self.inner.belief().spec();
-        (s.height(), s.width())
+    fn shape(&self) -> PyResult<(usize, usize)> {
+        let s = self.sim()?.belief().spec();
+        Ok((s.height(), s.width()))
     }
     /// Cell side in metres.
     #[getter]
-    fn resolution(&self) -> f64 {
-        self.inner.belief().spec().resolution()
+    fn resolution(&self) -> PyResult<f64> {
+        Ok(self.sim()?.belief().spec().resolution())
     }
     /// World position `(x, y)` of the lower-left corner of cell (0, 0).
     #[getter]
-    fn origin(&self) -> (f64, f64) {
-        let o = self.inner.belief().spec().origin();
-        (o[0], o[1])
+    fn origin(&self) -> PyResult<(f64, f64)> {
+        let o = self.sim()?.belief().spec().origin();
+        Ok((o[0], o[1]))
     }
     /// `episode.max_steps`.
     #[getter]
-    fn max_steps(&self) -> u32 {
-        self.inner.config().episode.max_steps
+    fn max_steps(&self) -> PyResult<u32> {
+        Ok(self.sim()?.config().episode.max_steps)
     }
     /// Frontier detector backend name (`frontier.detector`).
     #[getter]
-    fn detector(&self) -> &'static str {
-        self.inner.config().frontier.detector.name()
+    fn detector(&self) -> PyResult<&'static str> {
+        Ok(self.sim()?.config().frontier.detector.name())
     }
     /// Frontier model name (`frontier.model`: `standard` or `safe_region`).
     #[getter]
-    fn frontier_model(&self) -> &'static str {
-        self.inner.config().frontier.model.name()
+    fn frontier_model(&self) -> PyResult<&'static str> {
+        Ok(self.sim()?.config().frontier.model.name())
     }
     /// Whether the episode has ended.
     #[getter]
-    fn done(&self) -> bool {
-        self.inner.is_done()
+    fn done(&self) -> PyResult<bool> {
+        Ok(self.sim()?.is_done())
     }
 }
 
+/// The simulator a `Simulator` holds.
+fn held(sim: &mut PySim) -> &mut Held<Sim> {
+    &mut sim.inner
+}
+
 impl PySim {
+    fn holding(sim: Sim) -> Self {
+        Self { inner: Held::new(sim, "Simulator"), obs: Observation::default() }
+    }
+
+    /// The simulator, or a `StateError` while another thread's call works on it.
+    pub(crate) fn sim(&self) -> PyResult<&Sim> {
+        self.inner.get()
+    }
+
     /// `robot` as an index into the robots of the running episode.
     pub(crate) fn robot(&self, robot: Int) -> PyResult<usize> {
-        let index = robot_index(robot, self.inner.config().robot.count)?;
-        self.inner.check_robot(index).map_err(Error)?;
+        let index = robot_index(robot, self.sim()?.config().robot.count)?;
+        self.sim()?.check_robot(index).map_err(Error)?;
         Ok(index)
     }
 
     /// The map `robot` builds; readable before the first reset (all unknown).
     fn belief_of(&self, robot: Int) -> PyResult<&env_core::map::BeliefMap> {
-        let robot = robot_index(robot, self.inner.config().robot.count)?;
-        Ok(self.inner.belief_of(robot))
+        let robot = robot_index(robot, self.sim()?.config().robot.count)?;
+        Ok(self.sim()?.belief_of(robot))
     }
 }
 

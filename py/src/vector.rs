@@ -18,6 +18,7 @@ use agents::navigation::GridNavigator;
 use crate::convert::{grid, Int};
 use crate::errors::guard;
 use crate::layout::layout_list;
+use crate::lending::{self, detached, Held};
 use crate::render::image_array;
 use crate::{actions, pickling, scenarios};
 
@@ -25,7 +26,7 @@ use crate::{actions, pickling, scenarios};
 /// buffers allocated once (`buffers()` returns the same arrays every call).
 #[pyclass(module = "frontier_gym._core", name = "VectorSimulator")]
 pub struct PyVecSim {
-    inner: SimBatch,
+    inner: Held<SimBatch>,
     map: Py<PyArray4<u8>>,
     global_map: Py<PyArray4<u8>>,
     frontiers: Py<PyArray3<f32>>,
@@ -68,7 +69,7 @@ impl PyVecSim {
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
     ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
-        let state = pickling::batch_state(slf.py(), &slf.borrow().inner)?;
+        let state = pickling::batch_state(slf.py(), lending::borrow(slf)?.batch()?)?;
         Ok((slf.getattr("_from_state")?, (state,)))
     }
 
@@ -110,41 +111,41 @@ impl PyVecSim {
 
     /// The observation arrays and info fields of one world (see `Simulator.layout`).
     fn layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        layout_list(py, &self.first().layout())
+        layout_list(py, &self.first()?.layout())
     }
 
     /// The maps of the dataset folder any world skipped because they did not load
     /// (`world.skip_bad_maps`): `(path, error)` pairs, each map once, by world then in the
     /// order met (see `Simulator.skipped_maps`).
-    fn skipped_maps(&self) -> Vec<(std::path::PathBuf, String)> {
+    fn skipped_maps(&self) -> PyResult<Vec<(std::path::PathBuf, String)>> {
         let mut all: Vec<(std::path::PathBuf, String)> = Vec::new();
-        for (path, error) in self.inner.sims().iter().flat_map(env_core::Sim::skipped_maps) {
+        for (path, error) in self.batch()?.sims().iter().flat_map(env_core::Sim::skipped_maps) {
             if !all.iter().any(|(p, _)| p == path) {
                 all.push((path.clone(), error.clone()));
             }
         }
-        all
+        Ok(all)
     }
 
     /// Number of worlds.
     #[getter]
-    fn num_envs(&self) -> usize {
-        self.inner.len()
+    fn num_envs(&self) -> PyResult<usize> {
+        Ok(self.batch()?.len())
     }
     /// Threads the worlds are stepped on.
     #[getter]
-    fn threads(&self) -> usize {
-        self.inner.threads()
+    fn threads(&self) -> PyResult<usize> {
+        Ok(self.batch()?.threads())
     }
     /// `"velocity"`, `"discrete"`, `"frontier"` or `"waypoint"`.
     #[getter]
-    fn action_mode(&self) -> &'static str {
-        scenarios::action_mode(self.first().config())
+    fn action_mode(&self) -> PyResult<&'static str> {
+        Ok(scenarios::action_mode(self.first()?.config()))
     }
     /// Rows K of the frontier table: the size of the `frontier` action space.
     #[getter]
-    fn max_frontiers(&self) -> usize {
-        scenarios::max_frontiers(self.first().config())
+    fn max_frontiers(&self) -> PyResult<usize> {
+        Ok(scenarios::max_frontiers(self.first()?.config()))
     }
     /// Names of the discrete actions, in index order.
     #[getter]
@@ -155,15 +156,15 @@ impl PyVecSim {
 
     /// The `frontier` action masks of every world: bool `(n, K)` (see
     /// `Simulator.action_mask`); all false for a world that needs a reset.
-    fn action_masks<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<bool>> {
-        let k = scenarios::max_frontiers(self.first().config());
+    fn action_masks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
+        let k = scenarios::max_frontiers(self.first()?.config());
         let v: Vec<bool> = self
-            .inner
+            .batch()?
             .sims()
             .iter()
             .flat_map(|s| s.action_mask(0).unwrap_or_else(|_| vec![false; k]))
             .collect();
-        grid(py, self.inner.len(), k, v)
+        Ok(grid(py, self.batch()?.len(), k, v))
     }
 
     /// One call for all worlds: world `i` steps with `actions[i]` (one action per world in
@@ -172,22 +173,22 @@ impl PyVecSim {
     /// or `skip_mask[i]` (left alone, its rows not written). Masks are bool `(n,)`.
     #[pyo3(signature = (actions, reset_seeds = None, reset_mask = None, skip_mask = None))]
     fn step(
-        &mut self,
-        py: Python<'_>,
+        slf: &Bound<'_, Self>,
         actions: &Bound<'_, PyAny>,
         reset_seeds: Option<PyReadonlyArray1<'_, u64>>,
         reset_mask: Option<PyReadonlyArray1<'_, bool>>,
         skip_mask: Option<PyReadonlyArray1<'_, bool>>,
     ) -> PyResult<()> {
-        let n = self.inner.len();
-        let config = self.first().config();
-        let acts = actions::actions_from(
-            actions,
-            config.action.mode,
-            actions::Rows::Each(n, "world"),
-            config.observation.max_frontiers,
-        )?;
-        let resets = self.resets(reset_seeds.as_ref(), reset_mask.as_ref())?;
+        // No borrow is held while the actions are read: reading them may run Python code,
+        // and so other threads.
+        let (n, mode, max_frontiers) = {
+            let this = lending::borrow(slf)?;
+            let config = this.first()?.config();
+            (this.batch()?.len(), config.action.mode, config.observation.max_frontiers)
+        };
+        let rows = actions::Rows::Each(n, "world");
+        let acts = actions::actions_from(actions, mode, rows, max_frontiers)?;
+        let resets = lending::borrow(slf)?.resets(reset_seeds.as_ref(), reset_mask.as_ref())?;
         let skip = mask_of("skip_mask", skip_mask.as_ref(), n)?;
         let mut commands = Vec::with_capacity(n);
         for (i, &a) in acts.iter().enumerate() {
@@ -204,7 +205,7 @@ impl PyVecSim {
         }
         // Release the arguments: one of them may be a view of a buffer the step writes.
         drop((reset_seeds, reset_mask, skip_mask));
-        self.run(py, &commands)
+        Self::run(slf, &commands)
     }
 
     /// Start new episodes: world `i` from `seeds[i]` (uint64 `(n,)`, any value in
@@ -212,16 +213,15 @@ impl PyVecSim {
     /// alone.
     #[pyo3(signature = (seeds, mask = None))]
     fn reset(
-        &mut self,
-        py: Python<'_>,
+        slf: &Bound<'_, Self>,
         seeds: PyReadonlyArray1<'_, u64>,
         mask: Option<PyReadonlyArray1<'_, bool>>,
     ) -> PyResult<()> {
-        let resets = self.resets(Some(&seeds), mask.as_ref())?;
+        let resets = lending::borrow(slf)?.resets(Some(&seeds), mask.as_ref())?;
         let commands: Vec<Command> =
             resets.into_iter().map(|r| r.map_or(Command::Skip, Command::Reset)).collect();
         drop((seeds, mask));
-        self.run(py, &commands)
+        Self::run(slf, &commands)
     }
 
     /// RGB image uint8 `(h, w, 3)` of world `i`, north up.
@@ -233,7 +233,7 @@ impl PyVecSim {
         show_truth: bool,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let sim = self
-            .inner
+            .batch()?
             .sims()
             .get(i)
             .ok_or_else(|| PyValueError::new_err(format!("world index {i} out of range")))?;
@@ -257,10 +257,20 @@ fn mask_of(
     Ok(Some(mask.as_array().to_vec()))
 }
 
+/// The worlds a `VectorSimulator` holds.
+fn held(sim: &mut PyVecSim) -> &mut Held<SimBatch> {
+    &mut sim.inner
+}
+
 impl PyVecSim {
     /// World 0, whose configuration and layout every world shares.
-    fn first(&self) -> &env_core::Sim {
-        &self.inner.sims()[0]
+    fn first(&self) -> PyResult<&env_core::Sim> {
+        Ok(&self.batch()?.sims()[0])
+    }
+
+    /// The worlds, or a `StateError` while another thread's call works on them.
+    fn batch(&self) -> PyResult<&SimBatch> {
+        self.inner.get()
     }
 
     fn build(py: Python<'_>, config: &Config, num_envs: usize, threads: usize) -> PyResult<Self> {
@@ -289,7 +299,7 @@ impl PyVecSim {
             truncated: zeros(py, &[n])?.unbind(),
             info_floats,
             info_ints,
-            inner,
+            inner: Held::new(inner, "VectorSimulator"),
         })
     }
 
@@ -300,7 +310,7 @@ impl PyVecSim {
         seeds: Option<&PyReadonlyArray1<'_, u64>>,
         mask: Option<&PyReadonlyArray1<'_, bool>>,
     ) -> PyResult<Vec<Option<u64>>> {
-        let n = self.inner.len();
+        let n = self.batch()?.len();
         let mask = mask_of("reset_mask", mask, n)?;
         let Some(seeds) = seeds else {
             if mask.is_some_and(|m| m.contains(&true)) {
@@ -320,26 +330,37 @@ impl PyVecSim {
         Ok((0..n).map(|i| mask.as_ref().is_none_or(|m| m[i]).then_some(seeds[i])).collect())
     }
 
-    fn run(&mut self, py: Python<'_>, commands: &[Command]) -> PyResult<()> {
+    fn run(slf: &Bound<'_, Self>, commands: &[Command]) -> PyResult<()> {
+        let py = slf.py();
+        // The buffers' handles, so that no borrow of `self` is held while the worlds step.
+        let this = lending::borrow(slf)?;
+        let (map, global, frontiers, state) = (
+            this.map.clone_ref(py),
+            this.global_map.clone_ref(py),
+            this.frontiers.clone_ref(py),
+            this.state.clone_ref(py),
+        );
+        let (reward, terminated, truncated) = (
+            this.reward.clone_ref(py),
+            this.terminated.clone_ref(py),
+            this.truncated.clone_ref(py),
+        );
+        let floats: Vec<_> = this.info_floats.iter().map(|(_, a)| a.clone_ref(py)).collect();
+        let ints: Vec<_> = this.info_ints.iter().map(|(_, a)| a.clone_ref(py)).collect();
+        drop(this);
         // `try_readwrite`: a buffer still borrowed (passed back in as an argument) is an
         // error, not a panic.
-        let mut map = self.map.bind(py).try_readwrite()?;
-        let mut global = self.global_map.bind(py).try_readwrite()?;
-        let mut frontiers = self.frontiers.bind(py).try_readwrite()?;
-        let mut state = self.state.bind(py).try_readwrite()?;
-        let mut reward = self.reward.bind(py).try_readwrite()?;
-        let mut terminated = self.terminated.bind(py).try_readwrite()?;
-        let mut truncated = self.truncated.bind(py).try_readwrite()?;
-        let mut floats = self
-            .info_floats
-            .iter()
-            .map(|(_, a)| a.bind(py).try_readwrite())
-            .collect::<Result<Vec<_>, _>>()?;
-        let mut ints = self
-            .info_ints
-            .iter()
-            .map(|(_, a)| a.bind(py).try_readwrite())
-            .collect::<Result<Vec<_>, _>>()?;
+        let mut map = map.bind(py).try_readwrite()?;
+        let mut global = global.bind(py).try_readwrite()?;
+        let mut frontiers = frontiers.bind(py).try_readwrite()?;
+        let mut state = state.bind(py).try_readwrite()?;
+        let mut reward = reward.bind(py).try_readwrite()?;
+        let mut terminated = terminated.bind(py).try_readwrite()?;
+        let mut truncated = truncated.bind(py).try_readwrite()?;
+        let mut floats =
+            floats.iter().map(|a| a.bind(py).try_readwrite()).collect::<Result<Vec<_>, _>>()?;
+        let mut ints =
+            ints.iter().map(|a| a.bind(py).try_readwrite()).collect::<Result<Vec<_>, _>>()?;
         let mut out = BatchBuffers {
             map: map.as_slice_mut()?,
             global_map: global.as_slice_mut()?,
@@ -351,8 +372,7 @@ impl PyVecSim {
             info_floats: floats.iter_mut().map(|a| a.as_slice_mut()).collect::<Result<_, _>>()?,
             info_ints: ints.iter_mut().map(|a| a.as_slice_mut()).collect::<Result<_, _>>()?,
         };
-        let inner = &mut self.inner;
-        py.detach(|| guard(|| inner.step(commands, &mut out)))
+        detached(slf, held, |batch| batch.step(commands, &mut out))
     }
 }
 
