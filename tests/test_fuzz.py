@@ -261,3 +261,166 @@ def test_yaml_text_loads_or_raises_a_map_file_error(folder: Path, drop: list[str
         frontier_gym.make("office", world={"generator": "file", "map_file": str(path)})
     except Exception as e:  # noqa: BLE001
         check_error(e)
+
+
+# --- pickled states ----------------------------------------------------------------------------
+
+def _filled(shape: tuple[int, int], fill: float, dtype: type) -> np.ndarray:
+    with np.errstate(invalid="ignore", over="ignore"):  # NaN and 1e300 cast to integers and bools
+        return np.full(shape, fill).astype(dtype)
+
+
+state_values = st.one_of(
+    junk,
+    st.sampled_from(["", "[robot]\ncount = 0", "name = 3", "not toml ["]),
+    st.builds(lambda shape, fill, dtype: _filled(shape, fill, dtype),
+              st.tuples(st.integers(0, 40), st.integers(0, 4)),
+              st.sampled_from([0.0, 1.0, -1.0, 0.5, 2.7, 1e300, float("nan"), float("inf")]),
+              st.sampled_from([np.float64, np.float32, np.int64, np.bool_])),
+)
+
+
+@pytest.fixture(scope="module")
+def pickled_state() -> dict[str, Any]:
+    from frontier_gym import _core
+
+    sim = _core.Simulator("office", {"lidar": {"beams": 30}, "episode": {"max_steps": 30}})
+    sim.reset(0)
+    for _ in range(5):
+        sim.step([[0.5, 0.2]])
+    return dict(sim.__reduce__()[1][0])
+
+
+@given(
+    drop=st.lists(st.sampled_from(["config", "base_dir", "seed", "map_file", "actions"]), max_size=2),
+    change=st.dictionaries(st.sampled_from(["config", "base_dir", "seed", "map_file", "actions", "extra"]),
+                           state_values, max_size=2),
+)
+@fuzz_settings(300)
+def test_a_crafted_pickled_state_builds_a_simulator_or_raises(
+    pickled_state: dict[str, Any], drop: list[str], change: dict[str, Any]
+) -> None:
+    from frontier_gym import _core
+
+    state = {**pickled_state, **change}
+    for key in drop:
+        state.pop(key, None)
+    try:
+        sim = _core.Simulator._from_state(state)
+    except Exception as e:  # noqa: BLE001 - the property is which exceptions
+        check_error(e)
+        return
+    assert sim.info()["step"] <= 30, "a replay ran past the episode's budget"
+
+
+# --- dataset folders ---------------------------------------------------------------------------
+
+
+@st.composite
+def dataset_entries(draw: st.DrawFn) -> list[tuple[str, str, bytes]]:
+    """Files of a map folder: (name, kind, content) with kind "file", "link_in", "link_out",
+    "folder" or "fifo"."""
+    names = st.sampled_from(["a.pgm", "b.png", "c.yaml", "d.json", "manifest.json", "e.txt", "f.PGM", ".hidden.pgm"])
+    kinds = st.sampled_from(["file", "file", "file", "link_in", "link_out", "folder", "fifo"])
+    entries = draw(st.lists(st.tuples(names, kinds), max_size=5, unique_by=lambda e: e[0]))
+    contents = st.one_of(st.just(pgm(40)), st.just(png(40)), st.binary(max_size=64),
+                         st.just(b"image: a.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 0\n"
+                                 b"occupied_thresh: 0.65\nfree_thresh: 0.196\n"))
+    return [(name, kind, draw(contents)) for name, kind in entries]
+
+
+@given(entries=dataset_entries(), skip=st.booleans())
+@fuzz_settings(200)
+def test_a_dataset_folder_plays_its_maps_or_raises(
+    tmp_path_factory: pytest.TempPathFactory, entries: list[tuple[str, str, bytes]], skip: bool
+) -> None:
+    root = tmp_path_factory.mktemp("dataset")
+    outside = root / "outside.pgm"
+    outside.write_bytes(pgm(40))
+    folder = root / "maps"
+    folder.mkdir()
+    (folder / "inside.pgm").write_bytes(pgm(40))
+    for name, kind, content in entries:
+        path = folder / name
+        if kind == "file":
+            path.write_bytes(content)
+        elif kind == "link_in":
+            path.symlink_to(folder / "inside.pgm")
+        elif kind == "link_out":
+            path.symlink_to(outside)
+        elif kind == "folder":
+            path.mkdir()
+        elif hasattr(os, "mkfifo"):
+            os.mkfifo(path)
+    world = {"generator": "dataset", "map_dir": str(folder), "split": "all", "map_resolution": 0.1,
+             "skip_bad_maps": skip}
+    try:
+        env = frontier_gym.make("office", world=world, episode={"max_steps": 3})
+        for seed in range(3):
+            obs, _ = env.reset(seed=seed)
+            assert env.observation_space.contains(obs)
+            played = Path(env.unwrapped.sim.map_file).resolve()
+            assert played != outside.resolve(), "a map outside the folder was played"
+    except Exception as e:  # noqa: BLE001
+        check_error(e)
+
+
+# --- agent specs -------------------------------------------------------------------------------
+
+spec_parts = st.sampled_from(["utility", "exponential", "nearest", "random", "oracle", "lookahead", "random_actions",
+                              "model", "n", "lam", "seed", "on_arrival", "hysteresis", "candidates", "horizon", ":", ",",
+                              "=", "1", "-1", "0.5", "1e23", "nan", "²", "9007199254740993", " ", ""])
+
+
+@given(spec=st.lists(spec_parts, max_size=8).map("".join))
+@fuzz_settings(1000)
+def test_an_agent_spec_parses_or_raises_a_value_error(spec: str) -> None:
+    from frontier_gym.evaluation.evaluate import parse_agent
+
+    try:
+        name, params = parse_agent(spec)
+    except ValueError as e:
+        check_error(e)
+        assert len(str(e)) < 400, str(e)
+        return
+    assert name in spec and all(key in spec for key in params), (spec, name, params)
+
+
+# --- threads -----------------------------------------------------------------------------------
+
+thread_calls = st.sampled_from(["info()", "poses()", "frontier_cells()", "frontier_clusters()", "render(max_side=32)",
+                                "layout()", "observe()", "action_mask()", "cell_states()", "step([[0.1, 0.1]])",
+                                "check_action([0.0, 0.0])", "revealed_area([(1.0, 1.0)])"])
+
+
+@given(calls=st.lists(thread_calls, min_size=1, max_size=12))
+@fuzz_settings(40)
+def test_calls_from_a_second_thread_succeed_or_say_the_simulator_is_in_use(calls: list[str]) -> None:
+    import threading
+
+    from frontier_gym import _core
+
+    sim = _core.Simulator("office", {"lidar": {"beams": 30}, "episode": {"max_steps": 100_000,
+                                     "explored_threshold": 0, "end_without_frontiers": False}})
+    sim.reset(0)
+    stop = threading.Event()
+
+    def drive() -> None:
+        while not stop.is_set():
+            try:
+                sim.step([[0.4, 0.3]])
+            except StateError:
+                pass
+
+    worker = threading.Thread(target=drive)
+    worker.start()
+    try:
+        for _ in range(20):
+            for call in calls:
+                try:
+                    eval(f"sim.{call}")  # noqa: S307 - calls drawn from the list above
+                except StateError as e:
+                    assert "in use by another thread" in str(e), str(e)
+    finally:
+        stop.set()
+        worker.join()

@@ -172,7 +172,7 @@ def test_a_model_record_nested_too_deeply_or_with_bad_hyperparameters_is_a_usage
         ("sim.cell_states(-2**200)", "IndexError", ["robot index an integer below -2^127"]),
         ("sim.frontier_clusters(-1)", "IndexError", ["robot index -1"]),
         ("sim.cell_states('a')", "TypeError", ["an integer is required", "'a'"]),
-        ("_core.TeamPolicy(seed=-1)", "ValueError", ["seed", "[0, 18446744073709551615]", "-1"]),
+        ("_core.TeamPolicy(seed=-1)", "ValueError", ["seed", "[0, 2^64)", "-1"]),
         ("_core.VectorSimulator('office', 2, -1)", "ValueError", ["threads", "-1"]),
         ("_core.VectorSimulator('office', 2**70, 0)", "ValueError", ["num_envs", str(2**70)]),
     ],
@@ -274,3 +274,125 @@ def test_numpy_integers_are_integer_arguments() -> None:
     assert _core.VectorSimulator("office", np.int32(2), np.int8(1)).num_envs == 2
     with pytest.raises(TypeError, match="an integer is required, got 1.5"):
         sim.cell_states(1.5)
+
+
+# --- third round: long values, pickled state keys, one pose for a team, the AEC env, the core's
+# integer arguments, parse-time OS errors of the CLI ------------------------------------------
+
+HUGE = "'x' * 50_000_000"
+
+
+@pytest.mark.parametrize(
+    ("call", "exc", "needle"),
+    [
+        (f"fg.make('office', world={{{HUGE}: 1}})", "ConfigError", "unknown config field `world.xxx"),
+        (f"fg.make('office', action={{'mode': {HUGE}}})", "ConfigError", "action.mode"),
+        (f"fg.make('office', lidar={{'beams': {HUGE}}})", "ConfigError", "lidar.beams"),
+        (f"fg.make('office', render_mode={HUGE})", "ValueError", "render_mode"),
+        (f"fg.make('office', observation_format={HUGE})", "ConfigError", "observation_format"),
+        ("fg.make('office', world={'generator': 'file', 'map_file': 'x' * 300})", "OSError", "File name too long"),
+    ],
+    ids=["unknown_key", "enum_value", "wrong_type", "render_mode", "observation_format", "long_path"],
+)
+def test_a_huge_value_is_cut_in_the_message(call: str, exc: str, needle: str) -> None:
+    message = assert_raises(run_case(call), exc, needle)
+    assert "…" in message, message
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "what"),
+    [("seed", "-1", "an integer in [0, 2^64)"), ("seed", "'0'", "an integer"), ("config", "5", "TOML text"),
+     ("base_dir", "5", "a folder path or None"), ("map_file", "3", "a map file path or None")],
+)
+def test_a_crafted_pickled_state_names_its_bad_key(key: str, value: str, what: str) -> None:
+    code = f"""
+s = _core.Simulator("office"); s.reset(0); s.step([[0.5, 0.0]])
+state = s.__reduce__()[1][0]
+state[{key!r}] = {value}
+_core.Simulator._from_state(state)
+"""
+    assert_raises(run_case(code), "ValueError", f"`{key}` must be", what)
+
+
+def test_a_ragged_pickled_team_log_is_a_value_error() -> None:
+    code = """
+s = _core.Simulator("hotel", {"lidar": {"beams": 30}}); s.reset(0)
+state = s.__reduce__()[1][0]
+state["actions"] = np.zeros((3, 2))
+_core.Simulator._from_state(state)
+"""
+    assert_raises(run_case(code), "ValueError", "3 actions", "whole steps of 2 robot(s)")
+
+
+def test_one_spawn_pose_for_a_team_is_refused() -> None:
+    outcome = run_case("fg.parallel_env('warehouse', robots=8, robot={'spawn': [[27.0, 3.0, 1.5708]]})")
+    assert_raises(outcome, "ConfigError", "robot.spawn", "one pose for 8 robots", "one pose per robot")
+
+
+@pytest.mark.parametrize(
+    ("action", "needle"),
+    [("np.array([np.nan, 0.0])", "non-finite"), ("np.zeros(3)", "shape (2,)")],
+)
+def test_the_aec_env_refuses_a_bad_action_when_given_and_goes_on(action: str, needle: str) -> None:
+    code = f"""
+from frontier_gym.envs import parallel
+e = parallel.env(config="hotel", lidar={{"beams": 30}}); e.reset(seed=0)
+try:
+    e.step({action})
+except fg.ActionError as err:
+    refused = str(err)
+else:
+    refused = None
+e.step(np.zeros(2)); e.step(np.zeros(2)); e.step(np.zeros(2))
+result = [refused, e.agent_selection]
+"""
+    outcome = run_case(code)
+    assert outcome["type"] is None, outcome
+    refused, selected = outcome["result"]
+    assert refused is not None and refused.startswith("robot_0: ") and needle in refused, refused
+    assert selected == "robot_1", "the episode did not go on after the refused action"
+
+
+@pytest.mark.parametrize(
+    ("call", "exc", "needle"),
+    [("_core.VectorSimulator('office', 2, -1)", "ConfigError", "threads must be an integer in [0, 256], got -1"),
+     ("_core.VectorSimulator('office', 0, 1)", "ValueError", "num_envs must be an integer >= 1, got 0"),
+     ("s = _core.Simulator('office'); s.reset(-1)", "ValueError", "seed must be an integer in [0, 2^64), got -1")],
+)
+def test_core_integer_arguments_name_their_range(call: str, exc: str, needle: str) -> None:
+    assert_raises(run_case(call), exc, needle)
+
+
+@pytest.mark.parametrize("call", ["s.render(max_side=True)", "s.cell_states(True)", "s.render(max_side=100.5)"])
+def test_core_integer_arguments_refuse_bools_and_floats(call: str) -> None:
+    assert_raises(run_case(f"s = _core.Simulator('office'); s.reset(0); {call}"), "TypeError", "an integer is required")
+
+
+def test_an_agent_seed_in_unicode_digits_says_what_is_allowed() -> None:
+    code = "from frontier_gym.evaluation.evaluate import parse_agent\nparse_agent('random:seed=²')"
+    assert_raises(run_case(code), "ValueError", "must be an integer in [0, 2^64)", "'²'")
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["eval", "--scenario"], ["eval", "--model"], ["eval", "--out"], ["eval", "--map-dir"], ["train", "--out"],
+     ["benchmark", "--out"]],
+    ids=lambda a: "_".join(a),
+)
+def test_a_path_too_long_for_the_os_is_a_usage_error(argv: list[str]) -> None:
+    import subprocess
+
+    proc = subprocess.run([sys.executable, "-m", "frontier_gym.cli", *argv, "a" * 5000], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 2, (proc.returncode, proc.stderr[-500:])
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr[-500:]
+    assert f"argument {argv[1]}: File name too long" in lines[0] and len(lines[0]) < 400, lines[0]
+
+
+def test_a_huge_cli_value_is_cut_in_the_error_line() -> None:
+    import subprocess
+
+    proc = subprocess.run([sys.executable, "-m", "frontier_gym.cli", "eval", "--agent", "a" * 100_000],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and len(proc.stderr) < 600, (proc.returncode, len(proc.stderr))

@@ -11,19 +11,21 @@ from test_hardening import run_case
 
 #: A thread calls `advance` (a step of the object under test) until `stop` is set; the main
 #: thread meanwhile calls `probe`; both record what their calls raised. `result`: the exception
-#: types and messages seen, how often the probe met the object in use, and whether the episode
+#: types and messages seen, how often a call met the object in use, and whether the episode
 #: equals a fresh one-thread replay of the actions whose steps were taken.
 HARNESS = """
 import copy, pickle, threading, time
 errors, stop, done = [], threading.Event(), []
+
+met = []  # the calls, from either thread, that met the object in use
 
 def attempt(call):
     try:
         call()
     except Exception as e:
         errors.append((type(e).__name__, str(e)))
-        return "in use by another thread" in str(e)
-    return False
+        if "in use by another thread" in str(e):
+            met.append(1)
 
 def worker():
     while not stop.is_set():
@@ -33,12 +35,11 @@ def worker():
 t = threading.Thread(target=worker)
 t.start()
 deadline = time.monotonic() + 20
-in_use = 0
-while time.monotonic() < deadline and (in_use < 20 or len(done) < 5):
-    in_use += attempt(probe)
+while time.monotonic() < deadline and (len(met) < 20 or len(done) < 5):
+    attempt(probe)
 stop.set()
 t.join()
-result = {"types": sorted({k for k, _ in errors}), "in_use": in_use,
+result = {"types": sorted({k for k, _ in errors}), "in_use": len(met),
           "messages": sorted({m for _, m in errors}), "same": same()}
 """
 
@@ -47,7 +48,7 @@ def _check(outcome: dict, cls: str) -> None:
     assert outcome["type"] is None, outcome
     r = outcome["result"]
     assert r["types"] == ["StateError"], f"a call from a second thread raised {r['types']}, not only StateError"
-    assert r["in_use"] >= 20, "the probing thread never met the object in use; the test did not test"
+    assert r["in_use"] >= 20, "the threads never met the object in use; the test did not test"
     assert len(r["messages"]) == 1, f"more than one error: {r['messages']}"
     message = r["messages"][0]
     assert f"this {cls} is in use by another thread" in message, message

@@ -154,7 +154,7 @@ config_table! {
         /// free.
         spawn: Vec<Spawn> = vec![Spawn::Keyword("random".into())],
             plain().unit("m, m, rad").also(
-                "one entry for all robots or one per robot; poses at least 2 × radius apart",
+                "\"random\" for all robots, or one entry per robot; poses at least 2 × radius apart",
             );
         /// Free space required around a random spawn, in metres.
         spawn_clearance: f64 = 0.5, range(0.0..=20.0).unit("m");
@@ -576,6 +576,13 @@ impl Config {
             r.spawn.len() == 1 || r.spawn.len() == r.count,
             "one entry for all robots or one per robot",
             format!("{} entries for {} robots", r.spawn.len(), r.count),
+        )?;
+        // One pose for the whole team would stack the robots on one point.
+        check(
+            "robot.spawn",
+            r.count == 1 || r.spawn.len() == r.count || !matches!(r.spawn[0], Spawn::Pose(_)),
+            "one pose per robot, or \"random\" for all",
+            format!("one pose for {} robots", r.count),
         )?;
         for (i, s) in r.spawn.iter().enumerate() {
             match s {

@@ -1,6 +1,6 @@
 //! Inputs that were once accepted and did the wrong thing, each now refused or handled:
 //! tables given as arrays (read field by field), short spawn poses (an untagged-enum message),
-//! overlapping spawn poses, sensor models under which no cell can become free, map origins far
+//! overlapping spawn poses, one spawn pose for a whole team (the robots stacked), sensor models under which no cell can become free, map origins far
 //! from (0, 0) (robots froze: physics ran in f32 world coordinates), special files as
 //! scenarios (a FIFO blocked). And the episode log that copies of a running episode replay.
 
@@ -46,6 +46,26 @@ fn robots_spawned_inside_each_other_are_refused() {
     assert_eq!(field_of(config(text).unwrap_err()), "robot.spawn[1]");
     let apart = "[robot]\ncount = 2\nradius = 0.2\nspawn = [[3.0, 3.0, 0.0], [3.5, 3.0, 0.0]]";
     assert!(config(apart).is_ok(), "two radii apart is allowed");
+}
+
+#[test]
+fn one_spawn_pose_for_a_team_is_refused() {
+    let text = "[robot]\ncount = 8\nspawn = [[27.0, 3.0, 1.5708]]";
+    let err = config(text).unwrap_err();
+    let message = err.to_string();
+    assert!(
+        message.contains("one pose for 8 robots") && message.contains("one pose per robot"),
+        "{message}"
+    );
+    assert_eq!(field_of(err), "robot.spawn");
+    assert!(
+        config("[robot]\ncount = 8\nspawn = [\"random\"]").is_ok(),
+        "one random entry serves all"
+    );
+    assert!(
+        config("[robot]\ncount = 1\nspawn = [[1.0, 1.0, 0.0]]").is_ok(),
+        "one pose for one robot"
+    );
 }
 
 #[test]

@@ -224,6 +224,12 @@ class Simulator:
         `(2,)` or one integer. Returns `(reward, terminated, truncated, info)`.
         """
 
+    def check_action(self, action: npt.ArrayLike) -> None:
+        """Check one robot's action as `step` would, without stepping: an `ActionError` (naming
+        what is wrong and what is allowed) for an action `step` refuses. For callers that
+        collect actions one robot at a time, such as the AEC form of the `PettingZoo` env.
+        """
+
     def layout(self) -> list[_FieldSpec]:
         """The observation arrays and info fields of this configuration: a list of dicts with
         `kind` (`"observation"` or `"info"`), `name`, `dtype` (numpy name), `shape`, `low`,

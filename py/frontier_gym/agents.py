@@ -9,6 +9,7 @@ from typing import Any
 import gymnasium as gym
 
 from frontier_gym._core import NearestFrontierPolicy, TeamPolicy
+from frontier_gym.core.spec import shown
 from frontier_gym.envs.explore import ExploreEnv
 
 __all__ = ["FrontierTeam", "LookaheadTeacher", "NearestFrontier"]
@@ -126,11 +127,11 @@ class LookaheadTeacher:
             raise TypeError(f"LookaheadTeacher needs a frontier_gym ExploreEnv (one robot), got {type(base).__name__}")
         for name, value, low in (("candidates", candidates, 1), ("horizon", horizon, 1)):
             if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                raise ValueError(f"{name} must be an integer ≥ {low}, got {value!r}")
+                raise ValueError(f"{name} must be an integer ≥ {low}, got {shown(value)}")
         if not (math.isfinite(n) and n >= 0):
-            raise ValueError(f"n must be a finite number ≥ 0, got {n!r}")
+            raise ValueError(f"n must be a finite number ≥ 0, got {shown(n)}")
         if not (math.isfinite(commit_radius) and commit_radius > 0):
-            raise ValueError(f"commit_radius must be a finite number > 0 (m), got {commit_radius!r}")
+            raise ValueError(f"commit_radius must be a finite number > 0 (m), got {shown(commit_radius)}")
         self._env = base
         self.n, self.candidates, self.horizon, self.commit_radius = float(n), candidates, horizon, float(commit_radius)
         self._policy = TeamPolicy("utility", self.n)

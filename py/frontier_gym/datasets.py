@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from frontier_gym._core import ConfigError, Simulator, dataset_maps
+from frontier_gym.core.spec import shown
 
 #: The styles, in the order maps cycle through: one shipped scenario each (its generator), and
 #: ``floorplan`` (the office scenario with the floor-plan generator: rotated rooms, thick slanted
@@ -70,7 +71,7 @@ def style_world(style: str, rng: np.random.Generator) -> dict[str, Any]:
                 "dead_ends": int(rng.integers(1, 4)),
             },
         }
-    raise ValueError(f"unknown map style {style!r}: allowed are {', '.join(STYLES)}")
+    raise ValueError(f"unknown map style {shown(style)}: allowed are {', '.join(STYLES)}")
 
 
 def generate_maps(

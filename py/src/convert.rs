@@ -120,6 +120,10 @@ impl<'py> FromPyObject<'_, 'py> for Int {
         // A Python int, or what says it is one through `operator.index` (numpy's integers).
         let refused =
             || PyTypeError::new_err(format!("an integer is required, got {}", short_repr(&ob)));
+        // A bool is an int to Python, but `True` for a robot index or a size is a mistake.
+        if ob.is_instance_of::<PyBool>() {
+            return Err(refused());
+        }
         let int = if let Ok(int) = ob.cast::<PyInt>() {
             int.to_owned()
         } else {
@@ -148,18 +152,21 @@ impl Int {
                 return Ok(t);
             }
         }
+        // [0, 2^64) reads better than the 20 digits of u64::MAX.
+        let top =
+            if hi.into() == i128::from(u64::MAX) { "2^64)".to_owned() } else { format!("{hi}]") };
         Err(pyo3::exceptions::PyValueError::new_err(format!(
-            "{name} must be an integer in [{lo}, {hi}], got {}",
+            "{name} must be an integer in [{lo}, {top}, got {}",
             self.shown()
         )))
     }
 
-    /// The value as `usize` when it is at least 0 (and fits), else a `ValueError` naming
+    /// The value as `usize` when it is at least `lo` (and fits), else a `ValueError` naming
     /// `name`; upper bounds are the callee's to check.
-    pub fn non_negative(self, name: &str) -> PyResult<usize> {
-        usize::try_from(self.0).map_err(|_| {
+    pub fn at_least(self, name: &str, lo: usize) -> PyResult<usize> {
+        usize::try_from(self.0).ok().filter(|&v| v >= lo).ok_or_else(|| {
             pyo3::exceptions::PyValueError::new_err(format!(
-                "{name} must be an integer in [0, 2^64), got {}",
+                "{name} must be an integer >= {lo}, got {}",
                 self.shown()
             ))
         })

@@ -48,11 +48,33 @@ impl From<CoreError> for Error {
     }
 }
 
-/// `text` on one line: control characters (a newline in a value someone typed) escaped.
+/// The longest run of non-space characters a message shows: a value someone typed (a key, a
+/// path, a string) is cut there, so that no message echoes megabytes.
+pub const MAX_WORD: usize = 120;
+
+/// `text` on one line: control characters (a newline in a value someone typed) escaped, and
+/// every word longer than [`MAX_WORD`] characters cut to its start and an ellipsis.
 fn one_line(text: &str) -> String {
-    text.chars()
-        .map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() })
-        .collect()
+    let mut out = String::with_capacity(text.len().min(4096));
+    let mut word = 0;
+    for c in text.chars() {
+        if c == ' ' {
+            word = 0;
+            out.push(c);
+            continue;
+        }
+        word += 1;
+        if word < MAX_WORD {
+            if c.is_control() {
+                out.extend(c.escape_default());
+            } else {
+                out.push(c);
+            }
+        } else if word == MAX_WORD {
+            out.push('…');
+        }
+    }
+    out
 }
 
 impl From<Error> for PyErr {

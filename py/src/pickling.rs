@@ -20,6 +20,21 @@ fn item<'py>(state: &Bound<'py, PyDict>, class: &str, key: &str) -> PyResult<Bou
         .ok_or_else(|| PyValueError::new_err(format!("a pickled {class} state lacks `{key}`")))
 }
 
+/// `state[key]` as a `T`, or a `ValueError` saying that the pickled `class` state's `key` must
+/// be `what` (a crafted state gets the message a user can act on, not pyo3's conversion error).
+fn field<T>(state: &Bound<'_, PyDict>, class: &str, key: &str, what: &str) -> PyResult<T>
+where
+    T: for<'a, 'py> FromPyObject<'a, 'py>,
+{
+    let value = item(state, class, key)?;
+    value.extract::<T>().map_err(|_| {
+        let given = value.get_type().name().map_or_else(|_| "?".to_owned(), |n| n.to_string());
+        PyValueError::new_err(format!(
+            "a pickled {class} state's `{key}` must be {what}, got a value of type {given}"
+        ))
+    })
+}
+
 /// The state of a `Simulator`: `config` (TOML), `base_dir`, and once reset `seed`, `map_file`
 /// and `actions` (float64 `(steps, 2)`).
 pub fn sim_state<'py>(py: Python<'py>, sim: &Sim) -> PyResult<Bound<'py, PyDict>> {
@@ -41,8 +56,9 @@ pub fn sim_state<'py>(py: Python<'py>, sim: &Sim) -> PyResult<Bound<'py, PyDict>
 
 /// The configuration of a pickled `Simulator` state.
 pub fn sim_config(state: &Bound<'_, PyDict>) -> PyResult<Config> {
-    let text: String = item(state, "Simulator", "config")?.extract()?;
-    let base_dir: Option<std::path::PathBuf> = item(state, "Simulator", "base_dir")?.extract()?;
+    let text: String = field(state, "Simulator", "config", "the configuration as TOML text")?;
+    let base_dir: Option<std::path::PathBuf> =
+        field(state, "Simulator", "base_dir", "a folder path or None")?;
     let mut config = Config::from_toml_str(&text, "a pickled Simulator", None).map_err(Error)?;
     config.base_dir = base_dir;
     Ok(config)
@@ -60,7 +76,10 @@ pub fn sim_episode_log(
     max_steps: u32,
     robots: usize,
 ) -> PyResult<Option<EpisodeLog>> {
-    let Some(seed) = state.get_item("seed")? else { return Ok(None) };
+    if state.get_item("seed")?.is_none() {
+        return Ok(None);
+    }
+    let seed: u64 = field(state, "Simulator", "seed", "an integer in [0, 2^64)")?;
     let actions = item(state, "Simulator", "actions")?;
     let actions = actions
         .cast::<PyArray2<f64>>()
@@ -84,6 +103,12 @@ pub fn sim_episode_log(
              episode.max_steps = {max_steps} steps of {robots} robot(s) allow"
         )));
     }
+    if steps % robots.max(1) != 0 {
+        return Err(PyValueError::new_err(format!(
+            "a pickled Simulator state's log of {steps} actions does not hold whole steps of \
+             {robots} robot(s)"
+        )));
+    }
     let mut log = Vec::with_capacity(steps);
     for (row, r) in rows.rows().into_iter().enumerate() {
         let step = row / robots.max(1);
@@ -99,8 +124,8 @@ pub fn sim_episode_log(
         log.push(action_from_values(mode, values));
     }
     Ok(Some(EpisodeLog {
-        seed: seed.extract()?,
-        map_file: item(state, "Simulator", "map_file")?.extract()?,
+        seed,
+        map_file: field(state, "Simulator", "map_file", "a map file path or None")?,
         actions: log,
     }))
 }
@@ -118,12 +143,14 @@ pub fn batch_state<'py>(py: Python<'py>, batch: &SimBatch) -> PyResult<Bound<'py
 
 /// The configuration, number of worlds and threads of a pickled `VectorSimulator` state.
 pub fn batch_parts(state: &Bound<'_, PyDict>) -> PyResult<(Config, usize, usize)> {
-    let item = |key: &str| item(state, "VectorSimulator", key);
-    let text: String = item("config")?.extract()?;
+    let class = "VectorSimulator";
+    let text: String = field(state, class, "config", "the configuration as TOML text")?;
     let mut config =
         Config::from_toml_str(&text, "a pickled VectorSimulator", None).map_err(Error)?;
-    config.base_dir = item("base_dir")?.extract()?;
-    Ok((config, item("num_envs")?.extract()?, item("threads")?.extract()?))
+    config.base_dir = field(state, class, "base_dir", "a folder path or None")?;
+    let num_envs = field(state, class, "num_envs", "an integer >= 1")?;
+    let threads = field(state, class, "threads", "an integer in [0, 256]")?;
+    Ok((config, num_envs, threads))
 }
 
 /// An action as two numbers, as a pickled episode log stores it (indices exactly: they are

@@ -45,9 +45,10 @@ impl PySim {
     #[pyo3(signature = (seed, map_file = None))]
     fn reset(
         slf: &Bound<'_, Self>,
-        seed: u64,
+        seed: Int,
         map_file: Option<std::path::PathBuf>,
     ) -> PyResult<()> {
+        let seed = seed.within("seed", 0, u64::MAX)?;
         detached(slf, held, |sim| sim.reset_on_map(seed, map_file.as_deref()))
     }
 
@@ -118,6 +119,19 @@ impl PySim {
         let info =
             info_dict(py, &StepReport { info: &r.info, robot_rewards: Some(&r.robot_rewards) })?;
         Ok((r.reward, r.terminated, r.truncated, info))
+    }
+
+    /// Check one robot's action as `step` would, without stepping: an `ActionError` (naming
+    /// what is wrong and what is allowed) for an action `step` refuses. For callers that
+    /// collect actions one robot at a time, such as the AEC form of the `PettingZoo` env.
+    fn check_action(&self, action: &Bound<'_, PyAny>) -> PyResult<()> {
+        let config = self.sim()?.config();
+        let (mode, rows) = (config.action.mode, config.observation.max_frontiers);
+        let acts = actions::actions_from(action, mode, actions::Rows::One, rows)?;
+        for &a in &acts {
+            self.sim()?.check_action(a).map_err(Error)?;
+        }
+        Ok(())
     }
 
     /// The observation arrays and info fields of this configuration: a list of dicts with

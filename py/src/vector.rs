@@ -1,6 +1,6 @@
 //! `VectorSimulator`: many single-robot worlds stepped in one call into numpy buffers.
 
-use env_core::batch::{BatchBuffers, Command, SimBatch};
+use env_core::batch::{BatchBuffers, Command, SimBatch, MAX_THREADS};
 use env_core::render::RenderOptions;
 use env_core::sim::{Dtype, FieldSpec, INFO};
 use env_core::Config;
@@ -16,7 +16,7 @@ use pyo3::types::{PyDict, PyList, PyTuple};
 use agents::navigation::GridNavigator;
 
 use crate::convert::{grid, Int};
-use crate::errors::guard;
+use crate::errors::{guard, ConfigError};
 use crate::layout::layout_list;
 use crate::lending::{self, detached, Held};
 use crate::render::image_array;
@@ -59,7 +59,11 @@ impl PyVecSim {
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let (num_envs, threads) =
-            (num_envs.non_negative("num_envs")?, threads.non_negative("threads")?);
+            (num_envs.at_least("num_envs", 1)?, threads.within("threads", 0, MAX_THREADS as u64));
+        // The core's kind of error for a thread count out of range.
+        let threads = threads.map_err(|e| ConfigError::new_err(e.value(py).to_string()))?;
+        // At most MAX_THREADS: it fits.
+        let threads = usize::try_from(threads).unwrap_or(MAX_THREADS);
         Self::build(py, &scenarios::load_config(config, overrides)?, num_envs, threads)
     }
 

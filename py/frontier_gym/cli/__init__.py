@@ -48,11 +48,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _error_exit(e: BaseException) -> int:
-    """Print ``e`` as one line; the exit code of its kind (2 rejected input, 1 runtime)."""
+def _error_exit(e: BaseException, usage: bool = False) -> int:
+    """Print ``e`` as one line; the exit code of its kind (2 rejected input, 1 runtime), or 2
+    whatever its kind with ``usage`` (an error while the arguments were checked)."""
     from frontier_gym import ConfigError, MapFileError
 
-    usage = isinstance(e, (ValueError, FileNotFoundError, IsADirectoryError, NotADirectoryError, ConfigError, MapFileError))
+    usage = usage or isinstance(
+        e, (ValueError, FileNotFoundError, IsADirectoryError, NotADirectoryError, ConfigError, MapFileError)
+    )
     message = one_line(str(e))
     if not usage and not isinstance(e, (OSError, RuntimeError, ImportError)):
         message = f"{type(e).__name__}: {message}" if message else type(e).__name__
@@ -75,6 +78,11 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as e:  # usage errors, --help, --version: argparse has printed them
         return e.code if isinstance(e.code, int) else USAGE_ERROR
+    except KeyboardInterrupt:
+        print("frontier-gym: interrupted", file=sys.stderr)
+        return 130
+    except BaseException as e:  # noqa: BLE001 - an argument's check failed (a path too long for the OS, ...)
+        return _error_exit(e, usage=True)
     _notices_to_stderr()
     try:
         return int(args.func(args))

@@ -18,9 +18,15 @@ SEED_MAX = 2**64 - 1
 STEPS_MAX = 2**32 - 1
 
 
+#: The longest word an error line shows (as the compiled module's errors): a value typed on the
+#: command line is cut there, so that no error echoes megabytes.
+MAX_WORD = 120
+
+
 def one_line(text: str) -> str:
-    """``text`` with its line breaks and runs of spaces folded into single spaces."""
-    return " ".join(str(text).split())
+    """``text`` with its line breaks and runs of spaces folded into single spaces, every word
+    longer than :data:`MAX_WORD` cut to its start and an ellipsis."""
+    return " ".join(w if len(w) <= MAX_WORD else w[: MAX_WORD - 1] + "…" for w in str(text).split())
 
 
 class Parser(argparse.ArgumentParser):
@@ -28,6 +34,14 @@ class Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> Any:
         self.exit(USAGE_ERROR, f"{self.prog}: error: {one_line(message)} (usage: {self.prog} --help)\n")
+
+    def _get_value(self, action: argparse.Action, arg_string: str) -> Any:
+        # argparse reports a type check's ValueError or TypeError as the argument's error; an
+        # OSError of a path check (a name too long for the OS, a folder one may not read) too.
+        try:
+            return super()._get_value(action, arg_string)
+        except OSError as e:
+            raise argparse.ArgumentError(action, f"{e.strerror or e}: {arg_string!r}") from None
 
 
 def int_in(lo: int, hi: int | None = None) -> Callable[[str], int]:

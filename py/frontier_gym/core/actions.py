@@ -26,7 +26,7 @@ def action_space_for(mode: str, discrete_actions: int, max_frontiers: int) -> sp
         return spaces.Discrete(max_frontiers)
     if mode in ("velocity", "waypoint"):
         return spaces.Box(-1.0, 1.0, (2,), np.float32)
-    raise ValueError(f"action mode must be one of {MODES}, got {mode!r}")
+    raise ValueError(f"action mode must be one of {MODES}, got {shown(mode)}")
 
 
 def allowed_actions(mode: str, max_index: int, per: str = "") -> str:
@@ -61,4 +61,4 @@ def check_action_types(actions: object, mode: str, max_index: int, per: str = ""
     if kind == "O":
         for value in array.ravel():
             if value is None or isinstance(value, (bool, np.bool_, complex, str, bytes)):
-                raise ActionError(f"got {value!r} ({type(value).__name__}) in the actions: {allowed}")
+                raise ActionError(f"got {shown(value)} ({type(value).__name__}) in the actions: {allowed}")

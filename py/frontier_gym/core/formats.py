@@ -23,6 +23,7 @@ import numpy as np
 from gymnasium import spaces
 
 from frontier_gym._core import ConfigError
+from frontier_gym.core.spec import shown
 
 __all__ = ["OBSERVATION_FORMATS", "ObservationFormat"]
 
@@ -37,7 +38,7 @@ def check_format(name: Any) -> str:
     """``name`` if it is one of :data:`OBSERVATION_FORMATS`, else a ``ConfigError`` naming them."""
     if not isinstance(name, str) or name not in OBSERVATION_FORMATS:
         raise ConfigError(
-            f"observation_format must be one of {', '.join(map(repr, OBSERVATION_FORMATS))}, got {name!r}"
+            f"observation_format must be one of {', '.join(map(repr, OBSERVATION_FORMATS))}, got {shown(name)}"
         )
     return name
 

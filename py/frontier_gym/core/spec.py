@@ -31,7 +31,7 @@ def check_overrides(owner: str, overrides: Mapping[str, Any], parameters: Sequen
     unknown = [k for k in overrides if k not in CONFIG_TABLES]
     if unknown:
         raise UnexpectedArgumentError(
-            f"{owner}() got an unexpected keyword argument {unknown[0]!r}: allowed are the parameters "
+            f"{owner}() got an unexpected keyword argument {shown(unknown[0])}: allowed are the parameters "
             f"{', '.join(parameters)} and the scenario tables {', '.join(CONFIG_TABLES)}"
         )
     for key, value in overrides.items():
@@ -66,7 +66,7 @@ def check_int(value: Any, name: str, lo: int, hi: int | None = None) -> int:
 def check_seed(seed: Any, what: str = "seed") -> int:
     """``seed`` as an int, or a :class:`SeedError` unless it is an integer in [0, 2**64)."""
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
-        raise SeedError(f"{what} must be an integer in [0, 2**64) or None, got {seed!r}")
+        raise SeedError(f"{what} must be an integer in [0, 2**64) or None, got {shown(seed)}")
     if int(seed) < 0:
         raise SeedError(f"{what} must be in [0, 2**64) (greater or equal to zero), got {seed}")
     if int(seed) >= SEED_LIMIT:
@@ -82,7 +82,7 @@ def with_max_steps(overrides: dict[str, Any], max_episode_steps: int | None) -> 
     if not isinstance(episode, Mapping):
         return overrides  # the simulator rejects it with the field's name
     if isinstance(max_episode_steps, bool) or not isinstance(max_episode_steps, (int, np.integer)):
-        raise ConfigError(f"max_episode_steps must be a positive integer (episode.max_steps), got {max_episode_steps!r}")
+        raise ConfigError(f"max_episode_steps must be a positive integer (episode.max_steps), got {shown(max_episode_steps)}")
     return {**overrides, "episode": {**episode, "max_steps": int(max_episode_steps)}}
 
 
@@ -157,13 +157,13 @@ def with_robots(config: str, robots: Any, overrides: dict[str, Any]) -> dict[str
     if robots is None:
         return overrides
     if isinstance(robots, (bool, np.bool_)) or not isinstance(robots, (int, np.integer)) or robots < 1:
-        raise ConfigError(f"robots must be a positive integer (the team size, robot.count), got {robots!r}")
+        raise ConfigError(f"robots must be a positive integer (the team size, robot.count), got {shown(robots)}")
     robot = overrides.get("robot", {})
     if not isinstance(robot, Mapping):
         return overrides  # the simulator names the field and its allowed type
     robot = dict(robot)
     if "count" in robot and robot["count"] != robots:
-        raise ConfigError(f"robots={int(robots)} and robot.count={robot['count']!r} disagree: give the team size once")
+        raise ConfigError(f"robots={int(robots)} and robot.count={shown(robot['count'])} disagree: give the team size once")
     if int(robots) != scenario_robots(config):
         robot = {"count": int(robots), "spawn": ["random"], **robot}
     return {**overrides, "robot": robot}

@@ -18,6 +18,7 @@ from frontier_gym.core.spec import (
     observation_space_for,
     per_robot_arrays,
     reset_map_file,
+    shown,
     spec_with_max_steps,
     with_max_steps,
 )
@@ -145,7 +146,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         overrides = with_max_steps(dict(overrides), max_episode_steps)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
-                f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
+                f"render_mode must be one of {self.metadata['render_modes']} or None, got {shown(render_mode)}"
             )
         self._args = (str(config), dict(overrides))
         self._sim = Simulator(str(config), overrides or None)

@@ -10,6 +10,7 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 
 from frontier_gym.core.extras import missing_extra
+from frontier_gym.core.spec import shown
 
 try:
     from pettingzoo import ParallelEnv
@@ -128,10 +129,10 @@ class ExploreParallelEnv(ParallelEnv):
         if credit not in CREDITS:
             raise ConfigError(
                 f"reward must be 'team' or 'individual' (the credit), or a dict of the [reward] table "
-                f"(collision_penalty, time_penalty, ...; optional 'credit'), got {reward!r}"
+                f"(collision_penalty, time_penalty, ...; optional 'credit'), got {shown(reward)}"
             )
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {shown(render_mode)}")
         overrides = with_robots(str(config), robots, overrides)
         robot = dict(overrides.pop("robot", {}))
         overrides = with_max_steps(overrides, max_cycles)
@@ -264,7 +265,7 @@ class ExploreParallelEnv(ParallelEnv):
     def action_mask(self, agent: str) -> np.ndarray:
         """bool ``(K,)``: which ``frontier`` actions of ``agent`` select a frontier cluster."""
         if agent not in self.possible_agents:
-            raise ValueError(f"unknown agent {agent!r}: agents are {', '.join(self.possible_agents)}")
+            raise ValueError(f"unknown agent {shown(agent)}: agents are {', '.join(self.possible_agents)}")
         return self._sim.action_mask(self.possible_agents.index(agent))
 
     def render(self) -> np.ndarray | None:
@@ -296,9 +297,9 @@ def parallel_env(**kwargs: Any) -> ExploreParallelEnv:
 
 class ExploreAECEnv(parallel_to_aec_wrapper):
     """PettingZoo's AEC form of :class:`ExploreParallelEnv`, whose live agents' actions are
-    checked when each is given: ``None`` is only the action of an agent whose episode is over
-    (PettingZoo's converter would store it and fail at the last agent's turn, and at every turn
-    after it until ``reset()``)."""
+    checked when each is given, as the step will check them (``None`` is only the action of an
+    agent whose episode is over): PettingZoo's converter would store a bad action and fail at
+    the last agent's turn, and at every turn after it until ``reset()``."""
 
     def step(self, action: Any) -> None:
         agent = self.agent_selection
@@ -306,6 +307,8 @@ class ExploreAECEnv(parallel_to_aec_wrapper):
             n = int(getattr(self.action_space(agent), "n", 0))
             try:
                 check_action_types(action, self.env.action_mode, n)
+                # Shape, finiteness and range, as the step of every agent's actions will check.
+                self.env.sim.check_action(action)
             except ActionError as e:
                 raise ActionError(f"{agent}: {e}") from None
         super().step(action)

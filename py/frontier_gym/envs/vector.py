@@ -106,10 +106,10 @@ class ExploreVectorEnv(VectorEnv):
         except ValueError:
             raise ValueError(
                 f"autoreset_mode must be one of {[m.value for m in AutoresetMode]} (an AutoresetMode), "
-                f"got {autoreset_mode!r}"
+                f"got {shown(autoreset_mode)}"
             ) from None
         if render_mode is not None and render_mode != "rgb_array":
-            raise ValueError(f"render_mode must be 'rgb_array' or None, got {render_mode!r}")
+            raise ValueError(f"render_mode must be 'rgb_array' or None, got {shown(render_mode)}")
         num_envs = check_int(num_envs, "num_envs", 1, MAX_WORLDS)
         threads = check_int(threads, "threads", 0, MAX_THREADS)
         if not isinstance(copy, (bool, np.bool_)):
@@ -224,7 +224,7 @@ class ExploreVectorEnv(VectorEnv):
             try:
                 seeds = list(cast("Iterable[int | None]", seed))  # a bool raises the TypeError
             except TypeError:
-                raise ValueError(f"seed must be an integer in [0, 2**64), a list of them (one per world) or None, got {seed!r}") from None
+                raise ValueError(f"seed must be an integer in [0, 2**64), a list of them (one per world) or None, got {shown(seed)}") from None
             if len(seeds) != self.num_envs:
                 raise ValueError(f"expected {self.num_envs} seeds, got {len(seeds)}")
             if isinstance(seed, (set, frozenset, dict)) or not isinstance(seed, (list, tuple, np.ndarray)):

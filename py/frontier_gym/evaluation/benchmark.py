@@ -40,6 +40,7 @@ from typing import Any
 import numpy as np
 
 from frontier_gym.core.notices import progress_bar, pyplot
+from frontier_gym.core.spec import shown
 from frontier_gym.datasets import generate_maps
 from frontier_gym.evaluation.evaluate import ENDED_COLUMNS, agent_label, load_agent_models, run_episode
 
@@ -302,7 +303,7 @@ def benchmark(
     names = list(tracks or TRACKS)
     unknown = [t for t in names if t not in TRACKS]
     if unknown:
-        raise ValueError(f"unknown track {unknown[0]!r}: allowed are {', '.join(TRACKS)}")
+        raise ValueError(f"unknown track {shown(unknown[0])}: allowed are {', '.join(TRACKS)}")
     if int(episodes) < 1:
         raise ValueError(f"episodes must be at least 1, got {episodes}")
     if budget is not None and int(budget) < 1:

@@ -27,7 +27,7 @@ from frontier_gym import models
 from frontier_gym._core import scenario_robots
 from frontier_gym.agents import FrontierTeam, LookaheadTeacher
 from frontier_gym.core.notices import aligned, progress_bar, pyplot
-from frontier_gym.core.spec import merged, with_robots
+from frontier_gym.core.spec import merged, shown, with_robots
 from frontier_gym.envs.explore import ExploreEnv
 from frontier_gym.models.files import load_model, model_policy, random_policy
 
@@ -153,19 +153,20 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
             raise ValueError("model agents need a file or a shipped model's name: model:PATH.zip, model:NAME")
         return name, {"path": models.resolve(rest)}  # type: ignore[dict-item]
     if name not in AGENT_PARAMETERS:
-        raise ValueError(f"unknown agent {name!r}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, oracle[:n=N], "
+        raise ValueError(f"unknown agent {shown(name)}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, oracle[:n=N], "
                          "lookahead[:n=N,candidates=K,horizon=H], random_actions, model:PATH")
     allowed = AGENT_PARAMETERS[name]
     params: dict[str, float] = {}
     for part in filter(None, rest.split(",")):
         key, _, value = part.partition("=")
         if key not in allowed:
-            raise ValueError(f"unknown parameter {key[:40]!r} of agent {name!r}; allowed: {', '.join(allowed)}")
+            raise ValueError(f"unknown parameter {shown(key[:40])} of agent {shown(name)}; allowed: {', '.join(allowed)}")
         if key in params:
-            raise ValueError(f"parameter {key} of agent {name!r} is given twice")
+            raise ValueError(f"parameter {key} of agent {shown(name)} is given twice")
         if key == "seed":  # an integer as written: a float would round it above 2**53
-            if not value.isdigit() or int(value) >= 2**64:
-                raise ValueError(f"parameter seed of agent {name!r} must be an integer in [0, 2^64), got {value[:40]!r}")
+            # ASCII digits only: str.isdigit also takes "²", which int() refuses.
+            if not (value.isascii() and value.isdigit()) or len(value) > 20 or int(value) >= 2**64:
+                raise ValueError(f"parameter seed of agent {shown(name)} must be an integer in [0, 2^64), got {shown(value[:40])}")
             params[key] = int(value)
             continue
         try:
@@ -173,11 +174,11 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
         except ValueError:
             number = math.nan
         if not math.isfinite(number):
-            raise ValueError(f"parameter {key} of agent {name!r} must be a finite number, got {value[:40]!r}")
+            raise ValueError(f"parameter {key} of agent {shown(name)} must be a finite number, got {shown(value[:40])}")
         if key in ("candidates", "horizon") and not (number.is_integer() and 1 <= number <= 10_000):
-            raise ValueError(f"parameter {key} of agent {name!r} must be an integer in [1, 10000], got {value[:40]!r}")
+            raise ValueError(f"parameter {key} of agent {shown(name)} must be an integer in [1, 10000], got {shown(value[:40])}")
         if key == "on_arrival" and number not in (0.0, 1.0):
-            raise ValueError(f"parameter on_arrival of agent {name!r} is 1 (re-assign on arrival) or 0 (every step), got {value[:40]!r}")
+            raise ValueError(f"parameter on_arrival of agent {shown(name)} is 1 (re-assign on arrival) or 0 (every step), got {shown(value[:40])}")
         params[key] = number
     return name, params
 

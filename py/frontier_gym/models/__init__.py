@@ -13,6 +13,8 @@ import json
 from pathlib import Path
 from typing import Any
 
+from frontier_gym.core.spec import shown
+
 _HERE = Path(__file__).resolve().parent
 
 
@@ -31,7 +33,7 @@ def path(name: str) -> Path:
     models = available()
     if name not in models:
         allowed = ", ".join(models) or "none are installed"
-        raise ValueError(f"unknown model {name!r}: shipped models are {allowed}")
+        raise ValueError(f"unknown model {shown(name)}: shipped models are {allowed}")
     return _HERE / name / "policy.pt"
 
 

@@ -13,6 +13,7 @@ import gymnasium as gym
 import numpy as np
 
 from frontier_gym.core.extras import missing_extra
+from frontier_gym.core.spec import shown
 from frontier_gym.errors import UntrustedModelError
 from frontier_gym.models.folder import MAX_POLICY_BYTES, META_FILE, POLICY_FILE, check_regular_file, read_record
 
@@ -114,7 +115,7 @@ def _meta_naming(path: Path) -> dict[str, Any] | None:
 def _field(meta: dict[str, Any], key: str, kind: type | tuple[type, ...], source: Path) -> Any:
     value = meta.get(key)
     if not isinstance(value, kind):
-        raise ValueError(f"{source}: field {key!r} is missing or has the wrong type ({value!r})")
+        raise ValueError(f"{source}: field {shown(key)} is missing or has the wrong type ({shown(value)})")
     return value
 
 
@@ -129,10 +130,10 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
     source = path.with_name(META_FILE)
     algo = _field(meta, "algo", str, source)
     if algo not in ("ppo", "maskable_ppo"):
-        raise ValueError(f"{source}: algo {algo!r} is not one of ppo, maskable_ppo")
+        raise ValueError(f"{source}: algo {shown(algo)} is not one of ppo, maskable_ppo")
     policy_name = _field(meta, "policy_file", str, source)
     if Path(policy_name).name != policy_name or policy_name in ("", ".", ".."):
-        raise ValueError(f"{source}: policy_file {policy_name!r} must be a file name beside it")
+        raise ValueError(f"{source}: policy_file {shown(policy_name)} must be a file name beside it")
     policy_file = path.with_name(policy_name)
     try:
         with warnings.catch_warnings():
@@ -155,7 +156,7 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
     policy_kwargs = dict(meta.get("policy_kwargs") or {})
     for k, v in policy_kwargs.items():
         if k not in POLICY_KWARGS or not is_plain(v):
-            raise ValueError(f"{source}: policy_kwargs[{k!r}] is not allowed; allowed: {', '.join(POLICY_KWARGS)}")
+            raise ValueError(f"{source}: policy_kwargs[{shown(k)}] is not allowed; allowed: {', '.join(POLICY_KWARGS)}")
     if "activation_fn" in policy_kwargs:
         if policy_kwargs["activation_fn"] not in ACTIVATIONS:
             raise ValueError(f"{source}: activation_fn must be one of {', '.join(ACTIVATIONS)}")
@@ -167,13 +168,13 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
         policy_kwargs["features_extractor_class"] = extractor
     policy = meta.get("policy", "MultiInputPolicy")
     if policy not in POLICIES:
-        raise ValueError(f"{source}: policy {policy!r} is not one of {', '.join(POLICIES)}")
+        raise ValueError(f"{source}: policy {shown(policy)} is not one of {', '.join(POLICIES)}")
     if policy == "FrontierRowPolicy" and algo != "maskable_ppo":
         raise ValueError(f"{source}: policy FrontierRowPolicy is MaskablePPO's, not {algo}'s")
     overrides = dict(_field(meta, "overrides", dict, source))
     team = meta.get("team", False)
     if not isinstance(team, bool):
-        raise ValueError(f"{source}: field 'team' must be true or false, got {team!r}")
+        raise ValueError(f"{source}: field 'team' must be true or false, got {shown(team)}")
     # The spaces the weights were trained on: the training environment, rebuilt.
     scenario = _field(meta, "scenario", str, source)
     env: Any = _SpacesOf(frontier_gym.parallel_env(scenario, **overrides)) if team else frontier_gym.make(scenario, **overrides)

@@ -8,6 +8,7 @@ from typing import Any
 import ray
 from ray.rllib.callbacks.callbacks import RLlibCallback
 
+from frontier_gym.core.spec import shown
 from frontier_gym.rllib.envs import ENV, MULTI_AGENT_ENV, SHARED_POLICY, register_envs
 from frontier_gym.rllib.module import ExploreRLModule
 
@@ -56,7 +57,7 @@ def ppo_config(
 
     register_envs()
     if vectorize not in ("native", "sync"):
-        raise ValueError(f"vectorize must be 'native' or 'sync', got {vectorize!r}")
+        raise ValueError(f"vectorize must be 'native' or 'sync', got {shown(vectorize)}")
     for name, value, low in (("env_runners", env_runners, 0), ("envs_per_runner", envs_per_runner, 1),
                              ("rollout_length", rollout_length, 1), ("minibatch_size", minibatch_size, 1), ("epochs", epochs, 1)):
         if int(value) < low:

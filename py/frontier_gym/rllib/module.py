@@ -13,6 +13,8 @@ from ray.rllib.core.rl_module.apis.value_function_api import ValueFunctionAPI
 from ray.rllib.core.rl_module.torch import TorchRLModule
 from torch import nn
 
+from frontier_gym.core.spec import shown
+
 # Logit of a masked row: finite, so that a softmax over a fully masked row stays defined.
 MASKED_LOGIT = -1e9
 
@@ -69,7 +71,7 @@ class ExploreRLModule(TorchRLModule, ValueFunctionAPI):
         row = int(cfg.get("frontier_features", 64))
         for key in ("map", "global_map"):
             if min(boxes[key].shape[1:]) < 8:
-                raise ValueError(f"observation {key!r} of shape {space[key].shape} is too small for the CNN: use a side of at least 8")
+                raise ValueError(f"observation {shown(key)} of shape {space[key].shape} is too small for the CNN: use a side of at least 8")
         self.map_encoder = _conv_encoder(boxes["map"].shape[0], img)
         self.global_encoder = _conv_encoder(boxes["global_map"].shape[0], img)
         rows, columns = boxes["frontiers"].shape

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from frontier_gym.core.notices import progress_bar, pyplot
+from frontier_gym.core.spec import shown
 from frontier_gym.models.folder import META_FILE, META_FORMAT, POLICY_FILE
 from frontier_gym.rllib.policy import RLlibPolicy, is_checkpoint, load_policy
 
@@ -64,7 +65,7 @@ def check_reachable(address: str, timeout: float = 5.0) -> None:
 
     host, sep, port = address.rpartition(":")
     if not sep or not host or not port.isdigit():
-        raise ValueError(f"--address {address!r}: allowed: HOST:PORT of the head node (as `ray start --head` prints it) or auto")
+        raise ValueError(f"--address {shown(address)}: allowed: HOST:PORT of the head node (as `ray start --head` prints it) or auto")
     try:
         socket.create_connection((host, int(port)), timeout=timeout).close()
     except OSError as e:
@@ -153,7 +154,7 @@ def train(
     from frontier_gym._core import scenario_robots
 
     if not multi_agent and scenario_robots(scenario) != 1:
-        raise ValueError(f"scenario {scenario!r} has {scenario_robots(scenario)} robots: train it with --multi-agent")
+        raise ValueError(f"scenario {shown(scenario)} has {scenario_robots(scenario)} robots: train it with --multi-agent")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     algo_kwargs: dict[str, Any] = {"rollout_length": int(rollout_length), "minibatch_size": int(minibatch_size), "epochs": int(epochs)}

@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from frontier_gym.core.extras import missing_extra
+from frontier_gym.core.spec import shown
 
 try:
     from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
@@ -154,7 +155,7 @@ class ExploreVecEnv(VecEnv):
         if method_name == "action_masks":
             masks = self._venv.action_masks()
             return [masks[i] for i in self._get_indices(indices)]
-        raise AttributeError(f"ExploreVecEnv supports env_method of {sorted(_METHODS)} only, got {method_name!r}")
+        raise AttributeError(f"ExploreVecEnv supports env_method of {sorted(_METHODS)} only, got {shown(method_name)}")
 
     def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
         return [False for _ in self._get_indices(indices)]
@@ -286,13 +287,13 @@ class TeamVecEnv(VecEnv):
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         known = ("observation_space", "action_space", "action_mode", "render_mode", "metadata")
         if attr_name not in known:
-            raise AttributeError(f"TeamVecEnv slots know {', '.join(known)}, not {attr_name!r}")
+            raise AttributeError(f"TeamVecEnv slots know {', '.join(known)}, not {shown(attr_name)}")
         # render_mode is asked for by VecEnv.__init__, before the spaces exist: no rendering here.
         value = None if attr_name == "render_mode" else getattr(self, attr_name)
         return [value for _ in self._get_indices(indices)]
 
     def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
-        raise AttributeError(f"TeamVecEnv slots are robots of shared worlds: cannot set {attr_name!r}")
+        raise AttributeError(f"TeamVecEnv slots are robots of shared worlds: cannot set {shown(attr_name)}")
 
     def has_attr(self, attr_name: str) -> bool:
         return (attr_name == "action_masks" and self.action_mode == "frontier") or attr_name in (
@@ -301,7 +302,7 @@ class TeamVecEnv(VecEnv):
     def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any) -> list[Any]:
         if method_name == "action_masks":
             return [self._masks[i].copy() for i in self._get_indices(indices)]
-        raise AttributeError(f"TeamVecEnv supports env_method('action_masks') only, got {method_name!r}")
+        raise AttributeError(f"TeamVecEnv supports env_method('action_masks') only, got {shown(method_name)}")
 
     def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:
         return [False for _ in self._get_indices(indices)]

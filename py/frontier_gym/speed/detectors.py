@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from frontier_gym.core.spec import shown
+
 RESOLUTION = 0.05
 DEFAULT_SIZES = (256, 512, 1024, 2048, 4096)
 L_CASE = 4000
@@ -106,7 +108,7 @@ def run_detector_benchmark(
                 r["precision"] = r["recall"] = None
                 continue
             if d in exact and (r["checks"] != reference["checks"] or r["rewards"] != reference["rewards"]):
-                raise RuntimeError(f"detector {d!r} disagrees with {ref_name!r} on the {cells}² map")
+                raise RuntimeError(f"detector {shown(d)} disagrees with {shown(ref_name)} on the {cells}² map")
             r["precision"], r["recall"] = _precision_recall(r["checks"], reference["checks"])
         naive_median = statistics.median(runs["naive"]["times"]) if "naive" in runs else None
         for d, r in runs.items():

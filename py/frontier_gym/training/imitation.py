@@ -27,6 +27,8 @@ from typing import Any
 
 import numpy as np
 
+from frontier_gym.core.spec import shown
+
 #: First episode seed of the demonstrations.
 DEMO_SEED_BASE = 10**7
 #: Action modes whose actions are cloned (a choice among finitely many).
@@ -66,12 +68,12 @@ def check_expert(expert: str) -> None:
     name, _ = parse_agent(expert)
     if name == "model":
         raise ValueError("the expert to pretrain from must be a baseline (utility, exponential, nearest, random) or a "
-                         f"privileged teacher (oracle, lookahead), got {expert!r}")
+                         f"privileged teacher (oracle, lookahead), got {shown(expert)}")
 
 
 def mode_error(mode: str) -> ValueError:
     """The refusal of an action mode whose actions are not a choice among finitely many."""
-    return ValueError(f"pretraining clones discrete choices: action mode {' or '.join(DISCRETE_MODES)}, not {mode!r}")
+    return ValueError(f"pretraining clones discrete choices: action mode {' or '.join(DISCRETE_MODES)}, not {shown(mode)}")
 
 
 def pretrain_settings(pretrain: dict[str, Any]) -> dict[str, Any]:
@@ -91,10 +93,10 @@ def pretrain_settings(pretrain: dict[str, Any]) -> dict[str, Any]:
         if key == "steps" and value is None:
             continue
         if isinstance(value, bool) or not isinstance(value, int) or value < least:
-            raise ValueError(f"pretrain {key} must be an integer of at least {least}, got {value!r}")
+            raise ValueError(f"pretrain {key} must be an integer of at least {least}, got {shown(value)}")
     rate = settings["learning_rate"]
     if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not (math.isfinite(rate) and rate > 0):
-        raise ValueError(f"pretrain learning_rate must be a positive number, got {rate!r}")
+        raise ValueError(f"pretrain learning_rate must be a positive number, got {shown(rate)}")
     settings["learning_rate"] = float(rate)
     return settings
 
@@ -143,7 +145,7 @@ def collect(
         base: Any = env.unwrapped
         if base.sim.num_robots != 1:
             env.close()
-            raise ValueError(f"pretraining records one robot; {scenario!r} has {base.sim.num_robots}")
+            raise ValueError(f"pretraining records one robot; {shown(scenario)} has {base.sim.num_robots}")
         mode = base.sim.action_mode
         if mode not in DISCRETE_MODES:
             env.close()

@@ -26,6 +26,7 @@ import gymnasium as gym
 import torch
 
 from frontier_gym.core.extras import missing_extra
+from frontier_gym.core.spec import shown
 
 try:
     from sb3_contrib.common.maskable.buffers import MaskableDictRolloutBuffer
@@ -141,7 +142,7 @@ class FrontierRowPolicy(MaskableMultiInputActorCriticPolicy):
             )
         extractor = kwargs.pop("features_extractor_class", FrontierRowExtractor)
         if extractor is not FrontierRowExtractor:
-            raise ValueError(f"FrontierRowPolicy's features extractor is FrontierRowExtractor, got {extractor!r}")
+            raise ValueError(f"FrontierRowPolicy's features extractor is FrontierRowExtractor, got {shown(extractor)}")
         given = sorted(k for k in ("net_arch", "activation_fn") if kwargs.get(k) is not None)
         if given:
             raise ValueError(f"FrontierRowPolicy has its own head (RowScoringHead, ReLU): {', '.join(given)} cannot be set")

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 
 from frontier_gym.core.notices import notice, progress_bar, pyplot
+from frontier_gym.core.spec import shown
 from frontier_gym.models.files import (
     ACTIVATIONS,
     ALGO_KWARGS,
@@ -73,7 +74,7 @@ def _recordable_kwargs(kwargs: dict[str, Any]) -> tuple[dict[str, Any], dict[str
             v = v.__name__
         if k not in POLICY_KWARGS or not is_plain(v):
             raise ValueError(
-                f"policy_kwargs[{k!r}] = {v!r} cannot be recorded in {META_FILE}; allowed: "
+                f"policy_kwargs[{shown(k)}] = {shown(v)} cannot be recorded in {META_FILE}; allowed: "
                 f"{', '.join(POLICY_KWARGS)} with plain values (activation_fn one of {', '.join(ACTIVATIONS)}, "
                 f"features_extractor_class one of {', '.join(EXTRACTORS)})"
             )
@@ -156,11 +157,11 @@ def train(
     from frontier_gym.sb3.vec_env import ExploreVecEnv
 
     if algo not in ALGOS:
-        raise ValueError(f"algo must be one of {ALGOS}, got {algo!r}")
+        raise ValueError(f"algo must be one of {ALGOS}, got {shown(algo)}")
     if int(timesteps) < 1:
         raise ValueError(f"timesteps must be at least 1, got {timesteps}")
     if policy not in POLICIES:
-        raise ValueError(f"policy must be one of {', '.join(POLICIES)}, got {policy!r}")
+        raise ValueError(f"policy must be one of {', '.join(POLICIES)}, got {shown(policy)}")
     if pretrain is not None:
         pretrain = pretrain_settings(pretrain)
         if team:
@@ -195,12 +196,12 @@ def train(
         algo = "maskable_ppo" if mode == "frontier" else "ppo"
     if algo == "maskable_ppo" and mode != "frontier":
         venv.close()
-        raise ValueError(f"maskable_ppo masks frontier actions: use action mode 'frontier', not {mode!r}")
+        raise ValueError(f"maskable_ppo masks frontier actions: use action mode 'frontier', not {shown(mode)}")
     if policy == "FrontierRowPolicy" and algo != "maskable_ppo":
         venv.close()
         raise ValueError(
             f"FrontierRowPolicy scores frontier rows for MaskablePPO: use action mode 'frontier' and algo "
-            f"maskable_ppo or auto, not mode {mode!r} with algo {algo!r}"
+            f"maskable_ppo or auto, not mode {shown(mode)} with algo {shown(algo)}"
         )
     if pretrain is not None and mode not in DISCRETE_MODES:
         venv.close()
