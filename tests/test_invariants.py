@@ -19,7 +19,7 @@ def _check_step_invariants(env, state: dict) -> None:
     # Entropy: incremental value == from-scratch recomputation (both exact fixed-point sums).
     assert sim.recompute_entropy() == pytest.approx(info["entropy"], rel=1e-12, abs=0.0)
     # Rewards (m², no penalties by default) telescope to the entropy removed since reset.
-    expected = (sim.entropy_at_reset() - info["entropy"]) * sim.resolution**2
+    expected = (sim.entropy_at_reset - info["entropy"]) * sim.resolution**2
     assert state["reward_sum"] == pytest.approx(expected, rel=1e-9, abs=1e-6)
     # Explored fraction: monotone, in [0, 1], and the known share of the explorable cells.
     f = info["explored_fraction"]
@@ -123,7 +123,7 @@ def test_invariants_over_random_episodes(name: str) -> None:
     episodes = 0
     obs, info = env.reset(seed=seed)
     state = {"info": info, "reward_sum": 0.0, "explored": 0.0, "path": 0.0, "collisions": 0}
-    assert env.sim.entropy_at_reset() == info["entropy"]
+    assert env.sim.entropy_at_reset == info["entropy"]
     assert info["step"] == 0 and info["information_gain"] == 0.0
     _check_step_invariants(env, state)
     rewarded = 0
@@ -251,7 +251,7 @@ def test_collision_and_time_penalties_subtract() -> None:
         if terminated or truncated:
             break
     assert hits > 0 and clear > 0, (hits, clear)
-    gain = (env.sim.entropy_at_reset() - env.sim.info()["entropy"]) * env.sim.resolution**2
+    gain = (env.sim.entropy_at_reset - env.sim.info()["entropy"]) * env.sim.resolution**2
     assert total == pytest.approx(gain - penalties, rel=1e-9, abs=1e-6)
 
 

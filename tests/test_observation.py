@@ -245,7 +245,7 @@ def test_state_vector(mode: str) -> None:
 
 def test_discrete_primitives_move_as_named() -> None:
     names = frontier_gym.make("office", action={"mode": "discrete"}).sim.discrete_actions
-    assert names == ["forward", "forward_left", "forward_right", "turn_left", "turn_right"]
+    assert names == ("forward", "forward_left", "forward_right", "turn_left", "turn_right")
     results = {}
     for i, name in enumerate(names):
         env = frontier_gym.make("office", action={"mode": "discrete"}, lidar={"beams": 30})

@@ -336,3 +336,43 @@ def test_timings_typed_dict_has_the_compiled_keys() -> None:
     sim = _core.Simulator("office", {"world": {"width": 6.0, "height": 6.0}})
     sim.reset(0)
     assert _typed_dict_keys(_tree(), "_Timings") == set(sim.timings()), "_Timings keys"
+
+
+def _instances() -> dict[str, Any]:
+    sim = _core.Simulator("office", {"lidar": {"beams": 30}})
+    sim.reset(0)
+    return {
+        "Simulator": sim,
+        "VectorSimulator": _core.VectorSimulator("office", 2, 1, {"lidar": {"beams": 30}}),
+        "TeamPolicy": _core.TeamPolicy(),
+        "NearestFrontierPolicy": _core.NearestFrontierPolicy(),
+    }
+
+
+IMMUTABLE = (int, float, str, bool, tuple, Path, type(None))
+
+
+def test_properties_and_methods_follow_the_rule() -> None:
+    """A property is an O(1) read of an immutable value (number, string, bool, tuple, path or
+    None); a method without arguments builds something per call (an array, list or dict)."""
+    instances = _instances()
+    assert set(instances) == set(CLASSES), "a compiled class without an instance here"
+    for cls_name, obj in instances.items():
+        for name, attr in _runtime_members(getattr(_core, cls_name)).items():
+            if name.startswith("_"):
+                continue
+            if inspect.isdatadescriptor(attr):
+                value = getattr(obj, name)
+                assert isinstance(value, IMMUTABLE), f"{cls_name}.{name} is a property of type {type(value).__name__}"
+                continue
+            method = getattr(obj, name)
+            try:
+                parameters = inspect.signature(method).parameters
+            except (TypeError, ValueError):
+                continue
+            if parameters:
+                continue  # takes arguments (a robot index, options): a method whatever it returns
+            value = method()
+            assert not isinstance(value, (int, float, str, bool)), (
+                f"{cls_name}.{name}() returns a {type(value).__name__}: a scalar read is a property"
+            )

@@ -332,6 +332,7 @@ class Simulator:
     def map_entropy(self, robot: int = 0) -> float:
         """Total entropy of `robot`'s map as maintained incrementally, in bits."""
 
+    @property
     def entropy_at_reset(self) -> float:
         """Entropy right after the last reset, in bits."""
 
@@ -359,7 +360,7 @@ class Simulator:
     def max_frontiers(self) -> int:
         """Rows K of the frontier table: the size of the `frontier` action space."""
     @property
-    def discrete_actions(self) -> list[str]:
+    def discrete_actions(self) -> tuple[str, ...]:
         """Names of the discrete actions, in index order."""
     @property
     def num_robots(self) -> int:
@@ -400,6 +401,7 @@ class NearestFrontierPolicy:
     def last_path(self) -> npt.NDArray[np.float64]:
         """The path of the last decision, float64 `(n, 2)` block centres in metres."""
 
+    @property
     def given_up(self) -> int:
         """Goals given up in this episode: reached without the frontier going away, or no
         progress towards them for a bounded number of steps.
@@ -445,6 +447,7 @@ class TeamPolicy:
         decision, or None.
         """
 
+    @property
     def given_up(self) -> int:
         """Goals given up in this episode: no progress towards them for a bounded number of steps."""
 
@@ -509,7 +512,7 @@ class VectorSimulator:
     def max_frontiers(self) -> int:
         """Rows K of the frontier table: the size of the `frontier` action space."""
     @property
-    def discrete_actions(self) -> list[str]:
+    def discrete_actions(self) -> tuple[str, ...]:
         """Names of the discrete actions, in index order."""
     def step(
         self,

@@ -44,7 +44,7 @@ class NearestFrontier:
     def given_up(self) -> int:
         """Goals given up in this episode (reached without the frontier going away, or no
         progress towards them for a bounded number of steps)."""
-        return int(self._policy.given_up())
+        return int(self._policy.given_up)
 
 
 class FrontierTeam:
@@ -98,7 +98,7 @@ class FrontierTeam:
     def given_up(self) -> int:
         """Goals the team gave up in this episode: no progress towards them for a bounded
         number of steps (as ROS explore_lite's ``progress_timeout``); reset with the episode."""
-        return int(self._policy.given_up())
+        return int(self._policy.given_up)
 
 
 class LookaheadTeacher:
@@ -160,7 +160,7 @@ class LookaheadTeacher:
 
     def given_up(self) -> int:
         """Goals the utility it follows gave up in this episode (no progress towards them)."""
-        return int(self._policy.given_up())
+        return int(self._policy.given_up)
 
     def _decide(self, sim: Any, clusters: list[Any]) -> int:
         probe = TeamPolicy("utility", self.n)

@@ -47,6 +47,7 @@ impl PyNearestFrontier {
 
     /// Goals given up in this episode: reached without the frontier going away, or no
     /// progress towards them for a bounded number of steps.
+    #[getter]
     fn given_up(&self) -> usize {
         self.inner.given_up()
     }
@@ -206,6 +207,7 @@ impl PyTeamPolicy {
     }
 
     /// Goals given up in this episode: no progress towards them for a bounded number of steps.
+    #[getter]
     fn given_up(&self) -> usize {
         self.inner.given_up()
     }

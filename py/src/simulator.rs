@@ -7,7 +7,7 @@ use numpy::ndarray::Array;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::exceptions::{PyIndexError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use agents::navigation::GridNavigator;
 
@@ -408,6 +408,7 @@ impl PySim {
     }
 
     /// Entropy right after the last reset, in bits.
+    #[getter]
     fn entropy_at_reset(&self) -> PyResult<f64> {
         Ok(env_core::map::fixed_to_bits(self.sim()?.entropy_at_reset_fixed()))
     }
@@ -473,8 +474,8 @@ impl PySim {
     /// Names of the discrete actions, in index order.
     #[getter]
     #[allow(clippy::unused_self)] // a property of the environment, like the others
-    fn discrete_actions(&self) -> Vec<&'static str> {
-        scenarios::discrete_actions()
+    fn discrete_actions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, scenarios::discrete_actions())
     }
     /// Number of robots.
     #[getter]

@@ -154,8 +154,8 @@ impl PyVecSim {
     /// Names of the discrete actions, in index order.
     #[getter]
     #[allow(clippy::unused_self)] // a property of the environment, like the others
-    fn discrete_actions(&self) -> Vec<&'static str> {
-        scenarios::discrete_actions()
+    fn discrete_actions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, scenarios::discrete_actions())
     }
 
     /// The `frontier` action masks of every world: bool `(n, K)` (see

@@ -36,7 +36,8 @@ def add_parser(sub: Any) -> None:
     ev.add_argument("--agent", type=agent_arg, action="append",
                     help="utility[:n=N] | exponential[:lam=L] | nearest | random | oracle[:n=N] (privileged: the true gain) | "
                          "lookahead[:n=N,candidates=K,horizon=H] (privileged: rollouts in the true world; one robot) | "
-                         "random_actions (uniform random actions; one robot) | model:FILE (repeatable; "
+                         "random_actions (uniform random actions; one robot) | utility_learned[:n=N] (utility with the "
+                         "learned gain; needs the sb3 extra) | model:FILE (repeatable; "
                     "default: utility:n=1, utility:n=2, nearest, random)")
     ev.add_argument("--model", type=model_arg, action="append", metavar="NAME|FILE",
                     help="a model written by frontier-gym train (its model.zip or policy.pt, or the checkpoint folder of a "

@@ -141,6 +141,8 @@ AGENT_PARAMETERS: dict[str, tuple[str, ...]] = {
     # Uniform random actions of the action space (valid rows in the frontier mode), one
     # robot: the floor a trained policy must beat.
     "random_actions": ("seed",),
+    # Utility A/d^n whose A(f) is the shipped learned gain (frontier_gym.training.gain).
+    "utility_learned": ("n",),
 }
 
 
@@ -194,11 +196,13 @@ def agent_label(spec: str) -> str:
         return f"model {Path(path.parent.name) / path.name}" if path.parent.name else f"model {path.name}"
     base = {"utility": "utility A/d^n", "exponential": "exponential", "nearest": "nearest frontier", "random": "random frontier",
             "oracle": "oracle (true gain) A/d^n", "lookahead": "lookahead teacher A/d^n",
-            "random_actions": "random actions"}[name]
+            "random_actions": "random actions", "utility_learned": "utility A/d^n, learned gain"}[name]
     fmt = lambda v: f"{v:g}"  # noqa: E731
     parts = []
     if name in ("utility", "oracle"):
         parts.append(f"n = {fmt(params.get('n', 1.0))}")
+    if name == "utility_learned":
+        parts.append(f"n = {fmt(params.get('n', 2.0))}")
     if name == "lookahead":
         parts.append(f"n = {fmt(params.get('n', 2.0))}")
         parts.extend(f"{key} {fmt(params[key])}" for key in ("candidates", "horizon") if key in params)
@@ -216,12 +220,21 @@ def agent_label(spec: str) -> str:
 def baseline_agent(env: Any, name: str, params: dict[str, float], seed: int = 0) -> Any:
     """The :class:`~frontier_gym.agents.FrontierTeam` of a parsed baseline spec (see
     :func:`parse_agent`) on ``env``; ``seed`` seeds the random choice unless the spec does.
-    ``lookahead`` is the :class:`~frontier_gym.agents.LookaheadTeacher` (one robot)."""
+    ``lookahead`` is the :class:`~frontier_gym.agents.LookaheadTeacher` (one robot),
+    ``utility_learned`` the :class:`~frontier_gym.training.gain.LearnedGainUtility`."""
     if name == "lookahead":
         if not isinstance(getattr(env, "unwrapped", None), ExploreEnv):
             raise ValueError("the lookahead teacher drives one robot: --robots 1")
         return LookaheadTeacher(env, n=params.get("n", 2.0), candidates=int(params.get("candidates", 4)),
                                 horizon=int(params.get("horizon", 200)))
+    if name == "utility_learned":
+        from frontier_gym.core.extras import missing_extra
+        from frontier_gym.training.gain import LearnedGainUtility
+
+        try:
+            return LearnedGainUtility(env, n=params.get("n", 2.0))
+        except ImportError as e:
+            raise missing_extra("the learned gain (utility_learned)", e) from None
     return FrontierTeam(
         env,
         choice="utility" if name == "oracle" else name,

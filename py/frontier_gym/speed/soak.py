@@ -23,9 +23,11 @@ from pathlib import Path
 from typing import Any
 
 STEPS = 200_000
-CALLS = 20_000
+CALLS = 60_000
 WORLDS = 8
-WARMUP = 0.25
+#: The vector env's RSS rises in steps as worlds of new sizes come (allocator arenas) and is
+#: flat from about 25 000 calls of 8 worlds on: the warm-up covers that, the rest shows a leak.
+WARMUP = 0.5
 THRESHOLD = 0.01
 #: Episode budget of the soak: short episodes, so that resets (new worlds) are soaked too.
 EPISODE_STEPS = 500

@@ -1,0 +1,88 @@
+"""The learned gain: pooled belief windows around each cluster's goal, labels from the truth, a
+small network fitted to them, and utility A/dⁿ with the prediction as A(f)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import frontier_gym
+
+pytest.importorskip("torch")
+
+from frontier_gym.evaluation.evaluate import parse_agent, run_episode  # noqa: E402
+from frontier_gym.training import gain  # noqa: E402
+
+
+def test_windows_pool_cell_states_into_block_fractions() -> None:
+    # 0.25 m cells: a block of a 16 m window of 32 blocks is 2 × 2 cells.
+    states = np.ones((64, 64), dtype=np.uint8)  # free
+    states[:, 40:] = 2  # occupied from x = 10 m on
+    states[10:12, 10:12] = 3  # one uncertain block
+    w = gain.window_features(states, 0.25, (0.0, 0.0), [(8.0, 8.0)])
+    assert w.shape == (1, gain.CHANNELS, gain.SIDE, gain.SIDE)
+    np.testing.assert_allclose(w[0].sum(axis=0), 1.0, err_msg="the fractions of a block sum to 1")
+    # The goal cell (32, 32) is the window's centre: block (16, 16); x = 10 m is block 16 + 4.
+    assert (w[0, 2, :, 20:] == 1.0).all() and (w[0, 2, :, :20] == 0.0).all(), "occupied right of x = 10 m"
+    assert w[0, 3, 16 - 11, 16 - 11] == 1.0, "the uncertain block, 11 blocks below-left of the centre"
+    # Beyond the map is unknown: a goal at the corner sees three quarters of unknown.
+    corner = gain.window_features(states, 0.25, (0.0, 0.0), [(0.0, 0.0)])
+    assert corner[0, 0].mean() == pytest.approx(0.75)
+
+
+def test_errors_score_a_perfect_and_a_mean_prediction() -> None:
+    truth = np.array([1.0, 2.0, 3.0, 6.0])
+    assert gain.errors(truth, truth) == {"mae_m2": 0.0, "relative_mae": 0.0, "r2": 1.0}
+    assert gain.errors(np.full(4, truth.mean()), truth)["r2"] == pytest.approx(0.0)
+
+
+@pytest.fixture(scope="module")
+def data() -> tuple[gain.GainData, gain.GainData]:
+    small = {"lidar": {"beams": 60}}
+    return (gain.collect("office", episodes=2, steps=60, every=6, **small),
+            gain.collect("office", episodes=1, seed_base=gain.VALIDATION_SEED_BASE, steps=60, every=6, **small))
+
+
+def test_collected_clusters_are_labelled_by_the_truth(data: tuple[gain.GainData, gain.GainData]) -> None:
+    train, _ = data
+    k = len(train)
+    assert k > 10, "two episodes of 60 steps hold clusters"
+    assert train.windows.shape == (k, gain.CHANNELS, gain.SIDE, gain.SIDE) and train.scalars.shape == (k, gain.SCALARS)
+    assert (train.revealed >= 0).all() and (train.estimate > 0).all()
+    np.testing.assert_allclose(train.scalars[:, 0], np.log1p(train.estimate), rtol=1e-5)
+    # A visit reveals what the lidar sees behind walls' limits, far less than the unknown disc.
+    assert train.revealed.mean() < train.estimate.mean()
+
+
+def test_fit_writes_a_model_that_loads_and_predicts(data: tuple[gain.GainData, gain.GainData], tmp_path: Path) -> None:
+    train, validation = data
+    record = gain.fit(train, validation, tmp_path, epochs=2)
+    saved = json.loads((tmp_path / "gain.json").read_text())
+    assert saved == record and saved["train_clusters"] == len(train)
+    for key in ("learned", "estimate_fitted"):
+        assert set(saved[key]) == {"mae_m2", "relative_mae", "r2"}
+    net = gain.load(tmp_path)
+    predicted = gain.predict(net, validation.windows, validation.scalars)
+    assert predicted.shape == (len(validation),) and (predicted >= 0).all()
+    assert record["learned"]["mae_m2"] == pytest.approx(float(np.mean(np.abs(predicted - validation.revealed))), rel=1e-5)
+
+
+def test_the_learned_gain_agent_explores_deterministically() -> None:
+    assert parse_agent("utility_learned:n=3") == ("utility_learned", {"n": 3.0})
+    runs = [run_episode("office", 1, "utility_learned:n=2", seed=4, steps=40) for _ in range(2)]
+    assert runs[0]["explored_fraction"] > 0.05
+    assert runs[0]["explored_fraction"] == runs[1]["explored_fraction"], "same seed, same episode"
+
+
+def test_the_learned_gain_replaces_each_clusters_area() -> None:
+    env = frontier_gym.make("office", episode={"max_steps": 50})
+    env.reset(seed=2)
+    agent = gain.LearnedGainUtility(env, n=2.0)
+    windows, scalars, clusters = gain.cluster_features(env.unwrapped.sim)
+    predicted = gain.predict(agent._net, windows, scalars)
+    assert len(predicted) == len(clusters) > 0
+    assert not np.allclose(predicted, [c["gain"] for c in clusters]), "the prediction is not A(f) itself"
+    assert env.action_space.contains(agent.act())
