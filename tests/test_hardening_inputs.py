@@ -173,7 +173,7 @@ def test_a_model_record_nested_too_deeply_or_with_bad_hyperparameters_is_a_usage
         ("sim.frontier_clusters(-1)", "IndexError", ["robot index -1"]),
         ("sim.cell_states('a')", "TypeError", ["an integer is required", "'a'"]),
         ("_core.TeamPolicy(seed=-1)", "ValueError", ["seed", "[0, 2^64)", "-1"]),
-        ("_core.VectorSimulator('office', 2, -1)", "ValueError", ["threads", "-1"]),
+        ("_core.VectorSimulator('office', 2, -1)", "ConfigError", ["threads must be an integer in [0, 256]", "-1"]),
         ("_core.VectorSimulator('office', 2**70, 0)", "ValueError", ["num_envs", str(2**70)]),
     ],
 )
@@ -355,8 +355,7 @@ result = [refused, e.agent_selection]
 
 @pytest.mark.parametrize(
     ("call", "exc", "needle"),
-    [("_core.VectorSimulator('office', 2, -1)", "ConfigError", "threads must be an integer in [0, 256], got -1"),
-     ("_core.VectorSimulator('office', 0, 1)", "ValueError", "num_envs must be an integer >= 1, got 0"),
+    [("_core.VectorSimulator('office', 0, 1)", "ValueError", "num_envs must be an integer >= 1, got 0"),
      ("s = _core.Simulator('office'); s.reset(-1)", "ValueError", "seed must be an integer in [0, 2^64), got -1")],
 )
 def test_core_integer_arguments_name_their_range(call: str, exc: str, needle: str) -> None:
@@ -396,3 +395,23 @@ def test_a_huge_cli_value_is_cut_in_the_error_line() -> None:
     proc = subprocess.run([sys.executable, "-m", "frontier_gym.cli", "eval", "--agent", "a" * 100_000],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and len(proc.stderr) < 600, (proc.returncode, len(proc.stderr))
+
+
+@pytest.mark.parametrize("flag", ["show_truth", "info_timings"])
+def test_env_flags_are_bools_not_truthy_values(flag: str) -> None:
+    assert_raises(run_case(f"fg.make('office', {flag}='no')"), "ConfigError", f"{flag} must be True or False", "'no'")
+
+
+def test_an_unexpected_keyword_lists_the_signature_of_each_env() -> None:
+    import inspect
+
+    from frontier_gym.core.spec import parameters_of
+    from frontier_gym.envs.explore import ExploreEnv
+    from frontier_gym.envs.vector import ExploreVectorEnv
+
+    for cls, build in ((ExploreEnv, "fg.make('office', colour=1)"),
+                       (ExploreVectorEnv, "from frontier_gym.envs.vector import ExploreVectorEnv\nExploreVectorEnv(2, colour=1)")):
+        names = parameters_of(cls.__init__)
+        assert names == tuple(list(inspect.signature(cls.__init__).parameters)[1:-1]), names
+        message = assert_raises(run_case(build), "UnexpectedArgumentError", "'colour'")
+        assert f"allowed are the parameters {', '.join(names)} and the scenario tables" in message, message

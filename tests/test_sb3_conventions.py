@@ -33,7 +33,7 @@ def test_render_mode_render_and_attributes() -> None:
     assert rebuilt.observation_space == venv.observation_space
     assert venv.get_attr("render_mode") == ["rgb_array", "rgb_array"]
     assert ExploreVecEnv(1, "office", **SMALL).render_mode is None
-    with pytest.raises(ValueError, match="render_mode must be 'rgb_array' or None"):
+    with pytest.raises(ValueError, match=r"render_mode must be one of \['rgb_array'\] or None, got 'human'"):
         ExploreVecEnv(1, "office", render_mode="human", **SMALL)
 
 

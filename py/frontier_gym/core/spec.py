@@ -5,10 +5,11 @@ from the simulator's layout."""
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import os
 import warnings
-from collections.abc import Mapping, Sequence
-from typing import Any
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, cast
 
 import numpy as np
 from gymnasium import spaces
@@ -43,6 +44,29 @@ def check_overrides(owner: str, overrides: Mapping[str, Any], parameters: Sequen
                 f"invalid config field `{key}`: must be a table (`[{key}]` in a scenario file, a dict in Python), "
                 f"got {type(value).__name__} {shown(value)}"
             )
+
+
+def parameters_of(init: Callable[..., Any]) -> tuple[str, ...]:
+    """The named parameters of an environment class's ``__init__`` (not ``self`` nor its
+    ``**overrides``): the one list of what it takes besides the scenario tables, read from its
+    signature so that the error for an unexpected keyword cannot drift from it."""
+    kinds = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+    return tuple(name for name, p in list(inspect.signature(init).parameters.items())[1:] if p.kind in kinds)
+
+
+def check_render_mode(render_mode: Any, modes: Sequence[str]) -> str | None:
+    """``render_mode`` when it is one of ``modes`` or None, else a ``ValueError`` naming them."""
+    if render_mode is not None and render_mode not in modes:
+        raise ValueError(f"render_mode must be one of {list(modes)} or None, got {shown(render_mode)}")
+    return cast("str | None", render_mode)
+
+
+def check_flag(value: Any, name: str) -> bool:
+    """``value`` as a bool when it is one (Python's or numpy's), else a :class:`ConfigError`
+    naming ``name`` (``bool("no")`` would be True)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ConfigError(f"{name} must be True or False, got {type(value).__name__} {shown(value)}")
+    return bool(value)
 
 
 def shown(value: Any, limit: int = 60) -> str:

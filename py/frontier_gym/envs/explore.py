@@ -13,12 +13,14 @@ from frontier_gym.core.formats import ObservationFormat
 from frontier_gym.core.notices import report_skipped_maps
 from frontier_gym.core.rendering import render_env, window_for
 from frontier_gym.core.spec import (
+    check_flag,
     check_overrides,
+    check_render_mode,
     check_seed,
     observation_space_for,
+    parameters_of,
     per_robot_arrays,
     reset_map_file,
-    shown,
     spec_with_max_steps,
     with_max_steps,
 )
@@ -139,15 +141,9 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         max_episode_steps: int | None = None,
         **overrides: Any,
     ) -> None:
-        check_overrides(
-            "ExploreEnv", overrides,
-            ("config", "render_mode", "show_truth", "info_timings", "observation_format", "max_episode_steps"),
-        )
+        check_overrides("ExploreEnv", overrides, parameters_of(ExploreEnv.__init__))
         overrides = with_max_steps(dict(overrides), max_episode_steps)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode must be one of {self.metadata['render_modes']} or None, got {shown(render_mode)}"
-            )
+        render_mode = check_render_mode(render_mode, self.metadata["render_modes"])
         self._args = (str(config), dict(overrides))
         self._sim = Simulator(str(config), overrides or None)
         if self._sim.num_robots != 1:
@@ -156,8 +152,8 @@ class ExploreEnv(gym.Env[ObsType, Any]):
                 f"{self._sim.num_robots}; use frontier_gym.parallel_env for several"
             )
         self.render_mode = render_mode
-        self.show_truth = bool(show_truth)
-        self.info_timings = bool(info_timings)
+        self.show_truth = check_flag(show_truth, "show_truth")
+        self.info_timings = check_flag(info_timings, "info_timings")
         self._window = window_for(render_mode, self._sim, self.metadata["render_fps"])
         self._format = ObservationFormat(observation_format, observation_space_for(self._sim.layout()))
         self.observation_format = self._format.name

@@ -10,7 +10,6 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 
 from frontier_gym.core.extras import missing_extra
-from frontier_gym.core.spec import shown
 
 try:
     from pettingzoo import ParallelEnv
@@ -26,10 +25,13 @@ from frontier_gym.core.notices import report_skipped_maps
 from frontier_gym.core.rendering import render_env, window_for
 from frontier_gym.core.spec import (
     check_overrides,
+    check_render_mode,
     check_seed,
     observation_space_for,
+    parameters_of,
     per_robot_arrays,
     reset_map_file,
+    shown,
     with_max_steps,
     with_robots,
 )
@@ -115,10 +117,7 @@ class ExploreParallelEnv(ParallelEnv):
         observation_format: str = "dict",
         **overrides: Any,
     ) -> None:
-        check_overrides(
-            "ExploreParallelEnv", overrides,
-            ("config", "robots", "reward", "render_mode", "max_cycles", "observation_format"),
-        )
+        check_overrides("ExploreParallelEnv", overrides, parameters_of(ExploreParallelEnv.__init__))
         if isinstance(reward, Mapping):
             table = dict(reward)
             credit = table.pop("credit", "team")
@@ -131,8 +130,7 @@ class ExploreParallelEnv(ParallelEnv):
                 f"reward must be 'team' or 'individual' (the credit), or a dict of the [reward] table "
                 f"(collision_penalty, time_penalty, ...; optional 'credit'), got {shown(reward)}"
             )
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {shown(render_mode)}")
+        render_mode = check_render_mode(render_mode, self.metadata["render_modes"])
         overrides = with_robots(str(config), robots, overrides)
         robot = dict(overrides.pop("robot", {}))
         overrides = with_max_steps(overrides, max_cycles)

@@ -10,16 +10,19 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from frontier_gym._core import ConfigError, StateError, VectorSimulator
+from frontier_gym._core import StateError, VectorSimulator
 from frontier_gym.core.actions import action_space_for, check_action_types
 from frontier_gym.core.formats import ObservationFormat
 from frontier_gym.core.notices import report_skipped_maps
 from frontier_gym.core.spec import (
     SEED_LIMIT,
+    check_flag,
     check_int,
     check_overrides,
+    check_render_mode,
     check_seed,
     observation_space_for,
+    parameters_of,
     shown,
     spec_with_max_steps,
     with_max_steps,
@@ -95,11 +98,7 @@ class ExploreVectorEnv(VectorEnv):
         max_episode_steps: int | None = None,
         **overrides: Any,
     ) -> None:
-        check_overrides(
-            "ExploreVectorEnv", overrides,
-            ("num_envs", "config", "threads", "autoreset_mode", "copy", "render_mode", "observation_format",
-             "max_episode_steps"),
-        )
+        check_overrides("ExploreVectorEnv", overrides, parameters_of(ExploreVectorEnv.__init__))
         overrides = with_max_steps(dict(overrides), max_episode_steps)
         try:
             mode = AutoresetMode(autoreset_mode)
@@ -108,12 +107,10 @@ class ExploreVectorEnv(VectorEnv):
                 f"autoreset_mode must be one of {[m.value for m in AutoresetMode]} (an AutoresetMode), "
                 f"got {shown(autoreset_mode)}"
             ) from None
-        if render_mode is not None and render_mode != "rgb_array":
-            raise ValueError(f"render_mode must be 'rgb_array' or None, got {shown(render_mode)}")
+        render_mode = check_render_mode(render_mode, self.metadata["render_modes"])
         num_envs = check_int(num_envs, "num_envs", 1, MAX_WORLDS)
         threads = check_int(threads, "threads", 0, MAX_THREADS)
-        if not isinstance(copy, (bool, np.bool_)):
-            raise ConfigError(f"copy must be True or False, got {type(copy).__name__} {shown(copy)}")
+        copy = check_flag(copy, "copy")
         self._batch = VectorSimulator(str(config), num_envs, threads, overrides or None)
         self.num_envs = num_envs
         self.autoreset_mode = mode

@@ -10,14 +10,13 @@ import numpy as np
 from gymnasium.vector import AutoresetMode
 
 from frontier_gym.core.extras import missing_extra
-from frontier_gym.core.spec import shown
 
 try:
     from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 except ImportError as e:
     raise missing_extra("frontier_gym.sb3 (stable-baselines3 VecEnvs)", e) from e
 
-from frontier_gym.core.spec import check_overrides, check_seed
+from frontier_gym.core.spec import check_overrides, check_seed, shown
 from frontier_gym.envs.explore import ExploreEnv
 from frontier_gym.envs.vector import ExploreVectorEnv
 

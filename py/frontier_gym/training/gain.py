@@ -110,7 +110,7 @@ def collect(scenario: str = "office", episodes: int = 100, seed_base: int = TRAI
     env = frontier_gym.make(scenario, **{**overrides, "episode": {**overrides.get("episode", {}), "max_steps": steps}})
     for k in range(episodes):
         env.reset(seed=seed_base + k)
-        sim = env.unwrapped.sim
+        sim = env.unwrapped.sim  # type: ignore[attr-defined]
         agent = FrontierTeam(env, n=n)
         for t in range(steps):
             if t % every == 0:
