@@ -91,6 +91,7 @@ nav:
       - Team baselines and evaluation: topics/teams-and-evaluation.md
       - Training with SB3: topics/training-sb3.md
       - Privileged teachers: topics/teacher.md
+      - A learned gain: topics/learned-gain.md
       - RLlib and clusters: topics/rllib.md
       - Benchmark protocol: topics/benchmark.md
       - Command line: topics/cli.md
@@ -104,6 +105,7 @@ nav:
       - Speed: results/speed.md
       - Generated maps: results/generated-maps.md
       - The privileged teachers: results/teacher.md
+      - The learned gain: results/learned-gain.md
   - Reference:
       - Python API: reference/api.md
       - Configuration reference: reference/config.md

@@ -85,4 +85,5 @@ def test_the_learned_gain_replaces_each_clusters_area() -> None:
     predicted = gain.predict(agent._net, windows, scalars)
     assert len(predicted) == len(clusters) > 0
     assert not np.allclose(predicted, [c["gain"] for c in clusters]), "the prediction is not A(f) itself"
-    assert env.action_space.contains(agent.act())
+    action = np.asarray(agent.act(), dtype=np.float32)  # the baselines' velocity commands are float64
+    assert env.action_space.contains(action), action

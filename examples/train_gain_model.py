@@ -1,0 +1,53 @@
+"""Train the learned gain shipped in ``frontier_gym/models/gains/office`` (see the docs' "A learned
+gain" page).
+
+    pip install 'frontier-gym[sb3]'
+    python examples/train_gain_model.py --episodes 150 --validation-episodes 30 --epochs 15 --out runs/gain-office
+
+Utility A/dⁿ (n = 2) plays ``--episodes`` office episodes of 1000 steps (seeds from
+``TRAIN_SEED_BASE``) and ``--validation-episodes`` more (from ``VALIDATION_SEED_BASE``); every
+cluster of every 10th step is labelled with the area a visit to its goal would reveal. A
+``GainNet`` is fitted to the training clusters; ``--out`` receives ``gain.pt`` and ``gain.json``
+(its errors on the validation clusters next to those of the clusters' own A(f)).
+``--install`` copies both into the package, where ``utility_learned`` finds them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import time
+from pathlib import Path
+
+from frontier_gym.training import gain
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--scenario", default="office")
+    parser.add_argument("--episodes", type=int, default=150)
+    parser.add_argument("--validation-episodes", type=int, default=30)
+    parser.add_argument("--epochs", type=int, default=15)
+    parser.add_argument("--out", default="runs/gain-office")
+    parser.add_argument("--install", action="store_true", help="copy the model into frontier_gym/models/gains/SCENARIO")
+    args = parser.parse_args()
+    started = time.perf_counter()
+    train = gain.collect(args.scenario, episodes=args.episodes, seed_base=gain.TRAIN_SEED_BASE, every=10)
+    validation = gain.collect(args.scenario, episodes=args.validation_episodes, seed_base=gain.VALIDATION_SEED_BASE,
+                              every=10)
+    collected = time.perf_counter() - started
+    record = gain.fit(train, validation, args.out, epochs=args.epochs)
+    record = {"scenario": args.scenario, "train_episodes": args.episodes, "validation_episodes": args.validation_episodes,
+              "collect_seconds": round(collected, 1), **record}
+    (Path(args.out) / "gain.json").write_text(json.dumps(record, indent=2) + "\n")
+    print(json.dumps(record, indent=2))
+    if args.install:
+        target = gain.SHIPPED.parent / args.scenario
+        target.mkdir(parents=True, exist_ok=True)
+        for name in ("gain.pt", "gain.json"):
+            shutil.copy(Path(args.out) / name, target / name)
+
+
+if __name__ == "__main__":
+    main()
