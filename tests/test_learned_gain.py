@@ -81,8 +81,8 @@ def test_the_learned_gain_replaces_each_clusters_area() -> None:
     env = frontier_gym.make("office", episode={"max_steps": 50})
     env.reset(seed=2)
     agent = gain.LearnedGainUtility(env, n=2.0)
-    windows, scalars, clusters = gain.cluster_features(env.unwrapped.sim)
-    predicted = gain.predict(agent._net, windows, scalars)
+    clusters = env.unwrapped.sim.frontier_clusters()
+    predicted = agent.gains()
     assert len(predicted) == len(clusters) > 0
     assert not np.allclose(predicted, [c["gain"] for c in clusters]), "the prediction is not A(f) itself"
     action = np.asarray(agent.act(), dtype=np.float32)  # the baselines' velocity commands are float64

@@ -237,11 +237,14 @@ class LearnedGainUtility(FrontierTeam):
         super().__init__(env, n=n)
         self._net = load(folder)
 
+    def gains(self) -> np.ndarray:
+        """The learned gain (m²) of each cluster of the team map, in ``sim.frontier_clusters()``
+        order."""
+        windows, scalars, _ = cluster_features(self._env.sim)
+        return predict(self._net, windows, scalars)
+
     def act(self, observation: Any = None) -> Any:
-        sim = self._env.sim
-        windows, scalars, _ = cluster_features(sim)
-        gains = predict(self._net, windows, scalars).tolist()
-        actions = self._policy.act(sim, gains)
+        actions = self._policy.act(self._env.sim, self.gains().tolist())
         agents = getattr(self._env, "agents", None)
         if agents is None:
             return actions[0]
