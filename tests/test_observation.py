@@ -340,6 +340,26 @@ def test_observation_spaces_are_built_from_the_layout() -> None:
     assert env.observation_space["frontiers"].high.max() == 100.0
 
 
+@pytest.mark.parametrize(("mode", "space"), [("velocity", "Box"), ("waypoint", "Box"), ("discrete", "Discrete"),
+                                           ("frontier", "Discrete")])
+def test_action_spaces_are_built_from_the_layout(mode: str, space: str) -> None:
+    env = frontier_gym.make("office", action={"mode": mode}, observation={"max_frontiers": 12})
+    layout = env.unwrapped.sim.layout()
+    action = layout[0]
+    assert action["kind"] == "action" and [f["kind"] for f in layout].count("action") == 1
+    assert type(env.action_space).__name__ == space
+    if space == "Discrete":
+        assert action["dtype"] == "int64" and env.action_space.n == int(action["high"]) + 1
+        assert env.action_space.n == (12 if mode == "frontier" else len(env.unwrapped.sim.discrete_actions))
+    else:
+        assert env.action_space.shape == action["shape"] == (2,) and env.action_space.dtype == np.float32
+        assert (env.action_space.low == -1.0).all() and (env.action_space.high == 1.0).all()
+    # The vector env and the PettingZoo env read the same entry.
+    from frontier_gym.envs.vector import ExploreVectorEnv
+
+    assert ExploreVectorEnv(2, "office", action={"mode": mode}, observation={"max_frontiers": 12}).single_action_space == env.action_space
+
+
 def test_single_env_info_has_every_layout_field() -> None:
     env = frontier_gym.make("office")
     _, info = env.reset(seed=0)

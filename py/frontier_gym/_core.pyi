@@ -132,10 +132,10 @@ class _Observation(TypedDict):
     """``(D,)`` robot state."""
 
 class _FieldSpec(TypedDict):
-    """One observation array or info field of :meth:`Simulator.layout`."""
+    """One robot's action, an observation array or an info field of :meth:`Simulator.layout`."""
 
     kind: str
-    """``"observation"`` or ``"info"``."""
+    """``"action"``, ``"observation"`` or ``"info"``."""
     name: str
     dtype: str
     """numpy dtype name: ``uint8``, ``float32``, ``float64`` or ``int64``."""
@@ -231,9 +231,9 @@ class Simulator:
         """
 
     def layout(self) -> list[_FieldSpec]:
-        """The observation arrays and info fields of this configuration: a list of dicts with
-        `kind` (`"observation"` or `"info"`), `name`, `dtype` (numpy name), `shape`, `low`,
-        `high`, `per_robot`, `step_only` and `doc`.
+        """One robot's action, the observation arrays and the info fields of this configuration:
+        a list of dicts with `kind` (`"action"`, first, then `"observation"` and `"info"`),
+        `name`, `dtype` (numpy name), `shape`, `low`, `high`, `per_robot`, `step_only` and `doc`.
         """
 
     def action_mask(self, robot: int = 0) -> npt.NDArray[np.bool_]:

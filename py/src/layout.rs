@@ -37,6 +37,7 @@ fn field_dict<'py>(py: Python<'py>, kind: &str, f: &FieldSpec) -> PyResult<Bound
 /// A layout as a list of dicts (see `Simulator.layout`).
 pub fn layout_list<'py>(py: Python<'py>, layout: &Layout) -> PyResult<Bound<'py, PyList>> {
     let list = PyList::empty(py);
+    list.append(field_dict(py, "action", &layout.action)?)?;
     for f in &layout.observation {
         list.append(field_dict(py, "observation", f)?)?;
     }

@@ -134,9 +134,9 @@ impl PySim {
         Ok(())
     }
 
-    /// The observation arrays and info fields of this configuration: a list of dicts with
-    /// `kind` (`"observation"` or `"info"`), `name`, `dtype` (numpy name), `shape`, `low`,
-    /// `high`, `per_robot`, `step_only` and `doc`.
+    /// One robot's action, the observation arrays and the info fields of this configuration:
+    /// a list of dicts with `kind` (`"action"`, first, then `"observation"` and `"info"`),
+    /// `name`, `dtype` (numpy name), `shape`, `low`, `high`, `per_robot`, `step_only` and `doc`.
     fn layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         layout_list(py, &self.sim()?.layout())
     }

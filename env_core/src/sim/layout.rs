@@ -1,13 +1,16 @@
-//! The one specification of what a step hands out: every observation array and every info
-//! field with its name, dtype, shape, bounds and meaning, and the code that writes a step's
-//! [`StepInfo`] into a row of info buffers.
+//! The one specification of what a step takes and hands out: one robot's action, every
+//! observation array and every info field with its name, dtype, shape, bounds and meaning, and
+//! the code that writes a step's [`StepInfo`] into a row of info buffers.
 //!
-//! The Python package builds its observation spaces, the vector env's buffers and both envs'
-//! info from this list, so a new info field is a [`StepInfo`] member plus one [`INFO`] entry.
+//! The Python package builds its action and observation spaces, the vector env's buffers and
+//! both envs' info from this list, so a new info field is a [`StepInfo`] member plus one
+//! [`INFO`] entry.
 
+use super::action::DISCRETE_ACTIONS;
 use super::observation::{FEATURE_LIMIT, FRONTIER_FEATURES, STATE_FEATURES};
 use super::paint::MAP_CHANNELS;
 use super::state::{Sim, StepInfo};
+use crate::config::ActionMode;
 
 /// Element type of an array or info field, named as numpy names it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -56,9 +59,13 @@ pub struct FieldSpec {
     pub doc: &'static str,
 }
 
-/// The observation arrays and info fields of one configuration.
+/// The action, observation arrays and info fields of one configuration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layout {
+    /// One robot's action in the configured mode, named `action`: two `float32` numbers in
+    /// [-1, 1] (`velocity`, `waypoint`) or one `int64` index in [0, high] (`discrete`,
+    /// `frontier`), shape `[]`.
+    pub action: FieldSpec,
     /// `map`, `global_map`, `frontiers`, `state`, in that order.
     pub observation: Vec<FieldSpec>,
     /// The info fields, in [`INFO`] order.
@@ -373,7 +380,34 @@ impl Sim {
         ];
         let robots = self.config.robot.count;
         let info = INFO.iter().map(|f| f.spec(robots)).collect();
-        Layout { observation, info }
+        Layout { action: self.action_spec(), observation, info }
+    }
+
+    /// One robot's action in the configured mode (see [`Layout::action`]).
+    fn action_spec(&self) -> FieldSpec {
+        let pair = |doc| ("action", Dtype::F32, vec![2], -1.0, 1.0, doc);
+        let index = |rows: usize, doc| {
+            #[allow(clippy::cast_precision_loss)] // a few hundred rows at most
+            let high = rows.saturating_sub(1) as f64;
+            ("action", Dtype::I64, vec![], 0.0, high, doc)
+        };
+        let (name, dtype, shape, low, high, doc) = match self.config.action.mode {
+            ActionMode::Velocity => {
+                pair("Forward speed and turn rate as fractions of robot.max_linear_speed and max_angular_speed.")
+            }
+            ActionMode::Waypoint => {
+                pair("A point in the robot's frame as fractions of the lidar range; the navigator drives there.")
+            }
+            ActionMode::Discrete => index(
+                DISCRETE_ACTIONS.len(),
+                "A motion primitive: forward, forward_left, forward_right, turn_left, turn_right.",
+            ),
+            ActionMode::Frontier => index(
+                self.config.observation.max_frontiers,
+                "A row of the frontier table; the navigator drives to its cluster's goal.",
+            ),
+        };
+        FieldSpec { name, dtype, shape, low, high, per_robot: false, step_only: false, doc }
     }
 }
 

@@ -7,6 +7,8 @@ a wrong shape, dtype, a non-finite value or an index out of range raises
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from gymnasium import spaces
 
@@ -17,16 +19,14 @@ INDEX_MODES = ("discrete", "frontier")
 MODES = ("velocity", "discrete", "frontier", "waypoint")
 
 
-def action_space_for(mode: str, discrete_actions: int, max_frontiers: int) -> spaces.Space:
-    """One robot's action space: ``Box(-1, 1, (2,))`` for ``velocity`` and ``waypoint``,
-    ``Discrete(5)`` for ``discrete``, ``Discrete(K)`` (a frontier table row) for ``frontier``."""
-    if mode == "discrete":
-        return spaces.Discrete(discrete_actions)
-    if mode == "frontier":
-        return spaces.Discrete(max_frontiers)
-    if mode in ("velocity", "waypoint"):
-        return spaces.Box(-1.0, 1.0, (2,), np.float32)
-    raise ValueError(f"action mode must be one of {MODES}, got {shown(mode)}")
+def action_space_for(layout: list[Any]) -> spaces.Space:
+    """One robot's action space, from the ``"action"`` entry of a simulator's ``layout()``:
+    ``Box(-1, 1, (2,), float32)`` for ``velocity`` and ``waypoint``, ``Discrete(high + 1)``
+    (5 motion primitives for ``discrete``, K frontier table rows for ``frontier``)."""
+    action = next(f for f in layout if f["kind"] == "action")
+    if action["dtype"] == "int64":
+        return spaces.Discrete(int(action["high"]) + 1)
+    return spaces.Box(float(action["low"]), float(action["high"]), tuple(action["shape"]), np.dtype(action["dtype"]))
 
 
 def allowed_actions(mode: str, max_index: int, per: str = "") -> str:

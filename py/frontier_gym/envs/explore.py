@@ -159,9 +159,7 @@ class ExploreEnv(gym.Env[ObsType, Any]):
         self.observation_format = self._format.name
         self.observation_space = self._format.space
         self.action_mode = self._sim.action_mode
-        self.action_space = action_space_for(
-            self.action_mode, len(self._sim.discrete_actions), self._sim.max_frontiers
-        )
+        self.action_space = action_space_for(self._sim.layout())
 
     # -- Gymnasium API ---------------------------------------------------------------------
 

@@ -146,7 +146,7 @@ class ExploreParallelEnv(ParallelEnv):
         self.observation_format = self._format.name
         obs_space = self._format.space
         self.action_mode = self._sim.action_mode
-        act_space = action_space_for(self.action_mode, len(self._sim.discrete_actions), self._sim.max_frontiers)
+        act_space = action_space_for(self._sim.layout())
         # One object per agent, returned every call (PettingZoo's API test checks identity).
         self._observation_spaces = {a: obs_space for a in self.possible_agents}
         self._action_spaces = {a: act_space for a in self.possible_agents}

@@ -123,9 +123,7 @@ class ExploreVectorEnv(VectorEnv):
         self.single_observation_space = self._format.space
         self._obs_keys = [f["name"] for f in layout if f["kind"] == "observation"]
         self.action_mode = self._batch.action_mode
-        self.single_action_space = action_space_for(
-            self.action_mode, len(self._batch.discrete_actions), self._batch.max_frontiers
-        )
+        self.single_action_space = action_space_for(self._batch.layout())
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._buffers = self._batch.buffers()
