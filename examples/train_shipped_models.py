@@ -2,8 +2,10 @@
 
     pip install 'frontier-gym[sb3,plot]'
     python examples/train_shipped_models.py office-frontier --out runs/office-frontier
-    python examples/train_shipped_models.py office-velocity --out runs/office-velocity
     python examples/train_shipped_models.py hotel-team-frontier --out runs/hotel-team-frontier
+
+The ``office-velocity`` recipe is kept but not shipped: its model explored less than a random
+frontier (see the docs' learned policies page).
 
 Each run writes what ``frontier-gym train`` writes (``policy.pt``, ``train.json``,
 ``model.zip``, ``monitor.monitor.csv``, ``learning_curve.png``) into ``--out``, plus

@@ -18,7 +18,7 @@ from frontier_gym.evaluation.benchmark import TRACKS, explored_at, seeds_of_test
 from frontier_gym.evaluation.evaluate import run_episode  # noqa: E402
 from frontier_gym.training.train import load_model  # noqa: E402
 
-SHIPPED = ("office-frontier", "office-velocity", "hotel-team-frontier")
+SHIPPED = ("office-frontier", "hotel-team-frontier")
 
 
 def test_every_shipped_model_has_a_card_and_weights() -> None:
