@@ -134,3 +134,27 @@ def test_bad_benchmark_arguments_are_usage_errors(capsys) -> None:
     assert main(["benchmark", "--episodes", "0"]) == 2
     assert main(["benchmark", "--model", "no-such-model"]) == 2
     assert "neither a model file nor a shipped model name" in capsys.readouterr().err
+
+
+def test_agents_beyond_the_baselines_are_paired_against_each_baseline(tmp_path) -> None:
+    rows = [
+        {"agent": a, "seed": s, "explored_at_10": v}
+        for a, s, v in [("nearest", 1, 0.2), ("nearest", 2, 0.4), ("utility:n=2", 1, 0.3), ("utility:n=2", 2, 0.5),
+                        ("model:m", 1, 0.5), ("model:m", 2, 0.6), ("model:m", 3, 0.9)]
+    ]
+    pairs = bm.paired(rows, (10,))
+    assert [(p["agent"], p["against"], p["episodes"]) for p in pairs] == [("model:m", "nearest", 2), ("model:m", "utility:n=2", 2)]
+    # The seeds both played only: (0.3, 0.2) against nearest, (0.2, 0.1) against utility.
+    assert pairs[0]["diff_at_10_mean"] == pytest.approx(0.25) and pairs[0]["diff_at_10_se"] == pytest.approx(0.05)
+    assert pairs[1]["diff_at_10_mean"] == pytest.approx(0.15)
+    # End to end: a teacher beside a baseline gets its paired row in the table and the JSON.
+    out = tmp_path / "bench"
+    assert main(["benchmark", "--track", "office", "--agent", "nearest", "--agent", "oracle:n=2", "--episodes", "2",
+                 "--budget", "40", "--out", str(out), "--quiet"]) == 0
+    office = json.loads((out / "benchmark.json").read_text())["tracks"]["office"]
+    (pair,) = office["paired"]
+    assert (pair["agent"], pair["against"], pair["episodes"]) == ("oracle:n=2", "nearest", 2)
+    by = {(e["agent"], e["seed"]): e["explored_at_40"] for e in office["episodes"]}
+    diffs = [by[("oracle:n=2", s)] - by[("nearest", s)] for s in (2**63, 2**63 + 1)]
+    assert pair["diff_at_40_mean"] == pytest.approx(sum(diffs) / 2)
+    assert "agent minus baseline" in (out / "results.md").read_text()

@@ -23,7 +23,8 @@ length, collisions and, for teams, the overlap of the robots' scans. Per agent: 
 error over the episodes (steps to X %: over the episodes that reached X %, with their count)
 and the episodes that ended for each reason (``ended_<reason>``).
 Written into ``--out``: ``episodes.csv`` (one row per episode), ``summary.csv``,
-``benchmark.json`` (protocol, episodes with their coverage curves, summary), ``results.md`` (the
+``benchmark.json`` (protocol, episodes with their coverage curves, summary, and every agent
+that is not a baseline paired against each baseline on the same episodes), ``results.md`` (the
 tables) and ``coverage_<track>.png``.
 """
 
@@ -184,6 +185,41 @@ def summarize(rows: list[dict[str, Any]], report_at: tuple[int, ...], robots: in
     return out
 
 
+def paired(rows: list[dict[str, Any]], report_at: tuple[int, ...]) -> list[dict[str, Any]]:
+    """Every agent that is not one of :data:`BASELINES` (a model, a teacher, the learned gain)
+    against every baseline of the run, on the episodes both played (the same test seeds):
+    mean and standard error of its explored fraction minus the baseline's at each report step
+    (``diff_at_<step>_mean`` / ``_se``)."""
+    by_agent: dict[str, dict[Any, dict[str, Any]]] = {}
+    for r in rows:
+        by_agent.setdefault(r["agent"], {})[r["seed"]] = r
+    baselines = [a for a in by_agent if a in BASELINES]
+    out = []
+    for agent, episodes in by_agent.items():
+        if agent in BASELINES:
+            continue
+        for baseline in baselines:
+            seeds = [seed for seed in episodes if seed in by_agent[baseline]]
+            row: dict[str, Any] = {"agent": agent, "against": baseline, "episodes": len(seeds)}
+            for b in report_at:
+                key = f"explored_at_{b}"
+                diffs = [float(episodes[seed][key]) - float(by_agent[baseline][seed][key]) for seed in seeds]
+                row[f"diff_at_{b}_mean"], row[f"diff_at_{b}_se"] = mean_se(diffs)
+            out.append(row)
+    return out
+
+
+def paired_table(pairs: list[dict[str, Any]], report_at: tuple[int, ...], labels: dict[str, str]) -> str:
+    """:func:`paired` as a Markdown table (signed mean ± standard error)."""
+    head = ["agent", "minus"] + [f"@ {b}" for b in report_at]
+    lines = ["| " + " | ".join(head) + " |", "| " + " | ".join("---" for _ in head) + " |"]
+    for p in pairs:
+        cells = [labels.get(p["agent"], p["agent"]), labels.get(p["against"], p["against"])]
+        cells += [f"{p[f'diff_at_{b}_mean']:+.3f} ± {p[f'diff_at_{b}_se']:.3f}" for b in report_at]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def _fmt(mean: float, se: float, digits: int) -> str:
     if math.isnan(mean):
         return "-"
@@ -321,6 +357,10 @@ def benchmark(
         rows, summary, runs = run_track(track, agents, episodes, b, out_dir, maps=maps, jobs=jobs, progress=progress)
         report_at = track.report_steps(b)
         table = markdown_table(summary, track, report_at, labels)
+        pairs = paired(rows, report_at)
+        if pairs:
+            table += ("\n\nPaired on the same test episodes (explored fraction, agent minus baseline, mean ± "
+                      "standard error):\n\n" + paired_table(pairs, report_at, labels))
         heading = f"### {track.name}: {track.description}; {episodes} test episodes, {b}-step budget (mean ± standard error)"
         print(f"\n{heading}\n\n{table}")
         tables.append(f"{heading}\n\n{table}\n")
@@ -331,6 +371,7 @@ def benchmark(
             "report_at": list(report_at),
             "test_seeds": [TEST_SEED_BASE, TEST_SEED_BASE + episodes - 1],
             "summary": summary,
+            "paired": pairs,
             "episodes": [{**row, "coverage": run["coverage"]} for row, run in zip(rows, runs)],
         }
         all_rows += rows
