@@ -491,7 +491,7 @@ class VectorSimulator:
         """
 
     def layout(self) -> list[_FieldSpec]:
-        """The observation arrays and info fields of one world (see `Simulator.layout`)."""
+        """The action, observation arrays and info fields of one world (see `Simulator.layout`)."""
 
     def skipped_maps(self) -> list[tuple[pathlib.Path, str]]:
         """The maps of the dataset folder any world skipped because they did not load

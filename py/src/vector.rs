@@ -113,7 +113,7 @@ impl PyVecSim {
         Ok(d)
     }
 
-    /// The observation arrays and info fields of one world (see `Simulator.layout`).
+    /// The action, observation arrays and info fields of one world (see `Simulator.layout`).
     fn layout<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         layout_list(py, &self.first()?.layout())
     }
