@@ -87,3 +87,24 @@ def test_the_learned_gain_replaces_each_clusters_area() -> None:
     assert not np.allclose(predicted, [c["gain"] for c in clusters]), "the prediction is not A(f) itself"
     action = np.asarray(agent.act(), dtype=np.float32)  # the baselines' velocity commands are float64
     assert env.action_space.contains(action), action
+
+
+def test_the_simulators_windows_are_the_arrays_windows() -> None:
+    # cluster_features reads windows from the simulator; window_features cuts them from an
+    # array: the same cells, at a goal inside the map, near its edge and beyond it.
+    env = frontier_gym.make("office", lidar={"beams": 60}, episode={"max_steps": 80})
+    env.reset(seed=3)
+    agent = gain.LearnedGainUtility(env, n=2.0)
+    for _ in range(80):
+        env.step(agent.act())
+    sim = env.unwrapped.sim
+    goals = [tuple(c["goal"]) for c in sim.frontier_clusters()] + [(0.1, 0.1), (19.9, 5.0), (-3.0, 50.0)]
+    side = gain.SIDE * gain.block_cells(sim.resolution)
+    windows = sim.cell_state_windows(goals, side)
+    assert windows.shape == (len(goals), side, side) and windows.dtype == np.uint8
+    np.testing.assert_array_equal(gain.pool(windows), gain.window_features(sim.cell_states(), sim.resolution, sim.origin, goals))
+    assert (windows[-1] == 0).mean() > 0.5, "a point beyond the map sees mostly unknown"
+    with pytest.raises(ValueError, match="side must be an integer in \\[1, 4096\\]"):
+        sim.cell_state_windows(goals, 0)
+    with pytest.raises(ValueError, match="finite"):
+        sim.cell_state_windows([(float("nan"), 0.0)], 8)

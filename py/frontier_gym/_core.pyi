@@ -270,6 +270,14 @@ class Simulator:
         3 uncertain.
         """
 
+    def cell_state_windows(self, points: Sequence[tuple[float, float]], side: int, robot: int = 0) -> npt.NDArray[np.uint8]:
+        """Cell states (as `cell_states`) of `robot`'s map in a `side` × `side` window around each
+        of `points` (`(x, y)` in metres), uint8 `(len(points), side, side)`: the window of a point
+        in cell `(ix, iy)` (clamped to the map) covers rows `iy - side/2 …` and columns
+        `ix - side/2 …`; cells beyond the map are unknown (0). `O(points × side²)`, whatever the
+        map's size: for agents that read the belief around a few goals every step.
+        """
+
     def safe_region_states(self, robot: int = 0) -> npt.NDArray[np.uint8] | None:
         """Cell states of `robot`'s safe-region grid (`frontier.model = "safe_region"`: the scans
         cut at `frontier.safe_range`, on which the frontiers are found), as `cell_states`; None

@@ -84,7 +84,13 @@ class FrontierTeam:
         self._policy = TeamPolicy(choice, n, lam, seed, reassign, hysteresis, gain, share_frontiers)
 
     def act(self, observation: Any = None) -> Any:
-        actions = self._policy.act(self._env.sim)
+        return self._actions()
+
+    def _actions(self, gains: list[float] | None = None) -> Any:
+        """The team's actions, with ``gains`` (one per cluster of the team map) replacing the
+        clusters' A(f) when given: one action for :class:`ExploreEnv`, a dict of them for the
+        PettingZoo env."""
+        actions = self._policy.act(self._env.sim, gains)
         agents = getattr(self._env, "agents", None)
         if agents is None:
             return actions[0]

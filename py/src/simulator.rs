@@ -247,6 +247,57 @@ impl PySim {
         Ok(grid(py, s.height(), s.width(), (0..s.len()).map(|i| b.state(i) as u8).collect()))
     }
 
+    /// Cell states (as `cell_states`) of `robot`'s map in a `side` × `side` window around each
+    /// of `points` (`(x, y)` in metres), uint8 `(len(points), side, side)`: the window of a point
+    /// in cell `(ix, iy)` (clamped to the map) covers rows `iy - side/2 …` and columns
+    /// `ix - side/2 …`; cells beyond the map are unknown (0). `O(points × side²)`, whatever the
+    /// map's size: for agents that read the belief around a few goals every step.
+    #[pyo3(signature = (points, side, robot = Int(0)), text_signature = "($self, points, side, robot = 0)")]
+    fn cell_state_windows<'py>(
+        &self,
+        py: Python<'py>,
+        points: Vec<[f64; 2]>,
+        side: Int,
+        robot: Int,
+    ) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let side = usize::from(side.within("side", 1u16, 4096)?);
+        let b = self.belief_of(robot)?;
+        let spec = b.spec();
+        let (w, h, res, [ox, oy]) = (spec.width(), spec.height(), spec.resolution(), spec.origin());
+        let mut out = vec![0u8; points.len() * side * side];
+        for (k, p) in points.iter().enumerate() {
+            if !(p[0].is_finite() && p[1].is_finite()) {
+                return Err(PyValueError::new_err(format!(
+                    "points must be finite (x, y) pairs in metres, got {p:?} at index {k}"
+                )));
+            }
+            // The point's cell, clamped to the map; the window's first row and column may lie
+            // off the map (negative), where the cells stay unknown.
+            // Clamped to [0, n - 1] first, and maps hold fewer than 2²⁶ cells: the casts are exact.
+            #[allow(
+                clippy::cast_possible_truncation,
+                clippy::cast_sign_loss,
+                clippy::cast_precision_loss
+            )]
+            let cell = |v: f64, o: f64, n: usize| {
+                ((v - o) / res).floor().clamp(0.0, (n - 1) as f64) as usize
+            };
+            let (ix, iy) = (cell(p[0], ox, w), cell(p[1], oy, h));
+            let window = &mut out[k * side * side..(k + 1) * side * side];
+            for r in 0..side {
+                let Some(y) = (iy + r).checked_sub(side / 2).filter(|&y| y < h) else { continue };
+                for c in 0..side {
+                    if let Some(x) = (ix + c).checked_sub(side / 2).filter(|&x| x < w) {
+                        window[r * side + c] = b.state(y * w + x) as u8;
+                    }
+                }
+            }
+        }
+        let array = Array::from_shape_vec((points.len(), side, side), out)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(array.into_pyarray(py))
+    }
+
     /// Cell states of `robot`'s safe-region grid (`frontier.model = "safe_region"`: the scans
     /// cut at `frontier.safe_range`, on which the frontiers are found), as `cell_states`; None
     /// with the standard model.

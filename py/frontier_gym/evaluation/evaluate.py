@@ -228,13 +228,10 @@ def baseline_agent(env: Any, name: str, params: dict[str, float], seed: int = 0)
         return LookaheadTeacher(env, n=params.get("n", 2.0), candidates=int(params.get("candidates", 4)),
                                 horizon=int(params.get("horizon", 200)))
     if name == "utility_learned":
-        from frontier_gym.core.extras import missing_extra
+        # Without the sb3 extra, importing frontier_gym.training is one MissingExtraError line.
         from frontier_gym.training.gain import LearnedGainUtility
 
-        try:
-            return LearnedGainUtility(env, n=params.get("n", 2.0))
-        except ImportError as e:
-            raise missing_extra("the learned gain (utility_learned)", e) from None
+        return LearnedGainUtility(env, n=params.get("n", 2.0))
     return FrontierTeam(
         env,
         choice="utility" if name == "oracle" else name,

@@ -51,35 +51,51 @@ TRAIN_SEED_BASE = 2 * 10**7
 VALIDATION_SEED_BASE = 3 * 10**7
 
 
+def block_cells(resolution: float) -> int:
+    """Cells per side of a window block at ``resolution`` m per cell: ``WINDOW_M / SIDE`` metres,
+    at least one cell."""
+    return max(1, round(WINDOW_M / SIDE / resolution))
+
+
+def pool(cells: np.ndarray) -> np.ndarray:
+    """Cell-state windows (uint8 ``(k, SIDE·b, SIDE·b)``) pooled to float32
+    ``(k, CHANNELS, SIDE, SIDE)``: the fraction of each state in each b × b block."""
+    k, side = len(cells), cells.shape[-1]
+    block = side // SIDE
+    blocks = cells.reshape(k, SIDE, block, SIDE, block)
+    return np.stack([(blocks == c).mean(axis=(2, 4)) for c in range(CHANNELS)], axis=1).astype(np.float32)
+
+
 def window_features(states: np.ndarray, resolution: float, origin: tuple[float, float],
                     goals: list[tuple[float, float]]) -> np.ndarray:
     """The pooled windows (float32 ``(k, CHANNELS, SIDE, SIDE)``) of cell states ``states``
-    (``Simulator.cell_states``: 0 unknown, 1 free, 2 occupied, 3 uncertain) around each goal.
+    (``Simulator.cell_states``: 0 unknown, 1 free, 2 occupied, 3 uncertain) around each goal,
+    for a belief held as an array (a simulator's own is read by :func:`cluster_features`,
+    window by window, as ``Simulator.cell_state_windows`` cuts them).
 
-    A block is ``round(WINDOW_M / SIDE / resolution)`` cells wide (at least one); cells beyond
-    the map count as unknown, as a robot would see them."""
-    block = max(1, round(WINDOW_M / SIDE / resolution))
-    half = SIDE * block // 2
+    A block is :func:`block_cells` cells wide; cells beyond the map count as unknown, as a robot
+    would see them."""
+    side = SIDE * block_cells(resolution)
+    half = side // 2
     h, w = states.shape
-    padded = np.zeros((h + 2 * half, w + 2 * half), dtype=np.uint8)  # 0: unknown
-    padded[half:half + h, half:half + w] = states
-    out = np.zeros((len(goals), CHANNELS, SIDE, SIDE), dtype=np.float32)
+    cells = np.zeros((len(goals), side, side), dtype=np.uint8)  # 0: unknown
     for k, (x, y) in enumerate(goals):
-        ix = int(math.floor((x - origin[0]) / resolution))
-        iy = int(math.floor((y - origin[1]) / resolution))
-        ix, iy = min(max(ix, 0), w - 1), min(max(iy, 0), h - 1)
-        crop = padded[iy:iy + 2 * half, ix:ix + 2 * half].reshape(SIDE, block, SIDE, block)
-        for c in range(CHANNELS):
-            out[k, c] = (crop == c).mean(axis=(1, 3))
-    return out
+        ix = min(max(int(math.floor((x - origin[0]) / resolution)), 0), w - 1)
+        iy = min(max(int(math.floor((y - origin[1]) / resolution)), 0), h - 1)
+        y0, x0 = iy - half, ix - half
+        ys, xs = slice(max(y0, 0), min(y0 + side, h)), slice(max(x0, 0), min(x0 + side, w))
+        cells[k, ys.start - y0:ys.stop - y0, xs.start - x0:xs.stop - x0] = states[ys, xs]
+    return pool(cells)
 
 
 def cluster_features(sim: Any, robot: int = 0) -> tuple[np.ndarray, np.ndarray, list[dict[str, Any]]]:
     """Windows and per-cluster numbers of every frontier cluster of ``robot``'s map (the team
-    map when robots share one), in ``sim.frontier_clusters`` order, and the clusters."""
+    map when robots share one), in ``sim.frontier_clusters`` order, and the clusters. Reads
+    only the windows around the goals (``Simulator.cell_state_windows``), not the whole map."""
     clusters = sim.frontier_clusters(robot)
     goals = [tuple(c["goal"]) for c in clusters]
-    windows = window_features(sim.cell_states(robot), sim.resolution, sim.origin, goals)
+    side = SIDE * block_cells(sim.resolution)
+    windows = pool(sim.cell_state_windows(goals, side, robot))
     scalars = np.array([[math.log1p(c["gain"]), math.log1p(c["length"]), math.log1p(len(c["cells"]))]
                         for c in clusters], dtype=np.float32).reshape(len(clusters), SCALARS)
     return windows, scalars, clusters
@@ -244,8 +260,4 @@ class LearnedGainUtility(FrontierTeam):
         return predict(self._net, windows, scalars)
 
     def act(self, observation: Any = None) -> Any:
-        actions = self._policy.act(self._env.sim, self.gains().tolist())
-        agents = getattr(self._env, "agents", None)
-        if agents is None:
-            return actions[0]
-        return {a: actions[i] for i, a in enumerate(self._env.possible_agents) if a in agents}
+        return self._actions(self.gains().tolist())
