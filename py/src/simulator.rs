@@ -125,11 +125,11 @@ impl PySim {
     /// what is wrong and what is allowed) for an action `step` refuses. For callers that
     /// collect actions one robot at a time, such as the AEC form of the `PettingZoo` env.
     fn check_action(&self, action: &Bound<'_, PyAny>) -> PyResult<()> {
-        let config = self.sim()?.config();
+        let sim = self.sim()?;
+        let config = sim.config();
         let (mode, rows) = (config.action.mode, config.observation.max_frontiers);
-        let acts = actions::actions_from(action, mode, actions::Rows::One, rows)?;
-        for &a in &acts {
-            self.sim()?.check_action(a).map_err(Error)?;
+        for &a in &actions::actions_from(action, mode, actions::Rows::One, rows)? {
+            sim.check_action(a).map_err(Error)?;
         }
         Ok(())
     }
