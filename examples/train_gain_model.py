@@ -10,6 +10,11 @@ cluster of every 10th step is labelled with the area a visit to its goal would r
 ``GainNet`` is fitted to the training clusters; ``--out`` receives ``gain.pt`` and ``gain.json``
 (its errors on the validation clusters next to those of the clusters' own A(f)).
 ``--install`` copies both into the package, where ``utility_learned`` finds them.
+
+``--map-dir DIR`` mixes map-dataset episodes in (the train split of the ``frontier-gym maps``
+folder ``DIR``, the benchmark's ``buildings`` maps for ``--count 50 --seed 0``): ``--map-episodes``
+more training episodes and ``--map-validation-episodes`` more validation ones, drawn by seeds of
+the same two bases (the test split's maps are never played).
 """
 
 from __future__ import annotations
@@ -30,15 +35,26 @@ def main() -> None:
     parser.add_argument("--validation-episodes", type=int, default=30)
     parser.add_argument("--epochs", type=int, default=15)
     parser.add_argument("--out", default="runs/gain-office")
+    parser.add_argument("--map-dir", help="a map dataset folder whose train split is mixed in")
+    parser.add_argument("--map-episodes", type=int, default=150)
+    parser.add_argument("--map-validation-episodes", type=int, default=30)
     parser.add_argument("--install", action="store_true", help="copy the model into frontier_gym/models/gains/SCENARIO")
     args = parser.parse_args()
     started = time.perf_counter()
-    train = gain.collect(args.scenario, episodes=args.episodes, seed_base=gain.TRAIN_SEED_BASE, every=10)
-    validation = gain.collect(args.scenario, episodes=args.validation_episodes, seed_base=gain.VALIDATION_SEED_BASE,
-                              every=10)
+    sources = [({}, args.episodes, args.validation_episodes)]
+    if args.map_dir:
+        world = {"generator": "dataset", "map_dir": str(Path(args.map_dir).resolve()), "split": "train"}
+        sources.append(({"world": world}, args.map_episodes, args.map_validation_episodes))
+    train, validation = [], []
+    for overrides, episodes, validation_episodes in sources:
+        train.append(gain.collect(args.scenario, episodes=episodes, seed_base=gain.TRAIN_SEED_BASE, every=10, **overrides))
+        validation.append(gain.collect(args.scenario, episodes=validation_episodes, seed_base=gain.VALIDATION_SEED_BASE,
+                                       every=10, **overrides))
     collected = time.perf_counter() - started
-    record = gain.fit(train, validation, args.out, epochs=args.epochs)
+    record = gain.fit(gain.GainData.concat(train), gain.GainData.concat(validation), args.out, epochs=args.epochs)
     record = {"scenario": args.scenario, "train_episodes": args.episodes, "validation_episodes": args.validation_episodes,
+              **({"map_dir": Path(args.map_dir).name, "map_episodes": args.map_episodes,
+                  "map_validation_episodes": args.map_validation_episodes} if args.map_dir else {}),
               "collect_seconds": round(collected, 1), **record}
     (Path(args.out) / "gain.json").write_text(json.dumps(record, indent=2) + "\n")
     print(json.dumps(record, indent=2))

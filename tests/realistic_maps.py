@@ -163,15 +163,17 @@ MAPS = [
     ("slam", 0.05),
     ("slam", 0.1),
 ]
-# (robots, agent, frontier model)
+# (robots, agent, frontier model): every baseline that heads for a frontier until it is seen
+# (the nearest frontier, utility A/dⁿ with n = 1 and 2, the exponential utility) alone and in
+# teams of two and four, with the standard and the safe-region frontiers. One robot's nearest
+# choice is NearestFrontier, the same decision as FrontierTeam's. The random frontier, the
+# benchmark's lower reference, draws a new frontier every step and is not expected to finish.
+BASELINES = ["nearest", "utility:1", "utility:2", "exponential"]
 AGENTS = [
-    (1, "nearest_frontier", "standard"),
-    (1, "utility:1", "standard"),
-    (1, "utility:2", "standard"),
-    (2, "utility:1", "standard"),
-    (2, "nearest", "standard"),
-    (4, "utility:1", "standard"),
-    (1, "utility:1", "safe_region"),
+    (robots, "nearest_frontier" if (robots, agent) == (1, "nearest") else agent, model)
+    for model in ("standard", "safe_region")
+    for robots in (1, 2, 4)
+    for agent in BASELINES
 ]
 
 
@@ -194,7 +196,7 @@ def play_scenario(
     scenario: str, overrides: dict[str, Any], agent_name: str, seed: int, team: bool, options: dict[str, Any] | None = None
 ) -> dict[str, Any]:
     """One episode of ``scenario`` with ``overrides`` (the PettingZoo env when ``team``) played
-    by a baseline (``nearest_frontier``, ``utility:n``, ``nearest``) from ``seed`` (reset with
+    by a baseline (``nearest_frontier``, ``utility:n``, ``nearest``, ``exponential``, ``random``) from ``seed`` (reset with
     ``options``) to its end: how it ended, what it knew, how often robots touched walls or
     stood still (neither moving nor turning)."""
     import frontier_gym
@@ -207,10 +209,11 @@ def play_scenario(
         agent: Any = NearestFrontier(env)
     else:
         choice, n = agent_name.split(":") if ":" in agent_name else (agent_name, "1")
-        agent = FrontierTeam(env, choice=choice, n=float(n))
+        agent = FrontierTeam(env, choice=choice, n=float(n), seed=seed)
     robots = sim.num_robots
     last = np.asarray(sim.poses())
     idle = np.zeros(robots, dtype=np.int64)
+    parked = np.zeros(robots, dtype=np.int64)
     steps, terminated = 0, False
     while True:
         actions = agent.act()
@@ -226,6 +229,7 @@ def play_scenario(
         moved = np.hypot(*(poses[:, :2] - last[:, :2]).T)
         turned = np.abs(np.angle(np.exp(1j * (poses[:, 2] - last[:, 2]))))
         idle += (moved < 1e-3) & (turned < 1e-3)
+        parked += moved < 1e-3
         last = poses
         if done:
             break
@@ -237,13 +241,14 @@ def play_scenario(
         "clusters_left": int(info["frontier_clusters"]),
         "collision_steps": int(np.sum(info["total_collisions"])),
         "idle_max": int(idle.max()),
+        "parked_max": int(parked.max()),
         "robots": robots,
     }
 
 
 def main() -> int:
-    print("| map | m/cell | agent | robots | frontiers | ended by | steps | explored | clusters left | collisions | most idle |")
-    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    print("| map | m/cell | agent | robots | frontiers | ended by | steps | explored | clusters left | collisions | most idle | most parked |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     with tempfile.TemporaryDirectory() as folder:
         for name, res in MAPS:
             path = write(Path(folder), name, res)
@@ -252,7 +257,8 @@ def main() -> int:
                 collisions = r["collision_steps"] / (r["steps"] * robots)
                 print(
                     f"| {name} | {res} | {agent} | {robots} | {model} | {r['end_reason']} | {r['steps']} | "
-                    f"{r['explored']:.4f} | {r['clusters_left']} | {collisions:.2%} | {r['idle_max'] / r['steps']:.1%} |",
+                    f"{r['explored']:.4f} | {r['clusters_left']} | {collisions:.2%} | {r['idle_max'] / r['steps']:.1%} | "
+                    f"{r['parked_max'] / r['steps']:.1%} |",
                     flush=True,
                 )
     return 0

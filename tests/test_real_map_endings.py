@@ -3,15 +3,18 @@
 The maps of ``tests/realistic_maps.py`` (a room with a thick slanted wall and boxes turned
 against the walls, a pocket behind a slit one or two cells wide, shelf rows with aisles 0.25 m
 wider than the robot, a SLAM-style building with ragged walls and unknown specks), read at
-0.025 to 0.1 m per cell, played by the baselines alone and in teams of two and four, with the standard
-and the safe-region frontiers and the explored threshold off: every episode ends because no
+0.025 to 0.1 m per cell, played by every baseline (the nearest frontier, utility A/dⁿ with
+n = 1 and 2, the exponential utility) alone and in teams of two and four, with the standard and
+the safe-region frontiers and the explored threshold off: every episode ends because no
 frontier a robot can still learn from is left (``end_reason`` 1) within the budget, knowing at
 least 99 % of the explorable area, with collisions in at most 1 % of the robot-steps; in a team
 no robot stands still (neither moving nor turning) for more than 10 % of the episode.
 
 Regression of episodes that ran to the budget with one cluster deep in a wedge between a box
 and a wall (the robot parked beside it), of robots pressed against shelves in narrow aisles,
-and of regions behind slits that counted as explorable and ended episodes early.
+of regions behind slits that counted as explorable and ended episodes early, of robots of a
+team standing still while they gave way (up to 19 % of an episode), and of safe-region teams
+left with an empty frontier table while the belief kept a frontier (to the budget at 0.995).
 """
 
 from __future__ import annotations
@@ -23,29 +26,13 @@ import pytest
 
 import realistic_maps
 
-# Known to miss, not yet fixed: a robot of the team waits out the traffic rule (it gives way
-# while a robot of higher priority works within 1.6 m of it, then holds) for 10–19 % of these
-# short episodes (82–431 steps).
-KNOWN = {
-    ("wedges", 0.025, 2, "nearest"): "a robot gives way for 55 of 380 steps",
-    ("wedges", 0.03, 2, "nearest"): "a robot gives way for 33 of 323 steps",
-    ("aisles", 0.03, 2, "utility:1"): "a robot gives way for 53 of 431 steps",
-    ("slam", 0.1, 2, "nearest"): "a robot gives way for 39 of 369 steps",
-    ("wedges", 0.025, 4, "utility:1"): "a robot gives way for 12 of 82 steps",
-    ("slits", 0.05, 4, "utility:1"): "a robot gives way for 30 of 160 steps",
-    ("aisles", 0.03, 4, "utility:1"): "a robot gives way for 37 of 245 steps",
-    ("slam", 0.05, 4, "utility:1"): "a robot gives way for 60 of 377 steps",
-}
-
 
 def _cases() -> list[Any]:
     out = []
     for name, res in realistic_maps.MAPS:
         for robots, agent, model in realistic_maps.AGENTS:
-            marks = [pytest.mark.slow]
-            if (name, res, robots, agent) in KNOWN:
-                marks.append(pytest.mark.xfail(reason=KNOWN[(name, res, robots, agent)], strict=True))
-            out.append(pytest.param(name, res, robots, agent, model, marks=marks, id=f"{name}-{res}-{agent}-x{robots}-{model}"))
+            out.append(pytest.param(name, res, robots, agent, model, marks=pytest.mark.slow,
+                                    id=f"{name}-{res}-{agent}-x{robots}-{model}"))
     return out
 
 

@@ -164,3 +164,30 @@ def test_every_robot_keeps_its_own_safe_grid_with_individual_maps() -> None:
         cells = sim.frontier_cells(robot)
         assert len(cells) > 0 and (safe[cells[:, 1], cells[:, 0]] == 0).all(), f"robot {robot}"
         assert all(c["gain"] >= 0.0 for c in sim.frontier_clusters(robot))
+
+
+def test_a_running_team_episode_always_shows_a_frontier(tmp_path) -> None:
+    """Regression: four robots on a room with wedges (0.1 m cells) saw the last safe-region
+    cluster through while the belief map kept a frontier of ``min_cluster_cells`` cells (one of
+    four on the safe grid, below the size that counts): the table was empty, every robot idle,
+    and the episode ran to its budget at 0.995 explored. The table now falls back to the
+    belief's own clusters when the safe grid has none left."""
+    import realistic_maps
+
+    path = realistic_maps.write(tmp_path, "wedges", 0.1)
+    env = frontier_gym.parallel_env(
+        "office", episode={"explored_threshold": 0.0, "max_steps": 1500},
+        world={"generator": "file", "map_file": str(path), "resolution": 0.1},
+        robot={"count": 4}, frontier={"model": "safe_region"}, observation={"crop_resolution": 0.2})
+    env.reset(seed=0)
+    sim = env.sim
+    team = frontier_gym.agents.FrontierTeam(env, choice="utility", n=1.0)
+    step = 0
+    while env.agents:
+        _, _, _, _, infos = env.step(team.act())
+        step += 1
+        if env.agents:
+            assert sim.frontier_clusters(), f"step {step}: the episode runs with an empty frontier table"
+    info = infos["robot_0"]
+    assert frontier_gym.END_REASONS[info["end_reason"]] == "no_frontier_left", f"ended by {info['end_reason']} at {step}"
+    assert info["explored_fraction"] >= 0.99

@@ -429,15 +429,6 @@ impl FrontierTeam {
         self.traffic.begin(view);
         let mut out = Vec::with_capacity(assignment.len());
         for (i, pose) in view.poses().iter().enumerate() {
-            let grid = self.planner.fine.get(view, i);
-            if let Some(path) = self.traffic.give_way(view, i, grid) {
-                self.blacklist.hold(i);
-                let command = if path.len() > 1 { follow(*pose, &path) } else { [0.0; 2] };
-                self.traffic.record(i, &path);
-                self.last_paths.push(path);
-                out.push(Traffic::guard(view, i, command));
-                continue;
-            }
             let clusters = view.clusters_of(i).as_slice();
             let discs = Traffic::discs(view, i);
             let from = [pose[0], pose[1]];
@@ -447,12 +438,20 @@ impl FrontierTeam {
                     self.planner.path_among(view, i, from, goal, None, &discs)
                 })
                 .unwrap_or_default();
+            let grid = self.planner.fine.get(view, i);
             if path.len() <= 1 {
                 // Wedged where no move leads out: first back out to a traversable block.
-                let grid = self.planner.fine.get(view, i);
                 if let Some(escape) = grid.escape_path(from, view.robot_radius()) {
                     path = escape;
                 }
+            }
+            if let Some(way) = self.traffic.give_way(view, i, grid, &path) {
+                self.blacklist.hold(i);
+                let command = Traffic::giving_way(*pose, &way, &path);
+                self.traffic.record(i, &way);
+                self.last_paths.push(way);
+                out.push(Traffic::guard(view, i, command));
+                continue;
             }
             self.traffic.record(i, &path);
             let command = if path.len() > 1 {

@@ -1,11 +1,13 @@
 //! Episode digests: seeded episodes in every scenario, action mode, map-sharing mode and
 //! detector, hashed (observations, rewards, ends, info without wall times) and compared with
 //! recorded digests. A refactor of the step must leave every episode bit for bit as it was; a
-//! deliberate behaviour change updates the table and says why in its commit (last: the
-//! navigator's paths no longer enter blocks within a robot radius of a wall from open ground,
-//! look at goals no robot reaches from a block that sees them, and every command is checked
-//! one step ahead against the known walls: the three waypoint cases; before that the
-//! `open_field` scenario closed gaps narrower than `world.open_field.min_gap`).
+//! deliberate behaviour change updates the table and says why in its commit (last: a robot
+//! that gives way to a teammate moves until every point of its block is clear of the other's
+//! path, while it holds it follows its own path if that leads away, and where it waits it turns
+//! to face its own path: `warehouse frontier` and `hotel team utility`; before that the navigator's paths no longer entered blocks
+//! within a robot radius of a wall from open ground, looked at goals no robot reaches from a
+//! block that sees them, and every command was checked one step ahead against the known
+//! walls: the three waypoint cases).
 //!
 //! `FRONTIER_GYM_PRINT_DIGESTS=1 cargo test -p agents --test digests -- --nocapture` prints
 //! the table.
@@ -251,7 +253,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         Driver::Scripted,
         5,
         25,
-        0x77081b7862f6e744,
+        0xe0e8b544aae284eb,
     ),
     (
         "detector naive",
@@ -361,7 +363,7 @@ const CASES: &[(&str, &str, &str, Driver, u64, u32, u64)] = &[
         60,
         0xb89b736546ae27f0,
     ),
-    ("hotel team utility", "hotel", "", Driver::Team, 2, 80, 0x5abb338365c31a5e),
+    ("hotel team utility", "hotel", "", Driver::Team, 2, 80, 0xc52909348aba6fa4),
     (
         "hotel team utility discrete",
         "hotel",

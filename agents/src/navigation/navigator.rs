@@ -44,13 +44,6 @@ impl env_core::sim::Navigator for GridNavigator {
             self.last_paths = vec![Vec::new(); view.poses().len()];
         }
         self.traffic.begin(view);
-        let grid = self.planner.fine.get(view, robot);
-        if let Some(path) = self.traffic.give_way(view, robot, grid) {
-            let command = if path.len() > 1 { follow(pose, &path) } else { [0.0, 0.0] };
-            self.traffic.record(robot, &path);
-            self.last_paths[robot] = path;
-            return Traffic::guard(view, robot, command);
-        }
         let discs = Traffic::discs(view, robot);
         let (path, arrive) = match goal {
             Goal::None => (Vec::new(), [0.0, 1.0]),
@@ -63,13 +56,19 @@ impl env_core::sim::Navigator for GridNavigator {
                 (self.planner.path_among(view, robot, from, p, Some(pad), &discs), [0.0, 0.0])
             }
         };
+        let grid = self.planner.fine.get(view, robot);
         let path = if path.len() > 1 || matches!(goal, Goal::None) {
             path
         } else {
             // Wedged where no move leads out: first back out to a traversable block.
-            let grid = self.planner.fine.get(view, robot);
             grid.escape_path(from, view.robot_radius()).unwrap_or(path)
         };
+        if let Some(way) = self.traffic.give_way(view, robot, grid, &path) {
+            let command = Traffic::giving_way(pose, &way, &path);
+            self.traffic.record(robot, &way);
+            self.last_paths[robot] = way;
+            return Traffic::guard(view, robot, command);
+        }
         let command = if path.len() > 1 { follow(pose, &path) } else { arrive };
         self.traffic.record(robot, &path);
         self.last_paths[robot] = path;

@@ -19,13 +19,19 @@ pub fn face(pose: [f64; 3], target: [f64; 2]) -> [f64; 2] {
 
 /// Pure pursuit along `path` (start first): steer at the first point [`LOOKAHEAD`] away.
 pub fn follow(pose: [f64; 3], path: &[[f64; 2]]) -> [f64; 2] {
-    let Some(&last) = path.last() else { return [0.0, 0.0] };
-    let target = path
-        .iter()
-        .find(|p| (p[0] - pose[0]).hypot(p[1] - pose[1]) >= LOOKAHEAD)
-        .copied()
-        .unwrap_or(last);
-    steer(pose, target)
+    pursuit_target(pose, path).map_or([0.0, 0.0], |target| steer(pose, target))
+}
+
+/// The point of `path` pure pursuit steers at from `pose`: the first [`LOOKAHEAD`] away, else
+/// its end (`None` for an empty path).
+pub fn pursuit_target(pose: [f64; 3], path: &[[f64; 2]]) -> Option<[f64; 2]> {
+    let &last = path.last()?;
+    Some(
+        path.iter()
+            .find(|p| (p[0] - pose[0]).hypot(p[1] - pose[1]) >= LOOKAHEAD)
+            .copied()
+            .unwrap_or(last),
+    )
 }
 
 /// An angle wrapped to (-π, π].

@@ -4,6 +4,7 @@ use env_core::sim::{BeliefView, StepId};
 
 use super::clearance::keep_off_walls;
 use super::grid::PlanningGrid;
+use super::pursuit::{face, follow, pursuit_target};
 use super::search::{RobotDisc, Search};
 
 /// Radius, in robot radii, of the disc around another robot that planned paths keep clear of
@@ -17,8 +18,9 @@ pub const YIELD_DISTANCE: f64 = 8.0;
 /// How far along the higher-priority robot's path, in robot radii, a robot must not stand.
 pub const YIELD_HORIZON: f64 = 15.0;
 /// Steps a robot that gave way keeps waiting once the path ahead of it is clear, while the
-/// robot it gave way to is still within [`YIELD_DISTANCE`].
-pub const YIELD_HOLD: u32 = 10;
+/// robot it gave way to is still within [`YIELD_DISTANCE`] and its own path leads back into
+/// the other's (half a second: long enough not to step back into the lane it just left).
+pub const YIELD_HOLD: u32 = 5;
 
 /// The traffic rule of a team: robots plan around each other, and a robot gives way by
 /// priority (the lower index has priority).
@@ -33,11 +35,15 @@ pub const YIELD_HOLD: u32 = 10;
 /// - *Giving way*: when a robot `j` of higher priority is within [`YIELD_DISTANCE`] radii and
 ///   the first [`YIELD_HORIZON`] radii of its path (planned earlier in the same step: robots
 ///   are planned in robot order) pass within [`KEEP_APART`] radii of robot `i`, robot `i`
-///   drives to the nearest block clear of those paths (Dijkstra over its discs), or, if none
-///   is reachable, to the reachable block farthest from them; once clear it waits
-///   [`YIELD_HOLD`] steps. One robot always has the right of way, so a head-on meeting in a
-///   corridor resolves: the lower-priority robot backs off to a side branch, a wider place or
-///   the far end of the other's path, and the other passes.
+///   drives to the nearest block clear of those paths (every point of it, so that standing
+///   anywhere in it ends the conflict; Dijkstra over its discs), or, if none is reachable, to
+///   the reachable block farthest from them. Once clear, for [`YIELD_HOLD`] steps it follows
+///   its own path only where that path's first [`YIELD_HORIZON`] radii keep clear of those
+///   paths (it leaves the other's way) or it turns in place, and otherwise waits, turned to
+///   face where its own path leads ([`Traffic::giving_way`]). One robot always has the right
+///   of way, so a head-on meeting in a corridor resolves: the lower-priority robot backs off
+///   to a side branch, a wider place or the far end of the other's path, and the other
+///   passes.
 /// - *Guard*: a robot never drives forward into a robot standing less than [`KEEP_APART`]
 ///   radii ahead of it in its lane (two radii either side of its heading); it turns instead.
 ///
@@ -97,15 +103,19 @@ impl Traffic {
 
     /// The first [`YIELD_HORIZON`] radii of `robot`'s path this step.
     fn ahead(&self, robot: usize, radius: f64) -> &[[f64; 2]] {
-        let path = &self.paths[robot];
-        let mut length = 0.0;
-        for k in 1..path.len() {
-            length += (path[k][0] - path[k - 1][0]).hypot(path[k][1] - path[k - 1][1]);
-            if length > YIELD_HORIZON * radius {
-                return &path[..=k];
-            }
+        first_stretch(&self.paths[robot], YIELD_HORIZON * radius)
+    }
+
+    /// The poses and paths ahead of the robots in `robots` (the lanes kept clear of).
+    fn lanes(&self, view: &BeliefView<'_>, robots: &[usize]) -> Vec<[f64; 2]> {
+        let r = view.robot_radius();
+        let mut lanes = Vec::new();
+        for &j in robots {
+            let q = view.poses()[j];
+            lanes.push([q[0], q[1]]);
+            lanes.extend_from_slice(self.ahead(j, r));
         }
-        path
+        lanes
     }
 
     /// The robots `robot` must give way to now: higher priority, near, and their path ahead
@@ -124,54 +134,78 @@ impl Traffic {
 
     /// If `robot` has to give way this step, the path it follows instead (start first; one
     /// block or empty: stand still), planned on `grid` (its fine planning grid). `None`: it
-    /// may follow its own path.
+    /// may follow `own`, the path it planned to its goal (start first).
     pub fn give_way(
         &mut self,
         view: &BeliefView<'_>,
         robot: usize,
         grid: &PlanningGrid,
+        own: &[[f64; 2]],
     ) -> Option<Vec<[f64; 2]>> {
         self.begin(view);
         let conflicts = self.conflicts(view, robot);
         let r = view.robot_radius();
         let step = view.step();
         if conflicts.is_empty() {
-            let p = view.poses()[robot];
-            let near = (0..robot).any(|j| {
-                let q = view.poses()[j];
-                (q[0] - p[0]).hypot(q[1] - p[1]) < YIELD_DISTANCE * r
-            });
-            if step < self.hold_until[robot] && near {
-                self.yield_steps += 1;
-                return Some(Vec::new());
+            if step >= self.hold_until[robot] {
+                return None;
             }
-            return None;
+            let p = view.poses()[robot];
+            let near: Vec<usize> = (0..robot.min(self.paths.len()))
+                .filter(|&j| {
+                    let q = view.poses()[j];
+                    (q[0] - p[0]).hypot(q[1] - p[1]) < YIELD_DISTANCE * r
+                })
+                .collect();
+            // Its own way, if it turns in place or leads away from the lanes it gave way to
+            // (the start is its block's centre, not where it stands).
+            let lanes = self.lanes(view, &near);
+            let away = own.len() <= 1
+                || first_stretch(own, YIELD_HORIZON * r)[1..]
+                    .iter()
+                    .all(|&q| near_path(&lanes, q) >= KEEP_APART * r);
+            if near.is_empty() || away {
+                return None;
+            }
+            self.yield_steps += 1;
+            return Some(Vec::new());
         }
         self.yield_steps += 1;
         self.hold_until[robot] = step + YIELD_HOLD;
         let pose = view.poses()[robot];
         let start = grid.block_of([pose[0], pose[1]])?;
-        let mut lanes: Vec<[f64; 2]> = Vec::new();
-        for &j in &conflicts {
-            let q = view.poses()[j];
-            lanes.push([q[0], q[1]]);
-            lanes.extend_from_slice(self.ahead(j, r));
-        }
+        let lanes = self.lanes(view, &conflicts);
         self.search.keep_clear_of(&Self::discs(view, robot));
-        // Ties to the block settled first; the farthest block from the lanes as the fallback.
+        // Clear: every point of the block, so the robot standing anywhere in it is clear (its
+        // own block, where it is in conflict, never is). Ties to the block settled first; the
+        // farthest block from the lanes as the fallback.
+        let margin = KEEP_APART * r + grid.side() * std::f64::consts::FRAC_1_SQRT_2;
         let farthest = std::cell::Cell::new((f64::NEG_INFINITY, start.1 * grid.dims().0 + start.0));
         let clear = |b: usize| {
             let d = near_path(&lanes, grid.center_of(b));
             if d > farthest.get().0 {
                 farthest.set((d, b));
             }
-            d >= KEEP_APART * r
+            d >= margin
         };
         let costs = grid.costs_until(start, clear, std::mem::take(&mut self.search));
         let target = costs.goal.unwrap_or(farthest.get().1);
         let path = costs.path_to(target).unwrap_or_default();
         self.search = costs.into_scratch();
         Some(path)
+    }
+
+    /// The command of a robot at `pose` giving way along `way` (what [`Traffic::give_way`]
+    /// returned): follow it, or, where it stands (one block or none), turn in place to face
+    /// where its own path `own` leads, so that it drives off at once when its way is clear.
+    pub fn giving_way(pose: [f64; 3], way: &[[f64; 2]], own: &[[f64; 2]]) -> [f64; 2] {
+        if way.len() > 1 {
+            follow(pose, way)
+        } else if let Some(target) = pursuit_target(pose, own).filter(|_| own.len() > 1) {
+            face(pose, target)
+        } else {
+            [0.0, 0.0]
+        }
     }
 
     /// `command` for `robot`, with the forward speed dropped when a robot stands in its lane
@@ -200,6 +234,18 @@ impl Traffic {
             command
         }
     }
+}
+
+/// The start of `path` up to the first point more than `length` metres along it.
+fn first_stretch(path: &[[f64; 2]], length: f64) -> &[[f64; 2]] {
+    let mut along = 0.0;
+    for k in 1..path.len() {
+        along += (path[k][0] - path[k - 1][0]).hypot(path[k][1] - path[k - 1][1]);
+        if along > length {
+            return &path[..=k];
+        }
+    }
+    path
 }
 
 /// Distance from `p` to the nearest point of `path` (infinite for an empty path).

@@ -168,6 +168,20 @@ impl RobotMap {
         self.safe.as_ref().map_or(0, |s| s.gain.floods())
     }
 
+    /// The clusters a policy sees (the frontier table, the `frontier` action, the baselines):
+    /// [`Self::clusters`], except that the safe-region model falls back to the belief map's own
+    /// clusters ([`Self::exact_clusters`], without gains) when its safe grid has none left while
+    /// the belief still has some: the episode's end reads the belief's, so a robot that saw
+    /// the safe region's frontiers through has those left to finish (a frontier can be a
+    /// cluster of `frontier.min_cluster_cells` on the belief and smaller on the safe grid).
+    pub fn table(&self) -> &FrontierClusters {
+        if self.safe.is_some() && self.clusters.as_slice().is_empty() {
+            self.exact_clusters()
+        } else {
+            &self.clusters
+        }
+    }
+
     /// The clusters of the definition's frontier cells: [`Self::clusters`] for an exact
     /// detector, the shadow's for an inexact one.
     pub fn exact_clusters(&self) -> &FrontierClusters {

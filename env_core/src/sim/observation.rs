@@ -178,7 +178,7 @@ impl Sim {
                 rows.iter()
                     .enumerate()
                     .map(|(row, &i)| {
-                        let c = &own.clusters.as_slice()[i];
+                        let c = &own.table().as_slice()[i];
                         (row, (c.goal[0] - g[0]).hypot(c.goal[1] - g[1]))
                     })
                     .filter(|&(_, d)| d <= PREVIOUS_GOAL_TOLERANCE)
@@ -189,7 +189,7 @@ impl Sim {
             }
         }
         for (row, i) in rows.into_iter().enumerate() {
-            let c = &own.clusters.as_slice()[i];
+            let c = &own.table().as_slice()[i];
             let d = (c.goal[0] - pose[0]).hypot(c.goal[1] - pose[1]);
             let g = to_robot(c.goal);
             let m = to_robot(c.centroid);

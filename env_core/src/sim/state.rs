@@ -207,9 +207,9 @@ impl Sim {
     pub fn frontier(&self) -> &FrontierSet {
         &self.maps.maps[0].frontier
     }
-    /// Frontier clusters of [`Sim::belief`].
+    /// Frontier clusters of [`Sim::belief`] (as the policy sees them, `RobotMap::table`).
     pub fn clusters(&self) -> &FrontierClusters {
-        &self.maps.maps[0].clusters
+        self.maps.maps[0].table()
     }
     /// The map `robot` builds and decides on: its own with a map per robot, else the team's.
     /// (A robot index out of range reads robot 0's.)
@@ -220,9 +220,9 @@ impl Sim {
     pub fn frontier_of(&self, robot: usize) -> &FrontierSet {
         &self.maps.maps[self.map_index(robot)].frontier
     }
-    /// Frontier clusters of [`Sim::belief_of`] `robot`.
+    /// Frontier clusters of [`Sim::belief_of`] `robot` (as the policy sees them).
     pub fn clusters_of(&self, robot: usize) -> &FrontierClusters {
-        &self.maps.maps[self.map_index(robot)].clusters
+        self.maps.maps[self.map_index(robot)].table()
     }
     /// The safe-region grid of [`Sim::belief_of`] `robot` (`frontier.model = "safe_region"`:
     /// the same scans cut at `frontier.safe_range`), on which its frontiers are detected.

@@ -204,7 +204,7 @@ impl Sim {
             overlap_area,
             overlap_fraction,
             frontier_cells: maps.iter().map(|m| m.frontier.len()).sum(),
-            frontier_clusters: maps.iter().map(|m| m.clusters.as_slice().len()).sum(),
+            frontier_clusters: maps.iter().map(|m| m.table().as_slice().len()).sum(),
             changed_cells: maps.iter().map(|m| m.belief.changed().len()).sum(),
             merged_cells: self.maps.merged_cells,
             step: self.steps,

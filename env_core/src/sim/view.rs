@@ -96,9 +96,10 @@ impl<'a> BeliefView<'a> {
     pub fn frontier_of(&self, robot: usize) -> &'a FrontierSet {
         &self.maps[self.map_index(robot)].frontier
     }
-    /// Frontier clusters of [`BeliefView::belief_of`] `robot`.
+    /// Frontier clusters of [`BeliefView::belief_of`] `robot` as the policy sees them (with the
+    /// safe-region model, the belief's own when the safe grid has none left).
     pub fn clusters_of(&self, robot: usize) -> &'a FrontierClusters {
-        &self.maps[self.map_index(robot)].clusters
+        self.maps[self.map_index(robot)].table()
     }
 
     /// The clusters behind the rows of `robot`'s frontier table (indices into

@@ -114,6 +114,12 @@ class GainData:
     def __len__(self) -> int:
         return len(self.revealed)
 
+    @staticmethod
+    def concat(parts: list[GainData]) -> GainData:
+        """One data set of the clusters of ``parts``, in order."""
+        return GainData(**{key: np.concatenate([getattr(d, key) for d in parts])
+                           for key in ("windows", "scalars", "revealed", "estimate")})
+
 
 def collect(scenario: str = "office", episodes: int = 100, seed_base: int = TRAIN_SEED_BASE, steps: int = 1000,
             every: int = 5, n: float = 2.0, **overrides: Any) -> GainData:
