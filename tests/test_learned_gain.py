@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import gymnasium
 import numpy as np
 import pytest
 
@@ -108,3 +109,40 @@ def test_the_simulators_windows_are_the_arrays_windows() -> None:
         sim.cell_state_windows(goals, 0)
     with pytest.raises(ValueError, match="finite"):
         sim.cell_state_windows([(float("nan"), 0.0)], 8)
+
+
+def test_the_frontier_table_gets_the_learned_gain_as_a_column() -> None:
+    from gymnasium.utils.env_checker import check_env
+
+    env = gain.LearnedGainObservation(frontier_gym.make("office", episode={"max_steps": 40}))
+    check_env(env, skip_render_check=True)
+    obs, _ = env.reset(seed=3)
+    sim = env.unwrapped.sim
+    for _ in range(30):
+        obs, *_ = env.step(env.action_space.sample())
+    table = obs["frontiers"]
+    assert table.shape == (16, 9) and env.observation_space.contains(obs)
+    rows, clusters = sim.frontier_rows(), sim.frontier_clusters()
+    assert 0 < len(rows) <= 16 and sorted(set(rows)) == sorted(rows)
+    scale = 1.0 / (np.pi * 8.0**2)
+    # Row k is cluster rows[k]: the table's own gain column says so.
+    np.testing.assert_allclose(table[:len(rows), gain.GAIN_COLUMN], [clusters[j]["gain"] * scale for j in rows], rtol=1e-5)
+    windows, scalars, _ = gain.cluster_features(sim)
+    predicted = gain.predict(gain.load(), windows, scalars)[rows]
+    np.testing.assert_allclose(table[:len(rows), 8], predicted * scale, rtol=1e-5)
+    assert (table[len(rows):, 8] == 0).all() and (table[:len(rows), 8] > 0).any()
+
+
+class _TableOnly(gymnasium.Env):  # type: ignore[type-arg]
+    observation_space = gymnasium.spaces.Dict({"frontiers": gymnasium.spaces.Box(-1.0, 1.0, (4, 8))})
+    action_space = gymnasium.spaces.Discrete(4)
+
+
+@pytest.mark.parametrize(("make", "message"), [
+    (lambda: frontier_gym.make("office", observation_format="flat"), "observation Dict with 'frontiers'"),
+    (lambda: frontier_gym.make("office", observation_format="image"), "observation Dict with 'frontiers'"),
+    (_TableOnly, "wraps a frontier_gym ExploreEnv, got _TableOnly"),
+])
+def test_the_learned_gain_column_refuses_what_it_cannot_extend(make, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        gain.LearnedGainObservation(make())

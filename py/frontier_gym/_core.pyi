@@ -314,6 +314,12 @@ class Simulator:
         `gain` (m²).
         """
 
+    def frontier_rows(self, robot: int = 0) -> list[int]:
+        """The clusters behind the rows of `robot`'s frontier table, as indices into
+        `frontier_clusters(robot)`: nearest goal first (Euclidean), ties to the lower index, at
+        most `max_frontiers` (row `k` of the observation's `frontiers` is cluster `rows[k]`).
+        """
+
     def poses(self) -> npt.NDArray[np.float64]:
         """Robot poses, float64 `(robots, 3)`: x, y in metres, theta in radians."""
 

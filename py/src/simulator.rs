@@ -386,6 +386,15 @@ impl PySim {
         Ok(list)
     }
 
+    /// The clusters behind the rows of `robot`'s frontier table, as indices into
+    /// `frontier_clusters(robot)`: nearest goal first (Euclidean), ties to the lower index, at
+    /// most `max_frontiers` (row `k` of the observation's `frontiers` is cluster `rows[k]`).
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
+    fn frontier_rows(&self, robot: Int) -> PyResult<Vec<usize>> {
+        let robot = robot_index(robot, self.sim()?.config().robot.count)?;
+        Ok(self.sim()?.frontier_rows(robot))
+    }
+
     /// Robot poses, float64 `(robots, 3)`: x, y in metres, theta in radians.
     fn poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let p = self.sim()?.poses();

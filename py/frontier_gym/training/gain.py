@@ -15,7 +15,9 @@ A(f), length and size, and predicts ``log(1 + revealed m²)``.
   least-squares line of A(f) onto the truth, so the comparison is fair to the estimate);
 - :class:`LearnedGainUtility` is utility A/dⁿ with the learned gain as A(f), the
   ``utility_learned[:n=N]`` agent of ``frontier-gym eval`` (the shipped model of
-  :data:`SHIPPED`, trained on the office scenario).
+  :data:`SHIPPED`, trained on the office scenario);
+- :class:`LearnedGainObservation` adds the learned gain to the observation's frontier table, one
+  more column, for a policy to read.
 
 Features read only the belief map and the cluster table: the learned gain is an observation-side
 quantity, usable wherever the belief is (a baseline, a feature for a policy). Needs PyTorch
@@ -31,10 +33,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from frontier_gym.agents import FrontierTeam
 
+#: Column of the observation's frontier table that holds the cluster's own A(f) (÷ πR²).
+GAIN_COLUMN = 5
 #: Side of the pooled window, in blocks.
 SIDE = 32
 #: Width of the window around a goal, in metres: twice a lidar range of 8 m.
@@ -88,11 +93,15 @@ def window_features(states: np.ndarray, resolution: float, origin: tuple[float, 
     return pool(cells)
 
 
-def cluster_features(sim: Any, robot: int = 0) -> tuple[np.ndarray, np.ndarray, list[dict[str, Any]]]:
+def cluster_features(sim: Any, robot: int = 0, rows: list[int] | None = None
+                     ) -> tuple[np.ndarray, np.ndarray, list[dict[str, Any]]]:
     """Windows and per-cluster numbers of every frontier cluster of ``robot``'s map (the team
-    map when robots share one), in ``sim.frontier_clusters`` order, and the clusters. Reads
-    only the windows around the goals (``Simulator.cell_state_windows``), not the whole map."""
+    map when robots share one), in ``sim.frontier_clusters`` order, and the clusters; of the
+    clusters ``rows`` only (indices into that list) when given. Reads only the windows around
+    the goals (``Simulator.cell_state_windows``), not the whole map."""
     clusters = sim.frontier_clusters(robot)
+    if rows is not None:
+        clusters = [clusters[j] for j in rows]
     goals = [tuple(c["goal"]) for c in clusters]
     side = SIDE * block_cells(sim.resolution)
     windows = pool(sim.cell_state_windows(goals, side, robot))
@@ -267,3 +276,58 @@ class LearnedGainUtility(FrontierTeam):
 
     def act(self, observation: Any = None) -> Any:
         return self._actions(self.gains().tolist())
+
+
+class LearnedGainObservation(gym.ObservationWrapper):
+    """The learned gain as one more column of the frontier table, for a policy to read.
+
+    Wraps a single-robot frontier_gym env whose observation is a ``Dict`` with ``frontiers``
+    (the ``dict`` and ``channels_last`` formats): row ``k`` of ``frontiers`` gets, after its
+    columns, the predicted area a visit to its cluster reveals, scaled as the table's own
+    ``gain`` column is (÷ πR², R the lidar range) and clipped to that column's bounds; empty
+    rows get 0. Rows are the table's clusters (``Simulator.frontier_rows``), so the column
+    reads only the belief: a feature, not privileged. ``folder``: a :func:`fit` output
+    (default the shipped model). Costs one forward pass over the table's rows per step.
+    """
+
+    def __init__(self, env: gym.Env, folder: str | Path = SHIPPED) -> None:
+        super().__init__(env)
+        space = env.observation_space
+        if (not isinstance(space, gym.spaces.Dict) or "frontiers" not in space.spaces
+                or not isinstance(space["frontiers"], gym.spaces.Box)):
+            raise ValueError("LearnedGainObservation needs an observation Dict with 'frontiers' "
+                             "(observation_format 'dict' or 'channels_last'), got "
+                             f"{type(space).__name__}")
+        sim = getattr(env.unwrapped, "sim", None)
+        if sim is None:
+            raise ValueError(f"LearnedGainObservation wraps a frontier_gym ExploreEnv, got {type(env.unwrapped).__name__}")
+        table = space["frontiers"]
+        low, high = float(table.low[0, GAIN_COLUMN]), float(table.high[0, GAIN_COLUMN])
+        k = table.shape[0]
+        self.observation_space = gym.spaces.Dict({
+            **space.spaces,
+            "frontiers": gym.spaces.Box(
+                low=np.concatenate([table.low, np.full((k, 1), low, table.dtype)], axis=1),
+                high=np.concatenate([table.high, np.full((k, 1), high, table.dtype)], axis=1),
+                dtype=np.float32),
+        })
+        import tomllib
+
+        lidar_range = float(tomllib.loads(sim.config_toml)["lidar"]["max_range"])
+        self._scale = 1.0 / (math.pi * lidar_range * lidar_range)
+        self._bounds = (low, high)
+        self._net = load(folder)
+
+    def gains(self) -> np.ndarray:
+        """The learned gain (m²) of each row's cluster of the frontier table, in row order."""
+        sim = self.env.unwrapped.sim  # type: ignore[attr-defined]
+        rows = sim.frontier_rows(0)
+        windows, scalars, _ = cluster_features(sim, 0, rows)
+        return predict(self._net, windows, scalars)
+
+    def observation(self, observation: dict[str, Any]) -> dict[str, Any]:
+        table = observation["frontiers"]
+        column = np.zeros((table.shape[0], 1), dtype=table.dtype)
+        gains = self.gains()
+        column[:len(gains), 0] = np.clip(gains * self._scale, *self._bounds)
+        return {**observation, "frontiers": np.concatenate([table, column], axis=1)}
