@@ -9,6 +9,12 @@
 //! [`SWITCH_WINDOW`] steps, so a robot turning back and forth between two goals gives up the
 //! one it does not get nearer to.
 //!
+//! A robot that stands (moves less than [`STAND_DISTANCE`] a step) while it heads for a goal
+//! gives the goal up sooner, after [`ARRIVAL_TIMEOUT`] such steps in a row: at the goal or at
+//! the block it looks at the goal from, that is time enough to turn and look, and what it has
+//! not seen by then it will not see from there; anywhere else it is not getting there. Route
+//! costs that wobble as teammates move could pass for progress and keep it standing for good.
+//!
 //! When every goal left is given up, the policy starts over ([`Blacklist::start_over`]: a
 //! second round of bounded efforts) rather than stand still for the rest of the episode;
 //! [`Blacklist::given_up`] keeps counting across rounds.
@@ -28,6 +34,11 @@ pub const PROGRESS_TIMEOUT: u32 = 150;
 pub const PROGRESS_STEP: f64 = 0.1;
 /// Goals closer than this to each other are the same goal, metres.
 pub const GOAL_RADIUS: f64 = 0.5;
+/// Steps in a row a robot stands while heading for a goal before it gives the goal up (3 s at
+/// the default 0.1 s step: a half turn at the default 1.5 rad/s takes 2.1 s).
+pub const ARRIVAL_TIMEOUT: u32 = 30;
+/// Metres a step within which a robot stands (it turns in place, or waits).
+pub const STAND_DISTANCE: f64 = 0.005;
 /// A goal the robot did not head for during this many steps starts afresh when chosen again.
 pub const SWITCH_WINDOW: u32 = 30;
 
@@ -41,6 +52,8 @@ struct Effort {
     progress_at: u32,
     /// Step the robot last headed for it.
     chosen_at: u32,
+    /// Step since which it stands, if it does.
+    arrived_at: Option<u32>,
 }
 
 /// Given-up goals and the efforts that lead to giving up, for one team (module docs).
@@ -86,13 +99,28 @@ impl Blacklist {
         }
     }
 
-    /// `robot` heads for `goal` at `step`, `distance` metres away by its plan; returns whether
-    /// the goal was given up now (no progress for [`PROGRESS_TIMEOUT`] steps).
-    pub fn report(&mut self, robot: usize, step: u32, goal: [f64; 2], distance: f64) -> bool {
+    /// `robot` heads for `goal` at `step`, `distance` metres away by its plan, standing since
+    /// the last step (`standing`) or not; returns whether the goal was given up now (no
+    /// progress for [`PROGRESS_TIMEOUT`] steps, or standing for [`ARRIVAL_TIMEOUT`] in a row).
+    pub fn report(
+        &mut self,
+        robot: usize,
+        step: u32,
+        goal: [f64; 2],
+        distance: f64,
+        standing: bool,
+    ) -> bool {
         let Some(efforts) = self.efforts.get_mut(robot) else { return false };
         efforts.retain(|e| step.saturating_sub(e.chosen_at) <= SWITCH_WINDOW);
+        let arrived = standing.then_some(step);
         let Some(k) = efforts.iter().position(|e| near(e.goal, goal)) else {
-            efforts.push(Effort { goal, best: distance, progress_at: step, chosen_at: step });
+            efforts.push(Effort {
+                goal,
+                best: distance,
+                progress_at: step,
+                chosen_at: step,
+                arrived_at: arrived,
+            });
             return false;
         };
         let e = &mut efforts[k];
@@ -102,7 +130,9 @@ impl Blacklist {
             e.best = distance;
             e.progress_at = step;
         }
-        if step.saturating_sub(e.progress_at) >= PROGRESS_TIMEOUT {
+        e.arrived_at = arrived.and(e.arrived_at.or(arrived));
+        let stood = e.arrived_at.is_some_and(|t| step.saturating_sub(t) >= ARRIVAL_TIMEOUT);
+        if stood || step.saturating_sub(e.progress_at) >= PROGRESS_TIMEOUT {
             self.give_up(goal);
             return true;
         }
@@ -115,6 +145,7 @@ impl Blacklist {
             for e in efforts {
                 e.progress_at = e.progress_at.saturating_add(1);
                 e.chosen_at = e.chosen_at.saturating_add(1);
+                e.arrived_at = e.arrived_at.map(|t| t.saturating_add(1));
             }
         }
     }

@@ -9,7 +9,7 @@ use rand::SeedableRng;
 use rand_pcg::Pcg64;
 
 use crate::assignment::{assign_with_bonus, nearest, random_choice, Target, Utility};
-use crate::blacklist::Blacklist;
+use crate::blacklist::{Blacklist, STAND_DISTANCE};
 use crate::navigation::{
     face, follow, view_distance, CostMap, Planner, PlanningGrid, RobotDisc, Search, Traffic,
 };
@@ -341,6 +341,9 @@ pub struct FrontierTeam {
     pub last_assignment: Vec<Option<usize>>,
     /// Each robot's planned path at the last decision (block centres), for display.
     pub last_paths: Vec<Vec<[f64; 2]>>,
+    /// Where each robot stood at its last decision, and when (a robot that stands while it
+    /// heads for a goal gives the goal up sooner, see [`crate::blacklist`]).
+    last_positions: Vec<([f64; 2], StepId)>,
     planner: Planner,
     search: Search,
     /// Scratch of the full Dijkstra searches of a decision, kept for the next one.
@@ -375,6 +378,7 @@ impl FrontierTeam {
             goals: Vec::new(),
             last_assignment: Vec::new(),
             last_paths: Vec::new(),
+            last_positions: Vec::new(),
             planner: Planner::default(),
             search: Search::default(),
             spare: Vec::new(),
@@ -617,11 +621,21 @@ impl FrontierTeam {
             self.approach = vec![None; assignment.len()];
         }
         let track = !matches!(self.choice, Choice::Random(_));
+        if self.last_positions.len() != assignment.len() {
+            self.last_positions = vec![([f64::NAN; 2], StepId::default()); assignment.len()];
+        }
         for (i, a) in assignment.iter_mut().enumerate() {
             if only.is_none_or(|r| r == i) {
                 self.approach[i] = planned[i].map(|(_, p)| p);
+                let (p, now) = (view.poses()[i], view.id());
+                let standing = self.last_positions.get(i).is_some_and(|&(q, at)| {
+                    at.episode == now.episode
+                        && at.step + 1 == now.step
+                        && (p[0] - q[0]).hypot(p[1] - q[1]) < STAND_DISTANCE
+                });
+                self.last_positions[i] = ([p[0], p[1]], now);
                 if let (true, Some(j), Some((d, _))) = (track, *a, planned[i]) {
-                    if self.blacklist.report(i, view.step(), clusters[j].goal, d) {
+                    if self.blacklist.report(i, view.step(), clusters[j].goal, d, standing) {
                         *a = None;
                     }
                 }

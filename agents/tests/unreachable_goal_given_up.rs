@@ -4,13 +4,14 @@
 //! as ROS `explore_lite` does), identified by its position within `GOAL_RADIUS` (cluster
 //! indices change every step), counted, and forgotten at reset.
 //!
-//! The goals are made unreachable by a robot that cannot move (a top speed of 1 mm/s): each
-//! goal it is sent to is given up `PROGRESS_TIMEOUT` steps after it was first chosen, and is
-//! not chosen again.
+//! The goals are made unreachable by a robot that cannot move (a top speed of 1 mm/s): it
+//! stands, so each goal it is sent to is given up `ARRIVAL_TIMEOUT` steps after it was first
+//! chosen (a robot that moves without getting nearer: `PROGRESS_TIMEOUT`), and is not chosen
+//! again while other goals are left.
 
 mod common;
 
-use agents::blacklist::{Blacklist, GOAL_RADIUS, PROGRESS_TIMEOUT};
+use agents::blacklist::{Blacklist, ARRIVAL_TIMEOUT, GOAL_RADIUS, PROGRESS_TIMEOUT};
 use agents::{FrontierTeam, NearestFrontier};
 use env_core::sim::Action;
 use env_core::Sim;
@@ -33,7 +34,7 @@ fn a_team_gives_up_an_unreachable_goal_after_the_timeout_and_never_returns_to_it
         let mut team = FrontierTeam::new(common::choice(policy));
         let mut first: Option<([f64; 2], u32)> = None;
         let mut given_up_at = None;
-        for _ in 0..2 * PROGRESS_TIMEOUT {
+        for _ in 0..2 * ARRIVAL_TIMEOUT {
             let step = sim.step_id().step;
             let actions = team.act(&sim.view());
             let chosen = team.last_assignment[0].map(|j| sim.clusters().as_slice()[j].goal);
@@ -49,7 +50,7 @@ fn a_team_gives_up_an_unreachable_goal_after_the_timeout_and_never_returns_to_it
                     team.given_up_goals()[0]
                 );
                 assert!(
-                    step - since <= PROGRESS_TIMEOUT + 1,
+                    step - since <= ARRIVAL_TIMEOUT + 1,
                     "{policy}: step {step}: gave up only {} steps after choosing the goal",
                     step - since
                 );
@@ -80,9 +81,9 @@ fn nearest_frontier_gives_up_an_unreachable_goal() {
         let a: Action = policy.act(&sim.view(), 0);
         sim.step(&[a]).unwrap();
         step += 1;
-        assert!(step <= PROGRESS_TIMEOUT + 2, "not given up by step {step}");
+        assert!(step <= ARRIVAL_TIMEOUT + 2, "not given up by step {step}");
     }
-    assert!(step >= PROGRESS_TIMEOUT, "given up at step {step}, before the timeout");
+    assert!(step >= ARRIVAL_TIMEOUT, "given up at step {step}, before the timeout");
 }
 
 #[test]
@@ -95,7 +96,7 @@ fn a_blacklist_follows_a_moving_goal_and_resets_per_episode() {
     for t in 0..=PROGRESS_TIMEOUT {
         #[allow(clippy::cast_precision_loss)]
         let goal = [5.0 + 0.002 * f64::from(t), 1.0];
-        if list.report(0, t, goal, 3.0) {
+        if list.report(0, t, goal, 3.0, false) {
             given_up = Some(t);
         }
     }
@@ -103,11 +104,47 @@ fn a_blacklist_follows_a_moving_goal_and_resets_per_episode() {
     assert!(list.contains([5.2, 1.1]) && !list.contains([6.0, 1.0]));
     // Progress restarts the clock.
     for t in 0..=PROGRESS_TIMEOUT {
-        assert!(!list.report(0, t, [1.0, 1.0], 10.0 - 0.2 * f64::from(t)), "step {t}: progress");
+        assert!(
+            !list.report(0, t, [1.0, 1.0], 10.0 - 0.2 * f64::from(t), false),
+            "step {t}: progress"
+        );
     }
     sim.step(&[Action::Velocity([0.0, 0.0])]).unwrap();
     sim.reset(3).unwrap();
     list.sync(&sim.view());
     assert_eq!(list.given_up(), 0, "a new episode starts with an empty blacklist");
     assert!(!list.contains([5.2, 1.1]));
+}
+
+#[test]
+fn a_robot_standing_where_its_route_ends_gives_the_goal_up_after_the_arrival_timeout() {
+    // Regression: the highest-priority robot of a safe-region team stood 124 steps at the block
+    // it looked at its goal from, 2.4 m away, the frontier staying; the route cost to that
+    // block wobbled by more than PROGRESS_STEP as teammates moved, which passed for progress.
+    let sim = stuck_sim();
+    let mut list = Blacklist::default();
+    list.sync(&sim.view());
+    let goal = [5.0, 1.0];
+    let mut given_up = None;
+    for t in 0..=PROGRESS_TIMEOUT {
+        let wobble = if t % 2 == 0 { 0.4 } else { 0.1 };
+        if list.report(0, t, goal, wobble, true) {
+            given_up = Some(t);
+            break;
+        }
+    }
+    assert_eq!(
+        given_up,
+        Some(ARRIVAL_TIMEOUT),
+        "standing at its path's end: given up at the arrival timeout"
+    );
+    // A robot still on its way keeps the goal while it progresses.
+    let mut list = Blacklist::default();
+    list.sync(&sim.view());
+    for t in 0..=PROGRESS_TIMEOUT {
+        assert!(
+            !list.report(0, t, goal, 20.0 - 0.12 * f64::from(t), false),
+            "step {t}: on its way, progressing"
+        );
+    }
 }
