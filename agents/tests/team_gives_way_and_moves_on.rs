@@ -163,7 +163,8 @@ fn a_waiting_robot_turns_to_face_its_own_path() {
     );
     let [v, w] = Traffic::giving_way([2.0, 2.0, std::f64::consts::FRAC_PI_2], &[], &own);
     assert!(v == 0.0 && w.abs() < 1e-9, "already facing its path: it stands, got ({v}, {w})");
-    assert_eq!(Traffic::giving_way(pose, &[], &[]), [0.0, 0.0], "no path of its own: it stands");
+    let [v, w] = Traffic::giving_way(pose, &[], &[]);
+    assert!(v == 0.0 && w == 0.0, "no path of its own: it stands, got ({v}, {w})");
     // Giving way along a path of its own: it drives.
     let [v, _] = Traffic::giving_way([2.0, 2.0, 0.0], &[[2.0, 2.0], [2.5, 2.0], [3.0, 2.0]], &own);
     assert!(v > 0.5, "giving way along a path east while facing east: got v = {v}");
