@@ -1,15 +1,18 @@
-"""Train the learned gain shipped in ``frontier_gym/models/gains/office`` (see the docs' "A learned
-gain" page).
+"""Train the learned gain shipped in ``frontier_gym/models/gains/office-buildings`` (see the docs'
+"A learned gain" page).
 
     pip install 'frontier-gym[sb3]'
-    python examples/train_gain_model.py --episodes 150 --validation-episodes 30 --epochs 15 --out runs/gain-office
+    frontier-gym maps --out maps --count 50 --seed 0
+    python examples/train_gain_model.py --episodes 150 --validation-episodes 30 --epochs 15 \
+        --map-dir maps --map-episodes 150 --map-validation-episodes 30 --out runs/gain-office-buildings
 
 Utility A/dⁿ (n = 2) plays ``--episodes`` office episodes of 1000 steps (seeds from
 ``TRAIN_SEED_BASE``) and ``--validation-episodes`` more (from ``VALIDATION_SEED_BASE``); every
 cluster of every 10th step is labelled with the area a visit to its goal would reveal. A
 ``GainNet`` is fitted to the training clusters; ``--out`` receives ``gain.pt`` and ``gain.json``
 (its errors on the validation clusters next to those of the clusters' own A(f)).
-``--install`` copies both into the package, where ``utility_learned`` finds them.
+``--install`` copies both into the package's ``models/gains/NAME`` (``--name``, default the
+scenario); ``utility_learned`` reads ``office-buildings``.
 
 ``--map-dir DIR`` mixes map-dataset episodes in (the train split of the ``frontier-gym maps``
 folder ``DIR``, the benchmark's ``buildings`` maps for ``--count 50 --seed 0``): ``--map-episodes``
@@ -34,11 +37,12 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=150)
     parser.add_argument("--validation-episodes", type=int, default=30)
     parser.add_argument("--epochs", type=int, default=15)
-    parser.add_argument("--out", default="runs/gain-office")
+    parser.add_argument("--out", default="runs/gain-office-buildings")
     parser.add_argument("--map-dir", help="a map dataset folder whose train split is mixed in")
     parser.add_argument("--map-episodes", type=int, default=150)
     parser.add_argument("--map-validation-episodes", type=int, default=30)
-    parser.add_argument("--install", action="store_true", help="copy the model into frontier_gym/models/gains/SCENARIO")
+    parser.add_argument("--install", action="store_true", help="copy the model into frontier_gym/models/gains/NAME")
+    parser.add_argument("--name", help="the installed model's folder (default: the scenario)")
     args = parser.parse_args()
     started = time.perf_counter()
     sources = [({}, args.episodes, args.validation_episodes)]
@@ -59,7 +63,7 @@ def main() -> None:
     (Path(args.out) / "gain.json").write_text(json.dumps(record, indent=2) + "\n")
     print(json.dumps(record, indent=2))
     if args.install:
-        target = gain.SHIPPED.parent / args.scenario
+        target = gain.SHIPPED.parent / (args.name or args.scenario)
         target.mkdir(parents=True, exist_ok=True)
         for name in ("gain.pt", "gain.json"):
             shutil.copy(Path(args.out) / name, target / name)

@@ -15,7 +15,7 @@ A(f), length and size, and predicts ``log(1 + revealed m²)``.
   least-squares line of A(f) onto the truth, so the comparison is fair to the estimate);
 - :class:`LearnedGainUtility` is utility A/dⁿ with the learned gain as A(f), the
   ``utility_learned[:n=N]`` agent of ``frontier-gym eval`` (the shipped model of
-  :data:`SHIPPED`, trained on the office scenario);
+  :data:`SHIPPED`, trained on the office scenario and the ``buildings`` maps' train split);
 - :class:`LearnedGainObservation` adds the learned gain to the observation's frontier table, one
   more column, for a policy to read.
 
@@ -48,8 +48,9 @@ WINDOW_M = 16.0
 CHANNELS = 4
 #: Per-cluster numbers beside the window: log(1 + A(f)), log(1 + length m), log(1 + cells).
 SCALARS = 3
-#: The shipped gain model, trained on the office scenario.
-SHIPPED = Path(__file__).resolve().parent.parent / "models" / "gains" / "office"
+#: The shipped gain model, trained on office episodes and on the train split of the ``buildings``
+#: track's maps (``frontier-gym maps --count 50 --seed 0``).
+SHIPPED = Path(__file__).resolve().parent.parent / "models" / "gains" / "office-buildings"
 #: Episode seeds of the data: training from ``TRAIN_SEED_BASE``, validation from
 #: ``VALIDATION_SEED_BASE`` (the benchmark's test seeds, 2**63 and up, are never used).
 TRAIN_SEED_BASE = 2 * 10**7
@@ -262,7 +263,7 @@ def load(folder: str | Path = SHIPPED) -> Any:
 class LearnedGainUtility(FrontierTeam):
     """Utility A/dⁿ (:class:`~frontier_gym.agents.FrontierTeam`, re-assigned every step) whose
     A(f) is the learned gain of each cluster of the team map (``folder``: a :func:`fit` output;
-    default the shipped office model). Reads only the belief."""
+    default the shipped model). Reads only the belief."""
 
     def __init__(self, env: Any, n: float = 2.0, folder: str | Path = SHIPPED) -> None:
         super().__init__(env, n=n)
