@@ -2,15 +2,14 @@
 //!
 //! As ROS `explore_lite` does, a goal is given up (blacklisted) when the robot heading for it
 //! made no progress for [`PROGRESS_TIMEOUT`] steps: progress is a decrease of the planned
-//! distance to the goal by at least [`PROGRESS_STEP`]. A robot that arrived but cannot see the
-//! frontier from there (its distance stays at 0) and a goal behind a passage the plan keeps
-//! failing to get through are both given up this way. Unlike `explore_lite`, switching goals
+//! distance to the goal by at least [`PROGRESS_STEP`]. A goal behind a passage the plan keeps
+//! failing to get through is given up this way. Unlike `explore_lite`, switching goals
 //! does not restart the clock: each robot keeps one clock per goal it chose within the last
 //! [`SWITCH_WINDOW`] steps, so a robot turning back and forth between two goals gives up the
 //! one it does not get nearer to.
 //!
 //! A robot that stands (moves less than [`STAND_DISTANCE`] a step) while it heads for a goal
-//! gives the goal up sooner, after [`ARRIVAL_TIMEOUT`] such steps in a row: at the goal or at
+//! gives the goal up sooner, after [`STAND_TIMEOUT`] such steps in a row: at the goal or at
 //! the block it looks at the goal from, that is time enough to turn and look, and what it has
 //! not seen by then it will not see from there; anywhere else it is not getting there. Route
 //! costs that wobble as teammates move could pass for progress and keep it standing for good.
@@ -36,7 +35,7 @@ pub const PROGRESS_STEP: f64 = 0.1;
 pub const GOAL_RADIUS: f64 = 0.5;
 /// Steps in a row a robot stands while heading for a goal before it gives the goal up (3 s at
 /// the default 0.1 s step: a half turn at the default 1.5 rad/s takes 2.1 s).
-pub const ARRIVAL_TIMEOUT: u32 = 30;
+pub const STAND_TIMEOUT: u32 = 30;
 /// Metres a step within which a robot stands (it turns in place, or waits).
 pub const STAND_DISTANCE: f64 = 0.005;
 /// A goal the robot did not head for during this many steps starts afresh when chosen again.
@@ -53,7 +52,7 @@ struct Effort {
     /// Step the robot last headed for it.
     chosen_at: u32,
     /// Step since which it stands, if it does.
-    arrived_at: Option<u32>,
+    standing_since: Option<u32>,
 }
 
 /// Given-up goals and the efforts that lead to giving up, for one team (module docs).
@@ -101,7 +100,7 @@ impl Blacklist {
 
     /// `robot` heads for `goal` at `step`, `distance` metres away by its plan, standing since
     /// the last step (`standing`) or not; returns whether the goal was given up now (no
-    /// progress for [`PROGRESS_TIMEOUT`] steps, or standing for [`ARRIVAL_TIMEOUT`] in a row).
+    /// progress for [`PROGRESS_TIMEOUT`] steps, or standing for [`STAND_TIMEOUT`] in a row).
     pub fn report(
         &mut self,
         robot: usize,
@@ -112,14 +111,14 @@ impl Blacklist {
     ) -> bool {
         let Some(efforts) = self.efforts.get_mut(robot) else { return false };
         efforts.retain(|e| step.saturating_sub(e.chosen_at) <= SWITCH_WINDOW);
-        let arrived = standing.then_some(step);
+        let since = standing.then_some(step);
         let Some(k) = efforts.iter().position(|e| near(e.goal, goal)) else {
             efforts.push(Effort {
                 goal,
                 best: distance,
                 progress_at: step,
                 chosen_at: step,
-                arrived_at: arrived,
+                standing_since: since,
             });
             return false;
         };
@@ -130,8 +129,8 @@ impl Blacklist {
             e.best = distance;
             e.progress_at = step;
         }
-        e.arrived_at = arrived.and(e.arrived_at.or(arrived));
-        let stood = e.arrived_at.is_some_and(|t| step.saturating_sub(t) >= ARRIVAL_TIMEOUT);
+        e.standing_since = since.and(e.standing_since.or(since));
+        let stood = e.standing_since.is_some_and(|t| step.saturating_sub(t) >= STAND_TIMEOUT);
         if stood || step.saturating_sub(e.progress_at) >= PROGRESS_TIMEOUT {
             self.give_up(goal);
             return true;
@@ -145,7 +144,7 @@ impl Blacklist {
             for e in efforts {
                 e.progress_at = e.progress_at.saturating_add(1);
                 e.chosen_at = e.chosen_at.saturating_add(1);
-                e.arrived_at = e.arrived_at.map(|t| t.saturating_add(1));
+                e.standing_since = e.standing_since.map(|t| t.saturating_add(1));
             }
         }
     }

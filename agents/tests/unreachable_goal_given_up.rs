@@ -5,13 +5,13 @@
 //! indices change every step), counted, and forgotten at reset.
 //!
 //! The goals are made unreachable by a robot that cannot move (a top speed of 1 mm/s): it
-//! stands, so each goal it is sent to is given up `ARRIVAL_TIMEOUT` steps after it was first
+//! stands, so each goal it is sent to is given up `STAND_TIMEOUT` steps after it was first
 //! chosen (a robot that moves without getting nearer: `PROGRESS_TIMEOUT`), and is not chosen
 //! again while other goals are left.
 
 mod common;
 
-use agents::blacklist::{Blacklist, ARRIVAL_TIMEOUT, GOAL_RADIUS, PROGRESS_TIMEOUT};
+use agents::blacklist::{Blacklist, GOAL_RADIUS, PROGRESS_TIMEOUT, STAND_TIMEOUT};
 use agents::{FrontierTeam, NearestFrontier};
 use env_core::sim::Action;
 use env_core::Sim;
@@ -34,7 +34,7 @@ fn a_team_gives_up_an_unreachable_goal_after_the_timeout_and_never_returns_to_it
         let mut team = FrontierTeam::new(common::choice(policy));
         let mut first: Option<([f64; 2], u32)> = None;
         let mut given_up_at = None;
-        for _ in 0..2 * ARRIVAL_TIMEOUT {
+        for _ in 0..2 * STAND_TIMEOUT {
             let step = sim.step_id().step;
             let actions = team.act(&sim.view());
             let chosen = team.last_assignment[0].map(|j| sim.clusters().as_slice()[j].goal);
@@ -50,7 +50,7 @@ fn a_team_gives_up_an_unreachable_goal_after_the_timeout_and_never_returns_to_it
                     team.given_up_goals()[0]
                 );
                 assert!(
-                    step - since <= ARRIVAL_TIMEOUT + 1,
+                    step - since <= STAND_TIMEOUT + 1,
                     "{policy}: step {step}: gave up only {} steps after choosing the goal",
                     step - since
                 );
@@ -81,9 +81,9 @@ fn nearest_frontier_gives_up_an_unreachable_goal() {
         let a: Action = policy.act(&sim.view(), 0);
         sim.step(&[a]).unwrap();
         step += 1;
-        assert!(step <= ARRIVAL_TIMEOUT + 2, "not given up by step {step}");
+        assert!(step <= STAND_TIMEOUT + 2, "not given up by step {step}");
     }
-    assert!(step >= ARRIVAL_TIMEOUT, "given up at step {step}, before the timeout");
+    assert!(step >= STAND_TIMEOUT, "given up at step {step}, before the timeout");
 }
 
 #[test]
@@ -135,7 +135,7 @@ fn a_robot_standing_where_its_route_ends_gives_the_goal_up_after_the_arrival_tim
     }
     assert_eq!(
         given_up,
-        Some(ARRIVAL_TIMEOUT),
+        Some(STAND_TIMEOUT),
         "standing at its path's end: given up at the arrival timeout"
     );
     // A robot still on its way keeps the goal while it progresses.
