@@ -9,11 +9,12 @@
 //! path if that path's first stretch keeps clear of the other's, and where it waits it turns
 //! to face its own path, to drive off at once (`agents::Traffic`).
 
+mod common;
+
 use agents::navigation::{SyncedGrid, KEEP_APART};
 use agents::Traffic;
 use env_core::sim::Action;
-use env_core::world::{save_pgm, GroundTruth};
-use env_core::{Config, GridSpec, Sim};
+use env_core::Sim;
 
 const RADIUS: f64 = 0.2;
 /// Where robot 0 stands and the height of the lane it drives east along, metres.
@@ -22,29 +23,8 @@ const LANE_START: [f64; 2] = [1.0, 2.03];
 /// A 5 × 5 m open room (0.05 m cells), two robots of [`RADIUS`]: robot 0 at [`LANE_START`]
 /// facing east, robot 1 at `(2.0, y)` facing north.
 fn room(y: f64) -> Sim {
-    let spec = GridSpec::new(100, 100, 0.05, [0.0, 0.0]).unwrap();
-    let mut truth = GroundTruth::filled(spec, true);
-    for iy in 2..98 {
-        for ix in 2..98 {
-            truth.set_occupied(ix, iy, false);
-        }
-    }
-    let dir = std::env::temp_dir().join(format!("agents_gives_way_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(format!("room_{y}.pgm"));
-    save_pgm(&truth, &path).unwrap();
-    let text = format!(
-        "[world]\ngenerator = \"file\"\nmap_file = {:?}\nresolution = 0.05\n\
-         [robot]\ncount = 2\nradius = {RADIUS}\nspawn = [[{}, {}, 0.0], [2.0, {y}, 1.5707963267948966]]\n\
-         [lidar]\nnoise_std = 0.0\n[episode]\nexplored_threshold = 0.0\nend_without_frontiers = false\nmax_steps = 100\n",
-        path.to_str().unwrap(),
-        LANE_START[0],
-        LANE_START[1],
-    );
-    let mut sim =
-        Sim::new(Config::builtin("office", Some(text.parse().unwrap())).unwrap()).unwrap();
-    sim.reset(0).unwrap();
-    sim
+    let spawn = [[LANE_START[0], LANE_START[1], 0.0], [2.0, y, std::f64::consts::FRAC_PI_2]];
+    common::open_room(100, &spawn, 100)
 }
 
 /// Robot 0's path: east along the lane, 2.5 m.

@@ -4,37 +4,15 @@
 //! `navigation::keep_off_walls`, a one-step look-ahead against the belief's wall cells: the
 //! disc never reaches the wall, and drives on instead of standing before it.
 
+mod common;
+
 use agents::navigation::{keep_off_walls, wall_clearance, WALL_MARGIN};
 use env_core::sim::Action;
-use env_core::world::{save_pgm, GroundTruth};
-use env_core::{Config, GridSpec, Sim};
+use env_core::Sim;
 
 /// A 2 × 2 m room (0.05 m cells), a robot of 0.2 m at `spawn`, the lidar exact.
 fn room(spawn: [f64; 3]) -> Sim {
-    let spec = GridSpec::new(40, 40, 0.05, [0.0, 0.0]).unwrap();
-    let mut truth = GroundTruth::filled(spec, true);
-    for iy in 2..38 {
-        for ix in 2..38 {
-            truth.set_occupied(ix, iy, false);
-        }
-    }
-    let dir = std::env::temp_dir().join(format!("agents_wall_guard_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("room.pgm");
-    save_pgm(&truth, &path).unwrap();
-    let text = format!(
-        "[world]\ngenerator = \"file\"\nmap_file = {:?}\nresolution = 0.05\n\
-         [robot]\nradius = 0.2\nspawn = [[{}, {}, {}]]\n[lidar]\nnoise_std = 0.0\n\
-         [episode]\nexplored_threshold = 0.0\nend_without_frontiers = false\nmax_steps = 1000\n",
-        path.to_str().unwrap(),
-        spawn[0],
-        spawn[1],
-        spawn[2]
-    );
-    let mut sim =
-        Sim::new(Config::builtin("office", Some(text.parse().unwrap())).unwrap()).unwrap();
-    sim.reset(0).unwrap();
-    sim
+    common::open_room(40, &[spawn], 1000)
 }
 
 #[test]

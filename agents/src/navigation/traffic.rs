@@ -118,18 +118,26 @@ impl Traffic {
         lanes
     }
 
-    /// The robots `robot` must give way to now: higher priority, near, and their path ahead
-    /// passes it.
-    fn conflicts(&self, view: &BeliefView<'_>, robot: usize) -> Vec<usize> {
+    /// The robots of higher priority than `robot` within [`YIELD_DISTANCE`] radii of it.
+    fn near(&self, view: &BeliefView<'_>, robot: usize) -> Vec<usize> {
         let r = view.robot_radius();
         let p = view.poses()[robot];
         (0..robot.min(self.paths.len()))
             .filter(|&j| {
                 let q = view.poses()[j];
                 (q[0] - p[0]).hypot(q[1] - p[1]) < YIELD_DISTANCE * r
-                    && near_path(self.ahead(j, r), [p[0], p[1]]) < KEEP_APART * r
             })
             .collect()
+    }
+
+    /// The robots `robot` must give way to now: higher priority, near, and their path ahead
+    /// passes it.
+    fn conflicts(&self, view: &BeliefView<'_>, robot: usize) -> Vec<usize> {
+        let r = view.robot_radius();
+        let p = view.poses()[robot];
+        let mut near = self.near(view, robot);
+        near.retain(|&j| near_path(self.ahead(j, r), [p[0], p[1]]) < KEEP_APART * r);
+        near
     }
 
     /// If `robot` has to give way this step, the path it follows instead (start first; one
@@ -150,13 +158,7 @@ impl Traffic {
             if step >= self.hold_until[robot] {
                 return None;
             }
-            let p = view.poses()[robot];
-            let near: Vec<usize> = (0..robot.min(self.paths.len()))
-                .filter(|&j| {
-                    let q = view.poses()[j];
-                    (q[0] - p[0]).hypot(q[1] - p[1]) < YIELD_DISTANCE * r
-                })
-                .collect();
+            let near = self.near(view, robot);
             // Its own way, if it turns in place or leads away from the lanes it gave way to
             // (the start is its block's centre, not where it stands).
             let lanes = self.lanes(view, &near);

@@ -1,4 +1,4 @@
-//! A narrow looping corridor world and a team runner shared by the team-traffic regression
+//! A narrow looping corridor world, an open room and a team runner shared by the regression
 //! tests (and the measurement example, which includes this file).
 #![allow(dead_code)]
 
@@ -144,4 +144,34 @@ pub fn run(sim: &mut Sim, team: &mut FrontierTeam, seed: u64) -> Run {
             return out;
         }
     }
+}
+
+/// A simulator (reset with seed 0) on an open square room of `cells` × `cells` cells of 0.05 m
+/// with a wall two cells thick around it, robots of 0.2 m at `spawn`, an exact lidar, and
+/// episodes that do not end when the room is known (at `max_steps` only).
+pub fn open_room(cells: usize, spawn: &[[f64; 3]], max_steps: u32) -> Sim {
+    static FILES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let spec = GridSpec::new(cells, cells, 0.05, [0.0, 0.0]).unwrap();
+    let mut truth = GroundTruth::filled(spec, true);
+    for iy in 2..cells - 2 {
+        for ix in 2..cells - 2 {
+            truth.set_occupied(ix, iy, false);
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("agents_room_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let k = FILES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let path = dir.join(format!("room_{k}.pgm"));
+    env_core::world::save_pgm(&truth, &path).unwrap();
+    let text = format!(
+        "[world]\ngenerator = \"file\"\nmap_file = {:?}\nresolution = 0.05\n\
+         [robot]\ncount = {}\nradius = 0.2\nspawn = {spawn:?}\n[lidar]\nnoise_std = 0.0\n\
+         [episode]\nexplored_threshold = 0.0\nend_without_frontiers = false\nmax_steps = {max_steps}\n",
+        path.to_str().unwrap(),
+        spawn.len(),
+    );
+    let mut sim =
+        Sim::new(Config::builtin("office", Some(text.parse().unwrap())).unwrap()).unwrap();
+    sim.reset(0).unwrap();
+    sim
 }
