@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import pickle
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -12,7 +13,7 @@ from frontier_gym._core import NearestFrontierPolicy, TeamPolicy
 from frontier_gym.core.spec import shown
 from frontier_gym.envs.explore import ExploreEnv
 
-__all__ = ["FrontierTeam", "LookaheadTeacher", "NearestFrontier"]
+__all__ = ["CommittedUtility", "FrontierTeam", "LookaheadTeacher", "NearestFrontier"]
 
 
 class NearestFrontier:
@@ -107,43 +108,39 @@ class FrontierTeam:
         return int(self._policy.given_up)
 
 
-class LookaheadTeacher:
-    """A privileged teacher that looks one goal ahead in the true world (one robot).
+class CommittedUtility:
+    """Utility A/dⁿ that commits to a goal until its frontier goes away (one robot).
 
-    Visser & Slamet's utility ``A/dⁿ`` decides where each step drives, but at every decision
-    point (no goal yet, or the goal's frontier gone) the teacher tries its ``candidates`` best
-    clusters (the utility's own choice and the next ones by ``A/dⁿ`` with straight-line
-    distances) in copies of the simulator: in each copy it drives to that cluster, then lets
-    the utility choose for the rest of ``horizon`` steps, and it scores the copy by the area
-    under its explored-fraction curve. It commits to the best (ties to the utility's choice)
-    until that frontier goes away. A rollout of the base policy (Bertsekas' rollout
-    algorithm): the simulator is deterministic, so the rollout of the chosen goal explores at
-    least as much over the horizon as the rollout of the utility's own choice (the episode then
-    goes on with the teacher deciding again, not as either rollout did).
-
-    The copies step the ground truth, so this reads what no observation holds: a teacher for
-    imitation and a reference on the benchmark (the ``lookahead`` agent), never a baseline.
-    Each decision costs ``candidates`` copies (a copy replays the episode so far) and
-    ``candidates × horizon`` steps.
+    At a decision point (no goal yet, or the goal's frontier gone) it ranks its ``candidates``
+    clusters: the utility's own choice first, then the next ones by ``A/dⁿ`` with straight-line
+    distances from the robot's estimated pose, A being each cluster's A(f) or, with ``gains``
+    (a function of the simulator giving one value per cluster of ``sim.frontier_clusters()``,
+    a learned gain for instance), those values. :meth:`choose` picks one of them (here: the
+    utility's own) and the robot drives there along the utility's planned path, each step,
+    until that frontier goes away. Subclasses choose otherwise: :class:`LookaheadTeacher` by
+    rollouts in the true world, the learned lookahead
+    (:class:`~frontier_gym.training.lookahead.LearnedLookahead`) by a network reading the belief.
+    Works in every action mode.
     """
 
-    def __init__(self, env: gym.Env, n: float = 2.0, candidates: int = 4, horizon: int = 200, commit_radius: float = 1.0) -> None:
+    def __init__(self, env: gym.Env, n: float = 2.0, candidates: int = 4, commit_radius: float = 1.0,
+                 gains: Callable[[Any], Sequence[float]] | None = None) -> None:
         base = env.unwrapped
         if not isinstance(base, ExploreEnv):
-            raise TypeError(f"LookaheadTeacher needs a frontier_gym ExploreEnv (one robot), got {type(base).__name__}")
-        for name, value, low in (("candidates", candidates, 1), ("horizon", horizon, 1)):
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                raise ValueError(f"{name} must be an integer ≥ {low}, got {shown(value)}")
+            raise TypeError(f"{type(self).__name__} needs a frontier_gym ExploreEnv (one robot), got {type(base).__name__}")
+        if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 1:
+            raise ValueError(f"candidates must be an integer ≥ 1, got {shown(candidates)}")
         if not (math.isfinite(n) and n >= 0):
             raise ValueError(f"n must be a finite number ≥ 0, got {shown(n)}")
         if not (math.isfinite(commit_radius) and commit_radius > 0):
             raise ValueError(f"commit_radius must be a finite number > 0 (m), got {shown(commit_radius)}")
         self._env = base
-        self.n, self.candidates, self.horizon, self.commit_radius = float(n), candidates, horizon, float(commit_radius)
+        self.n, self.candidates, self.commit_radius = float(n), candidates, float(commit_radius)
+        self._gains = gains
         self._policy = TeamPolicy("utility", self.n)
         self._goal: tuple[float, float] | None = None
         self._episode: tuple[int | None, int] | None = None
-        #: Decisions taken in this episode (rollouts run), and how many differed from the utility's.
+        #: Decisions taken in this episode, and how many differed from the utility's own choice.
         self.decisions = 0
         self.overruled = 0
 
@@ -160,28 +157,70 @@ class LookaheadTeacher:
             return self._policy.act(sim)[0]
         gains, self._goal = _follow(clusters, self._goal, self.commit_radius)
         if gains is None:
-            j = self._decide(sim, clusters)
+            order, values = self.candidate_order(sim, clusters)
+            j = self.choose(sim, clusters, order, values)
+            self.decisions += 1
+            self.overruled += int(j != order[0])
             gains, self._goal = _forced(clusters, j), _point(clusters[j]["goal"])
         return self._policy.act(sim, gains=gains)[0]
+
+    def candidate_order(self, sim: Any, clusters: list[Any]) -> tuple[list[int], list[float]]:
+        """The candidates of a decision (indices into ``clusters``, the utility's own choice
+        first) and every cluster's gain A (the ``gains`` function's, or the clusters' A(f))."""
+        values = [float(c["gain"]) for c in clusters] if self._gains is None else [float(v) for v in self._gains(sim)]
+        probe = TeamPolicy("utility", self.n)
+        probe.act(sim, gains=None if self._gains is None else values)
+        own = probe.last_assignment()[0]
+        pose = sim.estimated_poses()[0]
+        ranked = sorted(range(len(clusters)), key=lambda j: -_utility(values[j], clusters[j], pose, self.n))
+        order = ([own] if own is not None else []) + [j for j in ranked if j != own]
+        return order[: self.candidates], values
+
+    def choose(self, sim: Any, clusters: list[Any], order: list[int], gains: list[float]) -> int:
+        """The cluster to commit to, one of ``order`` (here the utility's own choice)."""
+        return order[0]
 
     def given_up(self) -> int:
         """Goals the utility it follows gave up in this episode (no progress towards them)."""
         return int(self._policy.given_up)
 
-    def _decide(self, sim: Any, clusters: list[Any]) -> int:
-        probe = TeamPolicy("utility", self.n)
-        probe.act(sim)
-        own = probe.last_assignment()[0]
-        pose = sim.poses()[0]
-        ranked = sorted(range(len(clusters)), key=lambda j: -_utility(clusters[j], pose, self.n))
-        order = ([own] if own is not None else []) + [j for j in ranked if j != own]
-        best, best_score = order[0], -math.inf
-        for j in order[: self.candidates]:
-            score = self._rollout(sim, clusters[j]["goal"])
-            if score > best_score:
-                best, best_score = j, score
-        self.decisions += 1
-        self.overruled += int(best != order[0])
+
+class LookaheadTeacher(CommittedUtility):
+    """A privileged teacher that looks one goal ahead in the true world (one robot).
+
+    Visser & Slamet's utility ``A/dⁿ`` decides where each step drives, but at every decision
+    point (no goal yet, or the goal's frontier gone) the teacher tries its ``candidates`` best
+    clusters (the utility's own choice and the next ones by ``A/dⁿ`` with straight-line
+    distances, see :class:`CommittedUtility`) in copies of the simulator: in each copy it
+    drives to that cluster, then lets the utility (with the clusters' own A(f)) choose for the
+    rest of ``horizon`` steps, and it scores the copy by the area under its explored-fraction
+    curve. It commits to the best (ties to the utility's choice) until that frontier goes away.
+    A rollout of the base policy (Bertsekas' rollout algorithm): the simulator is
+    deterministic, so the rollout of the chosen goal explores at least as much over the horizon
+    as the rollout of the utility's own choice (the episode then goes on with the teacher
+    deciding again, not as either rollout did).
+
+    The copies step the ground truth, so this reads what no observation holds: a teacher for
+    imitation and a reference on the benchmark (the ``lookahead`` agent), never a baseline.
+    Each decision costs ``candidates`` copies (a copy replays the episode so far) and
+    ``candidates × horizon`` steps. ``on_decision``, when set, is called at every decision
+    with ``(sim, clusters, order, gains, scores)``: the candidates and their rollout scores,
+    labels for a student (:mod:`frontier_gym.training.lookahead`).
+    """
+
+    def __init__(self, env: gym.Env, n: float = 2.0, candidates: int = 4, horizon: int = 200, commit_radius: float = 1.0,
+                 gains: Callable[[Any], Sequence[float]] | None = None) -> None:
+        if isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 1:
+            raise ValueError(f"horizon must be an integer ≥ 1, got {shown(horizon)}")
+        super().__init__(env, n=n, candidates=candidates, commit_radius=commit_radius, gains=gains)
+        self.horizon = horizon
+        self.on_decision: Callable[[Any, list[Any], list[int], list[float], list[float]], None] | None = None
+
+    def choose(self, sim: Any, clusters: list[Any], order: list[int], gains: list[float]) -> int:
+        scores = [self._rollout(sim, clusters[j]["goal"]) for j in order]
+        best = order[max(range(len(order)), key=lambda i: (scores[i], -i))]
+        if self.on_decision is not None:
+            self.on_decision(sim, clusters, order, gains, scores)
         return best
 
     def _rollout(self, sim: Any, goal: Any) -> float:
@@ -205,9 +244,9 @@ def _point(p: Any) -> tuple[float, float]:
     return (float(p[0]), float(p[1]))
 
 
-def _utility(cluster: Any, pose: Any, n: float) -> float:
+def _utility(gain: float, cluster: Any, pose: Any, n: float) -> float:
     d = math.hypot(cluster["goal"][0] - pose[0], cluster["goal"][1] - pose[1])
-    return float(cluster["gain"]) / max(d, 1e-3) ** n
+    return gain / max(d, 1e-3) ** n
 
 
 def _cluster_near(clusters: list[Any], goal: tuple[float, float] | None, radius: float) -> int | None:

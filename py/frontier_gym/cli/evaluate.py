@@ -35,9 +35,12 @@ def add_parser(sub: Any) -> None:
     ev.add_argument("--robots", type=int_in(1), default=None, help="team size (default: the scenario's robot count)")
     ev.add_argument("--agent", type=agent_arg, action="append",
                     help="utility[:n=N] | exponential[:lam=L] | nearest | random | oracle[:n=N] (privileged: the true gain) | "
-                         "lookahead[:n=N,candidates=K,horizon=H] (privileged: rollouts in the true world; one robot) | "
+                         "lookahead[:n=N,candidates=K,horizon=H,learned_gain=1] (privileged: rollouts in the true world; one robot; "
+                         "learned_gain=1 ranks its candidates with the learned gain) | "
                          "random_actions (uniform random actions; one robot) | utility_learned[:n=N] (utility with the "
-                         "learned gain; needs the sb3 extra) | model:FILE (repeatable; "
+                         "learned gain; needs the sb3 extra) | learned_lookahead[:n=N,candidates=K,margin=M] (the lookahead "
+                         "teacher's student: a network chooses among the K best goals; one robot; needs the sb3 extra) | "
+                         "model:FILE (repeatable; "
                     "default: utility:n=1, utility:n=2, nearest, random)")
     ev.add_argument("--model", type=model_arg, action="append", metavar="NAME|FILE",
                     help="a model written by frontier-gym train (its model.zip or policy.pt, or the checkpoint folder of a "

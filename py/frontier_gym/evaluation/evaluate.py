@@ -137,12 +137,16 @@ AGENT_PARAMETERS: dict[str, tuple[str, ...]] = {
     # Privileged: utility A/d^n with the area a visit would truly reveal as A (a teacher).
     "oracle": ("n", "hysteresis", "on_arrival"),
     # Privileged: utility A/d^n whose decisions are checked by rollouts in the true world.
-    "lookahead": ("n", "candidates", "horizon"),
+    # learned_gain=1: its candidates ranked with the learned gain (the learned lookahead's teacher).
+    "lookahead": ("n", "candidates", "horizon", "learned_gain"),
     # Uniform random actions of the action space (valid rows in the frontier mode), one
     # robot: the floor a trained policy must beat.
     "random_actions": ("seed",),
     # Utility A/d^n whose A(f) is the shipped learned gain (frontier_gym.training.gain).
     "utility_learned": ("n",),
+    # The lookahead teacher's student: its decisions taken by a network reading the belief
+    # (frontier_gym.training.lookahead); margin in percentage points.
+    "learned_lookahead": ("n", "candidates", "margin"),
 }
 
 
@@ -156,7 +160,8 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
         return name, {"path": models.resolve(rest)}  # type: ignore[dict-item]
     if name not in AGENT_PARAMETERS:
         raise ValueError(f"unknown agent {shown(name)}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, oracle[:n=N], "
-                         "lookahead[:n=N,candidates=K,horizon=H], random_actions, model:PATH")
+                         "lookahead[:n=N,candidates=K,horizon=H], random_actions, utility_learned[:n=N], "
+                         "learned_lookahead[:n=N,candidates=K,margin=M], model:PATH")
     allowed = AGENT_PARAMETERS[name]
     params: dict[str, float] = {}
     for part in filter(None, rest.split(",")):
@@ -179,6 +184,9 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
             raise ValueError(f"parameter {key} of agent {shown(name)} must be a finite number, got {shown(value[:40])}")
         if key in ("candidates", "horizon") and not (number.is_integer() and 1 <= number <= 10_000):
             raise ValueError(f"parameter {key} of agent {shown(name)} must be an integer in [1, 10000], got {shown(value[:40])}")
+        if key == "learned_gain" and number not in (0.0, 1.0):
+            raise ValueError(f"parameter learned_gain of agent {shown(name)} is 1 (candidates ranked with the learned gain) "
+                             f"or 0 (with A(f)), got {shown(value[:40])}")
         if key == "on_arrival" and number not in (0.0, 1.0):
             raise ValueError(f"parameter on_arrival of agent {shown(name)} is 1 (re-assign on arrival) or 0 (every step), got {shown(value[:40])}")
         params[key] = number
@@ -196,16 +204,19 @@ def agent_label(spec: str) -> str:
         return f"model {Path(path.parent.name) / path.name}" if path.parent.name else f"model {path.name}"
     base = {"utility": "utility A/d^n", "exponential": "exponential", "nearest": "nearest frontier", "random": "random frontier",
             "oracle": "oracle (true gain) A/d^n", "lookahead": "lookahead teacher A/d^n",
-            "random_actions": "random actions", "utility_learned": "utility A/d^n, learned gain"}[name]
+            "random_actions": "random actions", "utility_learned": "utility A/d^n, learned gain",
+            "learned_lookahead": "learned lookahead A/d^n"}[name]
     fmt = lambda v: f"{v:g}"  # noqa: E731
     parts = []
     if name in ("utility", "oracle"):
         parts.append(f"n = {fmt(params.get('n', 1.0))}")
     if name == "utility_learned":
         parts.append(f"n = {fmt(params.get('n', 2.0))}")
-    if name == "lookahead":
+    if name in ("lookahead", "learned_lookahead"):
         parts.append(f"n = {fmt(params.get('n', 2.0))}")
-        parts.extend(f"{key} {fmt(params[key])}" for key in ("candidates", "horizon") if key in params)
+        parts.extend(f"{key} {fmt(params[key])}" for key in ("candidates", "horizon", "margin") if key in params)
+        if params.get("learned_gain"):
+            parts.append("learned gain")
     if name == "exponential":
         parts.append(f"λ = {fmt(params.get('lam', 0.5))}")
     if params.get("hysteresis"):
@@ -221,12 +232,25 @@ def baseline_agent(env: Any, name: str, params: dict[str, float], seed: int = 0)
     """The :class:`~frontier_gym.agents.FrontierTeam` of a parsed baseline spec (see
     :func:`parse_agent`) on ``env``; ``seed`` seeds the random choice unless the spec does.
     ``lookahead`` is the :class:`~frontier_gym.agents.LookaheadTeacher` (one robot),
-    ``utility_learned`` the :class:`~frontier_gym.training.gain.LearnedGainUtility`."""
+    ``utility_learned`` the :class:`~frontier_gym.training.gain.LearnedGainUtility`,
+    ``learned_lookahead`` the :class:`~frontier_gym.training.lookahead.LearnedLookahead` (one robot)."""
+    if name in ("lookahead", "learned_lookahead") and not isinstance(getattr(env, "unwrapped", None), ExploreEnv):
+        who = "the lookahead teacher" if name == "lookahead" else "the learned lookahead"
+        raise ValueError(f"{who} drives one robot: --robots 1")
+    if name == "learned_lookahead":
+        from frontier_gym.training.lookahead import LearnedLookahead
+
+        return LearnedLookahead(env, n=params.get("n", 2.0), candidates=int(params.get("candidates", 4)),
+                                margin=params.get("margin", 0.0))
     if name == "lookahead":
-        if not isinstance(getattr(env, "unwrapped", None), ExploreEnv):
-            raise ValueError("the lookahead teacher drives one robot: --robots 1")
+        gains = None
+        if params.get("learned_gain"):
+            from frontier_gym.training.gain import load
+            from frontier_gym.training.lookahead import learned_gains
+
+            gains = learned_gains(load())
         return LookaheadTeacher(env, n=params.get("n", 2.0), candidates=int(params.get("candidates", 4)),
-                                horizon=int(params.get("horizon", 200)))
+                                horizon=int(params.get("horizon", 200)), gains=gains)
     if name == "utility_learned":
         # Without the sb3 extra, importing frontier_gym.training is one MissingExtraError line.
         from frontier_gym.training.gain import LearnedGainUtility
