@@ -92,6 +92,7 @@ nav:
       - Training with SB3: topics/training-sb3.md
       - Privileged teachers: topics/teacher.md
       - A learned gain: topics/learned-gain.md
+      - A learned lookahead: topics/learned-lookahead.md
       - RLlib and clusters: topics/rllib.md
       - Benchmark protocol: topics/benchmark.md
       - Command line: topics/cli.md
@@ -106,6 +107,7 @@ nav:
       - Generated maps: results/generated-maps.md
       - The privileged teachers: results/teacher.md
       - The learned gain: results/learned-gain.md
+      - The learned lookahead: results/learned-lookahead.md
   - Reference:
       - Python API: reference/api.md
       - Configuration reference: reference/config.md

@@ -61,7 +61,7 @@ def main() -> None:
     parser.add_argument("--first-episode", type=int, default=0,
                         help="seeds from the bases + this (to add episodes to an earlier run's)")
     parser.add_argument("--horizon", type=int, default=200)
-    parser.add_argument("--epochs", type=int, default=200)
+    parser.add_argument("--epochs", type=int, default=60)
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--data", action="append",
                         help="fit from this decisions.npz instead of playing (repeatable: their decisions together)")

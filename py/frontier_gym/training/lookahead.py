@@ -9,9 +9,9 @@ but whose region is a dead end. This module distils it:
 - :func:`collect` plays the teacher (candidates ranked by utility A/dⁿ with the learned gain of
   :mod:`frontier_gym.training.gain`) and records, at every decision, the :data:`FEATURES`
   numbers of each candidate (:func:`candidate_features`, belief only) and its rollout score;
-- :func:`fit` trains a :class:`LookaheadNet` to predict each candidate's advantage over the
-  utility's own choice (its rollout's mean explored fraction minus the own choice's, in
-  percentage points) and reports, on validation decisions, how much of the teacher's lead its
+- :func:`fit` trains a :class:`LookaheadNet` to score the candidates as their advantages over
+  the utility's own choice rank them (a rollout's mean explored fraction minus the own
+  choice's, in percentage points; listwise, see :func:`fit`) and reports, on validation decisions, how much of the teacher's lead its
   choices keep (``regret``: what a choice loses against the teacher's best);
 - :class:`LearnedLookahead` is the student: the same decisions as the teacher
   (:class:`~frontier_gym.agents.CommittedUtility`), each taken by the network instead of
@@ -39,6 +39,8 @@ from frontier_gym.training import gain as gain_model
 
 #: Numbers per candidate, see :func:`candidate_features`.
 FEATURES = 18
+#: Temperature (percentage points) of the softmax over a decision's candidates in :func:`fit`.
+TEMPERATURE = 0.5
 #: Radius (m) within which other clusters count as a candidate's neighbours.
 NEIGHBOUR_M = 3.0
 #: The shipped learned lookahead (trained on office episodes and the ``buildings`` maps' train split).
@@ -176,9 +178,9 @@ def _net() -> Any:
     from torch import nn
 
     class LookaheadNet(nn.Module):
-        """Two hidden layers over a candidate's numbers: its predicted advantage (percentage
-        points of mean explored fraction over the teacher's horizon) over the utility's own
-        choice."""
+        """Two hidden layers over a candidate's numbers: its predicted advantage over the
+        utility's own choice (percentage points of mean explored fraction over the teacher's
+        horizon), up to a constant of the decision."""
 
         def __init__(self) -> None:
             super().__init__()
@@ -218,10 +220,13 @@ def regret(data: DecisionData, chosen: np.ndarray) -> float:
     return float(np.mean(best - data.advantage[np.arange(len(chosen)), chosen]))
 
 
-def fit(train: DecisionData, validation: DecisionData, out: str | Path, epochs: int = 200, learning_rate: float = 1e-3,
-        weight_decay: float = 1e-4, seed: int = 0) -> dict[str, Any]:
-    """Train a :class:`LookaheadNet` on ``train`` (mean squared error of the advantages of valid
-    candidates); write ``lookahead.pt`` and ``lookahead.json`` (its regret on ``validation``
+def fit(train: DecisionData, validation: DecisionData, out: str | Path, epochs: int = 60, learning_rate: float = 1e-3,
+        weight_decay: float = 1e-2, seed: int = 0) -> dict[str, Any]:
+    """Train a :class:`LookaheadNet` on ``train``: per decision, the softmax of the candidates'
+    predicted advantages against the softmax of their rollout advantages, both at
+    :data:`TEMPERATURE` points (a listwise cross-entropy: the choice among a decision's
+    candidates is what counts, not each advantage's value, which the rollouts measure with
+    much noise). Writes ``lookahead.pt`` and ``lookahead.json`` (its regret on ``validation``
     beside the utility's own choices' and the teacher's agreement) into ``out``; returns the
     record."""
     import torch
@@ -232,14 +237,17 @@ def fit(train: DecisionData, validation: DecisionData, out: str | Path, epochs: 
     net.mean.copy_(torch.from_numpy(rows.mean(axis=0)))
     net.scale.copy_(torch.from_numpy(np.maximum(rows.std(axis=0), 1e-3)))
     opt = torch.optim.Adam(net.parameters(), lr=learning_rate, weight_decay=weight_decay)
-    x, y = torch.from_numpy(rows), torch.from_numpy(train.advantage[train.valid])
+    x, valid = torch.from_numpy(train.features), torch.from_numpy(train.valid)
+    padding = torch.tensor(-1e9)
+    target = torch.softmax(torch.where(valid, torch.from_numpy(train.advantage) / TEMPERATURE, padding), dim=1)
     generator = torch.Generator().manual_seed(seed)
     started = time.perf_counter()
     for _ in range(epochs):
-        order = torch.randperm(len(y), generator=generator)
-        for i in range(0, len(y), 256):
-            idx = order[i:i + 256]
-            loss = torch.nn.functional.mse_loss(net(x[idx]), y[idx])
+        order = torch.randperm(len(x), generator=generator)
+        for i in range(0, len(x), 64):
+            idx = order[i:i + 64]
+            logits = torch.where(valid[idx], net(x[idx]) / TEMPERATURE, padding)
+            loss = -(target[idx] * torch.log_softmax(logits, dim=1)).sum(dim=1).mean()
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -251,6 +259,7 @@ def fit(train: DecisionData, validation: DecisionData, out: str | Path, epochs: 
     record = {
         "format": 1,
         "features": FEATURES,
+        "temperature": TEMPERATURE,
         "train_decisions": len(train),
         "validation_decisions": len(validation),
         "epochs": epochs,
