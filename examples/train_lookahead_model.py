@@ -3,18 +3,25 @@ docs' "A learned lookahead" page).
 
     pip install 'frontier-gym[sb3]'
     frontier-gym maps --out maps --count 50 --seed 0
-    python examples/train_lookahead_model.py --episodes 40 --validation-episodes 8 \
-        --map-dir maps --map-episodes 40 --map-validation-episodes 8 --jobs 2 --out runs/lookahead
+    python examples/train_lookahead_model.py --episodes 36 --validation-episodes 8 \
+        --map-dir maps --map-episodes 36 --map-validation-episodes 8 --jobs 2 --out runs/lookahead-a
+    python examples/train_lookahead_model.py --first-episode 36 --episodes 64 --validation-episodes 4 \
+        --map-dir maps --map-episodes 64 --map-validation-episodes 4 --jobs 2 --out runs/lookahead-b
+    python examples/train_lookahead_model.py --data runs/lookahead-a/decisions.npz \
+        --data runs/lookahead-b/decisions.npz --episodes 100 --validation-episodes 12 --map-dir maps \
+        --map-episodes 100 --map-validation-episodes 12 --out runs/lookahead --install
 
 The lookahead teacher (4 candidates ranked by utility A/dⁿ, n = 2, with the shipped learned
 gain; 200-step rollouts) plays ``--episodes`` office episodes of 1000 steps (seeds from
 ``lookahead.TRAIN_SEED_BASE``) and ``--validation-episodes`` more (from
-``VALIDATION_SEED_BASE``); with ``--map-dir``, as many again on the train split of that
+``VALIDATION_SEED_BASE``); with ``--map-dir``, ``--map-episodes`` and ``--map-validation-episodes`` more on the train split of that
 ``frontier-gym maps`` folder (the test split's maps are never played). Every decision's
 candidates and rollout scores are kept in ``--out/decisions.npz`` (``--data`` fits from such a
 file again without playing); a ``LookaheadNet`` is fitted to them and ``--out`` receives
-``lookahead.pt`` and ``lookahead.json`` (the shipped model: two such runs, the second with
-``--first-episode`` past the first's seeds, fitted together by ``--data A --data B``). ``--install`` copies both into the package's
+``lookahead.pt`` and ``lookahead.json``. The shipped model is the three commands above: two
+collection runs, the second with ``--first-episode`` past the first's seeds, fitted together
+by ``--data A --data B`` (the episode counts given with ``--data`` are recorded in
+``lookahead.json``). ``--install`` copies both into the package's
 ``models/lookahead/NAME`` (``--name``, default ``office-buildings``).
 """
 
