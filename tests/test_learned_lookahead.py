@@ -5,6 +5,7 @@ decisions with the network instead of rollouts."""
 from __future__ import annotations
 
 import json
+import pickle
 from pathlib import Path
 from typing import Any
 
@@ -67,24 +68,24 @@ def test_recorded_decisions_score_the_candidates_against_the_own_choice(data: lo
     assert np.abs(data.advantage).max() < 50
 
 
-def test_features_read_only_the_belief() -> None:
-    # Two worlds that differ only beyond what the robot has seen give the same features.
+def test_features_are_those_of_the_belief_and_clusters_a_copy_replays() -> None:
     env = frontier_gym.make("office", **SMALL)
     env.reset(seed=5)
     for _ in range(20):
-        env.step(env.action_space.sample() * 0)
+        env.step(np.zeros(2))
     sim = env.unwrapped.sim  # type: ignore[attr-defined]
     clusters = sim.frontier_clusters()
+    assert len(clusters) >= 2, "20 steps leave several clusters"
     order = list(range(min(3, len(clusters))))
     gains = [float(c["gain"]) for c in clusters]
     f = lookahead.candidate_features(sim, clusters, order, gains, 2.0)
     assert f.shape == (len(order), lookahead.FEATURES) and np.isfinite(f).all()
-    copy = frontier_gym.make("office", **SMALL)
-    copy.reset(seed=5)
-    for _ in range(20):
-        copy.step(copy.action_space.sample() * 0)
-    again = copy.unwrapped.sim  # type: ignore[attr-defined]
-    np.testing.assert_array_equal(lookahead.candidate_features(again, again.frontier_clusters(), order, gains, 2.0), f)
+    np.testing.assert_array_equal(f[:, 0], np.linspace(0.0, 1.0, len(order)), "rank, own choice first")
+    np.testing.assert_allclose(f[:, 1], np.log1p(gains[: len(order)]), rtol=1e-6, err_msg="the gains given, not A(f)'s copy")
+    copy = pickle.loads(pickle.dumps(sim))
+    np.testing.assert_array_equal(lookahead.candidate_features(copy, copy.frontier_clusters(), order, gains, 2.0), f)
+    doubled = lookahead.candidate_features(sim, clusters, order, [2 * g for g in gains], 2.0)
+    assert (doubled[:, 1] > f[:, 1]).all(), "the gain columns follow the gains given"
 
 
 def test_fit_learns_which_candidate_the_rollouts_prefer(tmp_path: Path) -> None:

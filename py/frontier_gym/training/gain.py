@@ -29,7 +29,7 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -111,6 +111,13 @@ def cluster_features(sim: Any, robot: int = 0, rows: list[int] | None = None
     return windows, scalars, clusters
 
 
+def concatenated(parts: list[Any]) -> Any:
+    """One data set of ``parts`` (instances of one dataclass whose fields are arrays), each field
+    the fields of the parts end to end, in order."""
+    kind = type(parts[0])
+    return kind(**{f.name: np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(kind)})
+
+
 @dataclass
 class GainData:
     """Labelled clusters: windows, per-cluster numbers, the revealed area (m², the truth) and
@@ -127,8 +134,7 @@ class GainData:
     @staticmethod
     def concat(parts: list[GainData]) -> GainData:
         """One data set of the clusters of ``parts``, in order."""
-        return GainData(**{key: np.concatenate([getattr(d, key) for d in parts])
-                           for key in ("windows", "scalars", "revealed", "estimate")})
+        return concatenated(parts)
 
 
 def collect(scenario: str = "office", episodes: int = 100, seed_base: int = TRAIN_SEED_BASE, steps: int = 1000,

@@ -118,8 +118,7 @@ class DecisionData:
     @staticmethod
     def concat(parts: list[DecisionData]) -> DecisionData:
         """One data set of the decisions of ``parts``, in order."""
-        return DecisionData(**{key: np.concatenate([getattr(p, key) for p in parts])
-                               for key in ("features", "advantage", "valid")})
+        return gain_model.concatenated(parts)
 
 
 def collect(scenario: str = "office", episodes: int = 20, seed_base: int = TRAIN_SEED_BASE, steps: int = 1000,
