@@ -150,6 +150,13 @@ AGENT_PARAMETERS: dict[str, tuple[str, ...]] = {
 }
 
 
+#: The on/off parameters: what 1 and what 0 mean.
+SWITCHES = {
+    "on_arrival": ("re-assign on arrival", "every step"),
+    "learned_gain": ("candidates ranked with the learned gain", "with A(f)"),
+}
+
+
 def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
     """``"utility:n=2"`` → ``("utility", {"n": 2.0})``; ``"model:path.zip"`` → a model file;
     ``"model:NAME"`` → the ``policy.pt`` of a shipped model (:mod:`frontier_gym.models`)."""
@@ -160,7 +167,7 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
         return name, {"path": models.resolve(rest)}  # type: ignore[dict-item]
     if name not in AGENT_PARAMETERS:
         raise ValueError(f"unknown agent {shown(name)}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, oracle[:n=N], "
-                         "lookahead[:n=N,candidates=K,horizon=H], random_actions, utility_learned[:n=N], "
+                         "lookahead[:n=N,candidates=K,horizon=H,learned_gain=1], random_actions, utility_learned[:n=N], "
                          "learned_lookahead[:n=N,candidates=K,margin=M], model:PATH")
     allowed = AGENT_PARAMETERS[name]
     params: dict[str, float] = {}
@@ -184,11 +191,9 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
             raise ValueError(f"parameter {key} of agent {shown(name)} must be a finite number, got {shown(value[:40])}")
         if key in ("candidates", "horizon") and not (number.is_integer() and 1 <= number <= 10_000):
             raise ValueError(f"parameter {key} of agent {shown(name)} must be an integer in [1, 10000], got {shown(value[:40])}")
-        if key == "learned_gain" and number not in (0.0, 1.0):
-            raise ValueError(f"parameter learned_gain of agent {shown(name)} is 1 (candidates ranked with the learned gain) "
-                             f"or 0 (with A(f)), got {shown(value[:40])}")
-        if key == "on_arrival" and number not in (0.0, 1.0):
-            raise ValueError(f"parameter on_arrival of agent {shown(name)} is 1 (re-assign on arrival) or 0 (every step), got {shown(value[:40])}")
+        if key in SWITCHES and number not in (0.0, 1.0):
+            on, off = SWITCHES[key]
+            raise ValueError(f"parameter {key} of agent {shown(name)} is 1 ({on}) or 0 ({off}), got {shown(value[:40])}")
         params[key] = number
     return name, params
 

@@ -238,10 +238,7 @@ def fit(train: GainData, validation: GainData, out: str | Path, epochs: int = 12
         "estimate_fit": {"slope": float(slope), "intercept": float(intercept)},
         "mean_revealed_m2": float(validation.revealed.mean()),
     }
-    folder = Path(out)
-    folder.mkdir(parents=True, exist_ok=True)
-    torch.save(net.state_dict(), folder / "gain.pt")
-    (folder / "gain.json").write_text(json.dumps(record, indent=2) + "\n")
+    save(net, record, out, "gain")
     return record
 
 
@@ -258,10 +255,24 @@ def predict(net: Any, windows: np.ndarray, scalars: np.ndarray) -> np.ndarray:
 
 def load(folder: str | Path = SHIPPED) -> Any:
     """The :class:`GainNet` of ``folder``'s ``gain.pt`` (weights only: nothing is unpickled)."""
+    return load_weights(_net(), folder, "gain")
+
+
+def save(net: Any, record: dict[str, Any], out: str | Path, stem: str) -> None:
+    """Write ``net``'s weights to ``out/STEM.pt`` and ``record`` to ``out/STEM.json``."""
     import torch
 
-    net = _net()
-    net.load_state_dict(torch.load(Path(folder) / "gain.pt", weights_only=True))
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    torch.save(net.state_dict(), folder / f"{stem}.pt")
+    (folder / f"{stem}.json").write_text(json.dumps(record, indent=2) + "\n")
+
+
+def load_weights(net: Any, folder: str | Path, stem: str) -> Any:
+    """``net`` with the weights of ``folder/STEM.pt`` (weights only: nothing is unpickled), in eval mode."""
+    import torch
+
+    net.load_state_dict(torch.load(Path(folder) / f"{stem}.pt", weights_only=True))
     net.eval()
     return net
 

@@ -23,7 +23,6 @@ Needs PyTorch (``pip install 'frontier-gym[sb3]'``).
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Callable
@@ -43,6 +42,8 @@ FEATURES = 18
 TEMPERATURE = 0.5
 #: Radius (m) within which other clusters count as a candidate's neighbours.
 NEIGHBOUR_M = 3.0
+#: Distances beyond this (m) count as far (the lidar range's order, twice).
+WIDE_M = 16.0
 #: The shipped learned lookahead (trained on office episodes and the ``buildings`` maps' train split).
 SHIPPED = Path(__file__).resolve().parent.parent / "models" / "lookahead" / "office-buildings"
 #: Episode seeds of the data (the gain model's data used the first thousand of each base; the
@@ -96,10 +97,6 @@ def candidate_features(sim: Any, clusters: list[Any], order: list[int], gains: l
             1.0 if j == own else 0.0,
         ])
     return np.asarray(rows, dtype=np.float32).reshape(len(order), FEATURES)
-
-
-#: Distances beyond this (m) count as far (the lidar range's order, twice).
-WIDE_M = 16.0
 
 
 @dataclass
@@ -271,21 +268,13 @@ def fit(train: DecisionData, validation: DecisionData, out: str | Path, epochs: 
             "agreement_with_teacher": float(np.mean(chosen == best)),
         },
     }
-    folder = Path(out)
-    folder.mkdir(parents=True, exist_ok=True)
-    torch.save(net.state_dict(), folder / "lookahead.pt")
-    (folder / "lookahead.json").write_text(json.dumps(record, indent=2) + "\n")
+    gain_model.save(net, record, out, "lookahead")
     return record
 
 
 def load(folder: str | Path = SHIPPED) -> Any:
     """The :class:`LookaheadNet` of ``folder``'s ``lookahead.pt`` (weights only: nothing is unpickled)."""
-    import torch
-
-    net = _net()
-    net.load_state_dict(torch.load(Path(folder) / "lookahead.pt", weights_only=True))
-    net.eval()
-    return net
+    return gain_model.load_weights(_net(), folder, "lookahead")
 
 
 class LearnedLookahead(CommittedUtility):
