@@ -18,10 +18,11 @@ gain; 200-step rollouts) plays ``--episodes`` office episodes of 1000 steps (see
 ``frontier-gym maps`` folder (the test split's maps are never played). Every decision's
 candidates and rollout scores are kept in ``--out/decisions.npz`` (``--data`` fits from such a
 file again without playing); a ``LookaheadNet`` is fitted to them and ``--out`` receives
-``lookahead.pt`` and ``lookahead.json``. The shipped model is the three commands above: two
+``lookahead.pt`` and ``lookahead.json``, and a copy of the learned gain its features read
+(``gain.pt``, ``gain.json``: the shipped gain when it played, which the student loads back). The shipped model is the three commands above: two
 collection runs, the second with ``--first-episode`` past the first's seeds, fitted together
 by ``--data A --data B`` (the episode counts given with ``--data`` are recorded in
-``lookahead.json``). ``--install`` copies both into the package's
+``lookahead.json``). ``--install`` copies the four into the package's
 ``models/lookahead/NAME`` (``--name``, default ``office-buildings``).
 """
 
@@ -37,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from frontier_gym.training import lookahead
+from frontier_gym.training import gain, lookahead
 
 KEYS = ("features", "advantage", "valid")
 
@@ -85,7 +86,11 @@ def main() -> None:
         train, validation = (lookahead.DecisionData.concat([lookahead.DecisionData(*(f[f"{part}_{k}"] for k in KEYS))
                                                             for f in saved]) for part in ("train", "validation"))
         collect_seconds = sum(float(f["collect_seconds"]) for f in saved)
+        # The gain the features were computed with: kept beside the data when it was collected.
+        gain_source = next((Path(path).parent for path in args.data if (Path(path).parent / "gain.pt").is_file()),
+                           gain.SHIPPED)
     else:
+        gain_source = gain.SHIPPED
         world: list[dict[str, Any]] = [{}]
         counts = [(args.episodes, args.validation_episodes)]
         if args.map_dir:
@@ -106,11 +111,15 @@ def main() -> None:
                   "map_validation_episodes": args.map_validation_episodes} if args.map_dir else {}),
               "horizon": args.horizon, "collect_seconds": round(collect_seconds, 1), **record}
     (out / "lookahead.json").write_text(json.dumps(record, indent=2) + "\n")
+    # The learned gain of the features goes with the student, which reads it back.
+    for name in ("gain.pt", "gain.json"):
+        if gain_source.resolve() != out.resolve():
+            shutil.copy(gain_source / name, out / name)
     print(json.dumps(record, indent=2))
     if args.install:
         target = lookahead.SHIPPED.parent / args.name
         target.mkdir(parents=True, exist_ok=True)
-        for name in ("lookahead.pt", "lookahead.json"):
+        for name in ("lookahead.pt", "lookahead.json", "gain.pt", "gain.json"):
             shutil.copy(out / name, target / name)
 
 

@@ -158,3 +158,24 @@ def test_agents_beyond_the_baselines_are_paired_against_each_baseline(tmp_path) 
     diffs = [by[("oracle:n=2", s)] - by[("nearest", s)] for s in (2**63, 2**63 + 1)]
     assert pair["diff_at_40_mean"] == pytest.approx(sum(diffs) / 2)
     assert "agent minus baseline" in (out / "results.md").read_text()
+
+
+def test_the_generalisation_track_plays_only_the_held_out_style(tmp_path) -> None:
+    import json
+
+    from frontier_gym._core import dataset_maps
+
+    track = bm.TRACKS["generalisation"]
+    assert track.maps is not None and track.maps.styles == (bm.HELD_OUT_STYLE,)
+    result = bm.benchmark(["generalisation"], agents=["nearest"], episodes=3, budget=5, out=tmp_path, progress=False)
+    folder = tmp_path / track.maps.folder
+    manifest = json.loads((folder / "manifest.json").read_text())
+    assert {m["style"] for m in manifest["maps"]} == {bm.HELD_OUT_STYLE}
+    assert len(dataset_maps(str(folder), "test", track.maps.test_fraction)) == track.maps.count, "every map is a test map"
+    played = {e["map"] for e in result["tracks"]["generalisation"]["episodes"]}
+    assert played and all(name.endswith(f"_{bm.HELD_OUT_STYLE}.yaml") for name in played), played
+    # The folder is reused, not regenerated, by a second run.
+    stamp = (folder / "000_cave.pgm").stat().st_mtime_ns
+    bm.benchmark(["generalisation"], agents=["nearest"], episodes=1, budget=2, out=tmp_path, progress=False)
+    assert (folder / "000_cave.pgm").stat().st_mtime_ns == stamp
+

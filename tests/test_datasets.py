@@ -258,3 +258,47 @@ def test_eval_explored_threshold_zero_is_off_and_the_episode_ends_by_its_budget(
                  "--out", str(out), "--quiet"]) == 0
     (run,) = json.loads((out / "runs.json").read_text())
     assert run["steps"] == 25 and run["end_reason"] == "budget", run
+
+
+def test_chosen_styles_cycle_and_a_bad_style_is_named(tmp_path: Path) -> None:
+    manifest = generate_maps(tmp_path / "caves", count=4, seed=1, styles=["cave", "open_field"])
+    assert [m["style"] for m in manifest["maps"]] == ["cave", "open_field", "cave", "open_field"]
+    assert manifest["styles"] == ["cave", "open_field"]
+    assert sorted(p.name for p in (tmp_path / "caves").glob("*.yaml")) == [
+        "000_cave.yaml", "001_open_field.yaml", "002_cave.yaml", "003_open_field.yaml"]
+    with pytest.raises(ValueError, match="unknown map style 'castle' in styles: allowed are office, hotel"):
+        generate_maps(tmp_path / "bad", count=1, styles=["castle"])
+    with pytest.raises(ValueError, match="names a style twice"):
+        generate_maps(tmp_path / "bad", count=1, styles=["cave", "cave"])
+    with pytest.raises(ValueError, match="non-empty list of map styles"):
+        generate_maps(tmp_path / "bad", count=1, styles="cave")
+
+
+def test_a_held_out_style_leaves_the_training_folder_and_the_rest_keep_their_split(maps: Path, tmp_path: Path) -> None:
+    from frontier_gym.datasets import without_styles
+
+    subset = without_styles(maps, ["cave"], tmp_path / "train")
+    full = json.loads((maps / "manifest.json").read_text())["maps"]
+    kept = [m for m in full if m["style"] != "cave"]
+    assert len(kept) < len(full), "the fixture holds caves"
+    assert subset["held_out_styles"] == ["cave"] and subset["maps"] == kept
+    assert dataset_maps(str(tmp_path / "train")) == sorted(m["file"] for m in kept), "no cave left"
+    for which in ("train", "test"):
+        expected = [m["file"] for m in kept if m["split"] == which]
+        if expected:
+            assert dataset_maps(str(tmp_path / "train"), which) == expected, f"{which} split moved"
+    name = kept[0]["file"]
+    assert (tmp_path / "train" / name).read_bytes() == (maps / name).read_bytes()
+    with pytest.raises(ValueError, match="every map of .* is of a held-out style"):
+        without_styles(maps, list(STYLES), tmp_path / "none")
+    with pytest.raises(ValueError, match="has no manifest.json"):
+        without_styles(tmp_path / "train" / "nowhere", ["cave"], tmp_path / "x")
+
+
+def test_maps_styles_on_the_command_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from frontier_gym.cli import main
+
+    assert main(["maps", "--out", str(tmp_path / "m"), "--count", "2", "--styles", "cave, warehouse", "--quiet"]) == 0
+    assert sorted(p.name for p in (tmp_path / "m").glob("*.yaml")) == ["000_cave.yaml", "001_warehouse.yaml"]
+    assert main(["maps", "--out", str(tmp_path / "n"), "--styles", "cave,igloo"]) == 2
+    assert "unknown map style 'igloo'" in capsys.readouterr().err

@@ -78,16 +78,59 @@ def test_bad_pretrain_settings_are_refused_before_training(tmp_path: Path, pretr
     assert not (tmp_path / "run" / "train.json").exists()
 
 
-def test_pretraining_needs_a_discrete_mode_and_one_robot(tmp_path: Path) -> None:
+def test_pretraining_needs_a_discrete_mode(tmp_path: Path) -> None:
+    from frontier_gym.training.imitation import collect
     from frontier_gym.training.train import train
 
     velocity = {**SMALL, "action": {"mode": "velocity"}}
     with pytest.raises(ValueError, match="frontier or discrete"):
         train(scenario="office", timesteps=64, envs=1, out=str(tmp_path / "v"), progress=False,
               pretrain={"expert": "nearest"}, **velocity)
-    with pytest.raises(ValueError, match="not with team=True"):
-        train(scenario="hotel", timesteps=64, envs=1, out=str(tmp_path / "t"), progress=False, team=True,
-              pretrain={"expert": "nearest"}, action={"mode": "frontier"})
+    with pytest.raises(ValueError, match="ExploreEnv drives one robot, got 2"):  # a team needs team=True
+        collect("hotel", "nearest", 1, action={"mode": "frontier"}, episode={"max_steps": 5})
+    with pytest.raises(ValueError, match="team pretraining clones frontier choices: action mode frontier, not 'discrete'"):
+        collect("hotel", "nearest", 1, team=True, action={"mode": "discrete"}, episode={"max_steps": 5})
+
+
+TEAM = {"episode": {"max_steps": 40}, "action": {"mode": "frontier"},
+        "observation": {"crop_size": 16, "global_size": 16, "crop_resolution": 0.5, "max_frontiers": 8,
+                        "teammate_goals": True}}
+
+
+def test_team_demonstrations_record_every_robot_with_the_team_experts_choice() -> None:
+    pytest.importorskip("pettingzoo")
+    import frontier_gym
+    from frontier_gym.evaluation.evaluate import baseline_agent, parse_agent
+    from frontier_gym.training.imitation import DEMO_SEED_BASE, collect
+
+    demos = collect("hotel", "utility:n=2", 1, team=True, **TEAM)
+    assert len(demos) == 2 * 40 and demos.masks is not None and demos.taken is None
+    assert all(demos.masks[np.arange(len(demos)), demos.actions]), "every label is a valid row of its robot"
+    # Replayed: the same seed's team episode assigns robot 0 then robot 1 what was recorded.
+    env = frontier_gym.parallel_env("hotel", reward="team", **TEAM)
+    obs, _ = env.reset(seed=DEMO_SEED_BASE)
+    expert = baseline_agent(env, *parse_agent("utility:n=2"), DEMO_SEED_BASE)
+    for t in range(5):
+        actions = expert.act(obs)
+        assert [actions["robot_0"], actions["robot_1"]] == demos.actions[2 * t : 2 * t + 2].tolist(), f"step {t}"
+        for i, a in enumerate(env.agents):
+            np.testing.assert_array_equal(obs[a]["frontiers"], demos.observations["frontiers"][2 * t + i])
+        obs, *_ = env.step(actions)
+    assert demos.returns[0] > demos.returns[-2] > 0, "each robot's return is discounted to the episode's end"
+
+
+def test_a_team_policy_is_pretrained_and_dagger_drives_the_whole_team(tmp_path: Path) -> None:
+    pytest.importorskip("pettingzoo")
+    from frontier_gym.training.train import train
+
+    train(scenario="hotel", timesteps=64, envs=1, out=str(tmp_path / "run"), seed=0, progress=False, team=True,
+          policy="FrontierRowPolicy", ppo_kwargs={"n_steps": 32, "batch_size": 64},
+          pretrain={"expert": "utility:n=2", "episodes": 1, "epochs": 30, "dagger_rounds": 1, "dagger_episodes": 1},
+          **TEAM)
+    record = json.loads((tmp_path / "run" / "train.json").read_text())["pretrain"]
+    assert record["demonstration_steps"] == 2 * 2 * 40, "two robots, one expert and one policy-driven episode"
+    assert record["fit"][-1]["nll"] < record["fit"][0]["nll"], record["fit"]
+    assert 0 < record["dagger"][0]["policy_explored"][0] <= 1
 
 
 def test_the_cli_flags_need_each_other() -> None:

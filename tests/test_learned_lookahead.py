@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import pickle
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -18,7 +19,7 @@ from frontier_gym.agents import CommittedUtility, LookaheadTeacher
 pytest.importorskip("torch")
 
 from frontier_gym.evaluation.evaluate import baseline_agent, parse_agent, run_episode  # noqa: E402
-from frontier_gym.training import lookahead  # noqa: E402
+from frontier_gym.training import gain, lookahead  # noqa: E402
 
 SMALL = {"world": {"width": 8.0, "height": 8.0}, "lidar": {"beams": 90}, "episode": {"max_steps": 300}}
 
@@ -157,3 +158,17 @@ def test_the_shipped_student_explores_through_eval() -> None:
     keys = ("explored_fraction", "return", "path_length_m", "steps")
     assert [runs[0][k] for k in keys] == [runs[1][k] for k in keys], "same seed, same episode"
     assert runs[0]["explored_fraction"] > 0.3, runs[0]
+
+
+@pytest.mark.skipif(not (lookahead.SHIPPED / "gain.pt").exists(), reason="the shipped model is not installed")
+def test_the_shipped_student_reads_the_gain_it_was_trained_with(tmp_path: Path) -> None:
+    env = frontier_gym.make("office", **SMALL)
+    env.reset(seed=3)
+    sim = env.unwrapped.sim
+    student = lookahead.LearnedLookahead(env)
+    trained_with = lookahead.learned_gains(gain.load(lookahead.SHIPPED))(sim)
+    assert student._gains is not None and student._gains(sim) == trained_with
+    # A folder without its own gain falls back to the shipped learned gain.
+    shutil.copy(lookahead.SHIPPED / "lookahead.pt", tmp_path / "lookahead.pt")
+    bare = lookahead.LearnedLookahead(env, folder=tmp_path)
+    assert bare._gains is not None and bare._gains(sim) == lookahead.learned_gains(gain.load())(sim)

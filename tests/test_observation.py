@@ -376,3 +376,44 @@ def test_single_env_info_has_every_layout_field() -> None:
             assert isinstance(v, int if f["dtype"] == "int64" else float), f["name"]
             assert f["low"] <= v <= f["high"], f["name"]
     assert info["merged_cells"] == 0  # one robot, one map: nothing to merge
+
+
+def test_the_teammate_goals_column_measures_how_near_each_row_is_to_the_others_goals() -> None:
+    pytest.importorskip("pettingzoo")
+    env = frontier_gym.parallel_env("hotel", robots=2, action={"mode": "frontier"}, episode={"max_steps": 200},
+                                    observation={"max_frontiers": 6, "previous_goal": True, "teammate_goals": True})
+    assert env.observation_space("robot_0")["frontiers"].shape == (6, 10)
+    obs, _ = env.reset(seed=4)
+    for a in env.agents:
+        assert not obs[a]["frontiers"][:, 9].any(), "no teammate goal before the first step"
+    sim = env.sim
+    lidar_range = effective_config(env)["lidar"]["max_range"]
+    rng = np.random.default_rng(1)
+    checked = 0
+    for t in range(40):
+        clusters = sim.frontier_clusters()
+        rows = {i: sim.frontier_rows(i) for i in range(2)}
+        actions, goals = {}, {}
+        for i, a in enumerate(env.agents):
+            valid = np.flatnonzero(env.action_mask(a))
+            actions[a] = int(rng.choice(valid))
+            goals[i] = clusters[rows[i][actions[a]]]["goal"]
+        obs, _, terms, truncs, _ = env.step(actions)
+        if any(terms.values()) or any(truncs.values()):
+            break
+        clusters = sim.frontier_clusters()
+        for i, a in enumerate(env.agents):
+            other = goals[1 - i]
+            expected = np.zeros(6, np.float32)
+            for row, c in enumerate(sim.frontier_rows(i)[:6]):
+                d = math.hypot(clusters[c]["goal"][0] - other[0], clusters[c]["goal"][1] - other[1])
+                expected[row] = max(0.0, 1.0 - d / lidar_range)
+            np.testing.assert_allclose(obs[a]["frontiers"][:, 9], expected, atol=1e-5,
+                                       err_msg=f"step {t}: {a}'s column against its teammate's goal {other}")
+            checked += int(expected.any())
+    assert checked >= 20, f"a teammate's goal was near only {checked} times"
+
+
+def test_the_teammate_goals_column_needs_the_frontier_mode() -> None:
+    with pytest.raises(frontier_gym.ConfigError, match="observation.teammate_goals"):
+        frontier_gym.make("office", observation={"teammate_goals": True})

@@ -409,6 +409,13 @@ config_table! {
         /// action mode). A policy choosing a row at every step sees what it chose before.
         previous_goal: bool = false,
             plain().also("true only with action.mode = \"frontier\"");
+        /// One more column of the frontier table (after `previous` when both are on): how near
+        /// the row's goal is to a teammate's, `1 − d/R` for the nearest goal a teammate's last
+        /// action drove to at distance `d` (R the lidar range), 0 beyond R, with no teammate or
+        /// before its first goal (`frontier` action mode). A policy shared by a team sees which
+        /// clusters the others are already heading for.
+        teammate_goals: bool = false,
+            plain().also("true only with action.mode = \"frontier\"");
     }
 }
 
@@ -645,6 +652,12 @@ impl Config {
             !o.previous_goal || self.action.mode == ActionMode::Frontier,
             "true only with action.mode = \"frontier\" (it marks the row chosen last)",
             o.previous_goal,
+        )?;
+        check(
+            "observation.teammate_goals",
+            !o.teammate_goals || self.action.mode == ActionMode::Frontier,
+            "true only with action.mode = \"frontier\" (it marks the teammates' goals)",
+            o.teammate_goals,
         )?;
         self.action.check_fields("action")
     }

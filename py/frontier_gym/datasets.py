@@ -74,24 +74,40 @@ def style_world(style: str, rng: np.random.Generator) -> dict[str, Any]:
     raise ValueError(f"unknown map style {shown(style)}: allowed are {', '.join(STYLES)}")
 
 
+def check_styles(styles: Any, what: str = "styles") -> tuple[str, ...]:
+    """``styles`` as a tuple of known, distinct style names (at least one), or a ``ValueError``
+    naming the unknown one and the allowed."""
+    if isinstance(styles, str) or not styles:
+        raise ValueError(f"{what} must be a non-empty list of map styles ({', '.join(STYLES)}), got {shown(styles)}")
+    chosen = tuple(styles)
+    for style in chosen:
+        if style not in STYLES:
+            raise ValueError(f"unknown map style {shown(style)} in {what}: allowed are {', '.join(STYLES)}")
+    if len(set(chosen)) != len(chosen):
+        raise ValueError(f"{what} names a style twice: {shown(list(chosen))}")
+    return chosen
+
+
 def generate_maps(
-    out: str | Path, count: int = 50, seed: int = 0, test_fraction: float = 0.2, progress: bool = False
+    out: str | Path, count: int = 50, seed: int = 0, test_fraction: float = 0.2, progress: bool = False,
+    styles: tuple[str, ...] | list[str] = STYLES,
 ) -> dict[str, Any]:
     """Write ``count`` buildings into the folder ``out`` as ``NNN_<style>.yaml`` + ``.pgm``
-    (styles cycle through :data:`STYLES`; sizes, cell sizes, parameters and world seeds come
-    from ``seed``, so the same arguments write the same files) and ``manifest.json``: per map
-    its files, style, the ``[world]`` overrides it was generated with, its world seed, its
-    grid and its split at ``test_fraction``. Returns the manifest."""
+    (styles cycle through ``styles``, default every one of :data:`STYLES`; sizes, cell sizes,
+    parameters and world seeds come from ``seed``, so the same arguments write the same files)
+    and ``manifest.json``: per map its files, style, the ``[world]`` overrides it was generated
+    with, its world seed, its grid and its split at ``test_fraction``. Returns the manifest."""
     if not 1 <= int(count) <= 100_000:
         raise ValueError(f"count must be in [1, 100000], got {count}")
     if not 0 <= int(seed) < 2**63:
         raise ValueError(f"seed must be in [0, 2**63), got {seed}")
+    styles = check_styles(styles)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(int(seed))
     maps = []
     for i in range(int(count)):
-        style = STYLES[i % len(STYLES)]
+        style = styles[i % len(styles)]
         world = style_world(style, rng)
         world_seed = int(rng.integers(0, 2**32))
         sim = Simulator("office" if style == "floorplan" else style, {"world": {**world, "seed": world_seed}})
@@ -120,6 +136,35 @@ def generate_maps(
         test = set()
     for m in maps:
         m["split"] = "test" if m["file"] in test else "train"
-    manifest = {"count": int(count), "seed": int(seed), "test_fraction": test_fraction, "maps": maps}
+    manifest = {"count": int(count), "seed": int(seed), "test_fraction": test_fraction, "styles": list(styles),
+                "maps": maps}
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
     return manifest
+
+
+def without_styles(folder: str | Path, held_out: tuple[str, ...] | list[str], out: str | Path) -> dict[str, Any]:
+    """The maps of the :func:`generate_maps` dataset ``folder`` whose style is not in
+    ``held_out``, linked (or copied) into the folder ``out`` under the same file names, so each
+    keeps its split, with their ``manifest.json``: a training set that never shows a held-out
+    style. Returns that manifest."""
+    held_out = check_styles(held_out, "held-out styles")
+    folder, out = Path(folder), Path(out)
+    manifest_file = folder / "manifest.json"
+    if not manifest_file.is_file():
+        raise ValueError(f"{folder} has no manifest.json: a folder written by `frontier-gym maps` names each map's style")
+    manifest = json.loads(manifest_file.read_text())
+    kept = [m for m in manifest["maps"] if m["style"] not in held_out]
+    if not kept:
+        raise ValueError(f"every map of {folder} is of a held-out style ({', '.join(held_out)})")
+    out.mkdir(parents=True, exist_ok=True)
+    for m in kept:
+        for name in (m["file"], m["image"]):
+            target = out / name
+            target.unlink(missing_ok=True)
+            try:
+                target.hardlink_to(folder / name)
+            except OSError:  # another file system, or links refused
+                target.write_bytes((folder / name).read_bytes())
+    subset = {**manifest, "held_out_styles": list(held_out), "maps": kept}
+    (out / "manifest.json").write_text(json.dumps(subset, indent=2) + "\n")
+    return subset

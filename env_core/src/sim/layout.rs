@@ -367,7 +367,8 @@ impl Sim {
                 "One row per frontier cluster, nearest first: valid, goal_dx, goal_dy, \
                  goal_distance, length, gain, centroid_dx, centroid_dy (with \
                  observation.previous_goal, then previous: 1 in the row of the goal the last \
-                 action drove to); zero rows after the last.",
+                 action drove to; with observation.teammate_goals, then teammate: 1 − d/R for a \
+                 teammate's goal at distance d, 0 beyond R); zero rows after the last.",
             ),
             array(
                 "state",

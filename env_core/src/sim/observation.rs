@@ -10,7 +10,8 @@ use crate::map::{BlockCounts, BlockLevel};
 use super::paint::{paint, MAP_CHANNELS};
 use super::state::Sim;
 
-/// Columns of the frontier table (one more with `observation.previous_goal`).
+/// Columns of the frontier table (one more with each of `observation.previous_goal` and
+/// `observation.teammate_goals`).
 pub const FRONTIER_FEATURES: usize = 8;
 /// Entries of the robot state vector.
 pub const STATE_FEATURES: usize = 8;
@@ -56,6 +57,12 @@ pub struct ObservationMut<'a> {
     pub state: &'a mut [f32],
 }
 
+/// Columns of the frontier table under `o`: the features, then `previous` and the teammates'
+/// goals when on.
+fn frontier_columns(o: &crate::config::ObservationConfig) -> usize {
+    FRONTIER_FEATURES + usize::from(o.previous_goal) + usize::from(o.teammate_goals)
+}
+
 impl Sim {
     /// Shapes of the observation arrays.
     pub fn observation_shape(&self) -> ObservationShape {
@@ -63,7 +70,7 @@ impl Sim {
         ObservationShape {
             map: [MAP_CHANNELS, o.crop_size, o.crop_size],
             global_map: [MAP_CHANNELS, o.global_size, o.global_size],
-            frontiers: [o.max_frontiers, FRONTIER_FEATURES + usize::from(o.previous_goal)],
+            frontiers: [o.max_frontiers, frontier_columns(o)],
             state: STATE_FEATURES,
         }
     }
@@ -169,7 +176,7 @@ impl Sim {
         };
         out.frontiers.fill(0.0);
         let area = std::f64::consts::PI * range * range;
-        let columns = FRONTIER_FEATURES + usize::from(o.previous_goal);
+        let columns = frontier_columns(o);
         let rows = self.frontier_rows(robot);
         if o.previous_goal {
             // The row whose goal is nearest the last step's, if within the tolerance.
@@ -186,6 +193,26 @@ impl Sim {
             });
             if let Some((row, _)) = marked {
                 out.frontiers[row * columns + FRONTIER_FEATURES] = 1.0;
+            }
+        }
+        if o.teammate_goals {
+            let column = FRONTIER_FEATURES + usize::from(o.previous_goal);
+            let others: Vec<[f64; 2]> = self
+                .goals()
+                .iter()
+                .enumerate()
+                .filter(|&(r, _)| r != robot)
+                .filter_map(|(_, g)| *g)
+                .collect();
+            for (row, &i) in rows.iter().enumerate() {
+                let goal = own.table().as_slice()[i].goal;
+                let nearest = others
+                    .iter()
+                    .map(|g| (goal[0] - g[0]).hypot(goal[1] - g[1]))
+                    .fold(f64::INFINITY, f64::min);
+                #[allow(clippy::cast_possible_truncation)]
+                let near = (1.0 - nearest / range).max(0.0) as f32;
+                out.frontiers[row * columns + column] = near;
             }
         }
         for (row, i) in rows.into_iter().enumerate() {

@@ -5,7 +5,8 @@ Gymnasium's, SuperSuit's and other libraries' observation wrappers expect.
 env) picks one:
 
 - ``"dict"`` (default): ``Dict`` of ``map`` uint8 ``(C, S, S)``, ``global_map`` uint8
-  ``(C, G, G)``, ``frontiers`` float32 ``(K, 8)`` (``(K, 9)`` with ``observation.previous_goal``), ``state`` float32 ``(8,)``.
+  ``(C, G, G)``, ``frontiers`` float32 ``(K, 8)`` (one more column with each of
+  ``observation.previous_goal`` and ``observation.teammate_goals``), ``state`` float32 ``(8,)``.
 - ``"channels_last"``: the same ``Dict`` with the images ``(S, S, C)`` and ``(G, G, C)``.
 - ``"image"``: a ``Box`` uint8 ``(S, S, C)``, the ego-centric crop alone, channels last (for
   image wrappers: ``ResizeObservation``, ``GrayscaleObservation``, frame stacking).

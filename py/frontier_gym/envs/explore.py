@@ -71,7 +71,11 @@ class ExploreEnv(gym.Env[ObsType, Any]):
       ``valid, goal_dx, goal_dy, goal_distance, length, gain, centroid_dx, centroid_dy``
       (robot frame, divided by the lidar range R; gain divided by πR²), zero rows after the last;
       ``(K, 9)`` with ``observation.previous_goal`` (frontier mode): a last column ``previous``,
-      1 in the row of the goal the last action drove to (within 1 m).
+      1 in the row of the goal the last action drove to (within 1 m). With
+      ``observation.teammate_goals`` (frontier mode, a team's
+      :class:`~frontier_gym.envs.parallel.ExploreParallelEnv`) one more last column
+      ``teammate``: ``1 − d/R`` for the nearest goal a teammate's last action drove to, at ``d``
+      metres from the row's goal, 0 beyond R or with no teammate goal.
     - ``state``: ``float32 (8,)``: ``cos θ, sin θ, v, ω, x, y, collided, elapsed``.
 
     ## Rewards

@@ -10,10 +10,14 @@ episodes are fixed:
   every later reset of a vector env draws its seed from ``[0, 2**63)``. So the train split is
   every seed below ``2**63``, the test split every seed from ``2**63`` on, disjoint by
   construction and the same whatever was trained.
-- **Dataset track** (``buildings``): the maps written by ``frontier-gym maps --count 50 --seed 0``
-  (generated into the benchmark's folder when not given), split by a hash of each file name
-  (``world.split``, test fraction 0.2), so a map keeps its split when maps are added; the test
-  episodes are the test-split maps drawn by the same test seeds.
+- **Dataset tracks** (``buildings``, ``generalisation``): the maps ``frontier-gym maps`` writes
+  for the track's :class:`MapSet` (generated into the benchmark's folder when not given), split
+  by a hash of each file name (``world.split``), so a map keeps its split when maps are added;
+  the test episodes are the test-split maps drawn by the same test seeds. ``buildings`` is the
+  test split (fraction 0.2) of ``--count 50 --seed 0``, every style; ``generalisation`` is 20
+  maps of :data:`HELD_OUT_STYLE` (``--count 20 --seed 1 --styles cave``, all of them test), the
+  style the shipped learned models hold out of their training sets, so it shows how an explorer
+  does on a kind of map its training never met.
 
 Every agent runs every test episode of a track with the track's budget (``episode.max_steps``)
 and ``episode.explored_threshold = 1.0``, so an episode ends by its budget or when no frontier is
@@ -42,7 +46,7 @@ import numpy as np
 
 from frontier_gym.core.notices import progress_bar, pyplot
 from frontier_gym.core.spec import shown
-from frontier_gym.datasets import generate_maps
+from frontier_gym.datasets import STYLES, generate_maps
 from frontier_gym.evaluation.evaluate import ENDED_COLUMNS, agent_label, load_agent_models, run_episode
 
 TEST_SEED_BASE = 2**63
@@ -57,11 +61,33 @@ DEFAULT_EPISODES = 20
 DATASET_COUNT, DATASET_SEED, DATASET_TEST_FRACTION = 50, 0, 0.2
 """The generated buildings of the ``buildings`` track: ``frontier-gym maps --count 50 --seed 0``."""
 
+HELD_OUT_STYLE = "cave"
+"""The map style of the ``generalisation`` track, never in a shipped learned model's training set."""
+
 BASELINES = ("nearest", "utility:n=1", "utility:n=2", "utility:n=3", "exponential", "random")
 """The heuristic explorers every track is run with by default."""
 
 THRESHOLDS = (0.90, 0.95, 0.99)
 """Explored fractions whose first step is reported."""
+
+
+@dataclass(frozen=True)
+class MapSet:
+    """The generated maps of a dataset track: ``frontier-gym maps --count COUNT --seed SEED
+    --styles … --test-fraction F``."""
+
+    count: int
+    seed: int
+    styles: tuple[str, ...]
+    test_fraction: float
+    folder: str
+    """The folder name in the benchmark's ``--out`` the maps are generated into."""
+
+    def matches(self, manifest: dict[str, Any]) -> bool:
+        """Whether ``manifest`` (a ``manifest.json``) is this set's, complete."""
+        return (manifest.get("seed") == self.seed and len(manifest.get("maps", [])) == self.count
+                and tuple(manifest.get("styles", STYLES)) == self.styles
+                and manifest.get("test_fraction") == self.test_fraction)
 
 
 @dataclass(frozen=True)
@@ -75,7 +101,13 @@ class Track:
     report_at: tuple[int, ...]
     description: str
     overrides: dict[str, Any] = field(default_factory=dict)
-    dataset: bool = False
+    maps: MapSet | None = None
+    """A dataset track's maps; None for a procedural track (episodes seed the world)."""
+
+    @property
+    def dataset(self) -> bool:
+        """Whether the track plays generated map files."""
+        return self.maps is not None
 
     def report_steps(self, budget: int) -> tuple[int, ...]:
         """The reporting steps under ``budget``, then ``budget`` itself."""
@@ -96,7 +128,14 @@ TRACKS: dict[str, Track] = {
         Track("hotel", "hotel", 2, 3000, (500, 1000, 2000, 3000), "Visser & Slamet's hotel arena, 2 robots from the lobby"),
         Track(
             "buildings", "office", 1, 2000, (250, 500, 1000, 2000),
-            "test split of 50 generated buildings (6 styles, ROS maps at 0.025–0.1 m), 1 robot", dataset=True,
+            "test split of 50 generated buildings (6 styles, ROS maps at 0.025–0.1 m), 1 robot",
+            maps=MapSet(DATASET_COUNT, DATASET_SEED, STYLES, DATASET_TEST_FRACTION, "maps"),
+        ),
+        Track(
+            "generalisation", "office", 1, 2000, (250, 500, 1000, 2000),
+            f"20 generated maps of the {HELD_OUT_STYLE} style, held out of the learned models' training sets "
+            "(ROS maps at 0.025–0.1 m), 1 robot",
+            maps=MapSet(20, 1, (HELD_OUT_STYLE,), 1.0, f"maps-{HELD_OUT_STYLE}"),
         ),
     )
 }
@@ -113,18 +152,19 @@ def is_test_seed(seed: int) -> bool:
     return seed >= TEST_SEED_BASE
 
 
-def dataset_folder(out: Path, maps: str | Path | None, progress: bool) -> Path:
-    """The map folder of the ``buildings`` track: ``maps`` if given, else generated into ``out/maps``
-    (once: an existing, complete folder is reused)."""
+def dataset_folder(out: Path, maps: str | Path | None, progress: bool, track: Track | None = None) -> Path:
+    """The map folder of a dataset ``track`` (default ``buildings``): ``maps`` if given, else
+    generated into ``out`` (once: an existing, complete folder is reused)."""
     if maps is not None:
         return Path(maps)
-    folder = out / "maps"
+    spec = (track or TRACKS["buildings"]).maps
+    assert spec is not None, "a dataset track has its maps"
+    folder = out / spec.folder
     manifest = folder / "manifest.json"
-    if manifest.is_file():
-        meta = json.loads(manifest.read_text())
-        if meta.get("seed") == DATASET_SEED and len(meta.get("maps", [])) == DATASET_COUNT:
-            return folder
-    generate_maps(folder, count=DATASET_COUNT, seed=DATASET_SEED, test_fraction=DATASET_TEST_FRACTION, progress=progress)
+    if manifest.is_file() and spec.matches(json.loads(manifest.read_text())):
+        return folder
+    generate_maps(folder, count=spec.count, seed=spec.seed, test_fraction=spec.test_fraction, progress=progress,
+                  styles=spec.styles)
     return folder
 
 
@@ -143,6 +183,8 @@ def episode_metrics(run: dict[str, Any], track: Track, report_at: tuple[int, ...
     coverage = run["coverage"]
     row: dict[str, Any] = {"track": track.name, "agent": run["agent"], "seed": run["seed"], "steps": run["steps"],
                            "end_reason": run["end_reason"]}
+    if track.dataset:
+        row["map"] = run["map"]  # the map file the episode seed drew
     row.update({f"explored_at_{s}": explored_at(coverage, s) for s in report_at})
     row.update({f"steps_to_{round(100 * x)}": first_step(coverage, x) for x in THRESHOLDS})
     row["path_length_m"] = run["path_length_m"]
@@ -294,10 +336,11 @@ def run_track(
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]], list[dict[str, Any]]]:
     """Every agent on every test episode of ``track``: (episode rows, summary rows, raw runs)."""
     overrides = track.episode_overrides(budget)
-    if track.dataset:
-        folder = dataset_folder(out, maps, progress)
+    if track.maps is not None:
+        # --maps names the buildings track's folder; every other dataset track generates its own.
+        folder = dataset_folder(out, maps if track.name == "buildings" else None, progress, track)
         overrides = {**overrides, "world": {"generator": "dataset", "map_dir": str(folder.resolve()), "split": "test",
-                                             "test_fraction": DATASET_TEST_FRACTION}}
+                                             "test_fraction": track.maps.test_fraction}}
     models = load_agent_models(agents)  # refuses a bad spec before anything runs
     work = [(track.scenario, track.robots, a, s, budget, overrides) for a in agents for s in seeds_of_test_split(episodes)]
     runs = []
@@ -367,6 +410,7 @@ def benchmark(
         _plot(rows, runs, track, b, out_dir / f"coverage_{track.name}.png", labels)
         result["tracks"][name] = {
             **{k: v for k, v in asdict(track).items() if k != "report_at"},
+            "dataset": track.dataset,
             "budget": b,
             "report_at": list(report_at),
             "test_seeds": [TEST_SEED_BASE, TEST_SEED_BASE + episodes - 1],

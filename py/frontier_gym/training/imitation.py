@@ -110,6 +110,7 @@ def collect(
     learner: Any = None,
     steps: int | None = None,
     jobs: int = 1,
+    team: bool = False,
     **overrides: Any,
 ) -> Demonstrations:
     """``episodes`` episodes of the baseline ``expert`` (an agent spec of ``eval``) on
@@ -119,11 +120,16 @@ def collect(
     With ``learner`` (an SB3 model), the learner's deterministic choice is the action taken and
     the expert's choice in the same state only the label (DAgger's data); ``explored`` and the
     returns are then the learner's. Without one, ``jobs`` processes play the episodes (the
-    data set is the same, in the same order)."""
+    data set is the same, in the same order).
+
+    ``team``: the scenario's whole team plays (the parallel env, team reward, as
+    :class:`~frontier_gym.sb3.vec_env.TeamVecEnv` trains a shared policy): the expert assigns
+    every robot, and each robot's observation and label is one record (robot 0's, then robot
+    1's, … at each step); a ``learner`` drives every robot."""
     if learner is None and jobs > 1 and episodes > 1:
         import multiprocessing
 
-        work = [(scenario, expert, gamma, seed_base + k, steps, overrides) for k in range(int(episodes))]
+        work = [(scenario, expert, gamma, seed_base + k, steps, team, overrides) for k in range(int(episodes))]
         with multiprocessing.get_context("spawn").Pool(min(int(jobs), int(episodes))) as pool:
             return concatenate(pool.map(_collect_one, work))
     import frontier_gym
@@ -133,6 +139,8 @@ def collect(
     check_expert(expert)
     if int(episodes) < 1:
         raise ValueError(f"demonstration episodes must be at least 1, got {episodes}")
+    if team:
+        return _collect_team(scenario, expert, int(episodes), gamma, seed_base, learner, steps, overrides)
     name, params = parse_agent(expert)
     obs_lists: dict[str, list[np.ndarray]] = {}
     actions: list[Any] = []
@@ -143,9 +151,6 @@ def collect(
     for k in range(int(episodes)):
         env = frontier_gym.make(scenario, **overrides)
         base: Any = env.unwrapped
-        if base.sim.num_robots != 1:
-            env.close()
-            raise ValueError(f"pretraining records one robot; {shown(scenario)} has {base.sim.num_robots}")
         mode = base.sim.action_mode
         if mode not in DISCRETE_MODES:
             env.close()
@@ -173,12 +178,7 @@ def collect(
             rewards.append(float(reward))
             done = terminated or truncated
         explored.append(float(info["explored_fraction"]))
-        # Discounted returns of the episode, back to front (a truncated end bootstraps nothing).
-        g, back = 0.0, []
-        for r in reversed(rewards):
-            g = r + gamma * g
-            back.append(g)
-        returns.extend(reversed(back))
+        returns.extend(discounted(rewards, gamma))
         env.close()
     return Demonstrations(
         observations={k: np.stack(v) for k, v in obs_lists.items()},
@@ -190,10 +190,78 @@ def collect(
     )
 
 
-def _collect_one(job: tuple[str, str, float, int, int | None, dict[str, Any]]) -> Demonstrations:
+def discounted(rewards: list[float], gamma: float) -> list[float]:
+    """The discounted return from each step of an episode to its end (a truncated end
+    bootstraps nothing)."""
+    g, back = 0.0, []
+    for r in reversed(rewards):
+        g = r + gamma * g
+        back.append(g)
+    return back[::-1]
+
+
+def _collect_team(scenario: str, expert: str, episodes: int, gamma: float, seed_base: int, learner: Any,
+                  steps: int | None, overrides: dict[str, Any]) -> Demonstrations:
+    """:func:`collect` with ``team``: every robot of the scenario's team, one record per robot and step."""
+    import frontier_gym
+    from frontier_gym.evaluation.evaluate import baseline_agent, parse_agent
+
+    name, params = parse_agent(expert)
+    obs_lists: dict[str, list[np.ndarray]] = {}
+    actions: list[Any] = []
+    taken: list[Any] = []
+    masks: list[np.ndarray] = []
+    returns: list[float] = []
+    explored: list[float] = []
+    for k in range(episodes):
+        env = frontier_gym.parallel_env(scenario, reward="team", **overrides)
+        if env.action_mode != "frontier":
+            env.close()
+            raise ValueError(f"team pretraining clones frontier choices: action mode frontier, not {shown(env.action_mode)}")
+        obs, infos = env.reset(seed=seed_base + k)
+        agents = list(env.agents)
+        agent = baseline_agent(env, name, params, seed_base + k)
+        rewards: dict[str, list[float]] = {a: [] for a in agents}
+        # Records of one episode, step-major, until its returns are known.
+        episode_rows: list[str] = []
+        done, recorded = False, 0
+        while not done and (steps is None or recorded < steps):
+            recorded += 1
+            labels = agent.act(obs)
+            action = dict(labels)
+            for a in agents:
+                for key, value in obs[a].items():
+                    obs_lists.setdefault(key, []).append(np.asarray(value))
+                mask = np.asarray(env.action_mask(a), dtype=bool)
+                masks.append(mask)
+                actions.append(int(labels[a]))
+                episode_rows.append(a)
+                if learner is not None:
+                    masked = {"action_masks": mask} if type(learner).__name__ == "MaskablePPO" else {}
+                    action[a] = int(learner.predict(obs[a], deterministic=True, **masked)[0])
+                    taken.append(action[a])
+            obs, reward, terms, truncs, infos = env.step(action)
+            for a in agents:
+                rewards[a].append(float(reward[a]))
+            done = any(terms.values()) or any(truncs.values())
+        explored.append(float(infos[agents[0]]["explored_fraction"]))
+        per_robot = {a: iter(discounted(rewards[a], gamma)) for a in agents}
+        returns.extend(next(per_robot[a]) for a in episode_rows)
+        env.close()
+    return Demonstrations(
+        observations={key: np.stack(v) for key, v in obs_lists.items()},
+        actions=np.asarray(actions),
+        masks=np.stack(masks),
+        returns=np.asarray(returns, dtype=np.float32),
+        explored=explored,
+        taken=np.asarray(taken) if learner is not None else None,
+    )
+
+
+def _collect_one(job: tuple[str, str, float, int, int | None, bool, dict[str, Any]]) -> Demonstrations:
     """One expert episode in a worker process (see :func:`collect`'s ``jobs``)."""
-    scenario, expert, gamma, seed, steps, overrides = job
-    return collect(scenario, expert, 1, gamma=gamma, seed_base=seed, steps=steps, **overrides)
+    scenario, expert, gamma, seed, steps, team, overrides = job
+    return collect(scenario, expert, 1, gamma=gamma, seed_base=seed, steps=steps, team=team, **overrides)
 
 
 def concatenate(parts: list[Demonstrations]) -> Demonstrations:
@@ -210,16 +278,18 @@ def concatenate(parts: list[Demonstrations]) -> Demonstrations:
     )
 
 
-def clone(model: Any, scenario: str, settings: dict[str, Any], gamma: float = 0.99, **overrides: Any) -> dict[str, Any]:
+def clone(model: Any, scenario: str, settings: dict[str, Any], gamma: float = 0.99, team: bool = False,
+          **overrides: Any) -> dict[str, Any]:
     """Behaviour cloning of ``settings["expert"]`` into ``model`` (settings as checked by
     :func:`pretrain_settings`), then ``dagger_rounds`` rounds of DAgger; returns what
     ``train.json`` records: the settings, the data set's size, the expert's explored fractions
     and per round the fit and (DAgger) the explored fractions of the episodes the policy drove
-    and the share of their states where it chose what the expert would have."""
+    and the share of their states where it chose what the expert would have. ``team``: the
+    scenario's team plays, every robot recorded (see :func:`collect`)."""
     seed = int(model.seed or 0)
     fit_kwargs = {"epochs": settings["epochs"], "learning_rate": settings["learning_rate"], "seed": seed}
     demos = collect(scenario, settings["expert"], settings["episodes"], gamma=gamma, steps=settings["steps"],
-                    jobs=settings["jobs"], **overrides)
+                    jobs=settings["jobs"], team=team, **overrides)
     parts = [demos]
     record: dict[str, Any] = {
         **settings,
@@ -231,7 +301,7 @@ def clone(model: Any, scenario: str, settings: dict[str, Any], gamma: float = 0.
     for r in range(settings["dagger_rounds"]):
         seed_base = DEMO_SEED_BASE + settings["episodes"] + r * settings["dagger_episodes"]
         driven = collect(scenario, settings["expert"], settings["dagger_episodes"], gamma=gamma, seed_base=seed_base,
-                         learner=model, steps=settings["steps"], **overrides)
+                         learner=model, steps=settings["steps"], team=team, **overrides)
         assert driven.taken is not None
         parts.append(driven)
         rounds.append({

@@ -284,12 +284,16 @@ class LearnedLookahead(CommittedUtility):
     :class:`LookaheadNet` (``folder``: a :func:`fit` output, default the shipped model) predicts
     the teacher's rollouts would score highest; the utility's own choice unless another is
     predicted more than ``margin`` points ahead. Reads only the belief: no rollouts, no truth.
-    ``gain_folder``: the learned gain (default the shipped one)."""
+    ``gain_folder``: the learned gain (default the one the student was trained with, the
+    ``gain.pt`` of ``folder``, else the shipped learned gain)."""
 
     def __init__(self, env: gym.Env, n: float = 2.0, candidates: int = 4, margin: float = 0.0,
-                 folder: str | Path = SHIPPED, gain_folder: str | Path = gain_model.SHIPPED) -> None:
+                 folder: str | Path = SHIPPED, gain_folder: str | Path | None = None) -> None:
         if not (math.isfinite(margin) and margin >= 0):
             raise ValueError(f"margin must be a finite number ≥ 0 (percentage points), got {margin!r}")
+        if gain_folder is None:
+            # Its features hold the gain it was trained with: a newer gain model would shift them.
+            gain_folder = folder if (Path(folder) / "gain.pt").is_file() else gain_model.SHIPPED
         super().__init__(env, n=n, candidates=candidates, gains=learned_gains(gain_model.load(gain_folder)))
         self.margin = float(margin)
         self._net = load(folder)

@@ -137,7 +137,8 @@ def train(
     ``{"expert": "utility:n=2", "episodes": 10, "epochs": 8, "learning_rate": 1e-3,
     "dagger_rounds": 0, "dagger_episodes": 10}`` (the defaults but the expert, a baseline agent
     spec): the expert plays ``episodes`` episodes of the scenario (one robot, the ``frontier``
-    or ``discrete`` mode), the policy is fitted to its actions, then for each DAgger round it
+    or ``discrete`` mode; with ``team``, the whole team in the ``frontier`` mode, every robot's
+    choice a label), the policy is fitted to its actions, then for each DAgger round it
     drives ``dagger_episodes`` episodes itself, the expert labels the states it reached and the
     policy is fitted to all labels so far; the result is kept as checkpoint 0 before PPO goes
     on from it; ``train.json`` records the settings and the fits.
@@ -164,8 +165,6 @@ def train(
         raise ValueError(f"policy must be one of {', '.join(POLICIES)}, got {shown(policy)}")
     if pretrain is not None:
         pretrain = pretrain_settings(pretrain)
-        if team:
-            raise ValueError("pretraining records one robot's demonstrations: not with team=True (--multi-agent)")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     kwargs = {"n_steps": 128, "batch_size": 128, "learning_rate": 3e-4, "ent_coef": 0.01, **(ppo_kwargs or {})}
@@ -221,7 +220,8 @@ def train(
         model = algo_cls(policy_class(policy), venv, seed=seed, device="cpu", tensorboard_log=tb, verbose=0, **kwargs)
     pretrained: dict[str, Any] | None = None
     if pretrain is not None:
-        pretrained = _pretrain(model, scenario, pretrain, float(kwargs.get("gamma", 0.99)), out_dir, algo, overrides)
+        pretrained = _pretrain(model, scenario, pretrain, float(kwargs.get("gamma", 0.99)), out_dir, algo, overrides,
+                               team)
     from frontier_gym.training.extractor import training_callbacks
 
     callbacks = [
@@ -265,13 +265,14 @@ def train(
 
 
 def _pretrain(
-    model: Any, scenario: str, settings: dict[str, Any], gamma: float, out_dir: Path, algo: str, overrides: dict[str, Any]
+    model: Any, scenario: str, settings: dict[str, Any], gamma: float, out_dir: Path, algo: str, overrides: dict[str, Any],
+    team: bool = False,
 ) -> dict[str, Any]:
     """Behaviour cloning of ``settings["expert"]`` into ``model`` (see :func:`train`); saves the
     result as checkpoint 0 and returns what ``train.json`` records of it."""
     from frontier_gym.training.imitation import clone
 
-    record = clone(model, scenario, settings, gamma, **overrides)
+    record = clone(model, scenario, settings, gamma, team=team, **overrides)
     (out_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
     model.save(out_dir / "checkpoints" / f"{algo}_0_steps")
     return record
