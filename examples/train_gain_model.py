@@ -4,8 +4,7 @@
     pip install 'frontier-gym[sb3]'
     frontier-gym maps --out maps --count 50 --seed 0
     python examples/train_gain_model.py --episodes 150 --validation-episodes 30 --epochs 15 \
-        --map-dir maps --map-episodes 150 --map-validation-episodes 30 --hold-out-style cave \
-        --out runs/gain-office-buildings
+        --map-dir maps --map-episodes 150 --map-validation-episodes 30 --out runs/gain-office-buildings
 
 Utility A/dⁿ (n = 2) plays ``--episodes`` office episodes of 1000 steps (seeds from
 ``TRAIN_SEED_BASE``) and ``--validation-episodes`` more (from ``VALIDATION_SEED_BASE``); every
@@ -21,7 +20,7 @@ more training episodes and ``--map-validation-episodes`` more validation ones, d
 the same two bases (the test split's maps are never played). ``--hold-out-style STYLE``
 (repeatable) leaves that style's maps out of the training set as well (linked into
 ``--out``/``train-maps`` without them), so the benchmark's ``generalisation`` track shows maps of
-a style the model never met; the shipped model holds out ``cave``.
+a style the model never met (the track's style is ``cave``).
 """
 
 from __future__ import annotations

@@ -15,9 +15,9 @@ episodes are fixed:
   by a hash of each file name (``world.split``), so a map keeps its split when maps are added;
   the test episodes are the test-split maps drawn by the same test seeds. ``buildings`` is the
   test split (fraction 0.2) of ``--count 50 --seed 0``, every style; ``generalisation`` is 20
-  maps of :data:`HELD_OUT_STYLE` (``--count 20 --seed 1 --styles cave``, all of them test), the
-  style the shipped learned models hold out of their training sets, so it shows how an explorer
-  does on a kind of map its training never met.
+  maps of :data:`HELD_OUT_STYLE` (``--count 20 --seed 1 --styles cave``, all of them test): how
+  an explorer does on a kind of map its training never met, when its training leaves that style
+  out (``datasets.without_styles``).
 
 Every agent runs every test episode of a track with the track's budget (``episode.max_steps``)
 and ``episode.explored_threshold = 1.0``, so an episode ends by its budget or when no frontier is
@@ -62,7 +62,8 @@ DATASET_COUNT, DATASET_SEED, DATASET_TEST_FRACTION = 50, 0, 0.2
 """The generated buildings of the ``buildings`` track: ``frontier-gym maps --count 50 --seed 0``."""
 
 HELD_OUT_STYLE = "cave"
-"""The map style of the ``generalisation`` track, never in a shipped learned model's training set."""
+"""The map style of the ``generalisation`` track: the style a learned model's training leaves out
+to be judged there (``examples/train_gain_model.py --hold-out-style``)."""
 
 BASELINES = ("nearest", "utility:n=1", "utility:n=2", "utility:n=3", "exponential", "random")
 """The heuristic explorers every track is run with by default."""
@@ -133,7 +134,7 @@ TRACKS: dict[str, Track] = {
         ),
         Track(
             "generalisation", "office", 1, 2000, (250, 500, 1000, 2000),
-            f"20 generated maps of the {HELD_OUT_STYLE} style, held out of the learned models' training sets "
+            f"20 generated maps of the {HELD_OUT_STYLE} style, the style training leaves out "
             "(ROS maps at 0.025–0.1 m), 1 robot",
             maps=MapSet(20, 1, (HELD_OUT_STYLE,), 1.0, f"maps-{HELD_OUT_STYLE}"),
         ),
