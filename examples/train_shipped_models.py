@@ -85,10 +85,18 @@ RECIPES = {
     "hotel-team-frontier": _recipe(
         "hotel", "one MaskablePPO policy with per-row frontier scores (FrontierRowPolicy) shared by the two robots "
         "of the hotel track, each choosing a frontier row of its own observation every step (frontier action mode, "
-        "team reward), trained from random weights",
+        "team reward), taught by utility A/d^n (n = 1) assigning the team (behaviour cloning and DAgger), then "
+        "fine-tuned",
         "frontier", 300_000, 4, team=True, policy="FrontierRowPolicy",
-        # Its return still rose at the end, and a validation episode of two robots costs six of
-        # one: the final model is shipped.
+        # Each row also says how near its goal is to the goal the teammate drove to last: what a
+        # policy shared by the team needs to split the frontiers as the assignment does.
+        views={**_VIEWS, "previous_goal": True, "teammate_goals": True},
+        # Utility n = 1 explores most of the heuristics at 1000 steps on this track; both robots'
+        # choices are labels, and two DAgger rounds label the states the team policy reaches.
+        pretrain={"expert": "utility:n=1", "episodes": 12, "jobs": 2, "epochs": 8, "dagger_rounds": 2,
+                  "dagger_episodes": 4},
+        ppo_kwargs={**_PPO, "learning_rate": 3e-5, "clip_range": 0.1, "ent_coef": 0.0},
+        # A validation episode of two robots costs six of one: the final model is shipped.
         select=False,
     ),
 }

@@ -90,6 +90,27 @@ def test_the_frontier_model_explores_more_than_nearest_frontier() -> None:
         assert model[k] > random[k] + 0.1, f"model {model[k]:.3f} vs random frontier {random[k]:.3f} after {k} steps"
 
 
+@pytest.mark.slow
+def test_the_team_model_explores_more_than_utility_n2_at_1000_steps() -> None:
+    """Three test episodes of the hotel track at 1000 steps: the shipped team policy (cloned from
+    utility n = 1's team assignment with the teammates' goals in its table, DAgger, then PPO)
+    explores more than utility n = 2 and far more than a random frontier. Deterministic, so this
+    pins the model's behaviour on these three; over the track's 20 test episodes it is ahead of
+    utility n = 2 by about six standard errors at 1000 steps (see the docs' Learned policies)."""
+    track = TRACKS["hotel"]
+    loaded = load_model(models.path("hotel-team-frontier"))
+    seeds = seeds_of_test_split(3)
+
+    def mean_explored(agent: str) -> float:
+        runs = [run_episode("hotel", 2, agent, s, 1000, loaded_model=loaded if agent.startswith("model:") else None,
+                            **track.episode_overrides(1000)) for s in seeds]
+        return statistics.fmean(explored_at(r["coverage"], 1000) for r in runs)
+
+    model, utility, random = (mean_explored(a) for a in ("model:hotel-team-frontier", "utility:n=2", "random"))
+    assert model > utility, f"team model {model:.3f} vs utility n = 2 {utility:.3f} after 1000 steps"
+    assert model > random + 0.2, f"team model {model:.3f} vs random frontier {random:.3f} after 1000 steps"
+
+
 def test_a_bare_shipped_name_beats_a_folder_of_that_name(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     (tmp_path / "office-frontier").mkdir()
