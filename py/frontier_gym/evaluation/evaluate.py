@@ -29,7 +29,7 @@ from frontier_gym.agents import FrontierTeam, LookaheadTeacher
 from frontier_gym.core.notices import aligned, progress_bar, pyplot
 from frontier_gym.core.spec import merged, shown, with_robots
 from frontier_gym.envs.explore import ExploreEnv
-from frontier_gym.models.files import load_model, model_policy, random_policy
+from frontier_gym.models.files import load_model, model_policy, random_policy, team_model_policy
 
 ROOM_SHARE_STEP = 300
 """The step at which the room share and the explored area per region are also recorded (the
@@ -330,12 +330,7 @@ def run_episode(
         obs, infos = env.reset(seed=seed)
         info = infos["robot_0"]
 
-        masked = type(model).__name__ == "MaskablePPO"
-
-        def decide(o: Any) -> Any:
-            if masked:  # a shared SB3 team policy: each robot's own frontier rows
-                return {a: model.predict(x, action_masks=env.action_mask(a), deterministic=True)[0] for a, x in o.items()}
-            return {a: model.predict(x, deterministic=True)[0] for a, x in o.items()}
+        decide = team_model_policy(model, env)
 
     else:
         env = frontier_gym.parallel_env(scenario, robots=robots, render_mode=render_mode, episode=episode, **overrides)

@@ -270,6 +270,16 @@ def model_policy(model: Any, env: Any) -> Any:
     return lambda obs: model.predict(obs, deterministic=True)[0]
 
 
+def team_model_policy(model: Any, env: Any) -> Any:
+    """``observations → actions`` (dicts by agent) of a model shared by the team of the parallel
+    ``env``: each robot's action from its own observation, with its own action mask for
+    MaskablePPO."""
+    if type(model).__name__ == "MaskablePPO":
+        return lambda obs: {a: model.predict(x, action_masks=env.action_mask(a), deterministic=True)[0]
+                            for a, x in obs.items()}
+    return lambda obs: {a: model.predict(x, deterministic=True)[0] for a, x in obs.items()}
+
+
 def random_policy(env: Any, seed: int) -> Any:
     """Uniform random actions of ``env``'s action space (random valid rows in the ``frontier``
     mode): the floor a trained policy must beat."""

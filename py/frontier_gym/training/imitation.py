@@ -61,6 +61,40 @@ class Demonstrations:
         return len(self.actions)
 
 
+class _Records:
+    """The demonstrations being recorded, state by state, by :func:`collect`."""
+
+    def __init__(self, learner: Any) -> None:
+        self.learner = learner
+        self.observations: dict[str, list[np.ndarray]] = {}
+        self.actions: list[Any] = []
+        self.taken: list[Any] = []
+        self.masks: list[np.ndarray] = []
+        self.returns: list[float] = []
+        self.explored: list[float] = []
+
+    def add(self, obs: dict[str, Any], label: Any, mask: np.ndarray | None, taken: Any) -> None:
+        """One state: its observation, the expert's label, its action mask and (DAgger) the action taken."""
+        for key, value in obs.items():
+            self.observations.setdefault(key, []).append(np.asarray(value))
+        if mask is not None:
+            self.masks.append(mask)
+        self.actions.append(label)
+        if self.learner is not None:
+            self.taken.append(taken)
+
+    def demonstrations(self) -> Demonstrations:
+        """What was recorded, as arrays."""
+        return Demonstrations(
+            observations={k: np.stack(v) for k, v in self.observations.items()},
+            actions=np.asarray(self.actions),
+            masks=np.stack(self.masks) if self.masks else None,
+            returns=np.asarray(self.returns, dtype=np.float32),
+            explored=self.explored,
+            taken=np.asarray(self.taken) if self.learner is not None else None,
+        )
+
+
 def check_expert(expert: str) -> None:
     """Refuse an agent spec that is not a baseline (models cannot be demonstrators here)."""
     from frontier_gym.evaluation.evaluate import parse_agent
@@ -142,12 +176,7 @@ def collect(
     if team:
         return _collect_team(scenario, expert, int(episodes), gamma, seed_base, learner, steps, overrides)
     name, params = parse_agent(expert)
-    obs_lists: dict[str, list[np.ndarray]] = {}
-    actions: list[Any] = []
-    taken: list[Any] = []
-    masks: list[np.ndarray] = []
-    returns: list[float] = []
-    explored: list[float] = []
+    records = _Records(learner)
     for k in range(int(episodes)):
         env = frontier_gym.make(scenario, **overrides)
         base: Any = env.unwrapped
@@ -165,29 +194,15 @@ def collect(
         while not done and (steps is None or recorded < steps):
             recorded += 1
             label = agent.act()
-            for key, value in obs.items():
-                obs_lists.setdefault(key, []).append(np.asarray(value))
-            if frontier_mode:
-                masks.append(np.asarray(base.action_masks(), dtype=bool))
-            actions.append(label)
-            action = label
-            if decide is not None:
-                action = int(decide(obs))
-                taken.append(action)
+            action = label if decide is None else int(decide(obs))
+            records.add(obs, label, np.asarray(base.action_masks(), dtype=bool) if frontier_mode else None, action)
             obs, reward, terminated, truncated, info = env.step(action)
             rewards.append(float(reward))
             done = terminated or truncated
-        explored.append(float(info["explored_fraction"]))
-        returns.extend(discounted(rewards, gamma))
+        records.explored.append(float(info["explored_fraction"]))
+        records.returns.extend(discounted(rewards, gamma))
         env.close()
-    return Demonstrations(
-        observations={k: np.stack(v) for k, v in obs_lists.items()},
-        actions=np.asarray(actions),
-        masks=np.stack(masks) if masks else None,
-        returns=np.asarray(returns, dtype=np.float32),
-        explored=explored,
-        taken=np.asarray(taken) if learner is not None else None,
-    )
+    return records.demonstrations()
 
 
 def discounted(rewards: list[float], gamma: float) -> list[float]:
@@ -205,14 +220,10 @@ def _collect_team(scenario: str, expert: str, episodes: int, gamma: float, seed_
     """:func:`collect` with ``team``: every robot of the scenario's team, one record per robot and step."""
     import frontier_gym
     from frontier_gym.evaluation.evaluate import baseline_agent, parse_agent
+    from frontier_gym.models.files import team_model_policy
 
     name, params = parse_agent(expert)
-    obs_lists: dict[str, list[np.ndarray]] = {}
-    actions: list[Any] = []
-    taken: list[Any] = []
-    masks: list[np.ndarray] = []
-    returns: list[float] = []
-    explored: list[float] = []
+    records = _Records(learner)
     for k in range(episodes):
         env = frontier_gym.parallel_env(scenario, reward="team", **overrides)
         if env.action_mode != "frontier":
@@ -221,6 +232,7 @@ def _collect_team(scenario: str, expert: str, episodes: int, gamma: float, seed_
         obs, infos = env.reset(seed=seed_base + k)
         agents = list(env.agents)
         agent = baseline_agent(env, name, params, seed_base + k)
+        decide = team_model_policy(learner, env) if learner is not None else None
         rewards: dict[str, list[float]] = {a: [] for a in agents}
         # Records of one episode, step-major, until its returns are known.
         episode_rows: list[str] = []
@@ -228,34 +240,19 @@ def _collect_team(scenario: str, expert: str, episodes: int, gamma: float, seed_
         while not done and (steps is None or recorded < steps):
             recorded += 1
             labels = agent.act(obs)
-            action = dict(labels)
+            action = {a: int(labels[a]) for a in agents} if decide is None else {a: int(v) for a, v in decide(obs).items()}
             for a in agents:
-                for key, value in obs[a].items():
-                    obs_lists.setdefault(key, []).append(np.asarray(value))
-                mask = np.asarray(env.action_mask(a), dtype=bool)
-                masks.append(mask)
-                actions.append(int(labels[a]))
+                records.add(obs[a], int(labels[a]), np.asarray(env.action_mask(a), dtype=bool), action[a])
                 episode_rows.append(a)
-                if learner is not None:
-                    masked = {"action_masks": mask} if type(learner).__name__ == "MaskablePPO" else {}
-                    action[a] = int(learner.predict(obs[a], deterministic=True, **masked)[0])
-                    taken.append(action[a])
             obs, reward, terms, truncs, infos = env.step(action)
             for a in agents:
                 rewards[a].append(float(reward[a]))
             done = any(terms.values()) or any(truncs.values())
-        explored.append(float(infos[agents[0]]["explored_fraction"]))
+        records.explored.append(float(infos[agents[0]]["explored_fraction"]))
         per_robot = {a: iter(discounted(rewards[a], gamma)) for a in agents}
-        returns.extend(next(per_robot[a]) for a in episode_rows)
+        records.returns.extend(next(per_robot[a]) for a in episode_rows)
         env.close()
-    return Demonstrations(
-        observations={key: np.stack(v) for key, v in obs_lists.items()},
-        actions=np.asarray(actions),
-        masks=np.stack(masks),
-        returns=np.asarray(returns, dtype=np.float32),
-        explored=explored,
-        taken=np.asarray(taken) if learner is not None else None,
-    )
+    return records.demonstrations()
 
 
 def _collect_one(job: tuple[str, str, float, int, int | None, bool, dict[str, Any]]) -> Demonstrations:
