@@ -3,6 +3,7 @@
     pip install 'frontier-gym[sb3,plot]'
     python examples/train_shipped_models.py office-frontier --out runs/office-frontier
     python examples/train_shipped_models.py hotel-team-frontier --out runs/hotel-team-frontier
+    python examples/train_shipped_models.py office-buildings-frontier --out runs/office-buildings-frontier
 
 The ``office-velocity`` recipe is kept but not shipped: its model explored less than a random
 frontier (see the docs' learned policies page).
@@ -37,7 +38,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-from frontier_gym.evaluation.benchmark import TRACKS
+import frontier_gym.models
+from frontier_gym.datasets import generate_maps, without_styles
+from frontier_gym.evaluation.benchmark import (
+    DATASET_COUNT,
+    DATASET_SEED,
+    DATASET_TEST_FRACTION,
+    HELD_OUT_STYLE,
+    TRACKS,
+)
 from frontier_gym.training.train import train
 
 #: Views of 32 pixels of 0.5 m: the same 16 m window as the default 64 × 0.25 m, at a quarter of
@@ -76,6 +85,25 @@ RECIPES = {
         ppo_kwargs={**_PPO, "learning_rate": 3e-5, "clip_range": 0.1, "ent_coef": 0.0},
         # Six validation episodes cannot tell these checkpoints apart (their spread is the
         # episodes' noise): the final model is shipped.
+        select=False,
+    ),
+    "office-buildings-frontier": _recipe(
+        "office", "MaskablePPO with per-row frontier scores (FrontierRowPolicy) reading the learned gain of each "
+        "frontier row, trained on the office and on the buildings dataset's train split without its caves, "
+        "taught by utility A/d^n with that learned gain (behaviour cloning and DAgger), then fine-tuned, "
+        "choosing a frontier row every step (frontier action mode)",
+        "frontier", 300_000, 8,
+        views={**_VIEWS, "previous_goal": True},
+        policy="FrontierRowPolicy",
+        # Half the worlds are offices, half the buildings of the dataset's train split; caves are
+        # left out, and so is every cave of the gain's training, so that the generalisation
+        # track's caves stay unseen.
+        maps="no-cave",
+        learned_gain="office-buildings-no-cave",
+        # The strongest heuristic that reads only the belief, on both tracks.
+        pretrain={"expert": "utility_learned:n=2,gain=office-buildings-no-cave", "episodes": 16, "jobs": 2,
+                  "epochs": 8, "dagger_rounds": 2, "dagger_episodes": 6},
+        ppo_kwargs={**_PPO, "learning_rate": 3e-5, "clip_range": 0.1, "ent_coef": 0.0},
         select=False,
     ),
     "office-velocity": _recipe(
@@ -148,12 +176,27 @@ def select_checkpoint(name: str, out: Path) -> dict:
             "validation_explored": {str(k): round(v[0], 4) for k, v in scores.items()}}
 
 
+def _training_maps(args: argparse.Namespace, out: Path) -> Path:
+    """The train split the recipe plays: the ``buildings`` track's dataset (``--maps``, else
+    generated into ``OUT/maps`` as ``frontier-gym maps --count 50 --seed 0`` writes it) without
+    the generalisation track's held-out style, linked into ``OUT/maps-no-cave``."""
+    folder = Path(args.maps) if args.maps else out / "maps"
+    if not (folder / "manifest.json").is_file():
+        generate_maps(folder, count=DATASET_COUNT, seed=DATASET_SEED, test_fraction=DATASET_TEST_FRACTION)
+    subset = out / f"maps-no-{HELD_OUT_STYLE}"
+    without_styles(folder, [HELD_OUT_STYLE], subset)
+    return subset
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("name", choices=list(RECIPES))
     parser.add_argument("--out", default=None, help="run folder (default: runs/NAME)")
     parser.add_argument("--timesteps", type=int, default=None, help="override the recipe's timesteps (not the shipped model then)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--maps", default=None, metavar="DIR",
+                        help="the buildings track's maps (frontier-gym maps --count 50 --seed 0) for a recipe that "
+                        "trains on them (default: generated into --out)")
     parser.add_argument("--install", action="store_true", help="copy the result into frontier_gym/models/NAME")
     parser.add_argument("--select-only", action="store_true",
                         help="skip training: choose the checkpoint of an existing run in --out (its card.json is kept)")
@@ -168,10 +211,16 @@ def main() -> int:
         print(f"{args.name}: shipped checkpoint {card['selected_timesteps']}")
         return _install(args, out)
     start = time.perf_counter()
+    worlds = None
+    if recipe.get("maps"):
+        worlds = [{}, {"world": {"generator": "dataset", "map_dir": str(_training_maps(args, out).resolve()),
+                                 "split": "train", "test_fraction": DATASET_TEST_FRACTION}}]
+    learned_gain = frontier_gym.models.gain_folder(recipe["learned_gain"]) if recipe.get("learned_gain") else None
     train(
         recipe["scenario"], timesteps=timesteps, envs=recipe["envs"], out=str(out), seed=args.seed,
         ppo_kwargs=dict(recipe["ppo_kwargs"]), team=recipe.get("team", False),
-        policy=recipe.get("policy", "MultiInputPolicy"), pretrain=recipe.get("pretrain"), **recipe["overrides"],
+        policy=recipe.get("policy", "MultiInputPolicy"), pretrain=recipe.get("pretrain"), worlds=worlds,
+        learned_gain=learned_gain, **recipe["overrides"],
     )
     wall = time.perf_counter() - start
     card = {
@@ -198,11 +247,9 @@ def main() -> int:
 
 def _install(args: argparse.Namespace, out: Path) -> int:
     if args.install:
-        import frontier_gym.models
-
         target = Path(frontier_gym.models.__file__).parent / args.name
         target.mkdir(parents=True, exist_ok=True)
-        for f in ("policy.pt", "train.json", "card.json", "learning_curve.png"):
+        for f in ("policy.pt", "train.json", "card.json", "learning_curve.png", "gain.pt", "gain.json"):
             if (out / f).is_file():
                 shutil.copy2(out / f, target / f)
         print(f"installed into {target}")

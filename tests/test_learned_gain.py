@@ -111,6 +111,50 @@ def test_the_simulators_windows_are_the_arrays_windows() -> None:
         sim.cell_state_windows([(float("nan"), 0.0)], 8)
 
 
+@pytest.mark.parametrize(("scenario", "steps"), [("office", 80), ("cave", 40)])
+def test_the_cores_block_fractions_are_the_pooled_windows(scenario: str, steps: int) -> None:
+    # cluster_features pools in the core; its fractions must be numpy's, bit for bit (the
+    # shipped gain was trained on numpy's), at goals inside the map, at its edges and beyond.
+    env = frontier_gym.make(scenario, lidar={"beams": 60}, episode={"max_steps": steps}, action={"mode": "frontier"})
+    env.reset(seed=7)
+    for _ in range(steps - 1):
+        env.step(int(np.flatnonzero(env.action_masks())[0]) if env.action_masks().any() else 0)
+    sim = env.unwrapped.sim
+    height, width = sim.shape
+    far = (sim.origin[0] + width * sim.resolution, sim.origin[1] + height * sim.resolution)
+    goals = [tuple(c["goal"]) for c in sim.frontier_clusters()] + [sim.origin, far, (-40.0, 3.0), (1e6, -1e6)]
+    for block in (1, 3, gain.block_cells(sim.resolution)):
+        windows = sim.cell_state_windows(goals, gain.SIDE * block)
+        fractions = sim.cell_state_fractions(goals, gain.SIDE, block)
+        assert fractions.dtype == np.float32 and fractions.shape == (len(goals), gain.CHANNELS, gain.SIDE, gain.SIDE)
+        np.testing.assert_array_equal(fractions, gain.pool(windows), err_msg=f"block {block}")
+        np.testing.assert_allclose(fractions.sum(axis=1), 1.0, rtol=1e-6)
+    assert fractions[-1, 0].min() == 1.0, "a window beyond the map is all unknown"
+    with pytest.raises(ValueError, match="block must be an integer in \\[1, 256\\], got 0"):
+        sim.cell_state_fractions(goals, gain.SIDE, 0)
+    with pytest.raises(ValueError, match="blocks × block must be at most 4096 cells, got 1024 × 8"):
+        sim.cell_state_fractions(goals, 1024, 8)
+    with pytest.raises(ValueError, match="finite"):
+        sim.cell_state_fractions([(0.0, float("inf"))], 4, 2)
+
+
+def test_utility_learned_takes_a_shipped_gain_by_name() -> None:
+    from frontier_gym import models
+    from frontier_gym.evaluation.evaluate import agent_label
+
+    name = models.gains()[0]
+    assert parse_agent(f"utility_learned:n=2,gain={name}") == ("utility_learned", {"n": 2.0, "gain": name})
+    assert agent_label(f"utility_learned:gain={name}") == f"utility A/d^n, learned gain, n = 2, gain {name}"
+    named = run_episode("office", 1, f"utility_learned:n=2,gain={name}", seed=4, steps=30)
+    default = run_episode("office", 1, "utility_learned:n=2", seed=4, steps=30)
+    if name == gain.SHIPPED.name:
+        assert named["explored_fraction"] == default["explored_fraction"], "the default gain is the shipped one"
+    with pytest.raises(ValueError, match="names a shipped learned gain: one of .*office-buildings.*, got 'nope'"):
+        parse_agent("utility_learned:gain=nope")
+    with pytest.raises(ValueError, match="unknown learned gain 'nope'"):
+        models.gain_folder("nope")
+
+
 def test_the_frontier_table_gets_the_learned_gain_as_a_column() -> None:
     from gymnasium.utils.env_checker import check_env
 

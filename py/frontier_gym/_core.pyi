@@ -278,6 +278,16 @@ class Simulator:
         map's size: for agents that read the belief around a few goals every step.
         """
 
+    def cell_state_fractions(
+        self, points: Sequence[tuple[float, float]], blocks: int, block: int, robot: int = 0
+    ) -> npt.NDArray[np.float32]:
+        """The windows of `cell_state_windows` (side `blocks · block` cells) pooled to blocks:
+        float32 `(len(points), 4, blocks, blocks)`, entry `[k, s, i, j]` the fraction of block
+        `(i, j)`'s `block` × `block` cells that are in state `s` (0 unknown, 1 free, 2 occupied,
+        3 uncertain; cells beyond the map unknown). What a learned gain reads around each goal,
+        without handing the cells to Python: `O(points × (blocks · block)²)`.
+        """
+
     def safe_region_states(self, robot: int = 0) -> npt.NDArray[np.uint8] | None:
         """Cell states of `robot`'s safe-region grid (`frontier.model = "safe_region"`: the scans
         cut at `frontier.safe_range`, on which the frontiers are found), as `cell_states`; None

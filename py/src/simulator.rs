@@ -4,7 +4,7 @@ use env_core::render::RenderOptions;
 use env_core::sim::{Observation, StepReport};
 use env_core::{Config, CoreError, Sim};
 use numpy::ndarray::Array;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArray4};
 use pyo3::exceptions::{PyIndexError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
@@ -261,39 +261,44 @@ impl PySim {
         robot: Int,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let side = usize::from(side.within("side", 1u16, 4096)?);
-        let b = self.belief_of(robot)?;
-        let spec = b.spec();
-        let (w, h, res, [ox, oy]) = (spec.width(), spec.height(), spec.resolution(), spec.origin());
-        let mut out = vec![0u8; points.len() * side * side];
-        for (k, p) in points.iter().enumerate() {
-            if !(p[0].is_finite() && p[1].is_finite()) {
-                return Err(PyValueError::new_err(format!(
-                    "points must be finite (x, y) pairs in metres, got {p:?} at index {k}"
-                )));
-            }
-            // The point's cell, clamped to the map; the window's first row and column may lie
-            // off the map (negative), where the cells stay unknown.
-            // Clamped to [0, n - 1] first, and maps hold fewer than 2²⁶ cells: the casts are exact.
-            #[allow(
-                clippy::cast_possible_truncation,
-                clippy::cast_sign_loss,
-                clippy::cast_precision_loss
-            )]
-            let cell = |v: f64, o: f64, n: usize| {
-                ((v - o) / res).floor().clamp(0.0, (n - 1) as f64) as usize
-            };
-            let (ix, iy) = (cell(p[0], ox, w), cell(p[1], oy, h));
-            let window = &mut out[k * side * side..(k + 1) * side * side];
-            for r in 0..side {
-                let Some(y) = (iy + r).checked_sub(side / 2).filter(|&y| y < h) else { continue };
-                for c in 0..side {
-                    if let Some(x) = (ix + c).checked_sub(side / 2).filter(|&x| x < w) {
-                        window[r * side + c] = b.state(y * w + x) as u8;
-                    }
-                }
-            }
-        }
+        let out = self.window_states(&points, side, robot)?;
         let array = Array::from_shape_vec((points.len(), side, side), out)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(array.into_pyarray(py))
+    }
+
+    /// The windows of `cell_state_windows` (side `blocks · block` cells) pooled to blocks:
+    /// float32 `(len(points), 4, blocks, blocks)`, entry `[k, s, i, j]` the fraction of block
+    /// `(i, j)`'s `block` × `block` cells that are in state `s` (0 unknown, 1 free, 2 occupied,
+    /// 3 uncertain; cells beyond the map unknown). What a learned gain reads around each goal,
+    /// without handing the cells to Python: `O(points × (blocks · block)²)`.
+    #[pyo3(
+        signature = (points, blocks, block, robot = Int(0)),
+        text_signature = "($self, points, blocks, block, robot = 0)"
+    )]
+    fn cell_state_fractions<'py>(
+        &self,
+        py: Python<'py>,
+        points: Vec<[f64; 2]>,
+        blocks: Int,
+        block: Int,
+        robot: Int,
+    ) -> PyResult<Bound<'py, PyArray4<f32>>> {
+        let blocks = usize::from(blocks.within("blocks", 1u16, 1024)?);
+        let block = usize::from(block.within("block", 1u16, 256)?);
+        let side = blocks * block;
+        if side > 4096 {
+            return Err(PyValueError::new_err(format!(
+                "blocks × block must be at most 4096 cells, got {blocks} × {block} = {side}"
+            )));
+        }
+        let k = points.len();
+        let counts = self.window_counts(&points, blocks, block, robot)?;
+        // As numpy's mean over a block: the exact count over the cells, in f64, then rounded.
+        let n = f64::from(u32::try_from(block * block).unwrap_or(u32::MAX));
+        #[allow(clippy::cast_possible_truncation)]
+        let fractions = counts.iter().map(|&m| (f64::from(m) / n) as f32).collect();
+        let array = Array::from_shape_vec((k, 4, blocks, blocks), fractions)
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(array.into_pyarray(py))
     }
@@ -608,6 +613,92 @@ impl PySim {
         let robot = robot_index(robot, self.sim()?.config().robot.count)?;
         Ok(self.sim()?.belief_of(robot))
     }
+
+    /// Per point, state and block of its window (as `cell_state_fractions` lays them out), the
+    /// number of the block's cells in that state; cells beyond the map count as unknown.
+    fn window_counts(
+        &self,
+        points: &[[f64; 2]],
+        blocks: usize,
+        block: usize,
+        robot: Int,
+    ) -> PyResult<Vec<u32>> {
+        let b = self.belief_of(robot)?;
+        let spec = b.spec();
+        let (w, h, res, [ox, oy]) = (spec.width(), spec.height(), spec.resolution(), spec.origin());
+        let side = blocks * block;
+        let plane = blocks * blocks;
+        let mut counts = vec![0u32; points.len() * 4 * plane];
+        for (k, p) in points.iter().enumerate() {
+            let (ix, iy) = window_cell(p, k, [ox, oy], res, w, h)?;
+            let out = &mut counts[k * 4 * plane..(k + 1) * 4 * plane];
+            // Columns of the window on the map: c in [c0, c1).
+            let c0 = (side / 2).saturating_sub(ix);
+            let c1 = side.min(w + side / 2 - ix);
+            for r in 0..side {
+                let Some(y) = (iy + r).checked_sub(side / 2).filter(|&y| y < h) else { continue };
+                let row = (r / block) * blocks;
+                for bc in (c0 / block)..c1.div_ceil(block) {
+                    for c in (bc * block).max(c0)..(bc * block + block).min(c1) {
+                        let state = b.state(y * w + ix + c - side / 2) as usize;
+                        out[state * plane + row + bc] += 1;
+                    }
+                }
+            }
+            // Unknown: whatever of each block is not known (off the map included).
+            let n = u32::try_from(block * block).unwrap_or(u32::MAX);
+            for i in 0..plane {
+                out[i] = n - out[plane + i] - out[2 * plane + i] - out[3 * plane + i];
+            }
+        }
+        Ok(counts)
+    }
+
+    /// The cell states of `robot`'s map in a `side` × `side` window around each point, row by
+    /// row, window after window (see `cell_state_windows`).
+    fn window_states(&self, points: &[[f64; 2]], side: usize, robot: Int) -> PyResult<Vec<u8>> {
+        let b = self.belief_of(robot)?;
+        let spec = b.spec();
+        let (w, h, res, [ox, oy]) = (spec.width(), spec.height(), spec.resolution(), spec.origin());
+        let mut out = vec![0u8; points.len() * side * side];
+        for (k, p) in points.iter().enumerate() {
+            // The window's first row and column may lie off the map (negative), where the
+            // cells stay unknown.
+            let (ix, iy) = window_cell(p, k, [ox, oy], res, w, h)?;
+            let window = &mut out[k * side * side..(k + 1) * side * side];
+            for r in 0..side {
+                let Some(y) = (iy + r).checked_sub(side / 2).filter(|&y| y < h) else { continue };
+                for c in 0..side {
+                    if let Some(x) = (ix + c).checked_sub(side / 2).filter(|&x| x < w) {
+                        window[r * side + c] = b.state(y * w + x) as u8;
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// The cell `(ix, iy)` of window point `p` (at index `k` of the caller's points), clamped to the
+/// `w` × `h` map of origin `origin` and resolution `res`.
+fn window_cell(
+    p: &[f64; 2],
+    k: usize,
+    origin: [f64; 2],
+    res: f64,
+    w: usize,
+    h: usize,
+) -> PyResult<(usize, usize)> {
+    if !(p[0].is_finite() && p[1].is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "points must be finite (x, y) pairs in metres, got {p:?} at index {k}"
+        )));
+    }
+    // Clamped to [0, n - 1] first, and maps hold fewer than 2²⁶ cells: the casts are exact.
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss, clippy::cast_precision_loss)]
+    let cell =
+        |v: f64, o: f64, n: usize| ((v - o) / res).floor().clamp(0.0, (n - 1) as f64) as usize;
+    Ok((cell(p[0], origin[0], w), cell(p[1], origin[1], h)))
 }
 
 /// A simulator of `config` with the baselines' navigator (for the `frontier` and `waypoint`

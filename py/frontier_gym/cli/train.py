@@ -72,6 +72,12 @@ def add_parser(sub: Any) -> None:
                     "expert labels, then a fit to all labels so far (default: 0)")
     tr.add_argument("--dagger-episodes", type=int_in(1, 100_000), default=None, metavar="N",
                     help="with --pretrain-from: episodes the policy drives per DAgger round (default: 10)")
+    tr.add_argument("--mix-scenario-worlds", action="store_true",
+                    help="with --map-dir: every other world (and demonstration episode) plays the scenario's own world, "
+                    "the others the maps (one robot)")
+    tr.add_argument("--learned-gain", nargs="?", const="shipped", default=None, metavar="GAIN",
+                    help="the frontier table gets one more column, each row's learned gain: a shipped gain's name or a "
+                    "folder written by the gain's fit (default when given without a value: the shipped gain; one robot)")
     tr.add_argument("--quiet", action="store_true", help="no progress bar")
     add_dataset_flags(tr, "train")
     add_frontier_flags(tr)
@@ -87,9 +93,12 @@ def run(args: argparse.Namespace) -> int:
     # Models are compared on the test maps of a dataset (overrides win over train.json's).
     eval_overrides = {**overrides, **dataset_overrides(args, "test")}
     pretrain = _pretrain_settings(args)
+    worlds, learned_gain = _training_worlds(args, overrides)
     if args.engine == "rllib":
         if pretrain is not None:
             raise ValueError("--pretrain-from is stable-baselines3's: not with --engine rllib")
+        if worlds is not None or learned_gain is not None:
+            raise ValueError("--mix-scenario-worlds and --learned-gain are stable-baselines3's: not with --engine rllib")
         if args.policy != "multi-input":
             raise ValueError(f"--policy {args.policy} is a stable-baselines3 policy: not with --engine rllib")
         return _train_rllib(args, overrides, eval_overrides)
@@ -108,6 +117,8 @@ def run(args: argparse.Namespace) -> int:
         team=args.multi_agent,
         pretrain=pretrain,
         policy=_POLICY_NAMES[args.policy],
+        worlds=worlds,
+        learned_gain=learned_gain,
         **overrides,
     )
     seeds = list(range(1000, 1000 + args.eval_seeds))
@@ -121,6 +132,33 @@ def run(args: argparse.Namespace) -> int:
     }
     print(json.dumps(summary, indent=2))
     return 0
+
+
+def _training_worlds(args: argparse.Namespace, overrides: dict[str, Any]) -> tuple[list[dict[str, Any]] | None, str | None]:
+    """``train``'s ``worlds`` (``--mix-scenario-worlds``: the scenario's own world beside the
+    ``--map-dir`` world, which then leaves ``overrides``) and ``learned_gain`` (``--learned-gain``:
+    a shipped gain by name, else a folder)."""
+    worlds = None
+    if args.mix_scenario_worlds:
+        if args.map_dir is None:
+            raise ValueError("--mix-scenario-worlds mixes the scenario's worlds with the maps of --map-dir DIR: give --map-dir")
+        worlds = [{}, {"world": overrides.pop("world")}]
+    learned_gain = args.learned_gain
+    if learned_gain is not None:
+        from frontier_gym import models
+
+        if learned_gain == "shipped":
+            from frontier_gym.training.gain import SHIPPED
+
+            learned_gain = str(SHIPPED)
+        elif learned_gain in models.gains():
+            learned_gain = str(models.gain_folder(learned_gain))
+        elif not Path(learned_gain).is_dir():
+            raise ValueError(f"--learned-gain {learned_gain}: neither a shipped gain ({', '.join(models.gains())}) "
+                             "nor a folder")
+    if (worlds is not None or learned_gain is not None) and args.multi_agent:
+        raise ValueError("--mix-scenario-worlds and --learned-gain train one robot: not with --multi-agent")
+    return worlds, learned_gain
 
 
 def _pretrain_settings(args: argparse.Namespace) -> dict[str, Any] | None:

@@ -142,8 +142,9 @@ AGENT_PARAMETERS: dict[str, tuple[str, ...]] = {
     # Uniform random actions of the action space (valid rows in the frontier mode), one
     # robot: the floor a trained policy must beat.
     "random_actions": ("seed",),
-    # Utility A/d^n whose A(f) is the shipped learned gain (frontier_gym.training.gain).
-    "utility_learned": ("n",),
+    # Utility A/d^n whose A(f) is a shipped learned gain (frontier_gym.training.gain); gain=NAME
+    # names which (frontier_gym.models.gains(); default the one trained on office and buildings).
+    "utility_learned": ("n", "gain"),
     # The lookahead teacher's student: its decisions taken by a network reading the belief
     # (frontier_gym.training.lookahead); margin in percentage points.
     "learned_lookahead": ("n", "candidates", "margin"),
@@ -167,7 +168,7 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
         return name, {"path": models.resolve(rest)}  # type: ignore[dict-item]
     if name not in AGENT_PARAMETERS:
         raise ValueError(f"unknown agent {shown(name)}; allowed: utility[:n=N], exponential[:lam=L], nearest, random, oracle[:n=N], "
-                         "lookahead[:n=N,candidates=K,horizon=H,learned_gain=1], random_actions, utility_learned[:n=N], "
+                         "lookahead[:n=N,candidates=K,horizon=H,learned_gain=1], random_actions, utility_learned[:n=N,gain=NAME], "
                          "learned_lookahead[:n=N,candidates=K,margin=M], model:PATH")
     allowed = AGENT_PARAMETERS[name]
     params: dict[str, float] = {}
@@ -177,6 +178,12 @@ def parse_agent(spec: str) -> tuple[str, dict[str, float]]:
             raise ValueError(f"unknown parameter {shown(key[:40])} of agent {shown(name)}; allowed: {', '.join(allowed)}")
         if key in params:
             raise ValueError(f"parameter {key} of agent {shown(name)} is given twice")
+        if key == "gain":  # a shipped learned gain, by its folder's name
+            if value not in models.gains():
+                raise ValueError(f"parameter gain of agent {shown(name)} names a shipped learned gain: one of "
+                                 f"{', '.join(models.gains()) or 'none'}, got {shown(value[:40])}")
+            params[key] = value  # type: ignore[assignment]
+            continue
         if key == "seed":  # an integer as written: a float would round it above 2**53
             # ASCII digits only: str.isdigit also takes "²", which int() refuses.
             if not (value.isascii() and value.isdigit()) or len(value) > 20 or int(value) >= 2**64:
@@ -217,6 +224,8 @@ def agent_label(spec: str) -> str:
         parts.append(f"n = {fmt(params.get('n', 1.0))}")
     if name == "utility_learned":
         parts.append(f"n = {fmt(params.get('n', 2.0))}")
+        if "gain" in params:
+            parts.append(f"gain {params['gain']}")
     if name in ("lookahead", "learned_lookahead"):
         parts.append(f"n = {fmt(params.get('n', 2.0))}")
         parts.extend(f"{key} {fmt(params[key])}" for key in ("candidates", "horizon", "margin") if key in params)
@@ -260,6 +269,8 @@ def baseline_agent(env: Any, name: str, params: dict[str, float], seed: int = 0)
         # Without the sb3 extra, importing frontier_gym.training is one MissingExtraError line.
         from frontier_gym.training.gain import LearnedGainUtility
 
+        if "gain" in params:
+            return LearnedGainUtility(env, n=params.get("n", 2.0), folder=models.gain_folder(str(params["gain"])))
         return LearnedGainUtility(env, n=params.get("n", 2.0))
     return FrontierTeam(
         env,
@@ -314,6 +325,8 @@ def run_episode(
     if single:
         overrides = with_robots(scenario, robots, overrides) if name != "model" else overrides
         env: Any = frontier_gym.make(scenario, render_mode=render_mode, info_timings=True, episode=episode, **overrides)
+        if name == "model" and getattr(model, "observation_wrapper", None) is not None:
+            env = model.observation_wrapper(env)  # e.g. the learned-gain column the model reads
         obs, info = env.reset(seed=seed)
         if name == "model":
             decide = model_policy(model, env)

@@ -46,3 +46,19 @@ def resolve(spec: str) -> str:
     if "/" in spec or "\\" in spec or Path(spec).suffix or Path(spec).exists():
         return spec
     return str(path(spec))
+
+
+#: Folder of the shipped learned gains (:mod:`frontier_gym.training.gain`), one folder each.
+GAINS = _HERE / "gains"
+
+
+def gains() -> list[str]:
+    """The names of the shipped learned gains (folders of :data:`GAINS` holding a ``gain.pt``), sorted."""
+    return sorted(p.name for p in GAINS.iterdir() if (p / "gain.pt").is_file()) if GAINS.is_dir() else []
+
+
+def gain_folder(name: str) -> Path:
+    """The folder of the shipped learned gain ``name`` (one of :func:`gains`)."""
+    if name not in gains():
+        raise ValueError(f"unknown learned gain {shown(name)}: shipped gains are {', '.join(gains()) or 'none'}")
+    return GAINS / name

@@ -175,9 +175,23 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
     team = meta.get("team", False)
     if not isinstance(team, bool):
         raise ValueError(f"{source}: field 'team' must be true or false, got {shown(team)}")
+    learned_gain = meta.get("learned_gain", False)
+    if not isinstance(learned_gain, bool) or (learned_gain and team):
+        raise ValueError(f"{source}: field 'learned_gain' must be true or false (false for a team model), got {shown(learned_gain)}")
     # The spaces the weights were trained on: the training environment, rebuilt.
     scenario = _field(meta, "scenario", str, source)
     env: Any = _SpacesOf(frontier_gym.parallel_env(scenario, **overrides)) if team else frontier_gym.make(scenario, **overrides)
+    wrap = None
+    if learned_gain:  # the gain model the policy reads lies beside it (gain.pt, weights only)
+        from frontier_gym.training.worlds import TrainingWorlds
+
+        try:
+            wrap = TrainingWorlds(learned_gain=str(path.parent)).wrap
+        except FileNotFoundError:
+            env.close()
+            raise FileNotFoundError(f"{source}: learned_gain is true but {path.parent} holds no gain.pt (the gain "
+                                    "model the policy reads, copied there by frontier-gym train)") from None
+        env = wrap(env)
     with closed_on_error(env), warnings.catch_warnings():
         warnings.simplefilter("ignore")  # SB3's remarks on batch sizes concern training only
         try:
@@ -194,6 +208,8 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
         raise ValueError(f"{policy_file}: the weights do not fit the policy {source} describes ({first})") from e
     # A shared team policy drives every robot of the team (as RLlib's multi-agent policies do).
     model.multi_agent = team
+    # What an env needs around it before the model reads its observations (None: nothing).
+    model.observation_wrapper = wrap
     return model
 
 

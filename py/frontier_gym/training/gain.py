@@ -99,13 +99,14 @@ def cluster_features(sim: Any, robot: int = 0, rows: list[int] | None = None
     """Windows and per-cluster numbers of every frontier cluster of ``robot``'s map (the team
     map when robots share one), in ``sim.frontier_clusters`` order, and the clusters; of the
     clusters ``rows`` only (indices into that list) when given. Reads only the windows around
-    the goals (``Simulator.cell_state_windows``), not the whole map."""
+    the goals, pooled in the core (``Simulator.cell_state_fractions``: what :func:`pool` makes
+    of ``Simulator.cell_state_windows``, without the cells crossing into Python), not the
+    whole map."""
     clusters = sim.frontier_clusters(robot)
     if rows is not None:
         clusters = [clusters[j] for j in rows]
     goals = [tuple(c["goal"]) for c in clusters]
-    side = SIDE * block_cells(sim.resolution)
-    windows = pool(sim.cell_state_windows(goals, side, robot))
+    windows = sim.cell_state_fractions(goals, SIDE, block_cells(sim.resolution), robot)
     scalars = np.array([[math.log1p(c["gain"]), math.log1p(c["length"]), math.log1p(len(c["cells"]))]
                         for c in clusters], dtype=np.float32).reshape(len(clusters), SCALARS)
     return windows, scalars, clusters
@@ -335,6 +336,15 @@ class LearnedGainObservation(gym.ObservationWrapper):
         self._scale = 1.0 / (math.pi * lidar_range * lidar_range)
         self._bounds = (low, high)
         self._net = load(folder)
+
+    @property
+    def sim(self) -> Any:
+        """The wrapped env's :class:`~frontier_gym.Simulator` (what evaluation reads metrics from)."""
+        return self.env.unwrapped.sim  # type: ignore[attr-defined]
+
+    def action_masks(self) -> np.ndarray:
+        """The wrapped env's mask of the ``frontier`` actions (rows are unchanged), for MaskablePPO."""
+        return self.env.unwrapped.action_masks()  # type: ignore[attr-defined]
 
     def gains(self) -> np.ndarray:
         """The learned gain (m²) of each row's cluster of the frontier table, in row order."""

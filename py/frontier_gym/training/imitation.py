@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from frontier_gym.core.spec import shown
+from frontier_gym.training.worlds import TrainingWorlds
 
 #: First episode seed of the demonstrations.
 DEMO_SEED_BASE = 10**7
@@ -145,6 +146,8 @@ def collect(
     steps: int | None = None,
     jobs: int = 1,
     team: bool = False,
+    mix: TrainingWorlds | None = None,
+    first_world: int = 0,
     **overrides: Any,
 ) -> Demonstrations:
     """``episodes`` episodes of the baseline ``expert`` (an agent spec of ``eval``) on
@@ -159,11 +162,19 @@ def collect(
     ``team``: the scenario's whole team plays (the parallel env, team reward, as
     :class:`~frontier_gym.sb3.vec_env.TeamVecEnv` trains a shared policy): the expert assigns
     every robot, and each robot's observation and label is one record (robot 0's, then robot
-    1's, … at each step); a ``learner`` drives every robot."""
+    1's, … at each step); a ``learner`` drives every robot.
+
+    ``mix``: episode ``k`` plays world ``first_world + k`` of these
+    :class:`~frontier_gym.training.worlds.TrainingWorlds` (its overrides, the learned-gain
+    column), as the training batch's worlds do."""
+    mix = mix or TrainingWorlds()
+    if team and not mix.native:
+        raise ValueError("team pretraining plays the scenario's own worlds: no worlds mix, no learned_gain")
     if learner is None and jobs > 1 and episodes > 1:
         import multiprocessing
 
-        work = [(scenario, expert, gamma, seed_base + k, steps, team, overrides) for k in range(int(episodes))]
+        work = [(scenario, expert, gamma, seed_base + k, steps, team, mix, first_world + k, overrides)
+                for k in range(int(episodes))]
         with multiprocessing.get_context("spawn").Pool(min(int(jobs), int(episodes))) as pool:
             return concatenate(pool.map(_collect_one, work))
     import frontier_gym
@@ -178,7 +189,7 @@ def collect(
     name, params = parse_agent(expert)
     records = _Records(learner)
     for k in range(int(episodes)):
-        env = frontier_gym.make(scenario, **overrides)
+        env = mix.make(scenario, first_world + k, **overrides)
         base: Any = env.unwrapped
         mode = base.sim.action_mode
         if mode not in DISCRETE_MODES:
@@ -186,7 +197,7 @@ def collect(
             raise mode_error(mode)
         frontier_mode = mode == "frontier"
         obs, _ = env.reset(seed=seed_base + k)
-        agent = baseline_agent(env, name, params, seed_base + k)
+        agent = baseline_agent(base, name, params, seed_base + k)
         decide = model_policy(learner, base) if learner is not None else None
         rewards: list[float] = []
         done = False
@@ -255,10 +266,11 @@ def _collect_team(scenario: str, expert: str, episodes: int, gamma: float, seed_
     return records.demonstrations()
 
 
-def _collect_one(job: tuple[str, str, float, int, int | None, bool, dict[str, Any]]) -> Demonstrations:
+def _collect_one(job: tuple[str, str, float, int, int | None, bool, TrainingWorlds, int, dict[str, Any]]) -> Demonstrations:
     """One expert episode in a worker process (see :func:`collect`'s ``jobs``)."""
-    scenario, expert, gamma, seed, steps, team, overrides = job
-    return collect(scenario, expert, 1, gamma=gamma, seed_base=seed, steps=steps, team=team, **overrides)
+    scenario, expert, gamma, seed, steps, team, mix, world, overrides = job
+    return collect(scenario, expert, 1, gamma=gamma, seed_base=seed, steps=steps, team=team, mix=mix,
+                   first_world=world, **overrides)
 
 
 def concatenate(parts: list[Demonstrations]) -> Demonstrations:
@@ -276,17 +288,18 @@ def concatenate(parts: list[Demonstrations]) -> Demonstrations:
 
 
 def clone(model: Any, scenario: str, settings: dict[str, Any], gamma: float = 0.99, team: bool = False,
-          **overrides: Any) -> dict[str, Any]:
+          mix: TrainingWorlds | None = None, **overrides: Any) -> dict[str, Any]:
     """Behaviour cloning of ``settings["expert"]`` into ``model`` (settings as checked by
     :func:`pretrain_settings`), then ``dagger_rounds`` rounds of DAgger; returns what
     ``train.json`` records: the settings, the data set's size, the expert's explored fractions
     and per round the fit and (DAgger) the explored fractions of the episodes the policy drove
     and the share of their states where it chose what the expert would have. ``team``: the
-    scenario's team plays, every robot recorded (see :func:`collect`)."""
+    scenario's team plays, every robot recorded (see :func:`collect`); ``mix``: the training
+    worlds the episodes cycle through."""
     seed = int(model.seed or 0)
     fit_kwargs = {"epochs": settings["epochs"], "learning_rate": settings["learning_rate"], "seed": seed}
     demos = collect(scenario, settings["expert"], settings["episodes"], gamma=gamma, steps=settings["steps"],
-                    jobs=settings["jobs"], team=team, **overrides)
+                    jobs=settings["jobs"], team=team, mix=mix, **overrides)
     parts = [demos]
     record: dict[str, Any] = {
         **settings,
@@ -298,7 +311,7 @@ def clone(model: Any, scenario: str, settings: dict[str, Any], gamma: float = 0.
     for r in range(settings["dagger_rounds"]):
         seed_base = DEMO_SEED_BASE + settings["episodes"] + r * settings["dagger_episodes"]
         driven = collect(scenario, settings["expert"], settings["dagger_episodes"], gamma=gamma, seed_base=seed_base,
-                         learner=model, steps=settings["steps"], team=team, **overrides)
+                         learner=model, steps=settings["steps"], team=team, mix=mix, **overrides)
         assert driven.taken is not None
         parts.append(driven)
         rounds.append({

@@ -27,6 +27,7 @@ from frontier_gym.models.files import (
 )
 from frontier_gym.models.folder import META_FILE, META_FORMAT, MODEL_FILE, POLICY_FILE
 from frontier_gym.training.imitation import DISCRETE_MODES, mode_error, pretrain_settings
+from frontier_gym.training.worlds import TrainingWorlds
 
 if TYPE_CHECKING:
     from gymnasium import spaces
@@ -115,6 +116,8 @@ def train(
     team: bool = False,
     pretrain: dict[str, Any] | None = None,
     policy: str = "MultiInputPolicy",
+    worlds: list[dict[str, Any]] | None = None,
+    learned_gain: str | Path | None = None,
     **overrides: Any,
 ) -> Path:
     """Train PPO (``MultiInputPolicy`` with :class:`~frontier_gym.training.extractor.ExplorationExtractor`
@@ -143,6 +146,17 @@ def train(
     policy is fitted to all labels so far; the result is kept as checkpoint 0 before PPO goes
     on from it; ``train.json`` records the settings and the fits.
 
+    ``worlds``: per-world overrides (dicts, merged over ``overrides``), world ``i`` of the batch
+    and demonstration episode ``i`` taking ``worlds[i % len(worlds)]``: a mix, e.g. ``[{},
+    {"world": {"generator": "dataset", "map_dir": DIR, "split": "train"}}]`` for the scenario's
+    own worlds beside a map dataset's train split (see
+    :class:`~frontier_gym.training.worlds.TrainingWorlds`). ``learned_gain``: a gain model
+    folder (:func:`frontier_gym.training.gain.fit`'s output, ``gain.SHIPPED`` for the shipped
+    one) whose prediction for each frontier row joins the table as one more column
+    (:class:`~frontier_gym.training.gain.LearnedGainObservation`); it is copied into ``out``
+    and the model reads it from there when loaded. With either, the worlds are stepped in this
+    process (``threads`` is not used) and ``team`` is refused.
+
     Writes into ``out``: ``policy.pt`` (the final policy's weights: tensors only),
     ``train.json`` (scenario, algorithm, its JSON-representable hyperparameters, policy
     arguments, environment overrides: what :func:`load_model` rebuilds the model and its
@@ -165,8 +179,12 @@ def train(
         raise ValueError(f"policy must be one of {', '.join(POLICIES)}, got {shown(policy)}")
     if pretrain is not None:
         pretrain = pretrain_settings(pretrain)
+    mix = TrainingWorlds(tuple(worlds or ()), None if learned_gain is None else str(learned_gain))
+    if team and not mix.native:
+        raise ValueError("team training steps the scenario's own worlds: worlds and learned_gain are single-robot options")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
+    mix = mix.install_gain(out_dir)
     kwargs = {"n_steps": 128, "batch_size": 128, "learning_rate": 3e-4, "ent_coef": 0.01, **(ppo_kwargs or {})}
     # The extractor made for this observation, unless the caller chose one (the row policy has its own).
     policy_kwargs_given = dict(kwargs.get("policy_kwargs") or {})
@@ -180,8 +198,10 @@ def train(
         from frontier_gym.sb3.vec_env import TeamVecEnv
 
         venv: VecEnv = TeamVecEnv(envs, scenario, **overrides)
-    else:
+    elif mix.native:
         venv = ExploreVecEnv(envs, scenario, threads=threads, **overrides)
+    else:
+        venv = mix.vec_env(envs, scenario, **overrides)
     for key, field in (("map", "observation.crop_size"), ("global_map", "observation.global_size")):
         side = cast("spaces.Box", cast("spaces.Dict", venv.observation_space)[key]).shape[-1]
         if nature_cnn and side < MIN_CNN_SIDE:
@@ -221,7 +241,7 @@ def train(
     pretrained: dict[str, Any] | None = None
     if pretrain is not None:
         pretrained = _pretrain(model, scenario, pretrain, float(kwargs.get("gamma", 0.99)), out_dir, algo, overrides,
-                               team)
+                               team, mix)
     from frontier_gym.training.extractor import training_callbacks
 
     callbacks = [
@@ -254,6 +274,7 @@ def train(
                 "seed": seed,
                 "team": bool(team),
                 "overrides": overrides,
+                **mix.record(),
                 **({"pretrain": pretrained} if pretrained is not None else {}),
             },
             indent=2,
@@ -266,13 +287,13 @@ def train(
 
 def _pretrain(
     model: Any, scenario: str, settings: dict[str, Any], gamma: float, out_dir: Path, algo: str, overrides: dict[str, Any],
-    team: bool = False,
+    team: bool = False, mix: TrainingWorlds | None = None,
 ) -> dict[str, Any]:
     """Behaviour cloning of ``settings["expert"]`` into ``model`` (see :func:`train`); saves the
     result as checkpoint 0 and returns what ``train.json`` records of it."""
     from frontier_gym.training.imitation import clone
 
-    record = clone(model, scenario, settings, gamma, team=team, **overrides)
+    record = clone(model, scenario, settings, gamma, team=team, mix=mix, **overrides)
     (out_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
     model.save(out_dir / "checkpoints" / f"{algo}_0_steps")
     return record
