@@ -48,6 +48,7 @@ from frontier_gym.evaluation.benchmark import (
     TRACKS,
 )
 from frontier_gym.training.train import train
+from frontier_gym.training.worlds import TrainingWorlds
 
 #: Views of 32 pixels of 0.5 m: the same 16 m window as the default 64 × 0.25 m, at a quarter of
 #: the CNN cost.
@@ -162,6 +163,8 @@ def select_checkpoint(name: str, out: Path) -> dict:
         steps = final_steps if path.name == "model.zip" else _steps(path)
         model = algo_class(meta["algo"]).load(str(path), device="cpu")  # this run's own file
         model.multi_agent = recipe.get("team", False)
+        # A policy reading the learned gain reads the copy beside it.
+        model.observation_wrapper = TrainingWorlds(learned_gain=str(out)).wrap if meta.get("learned_gain") else None
         runs = [run_episode(track.scenario, track.robots, f"model:{path}", seed, track.budget,
                             loaded_model=(model, meta["overrides"]), **track.episode_overrides(track.budget))
                 for seed in VALIDATION_SEEDS]

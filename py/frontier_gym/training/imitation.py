@@ -177,7 +177,6 @@ def collect(
                 for k in range(int(episodes))]
         with multiprocessing.get_context("spawn").Pool(min(int(jobs), int(episodes))) as pool:
             return concatenate(pool.map(_collect_one, work))
-    import frontier_gym
     from frontier_gym.evaluation.evaluate import baseline_agent, parse_agent
     from frontier_gym.models.files import model_policy
 
