@@ -89,8 +89,8 @@ RECIPES = {
         select=False,
     ),
     "office-buildings-frontier": _recipe(
-        "office", "MaskablePPO with per-row frontier scores (FrontierRowPolicy) reading the learned gain of each "
-        "frontier row, trained on the office and on the buildings dataset's train split without its caves, "
+        "office", "MaskablePPO with per-row frontier scores (FrontierRowPolicy) reading the planned route and the "
+        "learned gain of each frontier row, trained on the office and on the buildings dataset's train split without its caves, "
         "taught by utility A/d^n with that learned gain (behaviour cloning and DAgger), then fine-tuned, "
         "choosing a frontier row every step (frontier action mode)",
         "frontier", 300_000, 8,
@@ -100,6 +100,10 @@ RECIPES = {
         # left out, and so is every cave of the gain's training, so that the generalisation
         # track's caves stay unseen.
         maps="no-cave",
+        # Each row's planned route (the d of A/d^n) and learned gain (its A): with both, the
+        # teacher's choice is a function of the row (0.99 of its decisions take the row of
+        # largest learned gain / route², 0.63 by the straight-line distance).
+        path_distance=True,
         learned_gain="office-buildings-no-cave",
         # The strongest heuristic that reads only the belief, on both tracks.
         pretrain={"expert": "utility_learned:n=2,gain=office-buildings-no-cave", "episodes": 16, "jobs": 2,
@@ -164,7 +168,9 @@ def select_checkpoint(name: str, out: Path) -> dict:
         model = algo_class(meta["algo"]).load(str(path), device="cpu")  # this run's own file
         model.multi_agent = recipe.get("team", False)
         # A policy reading the learned gain reads the copy beside it.
-        model.observation_wrapper = TrainingWorlds(learned_gain=str(out)).wrap if meta.get("learned_gain") else None
+        model.observation_wrapper = (TrainingWorlds(learned_gain=str(out) if meta.get("learned_gain") else None,
+                                                    path_distance=bool(meta.get("path_distance"))).wrap
+                                     if meta.get("learned_gain") or meta.get("path_distance") else None)
         runs = [run_episode(track.scenario, track.robots, f"model:{path}", seed, track.budget,
                             loaded_model=(model, meta["overrides"]), **track.episode_overrides(track.budget))
                 for seed in VALIDATION_SEEDS]
@@ -223,7 +229,7 @@ def main() -> int:
         recipe["scenario"], timesteps=timesteps, envs=recipe["envs"], out=str(out), seed=args.seed,
         ppo_kwargs=dict(recipe["ppo_kwargs"]), team=recipe.get("team", False),
         policy=recipe.get("policy", "MultiInputPolicy"), pretrain=recipe.get("pretrain"), worlds=worlds,
-        learned_gain=learned_gain, **recipe["overrides"],
+        learned_gain=learned_gain, path_distance=recipe.get("path_distance", False), **recipe["overrides"],
     )
     wall = time.perf_counter() - start
     card = {

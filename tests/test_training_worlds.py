@@ -64,17 +64,18 @@ def test_a_model_trained_on_the_mix_reads_its_own_gain_when_evaluated(maps: Path
     out = tmp_path / "run"
     path = train("office", timesteps=64, envs=2, out=str(out), progress=False, policy="FrontierRowPolicy",
                  ppo_kwargs={"n_steps": 32, "batch_size": 32}, worlds=[{}, _dataset(maps)],
-                 learned_gain=gain.SHIPPED, pretrain={"expert": "utility_learned:n=2", "episodes": 2, "steps": 10,
+                 learned_gain=gain.SHIPPED, path_distance=True, pretrain={"expert": "utility_learned:n=2", "episodes": 2, "steps": 10,
                                                       "epochs": 1}, **FRONTIER)
     meta = json.loads((out / "train.json").read_text())
-    assert meta["learned_gain"] is True
+    assert meta["learned_gain"] is True and meta["path_distance"] is True
     # The dataset is named by its folder only: train.json holds no path of this machine.
     assert meta["worlds"] == [{}, {"world": {"generator": "dataset", "map_dir": maps.name, "split": "train"}}]
     assert "world" not in meta["overrides"], "evaluation keeps its own world"
     assert (out / "gain.pt").read_bytes() == (gain.SHIPPED / "gain.pt").read_bytes()
     model, _ = load_model(path.with_name("policy.pt"))
     assert model.observation_wrapper is not None
-    assert model.observation_space["frontiers"].shape == (16, 9)
+    # The table's 8 columns, the route to each goal, the learned gain.
+    assert model.observation_space["frontiers"].shape == (16, 10)
     runs = [run_episode("office", 1, f"model:{path.with_name('policy.pt')}", seed=9, steps=30, **FRONTIER) for _ in range(2)]
     assert runs[0]["steps"] == 30 and runs[0]["explored_fraction"] > 0.0
     assert runs[0]["explored_fraction"] == runs[1]["explored_fraction"], "same seed, same episode"
@@ -85,7 +86,7 @@ def test_a_model_trained_on_the_mix_reads_its_own_gain_when_evaluated(maps: Path
 
 
 def test_what_the_mix_cannot_do_is_refused_before_training(maps: Path, tmp_path: Path) -> None:
-    with pytest.raises(ValueError, match="worlds and learned_gain are single-robot options"):
+    with pytest.raises(ValueError, match="worlds, learned_gain and path_distance are single-robot options"):
         train("hotel", timesteps=8, envs=1, out=str(tmp_path / "team"), team=True, worlds=[{}], progress=False)
     with pytest.raises(FileNotFoundError, match="no gain.pt in that folder"):
         train("office", timesteps=8, envs=1, out=str(tmp_path / "nogain"), learned_gain=tmp_path, progress=False)
@@ -121,7 +122,8 @@ def test_the_cli_trains_on_the_mix_with_the_column(maps: Path, tmp_path: Path, c
         (["--mix-scenario-worlds"], "--mix-scenario-worlds mixes the scenario's worlds with the maps of --map-dir DIR"),
         (["--learned-gain", "nope"], "--learned-gain nope: neither a shipped gain"),
         (["--learned-gain", "--multi-agent", "--scenario", "hotel"], "train one robot: not with --multi-agent"),
-        (["--learned-gain", "--engine", "rllib"], "are stable-baselines3's: not with --engine rllib"),
+        (["--path-distance", "--multi-agent", "--scenario", "hotel"], "train one robot: not with --multi-agent"),
+        (["--learned-gain", "--engine", "rllib"], "are stable-baselines3's: not"),
     ):
         assert main(["train", *argv, "--out", str(tmp_path / "refused")]) == 2, argv
         assert message in capsys.readouterr().err, argv

@@ -360,6 +360,13 @@ pub struct FrontierTeam {
     /// Gains replacing the clusters' A(f) at the next decisions, one per cluster of the team map
     /// in its order (a learned gain, or a privileged teacher's); None: the clusters' own.
     pub gains: Option<Vec<f64>>,
+    /// Record, at each decision, every robot's route cost to every cluster of its map in
+    /// [`FrontierTeam::last_costs`] (off by default: the choices need fewer of them).
+    pub record_costs: bool,
+    /// With `record_costs`: per robot, the route cost (m, the utility's d) from it to each
+    /// cluster of its map at the last decision, in `BeliefView::clusters_of` order; None
+    /// where it reaches none.
+    pub last_costs: Vec<Vec<Option<f64>>>,
 }
 
 impl FrontierTeam {
@@ -388,6 +395,8 @@ impl FrontierTeam {
             traffic: Traffic::default(),
             blacklist: Blacklist::default(),
             gains: None,
+            record_costs: false,
+            last_costs: Vec::new(),
         }
     }
 
@@ -599,9 +608,24 @@ impl FrontierTeam {
         // The planned distance and end of each assignment (known to the oracles: planned).
         let planned: Vec<Option<(f64, [f64; 2])>> =
             (0..robots.len()).map(|i| assignment[i].and_then(|j| route(i, j))).collect();
+        // After the decision, so that recording changes none of it.
+        let costs: Vec<(usize, Vec<Option<f64>>)> = if self.record_costs {
+            (0..robots.len())
+                .filter(|&i| only.is_none_or(|r| r == i))
+                .map(|i| (i, (0..clusters.len()).map(|j| route(i, j).map(|(c, _)| c)).collect()))
+                .collect()
+        } else {
+            Vec::new()
+        };
         // The Dijkstra scratch back to the pools.
         drop(oracle);
         drop(fine_oracle);
+        if self.record_costs {
+            self.last_costs.resize(robots.len(), Vec::new());
+            for (i, c) in costs {
+                self.last_costs[i] = c;
+            }
+        }
         self.record(view, clusters, only, &planned, &mut assignment);
         assignment
     }

@@ -211,4 +211,25 @@ impl PyTeamPolicy {
     fn given_up(&self) -> usize {
         self.inner.given_up()
     }
+
+    /// Whether each decision records the route costs `path_costs` returns (default false: the
+    /// choices need fewer routes than all of them). Recording changes no decision.
+    #[getter]
+    fn record_costs(&self) -> bool {
+        self.inner.record_costs
+    }
+
+    #[setter]
+    fn set_record_costs(&mut self, on: bool) {
+        self.inner.record_costs = on;
+    }
+
+    /// With `record_costs`: the route cost (m, the utility's d) from `robot` to each frontier
+    /// cluster of its map at the last decision, in `Simulator.frontier_clusters(robot)`
+    /// order; None where it reaches none. Empty before a recorded decision.
+    #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]
+    fn path_costs(&self, robot: Int) -> PyResult<Vec<Option<f64>>> {
+        let r = usize::from(robot.within("robot", 0u16, u16::MAX)?);
+        Ok(self.inner.last_costs.get(r).cloned().unwrap_or_default())
+    }
 }

@@ -78,6 +78,9 @@ def add_parser(sub: Any) -> None:
     tr.add_argument("--learned-gain", nargs="?", const="shipped", default=None, metavar="GAIN",
                     help="the frontier table gets one more column, each row's learned gain: a shipped gain's name or a "
                     "folder written by the gain's fit (default when given without a value: the shipped gain; one robot)")
+    tr.add_argument("--path-distance", action="store_true",
+                    help="the frontier table gets one more column, the planned route to each row's goal (the distance the "
+                    "utility baselines rank by; one robot)")
     tr.add_argument("--quiet", action="store_true", help="no progress bar")
     add_dataset_flags(tr, "train")
     add_frontier_flags(tr)
@@ -97,8 +100,9 @@ def run(args: argparse.Namespace) -> int:
     if args.engine == "rllib":
         if pretrain is not None:
             raise ValueError("--pretrain-from is stable-baselines3's: not with --engine rllib")
-        if worlds is not None or learned_gain is not None:
-            raise ValueError("--mix-scenario-worlds and --learned-gain are stable-baselines3's: not with --engine rllib")
+        if worlds is not None or learned_gain is not None or args.path_distance:
+            raise ValueError("--mix-scenario-worlds, --learned-gain and --path-distance are stable-baselines3's: not "
+                             "with --engine rllib")
         if args.policy != "multi-input":
             raise ValueError(f"--policy {args.policy} is a stable-baselines3 policy: not with --engine rllib")
         return _train_rllib(args, overrides, eval_overrides)
@@ -119,6 +123,7 @@ def run(args: argparse.Namespace) -> int:
         policy=_POLICY_NAMES[args.policy],
         worlds=worlds,
         learned_gain=learned_gain,
+        path_distance=args.path_distance,
         **overrides,
     )
     seeds = list(range(1000, 1000 + args.eval_seeds))
@@ -156,8 +161,8 @@ def _training_worlds(args: argparse.Namespace, overrides: dict[str, Any]) -> tup
         elif not Path(learned_gain).is_dir():
             raise ValueError(f"--learned-gain {learned_gain}: neither a shipped gain ({', '.join(models.gains())}) "
                              "nor a folder")
-    if (worlds is not None or learned_gain is not None) and args.multi_agent:
-        raise ValueError("--mix-scenario-worlds and --learned-gain train one robot: not with --multi-agent")
+    if (worlds is not None or learned_gain is not None or args.path_distance) and args.multi_agent:
+        raise ValueError("--mix-scenario-worlds, --learned-gain and --path-distance train one robot: not with --multi-agent")
     return worlds, learned_gain
 
 

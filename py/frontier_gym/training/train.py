@@ -118,6 +118,7 @@ def train(
     policy: str = "MultiInputPolicy",
     worlds: list[dict[str, Any]] | None = None,
     learned_gain: str | Path | None = None,
+    path_distance: bool = False,
     **overrides: Any,
 ) -> Path:
     """Train PPO (``MultiInputPolicy`` with :class:`~frontier_gym.training.extractor.ExplorationExtractor`
@@ -154,8 +155,10 @@ def train(
     folder (:func:`frontier_gym.training.gain.fit`'s output, ``gain.SHIPPED`` for the shipped
     one) whose prediction for each frontier row joins the table as one more column
     (:class:`~frontier_gym.training.gain.LearnedGainObservation`); it is copied into ``out``
-    and the model reads it from there when loaded. With either, the worlds are stepped in this
-    process (``threads`` is not used) and ``team`` is refused.
+    and the model reads it from there when loaded. ``path_distance``: the planned route to each
+    row's goal, the distance the utility baselines rank by, joins the table before it
+    (:class:`~frontier_gym.training.columns.PathDistanceObservation`). With any of these, the
+    worlds are stepped in this process (``threads`` is not used) and ``team`` is refused.
 
     Writes into ``out``: ``policy.pt`` (the final policy's weights: tensors only),
     ``train.json`` (scenario, algorithm, its JSON-representable hyperparameters, policy
@@ -179,9 +182,10 @@ def train(
         raise ValueError(f"policy must be one of {', '.join(POLICIES)}, got {shown(policy)}")
     if pretrain is not None:
         pretrain = pretrain_settings(pretrain)
-    mix = TrainingWorlds(tuple(worlds or ()), None if learned_gain is None else str(learned_gain))
+    mix = TrainingWorlds(tuple(worlds or ()), None if learned_gain is None else str(learned_gain), bool(path_distance))
     if team and not mix.native:
-        raise ValueError("team training steps the scenario's own worlds: worlds and learned_gain are single-robot options")
+        raise ValueError("team training steps the scenario's own worlds: worlds, learned_gain and path_distance are "
+                         "single-robot options")
     out_dir = Path(out)
     out_dir.mkdir(parents=True, exist_ok=True)
     mix = mix.install_gain(out_dir)

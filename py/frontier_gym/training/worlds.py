@@ -1,13 +1,15 @@
-"""Training worlds that one native batch cannot hold: a mix of worlds, and the learned gain as a
-frontier-table column.
+"""Training worlds that one native batch cannot hold: a mix of worlds, and the planned path
+distance and the learned gain as frontier-table columns.
 
 The native batch (:class:`~frontier_gym.sb3.vec_env.ExploreVecEnv`) steps worlds of one
 configuration. A policy meant for offices and for the generated buildings alike trains better on
 both: :class:`TrainingWorlds` gives world ``i`` of the batch (and demonstration episode ``i``)
 the overrides ``worlds[i % len(worlds)]`` on top of the scenario's (``{}`` keeps the scenario's
 own world, ``{"world": {"generator": "dataset", "map_dir": DIR, "split": "train"}}`` plays the
-train split of a map dataset). With ``learned_gain`` (a gain model folder), every world's
-observation carries :class:`~frontier_gym.training.gain.LearnedGainObservation`'s column.
+train split of a map dataset). With ``path_distance``, every world's observation carries
+:class:`~frontier_gym.training.columns.PathDistanceObservation`'s column (the route to each
+row's goal); with ``learned_gain`` (a gain model folder),
+:class:`~frontier_gym.training.gain.LearnedGainObservation`'s after it.
 
 Such worlds are stepped one after another in this process (stable-baselines3's
 ``DummyVecEnv``), not by the native threads: slower per step, the same episodes for the same
@@ -32,11 +34,13 @@ GAIN_STEM = "gain"
 class TrainingWorlds:
     """Which worlds a run trains on (see the module): ``worlds``, per-world overrides cycled over
     the worlds of the batch and over the demonstration episodes (empty: every world is the
-    scenario's); ``learned_gain``, a gain model folder whose predictions join the frontier
-    table (None: no column)."""
+    scenario's); ``path_distance``, whether the planned route to each row's goal joins the
+    frontier table; ``learned_gain``, a gain model folder whose predictions join it after that
+    (None: no column)."""
 
     worlds: tuple[dict[str, Any], ...] = ()
     learned_gain: str | None = None
+    path_distance: bool = False
 
     def __post_init__(self) -> None:
         for i, w in enumerate(self.worlds):
@@ -49,7 +53,7 @@ class TrainingWorlds:
     @property
     def native(self) -> bool:
         """Whether the native batch can step these worlds (one configuration, no column)."""
-        return not self.worlds and self.learned_gain is None
+        return not self.worlds and self.learned_gain is None and not self.path_distance
 
     def overrides_of(self, i: int, overrides: dict[str, Any]) -> dict[str, Any]:
         """The overrides of world (or demonstration episode) ``i``."""
@@ -63,16 +67,20 @@ class TrainingWorlds:
         return self.wrap(env)
 
     def wrap(self, env: Any) -> Any:
-        """``env`` with the learned-gain column when this mix has one."""
-        if self.learned_gain is None:
-            return env
-        from frontier_gym.training.gain import LearnedGainObservation
-
+        """``env`` with this mix's columns: the path distance, then the learned gain."""
         try:
-            return LearnedGainObservation(env, self.learned_gain)
+            if self.path_distance:
+                from frontier_gym.training.columns import PathDistanceObservation
+
+                env = PathDistanceObservation(env)
+            if self.learned_gain is not None:
+                from frontier_gym.training.gain import LearnedGainObservation
+
+                env = LearnedGainObservation(env, self.learned_gain)
         except BaseException:
             env.close()
             raise
+        return env
 
     def vec_env(self, envs: int, scenario: str, **overrides: Any) -> Any:
         """``envs`` worlds (world ``i`` as :meth:`make` builds it) as a stable-baselines3 ``VecEnv``."""
@@ -83,10 +91,13 @@ class TrainingWorlds:
     def record(self) -> dict[str, Any]:
         """What ``train.json`` records: the worlds (a dataset's ``map_dir`` as its folder name only,
         so that the file names no path of the machine it was trained on) and whether the model
-        reads the learned gain (its weights then lie beside the policy, see :meth:`install_gain`)."""
+        reads the path distance and the learned gain (its weights then lie beside the policy, see
+        :meth:`install_gain`)."""
         out: dict[str, Any] = {}
         if self.worlds:
             out["worlds"] = [_named(w) for w in self.worlds]
+        if self.path_distance:
+            out["path_distance"] = True
         if self.learned_gain is not None:
             out["learned_gain"] = True
         return out
@@ -102,7 +113,7 @@ class TrainingWorlds:
             target = out_dir / file.name
             if file.is_file() and file.resolve() != target.resolve():
                 shutil.copyfile(file, target)
-        return TrainingWorlds(self.worlds, str(out_dir))
+        return TrainingWorlds(self.worlds, str(out_dir), self.path_distance)
 
 
 def _named(world: dict[str, Any]) -> dict[str, Any]:
