@@ -190,3 +190,13 @@ class _TableOnly(gymnasium.Env):  # type: ignore[type-arg]
 def test_the_learned_gain_column_refuses_what_it_cannot_extend(make, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         gain.LearnedGainObservation(make())
+
+
+def test_the_gain_without_caves_never_trained_on_the_generalisation_tracks_style() -> None:
+    from frontier_gym import models
+    from frontier_gym.evaluation import benchmark as bm
+
+    record = json.loads((models.gain_folder("office-buildings-no-cave") / "gain.json").read_text())
+    assert record["held_out_styles"] == [bm.HELD_OUT_STYLE], "the generalisation track's caves would not be unseen"
+    assert record["learned"]["r2"] > record["estimate_fitted"]["r2"] + 0.3
+    assert "/" not in record["map_dir"], "gain.json names the dataset by its folder, no path of the machine"
