@@ -37,6 +37,7 @@ import gymnasium as gym
 import numpy as np
 
 from frontier_gym.agents import FrontierTeam
+from frontier_gym.training.columns import FrontierColumnObservation
 
 #: Column of the observation's frontier table that holds the cluster's own A(f) (÷ πR²).
 GAIN_COLUMN = 5
@@ -297,7 +298,7 @@ class LearnedGainUtility(FrontierTeam):
         return self._actions(self.gains().tolist())
 
 
-class LearnedGainObservation(gym.ObservationWrapper):
+class LearnedGainObservation(FrontierColumnObservation):
     """The learned gain as one more column of the frontier table, for a policy to read.
 
     Wraps a single-robot frontier_gym env whose observation is a ``Dict`` with ``frontiers``
@@ -310,52 +311,16 @@ class LearnedGainObservation(gym.ObservationWrapper):
     """
 
     def __init__(self, env: gym.Env, folder: str | Path = SHIPPED) -> None:
-        super().__init__(env)
-        space = env.observation_space
-        if (not isinstance(space, gym.spaces.Dict) or "frontiers" not in space.spaces
-                or not isinstance(space["frontiers"], gym.spaces.Box)):
-            raise ValueError("LearnedGainObservation needs an observation Dict with 'frontiers' "
-                             "(observation_format 'dict' or 'channels_last'), got "
-                             f"{type(space).__name__}")
-        sim = getattr(env.unwrapped, "sim", None)
-        if sim is None:
-            raise ValueError(f"LearnedGainObservation wraps a frontier_gym ExploreEnv, got {type(env.unwrapped).__name__}")
-        table = space["frontiers"]
-        low, high = float(table.low[0, GAIN_COLUMN]), float(table.high[0, GAIN_COLUMN])
-        k = table.shape[0]
-        self.observation_space = gym.spaces.Dict({
-            **space.spaces,
-            "frontiers": gym.spaces.Box(
-                low=np.concatenate([table.low, np.full((k, 1), low, table.dtype)], axis=1),
-                high=np.concatenate([table.high, np.full((k, 1), high, table.dtype)], axis=1),
-                dtype=np.float32),
-        })
-        import tomllib
-
-        lidar_range = float(tomllib.loads(sim.config_toml)["lidar"]["max_range"])
-        self._scale = 1.0 / (math.pi * lidar_range * lidar_range)
-        self._bounds = (low, high)
+        super().__init__(env, GAIN_COLUMN)
+        self._scale = 1.0 / (math.pi * self.lidar_range * self.lidar_range)
         self._net = load(folder)
-
-    @property
-    def sim(self) -> Any:
-        """The wrapped env's :class:`~frontier_gym.Simulator` (what evaluation reads metrics from)."""
-        return self.env.unwrapped.sim  # type: ignore[attr-defined]
-
-    def action_masks(self) -> np.ndarray:
-        """The wrapped env's mask of the ``frontier`` actions (rows are unchanged), for MaskablePPO."""
-        return self.env.unwrapped.action_masks()  # type: ignore[attr-defined]
 
     def gains(self) -> np.ndarray:
         """The learned gain (m²) of each row's cluster of the frontier table, in row order."""
-        sim = self.env.unwrapped.sim  # type: ignore[attr-defined]
+        sim = self.sim
         rows = sim.frontier_rows(0)
         windows, scalars, _ = cluster_features(sim, 0, rows)
         return predict(self._net, windows, scalars)
 
-    def observation(self, observation: dict[str, Any]) -> dict[str, Any]:
-        table = observation["frontiers"]
-        column = np.zeros((table.shape[0], 1), dtype=table.dtype)
-        gains = self.gains()
-        column[:len(gains), 0] = np.clip(gains * self._scale, *self._bounds)
-        return {**observation, "frontiers": np.concatenate([table, column], axis=1)}
+    def values(self) -> np.ndarray:
+        return self.gains() * self._scale
