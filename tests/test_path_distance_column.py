@@ -19,8 +19,7 @@ def test_recording_the_route_costs_changes_no_decision() -> None:
     for record in (False, True):
         env = frontier_gym.make("office", episode={"max_steps": 150}, **FRONTIER)
         env.reset(seed=11)
-        policy = TeamPolicy("utility", 2.0)
-        policy.record_costs = record
+        policy = TeamPolicy("utility", 2.0, record_costs=record)
         actions, explored, clusters = [], 0.0, []
         for _ in range(150):
             clusters = env.unwrapped.sim.frontier_clusters()  # what the decision sees

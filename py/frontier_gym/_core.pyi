@@ -443,7 +443,8 @@ class TeamPolicy:
     `Simulator.revealed_area`, read from the ground truth; a teacher, not a baseline);
     `share_frontiers`: with the utility choices, robots left without a frontier (more robots
     than frontiers) are assigned again among all of them (default), not left idle as
-    Algorithm 1 is published.
+    Algorithm 1 is published; `record_costs`: each decision also records every robot's route
+    cost to every cluster, for `path_costs` (it changes no decision).
     """
 
     def __new__(
@@ -456,6 +457,7 @@ class TeamPolicy:
         hysteresis: float = 0.0,
         gain: str = "estimate",
         share_frontiers: bool = True,
+        record_costs: bool = False,
     ) -> TeamPolicy: ...
     def act(self, sim: Simulator, gains: Sequence[float] | None = None) -> npt.NDArray[np.float64] | npt.NDArray[np.int64]:
         """One action per robot in `sim`'s action mode: float64 `(robots, 2)` for velocity and
@@ -474,6 +476,12 @@ class TeamPolicy:
     @property
     def given_up(self) -> int:
         """Goals given up in this episode: no progress towards them for a bounded number of steps."""
+
+    def path_costs(self, robot: int = 0) -> list[float | None]:
+        """With `record_costs = True`: the route cost (m, the utility's d) from `robot` to each frontier
+        cluster of its map at the last decision, in `Simulator.frontier_clusters(robot)`
+        order; None where it reaches none. Empty before a recorded decision.
+        """
 
 class _VectorBuffers(TypedDict):
     """The batch's output arrays (the same objects every call)."""

@@ -63,7 +63,8 @@ impl PyNearestFrontier {
 /// `Simulator.revealed_area`, read from the ground truth; a teacher, not a baseline);
 /// `share_frontiers`: with the utility choices, robots left without a frontier (more robots
 /// than frontiers) are assigned again among all of them (default), not left idle as
-/// Algorithm 1 is published.
+/// Algorithm 1 is published; `record_costs`: each decision also records every robot's route
+/// cost to every cluster, for `path_costs` (it changes no decision).
 #[pyclass(module = "frontier_gym._core", name = "TeamPolicy")]
 pub struct PyTeamPolicy {
     inner: agents::FrontierTeam,
@@ -73,7 +74,7 @@ pub struct PyTeamPolicy {
 #[pymethods]
 impl PyTeamPolicy {
     #[new]
-    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = Int(0), reassign = "every_step", hysteresis = 0.0, gain = "estimate", share_frontiers = true), text_signature = "(choice = \"utility\", n = 1.0, lam = 0.5, seed = 0, reassign = \"every_step\", hysteresis = 0.0, gain = \"estimate\", share_frontiers = True)")]
+    #[pyo3(signature = (choice = "utility", n = 1.0, lam = 0.5, seed = Int(0), reassign = "every_step", hysteresis = 0.0, gain = "estimate", share_frontiers = true, record_costs = false), text_signature = "(choice = \"utility\", n = 1.0, lam = 0.5, seed = 0, reassign = \"every_step\", hysteresis = 0.0, gain = \"estimate\", share_frontiers = True, record_costs = False)")]
     #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python constructor
     fn new(
         choice: &str,
@@ -84,6 +85,7 @@ impl PyTeamPolicy {
         hysteresis: f64,
         gain: &str,
         share_frontiers: bool,
+        record_costs: bool,
     ) -> PyResult<Self> {
         let finite = |name: &str, v: f64| {
             if v.is_finite() && v >= 0.0 {
@@ -107,6 +109,7 @@ impl PyTeamPolicy {
         let mut inner = agents::FrontierTeam::new(choice);
         inner.hysteresis = finite("hysteresis", hysteresis)?;
         inner.share_frontiers = share_frontiers;
+        inner.record_costs = record_costs;
         inner.on_arrival = match reassign {
             "every_step" => false,
             "on_arrival" => true,
@@ -212,19 +215,7 @@ impl PyTeamPolicy {
         self.inner.given_up()
     }
 
-    /// Whether each decision records the route costs `path_costs` returns (default false: the
-    /// choices need fewer routes than all of them). Recording changes no decision.
-    #[getter]
-    fn record_costs(&self) -> bool {
-        self.inner.record_costs
-    }
-
-    #[setter]
-    fn set_record_costs(&mut self, on: bool) {
-        self.inner.record_costs = on;
-    }
-
-    /// With `record_costs`: the route cost (m, the utility's d) from `robot` to each frontier
+    /// With `record_costs = True`: the route cost (m, the utility's d) from `robot` to each frontier
     /// cluster of its map at the last decision, in `Simulator.frontier_clusters(robot)`
     /// order; None where it reaches none. Empty before a recorded decision.
     #[pyo3(signature = (robot = Int(0)), text_signature = "($self, robot = 0)")]

@@ -112,6 +112,4 @@ class PathDistanceObservation(FrontierColumnObservation):
 
 
 def _cost_planner() -> TeamPolicy:
-    planner = TeamPolicy("utility", 1.0)
-    planner.record_costs = True
-    return planner
+    return TeamPolicy("utility", 1.0, record_costs=True)
