@@ -18,7 +18,7 @@ from frontier_gym.evaluation.benchmark import TRACKS, explored_at, seeds_of_test
 from frontier_gym.evaluation.evaluate import run_episode  # noqa: E402
 from frontier_gym.training.train import load_model  # noqa: E402
 
-SHIPPED = ("office-frontier", "hotel-team-frontier")
+SHIPPED = ("office-frontier", "hotel-team-frontier", "office-buildings-frontier")
 
 
 def test_every_shipped_model_has_a_card_and_weights() -> None:
@@ -32,6 +32,21 @@ def test_every_shipped_model_has_a_card_and_weights() -> None:
         size = sum(f.stat().st_size for f in folder.iterdir())
         assert size < 4 * 2**20, f"{name}: {size} bytes, more than a few MB"
         assert not (folder / "model.zip").exists(), "only weights and train.json are shipped"
+
+
+def test_the_office_buildings_model_reads_its_columns_and_never_met_a_cave() -> None:
+    from frontier_gym.evaluation.benchmark import HELD_OUT_STYLE
+
+    folder = models.path("office-buildings-frontier").parent
+    meta = json.loads((folder / "train.json").read_text())
+    assert meta["path_distance"] is True and meta["learned_gain"] is True
+    # Its gain is the one trained without caves, and its maps had none: the generalisation
+    # track's caves are unseen by everything the policy reads.
+    assert (folder / "gain.pt").read_bytes() == (models.gain_folder("office-buildings-no-cave") / "gain.pt").read_bytes()
+    assert json.loads((folder / "gain.json").read_text())["held_out_styles"] == [HELD_OUT_STYLE]
+    assert meta["worlds"][1]["world"]["map_dir"] == f"maps-no-{HELD_OUT_STYLE}"
+    model, _ = load_model(models.path("office-buildings-frontier"))
+    assert model.observation_wrapper is not None and model.observation_space["frontiers"].shape == (16, 11)
 
 
 def test_unknown_model_names_are_refused_with_the_shipped_names() -> None:
