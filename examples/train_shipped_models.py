@@ -168,9 +168,8 @@ def select_checkpoint(name: str, out: Path) -> dict:
         model = algo_class(meta["algo"]).load(str(path), device="cpu")  # this run's own file
         model.multi_agent = recipe.get("team", False)
         # A policy reading the learned gain reads the copy beside it.
-        model.observation_wrapper = (TrainingWorlds(learned_gain=str(out) if meta.get("learned_gain") else None,
-                                                    path_distance=bool(meta.get("path_distance"))).wrap
-                                     if meta.get("learned_gain") or meta.get("path_distance") else None)
+        columns = TrainingWorlds.read_by(meta, out)
+        model.observation_wrapper = None if columns.native else columns.wrap
         runs = [run_episode(track.scenario, track.robots, f"model:{path}", seed, track.budget,
                             loaded_model=(model, meta["overrides"]), **track.episode_overrides(track.budget))
                 for seed in VALIDATION_SEEDS]

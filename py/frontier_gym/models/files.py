@@ -179,18 +179,16 @@ def _load_weights_only(path: Path, meta: dict[str, Any]) -> Any:
     for key, on in columns.items():
         if not isinstance(on, bool) or (on and team):
             raise ValueError(f"{source}: field {shown(key)} must be true or false (false for a team model), got {shown(on)}")
-    learned_gain = columns["learned_gain"]
     # The spaces the weights were trained on: the training environment, rebuilt.
     scenario = _field(meta, "scenario", str, source)
     env: Any = _SpacesOf(frontier_gym.parallel_env(scenario, **overrides)) if team else frontier_gym.make(scenario, **overrides)
     wrap = None
-    if learned_gain or columns["path_distance"]:  # the columns the policy reads
+    if any(columns.values()):  # the columns the policy reads
         from frontier_gym.training.worlds import TrainingWorlds
 
         try:
             # The gain model the policy reads lies beside it (gain.pt, weights only).
-            wrap = TrainingWorlds(learned_gain=str(path.parent) if learned_gain else None,
-                                  path_distance=columns["path_distance"]).wrap
+            wrap = TrainingWorlds.read_by(meta, path.parent).wrap
         except FileNotFoundError:
             env.close()
             raise FileNotFoundError(f"{source}: learned_gain is true but {path.parent} holds no gain.pt (the gain "

@@ -102,6 +102,13 @@ class TrainingWorlds:
             out["learned_gain"] = True
         return out
 
+    @staticmethod
+    def read_by(meta: dict[str, Any], folder: Path) -> TrainingWorlds:
+        """The columns a model of ``train.json`` ``meta`` in ``folder`` reads (its gain lies in
+        ``folder``); :attr:`native` when it reads none."""
+        return TrainingWorlds(learned_gain=str(folder) if meta.get("learned_gain") else None,
+                              path_distance=bool(meta.get("path_distance")))
+
     def install_gain(self, out_dir: Path) -> TrainingWorlds:
         """Copy the gain model into ``out_dir`` (``gain.pt``, ``gain.json``) and return this mix
         reading it from there: the model folder then holds everything its policy reads."""
